@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.25)
+project(vrgarment VERSION 0.1.0 LANGUAGES CXX C)
+
+# C++17, Release by default, warnings on. Third-party headers come in through imported targets and
+# are therefore SYSTEM includes, so -Werror-free warnings stay about our own code.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
+
+option(VRG_BUILD_TESTS "Build the unit and integration tests" ON)
+option(VRG_BUILD_BENCHMARKS "Build the benchmarks in bench/" ON)
+
+# ---- Dependencies (Debian 12 packages, see scripts/setup and shared/reference/deps.md) ----
+find_package(PkgConfig REQUIRED)
+find_package(Bullet REQUIRED)                    # module mode (CMake's FindBullet), never CONFIG
+find_package(embree 3 REQUIRED)                  # target: embree
+find_package(OpenEXR 3 REQUIRED CONFIG)          # OpenEXR::OpenEXR
+find_package(TinyGLTF REQUIRED CONFIG)           # TinyGLTF::TinyGLTF (prebuilt implementation)
+find_package(tinyobjloader REQUIRED CONFIG)      # tinyobjloader::tinyobjloader (float)
+find_package(nlohmann_json 3 REQUIRED)           # nlohmann_json::nlohmann_json
+find_package(CLI11 2 REQUIRED CONFIG)            # CLI11::CLI11, only in apps/
+find_package(CGAL 5 REQUIRED CONFIG)             # CGAL::CGAL, only in sim/garment_mesher.cc
+if(VRG_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  enable_testing()
+endif()
+if(VRG_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED CONFIG)        # benchmark::benchmark
+endif()
+
+# Unit tests sit beside their code: vrg_add_test(name SOURCES ... LIBS ...).
+function(vrg_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endfunction()
+
+# ---- Modules, bottom of the DAG first: core <- sim <- apps ----
+add_subdirectory(core)
+add_subdirectory(sim)
+add_subdirectory(apps)
+if(VRG_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(VRG_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,210 @@
+// `vrgarment garment make|import|info|params`.
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "apps/commands.h"
+#include "sim/canonical_box.h"
+#include "sim/garment_generator.h"
+#include "sim/garment_gltf.h"
+#include "sim/garment_import.h"
+#include "sim/garment_params.h"
+#include "sim/garment_summary.h"
+
+namespace vrg {
+namespace {
+
+std::vector<std::string> CategoryNames() {
+  std::vector<std::string> names;
+  for (Category c : AllCategories()) names.push_back(CategoryName(c));
+  return names;
+}
+
+void PrintSummary(const GarmentAsset& g, const std::string& path, bool json) {
+  const GarmentSummary s = SummarizeGarment(g, path);
+  if (json) {
+    std::cout << GarmentSummaryJson(s).dump(2) << "\n";
+  } else {
+    std::cout << GarmentSummaryText(s);
+  }
+}
+
+struct MakeArgs {
+  std::string category;
+  uint64_t seed = 0;
+  int vertices = GarmentOptions().target_vertices;
+  double layer_gap = GarmentOptions().layer_gap_m;
+  std::vector<std::string> sets;
+  std::string out;
+  bool json = false;
+};
+
+int RunGarmentMake(const MakeArgs& a) {
+  GarmentOptions options;
+  options.category = *ParseCategory(a.category);
+  options.seed = a.seed;
+  options.target_vertices = a.vertices;
+  options.layer_gap_m = a.layer_gap;
+  for (const std::string& s : a.sets) {
+    const Status st = ParseParamAssignment(s, &options.overrides);
+    if (!st.ok()) return ReportError(st.message());
+  }
+  StatusOr<GarmentAsset> g = MakeProceduralGarment(options);
+  if (!g.ok()) return ReportError(g.status().message());
+  const Status written = WriteGarmentGlb(*g, a.out);
+  if (!written.ok()) return ReportError(written.message());
+  PrintSummary(*g, a.out, a.json);
+  return 0;
+}
+
+struct ImportArgs {
+  std::string file;
+  std::string category;
+  std::vector<double> box;
+  std::string up = "z";
+  int max_vertices = ImportOptions().max_vertices;
+  double min_angle = ImportOptions().min_angle_deg;
+  bool no_weld = false;
+  std::string out;
+  bool json = false;
+};
+
+int RunGarmentImport(const ImportArgs& a) {
+  ImportOptions options;
+  options.category = *ParseCategory(a.category);
+  if (!a.box.empty()) {
+    options.canonical_box = Box3d({a.box[0], a.box[1], a.box[2]}, {a.box[3], a.box[4], a.box[5]});
+  }
+  options.up = a.up == "y" ? UpAxis::kY : UpAxis::kZ;
+  options.max_vertices = a.max_vertices;
+  options.min_angle_deg = a.min_angle;
+  options.weld_duplicates = !a.no_weld;
+  std::vector<std::string> warnings;
+  StatusOr<GarmentAsset> g = ImportGarmentMesh(a.file, options, &warnings);
+  for (const std::string& w : warnings) std::cerr << "vrgarment: note: " << w << "\n";
+  if (!g.ok()) return ReportError(g.status().message());
+  const Status written = WriteGarmentGlb(*g, a.out);
+  if (!written.ok()) return ReportError(written.message());
+  PrintSummary(*g, a.out, a.json);
+  return 0;
+}
+
+int RunGarmentInfo(const std::string& file, bool json) {
+  StatusOr<GarmentAsset> g = ReadGarmentGlb(file);
+  if (!g.ok()) return ReportError(g.status().message());
+  PrintSummary(*g, file, json);
+  return 0;
+}
+
+int RunGarmentParams(const std::string& category, bool json) {
+  std::vector<Category> categories = AllCategories();
+  if (!category.empty()) categories = {*ParseCategory(category)};
+  nlohmann::json j = nlohmann::json::object();
+  std::ostringstream text;
+  for (Category c : categories) {
+    const Box3d box = CanonicalBox(c);
+    nlohmann::json params = nlohmann::json::array();
+    text << CategoryName(c) << "  (canonical box [" << box.min.x << " " << box.min.y << " "
+         << box.min.z << "] .. [" << box.max.x << " " << box.max.y << " " << box.max.z
+         << "] m, " << ExpectedBoundaryLoops(c) << " openings)\n";
+    for (const ParamSpec& p : ParamSpecs(c)) {
+      params.push_back(
+          {{"name", p.name}, {"min", p.min}, {"max", p.max}, {"unit", p.unit}, {"doc", p.doc}});
+      char line[256];
+      std::snprintf(line, sizeof(line), "  %-16s %7.3f .. %-7.3f %-5s  %s\n", p.name.c_str(), p.min,
+                    p.max, p.unit.c_str(), p.doc.c_str());
+      text << line;
+    }
+    j[CategoryName(c)] = {{"params", params},
+                          {"canonical_box",
+                           {{"min", {box.min.x, box.min.y, box.min.z}},
+                            {"max", {box.max.x, box.max.y, box.max.z}}}},
+                          {"boundary_loops", ExpectedBoundaryLoops(c)}};
+  }
+  std::cout << (json ? j.dump(2) + "\n" : text.str());
+  return 0;
+}
+
+}  // namespace
+
+void AddGarmentCommands(CLI::App* app, int* exit_code) {
+  CLI::App* garment = app->add_subcommand(
+      "garment", "Procedural garments with NOCS, mesh import and inspection (glTF binary)");
+  garment->require_subcommand(1);
+  const std::vector<std::string> names = CategoryNames();
+
+  {
+    auto a = std::make_shared<MakeArgs>();
+    CLI::App* make = garment->add_subcommand(
+        "make", "Generate a garment in its flat T-pose from (category, seed) and write it as .glb");
+    make->add_option("--category,-c", a->category, "Tshirt, Trousers, Top or Skirt")
+        ->required()
+        ->check(CLI::IsMember(names));
+    make->add_option("--seed,-s", a->seed, "Seed of the shape parameters (default 0)");
+    make->add_option("--vertices,-n", a->vertices,
+                     "Target vertex count, met within a few percent")
+        ->capture_default_str()
+        ->check(CLI::Range(300, 20000));
+    make->add_option("--layer-gap", a->layer_gap, "Front/back gap mid-panel in metres")
+        ->capture_default_str();
+    make->add_option("--set", a->sets,
+                     "Override a shape parameter, NAME=VALUE (repeatable; see `garment params`)");
+    make->add_option("--out,-o", a->out, "Output .glb path")->required();
+    make->add_flag("--json", a->json, "Print the summary as JSON");
+    make->footer("Same category, seed and options give a byte-identical file.");
+    make->callback([a, exit_code] { *exit_code = RunGarmentMake(*a); });
+  }
+  {
+    auto a = std::make_shared<ImportArgs>();
+    CLI::App* imp = garment->add_subcommand(
+        "import", "Import an OBJ/glTF/GLB garment mesh, compute its NOCS and write a .glb");
+    imp->add_option("file", a->file, "Input mesh (.obj, .glb, .gltf)")->required();
+    imp->add_option("--category,-c", a->category, "Tshirt, Trousers, Top or Skirt")
+        ->required()
+        ->check(CLI::IsMember(names));
+    imp->add_option("--canonical-box", a->box,
+                    "NOCS box as MINX MINY MINZ MAXX MAXY MAXZ in metres (canonical frame); "
+                    "default: the category's built-in box")
+        ->expected(6)
+        ->delimiter(',');
+    imp->add_option("--up", a->up, "Up axis of the file: z (canonical) or y (y-up, facing +z)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"z", "y"}));
+    imp->add_option("--max-vertices", a->max_vertices, "Reject meshes with more vertices")
+        ->capture_default_str();
+    imp->add_option("--min-angle", a->min_angle,
+                    "Reject triangles with a smaller angle (degrees) as degenerate")
+        ->capture_default_str();
+    imp->add_flag("--no-weld", a->no_weld, "Do not merge vertices with identical positions");
+    imp->add_option("--out,-o", a->out, "Output .glb path")->required();
+    imp->add_flag("--json", a->json, "Print the summary as JSON");
+    imp->callback([a, exit_code] { *exit_code = RunGarmentImport(*a); });
+  }
+  {
+    auto file = std::make_shared<std::string>();
+    auto json = std::make_shared<bool>(false);
+    CLI::App* info = garment->add_subcommand("info", "Summarise a garment .glb");
+    info->add_option("file", *file, "Garment .glb written by `garment make` or `garment import`")
+        ->required();
+    info->add_flag("--json", *json,
+                   "Machine-readable output: category, vertex_count, triangle_count, "
+                   "boundary_loops, min_angle_deg, nocs_min, nocs_max, canonical_box, panels, "
+                   "regions, seed, ...");
+    info->callback([file, json, exit_code] { *exit_code = RunGarmentInfo(*file, *json); });
+  }
+  {
+    auto category = std::make_shared<std::string>();
+    auto json = std::make_shared<bool>(false);
+    CLI::App* params = garment->add_subcommand(
+        "params", "List the shape parameters, their ranges and the canonical box per category");
+    params->add_option("--category,-c", *category, "Only this category")
+        ->check(CLI::IsMember(names));
+    params->add_flag("--json", *json, "Machine-readable output");
+    params->callback([category, json, exit_code] {
+      *exit_code = RunGarmentParams(*category, *json);
+    });
+  }
+}
+
+}  // namespace vrg

@@ -1,0 +1,40 @@
+// vrgarment: one binary, subcommands per stage (COLMAP-style). Parsing lives here and in the
+// *_commands.cc files; the work lives in the libraries.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "apps/commands.h"
+
+namespace vrg {
+
+int ReportError(const std::string& message) {
+  std::cerr << "vrgarment: error: " << message << "\n";
+  return 1;
+}
+
+}  // namespace vrg
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "VR-Garment: record people manipulating virtual garments in VR and turn the recordings "
+      "into labelled 3D datasets (VR-Folding layout).",
+      "vrgarment"};
+  app.set_version_flag("--version", vrg::VersionString(),
+                       "Print the version, git hash and library versions, then exit");
+  app.require_subcommand(1);
+  app.footer(
+      "Run `vrgarment COMMAND --help` for the options of a command.\n"
+      "Examples:\n"
+      "  vrgarment garment make --category Tshirt --seed 7 --out shirt.glb\n"
+      "  vrgarment garment info shirt.glb --json");
+  int exit_code = 0;
+  vrg::AddGarmentCommands(&app, &exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version exit 0; usage errors print the message (and a hint) and exit 2.
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  return exit_code;
+}

@@ -1,0 +1,132 @@
+// Small fixed-size vector and box types. Units are carried by names and comments (metres unless
+// stated). Kept dependency-free so that every module can use them; heavy linear algebra belongs in
+// the modules that need it.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace vrg {
+
+template <typename T>
+struct Vec2 {
+  T x = 0, y = 0;
+  constexpr Vec2() = default;
+  constexpr Vec2(T x_, T y_) : x(x_), y(y_) {}
+  Vec2 operator+(const Vec2& o) const { return {x + o.x, y + o.y}; }
+  Vec2 operator-(const Vec2& o) const { return {x - o.x, y - o.y}; }
+  Vec2 operator*(T s) const { return {x * s, y * s}; }
+  Vec2 operator/(T s) const { return {x / s, y / s}; }
+  bool operator==(const Vec2& o) const { return x == o.x && y == o.y; }
+};
+
+template <typename T>
+struct Vec3 {
+  T x = 0, y = 0, z = 0;
+  constexpr Vec3() = default;
+  constexpr Vec3(T x_, T y_, T z_) : x(x_), y(y_), z(z_) {}
+  T& operator[](int i) { return i == 0 ? x : (i == 1 ? y : z); }
+  const T& operator[](int i) const { return i == 0 ? x : (i == 1 ? y : z); }
+  Vec3 operator+(const Vec3& o) const { return {x + o.x, y + o.y, z + o.z}; }
+  Vec3 operator-(const Vec3& o) const { return {x - o.x, y - o.y, z - o.z}; }
+  Vec3 operator-() const { return {-x, -y, -z}; }
+  Vec3 operator*(T s) const { return {x * s, y * s, z * s}; }
+  Vec3 operator/(T s) const { return {x / s, y / s, z / s}; }
+  Vec3& operator+=(const Vec3& o) {
+    x += o.x;
+    y += o.y;
+    z += o.z;
+    return *this;
+  }
+  bool operator==(const Vec3& o) const { return x == o.x && y == o.y && z == o.z; }
+  bool operator!=(const Vec3& o) const { return !(*this == o); }
+};
+
+using Vec2d = Vec2<double>;
+using Vec3d = Vec3<double>;
+using Vec3f = Vec3<float>;
+
+template <typename T>
+T Dot(const Vec2<T>& a, const Vec2<T>& b) {
+  return a.x * b.x + a.y * b.y;
+}
+// z of the 3-D cross product: > 0 when b is counter-clockwise from a.
+template <typename T>
+T Cross(const Vec2<T>& a, const Vec2<T>& b) {
+  return a.x * b.y - a.y * b.x;
+}
+template <typename T>
+T Norm(const Vec2<T>& a) {
+  return std::sqrt(Dot(a, a));
+}
+template <typename T>
+T Dot(const Vec3<T>& a, const Vec3<T>& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+template <typename T>
+Vec3<T> Cross(const Vec3<T>& a, const Vec3<T>& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+template <typename T>
+T Norm(const Vec3<T>& a) {
+  return std::sqrt(Dot(a, a));
+}
+template <typename T>
+Vec3<T> Normalized(const Vec3<T>& a) {
+  const T n = Norm(a);
+  return n > 0 ? a / n : a;
+}
+inline Vec3d ToDouble(const Vec3f& v) { return {v.x, v.y, v.z}; }
+inline Vec3f ToFloat(const Vec3d& v) {
+  return {static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)};
+}
+
+// Distance from p to the segment [a, b].
+inline double PointSegmentDistance(const Vec2d& p, const Vec2d& a, const Vec2d& b) {
+  const Vec2d ab = b - a;
+  const double len2 = Dot(ab, ab);
+  double t = len2 > 0 ? Dot(p - a, ab) / len2 : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  return Norm(p - (a + ab * t));
+}
+
+// Axis-aligned box [min, max]; empty until a point is added.
+struct Box3d {
+  Vec3d min{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+            std::numeric_limits<double>::infinity()};
+  Vec3d max{-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+            -std::numeric_limits<double>::infinity()};
+
+  Box3d() = default;
+  Box3d(const Vec3d& lo, const Vec3d& hi) : min(lo), max(hi) {}
+  bool Empty() const { return !(min.x <= max.x && min.y <= max.y && min.z <= max.z); }
+  void Extend(const Vec3d& p) {
+    for (int i = 0; i < 3; ++i) {
+      min[i] = std::min(min[i], p[i]);
+      max[i] = std::max(max[i], p[i]);
+    }
+  }
+  void Extend(const Box3d& b) {
+    if (b.Empty()) return;
+    Extend(b.min);
+    Extend(b.max);
+  }
+  Vec3d Center() const { return (min + max) * 0.5; }
+  Vec3d Size() const { return max - min; }
+  double MaxEdge() const {
+    const Vec3d s = Size();
+    return std::max({s.x, s.y, s.z});
+  }
+  bool Contains(const Vec3d& p, double tolerance = 0) const {
+    for (int i = 0; i < 3; ++i) {
+      if (p[i] < min[i] - tolerance || p[i] > max[i] + tolerance) return false;
+    }
+    return true;
+  }
+  bool Contains(const Box3d& b, double tolerance = 0) const {
+    return Contains(b.min, tolerance) && Contains(b.max, tolerance);
+  }
+};
+
+}  // namespace vrg

@@ -1,0 +1,25 @@
+# vrg_sim: garments (procedural generator, import, glTF I/O) and, later, the cloth simulator.
+# CGAL stays private to pattern_mesher.cc; tinygltf and tinyobjloader to the I/O files.
+add_library(vrg_sim
+  canonical_box.cc
+  garment_asset.cc
+  garment_generator.cc
+  garment_gltf.cc
+  garment_import.cc
+  garment_outline.cc
+  garment_params.cc
+  garment_summary.cc
+  garment_types.cc
+  mesh_topology.cc
+  pattern_mesher.cc
+)
+target_link_libraries(vrg_sim
+  PUBLIC vrg_core nlohmann_json::nlohmann_json
+  PRIVATE CGAL::CGAL TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader)
+
+if(VRG_BUILD_TESTS)
+  vrg_add_test(sim_test
+    SOURCES garment_generator_test.cc garment_gltf_test.cc garment_import_test.cc
+            garment_params_test.cc mesh_topology_test.cc
+    LIBS vrg_sim)
+endif()
