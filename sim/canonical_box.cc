@@ -6,18 +6,18 @@
 namespace vrg {
 
 Box3d CanonicalBox(Category category) {
-  // ParamRangeBox rounded outwards to whole centimetres (the margin keeps float rounding of
-  // vertices inside). x is symmetric because every pattern is.
+  // ParamRangeBox rounded outwards to whole centimetres, with at least 4 mm of margin so float
+  // rounding keeps every vertex inside. x is symmetric because every pattern is.
   const double y = kMaxLayerGapM / 2;
   switch (category) {
     case Category::kTshirt:
-      return {{-0.98, -y, -0.01}, {0.98, y, 0.79}};
+      return {{-0.95, -y, -0.01}, {0.95, y, 0.79}};
     case Category::kTrousers:
-      return {{-0.42, -y, -0.01}, {0.42, y, 1.09}};
+      return {{-0.36, -y, -0.02}, {0.36, y, 1.09}};
     case Category::kTop:
-      return {{-0.32, -y, -0.01}, {0.32, y, 0.71}};
+      return {{-0.31, -y, -0.01}, {0.31, y, 0.71}};
     case Category::kSkirt:
-      return {{-0.52, -y, -0.01}, {0.52, y, 0.80}};
+      return {{-0.51, -y, -0.01}, {0.51, y, 0.80}};
   }
   return {};
 }

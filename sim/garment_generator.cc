@@ -34,7 +34,7 @@ Status GarmentOptions::Check() const {
                                       FormatNumber(layer_gap_m)));
   VRG_RETURN_IF_ERROR(CheckOptionRange("GarmentOptions.gap_ramp_m", gap_ramp_m, 0.005, 0.2));
   VRG_RETURN_IF_ERROR(
-      CheckOptionRange("GarmentOptions.lloyd_iterations", lloyd_iterations, 0, 100));
+      CheckOptionRange("GarmentOptions.smoothing_iterations", smoothing_iterations, 0, 100));
   return Status::Ok();
 }
 
@@ -55,7 +55,7 @@ StatusOr<GarmentAsset> MakeProceduralGarment(const GarmentOptions& options) {
     Outline outline = BuildOutline(options.category, params, 0.75 * h);
     PatternMesherOptions mo;
     mo.max_edge_m = h;
-    mo.lloyd_iterations = options.lloyd_iterations;
+    mo.smoothing_iterations = options.smoothing_iterations;
     VRG_ASSIGN_OR_RETURN(PatternMesh mesh, MeshPattern(outline, mo));
     const int64_t count = WeldedVertexCount(mesh);
     const int64_t error = std::llabs(count - options.target_vertices);

@@ -27,8 +27,8 @@ struct GarmentOptions {
   double layer_gap_m = 0.012;
   // Distance from a seam over which the gap opens up to layer_gap_m (m); [0.005, 0.2].
   double gap_ramp_m = 0.04;
-  // Lloyd smoothing iterations of the pattern mesh; [0, 100].
-  int lloyd_iterations = 10;
+  // Smoothing passes over the pattern mesh (see pattern_mesher.h); [0, 100].
+  int smoothing_iterations = 10;
   // Shape parameters to set instead of drawing them (name -> value, see ParamSpecs).
   GarmentParams overrides;
 

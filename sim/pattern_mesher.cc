@@ -6,8 +6,9 @@
 #include <CGAL/Delaunay_mesh_vertex_base_2.h>
 #include <CGAL/Delaunay_mesher_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/lloyd_optimize_mesh_2.h>
+#include <CGAL/Random.h>
 
+#include <cmath>
 #include <map>
 
 namespace vrg {
@@ -41,12 +42,65 @@ OnOutline Classify(const Outline& outline, const Vec2d& p, double tolerance) {
   return r;
 }
 
+double MinAngle(const Vec2d& a, const Vec2d& b, const Vec2d& c) {
+  // Smallest angle of a counter-clockwise triangle; -1 if it is inverted or degenerate.
+  if (Cross(b - a, c - a) <= 0) return -1;
+  const Vec2d p[3] = {a, b, c};
+  double best = M_PI;
+  for (int i = 0; i < 3; ++i) {
+    const Vec2d u = p[(i + 1) % 3] - p[i], v = p[(i + 2) % 3] - p[i];
+    best = std::min(best, std::atan2(std::abs(Cross(u, v)), Dot(u, v)));
+  }
+  return best;
+}
+
+// Guarded centroidal smoothing: each interior vertex, in index order, moves to the area-weighted
+// centroid of its incident triangles if that does not lower the smallest angle among them. The
+// topology is fixed, so the guarantees of the refinement (angles, seam edges) are kept. (CGAL's
+// Lloyd optimiser was measured to give different meshes for the same input within one process.)
+void SmoothPattern(int iterations, PatternMesh* mesh) {
+  const size_t n = mesh->vertices.size();
+  std::vector<std::vector<int32_t>> incident(n);
+  for (size_t f = 0; f < mesh->faces.size(); ++f) {
+    for (int32_t v : mesh->faces[f]) incident[v].push_back(static_cast<int32_t>(f));
+  }
+  std::vector<Vec2d>& x = mesh->vertices;
+  auto worst = [&](int32_t v) {
+    double m = M_PI;
+    for (int32_t f : incident[v]) {
+      const auto& t = mesh->faces[f];
+      m = std::min(m, MinAngle(x[t[0]], x[t[1]], x[t[2]]));
+    }
+    return m;
+  };
+  for (int it = 0; it < iterations; ++it) {
+    for (size_t v = 0; v < n; ++v) {
+      if (mesh->outline_edge[v] >= 0 || incident[v].empty()) continue;
+      Vec2d centroid(0, 0);
+      double area = 0;
+      for (int32_t f : incident[v]) {
+        const auto& t = mesh->faces[f];
+        const double a = 0.5 * Cross(x[t[1]] - x[t[0]], x[t[2]] - x[t[0]]);
+        centroid = centroid + (x[t[0]] + x[t[1]] + x[t[2]]) * (a / 3);
+        area += a;
+      }
+      if (!(area > 0)) continue;
+      const Vec2d old = x[v];
+      const double before = worst(static_cast<int32_t>(v));
+      x[v] = centroid / area;
+      if (worst(static_cast<int32_t>(v)) < before) x[v] = old;
+    }
+  }
+}
+
 }  // namespace
 
 StatusOr<PatternMesh> MeshPattern(const Outline& outline, const PatternMesherOptions& options) {
   if (outline.size() < 3) return Status::InvalidArgument("outline has fewer than 3 points");
   if (!(options.max_edge_m > 0)) return Status::InvalidArgument("max_edge_m must be > 0");
   const double tolerance = 1e-9;
+  // Defensive: CGAL components may draw from the process-wide CGAL::get_default_random().
+  CGAL::get_default_random() = CGAL::Random(0);
 
   Cdt cdt;
   std::vector<Cdt::Vertex_handle> handles;
@@ -70,10 +124,6 @@ StatusOr<PatternMesh> MeshPattern(const Outline& outline, const PatternMesherOpt
   constexpr int kMaxRounds = 8;
   for (int round = 0;; ++round) {
     CGAL::refine_Delaunay_mesh_2(cdt, criteria);
-    if (options.lloyd_iterations > 0) {
-      CGAL::lloyd_optimize_mesh_2(cdt,
-                                  CGAL::parameters::max_iteration_number = options.lloyd_iterations);
-    }
     boundary.clear();
     // Interior edges (both faces inside) whose two end points are welded seam vertices.
     std::vector<Point> splits;
@@ -117,6 +167,7 @@ StatusOr<PatternMesh> MeshPattern(const Outline& outline, const PatternMesherOpt
     if (!f->is_in_domain()) continue;
     mesh.faces.push_back({index.at(f->vertex(0)), index.at(f->vertex(1)), index.at(f->vertex(2))});
   }
+  SmoothPattern(options.smoothing_iterations, &mesh);
   return mesh;
 }
 

@@ -1,5 +1,5 @@
-// Quality triangulation of a garment outline (CGAL's constrained Delaunay refinement + Lloyd
-// smoothing). CGAL is used only in pattern_mesher.cc.
+// Quality triangulation of a garment outline: CGAL's constrained Delaunay refinement, then guarded
+// centroidal smoothing. CGAL is used only in pattern_mesher.cc.
 #pragma once
 
 #include <array>
@@ -15,7 +15,7 @@ struct PatternMesherOptions {
   double max_edge_m = 0.03;  // CGAL size bound: no triangle edge longer than this (m)
   // CGAL shape bound B = sin^2(smallest angle); 0.125 guarantees ~20.7 deg where the input allows.
   double shape_bound = 0.125;
-  int lloyd_iterations = 10;  // 0 = none
+  int smoothing_iterations = 10;  // guarded centroidal smoothing passes; 0 = none
 };
 
 struct PatternMesh {

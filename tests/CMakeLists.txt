@@ -1,1 +1,14 @@
+# Cross-stage tests: the CLI as users run it, and interop checks against independent readers.
+add_executable(cli_test cli_test.cc)
+target_link_libraries(cli_test PRIVATE vrg_core nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(cli_test PRIVATE VRG_BINARY="$<TARGET_FILE:vrgarment>")
+add_dependencies(cli_test vrgarment)
+gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60)
 
+# The garment .glb read by an independent reader: Debian's Python (numpy + jsonschema, checking
+# schemas/garment.schema.json) and Assimp's importer.
+add_test(NAME interop.garment_glb
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/interop/check_garment_glb.py
+          --vrgarment $<TARGET_FILE:vrgarment>
+          --schema ${PROJECT_SOURCE_DIR}/schemas/garment.schema.json
+          --work ${CMAKE_CURRENT_BINARY_DIR}/interop_garment)

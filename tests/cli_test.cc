@@ -1,0 +1,169 @@
+// The `vrgarment` binary as a user runs it: exit codes, stderr messages, --help, --version,
+// --json, and byte-identical outputs.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/file_util.h"
+
+namespace vrg {
+namespace {
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string Dir() {
+  static const std::string dir = [] {
+    const std::string d = ::testing::TempDir() + "/vrg_cli_test_" + std::to_string(getpid());
+    std::system(("mkdir -p '" + d + "'").c_str());
+    return d;
+  }();
+  return dir;
+}
+
+CliRun Vrg(const std::string& args) {
+  const std::string out = Dir() + "/stdout", err = Dir() + "/stderr";
+  const std::string cmd =
+      std::string("'") + VRG_BINARY + "' " + args + " > '" + out + "' 2> '" + err + "'";
+  const int status = std::system(cmd.c_str());
+  CliRun r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = ReadFileToString(out).value();
+  r.err = ReadFileToString(err).value();
+  return r;
+}
+
+TEST(CliTest, VersionNamesGitAndLibraries) {
+  const CliRun r = Vrg("--version");
+  EXPECT_EQ(r.code, 0);
+  for (const char* s : {"vrgarment ", "git ", "Bullet 3.", "Embree 3.", "OpenEXR 3.", "GCC"}) {
+    EXPECT_NE(r.out.find(s), std::string::npos) << s << " in " << r.out;
+  }
+}
+
+TEST(CliTest, HelpOnEveryLevel) {
+  for (const char* args :
+       {"--help", "garment --help", "garment make --help", "garment import --help",
+        "garment info --help", "garment params --help"}) {
+    const CliRun r = Vrg(args);
+    EXPECT_EQ(r.code, 0) << args;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << args << ": " << r.out;
+  }
+  EXPECT_NE(Vrg("--help").out.find("garment"), std::string::npos);
+  EXPECT_NE(Vrg("garment make --help").out.find("--category"), std::string::npos);
+}
+
+TEST(CliTest, UsageErrorsExitTwoWithMessage) {
+  CliRun r = Vrg("");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(r.err.empty());
+  r = Vrg("garment make --category Tshirt");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+  r = Vrg("garment make --category Shirt --out x.glb");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("Shirt"), std::string::npos) << r.err;
+  r = Vrg("frobnicate");
+  EXPECT_EQ(r.code, 2);
+}
+
+TEST(CliTest, MakeWritesGarmentAndInfoReportsIt) {
+  const std::string path = Dir() + "/skirt.glb";
+  CliRun r = Vrg("garment make --category Skirt --seed 5 --out '" + path + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto made = nlohmann::json::parse(r.out);
+  r = Vrg("garment info '" + path + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto info = nlohmann::json::parse(r.out);
+  for (const char* key : {"category", "vertex_count", "triangle_count", "boundary_loops",
+                          "min_angle_deg", "nocs_min", "nocs_max", "canonical_box", "panels",
+                          "regions", "seed"}) {
+    EXPECT_TRUE(info.contains(key)) << key;
+  }
+  EXPECT_EQ(info["category"], "Skirt");
+  EXPECT_EQ(info["seed"], 5);
+  EXPECT_EQ(info["boundary_loops"], 2);
+  EXPECT_GE(info["min_angle_deg"].template get<double>(), 20.0);
+  EXPECT_EQ(info["vertex_count"], made["vertex_count"]);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GE(info["nocs_min"][k].template get<double>(), 0.0);
+    EXPECT_LE(info["nocs_max"][k].template get<double>(), 1.0);
+  }
+  // Text mode names the essentials too.
+  r = Vrg("garment info '" + path + "'");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("boundary loops  2 (expected 2)"), std::string::npos) << r.out;
+}
+
+TEST(CliTest, SameSeedSameBytes) {
+  const std::string a = Dir() + "/a.glb", b = Dir() + "/b.glb", c = Dir() + "/c.glb";
+  ASSERT_EQ(Vrg("garment make -c Top -s 9 -o '" + a + "'").code, 0);
+  ASSERT_EQ(Vrg("garment make -c Top -s 9 -o '" + b + "'").code, 0);
+  ASSERT_EQ(Vrg("garment make -c Top -s 10 -o '" + c + "'").code, 0);
+  EXPECT_EQ(ReadFileToString(a).value(), ReadFileToString(b).value());
+  EXPECT_NE(ReadFileToString(a).value(), ReadFileToString(c).value());
+}
+
+TEST(CliTest, SetOverridesAndRejectsBadParameters) {
+  const std::string path = Dir() + "/tee.glb";
+  CliRun r = Vrg("garment make -c Tshirt --set sleeve_length=0.2 --set half_width=0.25 -o '" + path +
+              "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["params"]["sleeve_length"], 0.2);
+  EXPECT_EQ(j["params"]["long_sleeve"], 0.0);
+  r = Vrg("garment make -c Tshirt --set wingspan=2 -o '" + path + "'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("vrgarment: error: unknown Tshirt parameter 'wingspan'"),
+            std::string::npos)
+      << r.err;
+  r = Vrg("garment make -c Tshirt --set half_width=0.9 -o '" + path + "'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("must be in [0.22, 0.3], got 0.9"), std::string::npos) << r.err;
+}
+
+TEST(CliTest, InfoAndImportErrorsNameTheFile) {
+  CliRun r = Vrg("garment info '" + Dir() + "/absent.glb'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("absent.glb: no such file"), std::string::npos) << r.err;
+
+  const std::string obj = Dir() + "/fin.obj";
+  std::ofstream(obj) << "v 0 0 0\nv 0.2 0 0\nv 0.1 0 0.2\nv 0.1 0 -0.2\nv 0.1 0.2 0.1\n"
+                        "f 1 2 3\nf 2 1 4\nf 1 2 5\n";
+  r = Vrg("garment import '" + obj + "' --category Tshirt --out '" + Dir() + "/fin.glb'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("fin.obj: non-manifold mesh"), std::string::npos) << r.err;
+
+  // A plain glTF is importable but is not a garment file for `info`.
+  const std::string quad = Dir() + "/quad.obj";
+  std::ofstream(quad) << "v 0 0 0\nv 0.3 0 0\nv 0.3 0 0.3\nv 0 0 0.3\nf 1 2 3 4\n";
+  const std::string quad_glb = Dir() + "/quad.glb";
+  r = Vrg("garment import '" + quad + "' -c Skirt --canonical-box -1,-1,-1,1,1,1 -o '" +
+          quad_glb + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["triangle_count"], 2);
+  EXPECT_EQ(j["source"], "imported");
+  EXPECT_EQ(j["canonical_box"]["max"][0], 1.0);
+  EXPECT_EQ(Vrg("garment info '" + quad_glb + "'").code, 0);
+}
+
+TEST(CliTest, ParamsListsEveryCategory) {
+  const CliRun r = Vrg("garment params --json");
+  ASSERT_EQ(r.code, 0);
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* c : {"Tshirt", "Trousers", "Top", "Skirt"}) {
+    ASSERT_TRUE(j.contains(c)) << c;
+    EXPECT_FALSE(j[c]["params"].empty());
+  }
+  EXPECT_NE(Vrg("garment params -c Skirt").out.find("flare"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace vrg
