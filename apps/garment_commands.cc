@@ -6,6 +6,7 @@
 
 #include "apps/commands.h"
 #include "sim/canonical_box.h"
+#include "sim/garment_batch.h"
 #include "sim/garment_generator.h"
 #include "sim/garment_gltf.h"
 #include "sim/garment_import.h"
@@ -97,6 +98,61 @@ int RunGarmentInfo(const std::string& file, bool json) {
   return 0;
 }
 
+struct BatchArgs {
+  std::vector<std::string> categories;
+  std::string seeds = "0:10";
+  int vertices = GarmentOptions().target_vertices;
+  std::string out_dir;
+  bool json = false;
+};
+
+// "A:B" -> [A, B); "N" -> [N, N + 1).
+Status ParseSeedRange(const std::string& text, uint64_t* begin, uint64_t* end) {
+  const size_t colon = text.find(':');
+  try {
+    size_t used = 0;
+    if (colon == std::string::npos) {
+      *begin = std::stoull(text, &used);
+      if (used != text.size()) throw std::invalid_argument(text);
+      *end = *begin + 1;
+    } else {
+      const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
+      *begin = std::stoull(a, &used);
+      if (used != a.size()) throw std::invalid_argument(text);
+      *end = std::stoull(b, &used);
+      if (used != b.size()) throw std::invalid_argument(text);
+    }
+  } catch (const std::exception&) {
+    return Status::InvalidArgument("--seeds '" + text +
+                                   "': expected FIRST:END (END excluded) or SEED");
+  }
+  if (*end <= *begin) return Status::InvalidArgument("--seeds '" + text + "': empty range");
+  return Status::Ok();
+}
+
+int RunGarmentBatchCommand(const BatchArgs& a) {
+  GarmentBatchOptions options;
+  for (const std::string& c : a.categories) options.categories.push_back(*ParseCategory(c));
+  if (options.categories.empty()) options.categories = AllCategories();
+  const Status seeds = ParseSeedRange(a.seeds, &options.seed_begin, &options.seed_end);
+  if (!seeds.ok()) return ReportError(seeds.message());
+  options.garment.target_vertices = a.vertices;
+  options.out_dir = a.out_dir;
+  StatusOr<GarmentBatchResult> r = RunGarmentBatch(options);
+  if (!r.ok()) return ReportError(r.status().message());
+  if (a.json) {
+    std::cout << nlohmann::json{{"made", r->made},
+                                {"skipped", r->skipped},
+                                {"manifest", r->manifest_path}}
+                     .dump(2)
+              << "\n";
+  } else {
+    std::cout << "made " << r->made << ", kept " << r->skipped << " from an earlier run; manifest "
+              << r->manifest_path << "\n";
+  }
+  return 0;
+}
+
 int RunGarmentParams(const std::string& category, bool json) {
   std::vector<Category> categories = AllCategories();
   if (!category.empty()) categories = {*ParseCategory(category)};
@@ -106,8 +162,8 @@ int RunGarmentParams(const std::string& category, bool json) {
     const Box3d box = CanonicalBox(c);
     nlohmann::json params = nlohmann::json::array();
     text << CategoryName(c) << "  (canonical box [" << box.min.x << " " << box.min.y << " "
-         << box.min.z << "] .. [" << box.max.x << " " << box.max.y << " " << box.max.z
-         << "] m, " << ExpectedBoundaryLoops(c) << " openings)\n";
+         << box.min.z << "] .. [" << box.max.x << " " << box.max.y << " " << box.max.z << "] m, "
+         << ExpectedBoundaryLoops(c) << " openings)\n";
     for (const ParamSpec& p : ParamSpecs(c)) {
       params.push_back(
           {{"name", p.name}, {"min", p.min}, {"max", p.max}, {"unit", p.unit}, {"doc", p.doc}});
@@ -116,11 +172,11 @@ int RunGarmentParams(const std::string& category, bool json) {
                     p.max, p.unit.c_str(), p.doc.c_str());
       text << line;
     }
-    j[CategoryName(c)] = {{"params", params},
-                          {"canonical_box",
-                           {{"min", {box.min.x, box.min.y, box.min.z}},
-                            {"max", {box.max.x, box.max.y, box.max.z}}}},
-                          {"boundary_loops", ExpectedBoundaryLoops(c)}};
+    j[CategoryName(c)] = {
+        {"params", params},
+        {"canonical_box",
+         {{"min", {box.min.x, box.min.y, box.min.z}}, {"max", {box.max.x, box.max.y, box.max.z}}}},
+        {"boundary_loops", ExpectedBoundaryLoops(c)}};
   }
   std::cout << (json ? j.dump(2) + "\n" : text.str());
   return 0;
@@ -142,8 +198,7 @@ void AddGarmentCommands(CLI::App* app, int* exit_code) {
         ->required()
         ->check(CLI::IsMember(names));
     make->add_option("--seed,-s", a->seed, "Seed of the shape parameters (default 0)");
-    make->add_option("--vertices,-n", a->vertices,
-                     "Target vertex count, met within a few percent")
+    make->add_option("--vertices,-n", a->vertices, "Target vertex count, met within a few percent")
         ->capture_default_str()
         ->check(CLI::Range(300, 20000));
     make->add_option("--layer-gap", a->layer_gap, "Front/back gap mid-panel in metres")
@@ -182,6 +237,26 @@ void AddGarmentCommands(CLI::App* app, int* exit_code) {
     imp->callback([a, exit_code] { *exit_code = RunGarmentImport(*a); });
   }
   {
+    auto a = std::make_shared<BatchArgs>();
+    CLI::App* batch = garment->add_subcommand(
+        "batch", "Generate many garments (categories x seeds) into a directory, resumably");
+    batch
+        ->add_option("--category,-c", a->categories,
+                     "Category to make (repeatable; default: all four)")
+        ->check(CLI::IsMember(names));
+    batch->add_option("--seeds,-s", a->seeds, "Seed range FIRST:END (END excluded) or one SEED")
+        ->capture_default_str();
+    batch->add_option("--vertices,-n", a->vertices, "Target vertex count per garment")
+        ->capture_default_str()
+        ->check(CLI::Range(300, 20000));
+    batch->add_option("--out-dir,-o", a->out_dir, "Output directory")->required();
+    batch->add_flag("--json", a->json, "Print the result as JSON");
+    batch->footer(
+        "Writes <Category>_<seed 6 digits>.glb, batch.json (the options) and garments.json (the "
+        "manifest). Re-running with the same options resumes: finished garments are kept.");
+    batch->callback([a, exit_code] { *exit_code = RunGarmentBatchCommand(*a); });
+  }
+  {
     auto file = std::make_shared<std::string>();
     auto json = std::make_shared<bool>(false);
     CLI::App* info = garment->add_subcommand("info", "Summarise a garment .glb");
@@ -201,9 +276,8 @@ void AddGarmentCommands(CLI::App* app, int* exit_code) {
     params->add_option("--category,-c", *category, "Only this category")
         ->check(CLI::IsMember(names));
     params->add_flag("--json", *json, "Machine-readable output");
-    params->callback([category, json, exit_code] {
-      *exit_code = RunGarmentParams(*category, *json);
-    });
+    params->callback(
+        [category, json, exit_code] { *exit_code = RunGarmentParams(*category, *json); });
   }
 }
 

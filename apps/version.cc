@@ -1,8 +1,8 @@
+#include <CGAL/version.h>
 #include <LinearMath/btScalar.h>
 #include <OpenEXR/OpenEXRConfig.h>
 #include <embree3/rtcore_config.h>
 
-#include <CGAL/version.h>
 #include <string>
 
 #include "apps/commands.h"
@@ -18,10 +18,10 @@ std::string VersionString() {
 #else
   const std::string compiler = std::string("GCC ") + __VERSION__;
 #endif
-  s += "  built with " + compiler + ", C++" +
-       std::to_string(__cplusplus / 100 % 100) + "\n";
+  s += "  built with " + compiler + ", C++" + std::to_string(__cplusplus / 100 % 100) + "\n";
   s += "  Bullet " + std::to_string(bullet / 100) + "." + std::to_string(bullet % 100) +
-       ", Embree " RTC_VERSION_STRING ", OpenEXR " OPENEXR_VERSION_STRING ", CGAL " CGAL_VERSION_STR;
+       ", Embree " RTC_VERSION_STRING ", OpenEXR " OPENEXR_VERSION_STRING
+       ", CGAL " CGAL_VERSION_STR;
   return s;
 }
 

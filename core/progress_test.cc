@@ -7,7 +7,9 @@
 namespace vrg {
 namespace {
 
-int CountLines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+int CountLines(const std::string& s) {
+  return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
+}
 
 TEST(ProgressTest, LinesModeThrottlesAndFinishes) {
   FakeClock clock;

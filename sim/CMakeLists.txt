@@ -3,6 +3,7 @@
 add_library(vrg_sim
   canonical_box.cc
   garment_asset.cc
+  garment_batch.cc
   garment_generator.cc
   garment_gltf.cc
   garment_import.cc
@@ -19,7 +20,7 @@ target_link_libraries(vrg_sim
 
 if(VRG_BUILD_TESTS)
   vrg_add_test(sim_test
-    SOURCES garment_generator_test.cc garment_gltf_test.cc garment_import_test.cc
+    SOURCES garment_batch_test.cc garment_generator_test.cc garment_gltf_test.cc garment_import_test.cc
             garment_params_test.cc mesh_topology_test.cc
     LIBS vrg_sim)
 endif()

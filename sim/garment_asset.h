@@ -28,7 +28,7 @@ struct GarmentAsset {
   // Total front/back layer gap mid-panel (m); 0 for imported meshes.
   double layer_gap_m = 0;
 
-  std::vector<Vec3f> rest_positions;         // (N, 3) canonical frame, metres
+  std::vector<Vec3f> rest_positions;          // (N, 3) canonical frame, metres
   std::vector<std::array<int32_t, 3>> faces;  // (F, 3) counter-clockwise seen from outside
   std::vector<Vec3f> nocs;                    // (N, 3) in [0, 1]^3, see ComputeNocs
   std::vector<Panel> vertex_panel;            // (N,)

@@ -28,10 +28,9 @@ int64_t WeldedVertexCount(const PatternMesh& m) {
 Status GarmentOptions::Check() const {
   VRG_RETURN_IF_ERROR(
       CheckOptionRange("GarmentOptions.target_vertices", target_vertices, 300, 20000));
-  VRG_RETURN_IF_ERROR(CheckOption(layer_gap_m > 0 && layer_gap_m <= kMaxLayerGapM,
-                                  "GarmentOptions.layer_gap_m",
-                                  "must be in (0, " + FormatNumber(kMaxLayerGapM) + "], got " +
-                                      FormatNumber(layer_gap_m)));
+  VRG_RETURN_IF_ERROR(CheckOption(
+      layer_gap_m > 0 && layer_gap_m <= kMaxLayerGapM, "GarmentOptions.layer_gap_m",
+      "must be in (0, " + FormatNumber(kMaxLayerGapM) + "], got " + FormatNumber(layer_gap_m)));
   VRG_RETURN_IF_ERROR(CheckOptionRange("GarmentOptions.gap_ramp_m", gap_ramp_m, 0.005, 0.2));
   VRG_RETURN_IF_ERROR(
       CheckOptionRange("GarmentOptions.smoothing_iterations", smoothing_iterations, 0, 100));

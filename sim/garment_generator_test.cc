@@ -127,9 +127,11 @@ TEST_P(GeneratorByCategory, MeshLabelsAndNocsHoldForManySeeds) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllCategories, GeneratorByCategory,
-                         ::testing::Values(Category::kTshirt, Category::kTrousers,
-                                           Category::kTop, Category::kSkirt),
-                         [](const auto& test_info) { return std::string(CategoryName(test_info.param)); });
+                         ::testing::Values(Category::kTshirt, Category::kTrousers, Category::kTop,
+                                           Category::kSkirt),
+                         [](const auto& test_info) {
+                           return std::string(CategoryName(test_info.param));
+                         });
 
 TEST(GeneratorTest, CanonicalBoxesContainTheParameterRangesTightly) {
   for (Category c : AllCategories()) {

@@ -75,8 +75,7 @@ Value ExtrasValue(const GarmentAsset& g) {
   nocs["center"] = Vec3Value(g.canonical_box.Center());
   nocs["scale"] = Value(1.0 / g.canonical_box.MaxEdge());
   o["nocs"] = Value(nocs);
-  o["panel_names"] =
-      NamesValue(kNumPanels, [](int i) { return PanelName(static_cast<Panel>(i)); });
+  o["panel_names"] = NamesValue(kNumPanels, [](int i) { return PanelName(static_cast<Panel>(i)); });
   o["region_names"] =
       NamesValue(kNumRegions, [](int i) { return RegionName(static_cast<Region>(i)); });
   return Value(o);
@@ -102,8 +101,8 @@ struct Reader {
     const tinygltf::Accessor& a = model.accessors[index];
     const std::string af = "accessors[" + std::to_string(index) + "]";
     if (a.componentType != component_type) {
-      return Error(af + ".componentType", "expected " + std::to_string(component_type) +
-                                              ", got " + std::to_string(a.componentType));
+      return Error(af + ".componentType", "expected " + std::to_string(component_type) + ", got " +
+                                              std::to_string(a.componentType));
     }
     if (tinygltf::GetNumComponentsInType(a.type) != components) {
       return Error(af + ".type", "expected " + std::to_string(components) + " components");
@@ -139,8 +138,8 @@ struct Reader {
       case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
         return Read<uint32_t>(index, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, 1, field);
       case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-        VRG_ASSIGN_OR_RETURN(auto v,
-                             Read<uint16_t>(index, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, 1, field));
+        VRG_ASSIGN_OR_RETURN(
+            auto v, Read<uint16_t>(index, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, 1, field));
         return std::vector<uint32_t>(v.begin(), v.end());
       }
       case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: {
@@ -171,8 +170,8 @@ StatusOr<tinygltf::Model> LoadModel(const std::string& path) {
   }
   if (!ok) {
     while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
-    return Status::DataLoss(path + ": not a readable glTF file: " +
-                            (err.empty() ? std::string("unknown error") : err));
+    return Status::DataLoss(
+        path + ": not a readable glTF file: " + (err.empty() ? std::string("unknown error") : err));
   }
   return model;
 }
@@ -205,12 +204,14 @@ std::array<double, 16> NodeMatrix(const tinygltf::Node& n) {
     return m;
   }
   double qx = 0, qy = 0, qz = 0, qw = 1;
-  if (n.rotation.size() == 4) qx = n.rotation[0], qy = n.rotation[1], qz = n.rotation[2], qw = n.rotation[3];
+  if (n.rotation.size() == 4)
+    qx = n.rotation[0], qy = n.rotation[1], qz = n.rotation[2], qw = n.rotation[3];
   const double s[3] = {n.scale.size() == 3 ? n.scale[0] : 1, n.scale.size() == 3 ? n.scale[1] : 1,
                        n.scale.size() == 3 ? n.scale[2] : 1};
-  const double r[9] = {1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy + qz * qw), 2 * (qx * qz - qy * qw),
-                       2 * (qx * qy - qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz + qx * qw),
-                       2 * (qx * qz + qy * qw), 2 * (qy * qz - qx * qw), 1 - 2 * (qx * qx + qy * qy)};
+  const double r[9] = {
+      1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy + qz * qw),     2 * (qx * qz - qy * qw),
+      2 * (qx * qy - qz * qw),     1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz + qx * qw),
+      2 * (qx * qz + qy * qw),     2 * (qy * qz - qx * qw),     1 - 2 * (qx * qx + qy * qy)};
   for (int c = 0; c < 3; ++c) {
     for (int row = 0; row < 3; ++row) m[c * 4 + row] = r[c * 3 + row] * s[c];
   }
@@ -241,8 +242,8 @@ Status AppendMesh(const Reader& r, int mesh_index, const std::array<double, 16>&
     const std::string pf =
         "meshes[" + std::to_string(mesh_index) + "].primitives[" + std::to_string(p) + "]";
     if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) {
-      return r.Error(pf + ".mode", "only triangles (mode 4) are supported, got " +
-                                       std::to_string(prim.mode));
+      return r.Error(pf + ".mode",
+                     "only triangles (mode 4) are supported, got " + std::to_string(prim.mode));
     }
     auto pos_it = prim.attributes.find("POSITION");
     if (pos_it == prim.attributes.end()) return r.Error(pf + ".attributes", "no POSITION");
@@ -273,7 +274,8 @@ Status AppendMesh(const Reader& r, int mesh_index, const std::array<double, 16>&
                                               std::to_string(count) + " vertices");
         }
       }
-      soup->faces.push_back({base + static_cast<int32_t>(idx[i]), base + static_cast<int32_t>(idx[i + 1]),
+      soup->faces.push_back({base + static_cast<int32_t>(idx[i]),
+                             base + static_cast<int32_t>(idx[i + 1]),
                              base + static_cast<int32_t>(idx[i + 2])});
     }
   }
@@ -302,8 +304,8 @@ StatusOr<std::string> EncodeGarmentGlb(const GarmentAsset& g) {
   }
   tinygltf::Model m;
   m.asset.version = "2.0";
-  m.asset.generator = "VR-Garment garment writer (format " +
-                      std::to_string(kGarmentFormatVersion) + ")";
+  m.asset.generator =
+      "VR-Garment garment writer (format " + std::to_string(kGarmentFormatVersion) + ")";
   m.buffers.resize(1);
 
   std::vector<uint32_t> indices;
@@ -333,9 +335,9 @@ StatusOr<std::string> EncodeGarmentGlb(const GarmentAsset& g) {
                               TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_TYPE_VEC4, n);
   const int tw = AddAccessor(&m, AddBufferView(&m, twin, TINYGLTF_TARGET_ARRAY_BUFFER),
                              TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, n);
-  const int idx = AddAccessor(&m, AddBufferView(&m, indices, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
-                              TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR,
-                              indices.size());
+  const int idx =
+      AddAccessor(&m, AddBufferView(&m, indices, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
+                  TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, indices.size());
   m.buffers[0].data.resize((m.buffers[0].data.size() + 3) / 4 * 4, 0);
 
   tinygltf::Primitive prim;
@@ -424,8 +426,10 @@ StatusOr<GarmentAsset> ReadGarmentGlb(const std::string& path) {
   if (!x.Has("canonical_box") || !x.Get("canonical_box").IsObject()) {
     return r.Error(ef + ".canonical_box", "missing object");
   }
-  VRG_ASSIGN_OR_RETURN(const Vec3d lo, GetVec3(r, x.Get("canonical_box"), "min", ef + ".canonical_box"));
-  VRG_ASSIGN_OR_RETURN(const Vec3d hi, GetVec3(r, x.Get("canonical_box"), "max", ef + ".canonical_box"));
+  VRG_ASSIGN_OR_RETURN(const Vec3d lo,
+                       GetVec3(r, x.Get("canonical_box"), "min", ef + ".canonical_box"));
+  VRG_ASSIGN_OR_RETURN(const Vec3d hi,
+                       GetVec3(r, x.Get("canonical_box"), "max", ef + ".canonical_box"));
   g.canonical_box = Box3d(lo, hi);
   if (g.canonical_box.Empty() || !(g.canonical_box.MaxEdge() > 0)) {
     return r.Error(ef + ".canonical_box", "empty box");
@@ -441,36 +445,36 @@ StatusOr<GarmentAsset> ReadGarmentGlb(const std::string& path) {
   for (const char* name : {"POSITION", "_NOCS", "_LABELS", "_TWIN"}) {
     if (attribute(name) < 0) return r.Error(pf + ".attributes." + name, "missing");
   }
-  VRG_ASSIGN_OR_RETURN(const auto pos, r.Read<float>(attribute("POSITION"),
-                                                     TINYGLTF_COMPONENT_TYPE_FLOAT, 3,
-                                                     pf + ".attributes.POSITION"));
-  VRG_ASSIGN_OR_RETURN(const auto nocs, r.Read<float>(attribute("_NOCS"),
-                                                      TINYGLTF_COMPONENT_TYPE_FLOAT, 3,
-                                                      pf + ".attributes._NOCS"));
-  VRG_ASSIGN_OR_RETURN(const auto labels, r.Read<uint8_t>(attribute("_LABELS"),
-                                                          TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, 4,
-                                                          pf + ".attributes._LABELS"));
-  VRG_ASSIGN_OR_RETURN(const auto twin, r.Read<float>(attribute("_TWIN"),
-                                                      TINYGLTF_COMPONENT_TYPE_FLOAT, 1,
-                                                      pf + ".attributes._TWIN"));
+  VRG_ASSIGN_OR_RETURN(const auto pos,
+                       r.Read<float>(attribute("POSITION"), TINYGLTF_COMPONENT_TYPE_FLOAT, 3,
+                                     pf + ".attributes.POSITION"));
+  VRG_ASSIGN_OR_RETURN(const auto nocs,
+                       r.Read<float>(attribute("_NOCS"), TINYGLTF_COMPONENT_TYPE_FLOAT, 3,
+                                     pf + ".attributes._NOCS"));
+  VRG_ASSIGN_OR_RETURN(const auto labels,
+                       r.Read<uint8_t>(attribute("_LABELS"), TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                                       4, pf + ".attributes._LABELS"));
+  VRG_ASSIGN_OR_RETURN(const auto twin,
+                       r.Read<float>(attribute("_TWIN"), TINYGLTF_COMPONENT_TYPE_FLOAT, 1,
+                                     pf + ".attributes._TWIN"));
   const size_t n = pos.size() / 3;
   if (nocs.size() != 3 * n || labels.size() != 4 * n || twin.size() != n) {
-    return r.Error(pf + ".attributes", "attribute counts differ from POSITION's " +
-                                           std::to_string(n));
+    return r.Error(pf + ".attributes",
+                   "attribute counts differ from POSITION's " + std::to_string(n));
   }
   for (size_t i = 0; i < n; ++i) {
     g.rest_positions.push_back({pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]});
     g.nocs.push_back({nocs[3 * i], nocs[3 * i + 1], nocs[3 * i + 2]});
     if (labels[4 * i] >= kNumPanels || labels[4 * i + 1] >= kNumRegions) {
-      return r.Error(pf + ".attributes._LABELS", "vertex " + std::to_string(i) +
-                                                     ": panel or region id out of range");
+      return r.Error(pf + ".attributes._LABELS",
+                     "vertex " + std::to_string(i) + ": panel or region id out of range");
     }
     g.vertex_panel.push_back(static_cast<Panel>(labels[4 * i]));
     g.vertex_region.push_back(static_cast<Region>(labels[4 * i + 1]));
     const float t = twin[i];
     if (!(t == -1.0f || (t >= 0 && t < static_cast<float>(n) && t == std::floor(t)))) {
-      return r.Error(pf + ".attributes._TWIN", "vertex " + std::to_string(i) +
-                                                   ": not a vertex index or -1");
+      return r.Error(pf + ".attributes._TWIN",
+                     "vertex " + std::to_string(i) + ": not a vertex index or -1");
     }
     g.twin.push_back(static_cast<int32_t>(t));
   }

@@ -106,8 +106,7 @@ TEST(GarmentGltfTest, BadFilesGiveErrorsNamingFileAndField) {
   testing::WriteText(garbage, std::string("\x01\x02 this is not gltf \xff", 22));
   auto gb = ReadGarmentGlb(garbage);
   ASSERT_FALSE(gb.ok());
-  EXPECT_NE(gb.status().message().find("garbage.glb: not a readable glTF file"),
-            std::string::npos)
+  EXPECT_NE(gb.status().message().find("garbage.glb: not a readable glTF file"), std::string::npos)
       << gb.status().message();
 
   const std::string category = dir + "/category.glb";

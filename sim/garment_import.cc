@@ -143,18 +143,16 @@ StatusOr<GarmentAsset> ImportGarmentMesh(const std::string& path, const ImportOp
     for (int32_t& i : f) i = compact[i];
   }
   if (static_cast<int64_t>(positions.size()) > options.max_vertices) {
-    return Status::InvalidArgument(path + ": " + std::to_string(positions.size()) +
-                                   " vertices, more than the limit of " +
-                                   std::to_string(options.max_vertices) +
-                                   " (remesh it, or raise --max-vertices)");
+    return Status::InvalidArgument(
+        path + ": " + std::to_string(positions.size()) + " vertices, more than the limit of " +
+        std::to_string(options.max_vertices) + " (remesh it, or raise --max-vertices)");
   }
 
   const MeshReport report = AnalyzeMesh(positions, soup.faces);
   if (report.repeated_index_faces) {
-    return Status::InvalidArgument(path + ": degenerate triangle: face " +
-                                   std::to_string(report.first_repeated_index_face) +
-                                   " uses one vertex twice (" +
-                                   std::to_string(report.repeated_index_faces) + " such faces)");
+    return Status::InvalidArgument(
+        path + ": degenerate triangle: face " + std::to_string(report.first_repeated_index_face) +
+        " uses one vertex twice (" + std::to_string(report.repeated_index_faces) + " such faces)");
   }
   if (report.min_angle_deg < options.min_angle_deg) {
     return Status::InvalidArgument(path + ": degenerate triangle: face " +
@@ -163,10 +161,12 @@ StatusOr<GarmentAsset> ImportGarmentMesh(const std::string& path, const ImportOp
                                    FormatNumber(options.min_angle_deg) + ")");
   }
   if (report.nonmanifold_edges) {
-    return Status::InvalidArgument(
-        path + ": non-manifold mesh: edge (" + std::to_string(report.first_nonmanifold_edge[0]) +
-        ", " + std::to_string(report.first_nonmanifold_edge[1]) + ") is shared by more than two "
-        "faces (" + std::to_string(report.nonmanifold_edges) + " such edges)");
+    return Status::InvalidArgument(path + ": non-manifold mesh: edge (" +
+                                   std::to_string(report.first_nonmanifold_edge[0]) + ", " +
+                                   std::to_string(report.first_nonmanifold_edge[1]) +
+                                   ") is shared by more than two "
+                                   "faces (" +
+                                   std::to_string(report.nonmanifold_edges) + " such edges)");
   }
   if (report.nonmanifold_vertices) {
     return Status::InvalidArgument(path + ": non-manifold mesh: vertex " +
@@ -175,11 +175,10 @@ StatusOr<GarmentAsset> ImportGarmentMesh(const std::string& path, const ImportOp
                                    std::to_string(report.nonmanifold_vertices) + " such vertices)");
   }
   if (report.inconsistent_edges) {
-    return Status::InvalidArgument(
-        path + ": inconsistently oriented faces at edge (" +
-        std::to_string(report.first_inconsistent_edge[0]) + ", " +
-        std::to_string(report.first_inconsistent_edge[1]) + ") (" +
-        std::to_string(report.inconsistent_edges) + " such edges)");
+    return Status::InvalidArgument(path + ": inconsistently oriented faces at edge (" +
+                                   std::to_string(report.first_inconsistent_edge[0]) + ", " +
+                                   std::to_string(report.first_inconsistent_edge[1]) + ") (" +
+                                   std::to_string(report.inconsistent_edges) + " such edges)");
   }
 
   if (options.up == UpAxis::kY) {

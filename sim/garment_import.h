@@ -22,8 +22,8 @@ struct ImportOptions {
   // Up axis of the file: kZ = already in the canonical frame; kY = y-up with the garment facing +z
   // (CLOTH3D/SMPL, glTF convention), converted by (x, y, z) -> (x, -z, y).
   UpAxis up = UpAxis::kZ;
-  int max_vertices = 20000;     // more is an error (the simulator's budget); [3, 1000000]
-  double min_angle_deg = 1.0;   // a triangle with a smaller angle is degenerate; [0, 30]
+  int max_vertices = 20000;    // more is an error (the simulator's budget); [3, 1000000]
+  double min_angle_deg = 1.0;  // a triangle with a smaller angle is degenerate; [0, 30]
   // Merge vertices with bit-identical positions (glTF exporters split vertices at UV seams).
   bool weld_duplicates = true;
 

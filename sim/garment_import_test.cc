@@ -75,9 +75,8 @@ TEST(GarmentImportTest, ObjImportMatchesAndConvertsYUp) {
   testing::WriteText(dir + "/y.obj", ObjText(g.rest_positions, g.faces, /*y_up=*/true));
   ImportOptions y_up = Options(Category::kTshirt);
   y_up.up = UpAxis::kY;
-  for (const auto& [file, options] :
-       {std::make_pair(dir + "/z.obj", Options(Category::kTshirt)),
-        std::make_pair(dir + "/y.obj", y_up)}) {
+  for (const auto& [file, options] : {std::make_pair(dir + "/z.obj", Options(Category::kTshirt)),
+                                      std::make_pair(dir + "/y.obj", y_up)}) {
     SCOPED_TRACE(file);
     auto imported = ImportGarmentMesh(file, options);
     ASSERT_TRUE(imported.ok()) << imported.status().ToString();

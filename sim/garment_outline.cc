@@ -35,10 +35,12 @@ class OutlineBuilder {
   // Arc of the ellipse centred at `c` with semi-axes (rx, rz), angles a0 -> a1 (radians).
   void Arc(const Vec2d& c, double rx, double rz, double a0, double a1, const std::string& name,
            EdgeKind kind) {
-    Curve([&](double t) {
-      const double a = a0 + (a1 - a0) * t;
-      return Vec2d(c.x + rx * std::cos(a), c.y + rz * std::sin(a));
-    }, name, kind);
+    Curve(
+        [&](double t) {
+          const double a = a0 + (a1 - a0) * t;
+          return Vec2d(c.x + rx * std::cos(a), c.y + rz * std::sin(a));
+        },
+        name, kind);
   }
 
   // Removes the duplicated start point the last piece ended on.

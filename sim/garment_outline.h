@@ -21,8 +21,8 @@ struct OutlineSegment {
 };
 
 struct Outline {
-  std::vector<Vec2d> points;       // closed polygon, counter-clockwise, no repeated last point
-  std::vector<int> edge_segment;   // edge i runs points[i] -> points[(i + 1) % n]
+  std::vector<Vec2d> points;      // closed polygon, counter-clockwise, no repeated last point
+  std::vector<int> edge_segment;  // edge i runs points[i] -> points[(i + 1) % n]
   std::vector<OutlineSegment> segments;
 
   size_t size() const { return points.size(); }

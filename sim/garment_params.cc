@@ -18,8 +18,10 @@ const std::vector<ParamSpec> kTshirt = {
     {"neck_half_width", 0.075, 0.105, "m", "half the neck opening width"},
     {"neck_depth", 0.05, 0.10, "m", "depth of the neckline below the neck points"},
     {"armhole_depth", 0.18, 0.25, "m", "height of the sleeve where it joins the body"},
-    {"sleeve_length", 0.14, 0.64, "m", "sleeve length along its axis (short 0.14-0.26, long 0.50-0.64)"},
-    {"cuff_ratio", 0.45, 0.92, "ratio", "cuff height over armhole_depth (short 0.72-0.92, long 0.45-0.62)"},
+    {"sleeve_length", 0.14, 0.64, "m",
+     "sleeve length along its axis (short 0.14-0.26, long 0.50-0.64)"},
+    {"cuff_ratio", 0.45, 0.92, "ratio",
+     "cuff height over armhole_depth (short 0.72-0.92, long 0.45-0.62)"},
     {"sleeve_angle", 0, 15, "deg", "sleeve droop below horizontal in the T-pose"},
 };
 
@@ -87,9 +89,9 @@ StatusOr<GarmentParams> SampleParams(Category category, uint64_t seed,
                                      " parameter '" + name + "' (known: " + KnownNames(specs) +
                                      ")");
     }
-    VRG_RETURN_IF_ERROR(CheckOptionRange(
-        std::string(CategoryName(category)) + " parameter '" + name + "'", value, spec->min,
-        spec->max));
+    VRG_RETURN_IF_ERROR(
+        CheckOptionRange(std::string(CategoryName(category)) + " parameter '" + name + "'", value,
+                         spec->min, spec->max));
     if (spec->unit == "flag" && value != 0 && value != 1) {
       return Status::InvalidArgument("parameter '" + name + "': must be 0 or 1");
     }

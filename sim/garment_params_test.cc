@@ -69,8 +69,7 @@ TEST(GarmentParamsTest, BadOverridesNameTheParameter) {
   EXPECT_NE(unknown.status().message().find("flare"), std::string::npos) << "lists known names";
   auto range = SampleParams(Category::kSkirt, 0, {{"flare", 80}});
   ASSERT_FALSE(range.ok());
-  EXPECT_NE(range.status().message().find("'flare': must be in [4, 22], got 80"),
-            std::string::npos)
+  EXPECT_NE(range.status().message().find("'flare': must be in [4, 22], got 80"), std::string::npos)
       << range.status().message();
   auto flag = SampleParams(Category::kTshirt, 0, {{"long_sleeve", 0.5}});
   EXPECT_FALSE(flag.ok());

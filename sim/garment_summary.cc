@@ -75,18 +75,20 @@ std::string GarmentSummaryText(const GarmentSummary& s) {
   out += "  triangles       " + std::to_string(g.triangle_count()) + "\n";
   out += "  boundary loops  " + std::to_string(s.mesh.boundary_loops) + " (expected " +
          std::to_string(ExpectedBoundaryLoops(g.category)) + ")\n";
-  out += "  topology        " + std::string(s.mesh.EdgeManifold() ? "edge-manifold" : "NON-MANIFOLD") +
-         ", " + (s.mesh.ConsistentlyOriented() ? "consistently oriented" : "INCONSISTENT orientation") +
+  out += "  topology        " +
+         std::string(s.mesh.EdgeManifold() ? "edge-manifold" : "NON-MANIFOLD") + ", " +
+         (s.mesh.ConsistentlyOriented() ? "consistently oriented" : "INCONSISTENT orientation") +
          ", " + std::to_string(s.mesh.components) + " component(s)\n";
   out += Fmt("  angles          min %.2f deg, max %.2f deg; mean edge %.4f m\n",
              s.mesh.min_angle_deg, s.mesh.max_angle_deg, s.mesh.mean_edge);
   out += "  nocs            " + Fmt("[%.4f %.4f %.4f]", s.nocs_min.x, s.nocs_min.y, s.nocs_min.z) +
          " .. " + Fmt("[%.4f %.4f %.4f]", s.nocs_max.x, s.nocs_max.y, s.nocs_max.z) + "\n";
-  out += "  canonical box   " +
-         Fmt("[%.3f %.3f %.3f]", g.canonical_box.min.x, g.canonical_box.min.y, g.canonical_box.min.z) +
-         " .. " +
-         Fmt("[%.3f %.3f %.3f]", g.canonical_box.max.x, g.canonical_box.max.y, g.canonical_box.max.z) +
-         " m\n";
+  out +=
+      "  canonical box   " +
+      Fmt("[%.3f %.3f %.3f]", g.canonical_box.min.x, g.canonical_box.min.y, g.canonical_box.min.z) +
+      " .. " +
+      Fmt("[%.3f %.3f %.3f]", g.canonical_box.max.x, g.canonical_box.max.y, g.canonical_box.max.z) +
+      " m\n";
   std::string panels, regions;
   for (int i = 0; i < kNumPanels; ++i) {
     if (s.panel_counts[i]) {

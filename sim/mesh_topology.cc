@@ -150,10 +150,12 @@ MeshReport AnalyzeMesh(const std::vector<Vec3f>& positions,
       std::sort(spokes.begin(), spokes.end());
       UnionFind fan(vf.size());
       for (size_t k = 1; k < spokes.size(); ++k) {
-        if (spokes[k].first == spokes[k - 1].first) fan.Join(spokes[k].second, spokes[k - 1].second);
+        if (spokes[k].first == spokes[k - 1].first)
+          fan.Join(spokes[k].second, spokes[k - 1].second);
       }
       int fans = 0;
-      for (size_t k = 0; k < vf.size(); ++k) fans += fan.Find(static_cast<int32_t>(k)) == static_cast<int32_t>(k);
+      for (size_t k = 0; k < vf.size(); ++k)
+        fans += fan.Find(static_cast<int32_t>(k)) == static_cast<int32_t>(k);
       if (fans > 1) {
         if (r.first_nonmanifold_vertex < 0) r.first_nonmanifold_vertex = v;
         ++r.nonmanifold_vertices;
@@ -180,8 +182,8 @@ MeshReport AnalyzeMesh(const std::vector<Vec3f>& positions,
   }
 
   const int64_t referenced_count = nv - r.unreferenced_vertices;
-  r.euler_characteristic = referenced_count - r.edges + (r.faces - r.out_of_range_faces -
-                                                         r.repeated_index_faces);
+  r.euler_characteristic =
+      referenced_count - r.edges + (r.faces - r.out_of_range_faces - r.repeated_index_faces);
   return r;
 }
 

@@ -16,10 +16,10 @@ struct MeshReport {
   int64_t edges = 0;           // unique undirected edges
   int64_t boundary_edges = 0;  // edges with one face
   int boundary_loops = 0;
-  int components = 0;  // connected components of faces (through shared edges)
+  int components = 0;                // connected components of faces (through shared edges)
   int64_t euler_characteristic = 0;  // V - E + F (counting only referenced vertices)
 
-  int64_t out_of_range_faces = 0;   // faces with an index outside [0, vertices)
+  int64_t out_of_range_faces = 0;    // faces with an index outside [0, vertices)
   int64_t repeated_index_faces = 0;  // faces using one vertex twice
   int64_t unreferenced_vertices = 0;
   int64_t nonmanifold_edges = 0;     // edges with more than two faces
@@ -28,8 +28,8 @@ struct MeshReport {
 
   double min_angle_deg = 0;  // over all non-repeated faces
   double max_angle_deg = 0;
-  double min_area = 0;       // m^2
-  double mean_edge = 0;      // m
+  double min_area = 0;   // m^2
+  double mean_edge = 0;  // m
 
   // Examples for error messages (-1 when there is none).
   int64_t first_out_of_range_face = -1;

@@ -115,8 +115,8 @@ StatusOr<PatternMesh> MeshPattern(const Outline& outline, const PatternMesherOpt
   auto classify = [&](Cdt::Vertex_handle v) -> const OnOutline& {
     auto it = boundary.find(v);
     if (it == boundary.end()) {
-      it = boundary.emplace(v, Classify(outline, {v->point().x(), v->point().y()}, tolerance))
-               .first;
+      it =
+          boundary.emplace(v, Classify(outline, {v->point().x(), v->point().y()}, tolerance)).first;
     }
     return it->second;
   };
@@ -139,8 +139,10 @@ StatusOr<PatternMesh> MeshPattern(const Outline& outline, const PatternMesherOpt
     }
     if (splits.empty()) break;
     if (round + 1 == kMaxRounds) {
-      return Status::Internal("pattern mesher: could not remove interior edges between seam "
-                              "vertices after " + std::to_string(kMaxRounds) + " rounds");
+      return Status::Internal(
+          "pattern mesher: could not remove interior edges between seam "
+          "vertices after " +
+          std::to_string(kMaxRounds) + " rounds");
     }
     for (const Point& p : splits) cdt.insert(p);
   }

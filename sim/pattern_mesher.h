@@ -19,7 +19,7 @@ struct PatternMesherOptions {
 };
 
 struct PatternMesh {
-  std::vector<Vec2d> vertices;                 // (x, z) pattern coordinates
+  std::vector<Vec2d> vertices;                // (x, z) pattern coordinates
   std::vector<std::array<int32_t, 3>> faces;  // counter-clockwise in (x, z)
   // Per vertex: the outline edge it lies on, or -1 for interior vertices.
   std::vector<int32_t> outline_edge;

@@ -81,9 +81,9 @@ TEST(CliTest, MakeWritesGarmentAndInfoReportsIt) {
   r = Vrg("garment info '" + path + "' --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto info = nlohmann::json::parse(r.out);
-  for (const char* key : {"category", "vertex_count", "triangle_count", "boundary_loops",
-                          "min_angle_deg", "nocs_min", "nocs_max", "canonical_box", "panels",
-                          "regions", "seed"}) {
+  for (const char* key :
+       {"category", "vertex_count", "triangle_count", "boundary_loops", "min_angle_deg", "nocs_min",
+        "nocs_max", "canonical_box", "panels", "regions", "seed"}) {
     EXPECT_TRUE(info.contains(key)) << key;
   }
   EXPECT_EQ(info["category"], "Skirt");
@@ -112,16 +112,15 @@ TEST(CliTest, SameSeedSameBytes) {
 
 TEST(CliTest, SetOverridesAndRejectsBadParameters) {
   const std::string path = Dir() + "/tee.glb";
-  CliRun r = Vrg("garment make -c Tshirt --set sleeve_length=0.2 --set half_width=0.25 -o '" + path +
-              "' --json");
+  CliRun r = Vrg("garment make -c Tshirt --set sleeve_length=0.2 --set half_width=0.25 -o '" +
+                 path + "' --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["params"]["sleeve_length"], 0.2);
   EXPECT_EQ(j["params"]["long_sleeve"], 0.0);
   r = Vrg("garment make -c Tshirt --set wingspan=2 -o '" + path + "'");
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("vrgarment: error: unknown Tshirt parameter 'wingspan'"),
-            std::string::npos)
+  EXPECT_NE(r.err.find("vrgarment: error: unknown Tshirt parameter 'wingspan'"), std::string::npos)
       << r.err;
   r = Vrg("garment make -c Tshirt --set half_width=0.9 -o '" + path + "'");
   EXPECT_EQ(r.code, 1);
@@ -144,14 +143,30 @@ TEST(CliTest, InfoAndImportErrorsNameTheFile) {
   const std::string quad = Dir() + "/quad.obj";
   std::ofstream(quad) << "v 0 0 0\nv 0.3 0 0\nv 0.3 0 0.3\nv 0 0 0.3\nf 1 2 3 4\n";
   const std::string quad_glb = Dir() + "/quad.glb";
-  r = Vrg("garment import '" + quad + "' -c Skirt --canonical-box -1,-1,-1,1,1,1 -o '" +
-          quad_glb + "' --json");
+  r = Vrg("garment import '" + quad + "' -c Skirt --canonical-box -1,-1,-1,1,1,1 -o '" + quad_glb +
+          "' --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["triangle_count"], 2);
   EXPECT_EQ(j["source"], "imported");
   EXPECT_EQ(j["canonical_box"]["max"][0], 1.0);
   EXPECT_EQ(Vrg("garment info '" + quad_glb + "'").code, 0);
+}
+
+TEST(CliTest, BatchMakesAndResumes) {
+  const std::string dir = Dir() + "/batch";
+  CliRun r = Vrg("garment batch -c Skirt -c Top --seeds 0:2 -n 500 --out-dir '" + dir + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["made"], 4);
+  EXPECT_NE(r.err.find("4/4 garments"), std::string::npos) << "progress on stderr: " << r.err;
+  r = Vrg("garment batch -c Skirt -c Top --seeds 0:3 -n 500 --out-dir '" + dir + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["made"], 2);
+  EXPECT_EQ(j["skipped"], 4);
+  r = Vrg("garment batch --seeds 3:1 --out-dir '" + dir + "'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--seeds '3:1': empty range"), std::string::npos) << r.err;
 }
 
 TEST(CliTest, ParamsListsEveryCategory) {
