@@ -9,6 +9,7 @@ add_custom_target(vrg_build_info
 
 add_executable(vrgarment
   garment_commands.cc
+  sim_commands.cc
   version.cc
   vrgarment.cc
 )

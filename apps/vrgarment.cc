@@ -26,9 +26,11 @@ int main(int argc, char** argv) {
       "Run `vrgarment COMMAND --help` for the options of a command.\n"
       "Examples:\n"
       "  vrgarment garment make --category Tshirt --seed 7 --out shirt.glb\n"
-      "  vrgarment garment info shirt.glb --json");
+      "  vrgarment garment info shirt.glb --json\n"
+      "  vrgarment simulate --category Tshirt --scenario lift");
   int exit_code = 0;
   vrg::AddGarmentCommands(&app, &exit_code);
+  vrg::AddSimCommands(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

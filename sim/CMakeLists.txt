@@ -1,7 +1,10 @@
 # vrg_sim: garments (procedural generator, import, glTF I/O) and, later, the cloth simulator.
 # CGAL stays private to pattern_mesher.cc; tinygltf and tinyobjloader to the I/O files.
 add_library(vrg_sim
+  bullet_cloth.cc
   canonical_box.cc
+  cloth_sim.cc
+  cloth_sim_options.cc
   garment_asset.cc
   garment_batch.cc
   garment_generator.cc
@@ -11,12 +14,17 @@ add_library(vrg_sim
   garment_params.cc
   garment_summary.cc
   garment_types.cc
+  hand_model.cc
   mesh_topology.cc
   pattern_mesher.cc
+  scenarios.cc
+  self_collision.cc
 )
 target_link_libraries(vrg_sim
   PUBLIC vrg_core nlohmann_json::nlohmann_json
-  PRIVATE CGAL::CGAL TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader)
+  PRIVATE CGAL::CGAL TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader ${BULLET_LIBRARIES})
+# Bullet only in bullet_cloth.cc.
+set_source_files_properties(bullet_cloth.cc PROPERTIES COMPILE_OPTIONS "-isystem;${BULLET_INCLUDE_DIRS}")
 
 if(VRG_BUILD_TESTS)
   vrg_add_test(sim_test

@@ -1,0 +1,231 @@
+// `vrgarment simulate` and `vrgarment bench sim`.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.h"
+#include "core/time.h"
+#include "sim/scenarios.h"
+
+namespace vrg {
+namespace {
+
+struct SimulateArgs {
+  std::string category = "Tshirt";
+  uint64_t seed = 0;
+  std::string scenario = "drop";
+  double seconds = 0;  // 0: the scenario's default
+  int vertices = GarmentOptions().target_vertices;
+  bool no_self_collision = false;
+  int iterations = ClothSimOptions().position_iterations;
+  bool json = false;
+};
+
+double DefaultSeconds(Scenario s) {
+  switch (s) {
+    case Scenario::kDrop:
+      return 3;
+    case Scenario::kPile:
+      return 3;
+    case Scenario::kLift:
+      return 3.5;
+    case Scenario::kFling:
+      return 5;
+  }
+  return 3;
+}
+
+nlohmann::json EventsJson(const std::vector<SimEvent>& events) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const SimEvent& e : events) {
+    a.push_back({{"time_s", NsToSeconds(e.time_ns)},
+                 {"type", e.type == SimEventType::kGrasp ? "grasp" : "release"},
+                 {"hand", HandSideName(e.hand)},
+                 {"vertex", e.vertex},
+                 {"nodes", e.count}});
+  }
+  return a;
+}
+
+nlohmann::json ResultJson(const ScenarioOptions& o, const ScenarioResult& r) {
+  int64_t grasps = 0;
+  for (const SimEvent& e : r.events) grasps += e.type == SimEventType::kGrasp;
+  return {{"scenario", ScenarioName(o.scenario)},
+          {"category", CategoryName(o.garment.category)},
+          {"seed", o.garment.seed},
+          {"vertices", r.vertices},
+          {"seconds", o.seconds},
+          {"substeps", r.substeps},
+          {"substep_s", o.sim.substep_s},
+          {"self_collision", o.sim.self_collision},
+          {"settled_speed_mps", r.settled_speed_mps},
+          {"settled_speed_max_mps", r.settled_speed_max_mps},
+          {"max_speed_mps", r.stats.max_speed_mps},
+          {"mean_speed_mps", r.stats.mean_speed_mps},
+          {"below_table_nodes", r.stats.below_table_nodes},
+          {"min_height_above_table_m", r.stats.min_height_above_table_m},
+          {"max_height_above_table_m", r.stats.max_height_above_table_m},
+          {"self_overlap_pairs", r.stats.self_overlap_pairs},
+          {"max_strain", r.stats.max_strain},
+          {"mean_strain", r.stats.mean_strain},
+          {"nan_detected", r.stats.nan_detected},
+          {"grasp_events", grasps},
+          {"events", EventsJson(r.events)},
+          {"lifted_height_m", r.lifted_height_m},
+          {"grasped_ids", r.grasped_ids},
+          {"warnings",
+           {{"nan_nodes", r.warnings.nan_nodes},
+            {"speed_clamps", r.warnings.speed_clamps},
+            {"overstretch_substeps", r.warnings.overstretch_substeps},
+            {"self_collision_overflow", r.warnings.self_collision_overflow}}},
+          {"substep_ms_p50", r.timing.total_ms_p50},
+          {"substep_ms_p95", r.timing.total_ms_p95},
+          {"bullet_ms_p50", r.timing.bullet_ms_p50},
+          {"self_collision_ms_p50", r.timing.self_collision_ms_p50},
+          {"wall_s", r.wall_s},
+          {"realtime_factor", r.realtime_factor}};
+}
+
+int RunSimulate(const SimulateArgs& a) {
+  ScenarioOptions o;
+  o.scenario = *ParseScenario(a.scenario);
+  o.garment.category = *ParseCategory(a.category);
+  o.garment.seed = a.seed;
+  o.garment.target_vertices = a.vertices;
+  o.sim = DefaultClothSimOptions(o.garment.category);
+  o.sim.self_collision = !a.no_self_collision;
+  o.sim.position_iterations = a.iterations;
+  o.seconds = a.seconds > 0 ? a.seconds : DefaultSeconds(o.scenario);
+  StatusOr<ScenarioResult> r = RunScenario(o);
+  if (!r.ok()) return ReportError(r.status().message());
+  const nlohmann::json j = ResultJson(o, *r);
+  if (a.json) {
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%s %s seed %llu: %lld vertices, %.2f s simulated in %lld substeps (%.2f s wall, %.2fx "
+              "real time)\n",
+              a.scenario.c_str(), a.category.c_str(), static_cast<unsigned long long>(a.seed),
+              static_cast<long long>(r->vertices), o.seconds, static_cast<long long>(r->substeps),
+              r->wall_s, r->realtime_factor);
+  std::printf("  settled speed    p95 %.4f m/s, max %.4f m/s (displacement over the last 0.1 s)\n",
+              r->settled_speed_mps, r->settled_speed_max_mps);
+  std::printf("  height           %.4f .. %.4f m above the table, %lld nodes below it\n",
+              r->stats.min_height_above_table_m, r->stats.max_height_above_table_m,
+              static_cast<long long>(r->stats.below_table_nodes));
+  std::printf("  strain           max %.3f, mean %.4f\n", r->stats.max_strain, r->stats.mean_strain);
+  std::printf("  self-overlaps    %lld vertex pairs closer than %.1f mm\n",
+              static_cast<long long>(r->stats.self_overlap_pairs),
+              o.sim.self_collision_thickness_m * 1000);
+  for (const SimEvent& e : r->events) {
+    std::printf("  %-15s  t=%.3f s, %s hand, vertex %d (%d nodes)\n",
+                e.type == SimEventType::kGrasp ? "grasp" : "release", NsToSeconds(e.time_ns),
+                HandSideName(e.hand), e.vertex, e.count);
+  }
+  if (r->lifted_height_m > 0) std::printf("  lifted           %.3f m\n", r->lifted_height_m);
+  std::printf("  substep          p50 %.3f ms, p95 %.3f ms (Bullet %.3f ms, self-collision %.3f ms)\n",
+              r->timing.total_ms_p50, r->timing.total_ms_p95, r->timing.bullet_ms_p50,
+              r->timing.self_collision_ms_p50);
+  std::printf("  warnings         nan %lld, speed clamps %lld, overstretch %lld\n",
+              static_cast<long long>(r->warnings.nan_nodes),
+              static_cast<long long>(r->warnings.speed_clamps),
+              static_cast<long long>(r->warnings.overstretch_substeps));
+  return 0;
+}
+
+int RunBenchSim(bool json, int vertices) {
+  // The fixed workload: a fling-and-drop of a Tshirt, with and without self-collision.
+  ScenarioOptions o;
+  o.scenario = Scenario::kFling;
+  o.garment.category = Category::kTshirt;
+  o.garment.target_vertices = vertices;
+  o.sim = DefaultClothSimOptions(Category::kTshirt);
+  o.seconds = DefaultSeconds(Scenario::kFling);
+  StatusOr<ScenarioResult> with = RunScenario(o);
+  if (!with.ok()) return ReportError(with.status().message());
+  o.sim.self_collision = false;
+  StatusOr<ScenarioResult> without = RunScenario(o);
+  if (!without.ok()) return ReportError(without.status().message());
+  const double frame_budget_ms = 1000.0 / 90;
+  const nlohmann::json j = {
+      {"workload", "fling-and-drop, Tshirt seed 0, 5 s at 1/240 s"},
+      {"vertices", with->vertices},
+      {"substeps", with->substeps},
+      {"substep_ms_p50", with->timing.total_ms_p50},
+      {"substep_ms_p95", with->timing.total_ms_p95},
+      {"self_collision_ms_p50", with->timing.self_collision_ms_p50},
+      {"substep_ms_p50_no_selfcollision", without->timing.total_ms_p50},
+      {"substep_ms_p95_no_selfcollision", without->timing.total_ms_p95},
+      {"bullet_only_ms_p50", without->timing.bullet_ms_p50},
+      {"ratio_to_bullet_only", with->timing.total_ms_p50 / without->timing.bullet_ms_p50},
+      {"realtime_factor", with->realtime_factor},
+      {"vr_frame_ms_p50_3_substeps", 3 * with->timing.total_ms_p50},
+      {"vr_frame_budget_ms", frame_budget_ms},
+      {"goal_substep_ms_p50", 1.0}};
+  if (json) {
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::printf("sim benchmark: %s, %lld vertices, %lld substeps\n",
+                j["workload"].get<std::string>().c_str(), static_cast<long long>(with->vertices),
+                static_cast<long long>(with->substeps));
+    std::printf("  substep with self-collision     p50 %.3f ms  p95 %.3f ms (self-collision %.3f ms)\n",
+                with->timing.total_ms_p50, with->timing.total_ms_p95,
+                with->timing.self_collision_ms_p50);
+    std::printf("  substep without self-collision  p50 %.3f ms  p95 %.3f ms\n",
+                without->timing.total_ms_p50, without->timing.total_ms_p95);
+    std::printf("  Bullet alone (baseline)         p50 %.3f ms; full substep = %.2fx baseline\n",
+                without->timing.bullet_ms_p50,
+                with->timing.total_ms_p50 / without->timing.bullet_ms_p50);
+    std::printf("  real-time factor %.2fx; 3 substeps per 90 Hz frame = %.2f ms of %.2f ms\n",
+                with->realtime_factor, 3 * with->timing.total_ms_p50, frame_budget_ms);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddSimCommands(CLI::App* app, int* exit_code) {
+  {
+    auto a = std::make_shared<SimulateArgs>();
+    CLI::App* sim = app->add_subcommand(
+        "simulate", "Run a canned cloth scenario (drop, pile, lift, fling) and print statistics");
+    sim->add_option("--category,-c", a->category, "Garment category")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"Tshirt", "Trousers", "Top", "Skirt"}));
+    sim->add_option("--seed,-s", a->seed, "Garment seed")->capture_default_str();
+    sim->add_option("--scenario", a->scenario,
+                    "drop: fall onto the table; pile: collapse into a heap; lift: pinch a point "
+                    "and lift it; fling: lift, fling and lay down")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"drop", "pile", "lift", "fling"}));
+    sim->add_option("--seconds", a->seconds, "Simulated time (default: 3, lift 3.5, fling 5)");
+    sim->add_option("--vertices,-n", a->vertices, "Garment vertex budget")
+        ->capture_default_str()
+        ->check(CLI::Range(300, 20000));
+    sim->add_option("--iterations", a->iterations, "Bullet position iterations per substep")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 100));
+    sim->add_flag("--no-self-collision", a->no_self_collision, "Disable our self-collision pass");
+    sim->add_flag("--json", a->json,
+                  "Machine-readable output: settled_speed_mps, below_table_nodes, "
+                  "self_overlap_pairs, max_strain, grasp_events, nan_detected, timings, ...");
+    sim->callback([a, exit_code] { *exit_code = RunSimulate(*a); });
+  }
+  {
+    CLI::App* bench = app->add_subcommand("bench", "Built-in benchmarks");
+    bench->require_subcommand(1);
+    auto json = std::make_shared<bool>(false);
+    auto vertices = std::make_shared<int>(2000);
+    CLI::App* sim = bench->add_subcommand(
+        "sim", "Substep cost of a fixed fling-and-drop, with Bullet alone as the baseline");
+    sim->add_option("--vertices,-n", *vertices, "Garment vertex budget")->capture_default_str();
+    sim->add_flag("--json", *json,
+                  "Machine-readable output: substep_ms_p50, substep_ms_p95, "
+                  "substep_ms_p50_no_selfcollision, bullet_only_ms_p50, realtime_factor, vertices");
+    sim->callback([json, vertices, exit_code] { *exit_code = RunBenchSim(*json, *vertices); });
+  }
+}
+
+}  // namespace vrg

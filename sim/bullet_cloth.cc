@@ -1,0 +1,137 @@
+#include "sim/bullet_cloth.h"
+
+#include <BulletSoftBody/btSoftBodyHelpers.h>
+#include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
+#include <BulletSoftBody/btSoftRigidDynamicsWorld.h>
+#include <btBulletDynamicsCommon.h>
+
+namespace vrg {
+
+struct BulletCloth::Impl {
+  btSoftBodyRigidBodyCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  std::unique_ptr<btSoftRigidDynamicsWorld> world;
+  std::unique_ptr<btBoxShape> table_shape;
+  std::unique_ptr<btDefaultMotionState> table_motion;
+  std::unique_ptr<btRigidBody> table;
+  btSoftBody* cloth = nullptr;  // owned through `owned_cloth`
+  std::unique_ptr<btSoftBody> owned_cloth;
+  int structural_links = 0;
+
+  ~Impl() {
+    if (world && cloth) world->removeSoftBody(cloth);
+    if (world && table) world->removeRigidBody(table.get());
+  }
+};
+
+BulletCloth::BulletCloth(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+BulletCloth::~BulletCloth() = default;
+
+std::unique_ptr<BulletCloth> BulletCloth::Create(
+    const std::vector<Vec3d>& positions, const std::vector<std::array<int32_t, 3>>& faces,
+    const ClothSimOptions& o) {
+  auto m = std::make_unique<Impl>();
+  m->world = std::make_unique<btSoftRigidDynamicsWorld>(&m->dispatcher, &m->broadphase,
+                                                        &m->solver, &m->config);
+  const btVector3 gravity(0, static_cast<btScalar>(-o.gravity_mps2), 0);
+  m->world->setGravity(gravity);
+  btSoftBodyWorldInfo& info = m->world->getWorldInfo();
+  info.m_gravity = gravity;
+  info.air_density = 1.2f;
+  info.water_density = 0;
+  info.m_sparsesdf.Initialize();
+
+  // Table: a thick static box whose top face is at table_top_m.
+  m->table_shape = std::make_unique<btBoxShape>(
+      btVector3(static_cast<btScalar>(o.table_size_x_m / 2),
+                static_cast<btScalar>(o.table_thickness_m / 2),
+                static_cast<btScalar>(o.table_size_z_m / 2)));
+  m->table_shape->setMargin(0.002f);
+  btTransform t;
+  t.setIdentity();
+  t.setOrigin(btVector3(0, static_cast<btScalar>(o.table_top_m - o.table_thickness_m / 2), 0));
+  m->table_motion = std::make_unique<btDefaultMotionState>(t);
+  btRigidBody::btRigidBodyConstructionInfo ci(0, m->table_motion.get(), m->table_shape.get());
+  ci.m_friction = static_cast<btScalar>(o.table_friction);
+  m->table = std::make_unique<btRigidBody>(ci);
+  m->world->addRigidBody(m->table.get());
+
+  // Garment: one node per vertex, one link per edge, one face per triangle.
+  std::vector<btScalar> xyz;
+  xyz.reserve(3 * positions.size());
+  for (const Vec3d& p : positions) {
+    xyz.push_back(static_cast<btScalar>(p.x));
+    xyz.push_back(static_cast<btScalar>(p.y));
+    xyz.push_back(static_cast<btScalar>(p.z));
+  }
+  std::vector<int> tris;
+  tris.reserve(3 * faces.size());
+  for (const auto& f : faces) tris.insert(tris.end(), f.begin(), f.end());
+  btSoftBody* cloth = btSoftBodyHelpers::CreateFromTriMesh(
+      info, xyz.data(), tris.data(), static_cast<int>(faces.size()), /*randomizeConstraints=*/false);
+  m->owned_cloth.reset(cloth);
+  m->cloth = cloth;
+  m->structural_links = cloth->m_links.size();
+
+  btSoftBody::Config& c = cloth->m_cfg;
+  c.piterations = o.position_iterations;
+  c.viterations = 0;
+  c.kDP = static_cast<btScalar>(o.damping);
+  c.kDF = static_cast<btScalar>(o.friction);
+  c.kKHR = 1;  // hardness against static/kinematic rigids (the default 0.1 lets cloth sink)
+  c.kCHR = 1;
+  c.kDG = static_cast<btScalar>(o.drag);
+  c.kLF = static_cast<btScalar>(o.lift);
+  c.aeromodel = btSoftBody::eAeroModel::V_TwoSidedLiftDrag;
+  c.collisions = btSoftBody::fCollision::SDF_RS;
+  cloth->getCollisionShape()->setMargin(static_cast<btScalar>(o.collision_margin_m));
+  cloth->m_materials[0]->m_kLST = static_cast<btScalar>(o.stretch_stiffness);
+  btSoftBody::Material* bend = cloth->appendMaterial();
+  bend->m_kLST = static_cast<btScalar>(o.bend_stiffness);
+  cloth->generateBendingConstraints(2, bend);
+  cloth->randomizeConstraints();  // fixed internal seed: deterministic
+  cloth->setTotalMass(static_cast<btScalar>(o.total_mass_kg), /*fromfaces=*/true);
+  m->world->addSoftBody(cloth);
+  return std::unique_ptr<BulletCloth>(new BulletCloth(std::move(m)));
+}
+
+int BulletCloth::num_nodes() const { return impl_->cloth->m_nodes.size(); }
+int BulletCloth::num_structural_links() const { return impl_->structural_links; }
+int BulletCloth::num_links() const { return impl_->cloth->m_links.size(); }
+
+std::vector<double> BulletCloth::NodeMasses() const {
+  std::vector<double> m(static_cast<size_t>(num_nodes()));
+  for (int i = 0; i < num_nodes(); ++i) m[i] = impl_->cloth->getMass(i);
+  return m;
+}
+
+void BulletCloth::GetState(Vec3d* x, Vec3d* v) const {
+  const btSoftBody::tNodeArray& nodes = impl_->cloth->m_nodes;
+  for (int i = 0; i < nodes.size(); ++i) {
+    x[i] = {nodes[i].m_x.x(), nodes[i].m_x.y(), nodes[i].m_x.z()};
+    v[i] = {nodes[i].m_v.x(), nodes[i].m_v.y(), nodes[i].m_v.z()};
+  }
+}
+
+void BulletCloth::SetState(const Vec3d* x, const Vec3d* v) {
+  btSoftBody::tNodeArray& nodes = impl_->cloth->m_nodes;
+  for (int i = 0; i < nodes.size(); ++i) {
+    nodes[i].m_x.setValue(static_cast<btScalar>(x[i].x), static_cast<btScalar>(x[i].y),
+                          static_cast<btScalar>(x[i].z));
+    nodes[i].m_v.setValue(static_cast<btScalar>(v[i].x), static_cast<btScalar>(v[i].y),
+                          static_cast<btScalar>(v[i].z));
+  }
+}
+
+void BulletCloth::SetNodeMass(int node, double mass_kg) {
+  impl_->cloth->setMass(node, static_cast<btScalar>(mass_kg));
+}
+
+void BulletCloth::Step(double dt) {
+  // maxSubSteps = 0: exactly one internal step of dt (no accumulator, no interpolation).
+  impl_->world->stepSimulation(static_cast<btScalar>(dt), 0, static_cast<btScalar>(dt));
+}
+
+}  // namespace vrg

@@ -1,0 +1,259 @@
+#include "sim/self_collision.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+namespace vrg {
+namespace {
+
+constexpr int kMaxCellsPerTriangle = 64;
+
+int64_t CellOf(double x, double cell) { return static_cast<int64_t>(std::floor(x / cell)); }
+int32_t Cell(double x, double inv_cell) { return static_cast<int32_t>(std::floor(x * inv_cell)); }
+
+}  // namespace
+
+Vec3d ClosestPointBarycentric(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c) {
+  // Ericson, Real-Time Collision Detection, 5.1.5 (Voronoi regions of the triangle).
+  const Vec3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = Dot(ab, ap), d2 = Dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
+  const Vec3d bp = p - b;
+  const double d3 = Dot(ab, bp), d4 = Dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const double t = d1 / (d1 - d3);
+    return {1 - t, t, 0};
+  }
+  const Vec3d cp = p - c;
+  const double d5 = Dot(ab, cp), d6 = Dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const double t = d2 / (d2 - d6);
+    return {1 - t, 0, t};
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const double t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return {0, 1 - t, t};
+  }
+  const double denom = 1 / (va + vb + vc);
+  const double v = vb * denom, w = vc * denom;
+  return {1 - v - w, v, w};
+}
+
+SelfCollision::SelfCollision(const std::vector<Vec3d>& rest,
+                             const std::vector<std::array<int32_t, 3>>& faces,
+                             const std::vector<uint8_t>& vertex_side, double mean_edge_m,
+                             double thickness_m)
+    : rest_(rest),
+      faces_(faces),
+      vertex_side_(vertex_side),
+      cell_(std::max(mean_edge_m + thickness_m, 1e-3)),
+      near_rest_m_(2 * mean_edge_m) {
+  // A triangle is on a panel side if its vertices are (seam vertices belong to both sides).
+  face_side_.resize(faces.size());
+  face_rest_centroid_.resize(faces.size());
+  for (size_t f = 0; f < faces.size(); ++f) {
+    uint8_t side = kSideSeam;
+    for (int32_t i : faces[f]) {
+      const uint8_t s = vertex_side[i];
+      if (s == kSideUnknown || (side != kSideSeam && s != kSideSeam && s != side)) {
+        side = kSideUnknown;
+        break;
+      }
+      if (s != kSideSeam) side = s;
+    }
+    face_side_[f] = side;
+    const Vec3d c = (rest[faces[f][0]] + rest[faces[f][1]] + rest[faces[f][2]]) / 3.0;
+    face_rest_centroid_[f] = {static_cast<float>(c.x), static_cast<float>(c.y),
+                              static_cast<float>(c.z)};
+  }
+  inv_cell_ = 1.0 / cell_;
+  table_size_ = 1;
+  while (table_size_ < 4 * faces.size() + 16) table_size_ <<= 1;
+  mask_ = table_size_ - 1;
+  bucket_start_.assign(table_size_ + 1, 0);
+  bucket_fill_.assign(table_size_, 0);
+  entries_.assign(16 * faces.size() + 64, Entry{});
+  tri_cells_.assign(faces.size(), {0, 0, 0, 0, 0, 0});
+  tri_box_.assign(faces.size(), {0, 0, 0, 0, 0, 0});
+}
+
+SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, double friction,
+                                          const double* inv_mass, Vec3d* x, Vec3d* v) {
+  SelfCollisionStats stats;
+  const size_t nf = faces_.size();
+  std::fill(bucket_start_.begin(), bucket_start_.end(), 0);
+
+  // Pass 1: cell ranges and bucket counts.
+  for (size_t f = 0; f < nf; ++f) {
+    const auto& tri = faces_[f];
+    const Vec3d& a = x[tri[0]];
+    const Vec3d& b = x[tri[1]];
+    const Vec3d& c = x[tri[2]];
+    std::array<int32_t, 6>& r = tri_cells_[f];
+    std::array<float, 6>& box = tri_box_[f];
+    for (int k = 0; k < 3; ++k) {
+      const double lo = std::min({a[k], b[k], c[k]}) - t, hi = std::max({a[k], b[k], c[k]}) + t;
+      box[k] = static_cast<float>(lo);
+      box[k + 3] = static_cast<float>(hi);
+      r[k] = Cell(lo, inv_cell_);
+      r[k + 3] = Cell(hi, inv_cell_);
+    }
+    const int64_t cells = int64_t{r[3] - r[0] + 1} * (r[4] - r[1] + 1) * (r[5] - r[2] + 1);
+    if (cells > kMaxCellsPerTriangle || !std::isfinite(a.x + b.x + c.x)) {
+      r[3] = r[0] - 1;  // an exploded or non-finite triangle: leave it out
+      ++stats.overflow;
+      continue;
+    }
+    for (int32_t ix = r[0]; ix <= r[3]; ++ix) {
+      for (int32_t iy = r[1]; iy <= r[4]; ++iy) {
+        for (int32_t iz = r[2]; iz <= r[5]; ++iz) ++bucket_start_[Hash(ix, iy, iz) + 1];
+      }
+    }
+  }
+  for (uint32_t i = 0; i < table_size_; ++i) bucket_start_[i + 1] += bucket_start_[i];
+  // Pass 2: fill (entries beyond capacity are dropped and counted).
+  std::copy(bucket_start_.begin(), bucket_start_.end() - 1, bucket_fill_.begin());
+  for (size_t f = 0; f < nf; ++f) {
+    const std::array<int32_t, 6>& r = tri_cells_[f];
+    for (int32_t ix = r[0]; ix <= r[3]; ++ix) {
+      for (int32_t iy = r[1]; iy <= r[4]; ++iy) {
+        for (int32_t iz = r[2]; iz <= r[5]; ++iz) {
+          const uint32_t slot = bucket_fill_[Hash(ix, iy, iz)]++;
+          if (slot < entries_.size()) {
+            Entry& entry = entries_[slot];
+            std::copy(tri_box_[f].begin(), tri_box_[f].end(), entry.box);
+            std::copy(face_rest_centroid_[f].begin(), face_rest_centroid_[f].end(), entry.rest);
+            entry.face = static_cast<int32_t>(f);
+            entry.side = face_side_[f];
+          } else {
+            ++stats.overflow;
+          }
+        }
+      }
+    }
+  }
+
+  // Narrow phase: each vertex against the triangles hashed to its cell (boxes were expanded by t,
+  // so one cell suffices).
+  const double exclusion = t * rest_exclusion;
+  const int32_t n = static_cast<int32_t>(rest_.size());
+  for (int32_t p = 0; p < n; ++p) {
+    const Vec3d xp = x[p];
+    if (!std::isfinite(xp.x + xp.y + xp.z)) continue;
+    const uint32_t bucket =
+        Hash(Cell(xp.x, inv_cell_), Cell(xp.y, inv_cell_), Cell(xp.z, inv_cell_));
+    const uint32_t end = std::min<uint32_t>(bucket_start_[bucket + 1],
+                                            static_cast<uint32_t>(entries_.size()));
+    const float px = static_cast<float>(xp.x), py = static_cast<float>(xp.y),
+                pz = static_cast<float>(xp.z);
+    const float rx = static_cast<float>(rest_[p].x), ry = static_cast<float>(rest_[p].y),
+                rz = static_cast<float>(rest_[p].z);
+    const uint8_t side = vertex_side_[p];
+    const float near2 = static_cast<float>(near_rest_m_ * near_rest_m_);
+    stats.scanned += end - bucket_start_[bucket];
+    for (uint32_t e = bucket_start_[bucket]; e < end; ++e) {
+      // Cheap reject: outside the triangle's box expanded by t.
+      const Entry& entry = entries_[e];
+      const float* box = entry.box;
+      const bool inside = (px >= box[0]) & (py >= box[1]) & (pz >= box[2]) & (px <= box[3]) &
+                          (py <= box[4]) & (pz <= box[5]);
+      // Same panel side and close in the pattern: a neighbour that bending keeps apart.
+      const float dx = rx - entry.rest[0], dy = ry - entry.rest[1], dz = rz - entry.rest[2];
+      const bool same_side = side != kSideUnknown && entry.side != kSideUnknown &&
+                             (side == kSideSeam || entry.side == kSideSeam || side == entry.side);
+      const bool neighbour = same_side & (dx * dx + dy * dy + dz * dz < near2);
+      if (!inside | neighbour) continue;
+      const int32_t f = entry.face;
+      const auto& tri = faces_[f];
+      if (tri[0] == p || tri[1] == p || tri[2] == p) continue;
+      const Vec3d& a = x[tri[0]];
+      const Vec3d& b = x[tri[1]];
+      const Vec3d& c = x[tri[2]];
+      ++stats.candidate_pairs;
+      const Vec3d w = ClosestPointBarycentric(x[p], a, b, c);
+      const Vec3d q = a * w.x + b * w.y + c * w.z;
+      Vec3d d = x[p] - q;
+      const double dist = Norm(d);
+      if (dist >= t) continue;
+      // Neighbours in the rest pose never collide.
+      const Vec3d q_rest = rest_[tri[0]] * w.x + rest_[tri[1]] * w.y + rest_[tri[2]] * w.z;
+      if (Norm(rest_[p] - q_rest) < exclusion) continue;
+      Vec3d nrm;
+      if (dist > 1e-9) {
+        nrm = d / dist;
+      } else {
+        nrm = Normalized(Cross(b - a, c - a));
+      }
+      const double im_p = inv_mass[p];
+      const double im_t = w.x * w.x * inv_mass[tri[0]] + w.y * w.y * inv_mass[tri[1]] +
+                          w.z * w.z * inv_mass[tri[2]];
+      const double im_sum = im_p + im_t;
+      if (im_sum <= 0) continue;
+      // Position: move both sides apart along the normal, by inverse mass.
+      const double s = (t - dist) / im_sum;
+      x[p] += nrm * (s * im_p);
+      x[tri[0]] += nrm * (-s * w.x * inv_mass[tri[0]]);
+      x[tri[1]] += nrm * (-s * w.y * inv_mass[tri[1]]);
+      x[tri[2]] += nrm * (-s * w.z * inv_mass[tri[2]]);
+      // Velocity: remove the approaching normal component, damp the tangential one.
+      const Vec3d vt_tri = v[tri[0]] * w.x + v[tri[1]] * w.y + v[tri[2]] * w.z;
+      const Vec3d rel = v[p] - vt_tri;
+      const double vn = Dot(rel, nrm);
+      Vec3d impulse(0, 0, 0);
+      if (vn < 0) impulse = nrm * (-vn);
+      const Vec3d tangential = rel - nrm * vn;
+      impulse += tangential * (-friction);
+      const Vec3d k = impulse / im_sum;
+      v[p] += k * im_p;
+      v[tri[0]] += k * (-w.x * inv_mass[tri[0]]);
+      v[tri[1]] += k * (-w.y * inv_mass[tri[1]]);
+      v[tri[2]] += k * (-w.z * inv_mass[tri[2]]);
+      ++stats.corrections;
+    }
+  }
+  return stats;
+}
+
+int64_t CountCloseVertexPairs(const std::vector<Vec3d>& rest, const std::vector<Vec3d>& x,
+                              double distance_m, double min_rest_distance_m) {
+  // Diagnostic, not in the step loop: a plain hash map of cells is fine here.
+  const double cell = distance_m;
+  std::unordered_map<uint64_t, std::vector<int32_t>> grid;
+  auto key = [&](int64_t i, int64_t j, int64_t k) {
+    return (static_cast<uint64_t>(i) & 0x1FFFFF) | ((static_cast<uint64_t>(j) & 0x1FFFFF) << 21) |
+           ((static_cast<uint64_t>(k) & 0x1FFFFF) << 42);
+  };
+  for (size_t p = 0; p < x.size(); ++p) {
+    if (!std::isfinite(x[p].x + x[p].y + x[p].z)) continue;
+    grid[key(CellOf(x[p].x, cell), CellOf(x[p].y, cell), CellOf(x[p].z, cell))].push_back(
+        static_cast<int32_t>(p));
+  }
+  int64_t count = 0;
+  for (size_t p = 0; p < x.size(); ++p) {
+    if (!std::isfinite(x[p].x + x[p].y + x[p].z)) continue;
+    const int64_t ci = CellOf(x[p].x, cell), cj = CellOf(x[p].y, cell), ck = CellOf(x[p].z, cell);
+    for (int64_t di = -1; di <= 1; ++di) {
+      for (int64_t dj = -1; dj <= 1; ++dj) {
+        for (int64_t dk = -1; dk <= 1; ++dk) {
+          auto it = grid.find(key(ci + di, cj + dj, ck + dk));
+          if (it == grid.end()) continue;
+          for (int32_t q : it->second) {
+            if (q <= static_cast<int32_t>(p)) continue;
+            if (Norm(x[p] - x[q]) < distance_m && Norm(rest[p] - rest[q]) >= min_rest_distance_m) {
+              ++count;
+            }
+          }
+        }
+      }
+    }
+  }
+  return count;
+}
+
+}  // namespace vrg

@@ -1,0 +1,81 @@
+// Cloth self-collision, ours (Bullet 3.24's classic world has none for a single body): after every
+// substep, each vertex is kept at least `thickness` away from every triangle that is not its
+// neighbour, with position and velocity corrections split by inverse mass.
+//
+// Broad phase: a spatial hash (Teschner et al. 2003) of triangle boxes expanded by the thickness,
+// rebuilt every pass by counting sort into preallocated arrays (no allocation per pass). Narrow
+// phase: exact point-triangle distance. Neighbour filters: (1) a vertex and a triangle on the same
+// panel side (front or back; seams count as both) whose rest positions are within two mean edges
+// never collide: bending keeps such pattern neighbours apart, and skipping them cheaply removes most
+// candidates; (2) any pair whose closest points were closer than `thickness * rest_exclusion` in
+// the rest pose never collides (1-rings, seams, the layer gap next to seams), so the rest state is
+// collision-free by construction. Meshes without panel labels use (2) alone.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "core/vec.h"
+
+namespace vrg {
+
+struct SelfCollisionStats {
+  int64_t scanned = 0;          // hash entries visited
+  int64_t candidate_pairs = 0;  // vertex-triangle pairs tested exactly
+  int64_t corrections = 0;      // pairs pushed apart
+  int64_t overflow = 0;         // triangle cells dropped because the hash was full (warning)
+};
+
+class SelfCollision {
+ public:
+  static constexpr uint8_t kSideFront = 0, kSideBack = 1, kSideSeam = 2, kSideUnknown = 3;
+
+  // Preallocates for this mesh. `rest` is the rest pose (m), `vertex_side` the panel side of each
+  // vertex (kSide*); the cell size is mean_edge_m + thickness_m. The arrays must outlive this.
+  SelfCollision(const std::vector<Vec3d>& rest, const std::vector<std::array<int32_t, 3>>& faces,
+                const std::vector<uint8_t>& vertex_side, double mean_edge_m, double thickness_m);
+
+  // One pass over positions `x` and velocities `v` (both modified). `inv_mass` 0 = immovable.
+  SelfCollisionStats Resolve(double thickness_m, double rest_exclusion, double friction,
+                             const double* inv_mass, Vec3d* x, Vec3d* v);
+
+ private:
+  uint32_t Hash(int32_t ix, int32_t iy, int32_t iz) const {
+    return (static_cast<uint32_t>(ix) * 73856093u ^ static_cast<uint32_t>(iy) * 19349663u ^
+            static_cast<uint32_t>(iz) * 83492791u) &
+           mask_;
+  }
+
+  const std::vector<Vec3d>& rest_;
+  const std::vector<std::array<int32_t, 3>>& faces_;
+  const std::vector<uint8_t>& vertex_side_;
+  std::vector<uint8_t> face_side_;
+  std::vector<std::array<float, 3>> face_rest_centroid_;
+  double cell_;
+  double near_rest_m_;
+  double inv_cell_;
+  uint32_t table_size_;  // a power of two
+  uint32_t mask_;
+  std::vector<uint32_t> bucket_start_;  // table_size_ + 1
+  std::vector<uint32_t> bucket_fill_;   // table_size_
+  struct Entry {
+    float box[6];   // the triangle's box expanded by the thickness (min xyz, max xyz)
+    float rest[3];  // its rest centroid
+    int32_t face;
+    uint8_t side;
+  };
+  std::vector<Entry> entries_;  // grouped by bucket; boxes inline so a bucket scan reads linearly
+  std::vector<std::array<int32_t, 6>> tri_cells_;  // per triangle: cell range min/max (x,y,z)
+  std::vector<std::array<float, 6>> tri_box_;      // per triangle: box expanded by the thickness
+};
+
+// Closest point to `p` on triangle (a, b, c); returns barycentric weights (u, v, w), u+v+w = 1.
+Vec3d ClosestPointBarycentric(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c);
+
+// Vertex pairs closer than `distance_m` in `x` whose rest distance is at least
+// `min_rest_distance_m`: the "self-overlap" statistic (pairs that should not touch but do).
+int64_t CountCloseVertexPairs(const std::vector<Vec3d>& rest, const std::vector<Vec3d>& x,
+                              double distance_m, double min_rest_distance_m);
+
+}  // namespace vrg
