@@ -1,5 +1,6 @@
 // `vrgarment simulate` and `vrgarment bench sim`.
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -8,6 +9,7 @@
 #include "apps/commands.h"
 #include "core/time.h"
 #include "sim/scenarios.h"
+#include "sim/sim_benchmark.h"
 
 namespace vrg {
 namespace {
@@ -16,7 +18,7 @@ struct SimulateArgs {
   std::string category = "Tshirt";
   uint64_t seed = 0;
   std::string scenario = "drop";
-  double seconds = 0;  // 0: the scenario's default
+  double seconds = NAN;  // NaN: the scenario's default
   int vertices = GarmentOptions().target_vertices;
   bool no_self_collision = false;
   int iterations = ClothSimOptions().position_iterations;
@@ -97,7 +99,7 @@ int RunSimulate(const SimulateArgs& a) {
   o.sim = DefaultClothSimOptions(o.garment.category);
   o.sim.self_collision = !a.no_self_collision;
   o.sim.position_iterations = a.iterations;
-  o.seconds = a.seconds > 0 ? a.seconds : DefaultSeconds(o.scenario);
+  o.seconds = std::isnan(a.seconds) ? DefaultSeconds(o.scenario) : a.seconds;
   StatusOr<ScenarioResult> r = RunScenario(o);
   if (!r.ok()) return ReportError(r.status().message());
   const nlohmann::json j = ResultJson(o, *r);
@@ -136,51 +138,40 @@ int RunSimulate(const SimulateArgs& a) {
 }
 
 int RunBenchSim(bool json, int vertices) {
-  // The fixed workload: a fling-and-drop of a Tshirt, with and without self-collision.
-  ScenarioOptions o;
-  o.scenario = Scenario::kFling;
-  o.garment.category = Category::kTshirt;
-  o.garment.target_vertices = vertices;
-  o.sim = DefaultClothSimOptions(Category::kTshirt);
-  o.seconds = DefaultSeconds(Scenario::kFling);
-  StatusOr<ScenarioResult> with = RunScenario(o);
-  if (!with.ok()) return ReportError(with.status().message());
-  o.sim.self_collision = false;
-  StatusOr<ScenarioResult> without = RunScenario(o);
-  if (!without.ok()) return ReportError(without.status().message());
+  StatusOr<SimBenchmarkResult> r = RunSimBenchmark(vertices);
+  if (!r.ok()) return ReportError(r.status().message());
   const double frame_budget_ms = 1000.0 / 90;
   const nlohmann::json j = {
       {"workload", "fling-and-drop, Tshirt seed 0, 5 s at 1/240 s"},
-      {"vertices", with->vertices},
-      {"substeps", with->substeps},
-      {"substep_ms_p50", with->timing.total_ms_p50},
-      {"substep_ms_p95", with->timing.total_ms_p95},
-      {"self_collision_ms_p50", with->timing.self_collision_ms_p50},
-      {"substep_ms_p50_no_selfcollision", without->timing.total_ms_p50},
-      {"substep_ms_p95_no_selfcollision", without->timing.total_ms_p95},
-      {"bullet_only_ms_p50", without->timing.bullet_ms_p50},
-      {"ratio_to_bullet_only", with->timing.total_ms_p50 / without->timing.bullet_ms_p50},
-      {"realtime_factor", with->realtime_factor},
-      {"vr_frame_ms_p50_3_substeps", 3 * with->timing.total_ms_p50},
+      {"vertices", r->vertices},
+      {"substeps", r->substeps},
+      {"substep_ms_p50", r->substep_ms_p50},
+      {"substep_ms_p95", r->substep_ms_p95},
+      {"self_collision_ms_p50", r->self_collision_ms_p50},
+      {"substep_ms_p50_no_selfcollision", r->substep_ms_p50_no_selfcollision},
+      {"substep_ms_p95_no_selfcollision", r->substep_ms_p95_no_selfcollision},
+      {"bullet_only_ms_p50", r->bullet_only_ms_p50},
+      {"ratio_to_bullet_only", r->substep_ms_p50 / r->bullet_only_ms_p50},
+      {"realtime_factor", r->realtime_factor},
+      {"vr_frame_ms_p50_3_substeps", 3 * r->substep_ms_p50},
       {"vr_frame_budget_ms", frame_budget_ms},
       {"goal_substep_ms_p50", 1.0}};
   if (json) {
     std::cout << j.dump(2) << "\n";
-  } else {
-    std::printf("sim benchmark: %s, %lld vertices, %lld substeps\n",
-                j["workload"].get<std::string>().c_str(), static_cast<long long>(with->vertices),
-                static_cast<long long>(with->substeps));
-    std::printf("  substep with self-collision     p50 %.3f ms  p95 %.3f ms (self-collision %.3f ms)\n",
-                with->timing.total_ms_p50, with->timing.total_ms_p95,
-                with->timing.self_collision_ms_p50);
-    std::printf("  substep without self-collision  p50 %.3f ms  p95 %.3f ms\n",
-                without->timing.total_ms_p50, without->timing.total_ms_p95);
-    std::printf("  Bullet alone (baseline)         p50 %.3f ms; full substep = %.2fx baseline\n",
-                without->timing.bullet_ms_p50,
-                with->timing.total_ms_p50 / without->timing.bullet_ms_p50);
-    std::printf("  real-time factor %.2fx; 3 substeps per 90 Hz frame = %.2f ms of %.2f ms\n",
-                with->realtime_factor, 3 * with->timing.total_ms_p50, frame_budget_ms);
+    return 0;
   }
+  std::printf("sim benchmark: %s, %lld vertices, %lld substeps\n",
+              j["workload"].get<std::string>().c_str(), static_cast<long long>(r->vertices),
+              static_cast<long long>(r->substeps));
+  std::printf("  substep with self-collision     p50 %.3f ms  p95 %.3f ms (self-collision %.3f ms)\n",
+              r->substep_ms_p50, r->substep_ms_p95, r->self_collision_ms_p50);
+  std::printf("  substep without self-collision  p50 %.3f ms  p95 %.3f ms\n",
+              r->substep_ms_p50_no_selfcollision, r->substep_ms_p95_no_selfcollision);
+  std::printf("  Bullet alone (baseline)         p50 %.3f ms; full substep = %.2fx baseline\n",
+              r->bullet_only_ms_p50, r->substep_ms_p50 / r->bullet_only_ms_p50);
+  std::printf("  real-time factor %.2fx; 3 substeps per 90 Hz frame = %.2f ms of %.2f ms "
+              "(goal: substep p50 <= 1.0 ms)\n",
+              r->realtime_factor, 3 * r->substep_ms_p50, frame_budget_ms);
   return 0;
 }
 

@@ -19,6 +19,7 @@ add_library(vrg_sim
   pattern_mesher.cc
   scenarios.cc
   self_collision.cc
+  sim_benchmark.cc
 )
 target_link_libraries(vrg_sim
   PUBLIC vrg_core nlohmann_json::nlohmann_json
@@ -28,7 +29,7 @@ set_source_files_properties(bullet_cloth.cc PROPERTIES COMPILE_OPTIONS "-isystem
 
 if(VRG_BUILD_TESTS)
   vrg_add_test(sim_test
-    SOURCES garment_batch_test.cc garment_generator_test.cc garment_gltf_test.cc garment_import_test.cc
+    SOURCES cloth_sim_test.cc garment_batch_test.cc garment_generator_test.cc garment_gltf_test.cc garment_import_test.cc
             garment_params_test.cc mesh_topology_test.cc
     LIBS vrg_sim)
 endif()

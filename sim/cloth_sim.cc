@@ -18,7 +18,8 @@ bool Finite(const Vec3d& p) { return std::isfinite(p.x) && std::isfinite(p.y) &&
 
 // The thumb and index tips, or false if the hand cannot pinch (inactive or untracked tips).
 bool PinchTips(const HandInput& in, Vec3d* thumb, Vec3d* index) {
-  if (!in.active || !in.joints[kThumbTip].position_valid || !in.joints[kIndexTip].position_valid) {
+  if (!in.active || !in.joints[kThumbTip].position_valid || !in.joints[kIndexTip].position_valid ||
+      !Finite(in.world_from_wrist.translation)) {
     return false;
   }
   *thumb = in.JointPosition(kThumbTip);
@@ -303,11 +304,13 @@ void ClothState::PushOutOfHands(const SimModel& m, const std::array<HandInput, 2
   for (int h = 0; h < 2; ++h) {
     const HandInput& in = hands[h];
     if (!in.active) continue;
-    if (in.joints[kPalm].position_valid) spheres[n++] = {in.JointPosition(kPalm), m.options.palm_radius_m};
+    if (in.joints[kPalm].position_valid && Finite(in.JointPosition(kPalm))) {
+      spheres[n++] = {in.JointPosition(kPalm), m.options.palm_radius_m};
+    }
     for (int k = 0; k < 5; ++k) {
       // A grasping hand's thumb and index hold the cloth between them: they do not push it.
       if (hands_[h].count && k < 2) continue;
-      if (in.joints[kTips[k]].position_valid) {
+      if (in.joints[kTips[k]].position_valid && Finite(in.JointPosition(kTips[k]))) {
         spheres[n++] = {in.JointPosition(kTips[k]), m.options.fingertip_radius_m};
       }
     }

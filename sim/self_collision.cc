@@ -97,6 +97,11 @@ SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, doubl
     const Vec3d& c = x[tri[2]];
     std::array<int32_t, 6>& r = tri_cells_[f];
     std::array<float, 6>& box = tri_box_[f];
+    if (!std::isfinite(a.x + a.y + a.z + b.x + b.y + b.z + c.x + c.y + c.z)) {
+      r = {0, 0, 0, -1, -1, -1};  // empty range: left out
+      ++stats.overflow;
+      continue;
+    }
     for (int k = 0; k < 3; ++k) {
       const double lo = std::min({a[k], b[k], c[k]}) - t, hi = std::max({a[k], b[k], c[k]}) + t;
       box[k] = static_cast<float>(lo);
@@ -105,7 +110,7 @@ SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, doubl
       r[k + 3] = Cell(hi, inv_cell_);
     }
     const int64_t cells = int64_t{r[3] - r[0] + 1} * (r[4] - r[1] + 1) * (r[5] - r[2] + 1);
-    if (cells > kMaxCellsPerTriangle || !std::isfinite(a.x + b.x + c.x)) {
+    if (cells > kMaxCellsPerTriangle) {
       r[3] = r[0] - 1;  // an exploded or non-finite triangle: leave it out
       ++stats.overflow;
       continue;

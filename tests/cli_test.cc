@@ -50,7 +50,8 @@ TEST(CliTest, VersionNamesGitAndLibraries) {
 TEST(CliTest, HelpOnEveryLevel) {
   for (const char* args :
        {"--help", "garment --help", "garment make --help", "garment import --help",
-        "garment info --help", "garment params --help"}) {
+        "garment info --help", "garment params --help", "garment batch --help", "simulate --help",
+        "bench --help", "bench sim --help"}) {
     const CliRun r = Vrg(args);
     EXPECT_EQ(r.code, 0) << args;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << args << ": " << r.out;
@@ -167,6 +168,39 @@ TEST(CliTest, BatchMakesAndResumes) {
   r = Vrg("garment batch --seeds 3:1 --out-dir '" + dir + "'");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("--seeds '3:1': empty range"), std::string::npos) << r.err;
+}
+
+TEST(CliTest, SimulateReportsStatistics) {
+  CliRun r = Vrg("simulate --category Skirt --scenario lift --vertices 600 --seconds 1.5 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"settled_speed_mps", "below_table_nodes", "self_overlap_pairs",
+                          "max_strain", "grasp_events", "nan_detected", "substep_ms_p50"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["grasp_events"], 1);
+  EXPECT_EQ(j["nan_detected"], false);
+  EXPECT_GT(j["lifted_height_m"].get<double>(), 0.2);
+  r = Vrg("simulate --scenario drop --seconds 0.2 --vertices 500");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("settled speed"), std::string::npos) << r.out;
+  r = Vrg("simulate --scenario spin");
+  EXPECT_EQ(r.code, 2);
+  r = Vrg("simulate --seconds -1");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("ScenarioOptions.seconds"), std::string::npos) << r.err;
+}
+
+TEST(CliTest, BenchSimReportsTheFigures) {
+  const CliRun r = Vrg("bench sim --vertices 400 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"substep_ms_p50", "substep_ms_p95", "substep_ms_p50_no_selfcollision",
+                          "bullet_only_ms_p50", "realtime_factor", "vertices"}) {
+    ASSERT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_GT(j["substep_ms_p50"].get<double>(), 0.0);
+  EXPECT_GE(j["substep_ms_p50"].get<double>(), j["bullet_only_ms_p50"].get<double>());
 }
 
 TEST(CliTest, ParamsListsEveryCategory) {

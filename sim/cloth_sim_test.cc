@@ -1,0 +1,297 @@
+#include "sim/cloth_sim.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim/garment_generator.h"
+#include "sim/hand_model.h"
+#include "sim/scenarios.h"
+
+namespace vrg {
+namespace {
+
+SimModel SmallModel(Category c = Category::kSkirt, int vertices = 800) {
+  GarmentOptions g;
+  g.category = c;
+  g.seed = 2;
+  g.target_vertices = vertices;
+  return *CompileSimModel(*MakeProceduralGarment(g), DefaultClothSimOptions(c));
+}
+
+std::array<HandInput, 2> NoHands() { return {}; }
+
+// A right (or left) hand whose pinch point is at `pinch` with the given aperture.
+HandInput HandAt(HandSide side, const Vec3d& pinch, double aperture, int64_t t_ns = 0) {
+  Rigid3d wrist;
+  wrist.translation = pinch - PinchPointInWrist();
+  return MakeScriptedHand(side, wrist, aperture, t_ns);
+}
+
+void Simulate(const SimModel& m, ClothState* s, double seconds, const std::array<HandInput, 2>& hands) {
+  const int n = static_cast<int>(std::lround(seconds / m.options.substep_s));
+  for (int i = 0; i < n; ++i) ASSERT_TRUE(Step(m, hands, s).ok());
+}
+
+// The top-layer node nearest the garment's centre (flat, front up).
+int32_t CentreTopNode(const SimModel& m, const ClothState& s) {
+  Box3d b;
+  for (const Vec3d& p : s.positions()) b.Extend(p);
+  int32_t best = -1;
+  double best_d = INFINITY;
+  for (size_t i = 0; i < s.positions().size(); ++i) {
+    if (m.garment.vertex_panel[i] != Panel::kFront) continue;
+    const Vec3d& p = s.positions()[i];
+    const double d = std::hypot(p.x - b.Center().x, p.z - b.Center().z);
+    if (d < best_d) {
+      best_d = d;
+      best = static_cast<int32_t>(i);
+    }
+  }
+  return best;
+}
+
+TEST(HandModelTest, TipsAreApartByTheAperture) {
+  for (HandSide side : {HandSide::kLeft, HandSide::kRight}) {
+    const HandInput h = HandAt(side, {0.1, 1.0, 0.2}, 0.05);
+    EXPECT_NEAR(Norm(h.JointPosition(kThumbTip) - h.JointPosition(kIndexTip)), 0.05, 1e-12);
+    const Vec3d mid = (h.JointPosition(kThumbTip) + h.JointPosition(kIndexTip)) * 0.5;
+    EXPECT_NEAR(Norm(mid - Vec3d(0.1, 1.0, 0.2)), 0, 1e-12);
+    for (const HandJointPose& j : h.joints) EXPECT_TRUE(j.position_valid);
+    // The palm sits above the pinch point (it must not reach the cloth first).
+    EXPECT_GT(h.JointPosition(kPalm).y - 0.03, mid.y);
+  }
+}
+
+TEST(ClothSimTest, OptionsCheckNamesTheField) {
+  ClothSimOptions o;
+  o.substep_s = 0.1;
+  EXPECT_NE(o.Check().message().find("ClothSimOptions.substep_s"), std::string::npos);
+  o = ClothSimOptions();
+  o.pinch_open_m = o.pinch_close_m;
+  EXPECT_NE(o.Check().message().find("ClothSimOptions.pinch_open_m"), std::string::npos);
+  o = ClothSimOptions();
+  o.max_grasp_nodes = 9;
+  EXPECT_NE(o.Check().message().find("max_grasp_nodes"), std::string::npos);
+}
+
+TEST(ClothSimTest, DropSettlesOnTheTable) {
+  ScenarioOptions o;
+  o.scenario = Scenario::kDrop;
+  o.garment.category = Category::kTshirt;
+  o.sim = DefaultClothSimOptions(Category::kTshirt);
+  o.seconds = 3;
+  auto r = RunScenario(o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_FALSE(r->stats.nan_detected);
+  EXPECT_EQ(r->warnings.nan_nodes, 0);
+  EXPECT_EQ(r->stats.below_table_nodes, 0);
+  EXPECT_GE(r->stats.min_height_above_table_m, -0.002);
+  // Lying flat: everything within a few layer thicknesses of the table.
+  EXPECT_LT(r->stats.max_height_above_table_m, 0.05);
+  EXPECT_LT(r->settled_speed_mps, 0.01) << "95 % of nodes still moving";
+  EXPECT_LT(r->stats.max_strain, 1.3);
+  EXPECT_EQ(r->stats.self_overlap_pairs, 0);
+}
+
+TEST(ClothSimTest, PileStacksLayersInsteadOfInterpenetrating) {
+  ScenarioOptions o;
+  o.scenario = Scenario::kPile;
+  o.garment.category = Category::kTshirt;
+  o.sim = DefaultClothSimOptions(Category::kTshirt);
+  o.seconds = 5;
+  auto with = RunScenario(o);
+  ASSERT_TRUE(with.ok()) << with.status().ToString();
+  o.sim.self_collision = false;
+  auto without = RunScenario(o);
+  ASSERT_TRUE(without.ok());
+  // Bound: at most 0.25 % of the vertices in pairs closer than the thickness (a handful).
+  const int64_t bound = with->vertices / 400;
+  EXPECT_LE(with->stats.self_overlap_pairs, bound);
+  EXPECT_GT(without->stats.self_overlap_pairs, 5 * std::max<int64_t>(bound, 1))
+      << "without the pass the heap interpenetrates, so the test can fail";
+  EXPECT_EQ(with->stats.below_table_nodes, 0);
+  EXPECT_FALSE(with->stats.nan_detected);
+  EXPECT_LT(with->settled_speed_mps, 0.03);
+}
+
+TEST(ClothSimTest, PinchGraspsLiftsAndReleases) {
+  const SimModel m = SmallModel();
+  auto s = std::move(ClothState::Create(m, FlatOnTable(m, 0.002)).value());
+  Simulate(m, s.get(), 0.2, NoHands());
+  const int32_t target = CentreTopNode(m, *s);
+  const Vec3d surface = s->positions()[target] + Vec3d(0, 0.006, 0);
+
+  // A pinch 30 cm above the cloth grasps nothing.
+  std::array<HandInput, 2> hands{};
+  hands[1] = HandAt(HandSide::kRight, surface + Vec3d(0, 0.3, 0), 0.07);
+  Simulate(m, s.get(), 0.05, hands);
+  hands[1] = HandAt(HandSide::kRight, surface + Vec3d(0, 0.3, 0), 0.01);
+  Simulate(m, s.get(), 0.3, hands);
+  EXPECT_EQ(s->GripVertexIds(HandSide::kRight), std::vector<int32_t>{-1});
+  EXPECT_TRUE(s->events().empty());
+
+  // Open hand onto the cloth, then pinch: the touched patch is grasped.
+  hands[1] = HandAt(HandSide::kRight, surface, 0.07);
+  Simulate(m, s.get(), 0.1, hands);
+  EXPECT_EQ(s->GripVertexIds(HandSide::kRight), std::vector<int32_t>{-1}) << "open hand holds nothing";
+  hands[1] = HandAt(HandSide::kRight, surface, 0.01);
+  Simulate(m, s.get(), 0.05, hands);
+  const std::vector<int32_t> ids = s->GripVertexIds(HandSide::kRight);
+  ASSERT_NE(ids[0], -1);
+  EXPECT_LE(ids.size(), 8u);
+  ASSERT_EQ(s->events().size(), 1u);
+  EXPECT_EQ(s->events()[0].type, SimEventType::kGrasp);
+  EXPECT_EQ(s->events()[0].vertex, ids[0]);
+  for (int32_t i : ids) {
+    EXPECT_LT(Norm(s->positions()[i] - surface), m.options.grasp_radius_m + 0.01) << "vertex " << i;
+  }
+  // Closest first.
+  for (size_t k = 1; k < ids.size(); ++k) {
+    EXPECT_LE(Norm(s->positions()[ids[k - 1]] - surface),
+              Norm(s->positions()[ids[k]] - surface) + 1e-9);
+  }
+
+  // Raising the hand lifts the garment; held nodes follow the hand rigidly.
+  const Vec3d before = s->positions()[ids[0]];
+  for (int k = 1; k <= 60; ++k) {
+    hands[1] = HandAt(HandSide::kRight, surface + Vec3d(0, 0.3 * k / 60.0, 0), 0.01);
+    ASSERT_TRUE(Step(m, hands, s.get()).ok());
+  }
+  Simulate(m, s.get(), 0.5, hands);
+  EXPECT_NEAR(s->positions()[ids[0]].y - before.y, 0.3, 0.002);
+  double top = -INFINITY, bottom = INFINITY;
+  for (const Vec3d& p : s->positions()) {
+    top = std::max(top, p.y);
+    bottom = std::min(bottom, p.y);
+  }
+  EXPECT_GT(top - m.options.table_top_m, 0.28);
+  EXPECT_EQ(s->GripVertexIds(HandSide::kRight), ids) << "ids stay while holding";
+
+  // The other hand cannot steal held nodes.
+  hands[0] = HandAt(HandSide::kLeft, s->positions()[ids[0]], 0.07);
+  Simulate(m, s.get(), 0.05, hands);
+  hands[0] = HandAt(HandSide::kLeft, s->positions()[ids[0]], 0.01);
+  Simulate(m, s.get(), 0.05, hands);
+  for (int32_t i : s->GripVertexIds(HandSide::kLeft)) {
+    EXPECT_EQ(std::count(ids.begin(), ids.end(), i), 0) << "vertex " << i << " held twice";
+  }
+  hands[0] = HandInput();  // the left hand leaves (and drops whatever it took)
+
+  // Opening releases the patch; it falls back towards the table.
+  s->ClearEvents();
+  hands[1] = HandAt(HandSide::kRight, surface + Vec3d(0, 0.3, 0), 0.07);
+  Simulate(m, s.get(), 1.0, hands);
+  EXPECT_EQ(s->GripVertexIds(HandSide::kRight), std::vector<int32_t>{-1});
+  ASSERT_FALSE(s->events().empty());
+  EXPECT_EQ(s->events().back().type, SimEventType::kRelease);
+  EXPECT_LT(s->positions()[ids[0]].y - m.options.table_top_m, 0.1);
+  EXPECT_FALSE(ComputeClothStats(m, *s).nan_detected);
+}
+
+TEST(ClothSimTest, OverstretchGuardHoldsTwoHandsBack) {
+  const SimModel m = SmallModel();
+  auto s = std::move(ClothState::Create(m, FlatOnTable(m, 0.002)).value());
+  Simulate(m, s.get(), 0.1, NoHands());
+  // Grasp two nodes 10 cm apart along x, then pull the hands 40 cm further apart.
+  const int32_t centre = CentreTopNode(m, *s);
+  const Vec3d c = s->positions()[centre] + Vec3d(0, 0.006, 0);
+  const Vec3d dl(-0.05, 0, 0), dr(0.05, 0, 0);
+  std::array<HandInput, 2> hands{};
+  hands[0] = HandAt(HandSide::kLeft, c + dl, 0.07);
+  hands[1] = HandAt(HandSide::kRight, c + dr, 0.07);
+  Simulate(m, s.get(), 0.05, hands);
+  hands[0] = HandAt(HandSide::kLeft, c + dl, 0.01);
+  hands[1] = HandAt(HandSide::kRight, c + dr, 0.01);
+  Simulate(m, s.get(), 0.05, hands);
+  ASSERT_NE(s->GripVertexIds(HandSide::kLeft)[0], -1);
+  ASSERT_NE(s->GripVertexIds(HandSide::kRight)[0], -1);
+  for (int k = 1; k <= 120; ++k) {
+    const Vec3d spread(0.2 * k / 120.0, 0.1 * k / 120.0, 0);
+    hands[0] = HandAt(HandSide::kLeft, c + dl - Vec3d(spread.x, -spread.y, 0), 0.01);
+    hands[1] = HandAt(HandSide::kRight, c + dr + spread, 0.01);
+    ASSERT_TRUE(Step(m, hands, s.get()).ok());
+  }
+  EXPECT_GT(s->warnings().overstretch_substeps, 0);
+  const Vec3d l = s->positions()[s->GripVertexIds(HandSide::kLeft)[0]];
+  const Vec3d r = s->positions()[s->GripVertexIds(HandSide::kRight)[0]];
+  const double rest = Norm(m.rest[s->GripVertexIds(HandSide::kLeft)[0]] -
+                           m.rest[s->GripVertexIds(HandSide::kRight)[0]]);
+  EXPECT_LT(Norm(r - l), 1.35 * rest) << "the cloth was not torn apart";
+  EXPECT_LT(ComputeClothStats(m, *s).max_strain, 2.0);
+}
+
+TEST(ClothSimTest, SameInputsGiveBitIdenticalStates) {
+  ScenarioOptions o;
+  o.scenario = Scenario::kLift;
+  o.garment.category = Category::kTop;
+  o.garment.target_vertices = 800;
+  o.sim = DefaultClothSimOptions(Category::kTop);
+  o.seconds = 1.2;
+  auto a = RunScenario(o);
+  auto b = RunScenario(o);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(a->final_positions.size(), b->final_positions.size());
+  EXPECT_TRUE(a->final_positions == b->final_positions);
+  EXPECT_FALSE(a->events.empty()) << "the run exercised grasping";
+}
+
+TEST(ClothSimTest, BrokenHandInputIsIgnored) {
+  const SimModel m = SmallModel();
+  auto s = std::move(ClothState::Create(m, FlatOnTable(m, 0.002)).value());
+  std::array<HandInput, 2> hands{};
+  hands[1] = HandAt(HandSide::kRight, {NAN, 1, 0}, 0.01);
+  Simulate(m, s.get(), 0.1, hands);
+  hands[1].joints[kIndexTip].position_valid = false;
+  Simulate(m, s.get(), 0.1, hands);
+  EXPECT_FALSE(ComputeClothStats(m, *s).nan_detected);
+  EXPECT_EQ(s->GripVertexIds(HandSide::kRight), std::vector<int32_t>{-1});
+}
+
+TEST(SelfCollisionTest, PushesANonNeighbourVertexToTheThickness) {
+  // Two triangles far apart at rest, brought 3 mm apart.
+  const std::vector<Vec3d> rest = {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}, {0.2, 1, 0.2}, {2, 1, 2}, {2, 1, 3}};
+  const std::vector<std::array<int32_t, 3>> faces = {{0, 1, 2}, {3, 4, 5}};
+  const std::vector<uint8_t> side(rest.size(), SelfCollision::kSideUnknown);
+  std::vector<Vec3d> x = rest, v(rest.size(), Vec3d(0, 0, 0));
+  x[3] = {0.2, 0.003, 0.2};
+  v[3] = {0, -1, 0};
+  std::vector<double> im(rest.size(), 1.0);
+  SelfCollision sc(rest, faces, side, 0.5, 0.008);
+  const SelfCollisionStats st = sc.Resolve(0.008, 1.0, 0.0, im.data(), x.data(), v.data());
+  EXPECT_GE(st.corrections, 1);
+  // Distance from vertex 3 to triangle 0 is now the thickness, and it no longer approaches.
+  // The closest point has barycentrics (0.6, 0.2, 0.2); the pass moved both sides along y.
+  const double q = 0.6 * x[0].y + 0.2 * x[1].y + 0.2 * x[2].y;
+  EXPECT_NEAR(x[3].y - q, 0.008, 1e-9);
+  const double vq = 0.6 * v[0].y + 0.2 * v[1].y + 0.2 * v[2].y;
+  EXPECT_GE(v[3].y - vq, -1e-12);
+  EXPECT_LT(x[0].y, 0.0) << "the triangle moved too (equal inverse masses)";
+}
+
+TEST(SelfCollisionTest, RestNeighboursAreLeftAlone) {
+  // Vertex 3 sits 3 mm above triangle 0 in the rest pose already: a neighbour, never pushed.
+  const std::vector<Vec3d> rest = {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}, {0.2, 0.003, 0.2}, {2, 1, 2}, {2, 1, 3}};
+  const std::vector<std::array<int32_t, 3>> faces = {{0, 1, 2}, {3, 4, 5}};
+  const std::vector<uint8_t> side(rest.size(), SelfCollision::kSideUnknown);
+  std::vector<Vec3d> x = rest, v(rest.size(), Vec3d(0, 0, 0));
+  std::vector<double> im(rest.size(), 1.0);
+  SelfCollision sc(rest, faces, side, 0.5, 0.008);
+  EXPECT_EQ(sc.Resolve(0.008, 1.0, 0.0, im.data(), x.data(), v.data()).corrections, 0);
+  EXPECT_EQ(x, rest);
+}
+
+TEST(SelfCollisionTest, ClosestPointBarycentrics) {
+  const Vec3d a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
+  Vec3d w = ClosestPointBarycentric({0.2, 0.2, 5}, a, b, c);
+  EXPECT_NEAR(w.x, 0.6, 1e-12);
+  EXPECT_NEAR(w.y, 0.2, 1e-12);
+  w = ClosestPointBarycentric({-1, -1, 0}, a, b, c);
+  EXPECT_EQ(w, Vec3d(1, 0, 0));
+  w = ClosestPointBarycentric({2, 2, 0}, a, b, c);
+  EXPECT_NEAR(w.y, 0.5, 1e-12);
+  EXPECT_NEAR(w.z, 0.5, 1e-12);
+}
+
+}  // namespace
+}  // namespace vrg

@@ -1,0 +1,30 @@
+#include "sim/sim_benchmark.h"
+
+#include "sim/scenarios.h"
+
+namespace vrg {
+
+StatusOr<SimBenchmarkResult> RunSimBenchmark(int target_vertices) {
+  ScenarioOptions o;
+  o.scenario = Scenario::kFling;
+  o.garment.category = Category::kTshirt;
+  o.garment.target_vertices = target_vertices;
+  o.sim = DefaultClothSimOptions(Category::kTshirt);
+  o.seconds = 5;
+  VRG_ASSIGN_OR_RETURN(const ScenarioResult with, RunScenario(o));
+  o.sim.self_collision = false;
+  VRG_ASSIGN_OR_RETURN(const ScenarioResult without, RunScenario(o));
+  SimBenchmarkResult r;
+  r.vertices = with.vertices;
+  r.substeps = with.substeps;
+  r.substep_ms_p50 = with.timing.total_ms_p50;
+  r.substep_ms_p95 = with.timing.total_ms_p95;
+  r.self_collision_ms_p50 = with.timing.self_collision_ms_p50;
+  r.substep_ms_p50_no_selfcollision = without.timing.total_ms_p50;
+  r.substep_ms_p95_no_selfcollision = without.timing.total_ms_p95;
+  r.bullet_only_ms_p50 = without.timing.bullet_ms_p50;
+  r.realtime_factor = with.realtime_factor;
+  return r;
+}
+
+}  // namespace vrg

@@ -1,0 +1,22 @@
+// The simulator benchmark: a fixed fling-and-drop of a Tshirt (scenarios.h, "fling", 5 s at the
+// default substep), run with and without self-collision; Bullet's own step time in the run without
+// self-collision is the baseline. Used by `vrgarment bench sim` and bench/sim_bench.
+#pragma once
+
+#include "core/status.h"
+
+namespace vrg {
+
+struct SimBenchmarkResult {
+  int64_t vertices = 0;
+  int64_t substeps = 0;
+  double substep_ms_p50 = 0, substep_ms_p95 = 0;  // full substep, self-collision on
+  double self_collision_ms_p50 = 0;
+  double substep_ms_p50_no_selfcollision = 0, substep_ms_p95_no_selfcollision = 0;
+  double bullet_only_ms_p50 = 0;  // baseline
+  double realtime_factor = 0;     // simulated / wall seconds, self-collision on
+};
+
+StatusOr<SimBenchmarkResult> RunSimBenchmark(int target_vertices = 2000);
+
+}  // namespace vrg
