@@ -107,17 +107,19 @@ int RunSimulate(const SimulateArgs& a) {
     std::cout << j.dump(2) << "\n";
     return 0;
   }
-  std::printf("%s %s seed %llu: %lld vertices, %.2f s simulated in %lld substeps (%.2f s wall, %.2fx "
-              "real time)\n",
-              a.scenario.c_str(), a.category.c_str(), static_cast<unsigned long long>(a.seed),
-              static_cast<long long>(r->vertices), o.seconds, static_cast<long long>(r->substeps),
-              r->wall_s, r->realtime_factor);
+  std::printf(
+      "%s %s seed %llu: %lld vertices, %.2f s simulated in %lld substeps (%.2f s wall, %.2fx "
+      "real time)\n",
+      a.scenario.c_str(), a.category.c_str(), static_cast<unsigned long long>(a.seed),
+      static_cast<long long>(r->vertices), o.seconds, static_cast<long long>(r->substeps),
+      r->wall_s, r->realtime_factor);
   std::printf("  settled speed    p95 %.4f m/s, max %.4f m/s (displacement over the last 0.1 s)\n",
               r->settled_speed_mps, r->settled_speed_max_mps);
   std::printf("  height           %.4f .. %.4f m above the table, %lld nodes below it\n",
               r->stats.min_height_above_table_m, r->stats.max_height_above_table_m,
               static_cast<long long>(r->stats.below_table_nodes));
-  std::printf("  strain           max %.3f, mean %.4f\n", r->stats.max_strain, r->stats.mean_strain);
+  std::printf("  strain           max %.3f, mean %.4f\n", r->stats.max_strain,
+              r->stats.mean_strain);
   std::printf("  self-overlaps    %lld vertex pairs closer than %.1f mm\n",
               static_cast<long long>(r->stats.self_overlap_pairs),
               o.sim.self_collision_thickness_m * 1000);
@@ -127,9 +129,10 @@ int RunSimulate(const SimulateArgs& a) {
                 HandSideName(e.hand), e.vertex, e.count);
   }
   if (r->lifted_height_m > 0) std::printf("  lifted           %.3f m\n", r->lifted_height_m);
-  std::printf("  substep          p50 %.3f ms, p95 %.3f ms (Bullet %.3f ms, self-collision %.3f ms)\n",
-              r->timing.total_ms_p50, r->timing.total_ms_p95, r->timing.bullet_ms_p50,
-              r->timing.self_collision_ms_p50);
+  std::printf(
+      "  substep          p50 %.3f ms, p95 %.3f ms (Bullet %.3f ms, self-collision %.3f ms)\n",
+      r->timing.total_ms_p50, r->timing.total_ms_p95, r->timing.bullet_ms_p50,
+      r->timing.self_collision_ms_p50);
   std::printf("  warnings         nan %lld, speed clamps %lld, overstretch %lld\n",
               static_cast<long long>(r->warnings.nan_nodes),
               static_cast<long long>(r->warnings.speed_clamps),
@@ -141,21 +144,20 @@ int RunBenchSim(bool json, int vertices) {
   StatusOr<SimBenchmarkResult> r = RunSimBenchmark(vertices);
   if (!r.ok()) return ReportError(r.status().message());
   const double frame_budget_ms = 1000.0 / 90;
-  const nlohmann::json j = {
-      {"workload", "fling-and-drop, Tshirt seed 0, 5 s at 1/240 s"},
-      {"vertices", r->vertices},
-      {"substeps", r->substeps},
-      {"substep_ms_p50", r->substep_ms_p50},
-      {"substep_ms_p95", r->substep_ms_p95},
-      {"self_collision_ms_p50", r->self_collision_ms_p50},
-      {"substep_ms_p50_no_selfcollision", r->substep_ms_p50_no_selfcollision},
-      {"substep_ms_p95_no_selfcollision", r->substep_ms_p95_no_selfcollision},
-      {"bullet_only_ms_p50", r->bullet_only_ms_p50},
-      {"ratio_to_bullet_only", r->substep_ms_p50 / r->bullet_only_ms_p50},
-      {"realtime_factor", r->realtime_factor},
-      {"vr_frame_ms_p50_3_substeps", 3 * r->substep_ms_p50},
-      {"vr_frame_budget_ms", frame_budget_ms},
-      {"goal_substep_ms_p50", 1.0}};
+  const nlohmann::json j = {{"workload", "fling-and-drop, Tshirt seed 0, 5 s at 1/240 s"},
+                            {"vertices", r->vertices},
+                            {"substeps", r->substeps},
+                            {"substep_ms_p50", r->substep_ms_p50},
+                            {"substep_ms_p95", r->substep_ms_p95},
+                            {"self_collision_ms_p50", r->self_collision_ms_p50},
+                            {"substep_ms_p50_no_selfcollision", r->substep_ms_p50_no_selfcollision},
+                            {"substep_ms_p95_no_selfcollision", r->substep_ms_p95_no_selfcollision},
+                            {"bullet_only_ms_p50", r->bullet_only_ms_p50},
+                            {"ratio_to_bullet_only", r->substep_ms_p50 / r->bullet_only_ms_p50},
+                            {"realtime_factor", r->realtime_factor},
+                            {"vr_frame_ms_p50_3_substeps", 3 * r->substep_ms_p50},
+                            {"vr_frame_budget_ms", frame_budget_ms},
+                            {"goal_substep_ms_p50", 1.0}};
   if (json) {
     std::cout << j.dump(2) << "\n";
     return 0;
@@ -163,15 +165,17 @@ int RunBenchSim(bool json, int vertices) {
   std::printf("sim benchmark: %s, %lld vertices, %lld substeps\n",
               j["workload"].get<std::string>().c_str(), static_cast<long long>(r->vertices),
               static_cast<long long>(r->substeps));
-  std::printf("  substep with self-collision     p50 %.3f ms  p95 %.3f ms (self-collision %.3f ms)\n",
-              r->substep_ms_p50, r->substep_ms_p95, r->self_collision_ms_p50);
+  std::printf(
+      "  substep with self-collision     p50 %.3f ms  p95 %.3f ms (self-collision %.3f ms)\n",
+      r->substep_ms_p50, r->substep_ms_p95, r->self_collision_ms_p50);
   std::printf("  substep without self-collision  p50 %.3f ms  p95 %.3f ms\n",
               r->substep_ms_p50_no_selfcollision, r->substep_ms_p95_no_selfcollision);
   std::printf("  Bullet alone (baseline)         p50 %.3f ms; full substep = %.2fx baseline\n",
               r->bullet_only_ms_p50, r->substep_ms_p50 / r->bullet_only_ms_p50);
-  std::printf("  real-time factor %.2fx; 3 substeps per 90 Hz frame = %.2f ms of %.2f ms "
-              "(goal: substep p50 <= 1.0 ms)\n",
-              r->realtime_factor, 3 * r->substep_ms_p50, frame_budget_ms);
+  std::printf(
+      "  real-time factor %.2fx; 3 substeps per 90 Hz frame = %.2f ms of %.2f ms "
+      "(goal: substep p50 <= 1.0 ms)\n",
+      r->realtime_factor, 3 * r->substep_ms_p50, frame_budget_ms);
   return 0;
 }
 

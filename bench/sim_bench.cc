@@ -26,10 +26,11 @@ int main(int argc, char** argv) {
   };
   using R = vrg::SimBenchmarkResult;
   const double base = median(&R::bullet_only_ms_p50);
-  std::printf("sim_bench: fling-and-drop, Tshirt, %lld vertices, %lld substeps, %d repetitions "
-              "(medians)\n",
-              static_cast<long long>(runs[0].vertices), static_cast<long long>(runs[0].substeps),
-              repetitions);
+  std::printf(
+      "sim_bench: fling-and-drop, Tshirt, %lld vertices, %lld substeps, %d repetitions "
+      "(medians)\n",
+      static_cast<long long>(runs[0].vertices), static_cast<long long>(runs[0].substeps),
+      repetitions);
   std::printf("%-44s %8s %8s\n", "", "ms", "ratio");
   std::printf("%-44s %8.3f %8.2f\n", "bullet_only_ms_p50 (baseline)", base, 1.0);
   std::printf("%-44s %8.3f %8.2f\n", "substep_ms_p50_no_selfcollision",

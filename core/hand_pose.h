@@ -43,7 +43,9 @@ enum HandJoint : int {
 constexpr int kNumHandJoints = 26;
 
 enum class HandSide : int { kLeft = 0, kRight = 1 };
-inline const char* HandSideName(HandSide side) { return side == HandSide::kLeft ? "left" : "right"; }
+inline const char* HandSideName(HandSide side) {
+  return side == HandSide::kLeft ? "left" : "right";
+}
 
 struct HandJointPose {
   Rigid3d world_from_joint;  // position = translation (m)
@@ -54,8 +56,8 @@ struct HandJointPose {
 };
 
 struct HandInput {
-  int64_t time_ns = 0;      // monotonic time the pose refers to
-  bool active = false;      // false: no data for this hand (then nothing below is used)
+  int64_t time_ns = 0;  // monotonic time the pose refers to
+  bool active = false;  // false: no data for this hand (then nothing below is used)
   Rigid3d world_from_wrist;
   std::array<HandJointPose, kNumHandJoints> joints;
 

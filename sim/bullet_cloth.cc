@@ -29,12 +29,12 @@ struct BulletCloth::Impl {
 BulletCloth::BulletCloth(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 BulletCloth::~BulletCloth() = default;
 
-std::unique_ptr<BulletCloth> BulletCloth::Create(
-    const std::vector<Vec3d>& positions, const std::vector<std::array<int32_t, 3>>& faces,
-    const ClothSimOptions& o) {
+std::unique_ptr<BulletCloth> BulletCloth::Create(const std::vector<Vec3d>& positions,
+                                                 const std::vector<std::array<int32_t, 3>>& faces,
+                                                 const ClothSimOptions& o) {
   auto m = std::make_unique<Impl>();
-  m->world = std::make_unique<btSoftRigidDynamicsWorld>(&m->dispatcher, &m->broadphase,
-                                                        &m->solver, &m->config);
+  m->world = std::make_unique<btSoftRigidDynamicsWorld>(&m->dispatcher, &m->broadphase, &m->solver,
+                                                        &m->config);
   const btVector3 gravity(0, static_cast<btScalar>(-o.gravity_mps2), 0);
   m->world->setGravity(gravity);
   btSoftBodyWorldInfo& info = m->world->getWorldInfo();
@@ -44,10 +44,9 @@ std::unique_ptr<BulletCloth> BulletCloth::Create(
   info.m_sparsesdf.Initialize();
 
   // Table: a thick static box whose top face is at table_top_m.
-  m->table_shape = std::make_unique<btBoxShape>(
-      btVector3(static_cast<btScalar>(o.table_size_x_m / 2),
-                static_cast<btScalar>(o.table_thickness_m / 2),
-                static_cast<btScalar>(o.table_size_z_m / 2)));
+  m->table_shape = std::make_unique<btBoxShape>(btVector3(
+      static_cast<btScalar>(o.table_size_x_m / 2), static_cast<btScalar>(o.table_thickness_m / 2),
+      static_cast<btScalar>(o.table_size_z_m / 2)));
   m->table_shape->setMargin(0.002f);
   btTransform t;
   t.setIdentity();
@@ -69,8 +68,9 @@ std::unique_ptr<BulletCloth> BulletCloth::Create(
   std::vector<int> tris;
   tris.reserve(3 * faces.size());
   for (const auto& f : faces) tris.insert(tris.end(), f.begin(), f.end());
-  btSoftBody* cloth = btSoftBodyHelpers::CreateFromTriMesh(
-      info, xyz.data(), tris.data(), static_cast<int>(faces.size()), /*randomizeConstraints=*/false);
+  btSoftBody* cloth = btSoftBodyHelpers::CreateFromTriMesh(info, xyz.data(), tris.data(),
+                                                           static_cast<int>(faces.size()),
+                                                           /*randomizeConstraints=*/false);
   m->owned_cloth.reset(cloth);
   m->cloth = cloth;
   m->structural_links = cloth->m_links.size();

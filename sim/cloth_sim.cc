@@ -14,7 +14,9 @@ namespace {
 constexpr size_t kEventCapacity = 256;
 constexpr double kBelowTableTolerance = 0.002;
 
-bool Finite(const Vec3d& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+bool Finite(const Vec3d& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+}
 
 // The thumb and index tips, or false if the hand cannot pinch (inactive or untracked tips).
 bool PinchTips(const HandInput& in, Vec3d* thumb, Vec3d* index) {
@@ -33,8 +35,9 @@ StatusOr<SimModel> CompileSimModel(GarmentAsset garment, const ClothSimOptions& 
   VRG_RETURN_IF_ERROR(options.Check());
   const MeshReport r = AnalyzeMesh(garment.rest_positions, garment.faces);
   if (!r.Manifold() || !r.ConsistentlyOriented() || r.unreferenced_vertices > 0) {
-    return Status::InvalidArgument("garment mesh cannot be simulated: it must be manifold, "
-                                   "consistently oriented and use every vertex");
+    return Status::InvalidArgument(
+        "garment mesh cannot be simulated: it must be manifold, "
+        "consistently oriented and use every vertex");
   }
   if (r.min_angle_deg < 1.0) {
     return Status::InvalidArgument("garment mesh cannot be simulated: degenerate triangle " +
@@ -75,10 +78,10 @@ StatusOr<SimModel> CompileSimModel(GarmentAsset garment, const ClothSimOptions& 
   }
   m.vertex_side.reserve(n);
   for (Panel p : garment.vertex_panel) {
-    m.vertex_side.push_back(p == Panel::kFront   ? SelfCollision::kSideFront
-                            : p == Panel::kBack  ? SelfCollision::kSideBack
-                            : p == Panel::kSeam  ? SelfCollision::kSideSeam
-                                                 : SelfCollision::kSideUnknown);
+    m.vertex_side.push_back(p == Panel::kFront  ? SelfCollision::kSideFront
+                            : p == Panel::kBack ? SelfCollision::kSideBack
+                            : p == Panel::kSeam ? SelfCollision::kSideSeam
+                                                : SelfCollision::kSideUnknown);
   }
   m.garment = std::move(garment);
   return m;
@@ -255,8 +258,7 @@ void ClothState::UpdateHand(const SimModel& m, HandSide side, const HandInput& i
   }
 }
 
-void ClothState::DriveGrasped(const SimModel& m, const std::array<HandInput, 2>& hands,
-                              double dt) {
+void ClothState::DriveGrasped(const SimModel& m, const std::array<HandInput, 2>& hands, double dt) {
   std::array<std::array<Vec3d, 8>, 2> target;
   std::array<Vec3d, 2> centre{};
   for (int h = 0; h < 2; ++h) {

@@ -1,6 +1,6 @@
 // The cloth simulator, MuJoCo style: an immutable SimModel (garment asset + ClothSimOptions +
-// derived data) and a mutable, preallocated ClothState; Step(model, hands, state) advances the state
-// by one fixed substep. Nothing in Step allocates (Bullet's internals aside).
+// derived data) and a mutable, preallocated ClothState; Step(model, hands, state) advances the
+// state by one fixed substep. Nothing in Step allocates (Bullet's internals aside).
 //
 // One substep: hands (pinch detection, fingertip-contact grasp/release, driving the grasped
 // nodes) -> Bullet's classic soft-body step (links, bending, table contact, aerodynamics) -> hand
@@ -27,11 +27,11 @@ struct SimModel {
   GarmentAsset garment;
   ClothSimOptions options;
   // Derived at compile time.
-  std::vector<Vec3d> rest;                     // canonical rest positions (m)
-  std::vector<std::array<int32_t, 2>> edges;   // unique mesh edges (structural links)
-  std::vector<double> edge_rest_m;             // their rest lengths
-  std::vector<int32_t> vertex_face_start;      // CSR: faces of vertex i are
-  std::vector<int32_t> vertex_faces;           //   vertex_faces[start[i] .. start[i + 1])
+  std::vector<Vec3d> rest;                    // canonical rest positions (m)
+  std::vector<std::array<int32_t, 2>> edges;  // unique mesh edges (structural links)
+  std::vector<double> edge_rest_m;            // their rest lengths
+  std::vector<int32_t> vertex_face_start;     // CSR: faces of vertex i are
+  std::vector<int32_t> vertex_faces;          //   vertex_faces[start[i] .. start[i + 1])
   std::vector<uint8_t> vertex_side;           // SelfCollision::kSide* from the panel labels
   double mean_edge_m = 0;
   double max_edge_m = 0;
@@ -62,7 +62,7 @@ struct SimWarnings {
   int64_t speed_clamps = 0;          // node speeds clamped to max_speed_mps
   int64_t overstretch_substeps = 0;  // substeps where the two-hand guard held the patches back
   int64_t self_collision_overflow = 0;
-  int64_t dropped_events = 0;        // events beyond the preallocated capacity (drain them)
+  int64_t dropped_events = 0;  // events beyond the preallocated capacity (drain them)
 };
 
 // Wall time of the last substep's parts (MuJoCo's d->timer), in ns.
@@ -75,10 +75,10 @@ struct StepTimer {
 struct HandGrasp {
   bool pinching = false;
   int64_t pinch_start_ns = 0;
-  int count = 0;                     // grasped nodes; 0 = free
-  std::array<int32_t, 8> nodes{};    // closest first
+  int count = 0;                   // grasped nodes; 0 = free
+  std::array<int32_t, 8> nodes{};  // closest first
   std::array<Vec3d, 8> offset_in_wrist{};
-  Vec3d rest_centroid;               // canonical rest centroid of the patch
+  Vec3d rest_centroid;  // canonical rest centroid of the patch
 };
 
 class ClothState {
@@ -145,7 +145,7 @@ struct ClothStats {
   int64_t below_table_nodes = 0;  // over the table's footprint, more than 2 mm below its top
   double min_height_above_table_m = 0;
   double max_height_above_table_m = 0;
-  double max_strain = 0;          // max structural link length / rest length
+  double max_strain = 0;  // max structural link length / rest length
   double mean_strain = 0;
   int64_t self_overlap_pairs = 0;  // vertex pairs closer than the thickness, >= 2x apart at rest
   bool nan_detected = false;

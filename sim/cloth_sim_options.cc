@@ -14,8 +14,7 @@ Status ClothSimOptions::Check() const {
   VRG_RETURN_IF_ERROR(CheckOption(stretch_stiffness > 0 && stretch_stiffness <= 1,
                                   p + "stretch_stiffness", "must be in (0, 1]"));
   VRG_RETURN_IF_ERROR(CheckOptionRange(p + "bend_stiffness", bend_stiffness, 0, 1));
-  VRG_RETURN_IF_ERROR(
-      CheckOption(damping >= 0 && damping < 1, p + "damping", "must be in [0, 1)"));
+  VRG_RETURN_IF_ERROR(CheckOption(damping >= 0 && damping < 1, p + "damping", "must be in [0, 1)"));
   VRG_RETURN_IF_ERROR(CheckOptionRange(p + "friction", friction, 0, 5));
   VRG_RETURN_IF_ERROR(CheckOptionRange(p + "drag", drag, 0, 1));
   VRG_RETURN_IF_ERROR(CheckOptionRange(p + "lift", lift, 0, 1));
@@ -23,15 +22,15 @@ Status ClothSimOptions::Check() const {
                                   p + "collision_margin_m", "must be in (0, 0.05]"));
   VRG_RETURN_IF_ERROR(CheckOptionRange(p + "gravity_mps2", gravity_mps2, 0, 20));
   VRG_RETURN_IF_ERROR(CheckOptionRange(p + "table_top_m", table_top_m, 0, 2));
-  VRG_RETURN_IF_ERROR(CheckOption(table_size_x_m > 0 && table_size_x_m <= 10 &&
-                                      table_size_z_m > 0 && table_size_z_m <= 10,
-                                  p + "table_size_x_m", "table sizes must be in (0, 10]"));
+  VRG_RETURN_IF_ERROR(CheckOption(
+      table_size_x_m > 0 && table_size_x_m <= 10 && table_size_z_m > 0 && table_size_z_m <= 10,
+      p + "table_size_x_m", "table sizes must be in (0, 10]"));
   VRG_RETURN_IF_ERROR(CheckOption(table_thickness_m > 0 && table_thickness_m <= 1,
                                   p + "table_thickness_m", "must be in (0, 1]"));
   VRG_RETURN_IF_ERROR(CheckOptionRange(p + "table_friction", table_friction, 0, 5));
-  VRG_RETURN_IF_ERROR(CheckOption(
-      self_collision_thickness_m > 0 && self_collision_thickness_m <= 0.05,
-      p + "self_collision_thickness_m", "must be in (0, 0.05]"));
+  VRG_RETURN_IF_ERROR(
+      CheckOption(self_collision_thickness_m > 0 && self_collision_thickness_m <= 0.05,
+                  p + "self_collision_thickness_m", "must be in (0, 0.05]"));
   VRG_RETURN_IF_ERROR(
       CheckOptionRange(p + "self_collision_rest_exclusion", self_collision_rest_exclusion, 0, 4));
   VRG_RETURN_IF_ERROR(
@@ -44,8 +43,7 @@ Status ClothSimOptions::Check() const {
   VRG_RETURN_IF_ERROR(CheckOption(pinch_close_m > 0, p + "pinch_close_m", "must be > 0"));
   VRG_RETURN_IF_ERROR(CheckOption(pinch_open_m > pinch_close_m, p + "pinch_open_m",
                                   "must be greater than pinch_close_m"));
-  VRG_RETURN_IF_ERROR(
-      CheckOption(contact_distance_m > 0, p + "contact_distance_m", "must be > 0"));
+  VRG_RETURN_IF_ERROR(CheckOption(contact_distance_m > 0, p + "contact_distance_m", "must be > 0"));
   VRG_RETURN_IF_ERROR(CheckOption(grasp_radius_m > 0, p + "grasp_radius_m", "must be > 0"));
   VRG_RETURN_IF_ERROR(CheckOptionRange(p + "max_grasp_nodes", max_grasp_nodes, 1, 8));
   VRG_RETURN_IF_ERROR(CheckOptionRange(p + "grasp_window_s", grasp_window_s, 0, 10));

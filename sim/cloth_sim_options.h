@@ -14,22 +14,22 @@ struct ClothSimOptions {
   int position_iterations = 10;  // Bullet piterations per substep; [1, 100]
 
   // ---- garment material
-  double total_mass_kg = 0.25;     // whole garment, distributed by triangle area; (0, 5]
-  double stretch_stiffness = 0.95;  // structural link kLST; (0, 1]
-  double bend_stiffness = 0.2;      // bending links (graph distance 2) kLST; [0, 1]
-  double damping = 0.01;            // kDP, velocity damping per substep; [0, 1)
-  double friction = 0.6;            // kDF, cloth dynamic friction (times the rigid's); [0, 5]
-  double drag = 0.01;               // kDG aerodynamic drag; [0, 1]
-  double lift = 0.05;               // kLF aerodynamic lift; [0, 1]
+  double total_mass_kg = 0.25;        // whole garment, distributed by triangle area; (0, 5]
+  double stretch_stiffness = 0.95;    // structural link kLST; (0, 1]
+  double bend_stiffness = 0.2;        // bending links (graph distance 2) kLST; [0, 1]
+  double damping = 0.01;              // kDP, velocity damping per substep; [0, 1)
+  double friction = 0.6;              // kDF, cloth dynamic friction (times the rigid's); [0, 5]
+  double drag = 0.01;                 // kDG aerodynamic drag; [0, 1]
+  double lift = 0.05;                 // kLF aerodynamic lift; [0, 1]
   double collision_margin_m = 0.006;  // soft-body collision margin against the table; (0, 0.05]
 
   // ---- scene (world frame: metres, y-up)
-  double gravity_mps2 = 9.81;       // magnitude, along -y; [0, 20]
-  double table_top_m = 0.569;       // table top height (VR-Garment's); [0, 2]
-  double table_size_x_m = 2.2;      // table extent along x (a flat long-sleeved Tshirt is 1.9 m)
-  double table_size_z_m = 1.4;      // table extent along z; both (0, 10]
-  double table_thickness_m = 0.1;   // a thick box, not a plane (less tunnelling); (0, 1]
-  double table_friction = 0.8;      // rigid friction of the table; [0, 5]
+  double gravity_mps2 = 9.81;      // magnitude, along -y; [0, 20]
+  double table_top_m = 0.569;      // table top height (VR-Garment's); [0, 2]
+  double table_size_x_m = 2.2;     // table extent along x (a flat long-sleeved Tshirt is 1.9 m)
+  double table_size_z_m = 1.4;     // table extent along z; both (0, 10]
+  double table_thickness_m = 0.1;  // a thick box, not a plane (less tunnelling); (0, 1]
+  double table_friction = 0.8;     // rigid friction of the table; [0, 5]
 
   // ---- self-collision (our pass after every substep; Bullet 3.24 has none for one cloth)
   bool self_collision = true;
@@ -46,8 +46,8 @@ struct ClothSimOptions {
   double fingertip_radius_m = 0.009;  // collider sphere at each fingertip joint; (0, 0.05]
   double palm_radius_m = 0.03;        // collider sphere at the palm joint; (0, 0.1]
   // ---- grasping by fingertip contact
-  double pinch_close_m = 0.025;  // thumb-index tip distance below which a hand pinches; > 0
-  double pinch_open_m = 0.040;   // ... above which it releases (hysteresis); > pinch_close_m
+  double pinch_close_m = 0.025;      // thumb-index tip distance below which a hand pinches; > 0
+  double pinch_open_m = 0.040;       // ... above which it releases (hysteresis); > pinch_close_m
   double contact_distance_m = 0.02;  // a fingertip touches the cloth within this of its surface
   double grasp_radius_m = 0.03;      // nodes this close to the pinch point join the grasp patch
   int max_grasp_nodes = 8;           // VR-Garment pins at most 8 ids; [1, 8]

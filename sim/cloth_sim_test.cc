@@ -28,7 +28,8 @@ HandInput HandAt(HandSide side, const Vec3d& pinch, double aperture, int64_t t_n
   return MakeScriptedHand(side, wrist, aperture, t_ns);
 }
 
-void Simulate(const SimModel& m, ClothState* s, double seconds, const std::array<HandInput, 2>& hands) {
+void Simulate(const SimModel& m, ClothState* s, double seconds,
+              const std::array<HandInput, 2>& hands) {
   const int n = static_cast<int>(std::lround(seconds / m.options.substep_s));
   for (int i = 0; i < n; ++i) ASSERT_TRUE(Step(m, hands, s).ok());
 }
@@ -134,7 +135,8 @@ TEST(ClothSimTest, PinchGraspsLiftsAndReleases) {
   // Open hand onto the cloth, then pinch: the touched patch is grasped.
   hands[1] = HandAt(HandSide::kRight, surface, 0.07);
   Simulate(m, s.get(), 0.1, hands);
-  EXPECT_EQ(s->GripVertexIds(HandSide::kRight), std::vector<int32_t>{-1}) << "open hand holds nothing";
+  EXPECT_EQ(s->GripVertexIds(HandSide::kRight), std::vector<int32_t>{-1})
+      << "open hand holds nothing";
   hands[1] = HandAt(HandSide::kRight, surface, 0.01);
   Simulate(m, s.get(), 0.05, hands);
   const std::vector<int32_t> ids = s->GripVertexIds(HandSide::kRight);
@@ -250,7 +252,8 @@ TEST(ClothSimTest, BrokenHandInputIsIgnored) {
 
 TEST(SelfCollisionTest, PushesANonNeighbourVertexToTheThickness) {
   // Two triangles far apart at rest, brought 3 mm apart.
-  const std::vector<Vec3d> rest = {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}, {0.2, 1, 0.2}, {2, 1, 2}, {2, 1, 3}};
+  const std::vector<Vec3d> rest = {{0, 0, 0},     {1, 0, 0}, {0, 0, 1},
+                                   {0.2, 1, 0.2}, {2, 1, 2}, {2, 1, 3}};
   const std::vector<std::array<int32_t, 3>> faces = {{0, 1, 2}, {3, 4, 5}};
   const std::vector<uint8_t> side(rest.size(), SelfCollision::kSideUnknown);
   std::vector<Vec3d> x = rest, v(rest.size(), Vec3d(0, 0, 0));
@@ -271,7 +274,8 @@ TEST(SelfCollisionTest, PushesANonNeighbourVertexToTheThickness) {
 
 TEST(SelfCollisionTest, RestNeighboursAreLeftAlone) {
   // Vertex 3 sits 3 mm above triangle 0 in the rest pose already: a neighbour, never pushed.
-  const std::vector<Vec3d> rest = {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}, {0.2, 0.003, 0.2}, {2, 1, 2}, {2, 1, 3}};
+  const std::vector<Vec3d> rest = {{0, 0, 0},         {1, 0, 0}, {0, 0, 1},
+                                   {0.2, 0.003, 0.2}, {2, 1, 2}, {2, 1, 3}};
   const std::vector<std::array<int32_t, 3>> faces = {{0, 1, 2}, {3, 4, 5}};
   const std::vector<uint8_t> side(rest.size(), SelfCollision::kSideUnknown);
   std::vector<Vec3d> x = rest, v(rest.size(), Vec3d(0, 0, 0));

@@ -25,11 +25,19 @@ HandInput MakeScriptedHand(HandSide side, const Rigid3d& world_from_wrist, doubl
     Vec3d base, tip;
   };
   const Finger fingers[5] = {
-      {kThumbMetacarpal, {thumb_side * 0.025, -0.015, -0.02}, pinch + Vec3d(thumb_side * a / 2, 0, 0)},
-      {kIndexMetacarpal, {-thumb_side * 0.0, -0.005, -0.03}, pinch - Vec3d(thumb_side * a / 2, 0, 0)},
-      {kMiddleMetacarpal, {-thumb_side * 0.015, -0.005, -0.03}, {-thumb_side * 0.025, -0.03, -0.08}},
+      {kThumbMetacarpal,
+       {thumb_side * 0.025, -0.015, -0.02},
+       pinch + Vec3d(thumb_side * a / 2, 0, 0)},
+      {kIndexMetacarpal,
+       {-thumb_side * 0.0, -0.005, -0.03},
+       pinch - Vec3d(thumb_side * a / 2, 0, 0)},
+      {kMiddleMetacarpal,
+       {-thumb_side * 0.015, -0.005, -0.03},
+       {-thumb_side * 0.025, -0.03, -0.08}},
       {kRingMetacarpal, {-thumb_side * 0.03, -0.005, -0.03}, {-thumb_side * 0.04, -0.03, -0.075}},
-      {kLittleMetacarpal, {-thumb_side * 0.045, -0.005, -0.025}, {-thumb_side * 0.055, -0.025, -0.065}},
+      {kLittleMetacarpal,
+       {-thumb_side * 0.045, -0.005, -0.025},
+       {-thumb_side * 0.055, -0.025, -0.065}},
   };
 
   HandInput h;

@@ -147,7 +147,8 @@ StatusOr<ScenarioResult> RunScenario(const ScenarioOptions& options) {
       const Vec3d above = anchor + Vec3d(0, 0.12, 0);
       Vec3d pinch = Lerp(above, anchor, MinJerk(t, script.arrive_start, script.arrive_end));
       double aperture = kOpenAperture;
-      aperture += (kClosedAperture - kOpenAperture) * MinJerk(t, script.arrive_end, script.close_end);
+      aperture +=
+          (kClosedAperture - kOpenAperture) * MinJerk(t, script.arrive_end, script.close_end);
       if (t >= script.release) {
         aperture = kOpenAperture;
       }

@@ -24,9 +24,9 @@ std::optional<Scenario> ParseScenario(const std::string& name);
 
 struct ScenarioOptions {
   Scenario scenario = Scenario::kDrop;
-  GarmentOptions garment;   // category, seed, vertex budget of the procedural garment
-  ClothSimOptions sim;      // usually DefaultClothSimOptions(garment.category)
-  double seconds = 3.0;     // simulated time; (0, 600]
+  GarmentOptions garment;  // category, seed, vertex budget of the procedural garment
+  ClothSimOptions sim;     // usually DefaultClothSimOptions(garment.category)
+  double seconds = 3.0;    // simulated time; (0, 600]
   Status Check() const;
 };
 
@@ -37,20 +37,20 @@ struct SubstepTiming {
 };
 
 struct ScenarioResult {
-  ClothStats stats;                 // at the end
+  ClothStats stats;  // at the end
   // Node speeds from displacement over the last 0.1 s (contact jitter cancels out, real motion
   // does not): 95th percentile and maximum over the nodes, m/s.
   double settled_speed_mps = 0;
   double settled_speed_max_mps = 0;
-  std::vector<SimEvent> events;     // grasp / release, in order
-  std::vector<int32_t> grasped_ids; // right hand's grip ids at the highest point of a lift
-  double lifted_height_m = 0;       // lift: max height of the garment above the table while held
+  std::vector<SimEvent> events;      // grasp / release, in order
+  std::vector<int32_t> grasped_ids;  // right hand's grip ids at the highest point of a lift
+  double lifted_height_m = 0;        // lift: max height of the garment above the table while held
   int64_t substeps = 0;
   int64_t vertices = 0;
   SimWarnings warnings;
   SubstepTiming timing;
   double wall_s = 0;
-  double realtime_factor = 0;       // simulated seconds per wall second
+  double realtime_factor = 0;  // simulated seconds per wall second
   std::vector<Vec3d> final_positions;
 };
 

@@ -153,8 +153,8 @@ SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, doubl
     if (!std::isfinite(xp.x + xp.y + xp.z)) continue;
     const uint32_t bucket =
         Hash(Cell(xp.x, inv_cell_), Cell(xp.y, inv_cell_), Cell(xp.z, inv_cell_));
-    const uint32_t end = std::min<uint32_t>(bucket_start_[bucket + 1],
-                                            static_cast<uint32_t>(entries_.size()));
+    const uint32_t end =
+        std::min<uint32_t>(bucket_start_[bucket + 1], static_cast<uint32_t>(entries_.size()));
     const float px = static_cast<float>(xp.x), py = static_cast<float>(xp.y),
                 pz = static_cast<float>(xp.z);
     const float rx = static_cast<float>(rest_[p].x), ry = static_cast<float>(rest_[p].y),

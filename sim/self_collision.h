@@ -6,10 +6,10 @@
 // rebuilt every pass by counting sort into preallocated arrays (no allocation per pass). Narrow
 // phase: exact point-triangle distance. Neighbour filters: (1) a vertex and a triangle on the same
 // panel side (front or back; seams count as both) whose rest positions are within two mean edges
-// never collide: bending keeps such pattern neighbours apart, and skipping them cheaply removes most
-// candidates; (2) any pair whose closest points were closer than `thickness * rest_exclusion` in
-// the rest pose never collides (1-rings, seams, the layer gap next to seams), so the rest state is
-// collision-free by construction. Meshes without panel labels use (2) alone.
+// never collide: bending keeps such pattern neighbours apart, and skipping them cheaply removes
+// most candidates; (2) any pair whose closest points were closer than `thickness * rest_exclusion`
+// in the rest pose never collides (1-rings, seams, the layer gap next to seams), so the rest state
+// is collision-free by construction. Meshes without panel labels use (2) alone.
 #pragma once
 
 #include <array>
