@@ -64,6 +64,7 @@ nlohmann::json ResultJson(const ScenarioOptions& o, const ScenarioResult& r) {
           {"self_collision", o.sim.self_collision},
           {"settled_speed_mps", r.settled_speed_mps},
           {"settled_speed_max_mps", r.settled_speed_max_mps},
+          {"coverage", r.coverage},
           {"max_speed_mps", r.stats.max_speed_mps},
           {"mean_speed_mps", r.stats.mean_speed_mps},
           {"below_table_nodes", r.stats.below_table_nodes},
@@ -115,6 +116,7 @@ int RunSimulate(const SimulateArgs& a) {
       r->wall_s, r->realtime_factor);
   std::printf("  settled speed    p95 %.4f m/s, max %.4f m/s (displacement over the last 0.1 s)\n",
               r->settled_speed_mps, r->settled_speed_max_mps);
+  std::printf("  coverage         %.3f of the flat garment's top-down area\n", r->coverage);
   std::printf("  height           %.4f .. %.4f m above the table, %lld nodes below it\n",
               r->stats.min_height_above_table_m, r->stats.max_height_above_table_m,
               static_cast<long long>(r->stats.below_table_nodes));

@@ -5,6 +5,7 @@ add_library(vrg_sim
   canonical_box.cc
   cloth_sim.cc
   cloth_sim_options.cc
+  coverage.cc
   garment_asset.cc
   garment_batch.cc
   garment_generator.cc

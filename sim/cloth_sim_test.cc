@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "sim/coverage.h"
 #include "sim/garment_generator.h"
 #include "sim/hand_model.h"
 #include "sim/scenarios.h"
@@ -189,6 +190,39 @@ TEST(ClothSimTest, PinchGraspsLiftsAndReleases) {
   EXPECT_EQ(s->events().back().type, SimEventType::kRelease);
   EXPECT_LT(s->positions()[ids[0]].y - m.options.table_top_m, 0.1);
   EXPECT_FALSE(ComputeClothStats(m, *s).nan_detected);
+}
+
+TEST(ClothSimTest, AerodynamicsHelpAFlingLayTheGarmentDown) {
+  ScenarioOptions o;
+  o.scenario = Scenario::kFling;
+  o.garment.category = Category::kTshirt;
+  o.sim = DefaultClothSimOptions(Category::kTshirt);
+  o.seconds = 5;
+  auto with = RunScenario(o);
+  ASSERT_TRUE(with.ok()) << with.status().ToString();
+  o.sim.drag = 0;
+  o.sim.lift = 0;
+  auto without = RunScenario(o);
+  ASSERT_TRUE(without.ok());
+  // Measured 2026-12-13: coverage 0.61 with the default drag/lift, 0.49 without.
+  EXPECT_GT(with->coverage, without->coverage + 0.05);
+  EXPECT_GT(with->coverage, 0.5);
+  EXPECT_EQ(with->stats.below_table_nodes, 0);
+  EXPECT_LT(with->settled_speed_mps, 0.05);
+  ASSERT_EQ(with->events.size(), 2u);
+  EXPECT_EQ(with->events[0].type, SimEventType::kGrasp);
+  EXPECT_EQ(with->events[1].type, SimEventType::kRelease);
+}
+
+TEST(CoverageTest, ProjectedAreaOfKnownShapes) {
+  // A 0.5 m x 0.4 m rectangle in the x-z plane, plus a copy 1 cm above (counted once).
+  std::vector<Vec3d> x = {{0, 0, 0},    {0.5, 0, 0},    {0.5, 0, 0.4},    {0, 0, 0.4},
+                          {0, 0.01, 0}, {0.5, 0.01, 0}, {0.5, 0.01, 0.4}, {0, 0.01, 0.4}};
+  std::vector<std::array<int32_t, 3>> f = {{0, 1, 2}, {0, 2, 3}, {4, 6, 5}, {4, 7, 6}};
+  EXPECT_NEAR(ProjectedAreaXZ(x, f, 0.005), 0.2, 0.2 * 0.03);
+  // Standing vertically (in the x-y plane) it covers almost nothing.
+  std::vector<Vec3d> wall = {{0, 0, 0}, {0.5, 0, 0}, {0.5, 0.4, 0}, {0, 0.4, 0}};
+  EXPECT_LT(ProjectedAreaXZ(wall, {{0, 1, 2}, {0, 2, 3}}, 0.005), 0.01);
 }
 
 TEST(ClothSimTest, OverstretchGuardHoldsTwoHandsBack) {

@@ -42,6 +42,8 @@ struct ScenarioResult {
   // does not): 95th percentile and maximum over the nodes, m/s.
   double settled_speed_mps = 0;
   double settled_speed_max_mps = 0;
+  // Top-down projected area at the end over that of the garment laid flat (coverage.h).
+  double coverage = 0;
   std::vector<SimEvent> events;      // grasp / release, in order
   std::vector<int32_t> grasped_ids;  // right hand's grip ids at the highest point of a lift
   double lifted_height_m = 0;        // lift: max height of the garment above the table while held
