@@ -6,6 +6,7 @@ add_library(vrg_sim
   cloth_sim.cc
   cloth_sim_options.cc
   coverage.cc
+  episode_metrics.cc
   garment_asset.cc
   garment_batch.cc
   garment_generator.cc
@@ -30,7 +31,7 @@ set_source_files_properties(bullet_cloth.cc PROPERTIES COMPILE_OPTIONS "-isystem
 
 if(VRG_BUILD_TESTS)
   vrg_add_test(sim_test
-    SOURCES cloth_sim_test.cc garment_batch_test.cc garment_generator_test.cc garment_gltf_test.cc garment_import_test.cc
+    SOURCES cloth_sim_test.cc episode_metrics_test.cc garment_batch_test.cc garment_generator_test.cc garment_gltf_test.cc garment_import_test.cc
             garment_params_test.cc mesh_topology_test.cc
     LIBS vrg_sim)
 endif()

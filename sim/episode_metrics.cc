@@ -1,0 +1,128 @@
+#include "sim/episode_metrics.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim/coverage.h"
+
+namespace vrg {
+namespace {
+
+std::vector<Vec3d> FlatPositions(const SimModel& m) {
+  const Rigid3d lay = FlatOnTable(m, 0);
+  std::vector<Vec3d> x(m.rest.size());
+  for (size_t i = 0; i < x.size(); ++i) x[i] = lay * m.rest[i];
+  return x;
+}
+
+// Mean distance between 2-D point sets after the best proper rigid motion of `a` onto `b`
+// (Kabsch in 2-D: the rotation angle has a closed form).
+double AlignedMeanDistance(const std::vector<Vec2d>& a, const std::vector<Vec2d>& b) {
+  const size_t n = a.size();
+  Vec2d ca(0, 0), cb(0, 0);
+  for (size_t i = 0; i < n; ++i) {
+    ca = ca + a[i];
+    cb = cb + b[i];
+  }
+  ca = ca / static_cast<double>(n);
+  cb = cb / static_cast<double>(n);
+  double sxx = 0, sxy = 0;  // sum of dot and cross of the centred pairs
+  for (size_t i = 0; i < n; ++i) {
+    const Vec2d p = a[i] - ca, q = b[i] - cb;
+    sxx += Dot(p, q);
+    sxy += Cross(p, q);
+  }
+  const double angle = std::atan2(sxy, sxx);
+  const double c = std::cos(angle), s = std::sin(angle);
+  double sum = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const Vec2d p = a[i] - ca;
+    const Vec2d r(c * p.x - s * p.y, s * p.x + c * p.y);
+    sum += Norm(r + cb - b[i]);
+  }
+  return sum / static_cast<double>(n);
+}
+
+}  // namespace
+
+double FlatArea(const SimModel& m) { return ProjectedAreaXZ(FlatPositions(m), m.garment.faces); }
+
+double Coverage(const SimModel& m, const std::vector<Vec3d>& positions) {
+  const double flat = FlatArea(m);
+  return flat > 0 ? ProjectedAreaXZ(positions, m.garment.faces) / flat : 0;
+}
+
+double NormalizedImprovement(double c0, double c1) {
+  if (c0 >= 1) return c1 >= c0 ? 1 : -1;
+  return std::clamp((c1 - c0) / (1 - c0), -1.0, 1.0);
+}
+
+AlignmentResult AlignmentToFlat(const SimModel& m, const std::vector<Vec3d>& positions) {
+  const std::vector<Vec3d> flat = FlatPositions(m);
+  std::vector<Vec2d> now(flat.size()), goal(flat.size()), mirrored(flat.size());
+  for (size_t i = 0; i < flat.size(); ++i) {
+    now[i] = {positions[i].x, positions[i].z};
+    goal[i] = {flat[i].x, flat[i].z};
+    mirrored[i] = {-flat[i].x, flat[i].z};
+  }
+  AlignmentResult r;
+  const double direct = AlignedMeanDistance(now, goal);
+  const double mirror = AlignedMeanDistance(now, mirrored);
+  r.mirrored = mirror < direct;
+  r.mean_distance_m = std::min(direct, mirror);
+  const double area = FlatArea(m);
+  r.normalized = area > 0 ? r.mean_distance_m / std::sqrt(area) : 0;
+  return r;
+}
+
+FoldPairs MakeFoldPairs(const SimModel& m, const FoldLine& line) {
+  FoldPairs out;
+  const Vec2d d = line.direction / Norm(line.direction);
+  const Vec2d left(-d.y, d.x);
+  const auto& panel = m.garment.vertex_panel;
+  auto pattern = [&](size_t i) { return Vec2d(m.rest[i].x, m.rest[i].z); };
+  auto front = [&](size_t i) { return panel[i] == Panel::kFront || panel[i] == Panel::kSeam; };
+  std::vector<int32_t> stationary_front;
+  for (size_t i = 0; i < m.rest.size(); ++i) {
+    const double side = Dot(pattern(i) - line.point, left);
+    if (side < 0) {
+      out.stationary.push_back(static_cast<int32_t>(i));
+      if (front(i)) stationary_front.push_back(static_cast<int32_t>(i));
+    }
+  }
+  for (size_t i = 0; i < m.rest.size(); ++i) {
+    if (!front(i)) continue;
+    const Vec2d p = pattern(i);
+    const double side = Dot(p - line.point, left);
+    if (side <= 0) continue;
+    const Vec2d image = p - left * (2 * side);
+    int32_t best = -1;
+    double best_d = m.mean_edge_m;
+    for (int32_t j : stationary_front) {
+      const double dist = Norm(pattern(j) - image);
+      if (dist < best_d) {
+        best_d = dist;
+        best = j;
+      }
+    }
+    if (best >= 0) out.pairs.push_back({static_cast<int32_t>(i), best});
+  }
+  return out;
+}
+
+double FoldPairDistance(const FoldPairs& fold, const std::vector<Vec3d>& x) {
+  if (fold.pairs.empty()) return 0;
+  double sum = 0;
+  for (const auto& p : fold.pairs) sum += Norm(x[p[0]] - x[p[1]]);
+  return sum / static_cast<double>(fold.pairs.size());
+}
+
+double StationaryDrift(const FoldPairs& fold, const std::vector<Vec3d>& before,
+                       const std::vector<Vec3d>& after) {
+  if (fold.stationary.empty()) return 0;
+  double sum = 0;
+  for (int32_t i : fold.stationary) sum += Norm(after[i] - before[i]);
+  return sum / static_cast<double>(fold.stationary.size());
+}
+
+}  // namespace vrg

@@ -1,0 +1,54 @@
+// Episode quality metrics for flattening and folding (shared/reference/cloth-sim.md §3; definitions
+// and thresholds in docs/EPISODES.md). All take world positions of the garment's vertices (m, y-up,
+// table plane = x-z) and the SimModel that gives the rest pose, panels and the flat reference.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "core/vec.h"
+#include "sim/cloth_sim.h"
+
+namespace vrg {
+
+// Top-down projected area of the garment laid flat in its T-pose (m^2): the coverage reference.
+double FlatArea(const SimModel& model);
+// ProjectedAreaXZ(positions) / FlatArea: 1 = as spread out as the flat T-pose.
+double Coverage(const SimModel& model, const std::vector<Vec3d>& positions);
+// SoftGym's normalised improvement for flattening: (c_final - c_start) / (1 - c_start), clamped to
+// [-1, 1]; 1 = reached full coverage, 0 = no progress.
+double NormalizedImprovement(double coverage_start, double coverage_final);
+
+struct AlignmentResult {
+  double mean_distance_m = 0;  // mean vertex distance after the best rigid alignment
+  double normalized = 0;       // mean_distance_m / sqrt(FlatArea)
+  bool mirrored = false;       // the left-right mirrored goal fitted better
+};
+// Distance to the flat T-pose (Cloth Funnels' "deformable distance"): current and goal vertices
+// projected onto the table plane, the best 2-D rotation + translation found by Kabsch, mean
+// per-vertex distance; the goal mirrored left-right (a garment lying back up) is tried too.
+AlignmentResult AlignmentToFlat(const SimModel& model, const std::vector<Vec3d>& positions);
+
+// A fold: vertices on the moving side of a line in the pattern plane (canonical x-z) are folded
+// over it onto the stationary side.
+struct FoldLine {
+  Vec2d point;      // a point of the line (canonical x, z; m)
+  Vec2d direction;  // along the line; the moving side is to its left (counter-clockwise normal)
+};
+
+struct FoldPairs {
+  std::vector<std::array<int32_t, 2>> pairs;  // (moving vertex, stationary vertex that it meets)
+  std::vector<int32_t> stationary;            // vertices that should not move
+};
+// For a front-up garment: a moving front (or seam) vertex meets the stationary front vertex nearest
+// its mirror image across the line; pairs whose mirror image falls outside the pattern (no vertex
+// within one mean edge) are left out. Built from the rest pose only.
+FoldPairs MakeFoldPairs(const SimModel& model, const FoldLine& line);
+
+// Mean distance between the paired vertices (m).
+double FoldPairDistance(const FoldPairs& fold, const std::vector<Vec3d>& positions);
+// Mean displacement of the stationary vertices from `before` to `after` (m).
+double StationaryDrift(const FoldPairs& fold, const std::vector<Vec3d>& before,
+                       const std::vector<Vec3d>& after);
+
+}  // namespace vrg
