@@ -24,7 +24,8 @@ find_package(TinyGLTF REQUIRED CONFIG)           # TinyGLTF::TinyGLTF (prebuilt 
 find_package(tinyobjloader REQUIRED CONFIG)      # tinyobjloader::tinyobjloader (float)
 find_package(nlohmann_json 3 REQUIRED)           # nlohmann_json::nlohmann_json
 find_package(CLI11 2 REQUIRED CONFIG)            # CLI11::CLI11, only in apps/
-find_package(CGAL 5 REQUIRED CONFIG)             # CGAL::CGAL, only in sim/garment_mesher.cc
+find_package(CGAL 5 REQUIRED CONFIG)             # CGAL::CGAL, only in sim/pattern_mesher.cc
+find_package(PNG REQUIRED)                       # PNG::PNG, only in sim/preview.cc
 if(VRG_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)

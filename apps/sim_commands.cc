@@ -8,13 +8,17 @@
 
 #include "apps/commands.h"
 #include "core/time.h"
+#include "sim/preview.h"
 #include "sim/scenarios.h"
 #include "sim/sim_benchmark.h"
+#include "sim/volunteer.h"
 
 namespace vrg {
 namespace {
 
 struct SimulateArgs {
+  std::string task;  // empty: run --scenario
+  std::string preview;
   std::string category = "Tshirt";
   uint64_t seed = 0;
   std::string scenario = "drop";
@@ -91,7 +95,78 @@ nlohmann::json ResultJson(const ScenarioOptions& o, const ScenarioResult& r) {
           {"realtime_factor", r.realtime_factor}};
 }
 
+int RunTask(const SimulateArgs& a) {
+  VolunteerOptions o;
+  o.task = *ParseTask(a.task);
+  o.garment.category = *ParseCategory(a.category);
+  o.garment.seed = a.seed;
+  o.garment.target_vertices = a.vertices;
+  o.sim = DefaultClothSimOptions(o.garment.category);
+  o.sim.self_collision = !a.no_self_collision;
+  o.sim.position_iterations = a.iterations;
+  StatusOr<EpisodeResult> r = RunEpisode(o);
+  if (!r.ok()) return ReportError(r.status().message());
+  if (!a.preview.empty()) {
+    StatusOr<GarmentAsset> g = MakeProceduralGarment(o.garment);
+    StatusOr<SimModel> m = g.ok() ? CompileSimModel(*g, o.sim) : StatusOr<SimModel>(g.status());
+    const Status st = m.ok() ? WriteTopDownSheet(a.preview, *m, r->key_frames) : m.status();
+    if (!st.ok()) return ReportError(st.message());
+  }
+  nlohmann::json folds = nlohmann::json::array(), pair_cm = nlohmann::json::array(),
+                 coverage_after = nlohmann::json::array();
+  for (const FoldStepResult& f : r->folds) {
+    folds.push_back({{"name", f.name},
+                     {"pairs", f.pairs},
+                     {"grasped", f.grasped},
+                     {"pair_distance_cm", 100 * f.pair_distance_m},
+                     {"stationary_drift_cm", 100 * f.stationary_drift_m},
+                     {"coverage_after", f.coverage_after}});
+    pair_cm.push_back(100 * f.pair_distance_m);
+    coverage_after.push_back(f.coverage_after);
+  }
+  const nlohmann::json j = {{"task", TaskName(o.task)},
+                            {"category", a.category},
+                            {"seed", a.seed},
+                            {"vertices", r->vertices},
+                            {"coverage_start", r->coverage_start},
+                            {"coverage_final", r->coverage_final},
+                            {"normalized_improvement", r->normalized_improvement},
+                            {"alignment_distance_m", r->alignment.mean_distance_m},
+                            {"fold_pair_distance_cm", pair_cm},
+                            {"coverage_after_folds", coverage_after},
+                            {"folds", folds},
+                            {"sanity_ok", r->sanity_ok},
+                            {"sanity_flags", r->sanity_flags},
+                            {"max_strain", r->stats.max_strain},
+                            {"self_overlap_pairs", r->stats.self_overlap_pairs},
+                            {"events", EventsJson(r->events)},
+                            {"sim_s", r->sim_s},
+                            {"wall_s", r->wall_s}};
+  if (a.json) {
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%s %s seed %llu: %lld vertices, %.1f s simulated in %.1f s wall (%.2fx real time)\n",
+              TaskName(o.task), a.category.c_str(), static_cast<unsigned long long>(a.seed),
+              static_cast<long long>(r->vertices), r->sim_s, r->wall_s,
+              r->wall_s > 0 ? r->sim_s / r->wall_s : 0);
+  std::printf("  coverage         %.3f -> %.3f\n", r->coverage_start, r->coverage_final);
+  for (const FoldStepResult& f : r->folds) {
+    std::printf(
+        "  fold %-12s  pairs %4lld  %s  pair distance %.1f cm  drift %.1f cm  coverage %.3f\n",
+        f.name.c_str(), static_cast<long long>(f.pairs), f.grasped ? "held" : "SLIPPED",
+        100 * f.pair_distance_m, 100 * f.stationary_drift_m, f.coverage_after);
+  }
+  std::string flags;
+  for (const std::string& f : r->sanity_flags) flags += " " + f;
+  std::printf("  sanity           %s%s (max strain %.2f)\n",
+              r->sanity_ok ? "ok" : "FAILED:", flags.c_str(), r->stats.max_strain);
+  if (!a.preview.empty()) std::printf("  preview          %s\n", a.preview.c_str());
+  return 0;
+}
+
 int RunSimulate(const SimulateArgs& a) {
+  if (!a.task.empty()) return RunTask(a);
   ScenarioOptions o;
   o.scenario = *ParseScenario(a.scenario);
   o.garment.category = *ParseCategory(a.category);
@@ -198,6 +273,13 @@ void AddSimCommands(CLI::App* app, int* exit_code) {
         ->capture_default_str()
         ->check(CLI::IsMember({"drop", "pile", "lift", "fling"}));
     sim->add_option("--seconds", a->seconds, "Simulated time (default: 3, lift 3.5, fling 5)");
+    sim->add_option("--task", a->task,
+                    "Run a scripted-volunteer episode instead of a scenario: folding "
+                    "(flattening is not built yet)")
+        ->check(CLI::IsMember({"folding", "flattening"}));
+    sim->add_option("--preview", a->preview,
+                    "With --task: write a PNG contact sheet of top-down views (start, after each "
+                    "action)");
     sim->add_option("--vertices,-n", a->vertices, "Garment vertex budget")
         ->capture_default_str()
         ->check(CLI::Range(300, 20000));

@@ -19,19 +19,21 @@ add_library(vrg_sim
   hand_model.cc
   mesh_topology.cc
   pattern_mesher.cc
+  preview.cc
   scenarios.cc
   self_collision.cc
   sim_benchmark.cc
+  volunteer.cc
 )
 target_link_libraries(vrg_sim
   PUBLIC vrg_core nlohmann_json::nlohmann_json
-  PRIVATE CGAL::CGAL TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader ${BULLET_LIBRARIES})
+  PRIVATE CGAL::CGAL PNG::PNG TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader ${BULLET_LIBRARIES})
 # Bullet only in bullet_cloth.cc.
 set_source_files_properties(bullet_cloth.cc PROPERTIES COMPILE_OPTIONS "-isystem;${BULLET_INCLUDE_DIRS}")
 
 if(VRG_BUILD_TESTS)
   vrg_add_test(sim_test
-    SOURCES cloth_sim_test.cc episode_metrics_test.cc garment_batch_test.cc garment_generator_test.cc garment_gltf_test.cc garment_import_test.cc
+    SOURCES cloth_sim_test.cc episode_metrics_test.cc garment_batch_test.cc volunteer_test.cc garment_generator_test.cc garment_gltf_test.cc garment_import_test.cc
             garment_params_test.cc mesh_topology_test.cc
     LIBS vrg_sim)
 endif()

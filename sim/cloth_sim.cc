@@ -421,6 +421,7 @@ ClothStats ComputeClothStats(const SimModel& m, const ClothState& s) {
   st.mean_strain = m.edges.empty() ? 0 : strain_sum / m.edges.size();
   const double t = o.self_collision_thickness_m;
   st.self_overlap_pairs = CountCloseVertexPairs(m.rest, x, t, 2 * t);
+  st.deep_overlap_pairs = CountCloseVertexPairs(m.rest, x, 0.5 * t, 2 * t);
   st.nan_detected |= s.warnings().nan_nodes > 0;
   return st;
 }

@@ -148,6 +148,7 @@ struct ClothStats {
   double max_strain = 0;  // max structural link length / rest length
   double mean_strain = 0;
   int64_t self_overlap_pairs = 0;  // vertex pairs closer than the thickness, >= 2x apart at rest
+  int64_t deep_overlap_pairs = 0;  // the same pairs closer than half the thickness
   bool nan_detected = false;
 };
 ClothStats ComputeClothStats(const SimModel& model, const ClothState& state);

@@ -75,13 +75,16 @@ AlignmentResult AlignmentToFlat(const SimModel& m, const std::vector<Vec3d>& pos
   return r;
 }
 
-FoldPairs MakeFoldPairs(const SimModel& m, const FoldLine& line) {
+FoldPairs MakeFoldPairs(const SimModel& m, const FoldLine& line, Panel which,
+                        const std::vector<bool>* allowed) {
   FoldPairs out;
   const Vec2d d = line.direction / Norm(line.direction);
   const Vec2d left(-d.y, d.x);
   const auto& panel = m.garment.vertex_panel;
   auto pattern = [&](size_t i) { return Vec2d(m.rest[i].x, m.rest[i].z); };
-  auto front = [&](size_t i) { return panel[i] == Panel::kFront || panel[i] == Panel::kSeam; };
+  auto front = [&](size_t i) {
+    return (panel[i] == which || panel[i] == Panel::kSeam) && (!allowed || (*allowed)[i]);
+  };
   std::vector<int32_t> stationary_front;
   for (size_t i = 0; i < m.rest.size(); ++i) {
     const double side = Dot(pattern(i) - line.point, left);
@@ -108,6 +111,47 @@ FoldPairs MakeFoldPairs(const SimModel& m, const FoldLine& line) {
     if (best >= 0) out.pairs.push_back({static_cast<int32_t>(i), best});
   }
   return out;
+}
+
+std::vector<bool> TopExposedVertices(const std::vector<Vec3d>& x, double radius_m,
+                                     double clearance_m) {
+  // Bin vertices on a horizontal grid of `radius_m`, then compare with the 3 x 3 neighbourhood.
+  const double cell = radius_m;
+  double x0 = INFINITY, z0 = INFINITY, x1 = -INFINITY, z1 = -INFINITY;
+  for (const Vec3d& p : x) {
+    x0 = std::min(x0, p.x);
+    x1 = std::max(x1, p.x);
+    z0 = std::min(z0, p.z);
+    z1 = std::max(z1, p.z);
+  }
+  const int nx = static_cast<int>((x1 - x0) / cell) + 1,
+            nz = static_cast<int>((z1 - z0) / cell) + 1;
+  std::vector<std::vector<int32_t>> bins(static_cast<size_t>(nx) * nz);
+  auto bin = [&](const Vec3d& p) {
+    return std::make_pair(static_cast<int>((p.x - x0) / cell), static_cast<int>((p.z - z0) / cell));
+  };
+  for (size_t i = 0; i < x.size(); ++i) {
+    const auto [bx, bz] = bin(x[i]);
+    bins[static_cast<size_t>(bz) * nx + bx].push_back(static_cast<int32_t>(i));
+  }
+  std::vector<bool> top(x.size(), true);
+  for (size_t i = 0; i < x.size(); ++i) {
+    const auto [bx, bz] = bin(x[i]);
+    for (int dz = -1; dz <= 1 && top[i]; ++dz) {
+      for (int dx = -1; dx <= 1 && top[i]; ++dx) {
+        const int cx = bx + dx, cz = bz + dz;
+        if (cx < 0 || cz < 0 || cx >= nx || cz >= nz) continue;
+        for (int32_t j : bins[static_cast<size_t>(cz) * nx + cx]) {
+          if (x[j].y > x[i].y + clearance_m &&
+              std::hypot(x[j].x - x[i].x, x[j].z - x[i].z) < radius_m) {
+            top[i] = false;
+            break;
+          }
+        }
+      }
+    }
+  }
+  return top;
 }
 
 double FoldPairDistance(const FoldPairs& fold, const std::vector<Vec3d>& x) {

@@ -40,10 +40,18 @@ struct FoldPairs {
   std::vector<std::array<int32_t, 2>> pairs;  // (moving vertex, stationary vertex that it meets)
   std::vector<int32_t> stationary;            // vertices that should not move
 };
-// For a front-up garment: a moving front (or seam) vertex meets the stationary front vertex nearest
-// its mirror image across the line; pairs whose mirror image falls outside the pattern (no vertex
-// within one mean edge) are left out. Built from the rest pose only.
-FoldPairs MakeFoldPairs(const SimModel& model, const FoldLine& line);
+// A moving vertex on `panel` (seam vertices count for both panels) meets the stationary vertex on
+// the same panel nearest its mirror image across the line in the pattern; pairs whose mirror image
+// falls outside the pattern (no vertex within one mean edge) are left out. `allowed` (optional,
+// one flag per vertex) restricts both ends, e.g. to the layer on top of a folded stack. For a
+// front-up garment's first fold use Panel::kFront.
+FoldPairs MakeFoldPairs(const SimModel& model, const FoldLine& line, Panel panel = Panel::kFront,
+                        const std::vector<bool>* allowed = nullptr);
+
+// Vertices on the top of the garment as seen from above: no other vertex within `radius_m`
+// horizontally lies more than `clearance_m` above it.
+std::vector<bool> TopExposedVertices(const std::vector<Vec3d>& positions, double radius_m = 0.012,
+                                     double clearance_m = 0.004);
 
 // Mean distance between the paired vertices (m).
 double FoldPairDistance(const FoldPairs& fold, const std::vector<Vec3d>& positions);

@@ -191,6 +191,23 @@ TEST(CliTest, SimulateReportsStatistics) {
   EXPECT_NE(r.err.find("ScenarioOptions.seconds"), std::string::npos) << r.err;
 }
 
+TEST(CliTest, FoldingEpisodeReportsMetricsAndPreview) {
+  const std::string png = Dir() + "/sheet.png";
+  CliRun r = Vrg("simulate --task folding -c Skirt -s 1 -n 600 --json --preview '" + png + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"coverage_final", "normalized_improvement", "fold_pair_distance_cm",
+                          "coverage_after_folds", "sanity_ok", "sanity_flags", "wall_s", "sim_s"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["fold_pair_distance_cm"].size(), 2u);
+  const std::string bytes = ReadFileToString(png).value();
+  EXPECT_EQ(bytes.substr(1, 3), "PNG");
+  r = Vrg("simulate --task flattening -c Skirt");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("not implemented yet"), std::string::npos) << r.err;
+}
+
 TEST(CliTest, BenchSimReportsTheFigures) {
   const CliRun r = Vrg("bench sim --vertices 400 --json");
   ASSERT_EQ(r.code, 0) << r.err;

@@ -1,0 +1,289 @@
+#include "sim/volunteer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/options.h"
+#include "core/random.h"
+#include "core/time.h"
+#include "sim/hand_model.h"
+
+namespace vrg {
+namespace {
+
+double MinJerk(double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  return u * u * u * (10 - 15 * u + 6 * u * u);
+}
+
+// One bimanual pick-and-place: hand h grasps vertex grasp[h] and carries it to place[h].
+struct PickPlace {
+  std::array<int32_t, 2> grasp{};
+  std::array<Vec3d, 2> place{};
+};
+
+class Episode {
+ public:
+  Episode(const SimModel& model, ClothState* state, EpisodeResult* result)
+      : m_(model), s_(state), r_(result) {}
+
+  Status Settle(double seconds) {
+    std::array<HandInput, 2> none{};
+    return Run(seconds, [&](double) { return none; });
+  }
+
+  // Executes the action; returns whether both hands held cloth through the carry.
+  StatusOr<bool> Execute(const PickPlace& a, double speed_mps) {
+    std::array<Vec3d, 2> start, target;
+    double distance = 0;
+    for (int h = 0; h < 2; ++h) {
+      start[h] = s_->positions()[a.grasp[h]] + Vec3d(0, 0.006, 0);
+      target[h] = a.place[h];
+      distance = std::max(distance, Norm(target[h] - start[h]));
+    }
+    const double t_descend = 0.5, t_close = 0.2, t_open = 0.2, t_rise = 0.4;
+    const double t_carry = std::max(1.0, distance / speed_mps);
+    const double apex = 0.08 + 0.35 * distance;
+    // Both hands turn so that thumb and index spread along the line through the two grasp points
+    // (the garment's edge), so both fingertips come down on cloth.
+    Vec3d axis = start[1] - start[0];
+    axis.y = 0;
+    const double yaw = Norm(axis) > 1e-6 ? std::atan2(-axis.z, axis.x) : 0.0;
+    const Quatd turn = Quatd::FromAxisAngle({0, 1, 0}, yaw);
+    auto hands_at = [&](const std::array<Vec3d, 2>& pinch, double aperture) {
+      std::array<HandInput, 2> hands;
+      for (int h = 0; h < 2; ++h) {
+        Rigid3d wrist;
+        wrist.rotation = turn;
+        wrist.translation = pinch[h] - turn.Rotate(PinchPointInWrist());
+        hands[h] = MakeScriptedHand(static_cast<HandSide>(h), wrist, aperture, s_->time_ns());
+      }
+      return hands;
+    };
+    // Descend onto the grasp points with the pinch open, then close it.
+    VRG_RETURN_IF_ERROR(Run(t_descend, [&](double t) {
+      std::array<Vec3d, 2> p;
+      for (int h = 0; h < 2; ++h)
+        p[h] = start[h] + Vec3d(0, 0.15 * (1 - MinJerk(t / t_descend)), 0);
+      return hands_at(p, 0.07);
+    }));
+    VRG_RETURN_IF_ERROR(Run(
+        t_close, [&](double t) { return hands_at(start, 0.07 - 0.06 * MinJerk(t / t_close)); }));
+    bool held = s_->grasp(HandSide::kLeft).count > 0 && s_->grasp(HandSide::kRight).count > 0;
+    // Carry along an arc, lower onto the targets.
+    VRG_RETURN_IF_ERROR(Run(t_carry, [&](double t) {
+      const double u = MinJerk(t / t_carry);
+      std::array<Vec3d, 2> p;
+      for (int h = 0; h < 2; ++h) {
+        p[h] = start[h] + (target[h] - start[h]) * u + Vec3d(0, apex * 4 * u * (1 - u), 0);
+      }
+      held &= s_->grasp(HandSide::kLeft).count > 0 && s_->grasp(HandSide::kRight).count > 0;
+      return hands_at(p, 0.01);
+    }));
+    VRG_RETURN_IF_ERROR(
+        Run(t_open, [&](double t) { return hands_at(target, 0.01 + 0.06 * MinJerk(t / t_open)); }));
+    VRG_RETURN_IF_ERROR(Run(t_rise, [&](double t) {
+      std::array<Vec3d, 2> p;
+      for (int h = 0; h < 2; ++h) p[h] = target[h] + Vec3d(0, 0.15 * MinJerk(t / t_rise), 0);
+      return hands_at(p, 0.07);
+    }));
+    return held;
+  }
+
+ private:
+  template <typename F>
+  Status Run(double seconds, F hands_at_time) {
+    const int64_t n = std::max<int64_t>(1, std::llround(seconds / m_.options.substep_s));
+    for (int64_t k = 0; k < n; ++k) {
+      const std::array<HandInput, 2> hands = hands_at_time((k + 1) * m_.options.substep_s);
+      VRG_RETURN_IF_ERROR(Step(m_, hands, s_));
+      for (const SimEvent& e : s_->events()) r_->events.push_back(e);
+      s_->ClearEvents();
+    }
+    r_->sim_s += static_cast<double>(n) * m_.options.substep_s;
+    return Status::Ok();
+  }
+
+  const SimModel& m_;
+  ClothState* s_;
+  EpisodeResult* r_;
+};
+
+struct FoldRule {
+  std::string name;
+  FoldLine line;
+};
+
+// The category's fold sequence in the pattern plane (canonical x, z). `flip_*` choose which side
+// moves. The moving side of a line is to the left of its direction.
+std::vector<FoldRule> FoldRules(const SimModel& m, Rng* rng) {
+  Box3d b;
+  for (const Vec3d& p : m.rest) b.Extend(p);
+  const double zmid = 0.5 * (b.min.z + b.max.z);
+  const bool lr_flip = rng->Bernoulli(0.5), ud_flip = rng->Bernoulli(0.5);
+  // Left-right about x = 0: direction -z moves x > 0 (wearer's left); +z moves x < 0.
+  const FoldRule lr{"left-right", {{0, 0}, {0, lr_flip ? 1.0 : -1.0}}};
+  // Up-down about z = zmid: direction +x moves z > zmid (top down); -x moves the bottom up.
+  const FoldRule ud{"up-down", {{0, zmid}, {ud_flip ? -1.0 : 1.0, 0}}};
+  const auto& params = m.garment.params;
+  const bool long_sleeves = m.garment.category == Category::kTshirt &&
+                            params.count("long_sleeve") && params.at("long_sleeve") == 1;
+  if (!long_sleeves) return {lr, ud};
+  const double hw = params.at("half_width");
+  const double line_x = 0.85 * hw;
+  std::vector<FoldRule> rules = {
+      {"left sleeve", {{line_x, 0}, {0, -1}}},
+      {"right sleeve", {{-line_x, 0}, {0, 1}}},
+  };
+  if (lr_flip) std::swap(rules[0], rules[1]);
+  rules.push_back({"trunk", ud.line});
+  return rules;
+}
+
+// Grasp vertices for a fold: top-exposed vertices on the moving side, far from the line, at about
+// 25 % and 75 % of the moving side's extent along the line (jittered by the seed); places: the
+// current position of the stationary vertex at the mirror image, a little above it.
+PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line, Rng* rng) {
+  const Vec2d d = line.direction / Norm(line.direction);
+  const Vec2d n(-d.y, d.x);
+  const std::vector<bool> top = TopExposedVertices(s.positions());
+  auto pattern = [&](size_t i) { return Vec2d(m.rest[i].x, m.rest[i].z); };
+  double far = 0, umin = INFINITY, umax = -INFINITY;
+  for (size_t i = 0; i < m.rest.size(); ++i) {
+    const double side = Dot(pattern(i) - line.point, n);
+    if (side <= 0) continue;
+    far = std::max(far, side);
+    const double u = Dot(pattern(i) - line.point, d);
+    umin = std::min(umin, u);
+    umax = std::max(umax, u);
+  }
+  PickPlace a;
+  for (int h = 0; h < 2; ++h) {
+    const double frac = (h == 0 ? 0.25 : 0.75) + rng->Uniform(-0.1, 0.1);
+    const double u_goal = umin + frac * (umax - umin);
+    const double side_goal = far * rng->Uniform(0.88, 0.96);
+    int32_t best = -1;
+    double best_d = INFINITY;
+    for (size_t i = 0; i < m.rest.size(); ++i) {
+      if (!top[i]) continue;
+      const Vec2d p = pattern(i) - line.point;
+      const double side = Dot(p, n);
+      if (side <= 0) continue;
+      const double dist = std::hypot(Dot(p, d) - u_goal, side - side_goal);
+      if (dist < best_d) {
+        best_d = dist;
+        best = static_cast<int32_t>(i);
+      }
+    }
+    a.grasp[h] = best < 0 ? 0 : best;
+    // Mirror image in the pattern -> the stationary vertex nearest to it.
+    const Vec2d p = pattern(a.grasp[h]);
+    const Vec2d image = p - n * (2 * Dot(p - line.point, n));
+    int32_t partner = a.grasp[h];
+    double partner_d = INFINITY;
+    for (size_t i = 0; i < m.rest.size(); ++i) {
+      if (Dot(pattern(i) - line.point, n) > 0 || !top[i]) continue;
+      const double dist = Norm(pattern(i) - image);
+      if (dist < partner_d) {
+        partner_d = dist;
+        partner = static_cast<int32_t>(i);
+      }
+    }
+    a.place[h] = s.positions()[partner] + Vec3d(0, 0.02, 0);
+  }
+  // The hand with the smaller x takes the left-most point (hands do not cross).
+  if (s.positions()[a.grasp[0]].x > s.positions()[a.grasp[1]].x) {
+    std::swap(a.grasp[0], a.grasp[1]);
+    std::swap(a.place[0], a.place[1]);
+  }
+  return a;
+}
+
+constexpr double kMaxStrain = 2.5;
+
+void CheckSanity(const SimModel& m, EpisodeResult* r) {
+  if (r->stats.nan_detected || r->warnings.nan_nodes > 0) r->sanity_flags.push_back("nan");
+  if (r->stats.below_table_nodes > 0) r->sanity_flags.push_back("below_table");
+  if (r->stats.max_strain > kMaxStrain) r->sanity_flags.push_back("strain");
+  if (r->stats.deep_overlap_pairs > static_cast<int64_t>(m.rest.size()) / 100) {
+    r->sanity_flags.push_back("self_overlap");
+  }
+  if (r->warnings.self_collision_overflow > 0) r->sanity_flags.push_back("exploded_triangles");
+  r->sanity_ok = r->sanity_flags.empty();
+}
+
+}  // namespace
+
+const char* TaskName(Task task) { return task == Task::kFolding ? "folding" : "flattening"; }
+
+std::optional<Task> ParseTask(const std::string& name) {
+  if (name == "folding") return Task::kFolding;
+  if (name == "flattening") return Task::kFlattening;
+  return std::nullopt;
+}
+
+Status VolunteerOptions::Check() const {
+  VRG_RETURN_IF_ERROR(CheckOption(hand_speed_mps > 0 && hand_speed_mps <= 3,
+                                  "VolunteerOptions.hand_speed_mps", "must be in (0, 3]"));
+  VRG_RETURN_IF_ERROR(garment.Check());
+  return sim.Check();
+}
+
+StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options) {
+  VRG_RETURN_IF_ERROR(options.Check());
+  if (options.task != Task::kFolding) {
+    return Status::InvalidArgument("task 'flattening' is not implemented yet (issue 4)");
+  }
+  const int64_t wall_start_ns = MonotonicNowNs();
+  VRG_ASSIGN_OR_RETURN(GarmentAsset garment, MakeProceduralGarment(options.garment));
+  VRG_ASSIGN_OR_RETURN(const SimModel model, CompileSimModel(std::move(garment), options.sim));
+  VRG_ASSIGN_OR_RETURN(std::unique_ptr<ClothState> state,
+                       ClothState::Create(model, FlatOnTable(model, 0.002)));
+  EpisodeResult r;
+  r.task = options.task;
+  r.vertices = static_cast<int64_t>(model.rest.size());
+  Episode episode(model, state.get(), &r);
+  Rng rng = Rng(options.garment.seed).Fork(0x766f6c756e74ULL);  // "volunt"
+
+  VRG_RETURN_IF_ERROR(episode.Settle(0.3));
+  r.coverage_start = Coverage(model, state->positions());
+  r.key_frame_names.push_back("start");
+  r.key_frames.push_back(state->positions());
+
+  for (const FoldRule& rule : FoldRules(model, &rng)) {
+    FoldStepResult step;
+    step.name = rule.name;
+    step.line = rule.line;
+    // The pairs that must meet: on the layer that faces up now (the top of the stack).
+    const std::vector<bool> top = TopExposedVertices(state->positions());
+    int64_t front = 0, back = 0;
+    for (size_t i = 0; i < top.size(); ++i) {
+      if (!top[i]) continue;
+      front += model.garment.vertex_panel[i] == Panel::kFront;
+      back += model.garment.vertex_panel[i] == Panel::kBack;
+    }
+    const FoldPairs pairs =
+        MakeFoldPairs(model, rule.line, front >= back ? Panel::kFront : Panel::kBack, &top);
+    step.pairs = static_cast<int64_t>(pairs.pairs.size());
+    const std::vector<Vec3d> before = state->positions();
+    const PickPlace action = PlanFold(model, *state, rule.line, &rng);
+    VRG_ASSIGN_OR_RETURN(step.grasped, episode.Execute(action, options.hand_speed_mps));
+    VRG_RETURN_IF_ERROR(episode.Settle(0.6));
+    step.pair_distance_m = FoldPairDistance(pairs, state->positions());
+    step.stationary_drift_m = StationaryDrift(pairs, before, state->positions());
+    step.coverage_after = Coverage(model, state->positions());
+    r.folds.push_back(step);
+    r.key_frame_names.push_back("after " + rule.name);
+    r.key_frames.push_back(state->positions());
+  }
+  r.coverage_final = Coverage(model, state->positions());
+  r.normalized_improvement = NormalizedImprovement(r.coverage_start, r.coverage_final);
+  r.alignment = AlignmentToFlat(model, state->positions());
+  r.stats = ComputeClothStats(model, *state);
+  r.warnings = state->warnings();
+  CheckSanity(model, &r);
+  r.wall_s = NsToSeconds(MonotonicNowNs() - wall_start_ns);
+  return r;
+}
+
+}  // namespace vrg

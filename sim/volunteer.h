@@ -1,0 +1,62 @@
+// The scripted volunteer: drives both hands through the tasks of the paper with the same fingertip
+// grasping a person uses, along minimum-jerk trajectories, and scores the episode
+// (docs/EPISODES.md).
+//
+// Folding (paper appendix): the garment starts flat in its T-pose, front up; bimanual
+// pick-and-place actions by category rule: a long-sleeved Tshirt folds both sleeves, then the
+// trunk (3 actions); short-sleeved Tshirt, Trousers, Top and Skirt fold in half left-right, then
+// up-down (2 actions). The seed varies which side moves and where the hands grasp.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/status.h"
+#include "sim/cloth_sim.h"
+#include "sim/episode_metrics.h"
+#include "sim/garment_generator.h"
+
+namespace vrg {
+
+enum class Task { kFlattening, kFolding };
+const char* TaskName(Task task);
+std::optional<Task> ParseTask(const std::string& name);
+
+struct VolunteerOptions {
+  Task task = Task::kFolding;
+  GarmentOptions garment;       // category, seed (also the volunteer's seed), vertex budget
+  ClothSimOptions sim;          // usually DefaultClothSimOptions(garment.category)
+  double hand_speed_mps = 0.4;  // mean carrying speed; (0, 3]
+  Status Check() const;
+};
+
+struct FoldStepResult {
+  std::string name;            // e.g. "left sleeve", "left-right", "up-down"
+  FoldLine line;               // in the pattern plane
+  int64_t pairs = 0;           // vertex pairs that must meet
+  bool grasped = false;        // both hands held the cloth while carrying
+  double pair_distance_m = 0;  // after the step
+  double stationary_drift_m = 0;
+  double coverage_after = 0;
+};
+
+struct EpisodeResult {
+  Task task = Task::kFolding;
+  std::vector<FoldStepResult> folds;
+  double coverage_start = 0, coverage_final = 0, normalized_improvement = 0;
+  AlignmentResult alignment;  // to the flat T-pose, at the end
+  ClothStats stats;           // at the end
+  SimWarnings warnings;
+  std::vector<SimEvent> events;
+  bool sanity_ok = true;
+  std::vector<std::string> sanity_flags;  // e.g. "nan", "below_table", "strain", "not_settled"
+  double sim_s = 0, wall_s = 0;
+  int64_t vertices = 0;
+  // Positions at key moments (start, after each action), for previews.
+  std::vector<std::string> key_frame_names;
+  std::vector<std::vector<Vec3d>> key_frames;
+};
+
+StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options);
+
+}  // namespace vrg

@@ -1,0 +1,79 @@
+#include "sim/volunteer.h"
+
+#include <gtest/gtest.h>
+
+namespace vrg {
+namespace {
+
+VolunteerOptions Folding(Category c, uint64_t seed, int vertices = 900) {
+  VolunteerOptions o;
+  o.task = Task::kFolding;
+  o.garment.category = c;
+  o.garment.seed = seed;
+  o.garment.target_vertices = vertices;
+  o.sim = DefaultClothSimOptions(c);
+  return o;
+}
+
+TEST(VolunteerTest, FoldingFoldsByTheCategoryRule) {
+  for (Category c : {Category::kSkirt, Category::kTrousers}) {
+    SCOPED_TRACE(CategoryName(c));
+    auto r = RunEpisode(Folding(c, 0));
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    ASSERT_EQ(r->folds.size(), 2u) << "left-right, then up-down";
+    EXPECT_EQ(r->folds[0].name, "left-right");
+    EXPECT_EQ(r->folds[1].name, "up-down");
+    EXPECT_NEAR(r->coverage_start, 1.0, 0.02);
+    for (const FoldStepResult& f : r->folds) {
+      EXPECT_TRUE(f.grasped) << f.name << ": both hands held the cloth while carrying";
+      EXPECT_GT(f.pairs, 20) << f.name;
+    }
+    // The first fold halves the garment; the second does not reliably fold a stack yet (it can
+    // drag the whole stack, issue 4 note), but never spreads it out again.
+    EXPECT_LT(r->folds[0].coverage_after, 0.75);
+    EXPECT_LT(r->folds[1].coverage_after, r->folds[0].coverage_after + 0.05);
+    EXPECT_LT(r->coverage_final, 0.6);
+    EXPECT_FALSE(r->stats.nan_detected);
+    EXPECT_EQ(r->stats.below_table_nodes, 0);
+    // Every grasp is released again (4 grasps and 4 releases for 2 bimanual actions).
+    int grasps = 0, releases = 0;
+    for (const SimEvent& e : r->events) (e.type == SimEventType::kGrasp ? grasps : releases)++;
+    EXPECT_EQ(grasps, 4);
+    EXPECT_EQ(releases, 4);
+    EXPECT_EQ(r->key_frames.size(), 3u);
+  }
+}
+
+TEST(VolunteerTest, LongSleevedTshirtFoldsSleevesThenTrunk) {
+  VolunteerOptions o = Folding(Category::kTshirt, 0);
+  o.garment.overrides = {{"long_sleeve", 1}};
+  auto r = RunEpisode(o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->folds.size(), 3u);
+  EXPECT_EQ(r->folds[2].name, "trunk");
+  EXPECT_LT(r->coverage_final, 0.6);
+}
+
+TEST(VolunteerTest, EpisodesAreDeterministic) {
+  const VolunteerOptions o = Folding(Category::kSkirt, 5, 600);
+  auto a = RunEpisode(o);
+  auto b = RunEpisode(o);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_TRUE(a->key_frames.back() == b->key_frames.back());
+  EXPECT_EQ(a->coverage_final, b->coverage_final);
+  // Another seed folds another way (side and grasp points vary).
+  auto c = RunEpisode(Folding(Category::kSkirt, 6, 600));
+  ASSERT_TRUE(c.ok());
+  EXPECT_FALSE(c->key_frames.back() == a->key_frames.back());
+}
+
+TEST(VolunteerTest, FlatteningIsNotBuiltYetAndSaysSo) {
+  VolunteerOptions o = Folding(Category::kSkirt, 0);
+  o.task = Task::kFlattening;
+  auto r = RunEpisode(o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("not implemented yet"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace vrg
