@@ -95,15 +95,20 @@ nlohmann::json ResultJson(const ScenarioOptions& o, const ScenarioResult& r) {
           {"realtime_factor", r.realtime_factor}};
 }
 
+// The garment and simulator options shared by scenarios and tasks.
+void SetGarmentAndSim(const SimulateArgs& a, GarmentOptions* garment, ClothSimOptions* sim) {
+  garment->category = *ParseCategory(a.category);
+  garment->seed = a.seed;
+  garment->target_vertices = a.vertices;
+  *sim = DefaultClothSimOptions(garment->category);
+  sim->self_collision = !a.no_self_collision;
+  sim->position_iterations = a.iterations;
+}
+
 int RunTask(const SimulateArgs& a) {
   VolunteerOptions o;
   o.task = *ParseTask(a.task);
-  o.garment.category = *ParseCategory(a.category);
-  o.garment.seed = a.seed;
-  o.garment.target_vertices = a.vertices;
-  o.sim = DefaultClothSimOptions(o.garment.category);
-  o.sim.self_collision = !a.no_self_collision;
-  o.sim.position_iterations = a.iterations;
+  SetGarmentAndSim(a, &o.garment, &o.sim);
   StatusOr<EpisodeResult> r = RunEpisode(o);
   if (!r.ok()) return ReportError(r.status().message());
   if (!a.preview.empty()) {
@@ -169,12 +174,7 @@ int RunSimulate(const SimulateArgs& a) {
   if (!a.task.empty()) return RunTask(a);
   ScenarioOptions o;
   o.scenario = *ParseScenario(a.scenario);
-  o.garment.category = *ParseCategory(a.category);
-  o.garment.seed = a.seed;
-  o.garment.target_vertices = a.vertices;
-  o.sim = DefaultClothSimOptions(o.garment.category);
-  o.sim.self_collision = !a.no_self_collision;
-  o.sim.position_iterations = a.iterations;
+  SetGarmentAndSim(a, &o.garment, &o.sim);
   o.seconds = std::isnan(a.seconds) ? DefaultSeconds(o.scenario) : a.seconds;
   StatusOr<ScenarioResult> r = RunScenario(o);
   if (!r.ok()) return ReportError(r.status().message());

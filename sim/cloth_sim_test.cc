@@ -29,6 +29,16 @@ HandInput HandAt(HandSide side, const Vec3d& pinch, double aperture, int64_t t_n
   return MakeScriptedHand(side, wrist, aperture, t_ns);
 }
 
+// A scenario with the default 2,000-vertex Tshirt of seed 0.
+ScenarioOptions TshirtScenario(Scenario scenario, double seconds) {
+  ScenarioOptions o;
+  o.scenario = scenario;
+  o.garment.category = Category::kTshirt;
+  o.sim = DefaultClothSimOptions(Category::kTshirt);
+  o.seconds = seconds;
+  return o;
+}
+
 void Simulate(const SimModel& m, ClothState* s, double seconds,
               const std::array<HandInput, 2>& hands) {
   const int n = static_cast<int>(std::lround(seconds / m.options.substep_s));
@@ -78,11 +88,7 @@ TEST(ClothSimTest, OptionsCheckNamesTheField) {
 }
 
 TEST(ClothSimTest, DropSettlesOnTheTable) {
-  ScenarioOptions o;
-  o.scenario = Scenario::kDrop;
-  o.garment.category = Category::kTshirt;
-  o.sim = DefaultClothSimOptions(Category::kTshirt);
-  o.seconds = 3;
+  ScenarioOptions o = TshirtScenario(Scenario::kDrop, 3);
   auto r = RunScenario(o);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_FALSE(r->stats.nan_detected);
@@ -97,11 +103,7 @@ TEST(ClothSimTest, DropSettlesOnTheTable) {
 }
 
 TEST(ClothSimTest, PileStacksLayersInsteadOfInterpenetrating) {
-  ScenarioOptions o;
-  o.scenario = Scenario::kPile;
-  o.garment.category = Category::kTshirt;
-  o.sim = DefaultClothSimOptions(Category::kTshirt);
-  o.seconds = 5;
+  ScenarioOptions o = TshirtScenario(Scenario::kPile, 5);
   auto with = RunScenario(o);
   ASSERT_TRUE(with.ok()) << with.status().ToString();
   o.sim.self_collision = false;
@@ -193,11 +195,7 @@ TEST(ClothSimTest, PinchGraspsLiftsAndReleases) {
 }
 
 TEST(ClothSimTest, AerodynamicsHelpAFlingLayTheGarmentDown) {
-  ScenarioOptions o;
-  o.scenario = Scenario::kFling;
-  o.garment.category = Category::kTshirt;
-  o.sim = DefaultClothSimOptions(Category::kTshirt);
-  o.seconds = 5;
+  ScenarioOptions o = TshirtScenario(Scenario::kFling, 5);
   auto with = RunScenario(o);
   ASSERT_TRUE(with.ok()) << with.status().ToString();
   o.sim.drag = 0;
