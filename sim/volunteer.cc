@@ -24,8 +24,8 @@ struct PickPlace {
 
 class Episode {
  public:
-  Episode(const SimModel& model, ClothState* state, EpisodeResult* result)
-      : m_(model), s_(state), r_(result) {}
+  Episode(const SimModel& model, ClothState* state, EpisodeResult* result, double undershoot_m)
+      : m_(model), s_(state), r_(result), undershoot_m_(undershoot_m) {}
 
   Status Settle(double seconds) {
     std::array<HandInput, 2> none{};
@@ -38,12 +38,18 @@ class Episode {
     double distance = 0;
     for (int h = 0; h < 2; ++h) {
       start[h] = s_->positions()[a.grasp[h]] + Vec3d(0, 0.006, 0);
-      target[h] = a.place[h];
+      // Stop short of the mirror image: the carried layer drags the crease a few centimetres past
+      // the fold line (measured 6-12 cm pair offsets when placing exactly).
+      Vec3d carry = a.place[h] - start[h];
+      carry.y = 0;
+      const double len = Norm(carry);
+      target[h] = a.place[h] - (len > 1e-6 ? carry * (std::min(undershoot_m_, 0.25 * len) / len)
+                                           : Vec3d(0, 0, 0));
       distance = std::max(distance, Norm(target[h] - start[h]));
     }
     const double t_descend = 0.5, t_close = 0.2, t_open = 0.2, t_rise = 0.4;
     const double t_carry = std::max(1.0, distance / speed_mps);
-    const double apex = 0.08 + 0.35 * distance;
+    const double apex = 0.05 + 0.25 * distance;
     // Both hands turn so that thumb and index spread along the line through the two grasp points
     // (the garment's edge), so both fingertips come down on cloth.
     Vec3d axis = start[1] - start[0];
@@ -69,6 +75,32 @@ class Episode {
     }));
     VRG_RETURN_IF_ERROR(Run(
         t_close, [&](double t) { return hands_at(start, 0.07 - 0.06 * MinJerk(t / t_close)); }));
+    // A hand that came up empty reopens a little narrower, comes down onto where its grasp point
+    // is now, and pinches again (once); the other hand keeps holding.
+    const bool empty[2] = {s_->grasp(HandSide::kLeft).count == 0,
+                           s_->grasp(HandSide::kRight).count == 0};
+    if (empty[0] || empty[1]) {
+      std::array<Vec3d, 2> retry = start;
+      for (int h = 0; h < 2; ++h) {
+        if (empty[h]) retry[h] = s_->positions()[a.grasp[h]] + Vec3d(0, 0.003, 0);
+      }
+      const double t_retry = 0.4;
+      VRG_RETURN_IF_ERROR(Run(t_retry, [&](double t) {
+        const double u = t / t_retry;
+        std::array<Vec3d, 2> p = start;
+        std::array<double, 2> aperture = {0.01, 0.01};
+        for (int h = 0; h < 2; ++h) {
+          if (!empty[h]) continue;
+          p[h] = start[h] + (retry[h] - start[h]) * MinJerk(std::min(1.0, 2 * u));
+          aperture[h] = u < 0.5 ? 0.05 : 0.05 - 0.04 * MinJerk(2 * u - 1);
+        }
+        std::array<HandInput, 2> left = hands_at(p, aperture[0]), right = hands_at(p, aperture[1]);
+        return std::array<HandInput, 2>{left[0], right[1]};
+      }));
+      for (int h = 0; h < 2; ++h) {
+        if (empty[h]) start[h] = retry[h];
+      }
+    }
     bool held = s_->grasp(HandSide::kLeft).count > 0 && s_->grasp(HandSide::kRight).count > 0;
     // Carry along an arc, lower onto the targets.
     VRG_RETURN_IF_ERROR(Run(t_carry, [&](double t) {
@@ -107,6 +139,7 @@ class Episode {
   const SimModel& m_;
   ClothState* s_;
   EpisodeResult* r_;
+  double undershoot_m_;
 };
 
 struct FoldRule {
@@ -225,6 +258,8 @@ std::optional<Task> ParseTask(const std::string& name) {
 Status VolunteerOptions::Check() const {
   VRG_RETURN_IF_ERROR(CheckOption(hand_speed_mps > 0 && hand_speed_mps <= 3,
                                   "VolunteerOptions.hand_speed_mps", "must be in (0, 3]"));
+  VRG_RETURN_IF_ERROR(
+      CheckOptionRange("VolunteerOptions.place_undershoot_m", place_undershoot_m, 0, 0.2));
   VRG_RETURN_IF_ERROR(garment.Check());
   return sim.Check();
 }
@@ -242,7 +277,7 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options) {
   EpisodeResult r;
   r.task = options.task;
   r.vertices = static_cast<int64_t>(model.rest.size());
-  Episode episode(model, state.get(), &r);
+  Episode episode(model, state.get(), &r, options.place_undershoot_m);
   Rng rng = Rng(options.garment.seed).Fork(0x766f6c756e74ULL);  // "volunt"
 
   VRG_RETURN_IF_ERROR(episode.Settle(0.3));

@@ -27,6 +27,8 @@ struct VolunteerOptions {
   GarmentOptions garment;       // category, seed (also the volunteer's seed), vertex budget
   ClothSimOptions sim;          // usually DefaultClothSimOptions(garment.category)
   double hand_speed_mps = 0.4;  // mean carrying speed; (0, 3]
+  // Folding: hands stop this far short of the mirror image of their grasp points (m); [0, 0.2].
+  double place_undershoot_m = 0.04;
   Status Check() const;
 };
 
