@@ -274,8 +274,8 @@ void AddSimCommands(CLI::App* app, int* exit_code) {
         ->check(CLI::IsMember({"drop", "pile", "lift", "fling"}));
     sim->add_option("--seconds", a->seconds, "Simulated time (default: 3, lift 3.5, fling 5)");
     sim->add_option("--task", a->task,
-                    "Run a scripted-volunteer episode instead of a scenario: folding "
-                    "(flattening is not built yet)")
+                    "Run a scripted-volunteer episode instead of a scenario: flattening or "
+                    "folding")
         ->check(CLI::IsMember({"folding", "flattening"}));
     sim->add_option("--preview", a->preview,
                     "With --task: write a PNG contact sheet of top-down views (start, after each "

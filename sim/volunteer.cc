@@ -32,6 +32,28 @@ class Episode {
     return Run(seconds, [&](double) { return none; });
   }
 
+  // Runs `seconds` with both hands given by `fn(t)` = (pinch points, apertures, active flags).
+  struct Pose {
+    std::array<Vec3d, 2> pinch;
+    std::array<double, 2> aperture{0.07, 0.07};
+    std::array<bool, 2> active{true, true};
+  };
+  template <typename F>
+  Status Drive(double seconds, F fn) {
+    return Run(seconds, [&](double t) {
+      const Pose pose = fn(t);
+      std::array<HandInput, 2> hands{};
+      for (int h = 0; h < 2; ++h) {
+        if (!pose.active[h]) continue;
+        Rigid3d wrist;
+        wrist.translation = pose.pinch[h] - PinchPointInWrist();
+        hands[h] =
+            MakeScriptedHand(static_cast<HandSide>(h), wrist, pose.aperture[h], s_->time_ns());
+      }
+      return hands;
+    });
+  }
+
   // Executes the action; returns whether both hands held cloth through the carry.
   StatusOr<bool> Execute(const PickPlace& a, double speed_mps) {
     std::array<Vec3d, 2> start, target;
@@ -245,7 +267,152 @@ void CheckSanity(const SimModel& m, EpisodeResult* r) {
   r->sanity_ok = r->sanity_flags.empty();
 }
 
+// The vertex nearest to a point of the pattern plane (canonical x, z).
+int32_t NearestInPattern(const SimModel& m, const Vec2d& goal) {
+  int32_t best = 0;
+  double best_d = INFINITY;
+  for (size_t i = 0; i < m.rest.size(); ++i) {
+    const double d = std::hypot(m.rest[i].x - goal.x, m.rest[i].z - goal.y);
+    if (d < best_d) {
+      best_d = d;
+      best = static_cast<int32_t>(i);
+    }
+  }
+  return best;
+}
+
+constexpr double kFlatCoverage = 0.9;
+constexpr int kMaxFlings = 3;
+
+// Flattening (paper Sec. 3.2): grasp a point (random the first time, recorded in the events), lift
+// the garment into the air, grasp a second point with the other hand (the lowest point of the
+// hanging garment the first time), stretch, fling forward and lay it down backwards; later attempts
+// grasp the vertices nearest the top corners of the pattern's box (10 % in from each side); repeat
+// until the coverage target (0.9) or the attempt limit (3 flings).
+template <typename EpisodeT>
+Status Flatten(const SimModel& m, ClothState* s, EpisodeT* e, Rng* rng, EpisodeResult* r) {
+  Box3d pattern;
+  for (const Vec3d& p : m.rest) pattern.Extend(p);
+  const double top_y = m.options.table_top_m;
+  using Pose = typename EpisodeT::Pose;
+  for (int attempt = 0; attempt < kMaxFlings; ++attempt) {
+    // First grasp point.
+    const std::vector<bool> top = TopExposedVertices(s->positions());
+    int32_t a = -1;
+    if (attempt == 0) {
+      std::vector<int32_t> candidates;
+      for (size_t i = 0; i < top.size(); ++i) {
+        if (top[i]) candidates.push_back(static_cast<int32_t>(i));
+      }
+      a = candidates.empty() ? 0 : candidates[rng->UniformInt(candidates.size())];
+    } else {
+      a = NearestInPattern(m, {pattern.min.x + 0.1 * pattern.Size().x, pattern.max.z});
+    }
+    const Vec3d pa = s->positions()[a] + Vec3d(0, 0.006, 0);
+    const Vec3d lifted(0, top_y + 0.75, 0);
+    Vec3d pb_rest(0.3, top_y + 0.75, 0);
+    // Right hand (1) comes down on A, pinches, lifts; the left hand waits.
+    VRG_RETURN_IF_ERROR(e->Drive(0.5, [&](double t) {
+      Pose p;
+      p.pinch = {pb_rest, pa + Vec3d(0, 0.15 * (1 - MinJerk(t / 0.5)), 0)};
+      p.active = {false, true};
+      return p;
+    }));
+    VRG_RETURN_IF_ERROR(e->Drive(0.2, [&](double t) {
+      Pose p;
+      p.pinch = {pb_rest, pa};
+      p.aperture = {0.07, 0.07 - 0.06 * MinJerk(t / 0.2)};
+      p.active = {false, true};
+      return p;
+    }));
+    VRG_RETURN_IF_ERROR(e->Drive(1.2, [&](double t) {
+      Pose p;
+      p.pinch = {pb_rest, pa + (lifted - pa) * MinJerk(t / 1.0)};
+      p.aperture = {0.07, 0.01};
+      p.active = {false, true};
+      return p;
+    }));
+    // Second point: the lowest point of the hanging garment, then the other top corner.
+    int32_t b = -1;
+    if (attempt == 0) {
+      double low = INFINITY;
+      for (size_t i = 0; i < s->positions().size(); ++i) {
+        if (s->positions()[i].y < low &&
+            std::count(s->grasp(HandSide::kRight).nodes.begin(),
+                       s->grasp(HandSide::kRight).nodes.begin() + s->grasp(HandSide::kRight).count,
+                       static_cast<int32_t>(i)) == 0) {
+          low = s->positions()[i].y;
+          b = static_cast<int32_t>(i);
+        }
+      }
+    } else {
+      b = NearestInPattern(m, {pattern.max.x - 0.1 * pattern.Size().x, pattern.max.z});
+    }
+    // The left hand reaches it (it follows the vertex while approaching) and pinches.
+    const Vec3d left_start(-0.3, top_y + 0.5, 0.1);
+    VRG_RETURN_IF_ERROR(e->Drive(0.8, [&](double t) {
+      Pose p;
+      const Vec3d goal = s->positions()[b];
+      p.pinch = {left_start + (goal - left_start) * MinJerk(t / 0.8), lifted};
+      p.aperture = {0.07, 0.01};
+      return p;
+    }));
+    Vec3d pb = s->positions()[b];
+    VRG_RETURN_IF_ERROR(e->Drive(0.2, [&](double t) {
+      Pose p;
+      p.pinch = {pb, lifted};
+      p.aperture = {0.07 - 0.06 * MinJerk(t / 0.2), 0.01};
+      return p;
+    }));
+    // Stretch the two points apart at shoulder height, then fling: forward and up, then back and
+    // down onto the table, and let go.
+    const double span = 0.9 * Norm(m.rest[a] - m.rest[b]);
+    const Vec3d sl(-span / 2, top_y + 0.6, 0.15), sr(span / 2, top_y + 0.6, 0.15);
+    const Vec3d left_from = pb, right_from = lifted;
+    VRG_RETURN_IF_ERROR(e->Drive(1.0, [&](double t) {
+      Pose p;
+      const double u = MinJerk(t / 1.0);
+      p.pinch = {left_from + (sl - left_from) * u, right_from + (sr - right_from) * u};
+      p.aperture = {0.01, 0.01};
+      return p;
+    }));
+    const Vec3d fwd(0, 0.1, 0.25), down(0, -0.57, -0.55);
+    VRG_RETURN_IF_ERROR(e->Drive(1.0, [&](double t) {
+      Pose p;
+      const Vec3d off = fwd * MinJerk(t / 0.35) + down * MinJerk((t - 0.35) / 0.65);
+      p.pinch = {sl + off, sr + off};
+      p.aperture = {0.01, 0.01};
+      return p;
+    }));
+    const Vec3d end_l = sl + fwd + down, end_r = sr + fwd + down;
+    VRG_RETURN_IF_ERROR(e->Drive(0.5, [&](double t) {
+      Pose p;
+      const Vec3d up(0, 0.2 * MinJerk((t - 0.2) / 0.3), 0);
+      p.pinch = {end_l + up, end_r + up};
+      p.aperture = {0.01 + 0.06 * MinJerk(t / 0.2), 0.01 + 0.06 * MinJerk(t / 0.2)};
+      return p;
+    }));
+    VRG_RETURN_IF_ERROR(e->Settle(1.0));
+    r->key_frame_names.push_back("after fling " + std::to_string(attempt + 1));
+    r->key_frames.push_back(s->positions());
+    if (Coverage(m, s->positions()) >= kFlatCoverage) break;
+  }
+  return Status::Ok();
+}
+
 }  // namespace
+
+EpisodeResult Finish(const SimModel& model, const ClothState& state, int64_t wall_start_ns,
+                     EpisodeResult* r) {
+  r->coverage_final = Coverage(model, state.positions());
+  r->normalized_improvement = NormalizedImprovement(r->coverage_start, r->coverage_final);
+  r->alignment = AlignmentToFlat(model, state.positions());
+  r->stats = ComputeClothStats(model, state);
+  r->warnings = state.warnings();
+  CheckSanity(model, r);
+  r->wall_s = NsToSeconds(MonotonicNowNs() - wall_start_ns);
+  return std::move(*r);
+}
 
 const char* TaskName(Task task) { return task == Task::kFolding ? "folding" : "flattening"; }
 
@@ -266,24 +433,38 @@ Status VolunteerOptions::Check() const {
 
 StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options) {
   VRG_RETURN_IF_ERROR(options.Check());
-  if (options.task != Task::kFolding) {
-    return Status::InvalidArgument("task 'flattening' is not implemented yet (issue 4)");
-  }
   const int64_t wall_start_ns = MonotonicNowNs();
   VRG_ASSIGN_OR_RETURN(GarmentAsset garment, MakeProceduralGarment(options.garment));
   VRG_ASSIGN_OR_RETURN(const SimModel model, CompileSimModel(std::move(garment), options.sim));
-  VRG_ASSIGN_OR_RETURN(std::unique_ptr<ClothState> state,
-                       ClothState::Create(model, FlatOnTable(model, 0.002)));
+  Rng rng = Rng(options.garment.seed).Fork(0x766f6c756e74ULL);  // "volunt"
+  Rigid3d placement = FlatOnTable(model, 0.002);
+  if (options.task == Task::kFlattening) {
+    // Dropped from a random orientation: hanging in the air (sometimes upside down), turned by a
+    // random yaw and tilted, its lowest point 5 cm above the middle of the table.
+    const Quatd flip = rng.Bernoulli(0.3) ? Quatd::FromAxisAngle({1, 0, 0}, M_PI) : Quatd();
+    const Quatd tilt = Quatd::FromAxisAngle({1, 0, 0}, rng.Uniform(-0.6, 0.6));
+    const Quatd yaw = Quatd::FromAxisAngle({0, 1, 0}, rng.Uniform(0, 2 * M_PI));
+    placement.rotation = yaw * tilt * flip * HangingUpright(model, 0).rotation;
+    placement.translation = {0, 0, 0};
+    Box3d b;
+    for (const Vec3d& p : model.rest) b.Extend(placement * p);
+    placement.translation = {-b.Center().x, model.options.table_top_m + 0.05 - b.min.y,
+                             -b.Center().z};
+  }
+  VRG_ASSIGN_OR_RETURN(std::unique_ptr<ClothState> state, ClothState::Create(model, placement));
   EpisodeResult r;
   r.task = options.task;
   r.vertices = static_cast<int64_t>(model.rest.size());
   Episode episode(model, state.get(), &r, options.place_undershoot_m);
-  Rng rng = Rng(options.garment.seed).Fork(0x766f6c756e74ULL);  // "volunt"
 
-  VRG_RETURN_IF_ERROR(episode.Settle(0.3));
+  VRG_RETURN_IF_ERROR(episode.Settle(options.task == Task::kFlattening ? 1.5 : 0.3));
   r.coverage_start = Coverage(model, state->positions());
   r.key_frame_names.push_back("start");
   r.key_frames.push_back(state->positions());
+  if (options.task == Task::kFlattening) {
+    VRG_RETURN_IF_ERROR(Flatten(model, state.get(), &episode, &rng, &r));
+    return Finish(model, *state, wall_start_ns, &r);
+  }
 
   for (const FoldRule& rule : FoldRules(model, &rng)) {
     FoldStepResult step;
@@ -311,14 +492,7 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options) {
     r.key_frame_names.push_back("after " + rule.name);
     r.key_frames.push_back(state->positions());
   }
-  r.coverage_final = Coverage(model, state->positions());
-  r.normalized_improvement = NormalizedImprovement(r.coverage_start, r.coverage_final);
-  r.alignment = AlignmentToFlat(model, state->positions());
-  r.stats = ComputeClothStats(model, *state);
-  r.warnings = state->warnings();
-  CheckSanity(model, &r);
-  r.wall_s = NsToSeconds(MonotonicNowNs() - wall_start_ns);
-  return r;
+  return Finish(model, *state, wall_start_ns, &r);
 }
 
 }  // namespace vrg

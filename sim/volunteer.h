@@ -2,6 +2,9 @@
 // grasping a person uses, along minimum-jerk trajectories, and scores the episode
 // (docs/EPISODES.md).
 //
+// Flattening (paper Sec. 3.2): dropped from a random orientation, then lifted by one point, grasped
+// at a second by the other hand, stretched, flung and laid down, up to 3 times or until coverage
+// reaches 0.9 (docs/EPISODES.md).
 // Folding (paper appendix): the garment starts flat in its T-pose, front up; bimanual
 // pick-and-place actions by category rule: a long-sleeved Tshirt folds both sleeves, then the
 // trunk (3 actions); short-sleeved Tshirt, Trousers, Top and Skirt fold in half left-right, then

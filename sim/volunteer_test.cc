@@ -67,12 +67,23 @@ TEST(VolunteerTest, EpisodesAreDeterministic) {
   EXPECT_FALSE(c->key_frames.back() == a->key_frames.back());
 }
 
-TEST(VolunteerTest, FlatteningIsNotBuiltYetAndSaysSo) {
-  VolunteerOptions o = Folding(Category::kSkirt, 0);
+TEST(VolunteerTest, FlatteningLiftsFlingsAndSpreadsTheGarment) {
+  VolunteerOptions o = Folding(Category::kTshirt, 0);
   o.task = Task::kFlattening;
   auto r = RunEpisode(o);
-  ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.status().message().find("not implemented yet"), std::string::npos);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  // Dropped from the air it lands crumpled; flinging spreads it out (not yet to the 0.9 target).
+  EXPECT_LT(r->coverage_start, 0.8);
+  EXPECT_GT(r->coverage_final, r->coverage_start + 0.05);
+  EXPECT_GT(r->normalized_improvement, 0.1);
+  EXPECT_GE(r->key_frames.size(), 2u) << "start and at least one fling";
+  // Every fling is a two-handed grasp that is released again.
+  int grasps = 0, releases = 0;
+  for (const SimEvent& e : r->events) (e.type == SimEventType::kGrasp ? grasps : releases)++;
+  EXPECT_GE(grasps, 2);
+  EXPECT_EQ(grasps, releases);
+  EXPECT_FALSE(r->stats.nan_detected);
+  EXPECT_EQ(r->stats.below_table_nodes, 0);
 }
 
 }  // namespace

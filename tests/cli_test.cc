@@ -203,9 +203,6 @@ TEST(CliTest, FoldingEpisodeReportsMetricsAndPreview) {
   EXPECT_EQ(j["fold_pair_distance_cm"].size(), 2u);
   const std::string bytes = ReadFileToString(png).value();
   EXPECT_EQ(bytes.substr(1, 3), "PNG");
-  r = Vrg("simulate --task flattening -c Skirt");
-  EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("not implemented yet"), std::string::npos) << r.err;
 }
 
 TEST(CliTest, BenchSimReportsTheFigures) {
