@@ -296,6 +296,7 @@ Status Flatten(const SimModel& m, ClothState* s, EpisodeT* e, Rng* rng, EpisodeR
   const double top_y = m.options.table_top_m;
   using Pose = typename EpisodeT::Pose;
   for (int attempt = 0; attempt < kMaxFlings; ++attempt) {
+    if (Coverage(m, s->positions()) >= kFlatCoverage) break;  // already flat: nothing to do
     // First grasp point.
     const std::vector<bool> top = TopExposedVertices(s->positions());
     int32_t a = -1;
@@ -395,7 +396,6 @@ Status Flatten(const SimModel& m, ClothState* s, EpisodeT* e, Rng* rng, EpisodeR
     VRG_RETURN_IF_ERROR(e->Settle(1.0));
     r->key_frame_names.push_back("after fling " + std::to_string(attempt + 1));
     r->key_frames.push_back(s->positions());
-    if (Coverage(m, s->positions()) >= kFlatCoverage) break;
   }
   return Status::Ok();
 }
