@@ -222,7 +222,7 @@ bool ClothState::TryGrasp(const SimModel& m, HandSide side, const HandInput& in)
   return true;
 }
 
-void ClothState::Release(const SimModel& m, HandSide side) {
+void ClothState::Release(HandSide side) {
   HandGrasp& g = hands_[static_cast<int>(side)];
   if (g.count == 0) return;
   for (int k = 0; k < g.count; ++k) {
@@ -233,14 +233,13 @@ void ClothState::Release(const SimModel& m, HandSide side) {
   }
   AddEvent({time_ns_, SimEventType::kRelease, side, g.nodes[0], g.count});
   g.count = 0;
-  (void)m;
 }
 
 void ClothState::UpdateHand(const SimModel& m, HandSide side, const HandInput& in, double dt) {
   HandGrasp& g = hands_[static_cast<int>(side)];
   Vec3d thumb, index;
   if (!PinchTips(in, &thumb, &index)) {
-    Release(m, side);
+    Release(side);
     g.pinching = false;
     return;
   }
@@ -250,7 +249,7 @@ void ClothState::UpdateHand(const SimModel& m, HandSide side, const HandInput& i
     g.pinch_start_ns = time_ns_;
   } else if (g.pinching && aperture > m.options.pinch_open_m) {
     g.pinching = false;
-    Release(m, side);
+    Release(side);
   }
   if (g.pinching && g.count == 0 &&
       NsToSeconds(time_ns_ - g.pinch_start_ns) <= m.options.grasp_window_s + 0.5 * dt) {

@@ -113,7 +113,7 @@ class ClothState {
   void AddEvent(const SimEvent& e);
   void UpdateHand(const SimModel& m, HandSide side, const HandInput& in, double dt);
   bool TryGrasp(const SimModel& m, HandSide side, const HandInput& in);
-  void Release(const SimModel& m, HandSide side);
+  void Release(HandSide side);
   void DriveGrasped(const SimModel& m, const std::array<HandInput, 2>& hands, double dt);
   void PushOutOfHands(const SimModel& m, const std::array<HandInput, 2>& hands);
   void Guard(const SimModel& m);

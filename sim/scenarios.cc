@@ -5,7 +5,7 @@
 
 #include "core/options.h"
 #include "core/time.h"
-#include "sim/coverage.h"
+#include "sim/episode_metrics.h"
 #include "sim/hand_model.h"
 
 namespace vrg {
@@ -188,14 +188,7 @@ StatusOr<ScenarioResult> RunScenario(const ScenarioOptions& options) {
   result.timing = {Percentile(total_ms, 0.5), Percentile(total_ms, 0.95),
                    Percentile(bullet_ms, 0.5), Percentile(self_ms, 0.5)};
   result.stats = ComputeClothStats(model, *state);
-  {
-    std::vector<Vec3d> flat(model.rest.size());
-    const Rigid3d lay = FlatOnTable(model, 0);
-    for (size_t i = 0; i < flat.size(); ++i) flat[i] = lay * model.rest[i];
-    const double flat_area = ProjectedAreaXZ(flat, model.garment.faces);
-    result.coverage =
-        flat_area > 0 ? ProjectedAreaXZ(state->positions(), model.garment.faces) / flat_area : 0;
-  }
+  result.coverage = Coverage(model, state->positions());
   if (!window_start.empty()) {
     std::vector<double> speeds;
     speeds.reserve(window_start.size());

@@ -42,7 +42,7 @@ struct ScenarioResult {
   // does not): 95th percentile and maximum over the nodes, m/s.
   double settled_speed_mps = 0;
   double settled_speed_max_mps = 0;
-  // Top-down projected area at the end over that of the garment laid flat (coverage.h).
+  // Top-down projected area at the end over that of the garment laid flat (episode_metrics.h).
   double coverage = 0;
   std::vector<SimEvent> events;      // grasp / release, in order
   std::vector<int32_t> grasped_ids;  // right hand's grip ids at the highest point of a lift

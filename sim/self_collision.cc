@@ -161,7 +161,6 @@ SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, doubl
                 rz = static_cast<float>(rest_[p].z);
     const uint8_t side = vertex_side_[p];
     const float near2 = static_cast<float>(near_rest_m_ * near_rest_m_);
-    stats.scanned += end - bucket_start_[bucket];
     for (uint32_t e = bucket_start_[bucket]; e < end; ++e) {
       // Cheap reject: outside the triangle's box expanded by t.
       const Entry& entry = entries_[e];

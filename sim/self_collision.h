@@ -21,7 +21,6 @@
 namespace vrg {
 
 struct SelfCollisionStats {
-  int64_t scanned = 0;          // hash entries visited
   int64_t candidate_pairs = 0;  // vertex-triangle pairs tested exactly
   int64_t corrections = 0;      // pairs pushed apart
   int64_t overflow = 0;         // triangle cells dropped because the hash was full (warning)

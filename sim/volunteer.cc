@@ -289,12 +289,11 @@ constexpr int kMaxFlings = 3;
 // hanging garment the first time), stretch, fling forward and lay it down backwards; later attempts
 // grasp the vertices nearest the top corners of the pattern's box (10 % in from each side); repeat
 // until the coverage target (0.9) or the attempt limit (3 flings).
-template <typename EpisodeT>
-Status Flatten(const SimModel& m, ClothState* s, EpisodeT* e, Rng* rng, EpisodeResult* r) {
+Status Flatten(const SimModel& m, ClothState* s, Episode* e, Rng* rng, EpisodeResult* r) {
   Box3d pattern;
   for (const Vec3d& p : m.rest) pattern.Extend(p);
   const double top_y = m.options.table_top_m;
-  using Pose = typename EpisodeT::Pose;
+  using Pose = Episode::Pose;
   for (int attempt = 0; attempt < kMaxFlings; ++attempt) {
     if (Coverage(m, s->positions()) >= kFlatCoverage) break;  // already flat: nothing to do
     // First grasp point.
