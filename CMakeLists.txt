@@ -26,6 +26,7 @@ find_package(nlohmann_json 3 REQUIRED)           # nlohmann_json::nlohmann_json
 find_package(CLI11 2 REQUIRED CONFIG)            # CLI11::CLI11, only in apps/
 find_package(CGAL 5 REQUIRED CONFIG)             # CGAL::CGAL, only in sim/pattern_mesher.cc
 find_package(PNG REQUIRED)                       # PNG::PNG, only in sim/preview.cc
+find_package(ZLIB REQUIRED)                      # ZLIB::ZLIB, CRC32 of recording records
 if(VRG_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
@@ -44,9 +45,10 @@ function(vrg_add_test name)
                        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
-# ---- Modules, bottom of the DAG first: core <- sim <- apps ----
+# ---- Modules, bottom of the DAG first: core <- sim <- recording <- recorder <- apps ----
 add_subdirectory(core)
 add_subdirectory(sim)
+add_subdirectory(recording)
 add_subdirectory(apps)
 if(VRG_BUILD_TESTS)
   add_subdirectory(tests)

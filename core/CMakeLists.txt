@@ -1,5 +1,15 @@
 # vrg_core: conventions shared by every module; depends on nothing but the standard library.
+# build_info_generated.h carries the git hash; regenerated at every build, rewritten only on change.
+set(build_info_h ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info_generated.h)
+add_custom_target(vrg_build_info
+  BYPRODUCTS ${build_info_h}
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${build_info_h}
+          -DBUILD_TYPE=${CMAKE_BUILD_TYPE} -P ${PROJECT_SOURCE_DIR}/cmake/WriteBuildInfo.cmake
+  COMMENT "Stamping the git hash"
+  VERBATIM)
+
 add_library(vrg_core
+  build_info.cc
   file_util.cc
   options.cc
   progress.cc
@@ -9,6 +19,10 @@ add_library(vrg_core
   time.cc
 )
 target_include_directories(vrg_core PUBLIC ${PROJECT_SOURCE_DIR})
+add_dependencies(vrg_core vrg_build_info)
+set_source_files_properties(build_info.cc PROPERTIES
+  INCLUDE_DIRECTORIES ${CMAKE_CURRENT_BINARY_DIR}/generated
+  COMPILE_DEFINITIONS VRG_VERSION="${PROJECT_VERSION}")
 
 if(VRG_BUILD_TESTS)
   vrg_add_test(core_test

@@ -7,6 +7,11 @@
 
 namespace vrg {
 
+std::string BulletVersion() {
+  const int v = btGetVersion();
+  return std::to_string(v / 100) + "." + std::to_string(v % 100);
+}
+
 struct BulletCloth::Impl {
   btSoftBodyRigidBodyCollisionConfiguration config;
   btCollisionDispatcher dispatcher{&config};

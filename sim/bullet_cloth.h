@@ -5,12 +5,16 @@
 
 #include <array>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "core/vec.h"
 #include "sim/cloth_sim_options.h"
 
 namespace vrg {
+
+// The Bullet version linked in, e.g. "3.24" (recordings store it).
+std::string BulletVersion();
 
 class BulletCloth {
  public:

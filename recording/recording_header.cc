@@ -1,0 +1,441 @@
+#include "recording/recording_header.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "recording/record_format.h"
+
+namespace vrg {
+namespace {
+
+using nlohmann::json;
+
+// Field access with errors that name the file and the JSON path; the first error sticks.
+class Fields {
+ public:
+  explicit Fields(const std::string& file) : file_(file) {}
+  bool ok() const { return status_.ok(); }
+  const Status& status() const { return status_; }
+  void Fail(const std::string& field, const std::string& what) {
+    if (status_.ok()) status_ = Status::AtField(StatusCode::kDataLoss, file_, field, what);
+  }
+  const json* Member(const json& obj, const std::string& key, const std::string& path) {
+    if (!ok()) return nullptr;
+    if (!obj.is_object()) {
+      Fail(path, "expected an object");
+      return nullptr;
+    }
+    auto it = obj.find(key);
+    if (it == obj.end()) {
+      Fail(Join(path, key), "missing");
+      return nullptr;
+    }
+    return &*it;
+  }
+  double Number(const json& obj, const std::string& key, const std::string& path) {
+    const json* v = Member(obj, key, path);
+    if (!v) return 0;
+    if (!v->is_number() || !std::isfinite(v->get<double>())) {
+      Fail(Join(path, key), "expected a finite number");
+      return 0;
+    }
+    return v->get<double>();
+  }
+  int64_t Int(const json& obj, const std::string& key, const std::string& path) {
+    const json* v = Member(obj, key, path);
+    if (!v) return 0;
+    if (!v->is_number_integer()) {
+      Fail(Join(path, key), "expected an integer");
+      return 0;
+    }
+    return v->get<int64_t>();
+  }
+  uint64_t UInt(const json& obj, const std::string& key, const std::string& path) {
+    const json* v = Member(obj, key, path);
+    if (!v) return 0;
+    if (!v->is_number_unsigned()) {
+      Fail(Join(path, key), "expected a non-negative integer");
+      return 0;
+    }
+    return v->get<uint64_t>();
+  }
+  bool Bool(const json& obj, const std::string& key, const std::string& path) {
+    const json* v = Member(obj, key, path);
+    if (!v) return false;
+    if (!v->is_boolean()) {
+      Fail(Join(path, key), "expected true or false");
+      return false;
+    }
+    return v->get<bool>();
+  }
+  std::string String(const json& obj, const std::string& key, const std::string& path) {
+    const json* v = Member(obj, key, path);
+    if (!v) return "";
+    if (!v->is_string()) {
+      Fail(Join(path, key), "expected a string");
+      return "";
+    }
+    return v->get<std::string>();
+  }
+  // A flat numeric array whose length is a multiple of `stride`.
+  const json* Array(const json& obj, const std::string& key, const std::string& path,
+                    size_t stride) {
+    const json* v = Member(obj, key, path);
+    if (!v) return nullptr;
+    if (!v->is_array()) {
+      Fail(Join(path, key), "expected an array");
+      return nullptr;
+    }
+    if (v->size() % stride != 0) {
+      Fail(Join(path, key), "length " + std::to_string(v->size()) + " is not a multiple of " +
+                                std::to_string(stride));
+      return nullptr;
+    }
+    return v;
+  }
+  static std::string Join(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
+
+ private:
+  std::string file_;
+  Status status_;
+};
+
+json PoseJson(const Rigid3d& p) {
+  return {{"translation", {p.translation.x, p.translation.y, p.translation.z}},
+          {"rotation_wxyz", {p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z}}};
+}
+
+Rigid3d PoseFromJson(const json& obj, const std::string& path, Fields* f) {
+  Rigid3d p;
+  const json* t = f->Array(obj, "translation", path, 3);
+  const json* q = f->Array(obj, "rotation_wxyz", path, 4);
+  if (!f->ok()) return p;
+  if (t->size() != 3 || q->size() != 4) {
+    f->Fail(path, "translation needs 3 and rotation_wxyz 4 numbers");
+    return p;
+  }
+  for (const json* a : {t, q}) {
+    for (const json& v : *a) {
+      if (!v.is_number()) f->Fail(path, "expected numbers");
+    }
+  }
+  if (!f->ok()) return p;
+  p.translation = {(*t)[0].get<double>(), (*t)[1].get<double>(), (*t)[2].get<double>()};
+  p.rotation = {(*q)[0].get<double>(), (*q)[1].get<double>(), (*q)[2].get<double>(),
+                (*q)[3].get<double>()};
+  const double norm = std::sqrt(p.rotation.w * p.rotation.w + p.rotation.x * p.rotation.x +
+                                p.rotation.y * p.rotation.y + p.rotation.z * p.rotation.z);
+  if (std::abs(norm - 1) > 1e-6) f->Fail(path + ".rotation_wxyz", "not a unit quaternion");
+  return p;
+}
+
+// ClothSimOptions fields by name (one table for writing and reading).
+struct DoubleField {
+  const char* name;
+  double ClothSimOptions::*member;
+};
+constexpr DoubleField kDoubleFields[] = {
+    {"substep_s", &ClothSimOptions::substep_s},
+    {"total_mass_kg", &ClothSimOptions::total_mass_kg},
+    {"stretch_stiffness", &ClothSimOptions::stretch_stiffness},
+    {"bend_stiffness", &ClothSimOptions::bend_stiffness},
+    {"damping", &ClothSimOptions::damping},
+    {"friction", &ClothSimOptions::friction},
+    {"drag", &ClothSimOptions::drag},
+    {"lift", &ClothSimOptions::lift},
+    {"collision_margin_m", &ClothSimOptions::collision_margin_m},
+    {"gravity_mps2", &ClothSimOptions::gravity_mps2},
+    {"table_top_m", &ClothSimOptions::table_top_m},
+    {"table_size_x_m", &ClothSimOptions::table_size_x_m},
+    {"table_size_z_m", &ClothSimOptions::table_size_z_m},
+    {"table_thickness_m", &ClothSimOptions::table_thickness_m},
+    {"table_friction", &ClothSimOptions::table_friction},
+    {"self_collision_thickness_m", &ClothSimOptions::self_collision_thickness_m},
+    {"self_collision_rest_exclusion", &ClothSimOptions::self_collision_rest_exclusion},
+    {"self_collision_friction", &ClothSimOptions::self_collision_friction},
+    {"max_speed_mps", &ClothSimOptions::max_speed_mps},
+    {"fingertip_radius_m", &ClothSimOptions::fingertip_radius_m},
+    {"palm_radius_m", &ClothSimOptions::palm_radius_m},
+    {"pinch_close_m", &ClothSimOptions::pinch_close_m},
+    {"pinch_open_m", &ClothSimOptions::pinch_open_m},
+    {"contact_distance_m", &ClothSimOptions::contact_distance_m},
+    {"grasp_radius_m", &ClothSimOptions::grasp_radius_m},
+    {"grasp_window_s", &ClothSimOptions::grasp_window_s},
+    {"overstretch_ratio", &ClothSimOptions::overstretch_ratio},
+};
+
+uint64_t Fnv1a(uint64_t h, const void* data, size_t n) {
+  const unsigned char* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+std::string Hex64(uint64_t v) {
+  char buf[17];
+  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+std::string GarmentField(const std::string& name) { return "garment." + name; }
+
+}  // namespace
+
+bool IsSafeName(const std::string& name) {
+  if (name.empty() || name.size() > 96) return false;
+  for (char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '-';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+std::string GarmentContentHash(const GarmentAsset& g) {
+  uint64_t h = 0xcbf29ce484222325ULL;
+  h = Fnv1a(h, g.rest_positions.data(), g.rest_positions.size() * sizeof(Vec3f));
+  h = Fnv1a(h, g.faces.data(), g.faces.size() * sizeof(g.faces[0]));
+  h = Fnv1a(h, g.nocs.data(), g.nocs.size() * sizeof(Vec3f));
+  h = Fnv1a(h, g.vertex_panel.data(), g.vertex_panel.size());
+  h = Fnv1a(h, g.vertex_region.data(), g.vertex_region.size());
+  h = Fnv1a(h, g.twin.data(), g.twin.size() * sizeof(int32_t));
+  return "fnv1a64:" + Hex64(h);
+}
+
+json ClothSimOptionsToJson(const ClothSimOptions& o) {
+  json j;
+  for (const DoubleField& f : kDoubleFields) j[f.name] = o.*(f.member);
+  j["position_iterations"] = o.position_iterations;
+  j["max_grasp_nodes"] = o.max_grasp_nodes;
+  j["self_collision"] = o.self_collision;
+  return j;
+}
+
+Status ClothSimOptionsFromJson(const json& j, const std::string& file, const std::string& field,
+                               ClothSimOptions* o) {
+  Fields f(file);
+  for (const DoubleField& d : kDoubleFields) o->*(d.member) = f.Number(j, d.name, field);
+  o->position_iterations = static_cast<int>(f.Int(j, "position_iterations", field));
+  o->max_grasp_nodes = static_cast<int>(f.Int(j, "max_grasp_nodes", field));
+  o->self_collision = f.Bool(j, "self_collision", field);
+  VRG_RETURN_IF_ERROR(f.status());
+  const Status check = o->Check();
+  if (!check.ok()) return Status::AtField(StatusCode::kDataLoss, file, field, check.message());
+  return Status::Ok();
+}
+
+json RecordingHeaderToJson(const RecordingHeader& h) {
+  const GarmentAsset& g = h.garment;
+  json garment;
+  garment["category"] = CategoryName(g.category);
+  garment["source"] = g.source;
+  garment["seed"] = g.seed ? json(*g.seed) : json(nullptr);
+  garment["params"] = g.params;
+  garment["layer_gap_m"] = g.layer_gap_m;
+  garment["canonical_box"] = {
+      {"min", {g.canonical_box.min.x, g.canonical_box.min.y, g.canonical_box.min.z}},
+      {"max", {g.canonical_box.max.x, g.canonical_box.max.y, g.canonical_box.max.z}}};
+  json rest = json::array(), nocs = json::array(), faces = json::array();
+  for (const Vec3f& p : g.rest_positions) rest.insert(rest.end(), {p.x, p.y, p.z});
+  for (const Vec3f& p : g.nocs) nocs.insert(nocs.end(), {p.x, p.y, p.z});
+  for (const auto& f : g.faces) faces.insert(faces.end(), {f[0], f[1], f[2]});
+  garment["rest_positions"] = std::move(rest);
+  garment["faces"] = std::move(faces);
+  garment["nocs"] = std::move(nocs);
+  json panel = json::array(), region = json::array();
+  for (Panel p : g.vertex_panel) panel.push_back(static_cast<int>(p));
+  for (Region r : g.vertex_region) region.push_back(static_cast<int>(r));
+  garment["vertex_panel"] = std::move(panel);
+  garment["vertex_region"] = std::move(region);
+  garment["twin"] = g.twin;
+  garment["content_hash"] = GarmentContentHash(g);
+
+  json j;
+  j["format"] = kRecordingFormatName;
+  j["format_version"] = h.format_version;
+  j["software"] = {{"name", "vrgarment"},    {"version", h.software_version},
+                   {"git_hash", h.git_hash}, {"build_type", h.build_type},
+                   {"compiler", h.compiler}, {"bullet_version", h.bullet_version}};
+  j["episode_id"] = h.episode_id;
+  j["task"] = h.task;
+  j["category"] = CategoryName(g.category);
+  j["seed"] = h.seed;
+  j["garment"] = std::move(garment);
+  j["sim"] = ClothSimOptionsToJson(h.sim);
+  j["table"] = {{"top_m", h.sim.table_top_m},
+                {"size_x_m", h.sim.table_size_x_m},
+                {"size_z_m", h.sim.table_size_z_m},
+                {"thickness_m", h.sim.table_thickness_m}};
+  j["world_from_canonical"] = PoseJson(h.world_from_canonical);
+  j["frame_rate_hz"] = h.frame_rate_hz;
+  j["input"] = {{"source", h.input_source}, {"devices", h.devices}};
+  j["pilot_id"] = h.pilot_id;
+  j["wall_clock_start"] = h.wall_clock_start;
+  j["wall_clock_start_unix_ns"] = h.wall_clock_start_unix_ns;
+  j["monotonic_anchor_ns"] = h.monotonic_anchor_ns;
+  return j;
+}
+
+StatusOr<RecordingHeader> RecordingHeaderFromJson(const json& j, const std::string& file) {
+  Fields f(file);
+  RecordingHeader h;
+  if (!j.is_object())
+    return Status::AtField(StatusCode::kDataLoss, file, "", "header is not a JSON object");
+  if (f.String(j, "format", "") != kRecordingFormatName && f.ok())
+    f.Fail("format", std::string("expected \"") + kRecordingFormatName + "\"");
+  const uint64_t version = f.UInt(j, "format_version", "");
+  if (f.ok() && version != kRecordingFormatVersion) {
+    f.Fail("format_version", "version " + std::to_string(version) + " is not supported (this " +
+                                 "build reads version " + std::to_string(kRecordingFormatVersion) +
+                                 ")");
+  }
+  h.format_version = static_cast<uint32_t>(version);
+  if (const json* s = f.Member(j, "software", "")) {
+    h.software_version = f.String(*s, "version", "software");
+    h.git_hash = f.String(*s, "git_hash", "software");
+    h.build_type = f.String(*s, "build_type", "software");
+    h.compiler = f.String(*s, "compiler", "software");
+    h.bullet_version = f.String(*s, "bullet_version", "software");
+  }
+  h.episode_id = f.String(j, "episode_id", "");
+  if (f.ok() && !IsSafeName(h.episode_id))
+    f.Fail("episode_id", "must be 1-96 characters of [A-Za-z0-9_-]");
+  h.task = f.String(j, "task", "");
+  if (f.ok() && h.task != "flattening" && h.task != "folding")
+    f.Fail("task", "expected \"flattening\" or \"folding\", got \"" + h.task + "\"");
+  const std::string category = f.String(j, "category", "");
+  const std::optional<Category> cat = ParseCategory(category);
+  if (f.ok() && !cat) f.Fail("category", "unknown category \"" + category + "\"");
+  h.seed = f.UInt(j, "seed", "");
+  h.frame_rate_hz = f.Number(j, "frame_rate_hz", "");
+  if (f.ok() && !(h.frame_rate_hz > 0 && h.frame_rate_hz <= 1000))
+    f.Fail("frame_rate_hz", "must be in (0, 1000]");
+  if (const json* in = f.Member(j, "input", "")) {
+    h.input_source = f.String(*in, "source", "input");
+    if (const json* d = f.Member(*in, "devices", "input")) {
+      if (!d->is_array()) f.Fail("input.devices", "expected an array of strings");
+      for (size_t i = 0; f.ok() && i < d->size(); ++i) {
+        if (!(*d)[i].is_string())
+          f.Fail("input.devices[" + std::to_string(i) + "]", "expected a string");
+        else
+          h.devices.push_back((*d)[i].get<std::string>());
+      }
+    }
+  }
+  h.pilot_id = f.String(j, "pilot_id", "");
+  h.wall_clock_start = f.String(j, "wall_clock_start", "");
+  h.wall_clock_start_unix_ns = f.Int(j, "wall_clock_start_unix_ns", "");
+  h.monotonic_anchor_ns = f.Int(j, "monotonic_anchor_ns", "");
+  if (const json* w = f.Member(j, "world_from_canonical", ""))
+    h.world_from_canonical = PoseFromJson(*w, "world_from_canonical", &f);
+  VRG_RETURN_IF_ERROR(f.status());
+  if (const json* sim = f.Member(j, "sim", "")) {
+    VRG_RETURN_IF_ERROR(ClothSimOptionsFromJson(*sim, file, "sim", &h.sim));
+  }
+  VRG_RETURN_IF_ERROR(f.status());
+
+  // The garment.
+  const json* gj = f.Member(j, "garment", "");
+  VRG_RETURN_IF_ERROR(f.status());
+  GarmentAsset& g = h.garment;
+  g.category = *cat;
+  if (f.String(*gj, "category", "garment") != category && f.ok())
+    f.Fail("garment.category", "differs from the header's category \"" + category + "\"");
+  g.source = f.String(*gj, "source", "garment");
+  if (const json* seed = f.Member(*gj, "seed", "garment")) {
+    if (seed->is_number_unsigned())
+      g.seed = seed->get<uint64_t>();
+    else if (!seed->is_null())
+      f.Fail("garment.seed", "expected a non-negative integer or null");
+  }
+  if (const json* params = f.Member(*gj, "params", "garment")) {
+    if (!params->is_object()) f.Fail("garment.params", "expected an object");
+    for (auto it = params->begin(); f.ok() && it != params->end(); ++it) {
+      if (!it.value().is_number())
+        f.Fail("garment.params." + it.key(), "expected a number");
+      else
+        g.params[it.key()] = it.value().get<double>();
+    }
+  }
+  g.layer_gap_m = f.Number(*gj, "layer_gap_m", "garment");
+  if (const json* box = f.Member(*gj, "canonical_box", "garment")) {
+    const json* mn = f.Array(*box, "min", "garment.canonical_box", 3);
+    const json* mx = f.Array(*box, "max", "garment.canonical_box", 3);
+    if (f.ok() && (mn->size() != 3 || mx->size() != 3 || !(*mn)[0].is_number() ||
+                   !(*mn)[1].is_number() || !(*mn)[2].is_number() || !(*mx)[0].is_number() ||
+                   !(*mx)[1].is_number() || !(*mx)[2].is_number())) {
+      f.Fail("garment.canonical_box", "min and max need 3 numbers each");
+    }
+    if (f.ok()) {
+      g.canonical_box.min = {(*mn)[0].get<double>(), (*mn)[1].get<double>(),
+                             (*mn)[2].get<double>()};
+      g.canonical_box.max = {(*mx)[0].get<double>(), (*mx)[1].get<double>(),
+                             (*mx)[2].get<double>()};
+    }
+  }
+  VRG_RETURN_IF_ERROR(f.status());
+  auto floats3 = [&](const char* key, std::vector<Vec3f>* out) {
+    const json* a = f.Array(*gj, key, "garment", 3);
+    if (!a) return;
+    out->resize(a->size() / 3);
+    for (size_t i = 0; i < a->size() && f.ok(); ++i) {
+      if (!(*a)[i].is_number()) {
+        f.Fail(GarmentField(key) + "[" + std::to_string(i) + "]", "expected a number");
+        return;
+      }
+      (&(*out)[i / 3].x)[i % 3] = (*a)[i].get<float>();
+    }
+  };
+  floats3("rest_positions", &g.rest_positions);
+  floats3("nocs", &g.nocs);
+  const int64_t n = static_cast<int64_t>(g.rest_positions.size());
+  if (f.ok() && n == 0) f.Fail("garment.rest_positions", "no vertices");
+  if (f.ok() && static_cast<int64_t>(g.nocs.size()) != n)
+    f.Fail("garment.nocs", "has " + std::to_string(g.nocs.size()) + " entries for " +
+                               std::to_string(n) + " vertices");
+  auto ints = [&](const char* key, size_t stride, int64_t lo, int64_t hi, size_t count,
+                  std::vector<int32_t>* out) {
+    const json* a = f.Array(*gj, key, "garment", stride);
+    if (!a) return;
+    if (count > 0 && a->size() != count) {
+      f.Fail(GarmentField(key),
+             "has " + std::to_string(a->size()) + " entries, expected " + std::to_string(count));
+      return;
+    }
+    out->resize(a->size());
+    for (size_t i = 0; i < a->size() && f.ok(); ++i) {
+      const json& v = (*a)[i];
+      if (!v.is_number_integer() || v.get<int64_t>() < lo || v.get<int64_t>() > hi) {
+        f.Fail(GarmentField(key) + "[" + std::to_string(i) + "]",
+               "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        return;
+      }
+      (*out)[i] = static_cast<int32_t>(v.get<int64_t>());
+    }
+  };
+  std::vector<int32_t> faces, panel, region;
+  ints("faces", 3, 0, n - 1, 0, &faces);
+  ints("vertex_panel", 1, 0, kNumPanels - 1, n, &panel);
+  ints("vertex_region", 1, 0, kNumRegions - 1, n, &region);
+  ints("twin", 1, -1, n - 1, n, &g.twin);
+  VRG_RETURN_IF_ERROR(f.status());
+  g.faces.resize(faces.size() / 3);
+  for (size_t i = 0; i < g.faces.size(); ++i)
+    g.faces[i] = {faces[3 * i], faces[3 * i + 1], faces[3 * i + 2]};
+  for (int32_t p : panel) g.vertex_panel.push_back(static_cast<Panel>(p));
+  for (int32_t r : region) g.vertex_region.push_back(static_cast<Region>(r));
+  h.garment_hash = f.String(*gj, "content_hash", "garment");
+  VRG_RETURN_IF_ERROR(f.status());
+  const std::string actual = GarmentContentHash(g);
+  if (h.garment_hash != actual) {
+    return Status::AtField(StatusCode::kDataLoss, file, "garment.content_hash",
+                           "is " + h.garment_hash + " but the arrays hash to " + actual);
+  }
+  return h;
+}
+
+}  // namespace vrg
