@@ -8,6 +8,7 @@
 
 #include "apps/commands.h"
 #include "core/time.h"
+#include "sim/episode_json.h"
 #include "sim/preview.h"
 #include "sim/scenarios.h"
 #include "sim/sim_benchmark.h"
@@ -43,17 +44,6 @@ double DefaultSeconds(Scenario s) {
   return 3;
 }
 
-nlohmann::json EventsJson(const std::vector<SimEvent>& events) {
-  nlohmann::json a = nlohmann::json::array();
-  for (const SimEvent& e : events) {
-    a.push_back({{"time_s", NsToSeconds(e.time_ns)},
-                 {"type", e.type == SimEventType::kGrasp ? "grasp" : "release"},
-                 {"hand", HandSideName(e.hand)},
-                 {"vertex", e.vertex},
-                 {"nodes", e.count}});
-  }
-  return a;
-}
 
 nlohmann::json ResultJson(const ScenarioOptions& o, const ScenarioResult& r) {
   int64_t grasps = 0;
@@ -79,7 +69,7 @@ nlohmann::json ResultJson(const ScenarioOptions& o, const ScenarioResult& r) {
           {"mean_strain", r.stats.mean_strain},
           {"nan_detected", r.stats.nan_detected},
           {"grasp_events", grasps},
-          {"events", EventsJson(r.events)},
+          {"events", SimEventsJson(r.events)},
           {"lifted_height_m", r.lifted_height_m},
           {"grasped_ids", r.grasped_ids},
           {"warnings",
@@ -117,36 +107,11 @@ int RunTask(const SimulateArgs& a) {
     const Status st = m.ok() ? WriteTopDownSheet(a.preview, *m, r->key_frames) : m.status();
     if (!st.ok()) return ReportError(st.message());
   }
-  nlohmann::json folds = nlohmann::json::array(), pair_cm = nlohmann::json::array(),
-                 coverage_after = nlohmann::json::array();
-  for (const FoldStepResult& f : r->folds) {
-    folds.push_back({{"name", f.name},
-                     {"pairs", f.pairs},
-                     {"grasped", f.grasped},
-                     {"pair_distance_cm", 100 * f.pair_distance_m},
-                     {"stationary_drift_cm", 100 * f.stationary_drift_m},
-                     {"coverage_after", f.coverage_after}});
-    pair_cm.push_back(100 * f.pair_distance_m);
-    coverage_after.push_back(f.coverage_after);
-  }
-  const nlohmann::json j = {{"task", TaskName(o.task)},
-                            {"category", a.category},
-                            {"seed", a.seed},
-                            {"vertices", r->vertices},
-                            {"coverage_start", r->coverage_start},
-                            {"coverage_final", r->coverage_final},
-                            {"normalized_improvement", r->normalized_improvement},
-                            {"alignment_distance_m", r->alignment.mean_distance_m},
-                            {"fold_pair_distance_cm", pair_cm},
-                            {"coverage_after_folds", coverage_after},
-                            {"folds", folds},
-                            {"sanity_ok", r->sanity_ok},
-                            {"sanity_flags", r->sanity_flags},
-                            {"max_strain", r->stats.max_strain},
-                            {"self_overlap_pairs", r->stats.self_overlap_pairs},
-                            {"events", EventsJson(r->events)},
-                            {"sim_s", r->sim_s},
-                            {"wall_s", r->wall_s}};
+  nlohmann::json j = EpisodeMetricsJson(*r);
+  j["category"] = a.category;
+  j["seed"] = a.seed;
+  j["events"] = SimEventsJson(r->events);
+  j["wall_s"] = r->wall_s;
   if (a.json) {
     std::cout << j.dump(2) << "\n";
     return 0;

@@ -96,10 +96,13 @@ class [[nodiscard]] StatusOr {
 }  // namespace vrg
 
 // Returns from the enclosing function if `expr` (a Status) is not ok.
-#define VRG_RETURN_IF_ERROR(expr)              \
-  do {                                         \
-    ::vrg::Status vrg_status_ = (expr);        \
-    if (!vrg_status_.ok()) return vrg_status_; \
+// (The local's name carries the line, so nested uses in lambdas do not shadow each other.)
+#define VRG_RETURN_IF_ERROR(expr) \
+  VRG_RETURN_IF_ERROR_IMPL_(VRG_CONCAT_(vrg_status_, __LINE__), expr)
+#define VRG_RETURN_IF_ERROR_IMPL_(tmp, expr) \
+  do {                                       \
+    ::vrg::Status tmp = (expr);              \
+    if (!tmp.ok()) return tmp;               \
   } while (0)
 
 #define VRG_CONCAT_INNER_(a, b) a##b

@@ -6,6 +6,7 @@ add_library(vrg_sim
   cloth_sim.cc
   cloth_sim_options.cc
   coverage.cc
+  episode_json.cc
   episode_metrics.cc
   garment_asset.cc
   garment_batch.cc

@@ -61,4 +61,33 @@ HandInput MakeScriptedHand(HandSide side, const Rigid3d& world_from_wrist, doubl
   return h;
 }
 
+HandInput MakeGestureHand(HandSide side, const Rigid3d& world_from_wrist, HandShape shape,
+                          int64_t time_ns) {
+  // Start from an open hand (thumb and index 6 cm apart), then bend the fingers that curl: the
+  // proximal bone points forward, the next ones fold down and back towards the palm.
+  HandInput h = MakeScriptedHand(side, world_from_wrist, 0.06, time_ns);
+  const double thumb_side = side == HandSide::kLeft ? 1.0 : -1.0;
+  const HandJoint firsts[4] = {kIndexMetacarpal, kMiddleMetacarpal, kRingMetacarpal,
+                               kLittleMetacarpal};
+  const double lateral[4] = {0, -0.015, -0.03, -0.045};
+  for (int f = 0; f < 4; ++f) {
+    const Vec3d base(thumb_side * lateral[f], -0.005, -0.03);
+    const bool curl = shape == HandShape::kFist || (shape == HandShape::kIndexPoint && f > 0);
+    Vec3d p[5];
+    p[0] = base;
+    if (curl) {
+      p[1] = base + Vec3d(0, -0.005, -0.04);
+      p[2] = p[1] + Vec3d(0, -0.025, -0.01);
+      p[3] = p[2] + Vec3d(0, -0.02, 0.015);
+      p[4] = p[3] + Vec3d(0, -0.005, 0.02);
+    } else {
+      for (int k = 1; k < 5; ++k) p[k] = base + Vec3d(0, -0.004 * k, -0.025 * k);
+    }
+    for (int k = 0; k < 5; ++k) {
+      h.joints[firsts[f] + k].world_from_joint.translation = world_from_wrist * p[k];
+    }
+  }
+  return h;
+}
+
 }  // namespace vrg

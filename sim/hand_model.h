@@ -18,4 +18,10 @@ Vec3d PinchPointInWrist();
 HandInput MakeScriptedHand(HandSide side, const Rigid3d& world_from_wrist, double pinch_aperture_m,
                            int64_t time_ns);
 
+// Hand shapes for gestures (recorder/gestures.h): all fingers straight, only the index straight
+// (the others curled into the palm), or all curled (a fist). The thumb rests beside the index.
+enum class HandShape { kOpen, kIndexPoint, kFist };
+HandInput MakeGestureHand(HandSide side, const Rigid3d& world_from_wrist, HandShape shape,
+                          int64_t time_ns);
+
 }  // namespace vrg

@@ -24,8 +24,11 @@ struct PickPlace {
 
 class Episode {
  public:
-  Episode(const SimModel& model, ClothState* state, EpisodeResult* result, double undershoot_m)
-      : m_(model), s_(state), r_(result), undershoot_m_(undershoot_m) {}
+  Episode(const SimModel& model, ClothState* state, EpisodeResult* result, double undershoot_m,
+          SubstepRunner* runner)
+      : m_(model), s_(state), r_(result), undershoot_m_(undershoot_m), runner_(runner) {}
+
+  void Phase(const std::string& name) { runner_->Phase(name, s_->time_ns()); }
 
   Status Settle(double seconds) {
     std::array<HandInput, 2> none{};
@@ -150,7 +153,7 @@ class Episode {
     const int64_t n = std::max<int64_t>(1, std::llround(seconds / m_.options.substep_s));
     for (int64_t k = 0; k < n; ++k) {
       const std::array<HandInput, 2> hands = hands_at_time((k + 1) * m_.options.substep_s);
-      VRG_RETURN_IF_ERROR(Step(m_, hands, s_));
+      VRG_RETURN_IF_ERROR(runner_->Substep(m_, hands, s_));
       for (const SimEvent& e : s_->events()) r_->events.push_back(e);
       s_->ClearEvents();
     }
@@ -162,6 +165,7 @@ class Episode {
   ClothState* s_;
   EpisodeResult* r_;
   double undershoot_m_;
+  SubstepRunner* runner_;
 };
 
 struct FoldRule {
@@ -296,6 +300,7 @@ Status Flatten(const SimModel& m, ClothState* s, Episode* e, Rng* rng, EpisodeRe
   using Pose = Episode::Pose;
   for (int attempt = 0; attempt < kMaxFlings; ++attempt) {
     if (Coverage(m, s->positions()) >= kFlatCoverage) break;  // already flat: nothing to do
+    e->Phase("fling " + std::to_string(attempt + 1));
     // First grasp point.
     const std::vector<bool> top = TopExposedVertices(s->positions());
     int32_t a = -1;
@@ -427,13 +432,25 @@ Status VolunteerOptions::Check() const {
   VRG_RETURN_IF_ERROR(
       CheckOptionRange("VolunteerOptions.place_undershoot_m", place_undershoot_m, 0, 0.2));
   VRG_RETURN_IF_ERROR(garment.Check());
+  if (asset && asset->category != garment.category) {
+    return Status::InvalidArgument(
+        std::string("VolunteerOptions.asset: category ") + CategoryName(asset->category) +
+        " differs from garment.category " + CategoryName(garment.category));
+  }
   return sim.Check();
 }
 
-StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options) {
+StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunner* runner) {
+  SubstepRunner plain;
+  if (!runner) runner = &plain;
   VRG_RETURN_IF_ERROR(options.Check());
   const int64_t wall_start_ns = MonotonicNowNs();
-  VRG_ASSIGN_OR_RETURN(GarmentAsset garment, MakeProceduralGarment(options.garment));
+  GarmentAsset garment;
+  if (options.asset) {
+    garment = *options.asset;
+  } else {
+    VRG_ASSIGN_OR_RETURN(garment, MakeProceduralGarment(options.garment));
+  }
   VRG_ASSIGN_OR_RETURN(const SimModel model, CompileSimModel(std::move(garment), options.sim));
   Rng rng = Rng(options.garment.seed).Fork(0x766f6c756e74ULL);  // "volunt"
   Rigid3d placement = FlatOnTable(model, 0.002);
@@ -454,21 +471,27 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options) {
   EpisodeResult r;
   r.task = options.task;
   r.vertices = static_cast<int64_t>(model.rest.size());
-  Episode episode(model, state.get(), &r, options.place_undershoot_m);
+  Episode episode(model, state.get(), &r, options.place_undershoot_m, runner);
+  VRG_RETURN_IF_ERROR(runner->Begin(model, *state));
 
+  episode.Phase(options.task == Task::kFlattening ? "drop" : "settle");
   VRG_RETURN_IF_ERROR(episode.Settle(options.task == Task::kFlattening ? 1.5 : 0.3));
   r.coverage_start = Coverage(model, state->positions());
   r.key_frame_names.push_back("start");
   r.key_frames.push_back(state->positions());
   if (options.task == Task::kFlattening) {
     VRG_RETURN_IF_ERROR(Flatten(model, state.get(), &episode, &rng, &r));
-    return Finish(model, *state, wall_start_ns, &r);
+    episode.Phase("done");
+    EpisodeResult result = Finish(model, *state, wall_start_ns, &r);
+    VRG_RETURN_IF_ERROR(runner->End(model, *state, result));
+    return result;
   }
 
   for (const FoldRule& rule : FoldRules(model, &rng)) {
     FoldStepResult step;
     step.name = rule.name;
     step.line = rule.line;
+    episode.Phase("fold " + rule.name);
     // The pairs that must meet: on the layer that faces up now (the top of the stack).
     const std::vector<bool> top = TopExposedVertices(state->positions());
     int64_t front = 0, back = 0;
@@ -491,7 +514,10 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options) {
     r.key_frame_names.push_back("after " + rule.name);
     r.key_frames.push_back(state->positions());
   }
-  return Finish(model, *state, wall_start_ns, &r);
+  episode.Phase("done");
+  EpisodeResult result = Finish(model, *state, wall_start_ns, &r);
+  VRG_RETURN_IF_ERROR(runner->End(model, *state, result));
+  return result;
 }
 
 }  // namespace vrg

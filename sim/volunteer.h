@@ -27,7 +27,10 @@ std::optional<Task> ParseTask(const std::string& name);
 
 struct VolunteerOptions {
   Task task = Task::kFolding;
-  GarmentOptions garment;       // category, seed (also the volunteer's seed), vertex budget
+  GarmentOptions garment;  // category, seed (also the volunteer's seed), vertex budget
+  // An imported (or pre-made) garment to use instead of generating one from `garment`; its
+  // category must equal garment.category. garment.seed still seeds the volunteer.
+  std::optional<GarmentAsset> asset;
   ClothSimOptions sim;          // usually DefaultClothSimOptions(garment.category)
   double hand_speed_mps = 0.4;  // mean carrying speed; (0, 3]
   // Folding: hands stop this far short of the mirror image of their grasp points (m); [0, 0.2].
@@ -62,6 +65,29 @@ struct EpisodeResult {
   std::vector<std::vector<Vec3d>> key_frames;
 };
 
-StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options);
+// What the volunteer drives. By default each substep is a plain Step(); the recorder's session
+// substitutes its own runner, which logs the inputs and frames around the Step (recorder/).
+class SubstepRunner {
+ public:
+  virtual ~SubstepRunner() = default;
+  // Once the model and the initial state exist, before the first substep.
+  virtual Status Begin(const SimModel& model, const ClothState& state) { return Status::Ok(); }
+  // Must advance `state` by exactly one Step(model, hands, state). Events stay in the state for
+  // the caller to drain. A failed Status aborts the episode with it.
+  virtual Status Substep(const SimModel& model, const std::array<HandInput, 2>& hands,
+                         ClothState* state) {
+    return Step(model, hands, state);
+  }
+  // The task phase changes, e.g. "settle", "fling 1", "fold left-right", "done".
+  virtual void Phase(const std::string& name, int64_t time_ns) {}
+  // After the last substep, with the episode's metrics (before RunEpisode returns them).
+  virtual Status End(const SimModel& model, const ClothState& state, const EpisodeResult& result) {
+    return Status::Ok();
+  }
+};
+
+// Runs one episode. `runner` may be null (plain stepping).
+StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options,
+                                   SubstepRunner* runner = nullptr);
 
 }  // namespace vrg

@@ -1,0 +1,211 @@
+#include "recorder/session.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include "core/options.h"
+#include "recorder/session_controller.h"
+#include "recording/recording_reader.h"
+#include "sim/episode_json.h"
+#include "sim/garment_import.h"
+
+namespace vrg {
+namespace {
+
+int64_t WallNowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// Appends JSON lines to OUT/session.jsonl, one write(2) each (O_APPEND: lines never interleave).
+class SessionLog {
+ public:
+  Status Open(const std::string& path) {
+    path_ = path;
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (fd_ < 0) return Status::IoError(path + ": cannot open: " + std::strerror(errno));
+    return Status::Ok();
+  }
+  ~SessionLog() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  void Write(nlohmann::json line) {
+    line["time"] = IsoUtc(WallNowNs());
+    const std::string s = line.dump() + "\n";
+    if (::write(fd_, s.data(), s.size()) != static_cast<ssize_t>(s.size())) {
+      std::fprintf(stderr, "vrgarment: warning: %s: session log write failed: %s\n", path_.c_str(),
+                   std::strerror(errno));
+    }
+  }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
+bool Exists(const std::string& p) {
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+}  // namespace
+
+Status SessionOptions::Check() const {
+  VRG_RETURN_IF_ERROR(CheckOption(!queue.empty(), "SessionOptions.queue", "is empty"));
+  VRG_RETURN_IF_ERROR(CheckOption(!out_dir.empty(), "SessionOptions.out_dir", "is empty"));
+  VRG_RETURN_IF_ERROR(CheckOption(pilot == "scripted", "SessionOptions.pilot",
+                                  "must be \"scripted\" (device pilots arrive with the drivers)"));
+  VRG_RETURN_IF_ERROR(CheckOption(IsSafeName(pilot_id), "SessionOptions.pilot_id",
+                                  "must be 1-96 characters of [A-Za-z0-9_-]"));
+  VRG_RETURN_IF_ERROR(CheckOption(frame_rate_hz > 0 && frame_rate_hz <= 240,
+                                  "SessionOptions.frame_rate_hz", "must be in (0, 240]"));
+  return writer.Check();
+}
+
+std::string EpisodeId(Task task, const QueueItem& item, const std::string& asset_hash) {
+  char seed[32];
+  std::snprintf(seed, sizeof(seed), "%06llu", static_cast<unsigned long long>(item.seed));
+  std::string id = std::string(TaskName(task)) + "_" + CategoryName(item.category) + "_";
+  if (!item.asset_path.empty()) {
+    // asset_hash is "fnv1a64:<16 hex>"; keep 8 hex digits.
+    const size_t colon = asset_hash.find(':');
+    id += asset_hash.substr(colon == std::string::npos ? 0 : colon + 1, 8) + "_";
+  }
+  return id + seed;
+}
+
+StatusOr<std::vector<EpisodeOutcome>> RunSession(
+    const SessionOptions& o, const std::function<void(const EpisodeOutcome&, int, int)>& on_episode,
+    const std::function<void(int64_t)>& on_frame) {
+  VRG_RETURN_IF_ERROR(o.Check());
+  std::error_code ec;
+  std::filesystem::create_directories(o.out_dir, ec);
+  if (ec) return Status::IoError(o.out_dir + ": cannot create the output folder: " + ec.message());
+  SessionLog log;
+  VRG_RETURN_IF_ERROR(log.Open(o.out_dir + "/session.jsonl"));
+  log.Write({{"event", "session_start"},
+             {"task", TaskName(o.task)},
+             {"pilot", o.pilot},
+             {"pilot_id", o.pilot_id},
+             {"queue", o.queue.size()}});
+
+  std::vector<EpisodeOutcome> outcomes;
+  SessionController controller(static_cast<int>(o.queue.size()));
+  const int total = controller.queue_size();
+  while (controller.state() != SessionController::State::kFinished) {
+    const int index = controller.current();
+    const QueueItem& item = o.queue[index];
+    const int64_t wall_start = MonotonicNowNs();
+    EpisodeOutcome out;
+    VolunteerOptions vo;
+    vo.task = o.task;
+    vo.garment.category = item.category;
+    vo.garment.seed = item.seed;
+    vo.garment.target_vertices = o.target_vertices;
+    vo.sim = DefaultClothSimOptions(item.category);
+    std::string asset_hash;
+    Status prepared;
+    if (!item.asset_path.empty()) {
+      ImportOptions io;
+      io.category = item.category;
+      StatusOr<GarmentAsset> asset = ImportGarmentMesh(item.asset_path, io);
+      if (asset.ok()) {
+        asset_hash = GarmentContentHash(*asset);
+        vo.asset = std::move(*asset);
+      } else {
+        prepared = asset.status();
+      }
+    }
+    out.episode_id = EpisodeId(o.task, item, asset_hash);
+    out.path = o.out_dir + "/" + out.episode_id + ".vrgrec";
+
+    // Resume: a complete file is kept and skipped; an incomplete one is moved aside.
+    bool skip = false;
+    if (prepared.ok() && Exists(out.path)) {
+      StatusOr<std::unique_ptr<RecordingReader>> existing = RecordingReader::Open(out.path);
+      if (existing.ok() && (*existing)->complete()) {
+        skip = true;
+        out.status = "skipped";
+        out.frames = (*existing)->frames();
+        out.bytes = (*existing)->file_size();
+        out.metrics = (*existing)->episode_metrics();
+      } else {
+        for (int n = 1;; ++n) {
+          const std::string aside =
+              o.out_dir + "/" + out.episode_id + ".interrupted-" + std::to_string(n) + ".vrgrec";
+          if (Exists(aside)) continue;
+          if (::rename(out.path.c_str(), aside.c_str()) != 0) {
+            prepared = Status::IoError(
+                out.path + ": cannot move the incomplete recording aside: " + std::strerror(errno));
+          }
+          out.moved_aside = aside;
+          break;
+        }
+      }
+    }
+    if (skip) {
+      controller.Apply(SessionCommand::kStartRecording);
+      controller.Apply(SessionCommand::kSaveAndNext);
+    } else if (!prepared.ok()) {
+      out.status = "failed";
+      out.error = prepared.message();
+      controller.Apply(SessionCommand::kStartRecording);
+      controller.Apply(SessionCommand::kSaveAndNext);
+    } else {
+      // The scripted pilot signs "start recording", performs the task, signs "save and next".
+      controller.Apply(SessionCommand::kStartRecording);
+      EpisodeRecorderOptions ro;
+      ro.path = out.path;
+      ro.episode_id = out.episode_id;
+      ro.task = TaskName(o.task);
+      ro.seed = item.seed;
+      ro.frame_rate_hz = o.frame_rate_hz;
+      ro.input_source = o.pilot;
+      ro.pilot_id = o.pilot_id;
+      ro.wall_clock_unix_ns = o.wall_clock_unix_ns;
+      ro.writer = o.writer;
+      EpisodeRecorder recorder(ro, nullptr);
+      recorder.on_frame = on_frame;
+      StatusOr<EpisodeResult> r = RunEpisode(vo, &recorder);
+      out.frames = recorder.frames();
+      out.bytes = recorder.bytes();
+      out.writer_ms_per_frame = out.frames > 0
+                                    ? 1e-6 * static_cast<double>(recorder.writer_busy_ns()) /
+                                          static_cast<double>(out.frames)
+                                    : 0;
+      if (r.ok()) {
+        out.status = "recorded";
+        out.metrics = EpisodeMetricsJson(*r);
+        out.sim_s = r->sim_s;
+      } else {
+        out.status = "failed";
+        out.error = r.status().message();
+      }
+      controller.Apply(SessionCommand::kSaveAndNext);
+    }
+    out.wall_s = NsToSeconds(MonotonicNowNs() - wall_start);
+    nlohmann::json line = {{"event", "episode"},   {"episode_id", out.episode_id},
+                           {"path", out.path},     {"status", out.status},
+                           {"frames", out.frames}, {"bytes", out.bytes},
+                           {"wall_s", out.wall_s}, {"metrics", out.metrics}};
+    if (!out.error.empty()) line["error"] = out.error;
+    if (!out.moved_aside.empty()) line["moved_aside"] = out.moved_aside;
+    log.Write(line);
+    outcomes.push_back(out);
+    if (on_episode) on_episode(out, index, total);
+  }
+  int64_t failed = 0;
+  for (const EpisodeOutcome& e : outcomes) failed += e.status == "failed";
+  log.Write({{"event", "session_end"}, {"episodes", outcomes.size()}, {"failed", failed}});
+  return outcomes;
+}
+
+}  // namespace vrg

@@ -1,0 +1,64 @@
+// A recording session over a garment queue (`vrgarment record`): for each queued garment the pilot
+// performs the task while an EpisodeRecorder logs it to OUT/<episode_id>.vrgrec. The queue is
+// driven by the SessionController; the scripted pilot issues "start recording" before and "save
+// and next" after each episode, as a volunteer's gestures would. Resuming is safe: episodes whose
+// file is complete are skipped; an incomplete file (a killed session) is kept, renamed to
+// <episode_id>.interrupted-N.vrgrec, and the episode is recorded again. Every step is appended to
+// OUT/session.jsonl.
+#pragma once
+
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "recorder/episode_recorder.h"
+#include "sim/volunteer.h"
+
+namespace vrg {
+
+struct QueueItem {
+  Category category = Category::kTshirt;
+  uint64_t seed = 0;
+  std::string asset_path;  // empty: a procedural garment from (category, seed)
+};
+
+struct SessionOptions {
+  Task task = Task::kFolding;
+  std::vector<QueueItem> queue;
+  std::string out_dir;
+  std::string pilot = "scripted";  // the pose source; only "scripted" until devices land
+  std::string pilot_id = "scripted";
+  int target_vertices = 2000;  // procedural garments
+  double frame_rate_hz = 25;
+  std::optional<int64_t> wall_clock_unix_ns;  // see EpisodeRecorderOptions
+  RecordingWriterOptions writer;
+  Status Check() const;
+};
+
+struct EpisodeOutcome {
+  std::string episode_id, path;
+  std::string status;       // "recorded", "skipped" (already complete), "failed"
+  std::string error;        // when failed
+  std::string moved_aside;  // an incomplete earlier file kept under this name
+  int64_t frames = 0;
+  uint64_t bytes = 0;
+  double wall_s = 0, sim_s = 0;
+  double writer_ms_per_frame = 0;
+  nlohmann::json metrics;  // the episode's metrics (recorded or read back when skipped)
+};
+
+// The file-name-safe id: "<task>_<Category>_<seed 6 digits>", with "_<hash 8>" of the garment
+// content before the seed for imported assets.
+std::string EpisodeId(Task task, const QueueItem& item, const std::string& asset_hash);
+
+// Runs the queue; `on_episode` (may be empty) is called after each episode with its outcome and
+// 0-based position. Fails only for problems with the session itself (bad options, unwritable
+// folder); a failed episode is reported in its outcome and the session goes on.
+StatusOr<std::vector<EpisodeOutcome>> RunSession(
+    const SessionOptions& options,
+    const std::function<void(const EpisodeOutcome&, int, int)>& on_episode,
+    const std::function<void(int64_t)>& on_frame = nullptr);
+
+}  // namespace vrg
