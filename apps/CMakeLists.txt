@@ -1,8 +1,9 @@
 # The one binary, `vrgarment`: thin subcommands (COLMAP-style RunX entry points) over the libraries.
 add_executable(vrgarment
   garment_commands.cc
+  recording_commands.cc
   sim_commands.cc
   version.cc
   vrgarment.cc
 )
-target_link_libraries(vrgarment PRIVATE vrg_sim CLI11::CLI11)
+target_link_libraries(vrgarment PRIVATE vrg_recorder CLI11::CLI11)

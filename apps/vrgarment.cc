@@ -27,10 +27,13 @@ int main(int argc, char** argv) {
       "Examples:\n"
       "  vrgarment garment make --category Tshirt --seed 7 --out shirt.glb\n"
       "  vrgarment garment info shirt.glb --json\n"
-      "  vrgarment simulate --category Tshirt --scenario lift");
+      "  vrgarment simulate --category Tshirt --scenario lift\n"
+      "  vrgarment record --task folding --category Tshirt --instances 4 --seed 1 --out recordings\n"
+      "  vrgarment recording info recordings/folding_Tshirt_000001.vrgrec");
   int exit_code = 0;
   vrg::AddGarmentCommands(&app, &exit_code);
   vrg::AddSimCommands(&app, &exit_code);
+  vrg::AddRecordingCommands(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

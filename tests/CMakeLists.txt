@@ -12,3 +12,11 @@ add_test(NAME interop.garment_glb
           --vrgarment $<TARGET_FILE:vrgarment>
           --schema ${PROJECT_SOURCE_DIR}/schemas/garment.schema.json
           --work ${CMAKE_CURRENT_BINARY_DIR}/interop_garment)
+
+# A recording read by an independent reader: plain Python (struct, zlib, numpy) following
+# schemas/RECORDING.md, and jsonschema against schemas/recording.schema.json.
+add_test(NAME interop.recording
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/interop/check_recording.py
+          --vrgarment $<TARGET_FILE:vrgarment>
+          --schema ${PROJECT_SOURCE_DIR}/schemas/recording.schema.json
+          --work ${CMAKE_CURRENT_BINARY_DIR}/interop_recording)

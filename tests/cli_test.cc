@@ -51,7 +51,9 @@ TEST(CliTest, HelpOnEveryLevel) {
   for (const char* args :
        {"--help", "garment --help", "garment make --help", "garment import --help",
         "garment info --help", "garment params --help", "garment batch --help", "simulate --help",
-        "bench --help", "bench sim --help"}) {
+        "bench --help", "bench sim --help", "record --help", "replay --help", "recording --help",
+        "recording info --help", "recording check --help", "recording recover --help",
+        "recording dump --help"}) {
     const CliRun r = Vrg(args);
     EXPECT_EQ(r.code, 0) << args;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << args << ": " << r.out;
@@ -227,6 +229,106 @@ TEST(CliTest, ParamsListsEveryCategory) {
     EXPECT_FALSE(j[c]["params"].empty());
   }
   EXPECT_NE(Vrg("garment params -c Skirt").out.find("flare"), std::string::npos);
+}
+
+TEST(CliTest, RecordInfoCheckRecoverDumpReplay) {
+  const std::string out = Dir() + "/recordings";
+  CliRun r =
+      Vrg("record --task folding --category Skirt --instances 2 --seed 5 --vertices 300 "
+          "--out '" +
+          out + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("[1/2] folding_Skirt_000005: recorded"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[2/2] folding_Skirt_000006: recorded"), std::string::npos) << r.out;
+  const std::string file = out + "/folding_Skirt_000005.vrgrec";
+
+  r = Vrg("recording info '" + file + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json info = nlohmann::json::parse(r.out);
+  for (const char* k : {"format_version", "task", "category", "frames", "duration_s", "vertices",
+                        "complete", "episode_metrics"}) {
+    EXPECT_TRUE(info.contains(k)) << k;
+  }
+  EXPECT_EQ(info["format_version"], 1);
+  EXPECT_EQ(info["task"], "folding");
+  EXPECT_EQ(info["category"], "Skirt");
+  EXPECT_TRUE(info["complete"].get<bool>());
+  EXPECT_GT(info["frames"].get<int>(), 100);
+  EXPECT_NEAR(info["duration_s"].get<double>(), (info["frames"].get<int>() - 1) / 25.0, 0.1);
+  EXPECT_TRUE(info["episode_metrics"].contains("coverage_final"));
+
+  r = Vrg("recording check '" + file + "'");
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find(": ok,"), std::string::npos) << r.out;
+
+  // Resume: a second run skips both.
+  r = Vrg("record --task folding --category Skirt --instances 2 --seed 5 --vertices 300 --out '" +
+          out + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("folding_Skirt_000006: skipped"), std::string::npos) << r.out;
+
+  // Damage a byte in the middle: check names the offset, recover salvages the rest.
+  std::string bytes = ReadFileToString(file).value();
+  const size_t at = bytes.size() / 2;
+  bytes[at] ^= 0x40;
+  const std::string bad = Dir() + "/damaged.vrgrec";
+  std::ofstream(bad, std::ios::binary) << bytes;
+  r = Vrg("recording check '" + bad + "' --json");
+  EXPECT_EQ(r.code, 1);
+  const nlohmann::json check = nlohmann::json::parse(r.out);
+  ASSERT_FALSE(check["problems"].empty());
+  const uint64_t offset = check["problems"][0]["offset"].get<uint64_t>();
+  EXPECT_LE(offset, at);
+  EXPECT_GT(offset + 30000, at);  // the damaged record starts shortly before the byte
+  r = Vrg("recording check '" + bad + "'");
+  EXPECT_NE(r.out.find("damaged.vrgrec: byte " + std::to_string(offset) + ": "), std::string::npos)
+      << r.out;
+  std::remove((Dir() + "/damaged.recovered.vrgrec").c_str());
+  r = Vrg("recording recover '" + bad + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["frames"].get<int>(), check["frames"].get<int>());
+  EXPECT_EQ(Vrg("recording check '" + Dir() + "/damaged.recovered.vrgrec'").code, 0);
+  r = Vrg("recording recover '" + bad + "'");  // never overwrites
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("already exists"), std::string::npos) << r.err;
+
+  // Dump: one JSON line per frame.
+  r = Vrg("recording dump '" + file + "' --no-vertices");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::istringstream lines(r.out);
+  std::string line;
+  int n = 0;
+  while (std::getline(lines, line)) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    EXPECT_EQ(j["index"], n++);
+    EXPECT_FALSE(j["right_grip_vertex_id"].empty());
+  }
+  EXPECT_EQ(n, info["frames"].get<int>());
+
+  r = Vrg("replay '" + file + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json rep = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(rep["bit_identical"].get<bool>());
+  EXPECT_EQ(rep["frames"], info["frames"]);
+}
+
+TEST(CliTest, RecordingErrorsNameFileAndOffset) {
+  const std::string text = Dir() + "/notes.vrgrec";
+  std::ofstream(text) << "just some notes";
+  for (const char* cmd : {"recording info", "recording check", "recording dump", "replay"}) {
+    const CliRun r = Vrg(std::string(cmd) + " '" + text + "'");
+    EXPECT_EQ(r.code, 1) << cmd;
+    EXPECT_NE(r.err.find("notes.vrgrec: byte 0: not a VR-Garment recording"), std::string::npos)
+        << cmd << ": " << r.err;
+  }
+  CliRun r = Vrg("recording info '" + Dir() + "/nope.vrgrec'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("nope.vrgrec: no such file"), std::string::npos) << r.err;
+  r = Vrg("record --task ironing");
+  EXPECT_EQ(r.code, 2);
+  r = Vrg("record --pilot-id '../x' --out '" + Dir() + "/bad'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("pilot_id"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -1,0 +1,463 @@
+// `vrgarment record`, `vrgarment replay` and `vrgarment recording info|check|recover|dump`.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.h"
+#include "core/progress.h"
+#include "recorder/replay.h"
+#include "recorder/session.h"
+#include "recording/recording_check.h"
+#include "recording/recording_reader.h"
+
+namespace vrg {
+namespace {
+
+// ---- record
+
+struct RecordArgs {
+  std::string task = "folding";
+  std::string category = "Tshirt";
+  int instances = 1;
+  uint64_t seed = 0;
+  std::vector<std::string> garments;
+  std::string pilot = "scripted";
+  std::string pilot_id;
+  std::string out = "recordings";
+  int vertices = 2000;
+  double rate = 25;
+  bool json = false;
+};
+
+std::string MetricsLine(const nlohmann::json& m) {
+  if (!m.is_object()) return "";
+  char buf[256];
+  std::string s;
+  if (m.contains("coverage_start")) {
+    std::snprintf(buf, sizeof(buf), "coverage %.2f -> %.2f", m["coverage_start"].get<double>(),
+                  m["coverage_final"].get<double>());
+    s += buf;
+  }
+  if (m.contains("fold_pair_distance_cm") && !m["fold_pair_distance_cm"].empty()) {
+    s += ", fold pairs";
+    for (const auto& d : m["fold_pair_distance_cm"]) {
+      std::snprintf(buf, sizeof(buf), " %.1f", d.get<double>());
+      s += buf;
+    }
+    s += " cm";
+  }
+  if (m.contains("sanity_ok")) {
+    s += m["sanity_ok"].get<bool>() ? ", sanity ok" : ", SANITY FAILED:";
+    if (!m["sanity_ok"].get<bool>()) {
+      for (const auto& f : m["sanity_flags"]) s += " " + f.get<std::string>();
+    }
+  }
+  return s;
+}
+
+int RunRecord(const RecordArgs& a) {
+  SessionOptions o;
+  o.task = *ParseTask(a.task);
+  o.out_dir = a.out;
+  o.pilot = a.pilot;
+  o.pilot_id = a.pilot_id.empty() ? a.pilot : a.pilot_id;
+  o.target_vertices = a.vertices;
+  o.frame_rate_hz = a.rate;
+  const Category category = *ParseCategory(a.category);
+  if (a.garments.empty()) {
+    for (int i = 0; i < a.instances; ++i)
+      o.queue.push_back({category, a.seed + static_cast<uint64_t>(i), ""});
+  } else {
+    for (const std::string& g : a.garments) o.queue.push_back({category, a.seed, g});
+  }
+  // Reproducible builds' convention: a fixed wall-clock start makes recordings bit-identical.
+  if (const char* epoch = std::getenv("SOURCE_DATE_EPOCH")) {
+    char* end = nullptr;
+    const long long v = std::strtoll(epoch, &end, 10);
+    if (!end || *end != '\0' || v < 0)
+      return ReportError(std::string("SOURCE_DATE_EPOCH: expected Unix seconds, got \"") + epoch +
+                         "\"");
+    o.wall_clock_unix_ns = static_cast<int64_t>(v) * 1'000'000'000LL;
+  }
+  int failed = 0;
+  StatusOr<std::vector<EpisodeOutcome>> r =
+      RunSession(o, [&](const EpisodeOutcome& e, int index, int total) {
+        failed += e.status == "failed";
+        if (a.json) {
+          std::cout << nlohmann::json({{"episode_id", e.episode_id},
+                                       {"path", e.path},
+                                       {"status", e.status},
+                                       {"error", e.error},
+                                       {"frames", e.frames},
+                                       {"bytes", e.bytes},
+                                       {"wall_s", e.wall_s},
+                                       {"writer_ms_per_frame", e.writer_ms_per_frame},
+                                       {"episode_metrics", e.metrics}})
+                           .dump()
+                    << std::endl;
+          return;
+        }
+        std::printf("[%d/%d] %s: ", index + 1, total, e.episode_id.c_str());
+        if (e.status == "failed") {
+          std::printf("FAILED: %s\n", e.error.c_str());
+        } else {
+          std::printf("%s %lld frames, %.1f MB in %.1f s; %s -> %s\n", e.status.c_str(),
+                      static_cast<long long>(e.frames), 1e-6 * static_cast<double>(e.bytes),
+                      e.wall_s, MetricsLine(e.metrics).c_str(), e.path.c_str());
+        }
+        if (!e.moved_aside.empty())
+          std::printf("  an unfinished earlier take was kept as %s\n", e.moved_aside.c_str());
+        std::fflush(stdout);
+      });
+  if (!r.ok()) return ReportError(r.status().message());
+  if (failed > 0)
+    return ReportError(std::to_string(failed) + " episode(s) failed; see " + a.out +
+                       "/session.jsonl");
+  return 0;
+}
+
+// ---- replay
+
+int RunReplay(const std::string& file, bool json) {
+  StatusOr<std::unique_ptr<RecordingReader>> reader = RecordingReader::Open(file);
+  if (!reader.ok()) return ReportError(reader.status().message());
+  ProgressReporter progress(
+      "replay", (*reader)->frames(), "frames",
+      {json ? ProgressReporter::Mode::kQuiet : ProgressReporter::Mode::kAuto});
+  reader->reset();
+  StatusOr<ReplayReport> r = ReplayRecording(file, nullptr, &progress);
+  progress.Finish();
+  if (!r.ok()) return ReportError(r.status().message());
+  const bool problem = r->same_build && !r->bit_identical;
+  if (json) {
+    std::cout << nlohmann::json({{"frames", r->frames},
+                                 {"inputs", r->inputs},
+                                 {"substeps", r->substeps},
+                                 {"bit_identical", r->bit_identical},
+                                 {"max_divergence_m", r->max_divergence_m},
+                                 {"mean_divergence_m", r->mean_divergence_m},
+                                 {"first_divergent_frame", r->first_divergent_frame},
+                                 {"same_build", r->same_build},
+                                 {"recorded_git_hash", r->recorded_git_hash}})
+                     .dump(2)
+              << "\n";
+  } else {
+    std::printf("%s: re-simulated %lld substeps from %lld input records, compared %lld frames\n",
+                file.c_str(), static_cast<long long>(r->substeps),
+                static_cast<long long>(r->inputs), static_cast<long long>(r->frames));
+    if (r->bit_identical) {
+      std::printf("  bit-identical to the recording\n");
+    } else {
+      std::printf("  diverges from frame %lld: max %.3g m, mean of per-frame max %.3g m%s\n",
+                  static_cast<long long>(r->first_divergent_frame), r->max_divergence_m,
+                  r->mean_divergence_m,
+                  r->same_build ? " (same build: this is a bug)"
+                                : " (recorded by another build; some drift is expected)");
+    }
+  }
+  return problem ? 1 : 0;
+}
+
+// ---- recording info|check|recover|dump
+
+nlohmann::json HandJson(const HandInput& h) {
+  nlohmann::json joints = nlohmann::json::array();
+  for (const HandJointPose& j : h.joints) {
+    const Vec3d& t = j.world_from_joint.translation;
+    const Quatd& q = j.world_from_joint.rotation;
+    joints.push_back({{"p", {t.x, t.y, t.z}},
+                      {"q", {q.w, q.x, q.y, q.z}},
+                      {"r", j.radius_m},
+                      {"valid", j.position_valid},
+                      {"orientation_valid", j.orientation_valid},
+                      {"tracked", j.tracked}});
+  }
+  const Vec3d& t = h.world_from_wrist.translation;
+  const Quatd& q = h.world_from_wrist.rotation;
+  return {{"active", h.active},
+          {"time_ns", h.time_ns},
+          {"wrist", {{"p", {t.x, t.y, t.z}}, {"q", {q.w, q.x, q.y, q.z}}}},
+          {"joints", joints}};
+}
+
+int RunInfo(const std::string& file, bool json) {
+  StatusOr<std::unique_ptr<RecordingReader>> reader = RecordingReader::Open(file);
+  if (!reader.ok()) return ReportError(reader.status().message());
+  const RecordingReader& r = **reader;
+  const RecordingHeader& h = r.header();
+  double duration_s = 0;
+  if (r.frames() > 1) {
+    StatusOr<FrameRecord> first = r.ReadFrame(0), last = r.ReadFrame(r.frames() - 1);
+    if (!first.ok()) return ReportError(first.status().message());
+    if (!last.ok()) return ReportError(last.status().message());
+    duration_s = NsToSeconds(last->time_ns - first->time_ns);
+  }
+  const nlohmann::json j = {{"path", file},
+                            {"format_version", h.format_version},
+                            {"episode_id", h.episode_id},
+                            {"task", h.task},
+                            {"category", CategoryName(h.garment.category)},
+                            {"seed", h.seed},
+                            {"frames", r.frames()},
+                            {"frame_rate_hz", h.frame_rate_hz},
+                            {"duration_s", duration_s},
+                            {"vertices", h.garment.vertex_count()},
+                            {"triangles", h.garment.triangle_count()},
+                            {"complete", r.complete()},
+                            {"index_rebuilt", r.index_rebuilt()},
+                            {"file_bytes", r.file_size()},
+                            {"input_source", h.input_source},
+                            {"pilot_id", h.pilot_id},
+                            {"wall_clock_start", h.wall_clock_start},
+                            {"software",
+                             {{"version", h.software_version},
+                              {"git_hash", h.git_hash},
+                              {"bullet_version", h.bullet_version},
+                              {"compiler", h.compiler}}},
+                            {"episode_metrics", r.episode_metrics()}};
+  if (json) {
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%s: %s %s, episode %s (seed %llu)\n", file.c_str(), h.task.c_str(),
+              CategoryName(h.garment.category), h.episode_id.c_str(),
+              static_cast<unsigned long long>(h.seed));
+  std::printf(
+      "  %lld frames at %.0f Hz, %.2f s, %lld vertices, %.1f MB%s\n",
+      static_cast<long long>(r.frames()), h.frame_rate_hz, duration_s,
+      static_cast<long long>(h.garment.vertex_count()), 1e-6 * static_cast<double>(r.file_size()),
+      r.complete() ? ""
+                   : "  [NOT CLOSED CLEANLY: index rebuilt by scanning; run `recording recover`]");
+  std::printf("  pilot %s via %s, started %s, vrgarment %s (git %s), Bullet %s\n",
+              h.pilot_id.c_str(), h.input_source.c_str(), h.wall_clock_start.c_str(),
+              h.software_version.c_str(), h.git_hash.c_str(), h.bullet_version.c_str());
+  const std::string m = MetricsLine(r.episode_metrics());
+  if (!m.empty()) std::printf("  %s\n", m.c_str());
+  return 0;
+}
+
+int RunCheck(const std::string& file, bool json) {
+  StatusOr<CheckReport> c = CheckRecording(file);
+  if (!c.ok()) {
+    if (json) {
+      std::cout << nlohmann::json({{"path", file}, {"ok", false}, {"error", c.status().message()}})
+                       .dump(2)
+                << "\n";
+    }
+    return ReportError(c.status().message());
+  }
+  if (json) {
+    nlohmann::json problems = nlohmann::json::array();
+    for (const ScanProblem& p : c->problems)
+      problems.push_back({{"offset", p.offset}, {"message", p.message}});
+    std::cout << nlohmann::json({{"path", file},
+                                 {"ok", c->ok()},
+                                 {"complete", c->complete},
+                                 {"frames", c->frames},
+                                 {"inputs", c->inputs},
+                                 {"damaged_bytes", c->damaged_bytes},
+                                 {"problems", problems}})
+                     .dump(2)
+              << "\n";
+  } else {
+    for (const ScanProblem& p : c->problems) {
+      // Decoder messages already start with "byte N:".
+      if (p.message.rfind("byte ", 0) == 0)
+        std::printf("%s: %s\n", file.c_str(), p.message.c_str());
+      else
+        std::printf("%s: byte %llu: %s\n", file.c_str(), static_cast<unsigned long long>(p.offset),
+                    p.message.c_str());
+    }
+    std::printf("%s: %s, %lld intact frames, %lld input records\n", file.c_str(),
+                c->ok() ? "ok" : (std::to_string(c->problems.size()) + " problem(s)").c_str(),
+                static_cast<long long>(c->frames), static_cast<long long>(c->inputs));
+  }
+  return c->ok() ? 0 : 1;
+}
+
+int RunRecover(const std::string& file, std::string out, bool json) {
+  if (out.empty()) {
+    const std::string ext = ".vrgrec";
+    const std::string stem =
+        file.size() > ext.size() && file.compare(file.size() - ext.size(), ext.size(), ext) == 0
+            ? file.substr(0, file.size() - ext.size())
+            : file;
+    out = stem + ".recovered.vrgrec";
+  }
+  StatusOr<RecoverReport> r = RecoverRecording(file, out);
+  if (!r.ok()) return ReportError(r.status().message());
+  if (json) {
+    std::cout << nlohmann::json({{"path", file},
+                                 {"out", out},
+                                 {"frames", r->frames},
+                                 {"inputs", r->inputs},
+                                 {"skipped_records", r->skipped_records},
+                                 {"damaged_bytes", r->damaged_bytes},
+                                 {"had_footer", r->had_footer}})
+                     .dump(2)
+              << "\n";
+  } else {
+    std::printf(
+        "%s: recovered %lld frames and %lld input records into %s (%llu damaged bytes skipped)\n",
+        file.c_str(), static_cast<long long>(r->frames), static_cast<long long>(r->inputs),
+        out.c_str(), static_cast<unsigned long long>(r->damaged_bytes));
+  }
+  return 0;
+}
+
+int RunDump(const std::string& file, bool header, bool inputs, bool no_vertices) {
+  StatusOr<std::unique_ptr<RecordingReader>> reader = RecordingReader::Open(file);
+  if (!reader.ok()) return ReportError(reader.status().message());
+  if (header)
+    std::cout << nlohmann::json({{"record", "header"}, {"header", (*reader)->header_json()}}).dump()
+              << "\n";
+  const Status s = (*reader)->ForEach([&](const InputRecord* in, const FrameRecord* f) {
+    if (in) {
+      if (inputs) {
+        std::cout << nlohmann::json({{"record", "input"},
+                                     {"substep", in->substep},
+                                     {"time_ns", in->time_ns},
+                                     {"left", HandJson(in->hands[0])},
+                                     {"right", HandJson(in->hands[1])}})
+                         .dump()
+                  << "\n";
+      }
+      return Status::Ok();
+    }
+    nlohmann::json j = {{"record", "frame"},
+                        {"index", f->index},
+                        {"time_ns", f->time_ns},
+                        {"substep", f->substep},
+                        {"left_grip_vertex_id", f->grip_vertex_ids[0]},
+                        {"right_grip_vertex_id", f->grip_vertex_ids[1]},
+                        {"events", nlohmann::json::parse(f->events_json, nullptr, false)}};
+    if (!no_vertices) {
+      nlohmann::json v = nlohmann::json::array();
+      for (const Vec3f& p : f->positions) v.insert(v.end(), {p.x, p.y, p.z});
+      j["vertices"] = std::move(v);
+      j["left"] = HandJson(f->hands[0]);
+      j["right"] = HandJson(f->hands[1]);
+      const Rigid3d& hp = f->headset.world_from_head;
+      j["headset"] = {{"valid", f->headset.valid},
+                      {"p", {hp.translation.x, hp.translation.y, hp.translation.z}},
+                      {"q", {hp.rotation.w, hp.rotation.x, hp.rotation.y, hp.rotation.z}}};
+    }
+    std::cout << j.dump() << "\n";
+    return Status::Ok();
+  });
+  if (!s.ok()) return ReportError(s.message());
+  return 0;
+}
+
+}  // namespace
+
+void AddRecordingCommands(CLI::App* app, int* exit_code) {
+  {
+    auto a = std::make_shared<RecordArgs>();
+    CLI::App* rec = app->add_subcommand(
+        "record",
+        "Record episodes: the pilot performs the task on each queued garment while every frame is "
+        "logged to OUT/<episode_id>.vrgrec (resumable: complete episodes are skipped)");
+    rec->add_option("--task,-t", a->task, "flattening or folding")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"folding", "flattening"}));
+    rec->add_option("--category,-c", a->category, "Garment category")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"Tshirt", "Trousers", "Top", "Skirt"}));
+    rec->add_option("--instances,-i", a->instances,
+                    "Procedural garments to record: seeds SEED, SEED+1, ...")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 100000));
+    rec->add_option("--seed,-s", a->seed, "First garment/volunteer seed")->capture_default_str();
+    rec->add_option("--garment", a->garments,
+                    "Record these garment files (.glb/.gltf/.obj of --category) instead of "
+                    "procedural ones; repeatable")
+        ->check(CLI::ExistingFile);
+    rec->add_option("--pilot", a->pilot, "Who drives the hands: scripted (the scripted volunteer)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"scripted"}));
+    rec->add_option("--pilot-id", a->pilot_id,
+                    "Volunteer id stored in the header (default: the pilot)");
+    rec->add_option("--out,-o", a->out, "Output folder")->capture_default_str();
+    rec->add_option("--vertices,-n", a->vertices, "Procedural garment vertex budget")
+        ->capture_default_str()
+        ->check(CLI::Range(300, 20000));
+    rec->add_option("--rate", a->rate, "Logged frames per second")
+        ->capture_default_str()
+        ->check(CLI::Range(1.0, 240.0));
+    rec->add_flag("--json", a->json, "One JSON line per episode instead of the progress line");
+    rec->footer(
+        "Set SOURCE_DATE_EPOCH (Unix seconds) to fix the wall-clock start stored in headers; two "
+        "runs with the same inputs then give bit-identical files.");
+    rec->callback([a, exit_code] { *exit_code = RunRecord(*a); });
+  }
+  {
+    auto file = std::make_shared<std::string>();
+    auto json = std::make_shared<bool>(false);
+    CLI::App* rep = app->add_subcommand(
+        "replay",
+        "Re-simulate a recording from its hand inputs and report the divergence from its stored "
+        "meshes (bit-identical on the build that recorded it; exit 1 if that fails)");
+    rep->add_option("file", *file, "Recording (.vrgrec)")->required();
+    rep->add_flag("--json", *json, "Machine-readable report");
+    rep->callback([file, json, exit_code] { *exit_code = RunReplay(*file, *json); });
+  }
+  CLI::App* recording = app->add_subcommand("recording", "Inspect, validate and repair recordings");
+  recording->require_subcommand(1);
+  {
+    auto file = std::make_shared<std::string>();
+    auto json = std::make_shared<bool>(false);
+    CLI::App* info = recording->add_subcommand("info", "Summarise a recording");
+    info->add_option("file", *file, "Recording (.vrgrec)")->required();
+    info->add_flag("--json", *json,
+                   "Machine-readable: format_version, task, category, frames, duration_s, "
+                   "vertices, complete, episode_metrics, ...");
+    info->callback([file, json, exit_code] { *exit_code = RunInfo(*file, *json); });
+  }
+  {
+    auto file = std::make_shared<std::string>();
+    auto json = std::make_shared<bool>(false);
+    CLI::App* check = recording->add_subcommand(
+        "check",
+        "Validate every record and the header; name the byte offset of each problem "
+        "(exit 1 if there is any)");
+    check->add_option("file", *file, "Recording (.vrgrec)")->required();
+    check->add_flag("--json", *json, "Machine-readable report");
+    check->callback([file, json, exit_code] { *exit_code = RunCheck(*file, *json); });
+  }
+  {
+    auto file = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>();
+    auto json = std::make_shared<bool>(false);
+    CLI::App* rec = recording->add_subcommand(
+        "recover",
+        "Write a NEW recording with every intact frame of a damaged or unfinished one "
+        "(the original is never modified)");
+    rec->add_option("file", *file, "Recording (.vrgrec)")->required();
+    rec->add_option("--out,-o", *out,
+                    "Output file (default: FILE.recovered.vrgrec; never overwritten)");
+    rec->add_flag("--json", *json, "Machine-readable report");
+    rec->callback([file, out, json, exit_code] { *exit_code = RunRecover(*file, *out, *json); });
+  }
+  {
+    auto file = std::make_shared<std::string>();
+    auto header = std::make_shared<bool>(false);
+    auto inputs = std::make_shared<bool>(false);
+    auto no_vertices = std::make_shared<bool>(false);
+    CLI::App* dump = recording->add_subcommand("dump", "Print frames as JSON lines");
+    dump->add_option("file", *file, "Recording (.vrgrec)")->required();
+    dump->add_flag("--header", *header, "Print the header first");
+    dump->add_flag("--inputs", *inputs,
+                   "Also print the input records (hands fed to the simulator)");
+    dump->add_flag("--no-vertices", *no_vertices,
+                   "Omit vertices, hands and headset (ids and events only)");
+    dump->callback([file, header, inputs, no_vertices, exit_code] {
+      *exit_code = RunDump(*file, *header, *inputs, *no_vertices);
+    });
+  }
+}
+
+}  // namespace vrg
