@@ -27,6 +27,7 @@ find_package(CLI11 2 REQUIRED CONFIG)            # CLI11::CLI11, only in apps/
 find_package(CGAL 5 REQUIRED CONFIG)             # CGAL::CGAL, only in sim/pattern_mesher.cc
 find_package(PNG REQUIRED)                       # PNG::PNG, only in sim/preview.cc
 find_package(ZLIB REQUIRED)                      # ZLIB::ZLIB, CRC32 of recording records
+find_package(Threads REQUIRED)                   # Threads::Threads, the recording writer's I/O thread
 if(VRG_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)

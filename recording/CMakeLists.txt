@@ -8,7 +8,8 @@ set(vrg_recording_sources
   recording_writer.cc
 )
 add_library(vrg_recording ${vrg_recording_sources})
-target_link_libraries(vrg_recording PUBLIC vrg_sim nlohmann_json::nlohmann_json PRIVATE ZLIB::ZLIB)
+target_link_libraries(vrg_recording PUBLIC vrg_sim nlohmann_json::nlohmann_json Threads::Threads
+                      PRIVATE ZLIB::ZLIB)
 
 if(VRG_BUILD_TESTS)
   vrg_add_test(recording_test SOURCES recording_test.cc LIBS vrg_recording)
@@ -24,7 +25,7 @@ if(VRG_BUILD_TESTS)
   target_compile_options(recording_fuzz_test PRIVATE -fsanitize=address,undefined
                          -fno-sanitize-recover=all -fno-omit-frame-pointer -O1)
   target_link_options(recording_fuzz_test PRIVATE -fsanitize=address,undefined)
-  target_link_libraries(recording_fuzz_test PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB
+  target_link_libraries(recording_fuzz_test PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads
                         GTest::gtest_main)
   gtest_discover_tests(recording_fuzz_test DISCOVERY_TIMEOUT 60)
 endif()

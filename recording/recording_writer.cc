@@ -29,56 +29,100 @@ StatusOr<std::unique_ptr<RecordingWriter>> RecordingWriter::Create(
     return Status::IoError(path + ": cannot create: " + std::strerror(errno) +
                            (errno == EEXIST ? " (recordings are never overwritten)" : ""));
   }
+  w->io_ = std::thread([p = w.get()] { p->IoLoop(); });
   w->buffer_ = EncodePreamble();
   AppendRecord(RecordType::kHeader, RecordingHeaderToJson(header).dump(), &w->buffer_);
-  VRG_RETURN_IF_ERROR(w->Flush());
-  VRG_RETURN_IF_ERROR(w->Sync());
+  w->Flush(/*sync=*/true);
   return w;
 }
 
 RecordingWriter::~RecordingWriter() {
-  if (fd_ >= 0) {
-    if (!closed_ && failed_.ok()) (void)Flush();
-    ::close(fd_);
+  if (io_.joinable()) {
+    if (!closed_) Flush(/*sync=*/false);
+    StopIo();
   }
+  if (fd_ >= 0) ::close(fd_);
 }
 
-Status RecordingWriter::Flush() {
-  if (!failed_.ok()) return failed_;
-  size_t done = 0;
-  while (done < buffer_.size()) {
-    const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int err = n < 0 ? errno : EIO;
-      failed_ = Status::IoError(path_ + ": byte " + std::to_string(file_offset_ + done) +
-                                ": write failed: " + std::strerror(err) +
-                                " (the frames before this point are recoverable with "
-                                "`vrgarment recording recover`)");
-      file_offset_ += done;
-      buffer_.clear();
-      return failed_;
+void RecordingWriter::Flush(bool sync) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!buffer_.empty()) {
+      handed_ += buffer_.size();
+      pending_.push_back(std::move(buffer_));
+      buffer_ = std::string();
+      if (!free_.empty()) {
+        buffer_.swap(free_.back());
+        free_.pop_back();
+      }
     }
-    done += static_cast<size_t>(n);
+    sync_requested_ |= sync;
   }
-  file_offset_ += done;
   buffer_.clear();
-  last_flush_ns_ = last_time_ns_;
-  return Status::Ok();
+  cv_.notify_one();
 }
 
-Status RecordingWriter::Sync() {
-  if (!failed_.ok()) return failed_;
-  if (::fdatasync(fd_) != 0) {
-    failed_ = Status::IoError(path_ + ": fdatasync failed: " + std::strerror(errno));
-    return failed_;
+Status RecordingWriter::IoStatus() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return io_status_;
+}
+
+void RecordingWriter::StopIo() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stop_ = true;
   }
-  last_sync_ns_ = last_time_ns_;
-  return Status::Ok();
+  cv_.notify_one();
+  io_.join();
+}
+
+void RecordingWriter::IoLoop() {
+  std::unique_lock<std::mutex> lock(mu_);
+  for (;;) {
+    cv_.wait(lock, [&] { return stop_ || !pending_.empty() || sync_requested_; });
+    if (pending_.empty() && !sync_requested_ && stop_) return;
+    std::vector<std::string> batch;
+    batch.swap(pending_);
+    const bool sync = sync_requested_;
+    sync_requested_ = false;
+    const bool failed = !io_status_.ok();
+    const uint64_t offset = written_;
+    lock.unlock();
+    Status status;
+    uint64_t done_total = 0;
+    for (const std::string& chunk : batch) {
+      if (failed || !status.ok()) break;
+      size_t done = 0;
+      while (done < chunk.size()) {
+        const ssize_t n = ::write(fd_, chunk.data() + done, chunk.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+          const int err = n < 0 ? errno : EIO;
+          status = Status::IoError(path_ + ": byte " + std::to_string(offset + done_total + done) +
+                                   ": write failed: " + std::strerror(err) +
+                                   " (the frames before this point are recoverable with "
+                                   "`vrgarment recording recover`)");
+          break;
+        }
+        done += static_cast<size_t>(n);
+      }
+      done_total += done;
+    }
+    if (!failed && status.ok() && sync && ::fdatasync(fd_) != 0)
+      status = Status::IoError(path_ + ": fdatasync failed: " + std::strerror(errno));
+    lock.lock();
+    for (std::string& chunk : batch) {
+      if (free_.size() >= 4) break;
+      chunk.clear();
+      free_.push_back(std::move(chunk));
+    }
+    written_ += done_total;
+    if (io_status_.ok() && !status.ok()) io_status_ = status;
+  }
 }
 
 Status RecordingWriter::Append(RecordType type, const std::string& payload, int64_t time_ns) {
-  if (!failed_.ok()) return failed_;
+  VRG_RETURN_IF_ERROR(IoStatus());
   if (closed_) return Status::Internal(path_ + ": append after Close()");
   if (payload.size() > kMaxRecordPayload)
     return Status::InvalidArgument(path_ + ": record of " + std::to_string(payload.size()) +
@@ -86,11 +130,13 @@ Status RecordingWriter::Append(RecordType type, const std::string& payload, int6
   if (type == RecordType::kFrame) frame_offsets_.push_back(bytes());
   AppendRecord(type, payload, &buffer_);
   last_time_ns_ = time_ns;
-  if (time_ns - last_flush_ns_ >= SecondsToNs(options_.flush_interval_s) ||
+  const bool sync = time_ns - last_sync_ns_ >= SecondsToNs(options_.sync_interval_s);
+  if (sync || time_ns - last_flush_ns_ >= SecondsToNs(options_.flush_interval_s) ||
       buffer_.size() >= options_.max_buffer_bytes) {
-    VRG_RETURN_IF_ERROR(Flush());
+    Flush(sync);
+    last_flush_ns_ = time_ns;
+    if (sync) last_sync_ns_ = time_ns;
   }
-  if (time_ns - last_sync_ns_ >= SecondsToNs(options_.sync_interval_s)) VRG_RETURN_IF_ERROR(Sync());
   return Status::Ok();
 }
 
@@ -114,8 +160,8 @@ Status RecordingWriter::AppendFrame(FrameRecord frame) {
 }
 
 Status RecordingWriter::Close(const nlohmann::json& episode_metrics) {
-  if (!failed_.ok()) return failed_;
   if (closed_) return Status::Ok();
+  VRG_RETURN_IF_ERROR(IoStatus());
   nlohmann::json footer;
   footer["frames"] = frame_offsets_.size();
   footer["frame_offsets"] = frame_offsets_;
@@ -126,14 +172,13 @@ Status RecordingWriter::Close(const nlohmann::json& episode_metrics) {
   const uint64_t footer_offset = bytes();
   AppendRecord(RecordType::kFooter, footer.dump(), &buffer_);
   buffer_ += EncodeTrailer(footer_offset);
-  VRG_RETURN_IF_ERROR(Flush());
-  VRG_RETURN_IF_ERROR(Sync());
+  Flush(/*sync=*/true);
+  StopIo();
   closed_ = true;
-  if (::close(fd_) != 0) {
-    fd_ = -1;
-    return Status::IoError(path_ + ": close failed: " + std::strerror(errno));
-  }
+  VRG_RETURN_IF_ERROR(IoStatus());
+  const int rc = ::close(fd_);
   fd_ = -1;
+  if (rc != 0) return Status::IoError(path_ + ": close failed: " + std::strerror(errno));
   return Status::Ok();
 }
 

@@ -1,13 +1,19 @@
 // Appends records to a new .vrgrec file: crash-safe by construction. Records are only ever
 // appended; buffered data reaches the kernel at least every `flush_interval_s` of recording time
-// (so a killed process loses at most that much), and the disk every `sync_interval_s`. Close()
+// (so a killed process loses at most that much), and the disk every `sync_interval_s`. The caller
+// (the VR loop) only encodes into a buffer; write(2) and fdatasync(2) run on the writer's own I/O
+// thread, so a slow disk never stalls a frame. An I/O error is sticky and returned by the next
+// call, naming the file and byte offset. Close()
 // writes the footer (frame index + episode metrics) and the trailer; a file without them is still
 // readable (the reader rebuilds the index by scanning) and `recording recover` salvages it.
 #pragma once
 
+#include <condition_variable>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/status.h"
@@ -43,22 +49,35 @@ class RecordingWriter {
   const std::string& path() const { return path_; }
   int64_t frames() const { return static_cast<int64_t>(frame_offsets_.size()); }
   int64_t inputs() const { return inputs_; }
-  uint64_t bytes() const { return file_offset_ + buffer_.size(); }
-  // Wall time spent in encoding and writing (ns), for the benchmark.
+  uint64_t bytes() const { return handed_ + buffer_.size(); }
+  // Wall time the caller spent in Append* (encoding and hand-over; ns), for the benchmark.
   int64_t busy_ns() const { return busy_ns_; }
 
  private:
   RecordingWriter() = default;
   Status Append(RecordType type, const std::string& payload, int64_t time_ns);
-  Status Flush();
-  Status Sync();
+  // Hands the buffer to the I/O thread (and asks it to sync).
+  void Flush(bool sync);
+  Status IoStatus();
+  // Stops the I/O thread after it has written (and synced) everything handed to it.
+  void StopIo();
+  void IoLoop();
 
   std::string path_;
   RecordingWriterOptions options_;
   int fd_ = -1;
-  Status failed_;  // sticky
   std::string buffer_;
-  uint64_t file_offset_ = 0;  // bytes handed to the kernel
+  uint64_t handed_ = 0;  // bytes handed to the I/O thread
+
+  // Shared with the I/O thread.
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::vector<std::string> pending_;
+  std::vector<std::string> free_;  // written buffers, reused (no fresh pages on the VR thread)
+  bool sync_requested_ = false, stop_ = false;
+  Status io_status_;  // sticky
+  uint64_t written_ = 0;
+  std::thread io_;
   std::vector<uint64_t> frame_offsets_;
   int64_t inputs_ = 0;
   int64_t last_time_ns_ = 0, last_flush_ns_ = 0, last_sync_ns_ = 0;
