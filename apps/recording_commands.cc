@@ -12,6 +12,7 @@
 #include "recorder/session.h"
 #include "recording/recording_check.h"
 #include "recording/recording_reader.h"
+#include "sim/preview.h"
 
 namespace vrg {
 namespace {
@@ -352,6 +353,44 @@ int RunDump(const std::string& file, bool header, bool inputs, bool no_vertices)
   return 0;
 }
 
+// Frames at the start of each task phase ("settle", "fold left-right", ...) and the last frame.
+int RunPreview(const std::string& file, const std::string& out) {
+  StatusOr<std::unique_ptr<RecordingReader>> reader = RecordingReader::Open(file);
+  if (!reader.ok()) return ReportError(reader.status().message());
+  const RecordingReader& r = **reader;
+  StatusOr<SimModel> model = CompileSimModel(r.header().garment, r.header().sim);
+  if (!model.ok()) return ReportError(model.status().WithContext(file).message());
+  std::vector<int64_t> picks;
+  const Status s = r.ForEach([&](const InputRecord*, const FrameRecord* f) {
+    if (!f) return Status::Ok();
+    const nlohmann::json ev = nlohmann::json::parse(f->events_json, nullptr, false);
+    bool phase = false;
+    if (ev.is_array()) {
+      for (const auto& e : ev)
+        phase |= e.value("type", "") == "phase" && e.value("name", "") != "done";
+    }
+    if (phase) picks.push_back(f->index);
+    return Status::Ok();
+  });
+  if (!s.ok()) return ReportError(s.message());
+  if (r.frames() == 0) return ReportError(file + ": no frames");
+  picks.push_back(r.frames() - 1);
+  std::vector<std::vector<Vec3d>> frames;
+  for (int64_t i : picks) {
+    // Indices equal positions except in recovered files with gaps; read by position then.
+    StatusOr<FrameRecord> f = r.ReadFrame(std::min<int64_t>(i, r.frames() - 1));
+    if (!f.ok()) return ReportError(f.status().message());
+    std::vector<Vec3d> x;
+    for (const Vec3f& p : f->positions) x.push_back(ToDouble(p));
+    frames.push_back(std::move(x));
+  }
+  const Status w = WriteTopDownSheet(out, *model, frames);
+  if (!w.ok()) return ReportError(w.message());
+  std::printf("%s: %zu top-down views (each phase start and the end) -> %s\n", file.c_str(),
+              frames.size(), out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 void AddRecordingCommands(CLI::App* app, int* exit_code) {
@@ -457,6 +496,16 @@ void AddRecordingCommands(CLI::App* app, int* exit_code) {
     dump->callback([file, header, inputs, no_vertices, exit_code] {
       *exit_code = RunDump(*file, *header, *inputs, *no_vertices);
     });
+  }
+  {
+    auto file = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>();
+    CLI::App* prev = recording->add_subcommand(
+        "preview",
+        "Write a PNG contact sheet of top-down views: each task phase's start and the end");
+    prev->add_option("file", *file, "Recording (.vrgrec)")->required();
+    prev->add_option("--out,-o", *out, "PNG to write")->required();
+    prev->callback([file, out, exit_code] { *exit_code = RunPreview(*file, *out); });
   }
 }
 

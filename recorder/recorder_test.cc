@@ -151,6 +151,29 @@ TEST(EpisodeRecorder, DivergenceIsReportedWhenTheFileDisagrees) {
   EXPECT_NEAR(replay->max_divergence_m, 0.01, 1e-4);
 }
 
+TEST(EpisodeRecorder, RealTimePacingFollowsTheClock) {
+  const std::string dir = Scratch("episode_recorder_pace");
+  FakeClock clock(5'000'000'000LL);
+  EpisodeRecorderOptions ro = RecorderOptions(dir + "/a.vrgrec");
+  ro.real_time = true;
+  ro.monotonic_anchor_ns = clock.NowNs();
+  EpisodeRecorder rec(ro, &clock);
+  VolunteerOptions vo = SmallFolding();
+  StatusOr<EpisodeResult> r = RunEpisode(vo, &rec);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  // The session slept until each substep's due time: the clock advanced by the simulated time.
+  EXPECT_NEAR(NsToSeconds(clock.NowNs() - 5'000'000'000LL), r->sim_s, 0.01);
+  auto reader = RecordingReader::Open(dir + "/a.vrgrec");
+  ASSERT_TRUE(reader.ok());
+  EXPECT_EQ((*reader)->header().monotonic_anchor_ns, 5'000'000'000LL);
+  EXPECT_EQ((*reader)->ReadFrame(0)->time_ns, 5'000'000'000LL);
+  // Without a clock, real-time recording is refused.
+  EpisodeRecorderOptions bad = RecorderOptions(dir + "/b.vrgrec");
+  bad.real_time = true;
+  EpisodeRecorder none(bad, nullptr);
+  EXPECT_FALSE(RunEpisode(vo, &none).ok());
+}
+
 TEST(EpisodeRecorder, ScriptedHeadsetLooksAtTheTable) {
   const ClothSimOptions sim = DefaultClothSimOptions(Category::kTshirt);
   const HeadsetPose h = ScriptedHeadset(sim);
