@@ -27,6 +27,8 @@ find_package(CLI11 2 REQUIRED CONFIG)            # CLI11::CLI11, only in apps/
 find_package(CGAL 5 REQUIRED CONFIG)             # CGAL::CGAL, only in sim/pattern_mesher.cc
 find_package(PNG REQUIRED)                       # PNG::PNG, only in sim/preview.cc
 find_package(ZLIB REQUIRED)                      # ZLIB::ZLIB, CRC32 of recording records
+find_package(TBB REQUIRED CONFIG)                # TBB::tbb, the renderer's tiles
+pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)  # PkgConfig::BLOSC, zarr chunks
 find_package(Threads REQUIRED)                   # Threads::Threads, the recording writer's I/O thread
 if(VRG_BUILD_TESTS)
   find_package(GTest REQUIRED)
@@ -46,11 +48,12 @@ function(vrg_add_test name)
                        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
-# ---- Modules, bottom of the DAG first: core <- sim <- recording <- recorder <- apps ----
+# ---- Modules, bottom of the DAG first: core <- sim <- recording <- recorder, render <- apps ----
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(recording)
 add_subdirectory(recorder)
+add_subdirectory(render)
 add_subdirectory(apps)
 if(VRG_BUILD_TESTS)
   add_subdirectory(tests)

@@ -3,104 +3,14 @@
 #include <cmath>
 #include <cstdio>
 
+#include "recording/json_fields.h"
 #include "recording/record_format.h"
 
 namespace vrg {
 namespace {
 
 using nlohmann::json;
-
-// Field access with errors that name the file and the JSON path; the first error sticks.
-class Fields {
- public:
-  explicit Fields(const std::string& file) : file_(file) {}
-  bool ok() const { return status_.ok(); }
-  const Status& status() const { return status_; }
-  void Fail(const std::string& field, const std::string& what) {
-    if (status_.ok()) status_ = Status::AtField(StatusCode::kDataLoss, file_, field, what);
-  }
-  const json* Member(const json& obj, const std::string& key, const std::string& path) {
-    if (!ok()) return nullptr;
-    if (!obj.is_object()) {
-      Fail(path, "expected an object");
-      return nullptr;
-    }
-    auto it = obj.find(key);
-    if (it == obj.end()) {
-      Fail(Join(path, key), "missing");
-      return nullptr;
-    }
-    return &*it;
-  }
-  double Number(const json& obj, const std::string& key, const std::string& path) {
-    const json* v = Member(obj, key, path);
-    if (!v) return 0;
-    if (!v->is_number() || !std::isfinite(v->get<double>())) {
-      Fail(Join(path, key), "expected a finite number");
-      return 0;
-    }
-    return v->get<double>();
-  }
-  int64_t Int(const json& obj, const std::string& key, const std::string& path) {
-    const json* v = Member(obj, key, path);
-    if (!v) return 0;
-    if (!v->is_number_integer()) {
-      Fail(Join(path, key), "expected an integer");
-      return 0;
-    }
-    return v->get<int64_t>();
-  }
-  uint64_t UInt(const json& obj, const std::string& key, const std::string& path) {
-    const json* v = Member(obj, key, path);
-    if (!v) return 0;
-    if (!v->is_number_unsigned()) {
-      Fail(Join(path, key), "expected a non-negative integer");
-      return 0;
-    }
-    return v->get<uint64_t>();
-  }
-  bool Bool(const json& obj, const std::string& key, const std::string& path) {
-    const json* v = Member(obj, key, path);
-    if (!v) return false;
-    if (!v->is_boolean()) {
-      Fail(Join(path, key), "expected true or false");
-      return false;
-    }
-    return v->get<bool>();
-  }
-  std::string String(const json& obj, const std::string& key, const std::string& path) {
-    const json* v = Member(obj, key, path);
-    if (!v) return "";
-    if (!v->is_string()) {
-      Fail(Join(path, key), "expected a string");
-      return "";
-    }
-    return v->get<std::string>();
-  }
-  // A flat numeric array whose length is a multiple of `stride`.
-  const json* Array(const json& obj, const std::string& key, const std::string& path,
-                    size_t stride) {
-    const json* v = Member(obj, key, path);
-    if (!v) return nullptr;
-    if (!v->is_array()) {
-      Fail(Join(path, key), "expected an array");
-      return nullptr;
-    }
-    if (v->size() % stride != 0) {
-      Fail(Join(path, key), "length " + std::to_string(v->size()) + " is not a multiple of " +
-                                std::to_string(stride));
-      return nullptr;
-    }
-    return v;
-  }
-  static std::string Join(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
-  }
-
- private:
-  std::string file_;
-  Status status_;
-};
+using Fields = JsonFields;
 
 json PoseJson(const Rigid3d& p) {
   return {{"translation", {p.translation.x, p.translation.y, p.translation.z}},

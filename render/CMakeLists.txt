@@ -1,0 +1,13 @@
+# vrg_render: headless re-rendering of recordings (rendering.md): camera rigs and lights, the
+# Embree backend, point-cloud fusion, the zarr v2 render store. Embree and TBB stay private to
+# embree_renderer.cc, blosc to zarr_writer.cc.
+add_library(vrg_render
+  camera.cc
+  embree_renderer.cc
+  render_config.cc
+)
+target_link_libraries(vrg_render PUBLIC vrg_recording PRIVATE embree TBB::tbb)
+
+if(VRG_BUILD_TESTS)
+  vrg_add_test(render_test SOURCES render_test.cc LIBS vrg_render)
+endif()

@@ -1,0 +1,78 @@
+// The Embree ray-tracing backend (Embree 3, rendering.md §2 and §8.3): one top-level scene (build
+// quality LOW, DYNAMIC | ROBUST) holding the table (static box), the garment (triangles on a
+// shared vertex buffer, refit every frame) and each hand's joints (spheres); primary rays in
+// 4x4 packets (rtcIntersect16, COHERENT) over 16x16-pixel tiles spread over a TBB arena. Tiles
+// write disjoint pixels, so the output does not depend on the thread count.
+//
+// Per view: RGB (u8, direct lighting: ambient + Lambert from each light, optional hard shadows),
+// depth (float32 z along the optical axis in metres, 0 where nothing is hit), instance mask and
+// NOCS (float32, barycentric interpolation of the per-vertex NOCS; NaN off the garment).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/hand_pose.h"
+#include "core/status.h"
+#include "render/camera.h"
+#include "render/render_config.h"
+#include "sim/cloth_sim_options.h"
+#include "sim/garment_asset.h"
+
+namespace vrg {
+
+// Instance mask values.
+enum MaskLabel : uint8_t {
+  kMaskBackground = 0,
+  kMaskGarment = 1,
+  kMaskTable = 2,
+  kMaskLeftHand = 3,
+  kMaskRightHand = 4,
+};
+
+struct ViewImages {
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgb;   // (H, W, 3) sRGB-encoded
+  std::vector<float> depth;   // (H, W) z-depth (m), 0 = no hit
+  std::vector<uint8_t> mask;  // (H, W) MaskLabel
+  std::vector<float> nocs;    // (H, W, 3), NaN where mask != garment
+  void Resize(int w, int h);
+};
+
+struct RendererOptions {
+  int threads = 0;      // tracing threads; 0 = all cores
+  bool shadows = true;  // hard shadows for lights with cast_shadows
+  bool rgb = true;      // false: labels only (depth, mask, NOCS)
+  bool table = true;    // render the table
+  bool hands = true;    // render the hands
+  Status Check() const;
+};
+
+class EmbreeRenderer {
+ public:
+  // The table comes from `sim` (top height and size).
+  static StatusOr<std::unique_ptr<EmbreeRenderer>> Create(const GarmentAsset& garment,
+                                                          const ClothSimOptions& sim,
+                                                          const RendererOptions& options);
+  ~EmbreeRenderer();
+  EmbreeRenderer(const EmbreeRenderer&) = delete;
+  EmbreeRenderer& operator=(const EmbreeRenderer&) = delete;
+
+  // Moves the garment (world positions, one per asset vertex) and the hands; refits and commits.
+  Status SetFrame(const std::vector<Vec3f>& garment_world, const std::array<HandInput, 2>& hands);
+  void Render(const Camera& camera, const std::vector<Light>& lights, const Materials& materials,
+              ViewImages* out) const;
+  // Primary visibility only (depth, no labels, no shading): the tracing ceiling for the benchmark.
+  void TraceOnly(const Camera& camera, std::vector<float>* depth) const;
+
+  int threads() const;
+
+ private:
+  struct Impl;
+  explicit EmbreeRenderer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vrg

@@ -1,0 +1,88 @@
+// Render configuration: camera rigs (schema "vrg.rig/1", schemas/rig.schema.json) and lights +
+// materials (schema "vrg.lights/1", schemas/lights.schema.json). Both are plain JSON so that a
+// recording can be re-rendered with new cameras and lights at any time; both are copied verbatim
+// into the render store's attributes. Errors name the file and the field.
+#pragma once
+
+#include <array>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/status.h"
+#include "render/camera.h"
+
+namespace vrg {
+
+// A ring of cameras around the garment, drawn once per video from the rig seed and the video's
+// id: VR-Folding's 4 views 90 degrees apart, distance U[1.4, 1.6] m, pitch U[40, 70] degrees
+// (down from horizontal), random yaw.
+struct RingSpec {
+  int views = 4;
+  std::array<double, 2> distance_m{1.4, 1.6};
+  std::array<double, 2> pitch_deg{40, 70};
+  std::array<double, 2> yaw_deg{0, 360};  // of the first view; the others follow at 360/views
+  // Look-at target: the centre of the garment's bounding box in the first rendered frame, or a
+  // fixed world point.
+  std::optional<Vec3d> target;
+  Camera intrinsics;  // fx, fy, cx, cy, width, height, near, far (pose ignored)
+};
+
+struct RigConfig {
+  std::vector<Camera> cameras;   // fixed cameras, or
+  std::optional<RingSpec> ring;  // a ring drawn per video
+  uint64_t seed = 0;
+  nlohmann::json source;  // the JSON it came from (stored with every render)
+};
+
+// "vrfolding" (the VR-Folding ring at 640x480 with the scanner's field of view), "scanner" (the
+// ring at the original 2064x1544 scanner intrinsics), or a path to a rig JSON file.
+StatusOr<RigConfig> LoadRig(const std::string& name_or_path);
+StatusOr<RigConfig> ParseRig(const nlohmann::json& j, const std::string& file);
+nlohmann::json BuiltinRigJson(const std::string& name);  // null if unknown
+
+// The cameras for one video: fixed ones as given; a ring drawn from Rng(seed) forked by
+// `video_key`.
+std::vector<Camera> ResolveCameras(const RigConfig& rig, uint64_t video_key,
+                                   const Vec3d& garment_center);
+
+enum class LightType { kAmbient, kDirectional, kPoint };
+struct Light {
+  LightType type = LightType::kAmbient;
+  Vec3d color{1, 1, 1};
+  double intensity = 1;
+  Vec3d direction{0, -1, 0};  // directional: the direction light travels (world)
+  Vec3d position;             // point
+  bool cast_shadows = false;
+};
+
+struct Materials {
+  // Linear RGB in [0, 1]. VR-Garment colours the garment green in front, orange at the back.
+  Vec3d garment_front{0.16, 0.55, 0.16};
+  Vec3d garment_back{0.95, 0.50, 0.10};
+  Vec3d table{0.78, 0.76, 0.70};
+  Vec3d hand{0.85, 0.68, 0.58};
+  Vec3d background{0.15, 0.15, 0.17};
+};
+
+struct LightsConfig {
+  std::vector<Light> lights;
+  Materials materials;
+  // Randomisation per video (seeded by `seed` and the video): light intensities scaled by
+  // U[1 - intensity_jitter, 1 + intensity_jitter], directional lights turned by up to
+  // direction_jitter_deg.
+  uint64_t seed = 0;
+  double intensity_jitter = 0;
+  double direction_jitter_deg = 0;
+  nlohmann::json source;
+};
+
+// "default" (ambient + two directional lights, no randomisation) or a path to a lights JSON.
+StatusOr<LightsConfig> LoadLights(const std::string& name_or_path);
+StatusOr<LightsConfig> ParseLights(const nlohmann::json& j, const std::string& file);
+nlohmann::json DefaultLightsJson();
+// The lights for one video, after randomisation.
+std::vector<Light> ResolveLights(const LightsConfig& config, uint64_t video_key);
+
+}  // namespace vrg

@@ -1,0 +1,281 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "render/camera.h"
+#include "render/embree_renderer.h"
+#include "render/render_config.h"
+
+namespace vrg {
+namespace {
+
+// A deliberately asymmetric camera (fx != fy, off-centre principal point) to catch half-pixel,
+// transpose and flip bugs.
+Camera TestCamera(const Vec3d& eye, const Vec3d& target) {
+  Camera c;
+  c.fx = 610;
+  c.fy = 590;
+  c.cx = 317.3;
+  c.cy = 243.8;
+  c.width = 640;
+  c.height = 480;
+  c.cam_from_world = LookAt(eye, target, {0, 1, 0});
+  return c;
+}
+
+// NOCS as an affine function of the position, so barycentric interpolation is exact.
+Vec3d AffineNocs(const Vec3d& p) { return {0.5 + 0.2 * p.x, 0.5 + 0.1 * p.y, 0.5 + 0.15 * p.z}; }
+
+// A flat quad garment (2 triangles).
+GarmentAsset Quad(const std::array<Vec3d, 4>& corners) {
+  GarmentAsset g;
+  for (const Vec3d& p : corners) {
+    g.rest_positions.push_back(ToFloat(p));
+    g.nocs.push_back(ToFloat(AffineNocs(p)));
+    g.vertex_panel.push_back(Panel::kFront);
+  }
+  g.faces = {{0, 1, 2}, {0, 2, 3}};
+  return g;
+}
+
+RendererOptions NoTable() {
+  RendererOptions o;
+  o.table = false;
+  return o;
+}
+
+TEST(Camera, OpenCvPixelConvention) {
+  const Camera c = TestCamera({0.3, 1.5, 1.2}, {0, 0.6, 0});
+  // The look-at target lands on the principal point; image y points down (world up = -v).
+  const Vec3d t = c.Project({0, 0.6, 0});
+  EXPECT_NEAR(t.x, c.cx, 1e-9);
+  EXPECT_NEAR(t.y, c.cy, 1e-9);
+  EXPECT_LT(c.Project({0, 0.7, 0}).y, c.cy);
+  // Round trip: a point's pixel, back-projected along RayDirection by its depth, is the point.
+  const Vec3d p(0.12, 0.55, -0.2);
+  const Vec3d uvz = c.Project(p);
+  const Vec3d back = c.CenterInWorld() + c.RayDirection(uvz.x, uvz.y) * uvz.z;
+  EXPECT_NEAR(Norm(back - p), 0, 1e-12);
+  // Rotation matrix round trip.
+  double m[9];
+  RotationToMatrix(c.cam_from_world.rotation, m);
+  const Quatd q = MatrixToRotation(m);
+  EXPECT_NEAR(Norm(q.Rotate({0.3, -0.2, 0.9}) - c.cam_from_world.rotation.Rotate({0.3, -0.2, 0.9})),
+              0, 1e-12);
+}
+
+TEST(EmbreeRenderer, FrontoParallelPlaneDepthMaskNocs) {
+  // Camera at the origin looking down -y... use a camera looking along +z at a plane z = 2.
+  Camera c = TestCamera({0, 0, 0}, {0, 0, 1});
+  const double z0 = 2.0;
+  const GarmentAsset g =
+      Quad({Vec3d(-5, -5, z0), Vec3d(5, -5, z0), Vec3d(5, 5, z0), Vec3d(-5, 5, z0)});
+  auto r = EmbreeRenderer::Create(g, DefaultClothSimOptions(Category::kTop), NoTable());
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_TRUE((*r)->SetFrame(g.rest_positions, {}).ok());
+  ViewImages img;
+  (*r)->Render(c, ResolveLights(*LoadLights("default"), 0), Materials{}, &img);
+  double max_rel = 0, max_nocs = 0;
+  for (int v = 0; v < c.height; ++v) {
+    for (int u = 0; u < c.width; ++u) {
+      const size_t px = static_cast<size_t>(v) * c.width + u;
+      ASSERT_EQ(img.mask[px], kMaskGarment);
+      max_rel = std::max(max_rel, std::abs(img.depth[px] - z0) / z0);
+      const Vec3d p = c.CenterInWorld() + c.RayDirection(u, v) * z0;
+      const Vec3d n = AffineNocs(p);
+      max_nocs =
+          std::max({max_nocs, std::abs(img.nocs[3 * px] - n.x),
+                    std::abs(img.nocs[3 * px + 1] - n.y), std::abs(img.nocs[3 * px + 2] - n.z)});
+    }
+  }
+  EXPECT_LT(max_rel, 1e-6);
+  EXPECT_LT(max_nocs, 1e-5);
+}
+
+TEST(EmbreeRenderer, SlantedPlaneAndSphereMatchClosedForms) {
+  const Camera c = TestCamera({0.4, 1.3, 1.5}, {0, 0.5, 0});
+  // A slanted plane through (0, 0.5, 0) with normal nrm, as a big quad.
+  const Vec3d nrm = Normalized(Vec3d(0.2, 1, 0.3));
+  const Vec3d t1 = Normalized(Cross(nrm, Vec3d(1, 0, 0))), t2 = Cross(nrm, t1);
+  const Vec3d o(0, 0.5, 0);
+  const GarmentAsset g =
+      Quad({o - t1 * 3 - t2 * 3, o + t1 * 3 - t2 * 3, o + t1 * 3 + t2 * 3, o - t1 * 3 + t2 * 3});
+  auto r = EmbreeRenderer::Create(g, DefaultClothSimOptions(Category::kTop), NoTable());
+  ASSERT_TRUE(r.ok());
+  // A sphere: the right hand with every joint at one point.
+  const Vec3d sc(0.05, 0.62, 0.1);
+  const double radius = 0.05;
+  std::array<HandInput, 2> hands{};
+  hands[1].active = true;
+  for (HandJointPose& j : hands[1].joints) {
+    j.world_from_joint.translation = sc;
+    j.radius_m = radius;
+    j.position_valid = true;
+  }
+  ASSERT_TRUE((*r)->SetFrame(g.rest_positions, hands).ok());
+  ViewImages img;
+  (*r)->Render(c, {}, Materials{}, &img);
+  const Vec3d e = c.CenterInWorld();
+  double plane_err = 0, sphere_err = 0;
+  int sphere_px = 0, mismatched = 0;
+  for (int v = 0; v < c.height; ++v) {
+    for (int u = 0; u < c.width; ++u) {
+      const size_t px = static_cast<size_t>(v) * c.width + u;
+      const Vec3d d = c.RayDirection(u, v);  // z-scaled: t = z-depth
+      // Ray-sphere (nearest root) in units of d.
+      const Vec3d oc = e - sc;
+      const double a = Dot(d, d), b = 2 * Dot(oc, d), cc = Dot(oc, oc) - radius * radius;
+      const double disc = b * b - 4 * a * cc;
+      const double ts = disc >= 0 ? (-b - std::sqrt(disc)) / (2 * a) : INFINITY;
+      const double tp = Dot(o - e, nrm) / Dot(d, nrm);
+      const bool expect_sphere = ts < tp;
+      // Pixels within a hair of the silhouette may go either way.
+      if (disc >= 0 && std::abs(disc) < 1e-4 * b * b) continue;
+      if (expect_sphere) {
+        ++sphere_px;
+        if (img.mask[px] != kMaskRightHand) {
+          ++mismatched;
+          continue;
+        }
+        sphere_err = std::max(sphere_err, std::abs(img.depth[px] - ts));
+      } else {
+        if (img.mask[px] != kMaskGarment) {
+          ++mismatched;
+          continue;
+        }
+        plane_err = std::max(plane_err, std::abs(img.depth[px] - tp));
+      }
+    }
+  }
+  EXPECT_GT(sphere_px, 500);
+  EXPECT_LE(mismatched, 2);
+  EXPECT_LT(plane_err, 1e-4);
+  EXPECT_LT(sphere_err, 1e-4);
+}
+
+TEST(EmbreeRenderer, MasksPartitionPixelsAndLabelsAgree) {
+  // A garment quad lying on the table, seen from above at an angle; the table around it.
+  const ClothSimOptions sim = DefaultClothSimOptions(Category::kTop);
+  const float y = static_cast<float>(sim.table_top_m + 0.01);
+  const GarmentAsset g =
+      Quad({Vec3d(-0.3, y, -0.3), Vec3d(0.3, y, -0.3), Vec3d(0.3, y, 0.3), Vec3d(-0.3, y, 0.3)});
+  auto r = EmbreeRenderer::Create(g, sim, RendererOptions{});
+  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE((*r)->SetFrame(g.rest_positions, {}).ok());
+  const Camera c = TestCamera({0.5, 1.8, 1.2}, {0, sim.table_top_m, 0});
+  ViewImages img;
+  (*r)->Render(c, ResolveLights(*LoadLights("default"), 0), Materials{}, &img);
+  int counts[5] = {};
+  for (size_t px = 0; px < img.mask.size(); ++px) {
+    ASSERT_LE(img.mask[px], 4);
+    ++counts[img.mask[px]];
+    EXPECT_EQ(img.depth[px] > 0, img.mask[px] != kMaskBackground);
+    const bool nocs_valid = std::isfinite(img.nocs[3 * px]);
+    EXPECT_EQ(nocs_valid, img.mask[px] == kMaskGarment);
+    if (nocs_valid) {
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_GE(img.nocs[3 * px + k], 0.f);
+        EXPECT_LE(img.nocs[3 * px + k], 1.f);
+      }
+    }
+  }
+  EXPECT_GT(counts[kMaskGarment], 1000);
+  EXPECT_GT(counts[kMaskTable], 1000);
+  EXPECT_EQ(counts[0] + counts[1] + counts[2] + counts[3] + counts[4], c.width * c.height);
+  // The garment's centre projects onto a garment pixel.
+  const Vec3d centre = c.Project({0, y, 0});
+  EXPECT_EQ(img.mask[static_cast<size_t>(std::lround(centre.y)) * c.width + std::lround(centre.x)],
+            kMaskGarment);
+  // A lit garment pixel is green (front colour), a table pixel is grey-ish.
+  const size_t gp = static_cast<size_t>(std::lround(centre.y)) * c.width + std::lround(centre.x);
+  EXPECT_GT(img.rgb[3 * gp + 1], img.rgb[3 * gp + 0]);
+  EXPECT_GT(img.rgb[3 * gp + 1], img.rgb[3 * gp + 2]);
+}
+
+TEST(EmbreeRenderer, SameBytesForAnyThreadCount) {
+  const ClothSimOptions sim = DefaultClothSimOptions(Category::kTop);
+  const float y = static_cast<float>(sim.table_top_m + 0.02);
+  GarmentAsset g = Quad({Vec3d(-0.3, y, -0.3), Vec3d(0.3, y + 0.1f, -0.3), Vec3d(0.3, y, 0.3),
+                         Vec3d(-0.3, y + 0.05f, 0.3)});
+  const Camera c = TestCamera({0.7, 1.6, 1.0}, {0, sim.table_top_m, 0});
+  std::vector<ViewImages> out(2);
+  for (int threads : {1, 2}) {
+    RendererOptions o;
+    o.threads = threads;
+    auto r = EmbreeRenderer::Create(g, sim, o);
+    ASSERT_TRUE(r.ok());
+    ASSERT_TRUE((*r)->SetFrame(g.rest_positions, {}).ok());
+    std::vector<Light> lights = ResolveLights(*LoadLights("default"), 0);
+    lights[1].cast_shadows = true;
+    (*r)->Render(c, lights, Materials{}, &out[threads - 1]);
+  }
+  EXPECT_EQ(out[0].rgb, out[1].rgb);
+  EXPECT_EQ(out[0].mask, out[1].mask);
+  EXPECT_EQ(0, std::memcmp(out[0].depth.data(), out[1].depth.data(), out[0].depth.size() * 4));
+  EXPECT_EQ(0, std::memcmp(out[0].nocs.data(), out[1].nocs.data(), out[0].nocs.size() * 4));
+}
+
+TEST(RenderConfig, PresetsAndRingDraws) {
+  StatusOr<RigConfig> rig = LoadRig("vrfolding");
+  ASSERT_TRUE(rig.ok()) << rig.status().ToString();
+  const Vec3d target(0.1, 0.6, -0.05);
+  const std::vector<Camera> a = ResolveCameras(*rig, 7, target),
+                            b = ResolveCameras(*rig, 7, target),
+                            other = ResolveCameras(*rig, 8, target);
+  ASSERT_EQ(a.size(), 4u);
+  EXPECT_EQ(a[0].width, 640);
+  EXPECT_NEAR(a[0].fx, 2308.8 * 640 / 2064, 1e-9);
+  EXPECT_NE(a[0].cam_from_world.translation.x, other[0].cam_from_world.translation.x);
+  double yaw0 = 0;
+  for (size_t v = 0; v < a.size(); ++v) {
+    EXPECT_EQ(a[v].cam_from_world.translation.x, b[v].cam_from_world.translation.x);  // seeded
+    const Vec3d eye = a[v].CenterInWorld(), d = eye - target;
+    const double dist = Norm(d);
+    EXPECT_GE(dist, 1.4 - 1e-9);
+    EXPECT_LE(dist, 1.6 + 1e-9);
+    const double pitch = std::asin(d.y / dist) * 180 / M_PI;
+    EXPECT_GE(pitch, 40 - 1e-6);
+    EXPECT_LE(pitch, 70 + 1e-6);
+    const double yaw = std::atan2(d.x, d.z);
+    if (v == 0) yaw0 = yaw;
+    EXPECT_NEAR(std::remainder(yaw - yaw0 - v * M_PI / 2, 2 * M_PI), 0, 1e-9);  // 90 degrees apart
+    EXPECT_NEAR(a[v].Project(target).x, a[v].cx, 1e-6);  // looking at the garment
+  }
+  StatusOr<RigConfig> scanner = LoadRig("scanner");
+  ASSERT_TRUE(scanner.ok());
+  EXPECT_EQ(ResolveCameras(*scanner, 0, target)[0].width, 2064);
+  EXPECT_NEAR(ResolveCameras(*scanner, 0, target)[0].cx, 1036.6, 1e-9);
+}
+
+TEST(RenderConfig, BadJsonNamesTheField) {
+  struct Case {
+    std::string json, field;
+  };
+  const std::vector<Case> cases = {
+      {R"({"schema": "vrg.rig/2", "cameras": []})", "'schema'"},
+      {R"({"schema": "vrg.rig/1"})", "'cameras'"},
+      {R"({"schema": "vrg.rig/1", "cameras": [{"width": 640, "height": 480, "fx": -1, "fy": 1, "cx": 1, "cy": 1, "look_at": {"eye": [0,1,0], "target": [0,0,0]}}]})",
+       "'cameras[0].fx'"},
+      {R"({"schema": "vrg.rig/1", "cameras": [{"width": 640, "height": 480, "fx": 1, "fy": 1, "cx": 1, "cy": 1, "cam_from_world": {"R": [1,0,0,0,1,0,0,0,2], "t": [0,0,0]}}]})",
+       "'cameras[0].cam_from_world.R'"},
+      {R"({"schema": "vrg.rig/1", "ring": {"views": 4, "distance_m": [1.6, 1.4], "pitch_deg": [40, 70], "intrinsics": {}}})",
+       "'ring.distance_m'"},
+  };
+  for (const Case& c : cases) {
+    StatusOr<RigConfig> r = ParseRig(nlohmann::json::parse(c.json), "rig.json");
+    ASSERT_FALSE(r.ok()) << c.json;
+    EXPECT_NE(r.status().message().find("rig.json: field " + c.field), std::string::npos)
+        << r.status().message();
+  }
+  StatusOr<LightsConfig> l = ParseLights(
+      nlohmann::json::parse(
+          R"({"schema": "vrg.lights/1", "lights": [{"type": "laser", "intensity": 1}]})"),
+      "l.json");
+  ASSERT_FALSE(l.ok());
+  EXPECT_NE(l.status().message().find("l.json: field 'lights[0].type'"), std::string::npos)
+      << l.status().message();
+  EXPECT_FALSE(LoadRig("/nonexistent/rig.json").ok());
+}
+
+}  // namespace
+}  // namespace vrg
