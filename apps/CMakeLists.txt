@@ -2,8 +2,9 @@
 add_executable(vrgarment
   garment_commands.cc
   recording_commands.cc
+  render_commands.cc
   sim_commands.cc
   version.cc
   vrgarment.cc
 )
-target_link_libraries(vrgarment PRIVATE vrg_recorder CLI11::CLI11)
+target_link_libraries(vrgarment PRIVATE vrg_recorder vrg_render CLI11::CLI11)

@@ -29,11 +29,13 @@ int main(int argc, char** argv) {
       "  vrgarment garment info shirt.glb --json\n"
       "  vrgarment simulate --category Tshirt --scenario lift\n"
       "  vrgarment record --task folding --category Tshirt --instances 4 --seed 1 --out recordings\n"
-      "  vrgarment recording info recordings/folding_Tshirt_000001.vrgrec");
+      "  vrgarment recording info recordings/folding_Tshirt_000001.vrgrec\n"
+      "  vrgarment render recordings/*.vrgrec --rig vrfolding --out renders.zarr --fps 10");
   int exit_code = 0;
   vrg::AddGarmentCommands(&app, &exit_code);
   vrg::AddSimCommands(&app, &exit_code);
   vrg::AddRecordingCommands(&app, &exit_code);
+  vrg::AddRenderCommands(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

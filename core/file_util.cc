@@ -25,7 +25,7 @@ StatusOr<std::string> ReadFileToString(const std::string& path) {
   return ss.str();
 }
 
-Status WriteFileAtomic(const std::string& path, std::string_view data) {
+Status WriteFileAtomic(const std::string& path, std::string_view data, bool sync) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::path target(path);
@@ -48,7 +48,7 @@ Status WriteFileAtomic(const std::string& path, std::string_view data) {
     }
     written += static_cast<size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+  if ((sync && ::fsync(fd) != 0) || ::close(fd) != 0) {
     ::unlink(tmp.c_str());
     return Status::IoError(path + ": flush failed: " + std::strerror(errno));
   }

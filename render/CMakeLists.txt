@@ -4,10 +4,13 @@
 add_library(vrg_render
   camera.cc
   embree_renderer.cc
+  fusion.cc
   render_config.cc
+  render_store.cc
+  zarr_writer.cc
 )
-target_link_libraries(vrg_render PUBLIC vrg_recording PRIVATE embree TBB::tbb)
+target_link_libraries(vrg_render PUBLIC vrg_recording PRIVATE embree TBB::tbb PkgConfig::BLOSC)
 
 if(VRG_BUILD_TESTS)
-  vrg_add_test(render_test SOURCES render_test.cc LIBS vrg_render)
+  vrg_add_test(render_test SOURCES render_test.cc render_store_test.cc LIBS vrg_render)
 endif()

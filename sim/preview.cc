@@ -65,6 +65,14 @@ Status WriteTopDownSheet(const std::string& path, const SimModel& m,
       }
     }
   }
+  return WritePngRgb(path, width, height, rgb);
+}
+
+Status WritePngRgb(const std::string& path, int width, int height,
+                   const std::vector<uint8_t>& rgb) {
+  if (rgb.size() != static_cast<size_t>(width) * height * 3)
+    return Status::InvalidArgument(path + ": image buffer size does not match " +
+                                   std::to_string(width) + "x" + std::to_string(height));
   std::error_code ec;
   const std::filesystem::path target(path);
   if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path(), ec);

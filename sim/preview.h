@@ -15,4 +15,8 @@ Status WriteTopDownSheet(const std::string& path, const SimModel& model,
                          const std::vector<std::vector<Vec3d>>& frames, int tile_width = 360,
                          int columns = 3);
 
+// An 8-bit RGB image (rows top to bottom, `rgb` = H * W * 3 bytes) as PNG, written atomically
+// (temporary file, then rename); creates missing parent directories.
+Status WritePngRgb(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb);
+
 }  // namespace vrg

@@ -20,3 +20,9 @@ add_test(NAME interop.recording
           --vrgarment $<TARGET_FILE:vrgarment>
           --schema ${PROJECT_SOURCE_DIR}/schemas/recording.schema.json
           --work ${CMAKE_CURRENT_BINARY_DIR}/interop_recording)
+
+# A render store read by Debian's zarr-python, checked with numpy (pixel convention, masks, NOCS).
+add_test(NAME interop.render_store
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/interop/check_render_store.py
+          --vrgarment $<TARGET_FILE:vrgarment>
+          --work ${CMAKE_CURRENT_BINARY_DIR}/interop_render)

@@ -1,0 +1,136 @@
+// `vrgarment render` and `vrgarment bench render`.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.h"
+#include "core/time.h"
+#include "recording/recording_reader.h"
+#include "render/render_store.h"
+#include "sim/garment_generator.h"
+
+namespace vrg {
+namespace {
+
+struct RenderArgs {
+  std::vector<std::string> recordings;
+  std::string rig = "vrfolding";
+  std::string lights = "default";
+  std::string out;
+  double fps = 10;
+  int points = 30000;
+  int threads = 0;
+  bool cloud_table = false, no_cloud_hands = false, no_shadows = false;
+  std::string preview;
+  bool json = false;
+};
+
+int RunRender(const RenderArgs& a) {
+  StatusOr<RigConfig> rig = LoadRig(a.rig);
+  if (!rig.ok()) return ReportError(rig.status().message());
+  StatusOr<LightsConfig> lights = LoadLights(a.lights);
+  if (!lights.ok()) return ReportError(lights.status().message());
+  StatusOr<ZarrStore> store = ZarrStore::Open(a.out);
+  if (!store.ok()) return ReportError(store.status().message());
+  RenderJobOptions o;
+  o.fps = a.fps;
+  o.fusion.max_points = a.points;
+  o.fusion.include_table = a.cloud_table;
+  o.fusion.include_hands = !a.no_cloud_hands;
+  o.fusion.seed = rig->seed;
+  o.renderer.threads = a.threads;
+  o.renderer.shadows = !a.no_shadows;
+  o.preview_png = a.preview;
+  int failed = 0;
+  for (size_t i = 0; i < a.recordings.size(); ++i) {
+    const std::string& file = a.recordings[i];
+    // The frame count for the progress bar.
+    int64_t total = 0;
+    {
+      StatusOr<std::unique_ptr<RecordingReader>> r = RecordingReader::Open(file);
+      if (!r.ok()) {
+        ReportError(r.status().message());
+        ++failed;
+        continue;
+      }
+      total =
+          static_cast<int64_t>(std::ceil((*r)->frames() * a.fps / (*r)->header().frame_rate_hz));
+    }
+    ProgressReporter progress(
+        "render " + file, total, "frames",
+        {a.json ? ProgressReporter::Mode::kQuiet : ProgressReporter::Mode::kAuto});
+    if (!a.preview.empty() && i > 0) o.preview_png.clear();  // the first recording's first frame
+    StatusOr<RenderReport> r = RenderRecording(file, *rig, *lights, o, *store, &progress);
+    progress.Finish();
+    if (!r.ok()) {
+      ReportError(r.status().message());
+      ++failed;
+      continue;
+    }
+    if (a.json) {
+      std::cout << nlohmann::json({{"recording", file},
+                                   {"group", a.out + "/" + r->group},
+                                   {"frames", r->frames},
+                                   {"frames_rendered", r->frames_rendered},
+                                   {"frames_skipped", r->frames_skipped},
+                                   {"wall_s", r->wall_s},
+                                   {"render_ms_per_frame", r->render_ms_per_frame},
+                                   {"fusion_ms_per_frame", r->fusion_ms_per_frame},
+                                   {"write_ms_per_frame", r->write_ms_per_frame}})
+                       .dump()
+                << std::endl;
+    } else {
+      std::printf(
+          "%s -> %s/%s: %lld frames (%lld rendered, %lld already there) in %.1f s; per frame "
+          "%.1f ms render, %.1f ms fusion, %.1f ms write\n",
+          file.c_str(), a.out.c_str(), r->group.c_str(), static_cast<long long>(r->frames),
+          static_cast<long long>(r->frames_rendered), static_cast<long long>(r->frames_skipped),
+          r->wall_s, r->render_ms_per_frame, r->fusion_ms_per_frame, r->write_ms_per_frame);
+    }
+  }
+  if (!a.preview.empty() && failed == 0 && !a.json) std::printf("preview: %s\n", a.preview.c_str());
+  return failed > 0 ? 1 : 0;
+}
+
+}  // namespace
+
+void AddRenderCommands(CLI::App* app, int* exit_code) {
+  auto a = std::make_shared<RenderArgs>();
+  CLI::App* r = app->add_subcommand(
+      "render",
+      "Re-render recordings with a camera rig and lights (Embree): per view RGB, z-depth, "
+      "instance mask and NOCS, a fused labelled point cloud, into a zarr v2 render store");
+  r->add_option("recordings", a->recordings, "Recordings (.vrgrec)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  r->add_option("--rig", a->rig,
+                "Camera rig: vrfolding (4-view ring at 640x480), scanner (2064x1544), or a rig "
+                "JSON file (schemas/rig.schema.json)")
+      ->capture_default_str();
+  r->add_option("--lights", a->lights, "Lights and materials: default, or a lights JSON file")
+      ->capture_default_str();
+  r->add_option("--out,-o", a->out, "Render store (zarr v2 directory; one group per recording)")
+      ->required();
+  r->add_option("--fps", a->fps, "Frames rendered per second of recording")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 240.0));
+  r->add_option("--points", a->points, "Fused point cloud capacity per frame (0 = every pixel)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10000000));
+  r->add_option("--threads", a->threads, "Tracing threads (0 = all cores)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
+  r->add_flag("--cloud-table", a->cloud_table, "Also fuse table points (class 2)");
+  r->add_flag("--no-cloud-hands", a->no_cloud_hands, "Do not fuse hand points (classes 3, 4)");
+  r->add_flag("--no-shadows", a->no_shadows, "Ignore cast_shadows of the lights");
+  r->add_option("--preview", a->preview,
+                "PNG contact sheet of the first frame: RGB, depth, mask and NOCS of every view");
+  r->add_flag("--json", a->json, "One JSON line per recording");
+  r->footer("Re-running the same command resumes: frames already in the store are skipped.");
+  r->callback([a, exit_code] { *exit_code = RunRender(*a); });
+}
+
+}  // namespace vrg

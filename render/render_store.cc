@@ -1,0 +1,433 @@
+#include "render/render_store.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "core/build_info.h"
+#include "core/options.h"
+#include "core/time.h"
+#include "recording/recording_reader.h"
+#include "sim/preview.h"
+
+namespace vrg {
+
+Status RenderJobOptions::Check() const {
+  VRG_RETURN_IF_ERROR(
+      CheckOption(fps > 0 && fps <= 240, "RenderJobOptions.fps", "must be in (0, 240]"));
+  VRG_RETURN_IF_ERROR(CheckOption(fusion.max_points >= 0 && fusion.max_points <= 10'000'000,
+                                  "RenderJobOptions.fusion.max_points", "must be in [0, 1e7]"));
+  return renderer.Check();
+}
+
+std::vector<int64_t> SelectFrames(const std::vector<int64_t>& times, double fps) {
+  std::vector<int64_t> out;
+  if (times.empty()) return out;
+  const double period_ns = 1e9 / fps;
+  int64_t k = 0;
+  for (size_t i = 0; i < times.size(); ++i) {
+    const double slot = static_cast<double>(times[0]) + static_cast<double>(k) * period_ns;
+    if (static_cast<double>(times[i]) + 0.5 >= slot) {
+      out.push_back(static_cast<int64_t>(i));
+      while (static_cast<double>(times[0]) + static_cast<double>(k) * period_ns <=
+             static_cast<double>(times[i]) + 0.5)
+        ++k;
+    }
+  }
+  return out;
+}
+
+uint64_t VideoKey(const std::string& id) {
+  uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : id) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+namespace {
+
+// Per-frame arrays and their specs.
+struct Arrays {
+  ZarrArraySpec rgb, depth, mask, nocs, points, pc_nocs, pc_rgb, pc_cls, pc_view, pc_count,
+      pc_view_counts, verts, grip, hands, hand_flags, time_ns, frame_index;
+};
+
+Arrays MakeSpecs(int64_t f, int64_t v, int64_t h, int64_t w, int64_t p, int64_t n) {
+  auto spec = [](std::vector<int64_t> shape, ZarrDtype dt, nlohmann::json fill) {
+    ZarrArraySpec s;
+    s.shape = shape;
+    s.chunks = shape;
+    s.chunks[0] = 1;
+    s.dtype = dt;
+    s.fill_value = fill;
+    return s;
+  };
+  Arrays a;
+  a.rgb = spec({f, v, h, w, 3}, ZarrDtype::kU1, 0);
+  a.depth = spec({f, v, h, w}, ZarrDtype::kF4, 0.0);
+  a.mask = spec({f, v, h, w}, ZarrDtype::kU1, 0);
+  a.nocs = spec({f, v, h, w, 3}, ZarrDtype::kF2, "NaN");
+  a.points = spec({f, p, 3}, ZarrDtype::kF4, 0.0);
+  a.pc_nocs = spec({f, p, 3}, ZarrDtype::kF2, "NaN");
+  a.pc_rgb = spec({f, p, 3}, ZarrDtype::kU1, 0);
+  a.pc_cls = spec({f, p}, ZarrDtype::kU1, 255);
+  a.pc_view = spec({f, p}, ZarrDtype::kU1, 255);
+  a.pc_count = spec({f}, ZarrDtype::kI4, 0);
+  a.pc_view_counts = spec({f, v}, ZarrDtype::kI4, 0);
+  a.verts = spec({f, n, 3}, ZarrDtype::kF4, 0.0);
+  a.grip = spec({f, 2, 8}, ZarrDtype::kI4, -1);
+  a.hands = spec({f, 2, kNumHandJoints, 8}, ZarrDtype::kF4, 0.0);
+  a.hand_flags = spec({f, 2, kNumHandJoints}, ZarrDtype::kU1, 0);
+  a.time_ns = spec({f}, ZarrDtype::kI8, 0);
+  a.frame_index = spec({f}, ZarrDtype::kI4, -1);
+  return a;
+}
+
+void ToHalf(const float* src, size_t n, std::vector<uint16_t>* dst) {
+  dst->resize(n);
+  for (size_t i = 0; i < n; ++i) (*dst)[i] = FloatToHalf(src[i]);
+}
+
+// Row-major 4x4 of a rigid transform.
+std::array<float, 16> Matrix4(const Rigid3d& t) {
+  double r[9];
+  RotationToMatrix(t.rotation, r);
+  return {static_cast<float>(r[0]),
+          static_cast<float>(r[1]),
+          static_cast<float>(r[2]),
+          static_cast<float>(t.translation.x),
+          static_cast<float>(r[3]),
+          static_cast<float>(r[4]),
+          static_cast<float>(r[5]),
+          static_cast<float>(t.translation.y),
+          static_cast<float>(r[6]),
+          static_cast<float>(r[7]),
+          static_cast<float>(r[8]),
+          static_cast<float>(t.translation.z),
+          0,
+          0,
+          0,
+          1};
+}
+
+Status WritePreview(const std::string& path, const std::vector<ViewImages>& views) {
+  if (views.empty()) return Status::Ok();
+  const int w = views[0].width / 2, h = views[0].height / 2;
+  const int W = 4 * w, H = static_cast<int>(views.size()) * h;
+  std::vector<uint8_t> sheet(static_cast<size_t>(W) * H * 3, 40);
+  static const uint8_t kPalette[5][3] = {
+      {0, 0, 0}, {60, 200, 60}, {170, 160, 140}, {80, 120, 230}, {230, 80, 80}};
+  for (size_t v = 0; v < views.size(); ++v) {
+    const ViewImages& img = views[v];
+    float dmin = INFINITY, dmax = 0;
+    for (float d : img.depth) {
+      if (d > 0) dmin = std::min(dmin, d), dmax = std::max(dmax, d);
+    }
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const size_t src = static_cast<size_t>(2 * y) * img.width + 2 * x;
+        const size_t row = static_cast<size_t>(v * h + y) * W;
+        uint8_t* out[4] = {&sheet[3 * (row + x)], &sheet[3 * (row + w + x)],
+                           &sheet[3 * (row + 2 * w + x)], &sheet[3 * (row + 3 * w + x)]};
+        for (int c = 0; c < 3; ++c) out[0][c] = img.rgb[3 * src + c];
+        const float d = img.depth[src];
+        const uint8_t g =
+            d > 0 && dmax > dmin ? static_cast<uint8_t>(255 - 200 * (d - dmin) / (dmax - dmin)) : 0;
+        out[1][0] = out[1][1] = out[1][2] = g;
+        for (int c = 0; c < 3; ++c) out[2][c] = kPalette[std::min<int>(img.mask[src], 4)][c];
+        for (int c = 0; c < 3; ++c) {
+          const float n = img.nocs[3 * src + c];
+          out[3][c] = std::isfinite(n)
+                          ? static_cast<uint8_t>(std::lround(std::clamp(n, 0.f, 1.f) * 255))
+                          : 0;
+        }
+      }
+    }
+  }
+  return WritePngRgb(path, W, H, sheet);
+}
+
+}  // namespace
+
+StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const RigConfig& rig,
+                                       const LightsConfig& lights_config, const RenderJobOptions& o,
+                                       const ZarrStore& store, ProgressReporter* progress) {
+  VRG_RETURN_IF_ERROR(o.Check());
+  const int64_t wall_start = MonotonicNowNs();
+  VRG_ASSIGN_OR_RETURN(const std::unique_ptr<RecordingReader> reader,
+                       RecordingReader::Open(recording_path));
+  const RecordingHeader& h = reader->header();
+  RenderReport report;
+  report.episode_id = h.episode_id;
+  report.group = h.episode_id;  // validated by the header parser: [A-Za-z0-9_-]
+
+  // Frame times -> selection.
+  std::vector<int64_t> times;
+  VRG_RETURN_IF_ERROR(reader->ForEach([&](const InputRecord*, const FrameRecord* f) {
+    if (f) times.push_back(f->time_ns);
+    return Status::Ok();
+  }));
+  const std::vector<int64_t> selected = SelectFrames(times, o.fps);
+  if (selected.empty()) return Status::InvalidArgument(recording_path + ": no frames to render");
+  report.frames = static_cast<int64_t>(selected.size());
+
+  // Cameras (the ring looks at the garment's first selected frame) and lights, per video.
+  VRG_ASSIGN_OR_RETURN(const FrameRecord first, reader->ReadFrame(selected[0]));
+  Box3d box;
+  for (const Vec3f& p : first.positions) box.Extend(ToDouble(p));
+  const uint64_t key = VideoKey(h.episode_id);
+  const std::vector<Camera> cameras = ResolveCameras(rig, key, box.Center());
+  const std::vector<Light> lights = ResolveLights(lights_config, key);
+  for (const Camera& c : cameras) {
+    if (c.width != cameras[0].width || c.height != cameras[0].height)
+      return Status::InvalidArgument(
+          "rig: every camera of a render store must have the same image size");
+  }
+  const int64_t F = report.frames, V = static_cast<int64_t>(cameras.size());
+  const int64_t H = cameras[0].height, W = cameras[0].width;
+  const int64_t N = h.garment.vertex_count();
+  const int64_t P = o.fusion.max_points > 0 ? o.fusion.max_points : V * H * W;
+  const Arrays a = MakeSpecs(F, V, H, W, P, N);
+
+  // The group: new, or the same settings (resume), or an error.
+  nlohmann::json settings = {{"rig", rig.source},
+                             {"lights", lights_config.source},
+                             {"fps", o.fps},
+                             {"max_points", o.fusion.max_points},
+                             {"cloud_hands", o.fusion.include_hands},
+                             {"cloud_table", o.fusion.include_table},
+                             {"cloud_seed", o.fusion.seed},
+                             {"shadows", o.renderer.shadows},
+                             {"recording_garment_hash", h.garment_hash},
+                             {"recording_episode_id", h.episode_id}};
+  VRG_ASSIGN_OR_RETURN(nlohmann::json existing, store.ReadAttributes(report.group));
+  if (!existing.is_null()) {
+    if (!existing.contains("settings") || existing["settings"] != settings) {
+      return Status::InvalidArgument(store.path() + "/" + report.group +
+                                     ": already rendered with other settings (rig, lights, fps, "
+                                     "points or recording); use another --out");
+    }
+  }
+  const BuildInfo& b = GetBuildInfo();
+  nlohmann::json attrs = {
+      {"schema", "vrg.render/1"},
+      {"settings", settings},
+      {"episode_id", h.episode_id},
+      {"task", h.task},
+      {"category", CategoryName(h.garment.category)},
+      {"seed", h.seed},
+      {"recording", recording_path},
+      {"video_key", key},
+      {"frames", F},
+      {"views", V},
+      {"width", W},
+      {"height", H},
+      {"source_frame_indices", selected},
+      {"conventions",
+       {{"camera", "opencv"},
+        {"world_up", "+y"},
+        {"units", "m"},
+        {"depth", "z"},
+        {"pixel_center", "integer"},
+        {"mask", {"background", "garment", "table", "left_hand", "right_hand"}},
+        {"point_cls",
+         {{"0", "garment"}, {"2", "table"}, {"3", "left_hand"}, {"4", "right_hand"}}}}},
+      {"software", {{"version", b.version}, {"git_hash", b.git_hash}, {"embree", "3"}}},
+      {"complete", false}};
+  if (existing.is_null()) {
+    VRG_RETURN_IF_ERROR(store.CreateGroup(report.group, attrs));
+    for (const char* g : {"point_cloud", "cameras", "mesh"})
+      VRG_RETURN_IF_ERROR(store.CreateGroup(report.group + "/" + g, nullptr));
+    auto create = [&](const std::string& name, const ZarrArraySpec& s) {
+      return store.CreateArray(report.group + "/" + name, s);
+    };
+    VRG_RETURN_IF_ERROR(create("rgb", a.rgb));
+    VRG_RETURN_IF_ERROR(create("depth", a.depth));
+    VRG_RETURN_IF_ERROR(create("mask", a.mask));
+    VRG_RETURN_IF_ERROR(create("nocs", a.nocs));
+    VRG_RETURN_IF_ERROR(create("point_cloud/points", a.points));
+    VRG_RETURN_IF_ERROR(create("point_cloud/nocs", a.pc_nocs));
+    VRG_RETURN_IF_ERROR(create("point_cloud/rgb", a.pc_rgb));
+    VRG_RETURN_IF_ERROR(create("point_cloud/cls", a.pc_cls));
+    VRG_RETURN_IF_ERROR(create("point_cloud/view", a.pc_view));
+    VRG_RETURN_IF_ERROR(create("point_cloud/count", a.pc_count));
+    VRG_RETURN_IF_ERROR(create("point_cloud/view_counts", a.pc_view_counts));
+    VRG_RETURN_IF_ERROR(create("mesh/verts", a.verts));
+    VRG_RETURN_IF_ERROR(create("grip_vertex_id", a.grip));
+    VRG_RETURN_IF_ERROR(create("hand_pose", a.hands));
+    VRG_RETURN_IF_ERROR(create("hand_flags", a.hand_flags));
+    VRG_RETURN_IF_ERROR(create("time_ns", a.time_ns));
+    VRG_RETURN_IF_ERROR(create("frame_index", a.frame_index));
+    // Static arrays, one chunk each.
+    auto write_static = [&](const std::string& name, std::vector<int64_t> shape, ZarrDtype dt,
+                            const void* data, size_t bytes) -> Status {
+      ZarrArraySpec s;
+      s.shape = shape;
+      s.chunks = shape;
+      s.dtype = dt;
+      VRG_RETURN_IF_ERROR(store.CreateArray(report.group + "/" + name, s));
+      return store.WriteChunk(report.group + "/" + name, s, std::vector<int64_t>(shape.size(), 0),
+                              data, bytes);
+    };
+    std::vector<float> K, T;
+    for (const Camera& c : cameras) {
+      const float k[9] = {static_cast<float>(c.fx),
+                          0,
+                          static_cast<float>(c.cx),
+                          0,
+                          static_cast<float>(c.fy),
+                          static_cast<float>(c.cy),
+                          0,
+                          0,
+                          1};
+      K.insert(K.end(), k, k + 9);
+      const std::array<float, 16> m = Matrix4(c.cam_from_world);
+      T.insert(T.end(), m.begin(), m.end());
+    }
+    VRG_RETURN_IF_ERROR(
+        write_static("cameras/K", {V, 3, 3}, ZarrDtype::kF4, K.data(), K.size() * 4));
+    VRG_RETURN_IF_ERROR(
+        write_static("cameras/cam_from_world", {V, 4, 4}, ZarrDtype::kF4, T.data(), T.size() * 4));
+    std::vector<int32_t> faces;
+    for (const auto& f : h.garment.faces) faces.insert(faces.end(), {f[0], f[1], f[2]});
+    VRG_RETURN_IF_ERROR(write_static("mesh/faces",
+                                     {static_cast<int64_t>(h.garment.faces.size()), 3},
+                                     ZarrDtype::kI4, faces.data(), faces.size() * 4));
+    VRG_RETURN_IF_ERROR(
+        write_static("mesh/nocs", {N, 3}, ZarrDtype::kF4, h.garment.nocs.data(), N * 12));
+    VRG_RETURN_IF_ERROR(
+        write_static("mesh/rest", {N, 3}, ZarrDtype::kF4, h.garment.rest_positions.data(), N * 12));
+  }
+
+  VRG_ASSIGN_OR_RETURN(std::unique_ptr<EmbreeRenderer> renderer,
+                       EmbreeRenderer::Create(h.garment, h.sim, o.renderer));
+  std::vector<ViewImages> views(static_cast<size_t>(V));
+  FusedCloud cloud;
+  std::vector<uint16_t> half;
+  std::vector<uint8_t> u8;
+  std::vector<float> f32;
+  std::vector<int32_t> i32;
+  const std::string g = report.group + "/";
+  int64_t render_ns = 0, fusion_ns = 0, write_ns = 0;
+  for (int64_t k = 0; k < F; ++k) {
+    const std::vector<int64_t> idx1 = {k};
+    if (store.ChunkExists(g + "frame_index", idx1)) {
+      ++report.frames_skipped;
+      if (progress) progress->Advance();
+      continue;
+    }
+    VRG_ASSIGN_OR_RETURN(const FrameRecord frame, reader->ReadFrame(selected[k]));
+    int64_t t0 = MonotonicNowNs();
+    VRG_RETURN_IF_ERROR(renderer->SetFrame(frame.positions, frame.hands));
+    for (int64_t v = 0; v < V; ++v)
+      renderer->Render(cameras[v], lights, lights_config.materials, &views[v]);
+    int64_t t1 = MonotonicNowNs();
+    render_ns += t1 - t0;
+    FusionOptions fo = o.fusion;
+    fo.seed ^= key;
+    FusePointCloud(cameras, views, fo, static_cast<uint64_t>(selected[k]), &cloud);
+    int64_t t2 = MonotonicNowNs();
+    fusion_ns += t2 - t1;
+    if (k == 0 && !o.preview_png.empty()) VRG_RETURN_IF_ERROR(WritePreview(o.preview_png, views));
+
+    // Images: concatenate the views.
+    const size_t pix = static_cast<size_t>(H * W);
+    const std::vector<int64_t> idx_img4 = {k, 0, 0, 0}, idx_img5 = {k, 0, 0, 0, 0},
+                               idx3 = {k, 0, 0};
+    u8.clear();
+    for (const ViewImages& img : views) u8.insert(u8.end(), img.rgb.begin(), img.rgb.end());
+    VRG_RETURN_IF_ERROR(store.WriteChunk(g + "rgb", a.rgb, idx_img5, u8.data(), u8.size()));
+    f32.clear();
+    for (const ViewImages& img : views) f32.insert(f32.end(), img.depth.begin(), img.depth.end());
+    VRG_RETURN_IF_ERROR(
+        store.WriteChunk(g + "depth", a.depth, idx_img4, f32.data(), f32.size() * 4));
+    u8.clear();
+    for (const ViewImages& img : views) u8.insert(u8.end(), img.mask.begin(), img.mask.end());
+    VRG_RETURN_IF_ERROR(store.WriteChunk(g + "mask", a.mask, idx_img4, u8.data(), u8.size()));
+    half.resize(static_cast<size_t>(V) * pix * 3);
+    for (int64_t v = 0; v < V; ++v) {
+      for (size_t i = 0; i < 3 * pix; ++i) half[v * 3 * pix + i] = FloatToHalf(views[v].nocs[i]);
+    }
+    VRG_RETURN_IF_ERROR(
+        store.WriteChunk(g + "nocs", a.nocs, idx_img5, half.data(), half.size() * 2));
+
+    // The cloud, padded to P.
+    const size_t np = cloud.points.size();
+    f32.assign(static_cast<size_t>(P) * 3, 0.f);
+    std::memcpy(f32.data(), cloud.points.data(), np * 12);
+    VRG_RETURN_IF_ERROR(
+        store.WriteChunk(g + "point_cloud/points", a.points, idx3, f32.data(), f32.size() * 4));
+    f32.assign(static_cast<size_t>(P) * 3, std::numeric_limits<float>::quiet_NaN());
+    std::memcpy(f32.data(), cloud.nocs.data(), np * 12);
+    ToHalf(f32.data(), f32.size(), &half);
+    VRG_RETURN_IF_ERROR(
+        store.WriteChunk(g + "point_cloud/nocs", a.pc_nocs, idx3, half.data(), half.size() * 2));
+    u8.assign(static_cast<size_t>(P) * 3, 0);
+    std::memcpy(u8.data(), cloud.rgb.data(), np * 3);
+    VRG_RETURN_IF_ERROR(
+        store.WriteChunk(g + "point_cloud/rgb", a.pc_rgb, idx3, u8.data(), u8.size()));
+    u8.assign(static_cast<size_t>(P), 255);
+    std::memcpy(u8.data(), cloud.cls.data(), np);
+    VRG_RETURN_IF_ERROR(
+        store.WriteChunk(g + "point_cloud/cls", a.pc_cls, {k, 0}, u8.data(), u8.size()));
+    u8.assign(static_cast<size_t>(P), 255);
+    std::memcpy(u8.data(), cloud.view.data(), np);
+    VRG_RETURN_IF_ERROR(
+        store.WriteChunk(g + "point_cloud/view", a.pc_view, {k, 0}, u8.data(), u8.size()));
+    const int32_t count = static_cast<int32_t>(np);
+    VRG_RETURN_IF_ERROR(store.WriteChunk(g + "point_cloud/count", a.pc_count, idx1, &count, 4));
+    VRG_RETURN_IF_ERROR(store.WriteChunk(g + "point_cloud/view_counts", a.pc_view_counts, {k, 0},
+                                         cloud.view_counts.data(), cloud.view_counts.size() * 4));
+
+    // Copied from the recording.
+    VRG_RETURN_IF_ERROR(
+        store.WriteChunk(g + "mesh/verts", a.verts, idx3, frame.positions.data(), N * 12));
+    i32.assign(16, -1);
+    for (int hand = 0; hand < 2; ++hand) {
+      const std::vector<int32_t>& ids = frame.grip_vertex_ids[hand];
+      for (size_t j = 0; j < ids.size() && j < 8; ++j) i32[hand * 8 + j] = ids[j];
+    }
+    VRG_RETURN_IF_ERROR(store.WriteChunk(g + "grip_vertex_id", a.grip, idx3, i32.data(), 64));
+    f32.assign(2 * kNumHandJoints * 8, 0.f);
+    u8.assign(2 * kNumHandJoints, 0);
+    for (int hand = 0; hand < 2; ++hand) {
+      for (int j = 0; j < kNumHandJoints; ++j) {
+        const HandJointPose& jp = frame.hands[hand].joints[j];
+        const Vec3d& t = jp.world_from_joint.translation;
+        const Quatd& q = jp.world_from_joint.rotation;
+        const float vals[8] = {static_cast<float>(t.x), static_cast<float>(t.y),
+                               static_cast<float>(t.z), static_cast<float>(q.w),
+                               static_cast<float>(q.x), static_cast<float>(q.y),
+                               static_cast<float>(q.z), static_cast<float>(jp.radius_m)};
+        std::copy(vals, vals + 8, &f32[(hand * kNumHandJoints + j) * 8]);
+        u8[hand * kNumHandJoints + j] =
+            static_cast<uint8_t>((frame.hands[hand].active ? 8 : 0) | (jp.position_valid ? 1 : 0) |
+                                 (jp.orientation_valid ? 2 : 0) | (jp.tracked ? 4 : 0));
+      }
+    }
+    VRG_RETURN_IF_ERROR(
+        store.WriteChunk(g + "hand_pose", a.hands, {k, 0, 0, 0}, f32.data(), f32.size() * 4));
+    VRG_RETURN_IF_ERROR(
+        store.WriteChunk(g + "hand_flags", a.hand_flags, idx3, u8.data(), u8.size()));
+    VRG_RETURN_IF_ERROR(store.WriteChunk(g + "time_ns", a.time_ns, idx1, &frame.time_ns, 8));
+    const int32_t fi = static_cast<int32_t>(selected[k]);
+    VRG_RETURN_IF_ERROR(store.WriteChunk(g + "frame_index", a.frame_index, idx1, &fi, 4));  // last
+    write_ns += MonotonicNowNs() - t2;
+    ++report.frames_rendered;
+    if (progress) progress->Advance();
+  }
+  attrs["complete"] = true;
+  VRG_RETURN_IF_ERROR(store.WriteAttributes(report.group, attrs));
+  report.wall_s = NsToSeconds(MonotonicNowNs() - wall_start);
+  if (report.frames_rendered > 0) {
+    const double n = static_cast<double>(report.frames_rendered);
+    report.render_ms_per_frame = 1e-6 * static_cast<double>(render_ns) / n;
+    report.fusion_ms_per_frame = 1e-6 * static_cast<double>(fusion_ns) / n;
+    report.write_ms_per_frame = 1e-6 * static_cast<double>(write_ns) / n;
+  }
+  return report;
+}
+
+}  // namespace vrg

@@ -1,0 +1,50 @@
+// Re-rendering a recording into a render store (zarr v2, docs/RENDERING.md): frames selected at
+// `fps` from the recording, each rendered from every camera of the rig (drawn per video) under
+// the lights, fused into a labelled point cloud, and written frame by frame (one chunk per frame
+// and array; memory stays flat in the number of frames). The GT mesh, grasped vertex ids and hand
+// poses are copied from the recording. A killed render resumes: frames whose `frame_index` chunk
+// (written last) exists are skipped, provided the store was made with the same settings.
+#pragma once
+
+#include <string>
+
+#include "core/progress.h"
+#include "render/embree_renderer.h"
+#include "render/fusion.h"
+#include "render/render_config.h"
+#include "render/zarr_writer.h"
+
+namespace vrg {
+
+struct RenderJobOptions {
+  double fps =
+      10;  // frames rendered per second of recording (the paper re-renders at 10); (0, 240]
+  FusionOptions fusion;
+  RendererOptions renderer;
+  std::string preview_png;  // contact sheet of the first selected frame; empty = none
+  Status Check() const;
+};
+
+struct RenderReport {
+  std::string episode_id, group;
+  int64_t frames = 0;  // selected frames
+  int64_t frames_rendered = 0;
+  int64_t frames_skipped = 0;  // already in the store
+  double wall_s = 0;
+  double render_ms_per_frame = 0;  // tracing + shading, all views
+  double fusion_ms_per_frame = 0;
+  double write_ms_per_frame = 0;  // encoding + zarr writes
+};
+
+// Frame indices of a recording of `frames` frames at `rate_hz` selected at `fps`: the first frame
+// at or after each 1/fps slot.
+std::vector<int64_t> SelectFrames(const std::vector<int64_t>& frame_times_ns, double fps);
+
+// 64-bit key of a video for seeding (FNV-1a of the episode id).
+uint64_t VideoKey(const std::string& episode_id);
+
+StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const RigConfig& rig,
+                                       const LightsConfig& lights, const RenderJobOptions& options,
+                                       const ZarrStore& store, ProgressReporter* progress);
+
+}  // namespace vrg

@@ -1,0 +1,236 @@
+#include "render/render_store.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+#include "core/random.h"
+#include "recording/recording_writer.h"
+#include "render/fusion.h"
+#include "sim/cloth_sim.h"
+#include "sim/garment_generator.h"
+
+namespace vrg {
+namespace {
+
+std::string Scratch(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + "/vrg_" + name;
+  EXPECT_EQ(std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str()), 0);
+  return dir;
+}
+
+double PointTriangleDistance(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c) {
+  // Ericson, Real-Time Collision Detection 5.1.5.
+  const Vec3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = Dot(ab, ap), d2 = Dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return Norm(p - a);
+  const Vec3d bp = p - b;
+  const double d3 = Dot(ab, bp), d4 = Dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return Norm(p - b);
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return Norm(p - (a + ab * (d1 / (d1 - d3))));
+  const Vec3d cp = p - c;
+  const double d5 = Dot(ab, cp), d6 = Dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return Norm(p - c);
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return Norm(p - (a + ac * (d2 / (d2 - d6))));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return Norm(p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)))));
+  const double denom = 1 / (va + vb + vc);
+  return Norm(p - (a + ab * (vb * denom) + ac * (vc * denom)));
+}
+
+struct Scene {
+  GarmentAsset garment;
+  ClothSimOptions sim;
+  std::vector<Vec3f> world;  // a crumpled placement on the table
+};
+
+Scene MakeScene() {
+  Scene s;
+  GarmentOptions go;
+  go.category = Category::kTop;
+  go.target_vertices = 600;
+  s.garment = *MakeProceduralGarment(go);
+  s.sim = DefaultClothSimOptions(Category::kTop);
+  const SimModel model = *CompileSimModel(s.garment, s.sim);
+  const Rigid3d place = FlatOnTable(model, 0.01);
+  for (const Vec3f& p : s.garment.rest_positions) {
+    Vec3d w = place * ToDouble(p);
+    w.y += 0.05 * std::sin(4 * w.x) * std::cos(3 * w.z);  // not flat: depth varies
+    s.world.push_back(ToFloat(w));
+  }
+  return s;
+}
+
+TEST(Fusion, PointsLieOnTheMeshWithTheirNocs) {
+  const Scene s = MakeScene();
+  RendererOptions ro;
+  auto r = EmbreeRenderer::Create(s.garment, s.sim, ro);
+  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE((*r)->SetFrame(s.world, {}).ok());
+  const RigConfig rig = *LoadRig("vrfolding");
+  Box3d box;
+  for (const Vec3f& p : s.world) box.Extend(ToDouble(p));
+  const std::vector<Camera> cams = ResolveCameras(rig, 1, box.Center());
+  std::vector<ViewImages> views(cams.size());
+  const std::vector<Light> lights = ResolveLights(*LoadLights("default"), 1);
+  for (size_t v = 0; v < cams.size(); ++v) (*r)->Render(cams[v], lights, Materials{}, &views[v]);
+  FusionOptions fo;
+  fo.max_points = 3000;
+  FusedCloud cloud;
+  FusePointCloud(cams, views, fo, 5, &cloud);
+  ASSERT_EQ(cloud.points.size(), 3000u);
+  EXPECT_GT(cloud.candidates, 20000);
+  int sum = 0;
+  for (int c : cloud.view_counts) {
+    EXPECT_GT(c, 300);  // every view sees the garment
+    sum += c;
+  }
+  EXPECT_EQ(sum, 3000);
+  // Distances to the deformed mesh, and the NOCS there vs the pixel's NOCS.
+  double total = 0, worst = 0, nocs_worst = 0;
+  for (size_t i = 0; i < cloud.points.size(); ++i) {
+    ASSERT_EQ(cloud.cls[i], kPointGarment);
+    const Vec3d p = ToDouble(cloud.points[i]);
+    double best = INFINITY;
+    Vec3d best_nocs;
+    for (const auto& f : s.garment.faces) {
+      const double d = PointTriangleDistance(p, ToDouble(s.world[f[0]]), ToDouble(s.world[f[1]]),
+                                             ToDouble(s.world[f[2]]));
+      if (d < best) {
+        best = d;
+        best_nocs = (ToDouble(s.garment.nocs[f[0]]) + ToDouble(s.garment.nocs[f[1]]) +
+                     ToDouble(s.garment.nocs[f[2]])) /
+                    3.0;
+      }
+    }
+    total += best;
+    worst = std::max(worst, best);
+    nocs_worst = std::max(nocs_worst, Norm(ToDouble(cloud.nocs[i]) - best_nocs));
+  }
+  EXPECT_LT(total / cloud.points.size(), 0.5e-3);  // mean <= 0.5 mm
+  EXPECT_LT(worst, 2e-3);
+  // The pixel NOCS is within a triangle of the nearest triangle's centroid NOCS.
+  EXPECT_LT(nocs_worst, 0.05);
+  // Deterministic subset.
+  FusedCloud again;
+  FusePointCloud(cams, views, fo, 5, &again);
+  EXPECT_EQ(again.points, cloud.points);
+  FusePointCloud(cams, views, fo, 6, &again);
+  EXPECT_NE(again.points, cloud.points);
+}
+
+TEST(Zarr, HalfConversionRoundsToNearestEven) {
+  // Every finite half round-trips exactly.
+  for (uint32_t h = 0; h < 65536; ++h) {
+    const float f = HalfToFloat(static_cast<uint16_t>(h));
+    if (std::isnan(f)) {
+      EXPECT_TRUE(std::isnan(HalfToFloat(FloatToHalf(f))));
+      continue;
+    }
+    ASSERT_EQ(FloatToHalf(f), h) << h;
+  }
+  // Random floats go to the nearest half (ties to even).
+  Rng rng(3);
+  for (int i = 0; i < 20000; ++i) {
+    const float f =
+        static_cast<float>(rng.Uniform(-70000, 70000) * std::pow(10.0, -rng.Uniform(0, 8)));
+    const uint16_t h = FloatToHalf(f);
+    const float hf = HalfToFloat(h);
+    if (std::isinf(hf)) continue;
+    const float up = HalfToFloat(static_cast<uint16_t>(h + 1)),
+                down = HalfToFloat(static_cast<uint16_t>(h - 1));
+    EXPECT_LE(std::abs(hf - f), std::abs(up - f) + 1e-12f) << f;
+    if ((h & 0x7fff) != 0) {
+      EXPECT_LE(std::abs(hf - f), std::abs(down - f) + 1e-12f) << f;
+    }
+  }
+  EXPECT_EQ(FloatToHalf(1.0f), 0x3c00);
+  EXPECT_EQ(FloatToHalf(-2.0f), 0xc000);
+  EXPECT_EQ(FloatToHalf(65520.f), 0x7c00);  // rounds to inf
+  EXPECT_TRUE(std::isnan(HalfToFloat(FloatToHalf(std::numeric_limits<float>::quiet_NaN()))));
+}
+
+TEST(RenderStore, FrameSelectionAtFps) {
+  std::vector<int64_t> t;
+  for (int i = 0; i < 50; ++i) t.push_back(1000 + 40'000'000LL * i + (i % 3) * 4'166'667);
+  const std::vector<int64_t> s = SelectFrames(t, 10);
+  // 25 Hz -> 10 Hz over 2 s: 20 frames, every 2.5 recorded frames.
+  EXPECT_EQ(s.size(), 20u);
+  for (size_t k = 0; k < s.size(); ++k) {
+    EXPECT_GE(t[s[k]] - t[0], static_cast<int64_t>(k) * 100'000'000 - 1);
+    EXPECT_LT(t[s[k]] - t[0], static_cast<int64_t>(k) * 100'000'000 + 50'000'000);
+  }
+  EXPECT_EQ(SelectFrames(t, 25).size(), 50u);
+}
+
+std::string WriteRecording(const std::string& dir, const Scene& s, int frames) {
+  RecordingHeader h;
+  h.episode_id = "folding_Top_000009";
+  h.task = "folding";
+  h.garment = s.garment;
+  h.sim = s.sim;
+  h.seed = 9;
+  h.input_source = "scripted";
+  const std::string path = dir + "/rec.vrgrec";
+  auto w = RecordingWriter::Create(path, h, {});
+  EXPECT_TRUE(w.ok());
+  for (int i = 0; i < frames; ++i) {
+    FrameRecord f;
+    f.time_ns = 40'000'000LL * i;
+    f.positions = s.world;
+    for (Vec3f& p : f.positions) p.y += 0.002f * static_cast<float>(i);
+    f.grip_vertex_ids = {std::vector<int32_t>{-1}, std::vector<int32_t>{4, 5}};
+    f.events_json = "[]";
+    EXPECT_TRUE((*w)->AppendFrame(f).ok());
+  }
+  EXPECT_TRUE((*w)->Close(nullptr).ok());
+  return path;
+}
+
+TEST(RenderStore, RendersResumesAndRefusesOtherSettings) {
+  const std::string dir = Scratch("render_store");
+  const Scene s = MakeScene();
+  const std::string rec = WriteRecording(dir, s, 13);
+  const RigConfig rig = *LoadRig("vrfolding");
+  const LightsConfig lights = *LoadLights("default");
+  RenderJobOptions o;
+  o.fusion.max_points = 5000;
+  o.preview_png = dir + "/sheet.png";
+  StatusOr<ZarrStore> store = ZarrStore::Open(dir + "/store.zarr");
+  ASSERT_TRUE(store.ok());
+  StatusOr<RenderReport> r = RenderRecording(rec, rig, lights, o, *store, nullptr);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->frames, 5);  // 13 frames at 25 Hz = 0.48 s -> 0, 0.1, ..., 0.4 s
+  EXPECT_EQ(r->frames_rendered, 5);
+  StatusOr<nlohmann::json> attrs = store->ReadAttributes("folding_Top_000009");
+  ASSERT_TRUE(attrs.ok());
+  EXPECT_TRUE((*attrs)["complete"].get<bool>());
+  EXPECT_EQ((*attrs)["source_frame_indices"], nlohmann::json({0, 3, 5, 8, 10}));
+  // Again: everything is there.
+  o.preview_png.clear();
+  r = RenderRecording(rec, rig, lights, o, *store, nullptr);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->frames_skipped, 5);
+  EXPECT_EQ(r->frames_rendered, 0);
+  // A killed render: remove two frames' completion chunks; only those are rendered again.
+  ASSERT_EQ(std::remove((dir + "/store.zarr/folding_Top_000009/frame_index/2").c_str()), 0);
+  ASSERT_EQ(std::remove((dir + "/store.zarr/folding_Top_000009/frame_index/4").c_str()), 0);
+  r = RenderRecording(rec, rig, lights, o, *store, nullptr);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->frames_rendered, 2);
+  EXPECT_EQ(r->frames_skipped, 3);
+  // Other settings into the same store: refused, nothing overwritten.
+  RenderJobOptions other = o;
+  other.fps = 5;
+  r = RenderRecording(rec, rig, lights, other, *store, nullptr);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("other settings"), std::string::npos) << r.status().message();
+}
+
+}  // namespace
+}  // namespace vrg

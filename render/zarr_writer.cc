@@ -1,0 +1,193 @@
+#include "render/zarr_writer.h"
+
+#include <blosc.h>
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+
+#include "core/file_util.h"
+
+namespace vrg {
+
+const char* ZarrDtypeString(ZarrDtype d) {
+  switch (d) {
+    case ZarrDtype::kU1:
+      return "|u1";
+    case ZarrDtype::kI4:
+      return "<i4";
+    case ZarrDtype::kI8:
+      return "<i8";
+    case ZarrDtype::kF2:
+      return "<f2";
+    case ZarrDtype::kF4:
+      return "<f4";
+  }
+  return "|u1";
+}
+
+size_t ZarrDtypeSize(ZarrDtype d) {
+  switch (d) {
+    case ZarrDtype::kU1:
+      return 1;
+    case ZarrDtype::kF2:
+      return 2;
+    case ZarrDtype::kI4:
+    case ZarrDtype::kF4:
+      return 4;
+    case ZarrDtype::kI8:
+      return 8;
+  }
+  return 1;
+}
+
+uint16_t FloatToHalf(float f) {
+  uint32_t x;
+  std::memcpy(&x, &f, 4);
+  const uint16_t sign = static_cast<uint16_t>((x >> 16) & 0x8000u);
+  const uint32_t exp = (x >> 23) & 0xffu;
+  uint32_t mant = x & 0x7fffffu;
+  if (exp == 0xff) return static_cast<uint16_t>(sign | 0x7c00u | (mant ? 0x200u : 0));  // inf/NaN
+  const int e = static_cast<int>(exp) - 127 + 15;
+  if (e >= 31) return static_cast<uint16_t>(sign | 0x7c00u);  // overflow -> inf
+  if (e <= 0) {
+    // Subnormal half (or zero): shift the mantissa (with its implicit 1) into place, rounding.
+    if (e < -10) return sign;
+    mant |= 0x800000u;
+    const int shift = 14 - e;  // 24-bit significand -> 10-bit at exponent e
+    uint32_t h = mant >> shift;
+    const uint32_t rem = mant & ((1u << shift) - 1), half = 1u << (shift - 1);
+    if (rem > half || (rem == half && (h & 1u))) ++h;
+    return static_cast<uint16_t>(sign | h);
+  }
+  uint32_t h = (static_cast<uint32_t>(e) << 10) | (mant >> 13);
+  const uint32_t rem = mant & 0x1fffu;
+  if (rem > 0x1000u || (rem == 0x1000u && (h & 1u))) ++h;  // may carry into the exponent: fine
+  return static_cast<uint16_t>(sign | h);
+}
+
+float HalfToFloat(uint16_t h) {
+  const uint32_t sign = static_cast<uint32_t>(h & 0x8000u) << 16;
+  const uint32_t exp = (h >> 10) & 0x1fu, mant = h & 0x3ffu;
+  float f;
+  if (exp == 0) {
+    f = std::ldexp(static_cast<float>(mant), -24);
+    return sign ? -f : f;
+  }
+  uint32_t x;
+  if (exp == 31)
+    x = sign | 0x7f800000u | (mant << 13);
+  else
+    x = sign | ((exp - 15 + 127) << 23) | (mant << 13);
+  std::memcpy(&f, &x, 4);
+  return f;
+}
+
+namespace {
+
+std::string Join(const std::string& a, const std::string& b) { return b.empty() ? a : a + "/" + b; }
+
+Status WriteJson(const std::string& path, const nlohmann::json& j) {
+  return WriteFileAtomic(path, j.dump(2));
+}
+
+}  // namespace
+
+StatusOr<ZarrStore> ZarrStore::Open(const std::string& path) {
+  std::error_code ec;
+  std::filesystem::create_directories(path, ec);
+  if (ec) return Status::IoError(path + ": cannot create the store: " + ec.message());
+  ZarrStore s;
+  s.path_ = path;
+  struct stat st;
+  if (::stat((path + "/.zgroup").c_str(), &st) != 0) {
+    VRG_RETURN_IF_ERROR(WriteJson(path + "/.zgroup", {{"zarr_format", 2}}));
+  }
+  return s;
+}
+
+Status ZarrStore::CreateGroup(const std::string& name, const nlohmann::json& attrs) const {
+  const std::string dir = Join(path_, name);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return Status::IoError(dir + ": cannot create: " + ec.message());
+  VRG_RETURN_IF_ERROR(WriteJson(dir + "/.zgroup", {{"zarr_format", 2}}));
+  if (!attrs.is_null()) VRG_RETURN_IF_ERROR(WriteJson(dir + "/.zattrs", attrs));
+  return Status::Ok();
+}
+
+Status ZarrStore::WriteAttributes(const std::string& name, const nlohmann::json& attrs) const {
+  return WriteJson(Join(path_, name) + "/.zattrs", attrs);
+}
+
+StatusOr<nlohmann::json> ZarrStore::ReadAttributes(const std::string& name) const {
+  const std::string p = Join(path_, name) + "/.zattrs";
+  struct stat st;
+  if (::stat(p.c_str(), &st) != 0) return nlohmann::json(nullptr);
+  VRG_ASSIGN_OR_RETURN(const std::string text, ReadFileToString(p));
+  nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_discarded()) return Status::DataLoss(p + ": not valid JSON");
+  return j;
+}
+
+Status ZarrStore::CreateArray(const std::string& name, const ZarrArraySpec& spec) const {
+  if (spec.shape.size() != spec.chunks.size() || spec.shape.empty())
+    return Status::InvalidArgument(name + ": shape and chunks must have the same, non-zero rank");
+  const std::string dir = Join(path_, name);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return Status::IoError(dir + ": cannot create: " + ec.message());
+  nlohmann::json compressor = nullptr;
+  if (spec.compress) {
+    compressor = {
+        {"id", "blosc"}, {"cname", "lz4"}, {"clevel", 5}, {"shuffle", 1}, {"blocksize", 0}};
+  }
+  const nlohmann::json zarray = {{"zarr_format", 2},
+                                 {"shape", spec.shape},
+                                 {"chunks", spec.chunks},
+                                 {"dtype", ZarrDtypeString(spec.dtype)},
+                                 {"compressor", compressor},
+                                 {"fill_value", spec.fill_value},
+                                 {"order", "C"},
+                                 {"filters", nullptr},
+                                 {"dimension_separator", "/"}};
+  return WriteJson(dir + "/.zarray", zarray);
+}
+
+bool ZarrStore::ChunkExists(const std::string& name, const std::vector<int64_t>& index) const {
+  std::string p = Join(path_, name);
+  for (int64_t i : index) p += "/" + std::to_string(i);
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+Status ZarrStore::WriteChunk(const std::string& name, const ZarrArraySpec& spec,
+                             const std::vector<int64_t>& index, const void* data,
+                             size_t bytes) const {
+  size_t expected = ZarrDtypeSize(spec.dtype);
+  for (int64_t c : spec.chunks) expected *= static_cast<size_t>(c);
+  if (bytes != expected || index.size() != spec.chunks.size()) {
+    return Status::InvalidArgument(name + ": chunk of " + std::to_string(bytes) +
+                                   " bytes, expected " + std::to_string(expected));
+  }
+  std::string key = Join(path_, name);
+  for (size_t d = 0; d + 1 < index.size(); ++d) key += "/" + std::to_string(index[d]);
+  // Parent directories of nested keys ("0/1/2" -> dirs 0/1).
+  std::error_code ec;
+  std::filesystem::create_directories(key, ec);
+  if (ec) return Status::IoError(key + ": cannot create: " + ec.message());
+  key += "/" + std::to_string(index.back());
+  if (!spec.compress) {
+    return WriteFileAtomic(key, std::string_view(static_cast<const char*>(data), bytes), false);
+  }
+  std::string out(bytes + BLOSC_MAX_OVERHEAD, '\0');
+  const int n = blosc_compress_ctx(5, BLOSC_SHUFFLE, ZarrDtypeSize(spec.dtype), bytes, data,
+                                   out.data(), out.size(), "lz4", 0, 1);
+  if (n <= 0)
+    return Status::Internal(key + ": blosc compression failed (" + std::to_string(n) + ")");
+  out.resize(static_cast<size_t>(n));
+  return WriteFileAtomic(key, out, /*sync=*/false);
+}
+
+}  // namespace vrg

@@ -1,0 +1,53 @@
+// A minimal zarr v2 writer (zarr-specs v2.0; rendering.md §6): a directory store with groups
+// (.zgroup/.zattrs) and arrays (.zarray) whose chunks are C-order bytes compressed with blosc
+// (lz4, byte shuffle) or stored raw, keys joined with "/" (dimension_separator). Every file is
+// written to a temporary name and renamed, so a killed writer never leaves a half chunk. Verified
+// against Debian's zarr-python (tests/interop/check_render_store.py).
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/status.h"
+
+namespace vrg {
+
+enum class ZarrDtype { kU1, kI4, kI8, kF2, kF4 };
+const char* ZarrDtypeString(ZarrDtype d);  // "|u1", "<i4", "<i8", "<f2", "<f4"
+size_t ZarrDtypeSize(ZarrDtype d);
+
+struct ZarrArraySpec {
+  std::vector<int64_t> shape, chunks;
+  ZarrDtype dtype = ZarrDtype::kF4;
+  nlohmann::json fill_value = 0;  // number, "NaN", or null
+  bool compress = true;           // blosc lz4 clevel 5 + byte shuffle; false = raw
+};
+
+// IEEE 754 binary16 from binary32, round to nearest even (NaN stays NaN, overflow -> inf).
+uint16_t FloatToHalf(float f);
+float HalfToFloat(uint16_t h);
+
+class ZarrStore {
+ public:
+  // Opens or creates the store directory with its root .zgroup.
+  static StatusOr<ZarrStore> Open(const std::string& path);
+  const std::string& path() const { return path_; }
+
+  // Creates (or keeps) a group; `attrs` (if not null) replaces its .zattrs.
+  Status CreateGroup(const std::string& name, const nlohmann::json& attrs) const;
+  Status WriteAttributes(const std::string& name, const nlohmann::json& attrs) const;
+  // .zattrs of a group or array; null if absent.
+  StatusOr<nlohmann::json> ReadAttributes(const std::string& name) const;
+  Status CreateArray(const std::string& name, const ZarrArraySpec& spec) const;
+  // One full chunk (C order, little-endian, exactly the chunk shape's bytes).
+  Status WriteChunk(const std::string& name, const ZarrArraySpec& spec,
+                    const std::vector<int64_t>& chunk_index, const void* data, size_t bytes) const;
+  bool ChunkExists(const std::string& name, const std::vector<int64_t>& chunk_index) const;
+
+ private:
+  std::string path_;
+};
+
+}  // namespace vrg

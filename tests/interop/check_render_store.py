@@ -1,0 +1,102 @@
+#!/usr/bin/python3
+"""Reads a render store written by `vrgarment render` with Debian's zarr-python (the reference
+reader) and checks its contents with numpy alone: shapes and dtypes, the OpenCV pixel convention
+(every fused point re-projects with K and cam_from_world onto a pixel whose depth is its z), masks
+partition the pixels, depth > 0 exactly where something was hit, NOCS in [0, 1] exactly on
+garment pixels, float16 NOCS equal numpy's rounding of the point cloud's, GT copied from the
+recording. Exits non-zero on the first mismatch."""
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import zarr
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--vrgarment", required=True)
+    ap.add_argument("--work", required=True)
+    a = ap.parse_args()
+    shutil.rmtree(a.work, ignore_errors=True)
+    os.makedirs(a.work)
+    env = dict(os.environ, SOURCE_DATE_EPOCH="1700000000")
+    subprocess.run([a.vrgarment, "record", "--task", "folding", "--category", "Skirt", "--seed", "2",
+                    "--vertices", "300", "--out", a.work], check=True, env=env,
+                   stdout=subprocess.DEVNULL)
+    rec = os.path.join(a.work, "folding_Skirt_000002.vrgrec")
+    store_path = os.path.join(a.work, "store.zarr")
+    out = subprocess.run([a.vrgarment, "render", rec, "--out", store_path, "--fps", "2",
+                          "--points", "20000", "--json"], check=True, capture_output=True,
+                         text=True).stdout
+    report = json.loads(out.splitlines()[0])
+    root = zarr.open_group(store_path, mode="r")
+    g = root["folding_Skirt_000002"]
+    attrs = dict(g.attrs)
+    assert attrs["schema"] == "vrg.render/1" and attrs["complete"], attrs.get("schema")
+    F, V, H, W = g["depth"].shape
+    assert F == report["frames"] and V == 4 and (H, W) == (480, 640), g["depth"].shape
+    assert g["rgb"].dtype == np.uint8 and g["rgb"].shape == (F, V, H, W, 3)
+    assert g["nocs"].dtype == np.float16 and g["mask"].dtype == np.uint8
+    assert g["depth"].chunks == (1, V, H, W)
+    K = g["cameras/K"][:]
+    T = g["cameras/cam_from_world"][:]
+    info = json.loads(subprocess.run([a.vrgarment, "recording", "info", rec, "--json"], check=True,
+                                     capture_output=True).stdout)
+    dump = [json.loads(l) for l in subprocess.run(
+        [a.vrgarment, "recording", "dump", rec], check=True, capture_output=True,
+        text=True).stdout.splitlines()]
+    src = attrs["source_frame_indices"]
+    assert list(g["frame_index"][:]) == src
+    for k in range(F):
+        depth, mask, nocs = g["depth"][k], g["mask"][k], g["nocs"][k].astype(np.float32)
+        assert mask.max() <= 4
+        assert np.array_equal(depth > 0, mask > 0), "depth > 0 exactly where something was hit"
+        garment = mask == 1
+        assert garment.sum() > 1000, garment.sum()
+        assert np.isfinite(nocs[garment]).all() and np.isnan(nocs[~garment]).all()
+        assert nocs[garment].min() >= 0 and nocs[garment].max() <= 1
+        n = int(g["point_cloud/count"][k])
+        counts = g["point_cloud/view_counts"][k]
+        assert n == counts.sum() and n <= 20000
+        pts = g["point_cloud/points"][k][:n].astype(np.float64)
+        cls = g["point_cloud/cls"][k][:n]
+        view = g["point_cloud/view"][k][:n]
+        pc_nocs = g["point_cloud/nocs"][k][:n]
+        assert set(np.unique(cls)) <= {0, 3, 4}, np.unique(cls)
+        # Re-project every point into its view: lands on a pixel centre with that depth.
+        for v in range(V):
+            sel = view == v
+            assert sel.sum() == counts[v]
+            p = pts[sel]
+            cam = (T[v, :3, :3] @ p.T).T + T[v, :3, 3]
+            uv = (K[v] @ cam.T).T
+            u, vv = uv[:, 0] / uv[:, 2], uv[:, 1] / uv[:, 2]
+            assert np.abs(u - np.round(u)).max() < 2e-3 and np.abs(vv - np.round(vv)).max() < 2e-3
+            ui, vi = np.round(u).astype(int), np.round(vv).astype(int)
+            assert np.abs(depth[v][vi, ui] - cam[:, 2]).max() < 1e-4
+            assert np.array_equal(mask[v][vi, ui][cls[sel] == 0], np.ones((cls[sel] == 0).sum()))
+            # The cloud's float16 NOCS are numpy's rounding of the pixels' NOCS.
+            g0 = cls[sel] == 0
+            assert np.array_equal(pc_nocs[sel][g0], g["nocs"][k][v][vi[g0], ui[g0]])
+        # GT copied from the recording.
+        frame = dump[src[k]]
+        verts = np.asarray(frame["vertices"], np.float32).reshape(-1, 3)
+        assert np.array_equal(g["mesh/verts"][k], verts)
+        right = g["grip_vertex_id"][k][1]
+        ids = list(right[right >= 0]) or [-1]
+        assert ids == frame["right_grip_vertex_id"], (ids, frame["right_grip_vertex_id"])
+    assert g["mesh/faces"].shape[0] > 0 and g["mesh/nocs"].shape == (info["vertices"], 3)
+    zarr.consolidate_metadata(zarr.DirectoryStore(store_path))  # zarr-python accepts the layout
+    print(f"ok: {store_path}: {F} frames x {V} views, {n} points in the last frame")
+
+
+if __name__ == "__main__":
+    try:
+        main()
+    except AssertionError as e:
+        print(f"check_render_store: FAILED: {e}", file=sys.stderr)
+        raise
