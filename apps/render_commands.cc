@@ -9,6 +9,7 @@
 #include "apps/commands.h"
 #include "core/time.h"
 #include "recording/recording_reader.h"
+#include "render/render_benchmark.h"
 #include "render/render_store.h"
 #include "sim/garment_generator.h"
 
@@ -95,6 +96,36 @@ int RunRender(const RenderArgs& a) {
   return failed > 0 ? 1 : 0;
 }
 
+int RunBenchRender(bool json, int frames, int threads) {
+  StatusOr<RenderBenchmarkResult> r = RunRenderBenchmark(frames, threads);
+  if (!r.ok()) return ReportError(r.status().message());
+  if (json) {
+    std::cout << nlohmann::json({{"fps", r->fps},
+                                 {"ceiling_fps", r->ceiling_fps},
+                                 {"ratio", r->ratio},
+                                 {"width", r->width},
+                                 {"height", r->height},
+                                 {"views", r->views},
+                                 {"threads", r->threads},
+                                 {"frames", r->frames},
+                                 {"render_ms", r->render_ms},
+                                 {"fusion_ms", r->fusion_ms},
+                                 {"write_ms", r->write_ms}})
+                     .dump(2)
+              << "\n";
+    return 0;
+  }
+  std::printf("render benchmark: %d x %dx%d views, %d frames, %d threads\n", r->views, r->width,
+              r->height, r->frames, r->threads);
+  std::printf(
+      "  full pipeline   %6.1f frames/s (render %.1f ms, fusion %.1f ms, write %.1f ms per "
+      "frame)\n",
+      r->fps, r->render_ms, r->fusion_ms, r->write_ms);
+  std::printf("  trace ceiling   %6.1f frames/s (refit + primary rays only)\n", r->ceiling_fps);
+  std::printf("  ratio           %6.2f\n", r->ratio);
+  return 0;
+}
+
 }  // namespace
 
 void AddRenderCommands(CLI::App* app, int* exit_code) {
@@ -131,6 +162,23 @@ void AddRenderCommands(CLI::App* app, int* exit_code) {
   r->add_flag("--json", a->json, "One JSON line per recording");
   r->footer("Re-running the same command resumes: frames already in the store are skipped.");
   r->callback([a, exit_code] { *exit_code = RunRender(*a); });
+  CLI::App* bench = app->get_subcommand("bench");
+  auto json = std::make_shared<bool>(false);
+  auto frames = std::make_shared<int>(40);
+  auto threads = std::make_shared<int>(0);
+  CLI::App* b = bench->add_subcommand(
+      "render",
+      "Frames/s of the full render pipeline (4 x 640x480, all channels, fusion, zarr) "
+      "and, in the same run, of tracing alone");
+  b->add_option("--frames", *frames, "Frames to render")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
+  b->add_option("--threads", *threads, "Tracing threads (0 = all cores)")->capture_default_str();
+  b->add_flag("--json", *json,
+              "Machine-readable: fps, ceiling_fps, ratio, width, height, views, threads");
+  b->callback([json, frames, threads, exit_code] {
+    *exit_code = RunBenchRender(*json, *frames, *threads);
+  });
 }
 
 }  // namespace vrg

@@ -5,6 +5,7 @@ add_library(vrg_render
   camera.cc
   embree_renderer.cc
   fusion.cc
+  render_benchmark.cc
   render_config.cc
   render_store.cc
   zarr_writer.cc

@@ -18,6 +18,8 @@
 namespace vrg {
 
 void ViewImages::Resize(int w, int h) {
+  // Render overwrites every pixel of every channel, so a same-sized image is reused as is.
+  if (w == width && h == height && depth.size() == static_cast<size_t>(w) * h) return;
   width = w;
   height = h;
   const size_t n = static_cast<size_t>(w) * static_cast<size_t>(h);
@@ -94,7 +96,7 @@ struct EmbreeRenderer::Impl {
   }
 
   // Traces one tile; fills the outputs at its pixels.
-  void TraceTile(const Camera& cam, int tx, int ty, const std::vector<Light>* lights,
+  void TraceTile(const Camera& cam, int tx, int ty, const PreparedLights* lights,
                  const Materials* mat, ViewImages* out, std::vector<float>* depth_only) const;
 };
 
@@ -251,7 +253,7 @@ Status EmbreeRenderer::SetFrame(const std::vector<Vec3f>& garment_world,
 }
 
 void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
-                                     const std::vector<Light>* lights, const Materials* mat,
+                                     const PreparedLights* lights, const Materials* mat,
                                      ViewImages* out, std::vector<float>* depth_only) const {
   _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
   _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
@@ -264,6 +266,8 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
   rtcInitIntersectContext(&ctx);
   ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   const int W = cam.width, H = cam.height;
+  const bool shade = options.rgb && lights && mat;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
   for (int by = ty; by < std::min(ty + kTile, H); by += kBlock) {
     for (int bx = tx; bx < std::min(tx + kTile, W); bx += kBlock) {
       alignas(64) RTCRayHit16 rh;
@@ -289,7 +293,11 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
         rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
       }
       rtcIntersect16(valid, scene, &ctx, &rh);
+      // Labels, depth, NOCS and albedo per lane.
+      alignas(64) float ar[16], ag[16], ab[16], hitf[16];
       for (int k = 0; k < 16; ++k) {
+        ar[k] = ag[k] = ab[k] = 0;
+        hitf[k] = 0;
         if (!valid[k]) continue;
         const int u = bx + (k & 3), v = by + (k >> 2);
         const size_t px = static_cast<size_t>(v) * W + u;
@@ -303,7 +311,7 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
         out->depth[px] = t;
         const uint8_t label = hit ? Label(geom) : static_cast<uint8_t>(kMaskBackground);
         out->mask[px] = label;
-        Vec3d albedo = mat ? mat->background : Vec3d(0, 0, 0);
+        Vec3f albedo = mat ? ToFloat(mat->background) : Vec3f(0, 0, 0);
         if (label == kMaskGarment) {
           const uint32_t prim = rh.hit.primID[k];
           const float bu = rh.hit.u[k], bv = rh.hit.v[k], bw = 1.f - bu - bv;
@@ -314,34 +322,47 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
           out->nocs[3 * px + 2] = n.z;
           if (mat) {
             const Vec3f w = front_weight[i0] * bw + front_weight[i1] * bu + front_weight[i2] * bv;
-            albedo = mat->garment_front * w.x + mat->garment_back * w.y;
+            albedo = ToFloat(mat->garment_front) * w.x + ToFloat(mat->garment_back) * w.y;
           }
-        } else if (label == kMaskTable && mat) {
-          albedo = mat->table;
-        } else if ((label == kMaskLeftHand || label == kMaskRightHand) && mat) {
-          albedo = mat->hand;
+        } else {
+          out->nocs[3 * px + 0] = out->nocs[3 * px + 1] = out->nocs[3 * px + 2] = nan;
+          if (label == kMaskTable && mat) albedo = ToFloat(mat->table);
+          if ((label == kMaskLeftHand || label == kMaskRightHand) && mat)
+            albedo = ToFloat(mat->hand);
         }
-        if (!options.rgb || !lights) continue;
-        Vec3d c = albedo;
-        if (hit) {
-          Vec3d nrm(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]);
-          const double len = Norm(nrm);
-          nrm = len > 0 ? nrm / len : Vec3d(0, 1, 0);
+        ar[k] = albedo.x, ag[k] = albedo.y, ab[k] = albedo.z;
+        hitf[k] = hit ? 1.f : 0.f;
+      }
+      if (depth_only || !shade) continue;
+      // Lighting over the 16 lanes (structure of arrays, float): two-sided Lambert.
+      alignas(64) float nx[16], ny[16], nz[16], lr[16], lg[16], lb[16];
+      for (int k = 0; k < 16; ++k) {
+        float x = rh.hit.Ng_x[k], y = rh.hit.Ng_y[k], z = rh.hit.Ng_z[k];
+        const float len2 = x * x + y * y + z * z;
+        const float inv = len2 > 0 ? 1.f / std::sqrt(len2) : 0.f;
+        const float facing = x * rh.ray.dir_x[k] + y * rh.ray.dir_y[k] + z * rh.ray.dir_z[k];
+        const float s = (facing > 0 ? -inv : inv);
+        nx[k] = x * s, ny[k] = y * s, nz[k] = z * s;
+        lr[k] = lights->ambient[0], lg[k] = lights->ambient[1], lb[k] = lights->ambient[2];
+      }
+      for (const PreparedLights::Directional& l : lights->directional) {
+        for (int k = 0; k < 16; ++k) {
+          float lam = nx[k] * l.to_light[0] + ny[k] * l.to_light[1] + nz[k] * l.to_light[2];
+          lam = lam > 0 ? lam : 0;
+          lr[k] += lam * l.color[0], lg[k] += lam * l.color[1], lb[k] += lam * l.color[2];
+        }
+      }
+      // Point lights and shadowed lights, per lane.
+      if (!lights->point.empty() || lights->shadowed_directional) {
+        for (int k = 0; k < 16; ++k) {
+          if (!valid[k] || hitf[k] == 0) continue;
           const Vec3d dir(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
-          if (Dot(nrm, dir) > 0) nrm = -nrm;  // two-sided: face the viewer
-          const Vec3d p = origin + dir * static_cast<double>(t);
-          Vec3d light_sum(0, 0, 0);
-          for (const Light& l : *lights) {
-            const Vec3d col = l.color * l.intensity;
-            if (l.type == LightType::kAmbient) {
-              light_sum += col;
-              continue;
-            }
-            Vec3d to_light;
+          const Vec3d nrm(nx[k], ny[k], nz[k]);
+          const Vec3d p = origin + dir * static_cast<double>(rh.ray.tfar[k]);
+          for (const PreparedLights::Shadowed& l : lights->shadowed) {
+            Vec3d to_light = l.direction;
             double dist = std::numeric_limits<double>::infinity(), falloff = 1;
-            if (l.type == LightType::kDirectional) {
-              to_light = -l.direction;
-            } else {
+            if (l.point) {
               to_light = l.position - p;
               dist = Norm(to_light);
               to_light = to_light / std::max(dist, 1e-9);
@@ -369,22 +390,68 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
               rtcOccluded1(scene, &sctx, &shadow);
               if (shadow.tfar < 0) continue;  // occluded
             }
-            light_sum += col * (lambert * falloff);
+            const double w = lambert * falloff;
+            lr[k] += static_cast<float>(w * l.color.x);
+            lg[k] += static_cast<float>(w * l.color.y);
+            lb[k] += static_cast<float>(w * l.color.z);
           }
-          c = Vec3d(albedo.x * light_sum.x, albedo.y * light_sum.y, albedo.z * light_sum.z);
         }
-        const SrgbTable& s = Srgb();
-        out->rgb[3 * px + 0] = s(c.x);
-        out->rgb[3 * px + 1] = s(c.y);
-        out->rgb[3 * px + 2] = s(c.z);
+      }
+      const SrgbTable& srgb = Srgb();
+      for (int k = 0; k < 16; ++k) {
+        if (!valid[k]) continue;
+        const int u = bx + (k & 3), v = by + (k >> 2);
+        const size_t px = static_cast<size_t>(v) * W + u;
+        const float lit = hitf[k];
+        // Background pixels keep their colour; hit pixels get albedo x light.
+        const float r = ar[k] * (lit * lr[k] + (1 - lit)), g = ag[k] * (lit * lg[k] + (1 - lit)),
+                    b = ab[k] * (lit * lb[k] + (1 - lit));
+        out->rgb[3 * px + 0] = srgb(r);
+        out->rgb[3 * px + 1] = srgb(g);
+        out->rgb[3 * px + 2] = srgb(b);
       }
     }
   }
 }
 
-void EmbreeRenderer::Render(const Camera& camera, const std::vector<Light>& lights,
+EmbreeRenderer::PreparedLights EmbreeRenderer::PrepareLights(const std::vector<Light>& lights) {
+  PreparedLights p;
+  for (const Light& l : lights) {
+    const Vec3d col = l.color * l.intensity;
+    if (l.type == LightType::kAmbient) {
+      p.ambient[0] += static_cast<float>(col.x);
+      p.ambient[1] += static_cast<float>(col.y);
+      p.ambient[2] += static_cast<float>(col.z);
+    } else if (l.type == LightType::kDirectional && !l.cast_shadows) {
+      PreparedLights::Directional d;
+      const Vec3d t = -l.direction;
+      d.to_light[0] = static_cast<float>(t.x), d.to_light[1] = static_cast<float>(t.y),
+      d.to_light[2] = static_cast<float>(t.z);
+      d.color[0] = static_cast<float>(col.x), d.color[1] = static_cast<float>(col.y),
+      d.color[2] = static_cast<float>(col.z);
+      p.directional.push_back(d);
+    } else {
+      PreparedLights::Shadowed s;
+      s.point = l.type == LightType::kPoint;
+      s.direction = -l.direction;
+      s.position = l.position;
+      s.color = col;
+      s.cast_shadows = l.cast_shadows;
+      p.shadowed.push_back(s);
+      if (s.point)
+        p.point.push_back(0);
+      else
+        p.shadowed_directional = true;
+    }
+  }
+  return p;
+}
+
+void EmbreeRenderer::Render(const Camera& camera, const std::vector<Light>& light_list,
                             const Materials& materials, ViewImages* out) const {
   out->Resize(camera.width, camera.height);
+  const PreparedLights prepared = PrepareLights(light_list);
+  const PreparedLights* lights = &prepared;
   const int tiles_x = (camera.width + kTile - 1) / kTile;
   const int tiles_y = (camera.height + kTile - 1) / kTile;
   const Impl& m = *impl_;
@@ -392,7 +459,7 @@ void EmbreeRenderer::Render(const Camera& camera, const std::vector<Light>& ligh
     tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y),
                       [&](const tbb::blocked_range<int>& r) {
                         for (int t = r.begin(); t != r.end(); ++t) {
-                          m.TraceTile(camera, (t % tiles_x) * kTile, (t / tiles_x) * kTile, &lights,
+                          m.TraceTile(camera, (t % tiles_x) * kTile, (t / tiles_x) * kTile, lights,
                                       &materials, out, nullptr);
                         }
                       });

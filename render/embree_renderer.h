@@ -38,7 +38,7 @@ struct ViewImages {
   std::vector<float> depth;   // (H, W) z-depth (m), 0 = no hit
   std::vector<uint8_t> mask;  // (H, W) MaskLabel
   std::vector<float> nocs;    // (H, W, 3), NaN where mask != garment
-  void Resize(int w, int h);
+  void Resize(int w, int h);  // allocates (and clears) only when the size changes
 };
 
 struct RendererOptions {
@@ -71,6 +71,23 @@ class EmbreeRenderer {
 
  private:
   struct Impl;
+  // Lights in the form the tile loop uses: ambient summed, unshadowed directional lights as floats
+  // (shaded over 16 lanes at once), the rest (point lights, shadow casters) per lane.
+  struct PreparedLights {
+    float ambient[3] = {0, 0, 0};
+    struct Directional {
+      float to_light[3], color[3];
+    };
+    std::vector<Directional> directional;
+    struct Shadowed {
+      bool point = false, cast_shadows = false;
+      Vec3d direction, position, color;
+    };
+    std::vector<Shadowed> shadowed;
+    std::vector<int> point;
+    bool shadowed_directional = false;
+  };
+  static PreparedLights PrepareLights(const std::vector<Light>& lights);
   explicit EmbreeRenderer(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };

@@ -10,10 +10,9 @@ namespace vrg {
 
 void FusePointCloud(const std::vector<Camera>& cameras, const std::vector<ViewImages>& views,
                     const FusionOptions& o, uint64_t frame_key, FusedCloud* out) {
-  struct Ref {
-    uint32_t view, px;
-  };
-  std::vector<Ref> refs;
+  using Ref = std::array<uint32_t, 2>;  // view, pixel
+  std::vector<Ref>& refs = out->scratch;
+  refs.clear();
   for (size_t v = 0; v < views.size(); ++v) {
     const ViewImages& img = views[v];
     for (size_t px = 0; px < img.mask.size(); ++px) {
@@ -33,9 +32,7 @@ void FusePointCloud(const std::vector<Camera>& cameras, const std::vector<ViewIm
       std::swap(refs[i], refs[j]);
     }
     refs.resize(k);
-    std::sort(refs.begin(), refs.end(), [](const Ref& a, const Ref& b) {
-      return a.view != b.view ? a.view < b.view : a.px < b.px;
-    });
+    std::sort(refs.begin(), refs.end());
   }
   const size_t n = refs.size();
   out->points.resize(n);
@@ -46,22 +43,22 @@ void FusePointCloud(const std::vector<Camera>& cameras, const std::vector<ViewIm
   out->view_counts.assign(views.size(), 0);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (size_t i = 0; i < n; ++i) {
-    const Ref& r = refs[i];
-    const ViewImages& img = views[r.view];
-    const Camera& cam = cameras[r.view];
-    const int u = static_cast<int>(r.px % static_cast<uint32_t>(img.width));
-    const int v = static_cast<int>(r.px / static_cast<uint32_t>(img.width));
+    const uint32_t rv = refs[i][0], rp = refs[i][1];
+    const ViewImages& img = views[rv];
+    const Camera& cam = cameras[rv];
+    const int u = static_cast<int>(rp % static_cast<uint32_t>(img.width));
+    const int v = static_cast<int>(rp / static_cast<uint32_t>(img.width));
     const Vec3d p =
-        cam.CenterInWorld() + cam.RayDirection(u, v) * static_cast<double>(img.depth[r.px]);
+        cam.CenterInWorld() + cam.RayDirection(u, v) * static_cast<double>(img.depth[rp]);
     out->points[i] = ToFloat(p);
-    const uint8_t m = img.mask[r.px];
+    const uint8_t m = img.mask[rp];
     out->cls[i] = m == kMaskGarment ? static_cast<uint8_t>(kPointGarment) : m;
     out->nocs[i] = m == kMaskGarment
-                       ? Vec3f(img.nocs[3 * r.px], img.nocs[3 * r.px + 1], img.nocs[3 * r.px + 2])
+                       ? Vec3f(img.nocs[3 * rp], img.nocs[3 * rp + 1], img.nocs[3 * rp + 2])
                        : Vec3f(nan, nan, nan);
-    out->rgb[i] = {img.rgb[3 * r.px], img.rgb[3 * r.px + 1], img.rgb[3 * r.px + 2]};
-    out->view[i] = static_cast<uint8_t>(r.view);
-    ++out->view_counts[r.view];
+    out->rgb[i] = {img.rgb[3 * rp], img.rgb[3 * rp + 1], img.rgb[3 * rp + 2]};
+    out->view[i] = static_cast<uint8_t>(rv);
+    ++out->view_counts[rv];
   }
 }
 

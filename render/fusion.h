@@ -37,6 +37,8 @@ struct FusedCloud {
   std::vector<uint8_t> view;
   std::vector<int32_t> view_counts;  // kept points per view (sums to points.size())
   int64_t candidates = 0;            // points before downsampling
+  // Scratch kept between frames (fresh multi-megabyte buffers page-fault on every frame).
+  std::vector<std::array<uint32_t, 2>> scratch;
 };
 
 // Points are ordered by view, then row-major pixel order; a downsampled cloud keeps that order.

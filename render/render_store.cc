@@ -87,7 +87,7 @@ Arrays MakeSpecs(int64_t f, int64_t v, int64_t h, int64_t w, int64_t p, int64_t 
 
 void ToHalf(const float* src, size_t n, std::vector<uint16_t>* dst) {
   dst->resize(n);
-  for (size_t i = 0; i < n; ++i) (*dst)[i] = FloatToHalf(src[i]);
+  FloatsToHalves(src, n, dst->data());
 }
 
 // Row-major 4x4 of a rigid transform.
@@ -332,7 +332,8 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
     fusion_ns += t2 - t1;
     if (k == 0 && !o.preview_png.empty()) VRG_RETURN_IF_ERROR(WritePreview(o.preview_png, views));
 
-    // Images: concatenate the views.
+    // Images: the views concatenated. Buffers are reused across frames: fresh multi-megabyte
+    // allocations page-fault on every frame, which costs ~4x the whole write on the test VM.
     const size_t pix = static_cast<size_t>(H * W);
     const std::vector<int64_t> idx_img4 = {k, 0, 0, 0}, idx_img5 = {k, 0, 0, 0, 0},
                                idx3 = {k, 0, 0};
@@ -347,9 +348,8 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
     for (const ViewImages& img : views) u8.insert(u8.end(), img.mask.begin(), img.mask.end());
     VRG_RETURN_IF_ERROR(store.WriteChunk(g + "mask", a.mask, idx_img4, u8.data(), u8.size()));
     half.resize(static_cast<size_t>(V) * pix * 3);
-    for (int64_t v = 0; v < V; ++v) {
-      for (size_t i = 0; i < 3 * pix; ++i) half[v * 3 * pix + i] = FloatToHalf(views[v].nocs[i]);
-    }
+    for (int64_t v = 0; v < V; ++v)
+      FloatsToHalves(views[v].nocs.data(), 3 * pix, &half[v * 3 * pix]);
     VRG_RETURN_IF_ERROR(
         store.WriteChunk(g + "nocs", a.nocs, idx_img5, half.data(), half.size() * 2));
 

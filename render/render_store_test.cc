@@ -149,6 +149,20 @@ TEST(Zarr, HalfConversionRoundsToNearestEven) {
       EXPECT_LE(std::abs(hf - f), std::abs(down - f) + 1e-12f) << f;
     }
   }
+  // The array version (F16C where the CPU has it) agrees with the scalar one everywhere.
+  std::vector<float> fs;
+  for (uint32_t h = 0; h < 65536; ++h) fs.push_back(HalfToFloat(static_cast<uint16_t>(h)));
+  for (int i = 0; i < 100000; ++i)
+    fs.push_back(static_cast<float>(rng.Uniform(-1e5, 1e5) * std::pow(10.0, -rng.Uniform(0, 9))));
+  std::vector<uint16_t> hs(fs.size());
+  FloatsToHalves(fs.data(), fs.size(), hs.data());
+  for (size_t i = 0; i < fs.size(); ++i) {
+    if (std::isnan(fs[i])) {
+      EXPECT_TRUE(std::isnan(HalfToFloat(hs[i])));
+    } else {
+      ASSERT_EQ(hs[i], FloatToHalf(fs[i])) << fs[i];
+    }
+  }
   EXPECT_EQ(FloatToHalf(1.0f), 0x3c00);
   EXPECT_EQ(FloatToHalf(-2.0f), 0xc000);
   EXPECT_EQ(FloatToHalf(65520.f), 0x7c00);  // rounds to inf

@@ -1,6 +1,7 @@
 #include "render/zarr_writer.h"
 
 #include <blosc.h>
+#include <immintrin.h>
 #include <sys/stat.h>
 
 #include <cmath>
@@ -82,6 +83,32 @@ float HalfToFloat(uint16_t h) {
     x = sign | ((exp - 15 + 127) << 23) | (mant << 13);
   std::memcpy(&f, &x, 4);
   return f;
+}
+
+#if defined(__x86_64__)
+namespace {
+__attribute__((target("avx,f16c"))) void FloatsToHalvesF16c(const float* src, size_t n,
+                                                            uint16_t* dst) {
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m256 v = _mm256_loadu_ps(src + i);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + i),
+                     _mm256_cvtps_ph(v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC));
+  }
+  for (; i < n; ++i) dst[i] = FloatToHalf(src[i]);
+}
+}  // namespace
+#endif
+
+void FloatsToHalves(const float* src, size_t n, uint16_t* dst) {
+#if defined(__x86_64__)
+  static const bool f16c = __builtin_cpu_supports("f16c") && __builtin_cpu_supports("avx");
+  if (f16c) {
+    FloatsToHalvesF16c(src, n, dst);
+    return;
+  }
+#endif
+  for (size_t i = 0; i < n; ++i) dst[i] = FloatToHalf(src[i]);
 }
 
 namespace {
@@ -181,13 +208,14 @@ Status ZarrStore::WriteChunk(const std::string& name, const ZarrArraySpec& spec,
   if (!spec.compress) {
     return WriteFileAtomic(key, std::string_view(static_cast<const char*>(data), bytes), false);
   }
-  std::string out(bytes + BLOSC_MAX_OVERHEAD, '\0');
+  // Per-thread scratch that keeps its capacity: no fresh pages per chunk.
+  thread_local std::string out;
+  if (out.size() < bytes + BLOSC_MAX_OVERHEAD) out.resize(bytes + BLOSC_MAX_OVERHEAD);
   const int n = blosc_compress_ctx(5, BLOSC_SHUFFLE, ZarrDtypeSize(spec.dtype), bytes, data,
                                    out.data(), out.size(), "lz4", 0, 1);
   if (n <= 0)
     return Status::Internal(key + ": blosc compression failed (" + std::to_string(n) + ")");
-  out.resize(static_cast<size_t>(n));
-  return WriteFileAtomic(key, out, /*sync=*/false);
+  return WriteFileAtomic(key, std::string_view(out.data(), static_cast<size_t>(n)), /*sync=*/false);
 }
 
 }  // namespace vrg

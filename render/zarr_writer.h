@@ -28,6 +28,8 @@ struct ZarrArraySpec {
 // IEEE 754 binary16 from binary32, round to nearest even (NaN stays NaN, overflow -> inf).
 uint16_t FloatToHalf(float f);
 float HalfToFloat(uint16_t h);
+// FloatToHalf over an array; uses the CPU's F16C conversion when it has one (same results).
+void FloatsToHalves(const float* src, size_t n, uint16_t* dst);
 
 class ZarrStore {
  public:
