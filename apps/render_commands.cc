@@ -27,6 +27,7 @@ struct RenderArgs {
   bool cloud_table = false, no_cloud_hands = false, no_shadows = false;
   std::string preview;
   bool json = false;
+  bool print_config = false;
 };
 
 int RunRender(const RenderArgs& a) {
@@ -34,6 +35,14 @@ int RunRender(const RenderArgs& a) {
   if (!rig.ok()) return ReportError(rig.status().message());
   StatusOr<LightsConfig> lights = LoadLights(a.lights);
   if (!lights.ok()) return ReportError(lights.status().message());
+  if (a.print_config) {
+    std::cout << nlohmann::json({{"rig", rig->source}, {"lights", lights->source}}).dump(2) << "\n";
+    return 0;
+  }
+  if (a.recordings.empty() || a.out.empty()) {
+    ReportError("render: give recordings and --out (or --print-config); see --help");
+    return 2;  // a usage error
+  }
   StatusOr<ZarrStore> store = ZarrStore::Open(a.out);
   if (!store.ok()) return ReportError(store.status().message());
   RenderJobOptions o;
@@ -134,17 +143,16 @@ void AddRenderCommands(CLI::App* app, int* exit_code) {
       "render",
       "Re-render recordings with a camera rig and lights (Embree): per view RGB, z-depth, "
       "instance mask and NOCS, a fused labelled point cloud, into a zarr v2 render store");
-  r->add_option("recordings", a->recordings, "Recordings (.vrgrec)")
-      ->required()
-      ->check(CLI::ExistingFile);
+  r->add_option("recordings", a->recordings, "Recordings (.vrgrec)")->check(CLI::ExistingFile);
   r->add_option("--rig", a->rig,
                 "Camera rig: vrfolding (4-view ring at 640x480), scanner (2064x1544), or a rig "
                 "JSON file (schemas/rig.schema.json)")
       ->capture_default_str();
   r->add_option("--lights", a->lights, "Lights and materials: default, or a lights JSON file")
       ->capture_default_str();
-  r->add_option("--out,-o", a->out, "Render store (zarr v2 directory; one group per recording)")
-      ->required();
+  r->add_option("--out,-o", a->out, "Render store (zarr v2 directory; one group per recording)");
+  r->add_flag("--print-config", a->print_config,
+              "Print the rig and lights JSON (e.g. of a preset, to edit) and exit");
   r->add_option("--fps", a->fps, "Frames rendered per second of recording")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 240.0));

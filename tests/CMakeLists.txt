@@ -25,4 +25,5 @@ add_test(NAME interop.recording
 add_test(NAME interop.render_store
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/interop/check_render_store.py
           --vrgarment $<TARGET_FILE:vrgarment>
-          --work ${CMAKE_CURRENT_BINARY_DIR}/interop_render)
+          --work ${CMAKE_CURRENT_BINARY_DIR}/interop_render
+          --schemas ${PROJECT_SOURCE_DIR}/schemas)

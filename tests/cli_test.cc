@@ -331,5 +331,54 @@ TEST(CliTest, RecordingErrorsNameFileAndOffset) {
   EXPECT_NE(r.err.find("pilot_id"), std::string::npos) << r.err;
 }
 
+TEST(CliTest, RenderWritesAStoreResumesAndNamesBadRigFields) {
+  const std::string out = Dir() + "/render_rec";
+  CliRun r =
+      Vrg("record --task folding --category Top --seed 8 --vertices 300 --out '" + out + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string rec = out + "/folding_Top_000008.vrgrec";
+  const std::string store = Dir() + "/renders.zarr";
+  std::system(("rm -rf '" + store + "'").c_str());
+  r = Vrg("render '" + rec + "' --out '" + store + "' --fps 2 --points 4000 --json --preview '" +
+          Dir() + "/render.png'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out.substr(0, r.out.find('\n')));
+  EXPECT_GT(j["frames"].get<int>(), 5);
+  EXPECT_EQ(j["frames_rendered"], j["frames"]);
+  EXPECT_TRUE(ReadFileToString(Dir() + "/render.png").ok());
+  EXPECT_TRUE(ReadFileToString(store + "/folding_Top_000008/.zattrs").ok());
+  // Resume: nothing left to do.
+  r = Vrg("render '" + rec + "' --out '" + store + "' --fps 2 --points 4000 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = nlohmann::json::parse(r.out.substr(0, r.out.find('\n')));
+  EXPECT_EQ(j["frames_rendered"], 0);
+  EXPECT_EQ(j["frames_skipped"], j["frames"]);
+  // Other settings into the same store are refused.
+  r = Vrg("render '" + rec + "' --out '" + store + "' --fps 3");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("other settings"), std::string::npos) << r.err;
+  // A bad rig names the file and the field.
+  const std::string rig = Dir() + "/bad_rig.json";
+  std::ofstream(rig)
+      << R"({"schema": "vrg.rig/1", "ring": {"views": 0, "distance_m": [1, 2], "pitch_deg": [40, 70], "intrinsics": {}}})";
+  r = Vrg("render '" + rec + "' --out '" + Dir() + "/x.zarr' --rig '" + rig + "'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("bad_rig.json: field 'ring.views'"), std::string::npos) << r.err;
+  EXPECT_EQ(Vrg("render").code, 2);
+}
+
+TEST(CliTest, BenchRenderReportsTheFigures) {
+  const CliRun r = Vrg("bench render --frames 3 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  for (const char* k : {"fps", "ceiling_fps", "ratio", "width", "height", "views", "threads"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  EXPECT_GT(j["fps"].get<double>(), 0);
+  EXPECT_GT(j["ceiling_fps"].get<double>(), j["fps"].get<double>());
+  EXPECT_EQ(j["views"], 4);
+  EXPECT_EQ(j["width"], 640);
+}
+
 }  // namespace
 }  // namespace vrg

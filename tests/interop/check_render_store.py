@@ -20,7 +20,17 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--vrgarment", required=True)
     ap.add_argument("--work", required=True)
+    ap.add_argument("--schemas", required=True)
     a = ap.parse_args()
+    # The presets validate against the published schemas.
+    import jsonschema
+    rig_schema = json.load(open(os.path.join(a.schemas, "rig.schema.json")))
+    lights_schema = json.load(open(os.path.join(a.schemas, "lights.schema.json")))
+    for preset in ["vrfolding", "scanner"]:
+        cfg = json.loads(subprocess.run([a.vrgarment, "render", "--rig", preset, "--print-config"],
+                                        check=True, capture_output=True).stdout)
+        jsonschema.validate(cfg["rig"], rig_schema)
+        jsonschema.validate(cfg["lights"], lights_schema)
     shutil.rmtree(a.work, ignore_errors=True)
     os.makedirs(a.work)
     env = dict(os.environ, SOURCE_DATE_EPOCH="1700000000")
