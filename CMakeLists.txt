@@ -29,6 +29,7 @@ find_package(PNG REQUIRED)                       # PNG::PNG, only in sim/preview
 find_package(ZLIB REQUIRED)                      # ZLIB::ZLIB, CRC32 of recording records
 find_package(TBB REQUIRED CONFIG)                # TBB::tbb, the renderer's tiles
 pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)  # PkgConfig::BLOSC, zarr chunks
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)      # PkgConfig::STB, render textures
 find_package(Threads REQUIRED)                   # Threads::Threads, the recording writer's I/O thread
 if(VRG_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -26,6 +26,7 @@ struct RenderArgs {
   int threads = 0;
   bool cloud_table = false, no_cloud_hands = false, no_shadows = false;
   std::string preview;
+  std::string format = "zarr";
   bool json = false;
   bool print_config = false;
 };
@@ -43,9 +44,10 @@ int RunRender(const RenderArgs& a) {
     ReportError("render: give recordings and --out (or --print-config); see --help");
     return 2;  // a usage error
   }
-  StatusOr<ZarrStore> store = ZarrStore::Open(a.out);
+  StatusOr<ZarrStore> store = ZarrStore::Open(a.out, /*zarr_root=*/a.format == "zarr");
   if (!store.ok()) return ReportError(store.status().message());
   RenderJobOptions o;
+  o.format = a.format == "files" ? RenderFormat::kFiles : RenderFormat::kZarr;
   o.fps = a.fps;
   o.fusion.max_points = a.points;
   o.fusion.include_table = a.cloud_table;
@@ -151,6 +153,11 @@ void AddRenderCommands(CLI::App* app, int* exit_code) {
   r->add_option("--lights", a->lights, "Lights and materials: default, or a lights JSON file")
       ->capture_default_str();
   r->add_option("--out,-o", a->out, "Render store (zarr v2 directory; one group per recording)");
+  r->add_option("--format", a->format,
+                "zarr: the render store; files: per view rgb.png, mask.png, depth.exr (Z), "
+                "nocs.exr (half R,G,B) and a meta.json per frame, for other tools")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"zarr", "files"}));
   r->add_flag("--print-config", a->print_config,
               "Print the rig and lights JSON (e.g. of a preset, to edit) and exit");
   r->add_option("--fps", a->fps, "Frames rendered per second of recording")

@@ -77,6 +77,7 @@ struct EmbreeRenderer::Impl {
   std::vector<uint32_t> faces;
   std::vector<Vec3f> nocs;
   std::vector<Vec3f> front_weight;  // per vertex: (front, back, seam) weights for the colour
+  std::vector<Vec3f> pattern;       // per vertex: rest (x, z, 0), the texture coordinates (m)
   std::unique_ptr<tbb::task_arena> arena;
   int threads = 1;
   std::string error;  // from the device error callback
@@ -169,6 +170,7 @@ StatusOr<std::unique_ptr<EmbreeRenderer>> EmbreeRenderer::Create(const GarmentAs
   }
   m.nocs = garment.nocs;
   m.front_weight.resize(n);
+  for (const Vec3f& p : garment.rest_positions) m.pattern.push_back({p.x, p.z, 0});
   for (size_t i = 0; i < n; ++i) {
     const Panel p = i < garment.vertex_panel.size() ? garment.vertex_panel[i] : Panel::kUnknown;
     m.front_weight[i] = p == Panel::kFront  ? Vec3f(1, 0, 0)
@@ -323,6 +325,15 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
           if (mat) {
             const Vec3f w = front_weight[i0] * bw + front_weight[i1] * bu + front_weight[i2] * bv;
             albedo = ToFloat(mat->garment_front) * w.x + ToFloat(mat->garment_back) * w.y;
+            if (mat->garment_texture) {
+              // Pattern-plane coordinates: u along canonical x, v down from canonical z.
+              const Vec3f q = pattern[i0] * bw + pattern[i1] * bu + pattern[i2] * bv;
+              const Vec3f tex = ToFloat(mat->garment_texture->Sample(q.x / mat->texture_scale_m,
+                                                                     -q.y / mat->texture_scale_m));
+              albedo = mat->texture_tint
+                           ? Vec3f(albedo.x * tex.x, albedo.y * tex.y, albedo.z * tex.z)
+                           : tex;
+            }
           }
         } else {
           out->nocs[3 * px + 0] = out->nocs[3 * px + 1] = out->nocs[3 * px + 2] = nan;

@@ -1,6 +1,9 @@
 #include "render/render_config.h"
 
+#include <stb_image.h>
+
 #include <cmath>
+#include <filesystem>
 
 #include "core/file_util.h"
 #include "core/random.h"
@@ -47,6 +50,38 @@ StatusOr<json> LoadJsonFile(const std::string& path) {
 }
 
 }  // namespace
+
+Vec3d Texture::Sample(double u, double v) const {
+  auto wrap = [](double x, int n) {
+    const double f = x - std::floor(x);
+    return std::min(n - 1, static_cast<int>(f * n));
+  };
+  const int x = wrap(u, width), y = wrap(v, height);
+  const float* p = &rgb[3 * (static_cast<size_t>(y) * width + x)];
+  return {p[0], p[1], p[2]};
+}
+
+StatusOr<std::shared_ptr<const Texture>> LoadTexture(const std::string& path) {
+  int w = 0, h = 0, n = 0;
+  unsigned char* data = stbi_load(path.c_str(), &w, &h, &n, 3);
+  if (!data) {
+    return Status::InvalidArgument(path + ": cannot read the texture: " +
+                                   (stbi_failure_reason() ? stbi_failure_reason() : "unknown"));
+  }
+  auto t = std::make_shared<Texture>();
+  t->width = w;
+  t->height = h;
+  t->path = path;
+  t->rgb.resize(static_cast<size_t>(w) * h * 3);
+  float lut[256];
+  for (int i = 0; i < 256; ++i) {
+    const double c = i / 255.0;
+    lut[i] = static_cast<float>(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+  }
+  for (size_t i = 0; i < t->rgb.size(); ++i) t->rgb[i] = lut[data[i]];
+  stbi_image_free(data);
+  return std::shared_ptr<const Texture>(t);
+}
 
 json BuiltinRigJson(const std::string& name) {
   // The scanner's intrinsics (2064x1544); "vrfolding" keeps its field of view at 640x480.
@@ -243,6 +278,27 @@ StatusOr<LightsConfig> ParseLights(const json& j, const std::string& file) {
     color("table", &c.materials.table);
     color("hand", &c.materials.hand);
     color("background", &c.materials.background);
+    if (f.Has(m, "garment_texture")) {
+      const json& t = m["garment_texture"];
+      const std::string tex = f.String(t, "path", "materials.garment_texture");
+      if (f.Has(t, "scale_m"))
+        c.materials.texture_scale_m = f.Number(t, "scale_m", "materials.garment_texture");
+      if (f.Has(t, "tint"))
+        c.materials.texture_tint = f.Bool(t, "tint", "materials.garment_texture");
+      if (f.ok() && !(c.materials.texture_scale_m > 0))
+        f.Fail("materials.garment_texture.scale_m", "must be > 0");
+      if (f.ok()) {
+        // Relative to the lights file.
+        const std::filesystem::path base = std::filesystem::path(file).parent_path();
+        const std::string full =
+            std::filesystem::path(tex).is_absolute() ? tex : (base / tex).string();
+        StatusOr<std::shared_ptr<const Texture>> loaded = LoadTexture(full);
+        if (!loaded.ok())
+          f.Fail("materials.garment_texture.path", loaded.status().message());
+        else
+          c.materials.garment_texture = *loaded;
+      }
+    }
   }
   if (f.Has(j, "randomization")) {
     const json& r = j["randomization"];

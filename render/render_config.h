@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -57,6 +58,17 @@ struct Light {
   bool cast_shadows = false;
 };
 
+// An image texture, decoded to linear RGB (row 0 = top of the image).
+struct Texture {
+  int width = 0, height = 0;
+  std::vector<float> rgb;  // (H, W, 3) linear
+  std::string path;
+  // Nearest texel at (u, v), wrapping (u right, v down the image).
+  Vec3d Sample(double u, double v) const;
+};
+// Loads a PNG or JPEG; errors name the file.
+StatusOr<std::shared_ptr<const Texture>> LoadTexture(const std::string& path);
+
 struct Materials {
   // Linear RGB in [0, 1]. VR-Garment colours the garment green in front, orange at the back.
   Vec3d garment_front{0.16, 0.55, 0.16};
@@ -64,6 +76,12 @@ struct Materials {
   Vec3d table{0.78, 0.76, 0.70};
   Vec3d hand{0.85, 0.68, 0.58};
   Vec3d background{0.15, 0.15, 0.17};
+  // Optional image texture on the garment, mapped by the pattern-plane coordinates of the rest
+  // pose (canonical x right, z up) in units of texture_scale_m per image (tiling); `texture_tint`
+  // multiplies it by the front/back colours.
+  std::shared_ptr<const Texture> garment_texture;
+  double texture_scale_m = 0.25;
+  bool texture_tint = false;
 };
 
 struct LightsConfig {

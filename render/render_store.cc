@@ -5,9 +5,11 @@
 #include <cstring>
 
 #include "core/build_info.h"
+#include "core/file_util.h"
 #include "core/options.h"
 #include "core/time.h"
 #include "recording/recording_reader.h"
+#include "render/image_files.h"
 #include "sim/preview.h"
 
 namespace vrg {
@@ -202,7 +204,20 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
                              {"shadows", o.renderer.shadows},
                              {"recording_garment_hash", h.garment_hash},
                              {"recording_episode_id", h.episode_id}};
-  VRG_ASSIGN_OR_RETURN(nlohmann::json existing, store.ReadAttributes(report.group));
+  const bool files = o.format == RenderFormat::kFiles;
+  settings["format"] = files ? "files" : "zarr";
+  const std::string group_dir = store.path() + "/" + report.group;
+  nlohmann::json existing = nullptr;
+  if (files) {
+    StatusOr<std::string> text = ReadFileToString(group_dir + "/render.json");
+    if (text.ok()) {
+      existing = nlohmann::json::parse(*text, nullptr, false);
+      if (existing.is_discarded())
+        return Status::DataLoss(group_dir + "/render.json: not valid JSON");
+    }
+  } else {
+    VRG_ASSIGN_OR_RETURN(existing, store.ReadAttributes(report.group));
+  }
   if (!existing.is_null()) {
     if (!existing.contains("settings") || existing["settings"] != settings) {
       return Status::InvalidArgument(store.path() + "/" + report.group +
@@ -236,7 +251,9 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
          {{"0", "garment"}, {"2", "table"}, {"3", "left_hand"}, {"4", "right_hand"}}}}},
       {"software", {{"version", b.version}, {"git_hash", b.git_hash}, {"embree", "3"}}},
       {"complete", false}};
-  if (existing.is_null()) {
+  if (files && existing.is_null()) {
+    VRG_RETURN_IF_ERROR(WriteFileAtomic(group_dir + "/render.json", attrs.dump(2)));
+  } else if (existing.is_null()) {
     VRG_RETURN_IF_ERROR(store.CreateGroup(report.group, attrs));
     for (const char* g : {"point_cloud", "cameras", "mesh"})
       VRG_RETURN_IF_ERROR(store.CreateGroup(report.group + "/" + g, nullptr));
@@ -313,7 +330,12 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
   int64_t render_ns = 0, fusion_ns = 0, write_ns = 0;
   for (int64_t k = 0; k < F; ++k) {
     const std::vector<int64_t> idx1 = {k};
-    if (store.ChunkExists(g + "frame_index", idx1)) {
+    char frame_dir_name[24];
+    std::snprintf(frame_dir_name, sizeof(frame_dir_name), "%06lld", static_cast<long long>(k));
+    const std::string frame_dir = group_dir + "/" + frame_dir_name;
+    const bool done = files ? ReadFileToString(frame_dir + "/meta.json").ok()
+                            : store.ChunkExists(g + "frame_index", idx1);
+    if (done) {
       ++report.frames_skipped;
       if (progress) progress->Advance();
       continue;
@@ -332,6 +354,36 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
     fusion_ns += t2 - t1;
     if (k == 0 && !o.preview_png.empty()) VRG_RETURN_IF_ERROR(WritePreview(o.preview_png, views));
 
+    if (files) {
+      nlohmann::json views_meta = nlohmann::json::array();
+      for (int64_t v = 0; v < V; ++v) {
+        const std::string vd = frame_dir + "/" + cameras[v].name;
+        VRG_RETURN_IF_ERROR(
+            WritePngRgb(vd + "/rgb.png", static_cast<int>(W), static_cast<int>(H), views[v].rgb));
+        VRG_RETURN_IF_ERROR(WriteMaskPng(vd + "/mask.png", views[v]));
+        VRG_RETURN_IF_ERROR(WriteDepthExr(vd + "/depth.exr", views[v], cameras[v]));
+        VRG_RETURN_IF_ERROR(WriteNocsExr(vd + "/nocs.exr", views[v]));
+        const std::array<float, 16> m = Matrix4(cameras[v].cam_from_world);
+        views_meta.push_back(
+            {{"name", cameras[v].name},
+             {"K",
+              {{cameras[v].fx, 0, cameras[v].cx}, {0, cameras[v].fy, cameras[v].cy}, {0, 0, 1}}},
+             {"cam_from_world", m},
+             {"width", W},
+             {"height", H}});
+      }
+      const nlohmann::json meta = {{"frame", k},
+                                   {"source_frame_index", selected[k]},
+                                   {"time_ns", frame.time_ns},
+                                   {"left_grip_vertex_id", frame.grip_vertex_ids[0]},
+                                   {"right_grip_vertex_id", frame.grip_vertex_ids[1]},
+                                   {"views", views_meta}};
+      VRG_RETURN_IF_ERROR(WriteFileAtomic(frame_dir + "/meta.json", meta.dump(2), false));  // last
+      write_ns += MonotonicNowNs() - t2;
+      ++report.frames_rendered;
+      if (progress) progress->Advance();
+      continue;
+    }
     // Images: the views concatenated. Buffers are reused across frames: fresh multi-megabyte
     // allocations page-fault on every frame, which costs ~4x the whole write on the test VM.
     const size_t pix = static_cast<size_t>(H * W);
@@ -419,7 +471,11 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
     if (progress) progress->Advance();
   }
   attrs["complete"] = true;
-  VRG_RETURN_IF_ERROR(store.WriteAttributes(report.group, attrs));
+  if (files) {
+    VRG_RETURN_IF_ERROR(WriteFileAtomic(group_dir + "/render.json", attrs.dump(2)));
+  } else {
+    VRG_RETURN_IF_ERROR(store.WriteAttributes(report.group, attrs));
+  }
   report.wall_s = NsToSeconds(MonotonicNowNs() - wall_start);
   if (report.frames_rendered > 0) {
     const double n = static_cast<double>(report.frames_rendered);

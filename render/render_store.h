@@ -4,6 +4,10 @@
 // and array; memory stays flat in the number of frames). The GT mesh, grasped vertex ids and hand
 // poses are copied from the recording. A killed render resumes: frames whose `frame_index` chunk
 // (written last) exists are skipped, provided the store was made with the same settings.
+// With RenderFormat::kFiles the same frames go to per-view image files instead (image_files.h);
+// a frame is done when its meta.json (written last) exists; settings live in render.json.
+// With RenderFormat::kFiles the same frames go to per-view image files instead (image_files.h);
+// a frame is done when its meta.json (written last) exists; settings live in render.json.
 #pragma once
 
 #include <string>
@@ -16,9 +20,15 @@
 
 namespace vrg {
 
+enum class RenderFormat {
+  kZarr,   // the render store (above)
+  kFiles,  // OUT/<episode>/<frame 6d>/<view>/{rgb.png, mask.png, depth.exr, nocs.exr} + meta.json
+};
+
 struct RenderJobOptions {
-  double fps =
-      10;  // frames rendered per second of recording (the paper re-renders at 10); (0, 240]
+  RenderFormat format = RenderFormat::kZarr;
+  // Frames rendered per second of recording (the paper re-renders at 10); (0, 240].
+  double fps = 10;
   FusionOptions fusion;
   RendererOptions renderer;
   std::string preview_png;  // contact sheet of the first selected frame; empty = none

@@ -6,9 +6,11 @@
 #include <cstdlib>
 #include <limits>
 
+#include "core/file_util.h"
 #include "core/random.h"
 #include "recording/recording_writer.h"
 #include "render/fusion.h"
+#include "render/image_files.h"
 #include "sim/cloth_sim.h"
 #include "sim/garment_generator.h"
 
@@ -244,6 +246,53 @@ TEST(RenderStore, RendersResumesAndRefusesOtherSettings) {
   r = RenderRecording(rec, rig, lights, other, *store, nullptr);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("other settings"), std::string::npos) << r.status().message();
+}
+
+TEST(RenderStore, PerViewFilesMatchTheRenderAndResume) {
+  const std::string dir = Scratch("render_files");
+  const Scene s = MakeScene();
+  const std::string rec = WriteRecording(dir, s, 6);
+  const RigConfig rig = *LoadRig("vrfolding");
+  const LightsConfig lights = *LoadLights("default");
+  RenderJobOptions o;
+  o.format = RenderFormat::kFiles;
+  StatusOr<ZarrStore> out = ZarrStore::Open(dir + "/files", /*zarr_root=*/false);
+  ASSERT_TRUE(out.ok());
+  StatusOr<RenderReport> r = RenderRecording(rec, rig, lights, o, *out, nullptr);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->frames, 3);
+  const std::string f1 = dir + "/files/folding_Top_000009/000001";
+  StatusOr<std::string> meta_text = ReadFileToString(f1 + "/meta.json");
+  ASSERT_TRUE(meta_text.ok());
+  const nlohmann::json meta = nlohmann::json::parse(*meta_text);
+  EXPECT_EQ(meta["source_frame_index"], 3);
+  EXPECT_EQ(meta["right_grip_vertex_id"], nlohmann::json({4, 5}));
+  // The EXR depth is exactly what the renderer produced for that view.
+  auto renderer = EmbreeRenderer::Create(s.garment, s.sim, o.renderer);
+  ASSERT_TRUE(renderer.ok());
+  std::vector<Vec3f> pos = s.world;
+  for (Vec3f& p : pos) p.y += 0.002f * 3;
+  ASSERT_TRUE((*renderer)->SetFrame(pos, {}).ok());
+  Box3d box;
+  for (const Vec3f& p : s.world) box.Extend(ToDouble(p));
+  const std::vector<Camera> cams =
+      ResolveCameras(rig, VideoKey("folding_Top_000009"), box.Center());
+  ViewImages view;
+  (*renderer)->Render(cams[2], ResolveLights(lights, VideoKey("folding_Top_000009")),
+                      lights.materials, &view);
+  int w = 0, h = 0;
+  StatusOr<std::vector<float>> depth = ReadDepthExr(f1 + "/cam2/depth.exr", &w, &h);
+  ASSERT_TRUE(depth.ok()) << depth.status().ToString();
+  ASSERT_EQ(w, 640);
+  ASSERT_EQ(h, 480);
+  EXPECT_EQ(*depth, view.depth);
+  for (const char* f : {"/cam0/rgb.png", "/cam0/mask.png", "/cam3/nocs.exr"}) {
+    EXPECT_TRUE(ReadFileToString(f1 + f).ok()) << f;
+  }
+  r = RenderRecording(rec, rig, lights, o, *out, nullptr);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->frames_skipped, 3);
+  EXPECT_FALSE(ReadDepthExr(f1 + "/meta.json", &w, &h).ok());  // not an EXR: a clear error
 }
 
 }  // namespace

@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
 #include "render/camera.h"
 #include "render/embree_renderer.h"
 #include "render/render_config.h"
+#include "sim/preview.h"
 
 namespace vrg {
 namespace {
@@ -275,6 +277,49 @@ TEST(RenderConfig, BadJsonNamesTheField) {
   EXPECT_NE(l.status().message().find("l.json: field 'lights[0].type'"), std::string::npos)
       << l.status().message();
   EXPECT_FALSE(LoadRig("/nonexistent/rig.json").ok());
+}
+
+TEST(EmbreeRenderer, GarmentTextureFollowsThePatternCoordinates) {
+  const std::string dir = ::testing::TempDir();
+  // A 2x2 checker: red, green / blue, white.
+  const std::vector<uint8_t> px = {200, 30, 30, 30, 200, 30, 30, 30, 200, 250, 250, 250};
+  ASSERT_TRUE(WritePngRgb(dir + "/checker.png", 2, 2, px).ok());
+  std::ofstream(dir + "/tex_lights.json") << R"({"schema": "vrg.lights/1",
+    "lights": [{"type": "ambient", "intensity": 1.0}],
+    "materials": {"garment_texture": {"path": "checker.png", "scale_m": 0.6}}})";
+  StatusOr<LightsConfig> lights = LoadLights(dir + "/tex_lights.json");
+  ASSERT_TRUE(lights.ok()) << lights.status().ToString();
+  ASSERT_TRUE(lights->materials.garment_texture);
+  // The quad spans one texture tile: pattern x in [0, 0.6] (u), z in [-0.6, 0] (v = -z / 0.6).
+  const double y = 0.6;
+  GarmentAsset g = Quad({Vec3d(0, y, -0.6), Vec3d(0.6, y, -0.6), Vec3d(0.6, y, 0), Vec3d(0, y, 0)});
+  for (Vec3f& p : g.rest_positions) p = {p.x, 0, p.z};  // the pattern plane (canonical x, z)
+  std::vector<Vec3f> world;
+  for (const Vec3f& p : g.rest_positions) world.push_back({p.x, static_cast<float>(y), p.z});
+  auto r = EmbreeRenderer::Create(g, DefaultClothSimOptions(Category::kTop), NoTable());
+  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE((*r)->SetFrame(world, {}).ok());
+  const Camera c = TestCamera({0.3, 2.0, -0.3001}, {0.3, y, -0.3});
+  ViewImages img;
+  (*r)->Render(c, ResolveLights(*lights, 0), lights->materials, &img);
+  for (const Vec2d& p :
+       std::vector<Vec2d>{{0.15, -0.45}, {0.45, -0.45}, {0.15, -0.15}, {0.45, -0.15}}) {
+    // u = x / 0.6, v = -z / 0.6: texel column = u >= 0.5, row = v >= 0.5.
+    const Vec3d uv = c.Project({p.x, y, p.y});
+    const size_t i = static_cast<size_t>(std::lround(uv.y)) * c.width + std::lround(uv.x);
+    ASSERT_EQ(img.mask[i], kMaskGarment);
+    const int col = p.x / 0.6 >= 0.5 ? 1 : 0, row = -p.y / 0.6 >= 0.5 ? 1 : 0;
+    const int t = row * 2 + col;
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(img.rgb[3 * i + k], px[3 * t + k], 1) << t;
+  }
+  // A missing texture names the field.
+  std::ofstream(dir + "/bad_lights.json") << R"({"schema": "vrg.lights/1", "lights": [],
+    "materials": {"garment_texture": {"path": "nope.png"}}})";
+  StatusOr<LightsConfig> bad = LoadLights(dir + "/bad_lights.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("field 'materials.garment_texture.path'"),
+            std::string::npos)
+      << bad.status().message();
 }
 
 }  // namespace

@@ -121,14 +121,14 @@ Status WriteJson(const std::string& path, const nlohmann::json& j) {
 
 }  // namespace
 
-StatusOr<ZarrStore> ZarrStore::Open(const std::string& path) {
+StatusOr<ZarrStore> ZarrStore::Open(const std::string& path, bool zarr_root) {
   std::error_code ec;
   std::filesystem::create_directories(path, ec);
   if (ec) return Status::IoError(path + ": cannot create the store: " + ec.message());
   ZarrStore s;
   s.path_ = path;
   struct stat st;
-  if (::stat((path + "/.zgroup").c_str(), &st) != 0) {
+  if (zarr_root && ::stat((path + "/.zgroup").c_str(), &st) != 0) {
     VRG_RETURN_IF_ERROR(WriteJson(path + "/.zgroup", {{"zarr_format", 2}}));
   }
   return s;

@@ -33,8 +33,9 @@ void FloatsToHalves(const float* src, size_t n, uint16_t* dst);
 
 class ZarrStore {
  public:
-  // Opens or creates the store directory with its root .zgroup.
-  static StatusOr<ZarrStore> Open(const std::string& path);
+  // Opens or creates the store directory with its root .zgroup (without it when `zarr_root` is
+  // false: a plain output folder for per-view files).
+  static StatusOr<ZarrStore> Open(const std::string& path, bool zarr_root = true);
   const std::string& path() const { return path_; }
 
   // Creates (or keeps) a group; `attrs` (if not null) replaces its .zattrs.
