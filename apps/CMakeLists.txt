@@ -1,5 +1,6 @@
 # The one binary, `vrgarment`: thin subcommands (COLMAP-style RunX entry points) over the libraries.
 add_executable(vrgarment
+  dataset_commands.cc
   garment_commands.cc
   recording_commands.cc
   render_commands.cc
@@ -7,4 +8,4 @@ add_executable(vrgarment
   version.cc
   vrgarment.cc
 )
-target_link_libraries(vrgarment PRIVATE vrg_recorder vrg_render CLI11::CLI11)
+target_link_libraries(vrgarment PRIVATE vrg_recorder vrg_dataset CLI11::CLI11)

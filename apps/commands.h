@@ -17,6 +17,7 @@ void AddGarmentCommands(CLI::App* app, int* exit_code);
 void AddSimCommands(CLI::App* app, int* exit_code);
 void AddRecordingCommands(CLI::App* app, int* exit_code);
 void AddRenderCommands(CLI::App* app, int* exit_code);
+void AddDatasetCommands(CLI::App* app, int* exit_code);
 
 // Prints "vrgarment: error: MESSAGE" to stderr and returns the exit code for a failed command.
 int ReportError(const std::string& message);

@@ -30,12 +30,14 @@ int main(int argc, char** argv) {
       "  vrgarment simulate --category Tshirt --scenario lift\n"
       "  vrgarment record --task folding --category Tshirt --instances 4 --seed 1 --out recordings\n"
       "  vrgarment recording info recordings/folding_Tshirt_000001.vrgrec\n"
-      "  vrgarment render recordings/*.vrgrec --rig vrfolding --out renders.zarr --fps 10");
+      "  vrgarment render recordings/*.vrgrec --rig vrfolding --out renders.zarr --fps 10\n"
+      "  vrgarment export vrfolding renders.zarr --out dataset.zarr && vrgarment split dataset.zarr");
   int exit_code = 0;
   vrg::AddGarmentCommands(&app, &exit_code);
   vrg::AddSimCommands(&app, &exit_code);
   vrg::AddRecordingCommands(&app, &exit_code);
   vrg::AddRenderCommands(&app, &exit_code);
+  vrg::AddDatasetCommands(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

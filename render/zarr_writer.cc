@@ -218,4 +218,57 @@ Status ZarrStore::WriteChunk(const std::string& name, const ZarrArraySpec& spec,
   return WriteFileAtomic(key, std::string_view(out.data(), static_cast<size_t>(n)), /*sync=*/false);
 }
 
+StatusOr<ZarrArraySpec> ZarrStore::ReadArraySpec(const std::string& name) const {
+  const std::string p = Join(path_, name) + "/.zarray";
+  VRG_ASSIGN_OR_RETURN(const std::string text, ReadFileToString(p));
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return Status::DataLoss(p + ": not valid JSON");
+  ZarrArraySpec s;
+  try {
+    s.shape = j.at("shape").get<std::vector<int64_t>>();
+    s.chunks = j.at("chunks").get<std::vector<int64_t>>();
+    const std::string dt = j.at("dtype").get<std::string>();
+    bool found = false;
+    for (ZarrDtype d :
+         {ZarrDtype::kU1, ZarrDtype::kI4, ZarrDtype::kI8, ZarrDtype::kF2, ZarrDtype::kF4}) {
+      if (dt == ZarrDtypeString(d)) {
+        s.dtype = d;
+        found = true;
+      }
+    }
+    if (!found) return Status::DataLoss(p + ": field 'dtype': unsupported \"" + dt + "\"");
+    s.fill_value = j.at("fill_value");
+    s.compress = !j.at("compressor").is_null();
+    if (j.value("order", "C") != "C" || !j.at("filters").is_null())
+      return Status::DataLoss(p + ": only C order without filters is supported");
+  } catch (const std::exception& e) {
+    return Status::DataLoss(p + ": " + e.what());
+  }
+  if (s.shape.size() != s.chunks.size())
+    return Status::DataLoss(p + ": shape and chunks differ in rank");
+  return s;
+}
+
+StatusOr<std::string> ZarrStore::ReadChunk(const std::string& name, const ZarrArraySpec& spec,
+                                           const std::vector<int64_t>& index) const {
+  size_t bytes = ZarrDtypeSize(spec.dtype);
+  for (int64_t c : spec.chunks) bytes *= static_cast<size_t>(c);
+  std::string key = Join(path_, name);
+  for (int64_t i : index) key += "/" + std::to_string(i);
+  struct stat st;
+  if (::stat(key.c_str(), &st) != 0) return std::string(bytes, '\0');
+  VRG_ASSIGN_OR_RETURN(std::string data, ReadFileToString(key));
+  if (!spec.compress) {
+    if (data.size() != bytes)
+      return Status::DataLoss(key + ": chunk has " + std::to_string(data.size()) +
+                              " bytes, expected " + std::to_string(bytes));
+    return data;
+  }
+  std::string out(bytes, '\0');
+  const int n = blosc_decompress_ctx(data.data(), out.data(), out.size(), 1);
+  if (n < 0 || static_cast<size_t>(n) != bytes)
+    return Status::DataLoss(key + ": blosc decompression failed");
+  return out;
+}
+
 }  // namespace vrg

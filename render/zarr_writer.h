@@ -49,6 +49,14 @@ class ZarrStore {
                     const std::vector<int64_t>& chunk_index, const void* data, size_t bytes) const;
   bool ChunkExists(const std::string& name, const std::vector<int64_t>& chunk_index) const;
 
+  // Reading back (our own stores; the exporters read render stores this way). The array's
+  // .zarray must be one this writer makes (C order, no filters, blosc or raw).
+  StatusOr<ZarrArraySpec> ReadArraySpec(const std::string& name) const;
+  // One chunk's bytes, decompressed; a missing chunk is filled with zeros (callers that need the
+  // fill value check ChunkExists).
+  StatusOr<std::string> ReadChunk(const std::string& name, const ZarrArraySpec& spec,
+                                  const std::vector<int64_t>& chunk_index) const;
+
  private:
   std::string path_;
 };

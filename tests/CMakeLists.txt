@@ -27,3 +27,10 @@ add_test(NAME interop.render_store
           --vrgarment $<TARGET_FILE:vrgarment>
           --work ${CMAKE_CURRENT_BINARY_DIR}/interop_render
           --schemas ${PROJECT_SOURCE_DIR}/schemas)
+
+# A VR-Folding export read by Debian's zarr-python as GarmentTracking's loader would (layout,
+# dtypes, attributes, key order, loader constraints, volumes) and the split vs numpy.
+add_test(NAME interop.vrfolding_dataset
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/interop/check_vrfolding_dataset.py
+          --vrgarment $<TARGET_FILE:vrgarment>
+          --work ${CMAKE_CURRENT_BINARY_DIR}/interop_vrfolding)

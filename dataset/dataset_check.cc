@@ -1,0 +1,224 @@
+#include "dataset/dataset_check.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <set>
+#include <unordered_set>
+
+#include "render/zarr_writer.h"
+
+namespace vrg {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool Digits(const std::string& s, size_t n) {
+  return s.size() == n &&
+         std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+}  // namespace
+
+StatusOr<DatasetReport> InspectDataset(const std::string& dataset, bool check,
+                                       const ExportOptions& o) {
+  VRG_ASSIGN_OR_RETURN(const std::vector<std::string> cats, DatasetCategories(dataset));
+  if (cats.empty())
+    return Status::InvalidArgument(dataset +
+                                   ": no <Category>/samples groups: not a VR-Folding dataset");
+  VRG_ASSIGN_OR_RETURN(const ZarrStore ds, ZarrStore::Open(dataset, false));
+  DatasetReport r;
+  for (const std::string& cat : cats) {
+    CategoryInfo& info = r.categories[cat];
+    std::vector<std::string> keys;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dataset + "/" + cat + "/samples", ec)) {
+      const std::string k = e.path().filename().string();
+      if (k[0] != '.') keys.push_back(k);
+    }
+    std::sort(keys.begin(), keys.end());
+    info.frames = static_cast<int64_t>(keys.size());
+    std::set<std::string> videos, instances, closed_videos;
+    std::string last_video;
+    int64_t last_frame = -1, total_points = 0;
+    info.min_points = INT64_MAX;
+    auto problem = [&](const std::string& where, const std::string& what) {
+      if (r.problems.size() < 200)
+        r.problems.push_back(dataset + "/" + cat + "/samples/" + where + ": " + what);
+    };
+    for (const std::string& key : keys) {
+      // Key: <inst 5d>_<Category>_<video 6d>_<frame 6d>.
+      const size_t a = key.find('_'), b = key.rfind('_');
+      const size_t m = b == std::string::npos ? std::string::npos : key.rfind('_', b - 1);
+      if (a == std::string::npos || m == std::string::npos || m <= a ||
+          !Digits(key.substr(0, a), 5) || key.substr(a + 1, m - a - 1) != cat ||
+          !Digits(key.substr(m + 1, b - m - 1), 6) || !Digits(key.substr(b + 1), 6)) {
+        problem(key,
+                "key is not <instance 5 digits>_" + cat + "_<video 6 digits>_<frame 6 digits>");
+        continue;
+      }
+      const std::string inst = key.substr(0, a), video = key.substr(m + 1, b - m - 1);
+      const int64_t frame = std::stoll(key.substr(b + 1));
+      instances.insert(inst);
+      if (video != last_video) {
+        if (!last_video.empty()) closed_videos.insert(last_video);
+        if (closed_videos.count(video))
+          problem(key, "video " + video + " is not contiguous in key order");
+        last_video = video;
+        last_frame = -1;
+      }
+      if (frame <= last_frame) problem(key, "frames of a video are not in time order");
+      last_frame = frame;
+      videos.insert(video);
+      const std::string sg = cat + "/samples/" + key;
+      StatusOr<ZarrArraySpec> pts = ds.ReadArraySpec(sg + "/point_cloud/point");
+      if (!pts.ok()) {
+        problem(key, "point_cloud/point: " + pts.status().message());
+        continue;
+      }
+      const int64_t n = pts->shape[0];
+      total_points += n;
+      info.min_points = std::min(info.min_points, n);
+      info.max_points = std::max(info.max_points, n);
+      if (!check) continue;
+      StatusOr<nlohmann::json> attrs = ds.ReadAttributes(sg);
+      if (!attrs.ok() || !attrs->is_object()) {
+        problem(key, ".zattrs missing");
+        continue;
+      }
+      const nlohmann::json& at = *attrs;
+      if (!at.contains("video_id") || !at["video_id"].is_string() ||
+          !Digits(at["video_id"].get<std::string>(), 6) || at["video_id"] != video)
+        problem(key, "attribute 'video_id' must be the key's 6-digit video id as a string");
+      if (!at.contains("instance_id") || at["instance_id"] != inst)
+        problem(key, "attribute 'instance_id' must be the key's instance id as a string");
+      for (const char* k : {"sample_id", "garment_name", "scale"}) {
+        if (!at.contains(k)) problem(key, std::string("attribute '") + k + "' missing");
+      }
+      struct Rule {
+        const char* name;
+        ZarrDtype dtype;
+        int64_t cols;  // -1: 1-D
+      };
+      const Rule rules[] = {{"point_cloud/point", ZarrDtype::kF2, 3},
+                            {"point_cloud/nocs", ZarrDtype::kF2, 3},
+                            {"point_cloud/rgb", ZarrDtype::kU1, 3},
+                            {"point_cloud/cls", ZarrDtype::kU1, -1},
+                            {"mesh/cloth_verts", ZarrDtype::kF4, 3},
+                            {"mesh/cloth_nocs_verts", ZarrDtype::kF4, 3},
+                            {"mesh/cloth_faces_tri", ZarrDtype::kI4, 3},
+                            {"grip_vertex_id/left_grip_vertex_id", ZarrDtype::kI4, -1},
+                            {"grip_vertex_id/right_grip_vertex_id", ZarrDtype::kI4, -1},
+                            {"point_cloud/sizes", ZarrDtype::kI8, -1}};
+      bool shapes_ok = true;
+      for (const Rule& rule : rules) {
+        StatusOr<ZarrArraySpec> s = ds.ReadArraySpec(sg + "/" + rule.name);
+        if (!s.ok()) {
+          problem(key, std::string(rule.name) + ": missing");
+          shapes_ok = false;
+          continue;
+        }
+        if (s->dtype != rule.dtype)
+          problem(key, std::string(rule.name) + ": dtype " + ZarrDtypeString(s->dtype) +
+                           ", expected " + ZarrDtypeString(rule.dtype));
+        const bool shape_ok = rule.cols < 0 ? s->shape.size() == 1
+                                            : (s->shape.size() == 2 && s->shape[1] == rule.cols);
+        if (!shape_ok) {
+          problem(key, std::string(rule.name) + ": wrong shape");
+          shapes_ok = false;
+        }
+      }
+      if (!shapes_ok) continue;
+      // Values: N points everywhere, sizes sum to N, grip ids, the loader's constraints.
+      StatusOr<ZarrArraySpec> cls_spec = ds.ReadArraySpec(sg + "/point_cloud/cls");
+      StatusOr<ZarrArraySpec> sizes_spec = ds.ReadArraySpec(sg + "/point_cloud/sizes");
+      StatusOr<std::string> cls = ds.ReadChunk(sg + "/point_cloud/cls", *cls_spec, {0});
+      StatusOr<std::string> sizes = ds.ReadChunk(sg + "/point_cloud/sizes", *sizes_spec, {0});
+      StatusOr<std::string> pb = ds.ReadChunk(sg + "/point_cloud/point", *pts, {0, 0});
+      if (!cls.ok() || !sizes.ok() || !pb.ok()) {
+        problem(key, "point_cloud: unreadable chunk");
+        continue;
+      }
+      if (cls_spec->shape[0] != n) problem(key, "point_cloud/cls: length differs from point");
+      int64_t sum = 0;
+      for (size_t i = 0; i + 8 <= sizes->size(); i += 8) {
+        int64_t v;
+        std::memcpy(&v, sizes->data() + i, 8);
+        sum += v;
+      }
+      if (sum != n)
+        problem(key,
+                "point_cloud/sizes: sums to " + std::to_string(sum) + ", not " + std::to_string(n));
+      int64_t garment = 0;
+      std::unordered_set<uint64_t> voxels;
+      for (int64_t i = 0; i < n && i < cls_spec->shape[0]; ++i) {
+        if (static_cast<uint8_t>((*cls)[i]) != 0) continue;
+        ++garment;
+        int64_t q[3];
+        for (int c = 0; c < 3; ++c) {
+          uint16_t h;
+          std::memcpy(&h, pb->data() + 2 * (3 * i + c), 2);
+          q[c] = static_cast<int64_t>(std::floor(HalfToFloat(h) / o.voxel_m));
+        }
+        voxels.insert((static_cast<uint64_t>(q[0] & 0x1fffff) << 42) |
+                      (static_cast<uint64_t>(q[1] & 0x1fffff) << 21) |
+                      static_cast<uint64_t>(q[2] & 0x1fffff));
+      }
+      if (garment < o.min_garment_points)
+        problem(key, std::to_string(garment) + " garment points (cls 0); the loader samples " +
+                         std::to_string(o.min_garment_points));
+      if (static_cast<int64_t>(voxels.size()) < o.min_voxels)
+        problem(key, std::to_string(voxels.size()) + " distinct voxels of " +
+                         std::to_string(o.voxel_m * 1000) + " mm; the loader keeps " +
+                         std::to_string(o.min_voxels));
+      for (const char* side : {"left", "right"}) {
+        const std::string name = sg + "/grip_vertex_id/" + side + "_grip_vertex_id";
+        StatusOr<ZarrArraySpec> gs = ds.ReadArraySpec(name);
+        StatusOr<std::string> gb = ds.ReadChunk(name, *gs, {0});
+        if (!gb.ok()) continue;
+        std::vector<int32_t> ids(gb->size() / 4);
+        std::memcpy(ids.data(), gb->data(), ids.size() * 4);
+        ids.resize(static_cast<size_t>(gs->shape[0]));
+        const bool free_ok = ids.size() == 1 && ids[0] == -1;
+        const bool held_ok = !ids.empty() && ids.size() <= 8 &&
+                             std::all_of(ids.begin(), ids.end(), [](int32_t v) { return v >= 0; });
+        if (!free_ok && !held_ok)
+          problem(key, std::string(side) + "_grip_vertex_id: must be [-1] or 1-8 vertex ids");
+      }
+    }
+    info.videos = static_cast<int64_t>(videos.size());
+    info.instances = static_cast<int64_t>(instances.size());
+    info.mean_points = info.frames > 0 ? static_cast<double>(total_points) / info.frames : 0;
+    if (info.frames == 0) info.min_points = 0;
+    if (check) {
+      for (const std::string& inst : instances) {
+        const std::string v = cat + "/instances/" + inst + "/volume/nocs_winding_number_field/" +
+                              std::to_string(o.volume_size);
+        StatusOr<ZarrArraySpec> s = ds.ReadArraySpec(v);
+        if (!s.ok() || s->shape != std::vector<int64_t>(3, o.volume_size))
+          r.problems.push_back(dataset + "/" + v + ": missing or not " +
+                               std::to_string(o.volume_size) + "^3");
+      }
+      for (const char* sname : {"cloth_canonical_aabb_union", "cloth_aabb_union"}) {
+        StatusOr<ZarrArraySpec> s = ds.ReadArraySpec(cat + "/summary/" + sname);
+        if (!s.ok() || s->shape != std::vector<int64_t>{2, 3})
+          r.problems.push_back(dataset + "/" + cat + "/summary/" + sname +
+                               ": missing or not (2, 3)");
+      }
+    }
+  }
+  return r;
+}
+
+nlohmann::json DatasetReportJson(const DatasetReport& r) {
+  nlohmann::json cats = nlohmann::json::object();
+  for (const auto& [name, c] : r.categories) {
+    cats[name] = {{"frames", c.frames},         {"videos", c.videos},
+                  {"instances", c.instances},   {"min_points", c.min_points},
+                  {"max_points", c.max_points}, {"mean_points", c.mean_points}};
+  }
+  return {{"categories", cats}, {"ok", r.ok()}, {"problems", r.problems}};
+}
+
+}  // namespace vrg

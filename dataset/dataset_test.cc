@@ -1,0 +1,143 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+
+#include "core/random.h"
+#include "dataset/numpy_random.h"
+#include "dataset/splits.h"
+#include "dataset/winding_number.h"
+
+namespace vrg {
+namespace {
+
+std::string RunCommand(const std::string& cmd) {
+  std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.c_str(), "r"), pclose);
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while (p && (n = fread(buf, 1, sizeof(buf), p.get())) > 0) out.append(buf, n);
+  return out;
+}
+
+TEST(NumpyRandom, PermutationMatchesNumpyForManySizesAndSeeds) {
+  // numpy's own answer, one line per (seed, n).
+  const std::string py =
+      "import numpy as np\n"
+      "for seed in [0, 1, 2, 7, 42, 123, 2**31 - 1, 2**32 - 1]:\n"
+      "  for n in list(range(0, 40)) + [100, 255, 256, 257, 1000, 4097]:\n"
+      "    print(seed, n, ' '.join(map(str, np.random.RandomState(seed).permutation(n))))\n";
+  const std::string out = RunCommand("/usr/bin/python3 -c \"" + py + "\"");
+  ASSERT_FALSE(out.empty()) << "python3 with numpy is required (scripts/setup installs it)";
+  std::istringstream lines(out);
+  std::string line;
+  int checked = 0;
+  while (std::getline(lines, line)) {
+    std::istringstream in(line);
+    uint64_t seed;
+    int64_t n;
+    in >> seed >> n;
+    std::vector<int64_t> want;
+    int64_t v;
+    while (in >> v) want.push_back(v);
+    EXPECT_EQ(NumpyLegacyRandomState(static_cast<uint32_t>(seed)).Permutation(n), want)
+        << "seed " << seed << " n " << n;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 8 * 46);
+}
+
+TEST(Splits, GarmentTrackingCountsAndDeterminism) {
+  std::vector<std::string> ids;
+  for (int i = 0; i < 23; ++i) ids.push_back(std::to_string(10000 + 7 * i));
+  ids.push_back(ids[3]);  // duplicates count once
+  StatusOr<Splits> s = GarmentTrackingSplit(ids, {8, 1, 1}, 0);
+  ASSERT_TRUE(s.ok());
+  // int(0.8 * 23) = 18, int(0.1 * 23) = 2 twice, remainder 1 to train.
+  EXPECT_EQ(s->train.size(), 19u);
+  EXPECT_EQ(s->val.size(), 2u);
+  EXPECT_EQ(s->test.size(), 2u);
+  std::vector<std::string> all = s->train;
+  all.insert(all.end(), s->val.begin(), s->val.end());
+  all.insert(all.end(), s->test.begin(), s->test.end());
+  std::sort(all.begin(), all.end());
+  EXPECT_EQ(all.size(), 23u);
+  EXPECT_EQ(std::unique(all.begin(), all.end()), all.end());
+  EXPECT_EQ(GarmentTrackingSplit(ids, {8, 1, 1}, 0)->test, s->test);
+  EXPECT_NE(GarmentTrackingSplit(ids, {8, 1, 1}, 5)->train, s->train);
+  EXPECT_FALSE(GarmentTrackingSplit(ids, {0, 0, 0}, 0).ok());
+}
+
+TEST(Splits, HashSplitIsStableAsTheDatasetGrows) {
+  std::vector<std::string> ids;
+  for (int i = 0; i < 2000; ++i) ids.push_back(std::to_string(i));
+  StatusOr<Splits> all = HashSplit(ids, {8, 1, 1}, "salt");
+  ASSERT_TRUE(all.ok());
+  EXPECT_NEAR(all->test.size(), 200, 45);
+  EXPECT_NEAR(all->val.size(), 200, 45);
+  // Half the ids: each keeps its split.
+  std::vector<std::string> half(ids.begin(), ids.begin() + 1000);
+  StatusOr<Splits> part = HashSplit(half, {8, 1, 1}, "salt");
+  for (const std::string& id : part->test) {
+    EXPECT_TRUE(std::binary_search(all->test.begin(), all->test.end(), id)) << id;
+  }
+}
+
+std::vector<std::array<int32_t, 3>> CubeFaces(std::vector<Vec3d>* v) {
+  // A closed unit cube around (0.5, 0.5, 0.5), outward-facing triangles.
+  *v = {};
+  for (int i = 0; i < 8; ++i)
+    v->push_back({0.25 + 0.5 * (i & 1), 0.25 + 0.5 * ((i >> 1) & 1), 0.25 + 0.5 * ((i >> 2) & 1)});
+  return {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+          {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+}
+
+TEST(WindingNumber, InsideOneOutsideZeroAndTreeMatchesExact) {
+  std::vector<Vec3d> v;
+  const auto f = CubeFaces(&v);
+  const WindingNumber w(v, f);
+  EXPECT_NEAR(w.Exact({0.5, 0.5, 0.5}), 1.0, 1e-12);
+  EXPECT_NEAR(w.Exact({0.3, 0.7, 0.6}), 1.0, 1e-12);
+  EXPECT_NEAR(w.Exact({0.9, 0.5, 0.5}), 0.0, 1e-12);
+  EXPECT_NEAR(w.Exact({5, -3, 2}), 0.0, 1e-12);
+  // A finely tessellated sphere: the tree approximation vs the exact sum.
+  std::vector<Vec3d> sv;
+  std::vector<std::array<int32_t, 3>> sf;
+  const int nu = 40, nv = 20;
+  for (int j = 0; j <= nv; ++j) {
+    for (int i = 0; i < nu; ++i) {
+      const double th = M_PI * j / nv, ph = 2 * M_PI * i / nu;
+      sv.push_back({0.5 + 0.3 * std::sin(th) * std::cos(ph),
+                    0.5 + 0.3 * std::sin(th) * std::sin(ph), 0.5 + 0.3 * std::cos(th)});
+    }
+  }
+  for (int j = 0; j < nv; ++j) {
+    for (int i = 0; i < nu; ++i) {
+      const int a = j * nu + i, b = j * nu + (i + 1) % nu, c = (j + 1) * nu + i,
+                d = (j + 1) * nu + (i + 1) % nu;
+      sf.push_back({a, c, b});
+      sf.push_back({b, c, d});
+    }
+  }
+  const WindingNumber ws(sv, sf);
+  Rng rng(1);
+  double worst = 0;
+  for (int k = 0; k < 500; ++k) {
+    const Vec3d p(rng.Uniform(), rng.Uniform(), rng.Uniform());
+    worst = std::max(worst, std::abs(ws.At(p) - ws.Exact(p)));
+    const double r = Norm(p - Vec3d(0.5, 0.5, 0.5));
+    if (std::abs(r - 0.3) > 0.02) {
+      EXPECT_NEAR(ws.Exact(p), r < 0.3 ? 1.0 : 0.0, 0.02);
+    }
+  }
+  EXPECT_LT(worst, 0.04);
+  // The grid: [x][y][z] at k / (n - 1).
+  const std::vector<float> grid = WindingNumberGrid(ws, 17);
+  EXPECT_NEAR(grid[(8 * 17 + 8) * 17 + 8], 1.0, 0.05);  // the centre
+  EXPECT_NEAR(grid[0], 0.0, 0.05);
+}
+
+}  // namespace
+}  // namespace vrg

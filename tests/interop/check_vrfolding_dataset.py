@@ -1,0 +1,125 @@
+#!/usr/bin/python3
+"""The VR-Folding export as GarmentTracking's loader sees it: records and renders small episodes of
+two categories, exports them, then opens the dataset with Debian's zarr-python and checks every
+array's presence, dtype and shape rule, the attribute rules, key order and video contiguity, the
+loader's constraints (>= 8000 garment points, >= 4000 distinct 2.5 mm voxels), the instance volumes
+and summaries, and that `vrgarment split` equals GarmentTracking's split computed with numpy.
+Exits non-zero on the first mismatch."""
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import zarr
+
+
+def run(*args, **kw):
+    return subprocess.run(list(args), check=True, capture_output=True, text=True, **kw).stdout
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--vrgarment", required=True)
+    ap.add_argument("--work", required=True)
+    a = ap.parse_args()
+    vrg = a.vrgarment
+    shutil.rmtree(a.work, ignore_errors=True)
+    os.makedirs(a.work)
+    rec = os.path.join(a.work, "rec")
+    for cat, seeds in [("Top", "2"), ("Skirt", "1")]:
+        run(vrg, "record", "--task", "folding", "--category", cat, "--seed", seeds, "--instances", "2",
+            "--vertices", "300", "--out", rec)
+    files = sorted(os.path.join(rec, f) for f in os.listdir(rec) if f.endswith(".vrgrec"))
+    store = os.path.join(a.work, "renders.zarr")
+    run(vrg, "render", *files, "--out", store, "--fps", "1")
+    ds_path = os.path.join(a.work, "dataset.zarr")
+    report = json.loads(run(vrg, "export", "vrfolding", store, "--out", ds_path, "--points", "20000", "--json"))
+    assert report["frames"] > 20, report
+    # Re-running replaces the dataset atomically and gives the same content.
+    run(vrg, "export", "vrfolding", store, "--out", ds_path, "--points", "20000")
+    assert not [d for d in os.listdir(a.work) if ".tmp-" in d or ".old-" in d], os.listdir(a.work)
+
+    root = zarr.open_group(ds_path, mode="r")
+    assert sorted(root.group_keys()) == ["Skirt", "Top"], list(root.group_keys())
+    key_re = re.compile(r"^(\d{5})_([A-Za-z]+)_(\d{6})_(\d{6})$")
+    for cat in ["Skirt", "Top"]:
+        g = root[cat]
+        samples = g["samples"]
+        keys = list(samples.group_keys())
+        assert keys == sorted(keys), "keys sort into the loader's order"
+        seen_videos, last_video, last_frame = set(), None, -1
+        instances = set()
+        for key in keys:
+            m = key_re.match(key)
+            assert m and m.group(2) == cat, key
+            inst, video, frame = m.group(1), m.group(3), int(m.group(4))
+            if video != last_video:
+                assert video not in seen_videos, f"{key}: video not contiguous"
+                seen_videos.add(video)
+                last_video, last_frame = video, -1
+            assert frame > last_frame, f"{key}: frames out of order"
+            last_frame = frame
+            instances.add(inst)
+            s = samples[key]
+            at = dict(s.attrs)
+            assert isinstance(at["video_id"], str) and at["video_id"] == video and len(video) == 6, at
+            assert int(at["video_id"]) == int(video) and str(int(at["video_id"])).zfill(6) == video
+            assert at["instance_id"] == inst and "sample_id" in at and "garment_name" in at and "scale" in at
+            pc = s["point_cloud"]
+            n = pc["point"].shape[0]
+            for name, dt, shape in [("point", np.float16, (n, 3)), ("nocs", np.float16, (n, 3)),
+                                    ("rgb", np.uint8, (n, 3)), ("cls", np.uint8, (n,))]:
+                assert pc[name].dtype == dt and pc[name].shape == shape, (key, name, pc[name].dtype, pc[name].shape)
+            sizes = pc["sizes"][:]
+            assert sizes.dtype == np.int64 and sizes.sum() == n, (key, sizes)
+            cls = pc["cls"][:]
+            pts = pc["point"][:].astype(np.float32)
+            garment = pts[cls == 0]
+            assert garment.shape[0] >= 8000, (key, garment.shape)
+            voxels = np.unique(np.floor(garment / 0.0025).astype(np.int64), axis=0)
+            assert voxels.shape[0] >= 4000, (key, voxels.shape)
+            nocs = pc["nocs"][:].astype(np.float32)[cls == 0]
+            assert np.isfinite(nocs).all() and nocs.min() >= 0 and nocs.max() <= 1
+            mesh = s["mesh"]
+            nv = mesh["cloth_verts"].shape[0]
+            assert mesh["cloth_verts"].dtype == np.float32 and mesh["cloth_verts"].shape == (nv, 3)
+            assert mesh["cloth_nocs_verts"].dtype == np.float32 and mesh["cloth_nocs_verts"].shape == (nv, 3)
+            faces = mesh["cloth_faces_tri"][:]
+            assert faces.dtype == np.int32 and faces.shape[1] == 3 and faces.max() < nv and faces.min() >= 0
+            for side in ["left", "right"]:
+                ids = s["grip_vertex_id"][f"{side}_grip_vertex_id"][:]
+                assert ids.dtype == np.int32 and 1 <= len(ids) <= 8
+                assert (len(ids) == 1 and ids[0] == -1) or (ids >= 0).all(), ids
+            assert s["hand_pose"]["left_hand_pos"].shape == (26, 3)
+        for inst in instances:
+            vol = g["instances"][inst]["volume"]["nocs_winding_number_field"]["128"]
+            assert vol.shape == (128, 128, 128), vol.shape
+            v = vol[::16, ::16, ::16].astype(np.float32)
+            assert np.isfinite(v).all() and v.min() > -0.5 and v.max() < 1.5
+        for name in ["cloth_canonical_aabb_union", "cloth_aabb_union"]:
+            assert g["summary"][name].shape == (2, 3)
+        # GarmentTracking's split, computed the way its data module does.
+        inst = sorted(set(k.split("_")[0] for k in keys))
+        ratios = np.array([8, 1, 1]) / np.sum([8, 1, 1])
+        k = (ratios * len(inst)).astype(np.int64)
+        k[0] += len(inst) - np.sum(k)
+        perm = np.random.RandomState(seed=3).permutation(np.arange(len(inst)))
+        want = [sorted(inst[i] for i in perm[:k[0]]), sorted(inst[i] for i in perm[k[0]:k[0] + k[1]]),
+                sorted(inst[i] for i in perm[k[0] + k[1]:])]
+        split = json.loads(run(vrg, "split", ds_path, "--seed", "3"))["categories"][cat]
+        assert [split["train"], split["val"], split["test"]] == want, (split, want)
+    check = run(vrg, "dataset", "check", ds_path)
+    assert check.strip().endswith(": ok"), check
+    print(f"ok: {ds_path}: {report['frames']} frames")
+
+
+if __name__ == "__main__":
+    try:
+        main()
+    except (AssertionError, subprocess.CalledProcessError) as e:
+        print(f"check_vrfolding_dataset: FAILED: {e} {getattr(e, 'stderr', '')}", file=sys.stderr)
+        raise
