@@ -380,5 +380,19 @@ TEST(CliTest, BenchRenderReportsTheFigures) {
   EXPECT_EQ(j["width"], 640);
 }
 
+TEST(CliTest, DatasetCommandsNameBadInput) {
+  const std::string empty = Dir() + "/not_a_dataset";
+  std::system(("mkdir -p '" + empty + "'").c_str());
+  CliRun r = Vrg("dataset info '" + empty + "'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("not a VR-Folding dataset"), std::string::npos) << r.err;
+  r = Vrg("export vrfolding '" + empty + "' --out '" + Dir() + "/ds.zarr'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("no complete render groups"), std::string::npos) << r.err;
+  r = Vrg("split '" + empty + "' --ratios 8,1");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--ratios"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace vrg
