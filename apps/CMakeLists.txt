@@ -5,7 +5,8 @@ add_executable(vrgarment
   recording_commands.cc
   render_commands.cc
   sim_commands.cc
+  validate_commands.cc
   version.cc
   vrgarment.cc
 )
-target_link_libraries(vrgarment PRIVATE vrg_recorder vrg_dataset CLI11::CLI11)
+target_link_libraries(vrgarment PRIVATE vrg_recorder vrg_validation CLI11::CLI11)

@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   vrg::AddRecordingCommands(&app, &exit_code);
   vrg::AddRenderCommands(&app, &exit_code);
   vrg::AddDatasetCommands(&app, &exit_code);
+  vrg::AddValidateCommands(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,5 +1,7 @@
 #include "core/random.h"
 
+#include <cmath>
+
 namespace vrg {
 namespace {
 inline uint64_t Rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
@@ -45,6 +47,12 @@ uint64_t Rng::UniformInt(uint64_t n) {
     x = NextU64();
   } while (x >= limit);
   return x % n;
+}
+
+double Rng::Normal() {
+  const double u1 = 1.0 - Uniform();  // (0, 1]
+  const double u2 = Uniform();
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
 
 }  // namespace vrg

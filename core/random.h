@@ -21,6 +21,8 @@ class Rng {
   // Uniform integer in [0, n), n > 0 (unbiased).
   uint64_t UniformInt(uint64_t n);
   bool Bernoulli(double p) { return Uniform() < p; }
+  // Standard normal (Box-Muller over two Uniform() draws; pinned like the rest).
+  double Normal();
 
  private:
   Rng() = default;

@@ -179,11 +179,36 @@ StatusOr<ExportReport> ExportVrFolding(const std::vector<std::string>& stores,
                          src.ReadChunk(g + "mesh/nocs", nocs_spec, {0, 0}));
     const std::vector<float> mesh_nocs = AsVector<float>(nocs_bytes);
     const int64_t N = nocs_spec.shape[0], T = faces_spec.shape[0];
-    for (int64_t i = 0; i < N; ++i) {
-      const Vec3d p(mesh_nocs[3 * i], mesh_nocs[3 * i + 1], mesh_nocs[3 * i + 2]);
+    // The box the NOCS is normalised by (canonical frame, metres): D_nocs inverts it. Older
+    // stores lack the attribute: then the cube with the same centre and scale, derived from the
+    // rest mesh and its NOCS (nocs = (rest - centre) / max_edge + 0.5).
+    {
+      Vec3d mn, mx;
+      if (ep.attrs.contains("canonical_box")) {
+        const auto& cb = ep.attrs["canonical_box"];
+        mn = {cb["min"][0], cb["min"][1], cb["min"][2]};
+        mx = {cb["max"][0], cb["max"][1], cb["max"][2]};
+      } else {
+        VRG_ASSIGN_OR_RETURN(const ZarrArraySpec rest_spec, spec("mesh/rest"));
+        VRG_ASSIGN_OR_RETURN(const std::string rest_b, src.ReadChunk(g + "mesh/rest", rest_spec, {0, 0}));
+        const std::vector<float> rest = AsVector<float>(rest_b);
+        int64_t far = 0;
+        double best = 0;
+        for (int64_t i = 1; i < N; ++i) {
+          const double d = std::hypot(rest[3 * i] - rest[0], rest[3 * i + 1] - rest[1], rest[3 * i + 2] - rest[2]);
+          if (d > best) best = d, far = i;
+        }
+        const double dn = std::hypot(mesh_nocs[3 * far] - mesh_nocs[0], mesh_nocs[3 * far + 1] - mesh_nocs[1],
+                                     mesh_nocs[3 * far + 2] - mesh_nocs[2]);
+        const double edge = dn > 0 ? best / dn : 1;
+        const Vec3d c(rest[0] - (mesh_nocs[0] - 0.5) * edge, rest[1] - (mesh_nocs[1] - 0.5) * edge,
+                      rest[2] - (mesh_nocs[2] - 0.5) * edge);
+        mn = c - Vec3d(edge, edge, edge) * 0.5;
+        mx = c + Vec3d(edge, edge, edge) * 0.5;
+      }
       auto& bx = canon_box[cat];
-      bx[0] = {std::min(bx[0].x, p.x), std::min(bx[0].y, p.y), std::min(bx[0].z, p.z)};
-      bx[1] = {std::max(bx[1].x, p.x), std::max(bx[1].y, p.y), std::max(bx[1].z, p.z)};
+      bx[0] = {std::min(bx[0].x, mn.x), std::min(bx[0].y, mn.y), std::min(bx[0].z, mn.z)};
+      bx[1] = {std::max(bx[1].x, mx.x), std::max(bx[1].y, mx.y), std::max(bx[1].z, mx.z)};
     }
     // The instance's winding-number volume, once.
     if (!volumes_done.count({cat, ep.instance_id})) {

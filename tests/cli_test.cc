@@ -394,5 +394,47 @@ TEST(CliTest, DatasetCommandsNameBadInput) {
   EXPECT_NE(r.err.find("--ratios"), std::string::npos) << r.err;
 }
 
+// The whole chain on a small episode: record -> render -> export -> validate. The oracle scores
+// zero (the data is consistent); noisier first-frame initialisation scores monotonically worse
+// (at 10 fps; at 2 fps the kNN baseline loses track even from GT and the order is noise).
+TEST(CliTest, ValidateOracleIsZeroAndNoiseMakesItWorse) {
+  const std::string dir = Dir() + "/validate";
+  std::system(("rm -rf '" + dir + "'").c_str());
+  ASSERT_EQ(
+      Vrg("record --task folding --category Top --seed 6 --vertices 300 --out '" + dir + "/rec'")
+          .code,
+      0);
+  ASSERT_EQ(
+      Vrg("render '" + dir + "/rec/folding_Top_000006.vrgrec' --out '" + dir + "/r.zarr' --fps 10")
+          .code,
+      0);
+  CliRun r =
+      Vrg("export vrfolding '" + dir + "/r.zarr' --out '" + dir + "/ds.zarr' --points 20000");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = Vrg("validate '" + dir + "/ds.zarr' --split all --tracker oracle --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out)["categories"]["Top"];
+  EXPECT_GT(j["frames"].get<int>(), 5);
+  EXPECT_EQ(j["D_corr_cm"].get<double>(), 0.0);
+  EXPECT_EQ(j["D_chamf_cm"].get<double>(), 0.0);
+  EXPECT_EQ(j["D_nocs"].get<double>(), 0.0);
+  EXPECT_EQ(j["A3cm"].get<double>(), 1.0);
+  double last = -1;
+  for (const char* init : {"gt", "noise1", "noise2", "noise3"}) {
+    r = Vrg("validate '" + dir + "/ds.zarr' --split all --init " + init + " --json --report '" +
+            dir + "/report_" + init + ".md'");
+    ASSERT_EQ(r.code, 0) << r.err;
+    j = nlohmann::json::parse(r.out)["categories"]["Top"];
+    for (const char* k : {"A3cm", "A5cm", "A8cm", "A10cm", "A15cm", "D_corr_cm", "D_chamf_cm",
+                          "D_nocs", "frames", "fps"}) {
+      EXPECT_TRUE(j.contains(k)) << k;
+    }
+    const double d = j["D_corr_cm"].get<double>();
+    EXPECT_GT(d, last) << init;
+    last = d;
+    EXPECT_TRUE(ReadFileToString(dir + "/report_" + init + ".md").ok());
+  }
+}
+
 }  // namespace
 }  // namespace vrg

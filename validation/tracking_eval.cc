@@ -1,0 +1,564 @@
+#include "validation/tracking_eval.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <set>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "core/file_util.h"
+#include "core/options.h"
+#include "core/random.h"
+#include "core/time.h"
+#include "dataset/numpy_random.h"
+#include "dataset/splits.h"
+#include "dataset/vrfolding_export.h"
+#include "render/zarr_writer.h"
+
+namespace vrg {
+namespace {
+
+// Nearest neighbours on a uniform hash grid (exact: rings grow until no closer point can exist).
+class PointGrid {
+ public:
+  PointGrid(const std::vector<Vec3f>& pts, double cell) : pts_(pts), cell_(cell) {
+    for (size_t i = 0; i < pts.size(); ++i)
+      cells_[Key(Cell(pts[i]))].push_back(static_cast<int32_t>(i));
+  }
+  // The k nearest (k <= 8), closest first.
+  int KNearest(const Vec3f& q, int k, int32_t* out) const {
+    k = std::clamp(k, 1, 8);
+    const std::array<int64_t, 3> c = Cell(q);
+    std::array<std::pair<double, int32_t>, 8> best;
+    int found = 0;
+    auto insert = [&](const std::pair<double, int32_t>& cand) {
+      if (found == k && !(cand < best[k - 1])) return;
+      // Insertion into the sorted list (ties broken by index: deterministic).
+      int at = found < k ? found++ : k - 1;
+      while (at > 0 && cand < best[at - 1]) {
+        best[at] = best[at - 1];
+        --at;
+      }
+      best[at] = cand;
+    };
+    for (int r = 0; r < 1 << 20; ++r) {
+      // Far from every point: a scan is cheaper than growing the shells further.
+      const double shell_cells = std::pow(2.0 * r + 1, 3);
+      if (r > 1 && shell_cells > 0.1 * static_cast<double>(pts_.size())) {
+        found = 0;
+        for (size_t i = 0; i < pts_.size(); ++i)
+          insert({Dist2(q, pts_[i]), static_cast<int32_t>(i)});
+        break;
+      }
+      for (int64_t dx = -r; dx <= r; ++dx) {
+        for (int64_t dy = -r; dy <= r; ++dy) {
+          for (int64_t dz = -r; dz <= r; ++dz) {
+            if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != r) continue;  // the shell
+            auto it = cells_.find(Key({c[0] + dx, c[1] + dy, c[2] + dz}));
+            if (it == cells_.end()) continue;
+            for (int32_t i : it->second) insert({Dist2(q, pts_[i]), i});
+          }
+        }
+      }
+      // Points beyond shell r are at least r * cell away.
+      if (found >= k && best[k - 1].first <= (r * cell_) * (r * cell_)) break;
+      if (found == static_cast<int>(pts_.size()) && found > 0) break;
+      if (pts_.empty()) break;
+    }
+    for (int i = 0; i < found; ++i) out[i] = best[i].second;
+    return found;
+  }
+  int32_t Nearest(const Vec3f& q) const {
+    int32_t i = -1;
+    KNearest(q, 1, &i);
+    return i;
+  }
+
+ private:
+  static double Dist2(const Vec3f& a, const Vec3f& b) {
+    const double x = a.x - b.x, y = a.y - b.y, z = a.z - b.z;
+    return x * x + y * y + z * z;
+  }
+  std::array<int64_t, 3> Cell(const Vec3f& p) const {
+    return {static_cast<int64_t>(std::floor(p.x / cell_)),
+            static_cast<int64_t>(std::floor(p.y / cell_)),
+            static_cast<int64_t>(std::floor(p.z / cell_))};
+  }
+  static uint64_t Key(const std::array<int64_t, 3>& c) {
+    return (static_cast<uint64_t>(c[0] & 0x1fffff) << 42) |
+           (static_cast<uint64_t>(c[1] & 0x1fffff) << 21) | static_cast<uint64_t>(c[2] & 0x1fffff);
+  }
+  const std::vector<Vec3f>& pts_;
+  double cell_;
+  std::unordered_map<uint64_t, std::vector<int32_t>> cells_;
+};
+
+class OracleTracker : public Tracker {
+ public:
+  void Init(const TrackFrame&, const std::vector<Vec3f>&, const std::vector<Vec3f>&) override {}
+  TrackPrediction Track(const TrackFrame& next) override { return {next.gt_nocs, next.gt_surface}; }
+};
+
+class KnnTracker : public Tracker {
+ public:
+  void Init(const TrackFrame& first, const std::vector<Vec3f>& first_nocs,
+            const std::vector<Vec3f>& query) override {
+    prev_points_ = first.points;
+    prev_nocs_ = first_nocs;
+    query_ = query;
+  }
+  TrackPrediction Track(const TrackFrame& next) override {
+    TrackPrediction p;
+    // NOCS propagation: each new point takes its nearest previous point's NOCS.
+    const PointGrid prev(prev_points_, 0.01);
+    p.nocs.resize(next.points.size());
+    for (size_t i = 0; i < next.points.size(); ++i)
+      p.nocs[i] = prev_nocs_[prev.Nearest(next.points[i])];
+    // The query points: mean task-space position of the 4 points nearest in NOCS.
+    const PointGrid nocs(p.nocs, 0.02);
+    p.surface.resize(query_.size());
+    for (size_t q = 0; q < query_.size(); ++q) {
+      int32_t nn[8];
+      const int n = nocs.KNearest(query_[q], 4, nn);
+      Vec3f s(0, 0, 0);
+      for (int k = 0; k < n; ++k) s += next.points[nn[k]];
+      p.surface[q] = n > 0 ? s / static_cast<float>(n) : Vec3f(NAN, NAN, NAN);
+    }
+    prev_points_ = next.points;
+    prev_nocs_ = p.nocs;
+    return p;
+  }
+
+ private:
+  std::vector<Vec3f> prev_points_, prev_nocs_, query_;
+};
+
+template <typename T>
+std::vector<T> AsVector(const std::string& bytes) {
+  std::vector<T> v(bytes.size() / sizeof(T));
+  std::memcpy(v.data(), bytes.data(), v.size() * sizeof(T));
+  return v;
+}
+
+StatusOr<std::string> Read(const ZarrStore& ds, const std::string& name, int64_t* rows) {
+  VRG_ASSIGN_OR_RETURN(const ZarrArraySpec s, ds.ReadArraySpec(name));
+  VRG_ASSIGN_OR_RETURN(std::string b,
+                       ds.ReadChunk(name, s, std::vector<int64_t>(s.shape.size(), 0)));
+  if (rows) *rows = s.shape[0];
+  return b;
+}
+
+std::vector<Vec3f> Halves3(const std::string& b, int64_t rows) {
+  std::vector<Vec3f> v(static_cast<size_t>(rows));
+  for (int64_t i = 0; i < rows; ++i) {
+    uint16_t h[3];
+    std::memcpy(h, b.data() + 6 * i, 6);
+    v[i] = {HalfToFloat(h[0]), HalfToFloat(h[1]), HalfToFloat(h[2])};
+  }
+  return v;
+}
+
+struct Sample {
+  std::vector<Vec3f> points, nocs;  // garment (cls 0) points
+  std::vector<Vec3f> verts, mesh_nocs;
+  std::vector<int32_t> faces;
+  bool grasping = false;
+};
+
+StatusOr<Sample> LoadSample(const ZarrStore& ds, const std::string& sg) {
+  Sample s;
+  int64_t n = 0, nv = 0, nf = 0, k = 0;
+  VRG_ASSIGN_OR_RETURN(const std::string pb, Read(ds, sg + "/point_cloud/point", &n));
+  VRG_ASSIGN_OR_RETURN(const std::string nb, Read(ds, sg + "/point_cloud/nocs", nullptr));
+  VRG_ASSIGN_OR_RETURN(const std::string cb, Read(ds, sg + "/point_cloud/cls", nullptr));
+  const std::vector<Vec3f> pts = Halves3(pb, n), nocs = Halves3(nb, n);
+  for (int64_t i = 0; i < n; ++i) {
+    if (static_cast<uint8_t>(cb[i]) != 0) continue;
+    s.points.push_back(pts[i]);
+    s.nocs.push_back(nocs[i]);
+  }
+  VRG_ASSIGN_OR_RETURN(const std::string vb, Read(ds, sg + "/mesh/cloth_verts", &nv));
+  VRG_ASSIGN_OR_RETURN(const std::string mb, Read(ds, sg + "/mesh/cloth_nocs_verts", nullptr));
+  VRG_ASSIGN_OR_RETURN(const std::string fb, Read(ds, sg + "/mesh/cloth_faces_tri", &nf));
+  s.verts = AsVector<Vec3f>(vb);
+  s.verts.resize(nv);
+  s.mesh_nocs = AsVector<Vec3f>(mb);
+  s.mesh_nocs.resize(nv);
+  s.faces = AsVector<int32_t>(fb);
+  s.faces.resize(3 * nf);
+  for (const char* side : {"left", "right"}) {
+    VRG_ASSIGN_OR_RETURN(const std::string gb,
+                         Read(ds, sg + "/grip_vertex_id/" + side + "_grip_vertex_id", &k));
+    const std::vector<int32_t> ids = AsVector<int32_t>(gb);
+    if (!ids.empty() && ids[0] != -1) s.grasping = true;
+  }
+  return s;
+}
+
+// 8000 garment points (numpy's RandomState(seed).permutation(n)[:8000]), one per 2.5 mm voxel
+// (first in sampled order), 4000 of those (a fresh RandomState(seed)).
+Status ProcessPoints(const Sample& s, uint32_t seed, TrackFrame* f, const std::string& where) {
+  const int64_t n = static_cast<int64_t>(s.points.size());
+  if (n < 8000)
+    return Status::InvalidArgument(where + ": " + std::to_string(n) +
+                                   " garment points, the loader needs 8000");
+  const std::vector<int64_t> perm = NumpyLegacyRandomState(seed).Permutation(n);
+  std::vector<int64_t> kept;
+  std::unordered_set<uint64_t> seen;
+  for (int64_t i = 0; i < 8000; ++i) {
+    const Vec3f& p = s.points[perm[i]];
+    const uint64_t key =
+        (static_cast<uint64_t>(static_cast<int64_t>(std::floor(p.x / 0.0025)) & 0x1fffff) << 42) |
+        (static_cast<uint64_t>(static_cast<int64_t>(std::floor(p.y / 0.0025)) & 0x1fffff) << 21) |
+        (static_cast<uint64_t>(static_cast<int64_t>(std::floor(p.z / 0.0025)) & 0x1fffff));
+    if (seen.insert(key).second) kept.push_back(perm[i]);
+  }
+  if (kept.size() < 4000)
+    return Status::InvalidArgument(where + ": " + std::to_string(kept.size()) +
+                                   " voxels, the loader needs 4000");
+  const std::vector<int64_t> pick =
+      NumpyLegacyRandomState(seed).Permutation(static_cast<int64_t>(kept.size()));
+  f->points.resize(4000);
+  f->gt_nocs.resize(4000);
+  for (int i = 0; i < 4000; ++i) {
+    f->points[i] = s.points[kept[pick[i]]];
+    f->gt_nocs[i] = s.nocs[kept[pick[i]]];
+  }
+  return Status::Ok();
+}
+
+struct Barycentric {
+  std::vector<int32_t> tri;
+  std::vector<Vec3f> w;
+};
+
+// 6000 area-weighted samples on the NOCS mesh, seeded by the video id.
+Barycentric SampleSurface(const Sample& s, uint64_t seed, int count) {
+  const size_t nt = s.faces.size() / 3;
+  std::vector<double> cdf(nt);
+  double total = 0;
+  for (size_t t = 0; t < nt; ++t) {
+    const Vec3d a = ToDouble(s.mesh_nocs[s.faces[3 * t]]),
+                b = ToDouble(s.mesh_nocs[s.faces[3 * t + 1]]),
+                c = ToDouble(s.mesh_nocs[s.faces[3 * t + 2]]);
+    total += Norm(Cross(b - a, c - a));
+    cdf[t] = total;
+  }
+  Rng rng = Rng(seed).Fork(0x73757266ULL);  // "surf"
+  Barycentric bc;
+  for (int i = 0; i < count; ++i) {
+    const double u = rng.Uniform() * total;
+    const int32_t t = static_cast<int32_t>(
+        std::min<size_t>(std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin(), nt - 1));
+    double r1 = std::sqrt(rng.Uniform()), r2 = rng.Uniform();
+    bc.tri.push_back(t);
+    bc.w.push_back({static_cast<float>(1 - r1), static_cast<float>(r1 * (1 - r2)),
+                    static_cast<float>(r1 * r2)});
+  }
+  return bc;
+}
+
+std::vector<Vec3f> Interp(const Barycentric& b, const std::vector<Vec3f>& v,
+                          const std::vector<int32_t>& faces) {
+  std::vector<Vec3f> out(b.tri.size());
+  for (size_t i = 0; i < b.tri.size(); ++i) {
+    const int32_t t = b.tri[i];
+    out[i] = v[faces[3 * t]] * b.w[i].x + v[faces[3 * t + 1]] * b.w[i].y +
+             v[faces[3 * t + 2]] * b.w[i].z;
+  }
+  return out;
+}
+
+double Mean(const std::vector<double>& v) {
+  double s = 0;
+  int64_t n = 0;
+  for (double x : v) {
+    if (std::isfinite(x)) s += x, ++n;
+  }
+  return n > 0 ? s / n : NAN;
+}
+
+}  // namespace
+
+std::unique_ptr<Tracker> MakeTracker(const std::string& name) {
+  if (name == "oracle") return std::make_unique<OracleTracker>();
+  if (name == "knn") return std::make_unique<KnnTracker>();
+  return nullptr;
+}
+
+Status ValidateOptions::Check() const {
+  VRG_RETURN_IF_ERROR(
+      CheckOption(split == "train" || split == "val" || split == "test" || split == "all",
+                  "ValidateOptions.split", "must be train, val, test or all"));
+  return CheckOption(tracker == "oracle" || tracker == "knn", "ValidateOptions.tracker",
+                     "must be oracle or knn");
+}
+
+double NocsDistance(const std::vector<Vec3f>& pred, const std::vector<Vec3f>& gt,
+                    double max_edge_m) {
+  double s = 0;
+  for (size_t i = 0; i < pred.size(); ++i) s += Norm(ToDouble(pred[i]) - ToDouble(gt[i]));
+  return pred.empty() ? NAN : max_edge_m * s / static_cast<double>(pred.size());
+}
+
+double CorrespondenceDistance(const std::vector<Vec3f>& pred, const std::vector<Vec3f>& gt) {
+  double s = 0;
+  for (size_t i = 0; i < pred.size(); ++i) s += Norm(ToDouble(pred[i]) - ToDouble(gt[i]));
+  return pred.empty() ? NAN : s / static_cast<double>(pred.size());
+}
+
+double ChamferDistance(const std::vector<Vec3f>& a, const std::vector<Vec3f>& b) {
+  for (const auto* v : {&a, &b}) {
+    for (const Vec3f& p : *v) {
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return NAN;
+    }
+  }
+  if (a.empty() || b.empty()) return NAN;
+  auto one_way = [](const std::vector<Vec3f>& from, const std::vector<Vec3f>& to) {
+    const PointGrid grid(to, 0.01);
+    double s = 0;
+    for (const Vec3f& p : from) s += Norm(ToDouble(p) - ToDouble(to[grid.Nearest(p)]));
+    return s / static_cast<double>(from.size());
+  };
+  return 0.5 * (one_way(a, b) + one_way(b, a));
+}
+
+std::array<double, 5> Accuracies(const std::vector<double>& d) {
+  std::array<double, 5> a{};
+  if (d.empty()) return a;
+  for (size_t k = 0; k < 5; ++k) {
+    int64_t ok = 0;
+    for (double x : d) ok += std::isfinite(x) && x <= kAccuracyThresholdsM[k];  // NaN fails
+    a[k] = static_cast<double>(ok) / static_cast<double>(d.size());
+  }
+  return a;
+}
+
+std::vector<int> GripIntervals(const std::vector<bool>& g) {
+  std::vector<int> id(g.size(), -1);
+  int next = 0;
+  size_t t = 0;
+  while (t < g.size()) {
+    if (!g[t]) {
+      ++t;
+      continue;
+    }
+    // Open at the first grasping frame; include frames up to and including the first frame with
+    // both hands free (or the video's last frame).
+    const int cur = next++;
+    while (t < g.size()) {
+      id[t] = cur;
+      if (!g[t]) {
+        ++t;
+        break;
+      }
+      ++t;
+    }
+  }
+  return id;
+}
+
+StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOptions& o) {
+  VRG_RETURN_IF_ERROR(o.Check());
+  VRG_ASSIGN_OR_RETURN(const std::vector<std::string> cats, DatasetCategories(dataset));
+  if (cats.empty())
+    return Status::InvalidArgument(dataset + ": not a VR-Folding dataset (no <Category>/samples)");
+  VRG_ASSIGN_OR_RETURN(const ZarrStore ds, ZarrStore::Open(dataset, false));
+  nlohmann::json splits_file = nullptr;
+  if (!o.splits_json.empty()) {
+    VRG_ASSIGN_OR_RETURN(const std::string text, ReadFileToString(o.splits_json));
+    splits_file = nlohmann::json::parse(text, nullptr, false);
+    if (splits_file.is_discarded() || !splits_file.contains("categories"))
+      return Status::InvalidArgument(o.splits_json + ": not a splits.json (no 'categories')");
+  }
+  ValidationReport report;
+  std::set<std::string> tasks;
+  VRG_ASSIGN_OR_RETURN(const nlohmann::json root_attrs, ds.ReadAttributes(""));
+  const int level = o.init == InitMode::kGt       ? 0
+                    : o.init == InitMode::kNoise1 ? 1
+                    : o.init == InitMode::kNoise2 ? 2
+                                                  : 3;
+  for (const std::string& cat : cats) {
+    // The instances of the split.
+    VRG_ASSIGN_OR_RETURN(const std::vector<std::string> ids, DatasetInstanceIds(dataset, cat));
+    std::set<std::string> chosen;
+    if (o.split == "all") {
+      chosen.insert(ids.begin(), ids.end());
+    } else {
+      nlohmann::json part;
+      if (!splits_file.is_null()) {
+        if (!splits_file["categories"].contains(cat))
+          return Status::InvalidArgument(o.splits_json + ": no split for " + cat);
+        part = splits_file["categories"][cat][o.split];
+      } else {
+        VRG_ASSIGN_OR_RETURN(const Splits s, GarmentTrackingSplit(ids, {8, 1, 1}, 0));
+        part = SplitsJson(s)[o.split];
+      }
+      for (const auto& id : part) chosen.insert(id.get<std::string>());
+    }
+    // Keys grouped by video, in order.
+    std::vector<std::string> keys;
+    std::error_code ec;
+    for (const auto& e :
+         std::filesystem::directory_iterator(dataset + "/" + cat + "/samples", ec)) {
+      const std::string k = e.path().filename().string();
+      if (k[0] != '.' && chosen.count(k.substr(0, k.find('_')))) keys.push_back(k);
+    }
+    std::sort(keys.begin(), keys.end());
+    std::map<std::string, std::vector<std::string>> videos;
+    for (const std::string& k : keys) {
+      const size_t b = k.rfind('_'), m = k.rfind('_', b - 1);
+      videos[k.substr(m + 1, b - m - 1)].push_back(k);
+    }
+    CategoryMetrics& cm = report.categories[cat];
+    double max_edge = 1;
+    {
+      int64_t rows = 0;
+      VRG_ASSIGN_OR_RETURN(const std::string bb,
+                           Read(ds, cat + "/summary/cloth_canonical_aabb_union", &rows));
+      const std::vector<float> box = AsVector<float>(bb);
+      max_edge = std::max({box[3] - box[0], box[4] - box[1], box[5] - box[2]});
+    }
+    std::vector<double> d_nocs, d_chamf, d_corr;
+    int64_t track_ns = 0, tracked = 0;
+    for (const auto& [video, vkeys] : videos) {
+      if (root_attrs.contains("videos") && root_attrs["videos"].contains(cat) &&
+          root_attrs["videos"][cat].contains(video)) {
+        const std::string ep = root_attrs["videos"][cat][video].value("episode_id", "");
+        tasks.insert(ep.substr(0, ep.find('_')));
+      }
+      const uint32_t seed = static_cast<uint32_t>(std::stoul(video));
+      std::vector<Sample> frames;
+      for (const std::string& k : vkeys) {
+        VRG_ASSIGN_OR_RETURN(Sample s, LoadSample(ds, cat + "/samples/" + k));
+        frames.push_back(std::move(s));
+      }
+      std::vector<bool> grasp;
+      for (const Sample& s : frames) grasp.push_back(s.grasping);
+      const std::vector<int> intervals = GripIntervals(grasp);
+      std::vector<size_t> valid;
+      for (size_t t = 0; t < frames.size(); ++t) {
+        if (intervals[t] >= 0) valid.push_back(t);
+      }
+      if (valid.empty()) continue;
+      ++cm.videos;
+      // Surface samples (constant per video) and the query set.
+      const Barycentric bc = SampleSurface(frames[valid[0]], seed, 6000);
+      const std::vector<Vec3f> gn = Interp(bc, frames[valid[0]].mesh_nocs, frames[valid[0]].faces);
+      std::vector<Vec3f> query = gn;
+      // The same draws at every level, scaled by it (1x, 2x, 3x), so the levels are comparable.
+      Rng noise = Rng(seed).Fork(0x6e6f697365ULL);  // "noise"
+      if (level > 0) {
+        const double k = level;
+        Vec3f s_mesh;
+        for (float* c : {&s_mesh.x, &s_mesh.y, &s_mesh.z})
+          *c = static_cast<float>(1 + 0.2 * k * noise.Uniform(-1, 1));
+        for (Vec3f& q : query)
+          q = {(q.x - 0.5f) * s_mesh.x + 0.5f, (q.y - 0.5f) * s_mesh.y + 0.5f,
+               (q.z - 0.5f) * s_mesh.z + 0.5f};
+      }
+      // GT correspondence: each query point's NOCS-nearest surface sample.
+      std::vector<int32_t> nn(query.size());
+      {
+        const PointGrid g(gn, 0.02);
+        for (size_t i = 0; i < query.size(); ++i) nn[i] = g.Nearest(query[i]);
+      }
+      auto frame_input = [&](size_t t, TrackFrame* f) -> Status {
+        VRG_RETURN_IF_ERROR(ProcessPoints(frames[t], seed, f, cat + "/samples/" + vkeys[t]));
+        const std::vector<Vec3f> gs = Interp(bc, frames[t].verts, frames[t].faces);
+        f->gt_surface.resize(query.size());
+        for (size_t i = 0; i < query.size(); ++i) f->gt_surface[i] = gs[nn[i]];
+        return Status::Ok();
+      };
+      TrackFrame first;
+      VRG_RETURN_IF_ERROR(frame_input(valid[0], &first));
+      std::vector<Vec3f> first_nocs = first.gt_nocs;
+      if (level > 0) {
+        const double k = level;
+        Vec3f s, off;
+        for (float* c : {&s.x, &s.y, &s.z})
+          *c = static_cast<float>(1 + 0.2 * k * noise.Uniform(-1, 1));
+        for (float* c : {&off.x, &off.y, &off.z})
+          *c = static_cast<float>(0.1 * k * noise.Uniform());
+        for (Vec3f& y : first_nocs) {
+          y = {(y.x - 0.5f) * s.x + 0.5f + off.x + static_cast<float>(0.05 * k * noise.Normal()),
+               (y.y - 0.5f) * s.y + 0.5f + off.y + static_cast<float>(0.05 * k * noise.Normal()),
+               (y.z - 0.5f) * s.z + 0.5f + off.z + static_cast<float>(0.05 * k * noise.Normal())};
+        }
+      }
+      std::unique_ptr<Tracker> tracker = MakeTracker(o.tracker);
+      tracker->Init(first, first_nocs, query);
+      std::vector<double> video_corr;
+      for (size_t i = 0; i < valid.size(); ++i) {
+        const size_t next = valid[std::min(i + 1, valid.size() - 1)];  // the last frame twice
+        TrackFrame f;
+        VRG_RETURN_IF_ERROR(frame_input(next, &f));
+        TrackFrame input = f;
+        if (o.tracker != "oracle") {
+          input.gt_nocs.clear();
+          input.gt_surface.clear();
+        }
+        const int64_t t0 = MonotonicNowNs();
+        const TrackPrediction p = tracker->Track(input);
+        track_ns += MonotonicNowNs() - t0;
+        ++tracked;
+        d_nocs.push_back(NocsDistance(p.nocs, f.gt_nocs, max_edge));
+        d_chamf.push_back(ChamferDistance(p.surface, f.gt_surface));
+        d_corr.push_back(CorrespondenceDistance(p.surface, f.gt_surface));
+        video_corr.push_back(d_corr.back());
+      }
+      cm.d_corr_per_video.push_back(video_corr);
+    }
+    cm.frames = static_cast<int64_t>(d_corr.size());
+    cm.d_nocs = Mean(d_nocs);
+    cm.d_chamf_m = Mean(d_chamf);
+    cm.d_corr_m = Mean(d_corr);
+    cm.accuracy = Accuracies(d_corr);
+    cm.fps = track_ns > 0 ? tracked / NsToSeconds(track_ns) : 0;
+  }
+  report.task = tasks.size() == 1 ? *tasks.begin() : (tasks.empty() ? "unknown" : "mixed");
+  return report;
+}
+
+nlohmann::json ValidationReportJson(const ValidationReport& r, const ValidateOptions& o) {
+  nlohmann::json cats = nlohmann::json::object();
+  for (const auto& [name, c] : r.categories) {
+    cats[name] = {{"task", r.task},
+                  {"frames", c.frames},
+                  {"videos", c.videos},
+                  {"A3cm", c.accuracy[0]},
+                  {"A5cm", c.accuracy[1]},
+                  {"A8cm", c.accuracy[2]},
+                  {"A10cm", c.accuracy[3]},
+                  {"A15cm", c.accuracy[4]},
+                  {"D_corr_cm", 100 * c.d_corr_m},
+                  {"D_chamf_cm", 100 * c.d_chamf_m},
+                  {"D_nocs", c.d_nocs},
+                  {"fps", c.fps}};
+  }
+  return {{"split", o.split}, {"tracker", o.tracker}, {"task", r.task}, {"categories", cats}};
+}
+
+std::string ValidationReportMarkdown(const ValidationReport& r, const ValidateOptions& o) {
+  std::string s =
+      "# Validation: " + r.task + ", split " + o.split + ", tracker " + o.tracker + "\n\n";
+  s += "| category | frames | A3cm | A5cm | A8cm | A10cm | A15cm | D_corr (cm) | D_chamf (cm) | "
+       "D_nocs | tracker fps |\n";
+  s += "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  char buf[512];
+  for (const auto& [name, c] : r.categories) {
+    std::snprintf(buf, sizeof(buf),
+                  "| %s | %lld | %.3f | %.3f | %.3f | %.3f | %.3f | %.2f | %.2f | %.4f | %.0f |\n",
+                  name.c_str(), static_cast<long long>(c.frames), c.accuracy[0], c.accuracy[1],
+                  c.accuracy[2], c.accuracy[3], c.accuracy[4], 100 * c.d_corr_m, 100 * c.d_chamf_m,
+                  c.d_nocs, c.fps);
+    s += buf;
+  }
+  return s;
+}
+
+}  // namespace vrg

@@ -1,0 +1,65 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/random.h"
+#include "validation/tracking_eval.h"
+
+namespace vrg {
+namespace {
+
+std::vector<Vec3f> Lattice(int n, float spacing) {
+  std::vector<Vec3f> v;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) v.push_back({spacing * i, spacing * j, spacing * k});
+  return v;
+}
+
+TEST(Metrics, IdentityIsZero) {
+  const std::vector<Vec3f> a = Lattice(10, 0.05f);
+  EXPECT_EQ(CorrespondenceDistance(a, a), 0.0);
+  EXPECT_EQ(ChamferDistance(a, a), 0.0);
+  EXPECT_EQ(NocsDistance(a, a, 1.9), 0.0);
+  const std::array<double, 5> acc = Accuracies({0, 0, 0});
+  for (double x : acc) EXPECT_EQ(x, 1.0);
+}
+
+TEST(Metrics, KnownRigidOffset) {
+  const std::vector<Vec3f> a = Lattice(10, 0.05f);
+  std::vector<Vec3f> b = a;
+  const Vec3f off(0.003f, 0.004f, 0.0f);  // 5 mm, far below the 5 cm spacing
+  for (Vec3f& p : b) p += off;
+  EXPECT_NEAR(CorrespondenceDistance(b, a), 0.005, 1e-6);
+  EXPECT_NEAR(ChamferDistance(b, a), 0.005, 1e-6);  // every nearest neighbour is the shifted twin
+  // D_nocs is in canonical metres: NOCS offsets scaled by the box's longest edge.
+  EXPECT_NEAR(NocsDistance(b, a, 2.0), 0.010, 2e-6);
+  // A_d at 3, 5, 8, 10, 15 cm for per-frame distances 2, 4, 9, 20 cm and a NaN frame (a failure).
+  const std::array<double, 5> acc = Accuracies({0.02, 0.04, 0.09, 0.20, NAN});
+  EXPECT_DOUBLE_EQ(acc[0], 1.0 / 5);
+  EXPECT_DOUBLE_EQ(acc[1], 2.0 / 5);
+  EXPECT_DOUBLE_EQ(acc[2], 2.0 / 5);
+  EXPECT_DOUBLE_EQ(acc[3], 3.0 / 5);
+  EXPECT_DOUBLE_EQ(acc[4], 3.0 / 5);
+  std::vector<Vec3f> nan_points = a;
+  nan_points[3].x = NAN;
+  EXPECT_TRUE(std::isnan(ChamferDistance(nan_points, a)));
+}
+
+TEST(Metrics, ChamferIsSymmetricMeanOfBothDirections) {
+  // a: one point; b: that point and one 1 m away. a->b = 0, b->a = (0 + 1) / 2.
+  const std::vector<Vec3f> a = {{0, 0, 0}}, b = {{0, 0, 0}, {1, 0, 0}};
+  EXPECT_NEAR(ChamferDistance(a, b), 0.25, 1e-12);
+  EXPECT_NEAR(ChamferDistance(b, a), 0.25, 1e-12);
+}
+
+TEST(GripIntervals, OpenAtGraspCloseAfterTheFirstFreeFrame) {
+  // free free grasp grasp free free grasp grasp(end)
+  const std::vector<bool> g = {false, false, true, true, false, false, true, true};
+  EXPECT_EQ(GripIntervals(g), (std::vector<int>{-1, -1, 0, 0, 0, -1, 1, 1}));
+  EXPECT_EQ(GripIntervals({false, false}), (std::vector<int>{-1, -1}));
+  EXPECT_EQ(GripIntervals({true}), (std::vector<int>{0}));
+}
+
+}  // namespace
+}  // namespace vrg
