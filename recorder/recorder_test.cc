@@ -8,15 +8,10 @@
 #include "recorder/replay.h"
 #include "recording/recording_check.h"
 #include "recording/recording_reader.h"
+#include "sim/test_util.h"
 
 namespace vrg {
 namespace {
-
-std::string Scratch(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "/vrg_" + name;
-  EXPECT_EQ(std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str()), 0);
-  return dir;
-}
 
 std::string Slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -58,7 +53,7 @@ Recorded Record(const std::string& path) {
 }
 
 TEST(EpisodeRecorder, RecordsAReplayableEpisode) {
-  const std::string dir = Scratch("episode_recorder");
+  const std::string dir = testing::ScratchDir("episode_recorder");
   const std::string path = dir + "/a.vrgrec";
   const Recorded rec = Record(path);
 
@@ -126,7 +121,7 @@ TEST(EpisodeRecorder, RecordsAReplayableEpisode) {
 }
 
 TEST(EpisodeRecorder, DivergenceIsReportedWhenTheFileDisagrees) {
-  const std::string dir = Scratch("episode_recorder_div");
+  const std::string dir = testing::ScratchDir("episode_recorder_div");
   const std::string path = dir + "/a.vrgrec";
   // Record with a different simulator parameter than the header will claim: write the episode,
   // then replay it with the same file but a wrong position in one frame via recover's copy.
@@ -152,7 +147,7 @@ TEST(EpisodeRecorder, DivergenceIsReportedWhenTheFileDisagrees) {
 }
 
 TEST(EpisodeRecorder, RealTimePacingFollowsTheClock) {
-  const std::string dir = Scratch("episode_recorder_pace");
+  const std::string dir = testing::ScratchDir("episode_recorder_pace");
   FakeClock clock(5'000'000'000LL);
   EpisodeRecorderOptions ro = RecorderOptions(dir + "/a.vrgrec");
   ro.real_time = true;

@@ -13,15 +13,10 @@
 #include "core/random.h"
 #include "recording/recording_check.h"
 #include "recording/recording_reader.h"
+#include "sim/test_util.h"
 
 namespace vrg {
 namespace {
-
-std::string Scratch(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "/vrg_" + name;
-  EXPECT_EQ(std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str()), 0);
-  return dir;
-}
 
 SessionOptions Small(const std::string& out, std::vector<uint64_t> seeds) {
   SessionOptions o;
@@ -42,7 +37,7 @@ int CountLines(const std::string& path, const std::string& needle) {
 }
 
 TEST(Session, RecordsTheQueueAndResumes) {
-  const std::string dir = Scratch("session");
+  const std::string dir = testing::ScratchDir("session");
   const SessionOptions o = Small(dir, {1, 2});
   StatusOr<std::vector<EpisodeOutcome>> r = RunSession(o, nullptr);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
@@ -82,12 +77,12 @@ TEST(Session, RecordsTheQueueAndResumes) {
 }
 
 TEST(Session, RejectsBadOptions) {
-  SessionOptions o = Small(Scratch("session_bad"), {1});
+  SessionOptions o = Small(testing::ScratchDir("session_bad"), {1});
   o.pilot_id = "../../evil";
   EXPECT_FALSE(RunSession(o, nullptr).ok());
-  o = Small(Scratch("session_bad"), {});
+  o = Small(testing::ScratchDir("session_bad"), {});
   EXPECT_FALSE(RunSession(o, nullptr).ok());
-  o = Small(Scratch("session_bad"), {1});
+  o = Small(testing::ScratchDir("session_bad"), {1});
   o.pilot = "telepathy";
   EXPECT_FALSE(RunSession(o, nullptr).ok());
 }
@@ -98,7 +93,7 @@ TEST(Session, SurvivesSigkillAtRandomMoments) {
   Rng rng(2024);
   int killed = 0;
   for (int trial = 0; trial < 10; ++trial) {
-    const std::string dir = Scratch("session_kill_" + std::to_string(trial));
+    const std::string dir = testing::ScratchDir("session_kill_" + std::to_string(trial));
     int fds[2];
     ASSERT_EQ(::pipe(fds), 0);
     const int64_t kill_after = 5 + static_cast<int64_t>(rng.UniformInt(200));
@@ -142,7 +137,7 @@ TEST(Session, SurvivesSigkillAtRandomMoments) {
 // Out of space while writing (RLIMIT_FSIZE): a clear error naming the file, and what was written
 // stays recoverable.
 TEST(Session, FileSizeLimitIsAClearErrorAndRecoverable) {
-  const std::string dir = Scratch("session_fsize");
+  const std::string dir = testing::ScratchDir("session_fsize");
   const std::string path = dir + "/folding_Top_000001.vrgrec";
   const std::string msg = dir + "/error.txt";
   const pid_t pid = ::fork();

@@ -10,15 +10,9 @@
 #include "core/random.h"
 #include "recording/record_format.h"
 #include "recording/recording_header.h"
+#include "sim/test_util.h"
 
 namespace vrg::testing {
-
-inline std::string ScratchDir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "/vrg_" + name;
-  const std::string cmd = "rm -rf '" + dir + "' && mkdir -p '" + dir + "'";
-  EXPECT_EQ(std::system(cmd.c_str()), 0);
-  return dir;
-}
 
 // A flat n x n grid garment (front panel only), canonical frame, 1 cm spacing.
 inline GarmentAsset GridGarment(int n) {

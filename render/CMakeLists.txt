@@ -1,7 +1,6 @@
 # vrg_render: headless re-rendering of recordings (rendering.md): camera rigs and lights, the
 # Embree backend, point-cloud fusion, the zarr v2 render store and per-view files. Embree and TBB
-# stay private to embree_renderer.cc, blosc to zarr_writer.cc, OpenEXR and libpng to
-# image_files.cc.
+# stay private to embree_renderer.cc, blosc to zarr_writer.cc, OpenEXR to image_files.cc.
 add_library(vrg_render
   camera.cc
   embree_renderer.cc
@@ -12,7 +11,7 @@ add_library(vrg_render
   render_store.cc
   zarr_writer.cc
 )
-target_link_libraries(vrg_render PUBLIC vrg_recording PRIVATE embree TBB::tbb PkgConfig::BLOSC OpenEXR::OpenEXR PNG::PNG PkgConfig::STB)
+target_link_libraries(vrg_render PUBLIC vrg_recording PRIVATE embree TBB::tbb PkgConfig::BLOSC OpenEXR::OpenEXR PkgConfig::STB)
 
 if(VRG_BUILD_TESTS)
   vrg_add_test(render_test SOURCES render_test.cc render_store_test.cc LIBS vrg_render)

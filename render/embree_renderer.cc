@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <mutex>
 #include <thread>
@@ -458,38 +459,33 @@ EmbreeRenderer::PreparedLights EmbreeRenderer::PrepareLights(const std::vector<L
   return p;
 }
 
-void EmbreeRenderer::Render(const Camera& camera, const std::vector<Light>& light_list,
-                            const Materials& materials, ViewImages* out) const {
-  out->Resize(camera.width, camera.height);
-  const PreparedLights prepared = PrepareLights(light_list);
-  const PreparedLights* lights = &prepared;
+void EmbreeRenderer::ForEachTile(const Camera& camera,
+                                 const std::function<void(int, int)>& fn) const {
   const int tiles_x = (camera.width + kTile - 1) / kTile;
   const int tiles_y = (camera.height + kTile - 1) / kTile;
-  const Impl& m = *impl_;
-  m.arena->execute([&] {
+  impl_->arena->execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y),
                       [&](const tbb::blocked_range<int>& r) {
                         for (int t = r.begin(); t != r.end(); ++t) {
-                          m.TraceTile(camera, (t % tiles_x) * kTile, (t / tiles_x) * kTile, lights,
-                                      &materials, out, nullptr);
+                          fn((t % tiles_x) * kTile, (t / tiles_x) * kTile);
                         }
                       });
   });
 }
 
+void EmbreeRenderer::Render(const Camera& camera, const std::vector<Light>& light_list,
+                            const Materials& materials, ViewImages* out) const {
+  out->Resize(camera.width, camera.height);
+  const PreparedLights lights = PrepareLights(light_list);
+  ForEachTile(camera, [&](int tx, int ty) {
+    impl_->TraceTile(camera, tx, ty, &lights, &materials, out, nullptr);
+  });
+}
+
 void EmbreeRenderer::TraceOnly(const Camera& camera, std::vector<float>* depth) const {
   depth->assign(static_cast<size_t>(camera.width) * camera.height, 0.f);
-  const int tiles_x = (camera.width + kTile - 1) / kTile;
-  const int tiles_y = (camera.height + kTile - 1) / kTile;
-  const Impl& m = *impl_;
-  m.arena->execute([&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y),
-                      [&](const tbb::blocked_range<int>& r) {
-                        for (int t = r.begin(); t != r.end(); ++t) {
-                          m.TraceTile(camera, (t % tiles_x) * kTile, (t / tiles_x) * kTile, nullptr,
-                                      nullptr, nullptr, depth);
-                        }
-                      });
+  ForEachTile(camera, [&](int tx, int ty) {
+    impl_->TraceTile(camera, tx, ty, nullptr, nullptr, nullptr, depth);
   });
 }
 

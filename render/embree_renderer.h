@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -88,6 +89,8 @@ class EmbreeRenderer {
     bool shadowed_directional = false;
   };
   static PreparedLights PrepareLights(const std::vector<Light>& lights);
+  // Calls fn(tile_x, tile_y) for every tile's top-left pixel, over the TBB arena.
+  void ForEachTile(const Camera& camera, const std::function<void(int, int)>& fn) const;
   explicit EmbreeRenderer(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };

@@ -9,11 +9,12 @@
 #include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
 #include <half.h>
-#include <png.h>
 
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+
+#include "sim/preview.h"
 
 namespace vrg {
 namespace {
@@ -124,29 +125,7 @@ StatusOr<std::vector<float>> ReadDepthExr(const std::string& path, int* width, i
 }
 
 Status WriteMaskPng(const std::string& path, const ViewImages& v) {
-  VRG_RETURN_IF_ERROR(Prepare(path));
-  const std::string tmp = path + ".tmp";
-  FILE* fp = std::fopen(tmp.c_str(), "wb");
-  if (!fp) return Status::IoError(path + ": cannot create");
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (!png || !info || setjmp(png_jmpbuf(png))) {
-    png_destroy_write_struct(&png, &info);
-    std::fclose(fp);
-    std::remove(tmp.c_str());
-    return Status::IoError(path + ": PNG encoding failed");
-  }
-  png_init_io(png, fp);
-  png_set_IHDR(png, info, v.width, v.height, 8, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_write_info(png, info);
-  for (int y = 0; y < v.height; ++y) {
-    png_write_row(png, const_cast<png_bytep>(&v.mask[static_cast<size_t>(y) * v.width]));
-  }
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  if (std::fclose(fp) != 0) return Status::IoError(path + ": write failed");
-  return Commit(tmp, path);
+  return WritePng(path, v.width, v.height, 1, v.mask.data());
 }
 
 }  // namespace vrg

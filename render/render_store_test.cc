@@ -13,15 +13,10 @@
 #include "render/image_files.h"
 #include "sim/cloth_sim.h"
 #include "sim/garment_generator.h"
+#include "sim/test_util.h"
 
 namespace vrg {
 namespace {
-
-std::string Scratch(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "/vrg_" + name;
-  EXPECT_EQ(std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str()), 0);
-  return dir;
-}
 
 double PointTriangleDistance(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c) {
   // Ericson, Real-Time Collision Detection 5.1.5.
@@ -209,7 +204,7 @@ std::string WriteRecording(const std::string& dir, const Scene& s, int frames) {
 }
 
 TEST(RenderStore, RendersResumesAndRefusesOtherSettings) {
-  const std::string dir = Scratch("render_store");
+  const std::string dir = testing::ScratchDir("render_store");
   const Scene s = MakeScene();
   const std::string rec = WriteRecording(dir, s, 13);
   const RigConfig rig = *LoadRig("vrfolding");
@@ -249,7 +244,7 @@ TEST(RenderStore, RendersResumesAndRefusesOtherSettings) {
 }
 
 TEST(RenderStore, PerViewFilesMatchTheRenderAndResume) {
-  const std::string dir = Scratch("render_files");
+  const std::string dir = testing::ScratchDir("render_files");
   const Scene s = MakeScene();
   const std::string rec = WriteRecording(dir, s, 6);
   const RigConfig rig = *LoadRig("vrfolding");

@@ -18,5 +18,8 @@ Status WriteTopDownSheet(const std::string& path, const SimModel& model,
 // An 8-bit RGB image (rows top to bottom, `rgb` = H * W * 3 bytes) as PNG, written atomically
 // (temporary file, then rename); creates missing parent directories.
 Status WritePngRgb(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb);
+// 8-bit grey (channels 1) or RGB (3), rows top to bottom; atomic like WritePngRgb.
+Status WritePng(const std::string& path, int width, int height, int channels,
+                const uint8_t* pixels);
 
 }  // namespace vrg

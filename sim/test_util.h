@@ -1,8 +1,9 @@
-// Helpers shared by the sim tests.
+// Helpers shared by the tests of every module at or above sim/ (header-only).
 #pragma once
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <string>
 
