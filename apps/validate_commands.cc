@@ -12,7 +12,7 @@ namespace vrg {
 namespace {
 
 struct ValidateArgs {
-  std::string dataset, split = "test", splits, init = "gt", tracker = "knn", report;
+  std::string dataset, split = "test", splits, init = "gt", tracker = "knn", report, plot;
   bool json = false;
 };
 
@@ -30,6 +30,10 @@ int RunValidate(const ValidateArgs& a) {
   const std::string md = ValidationReportMarkdown(*r, o);
   if (!a.report.empty()) {
     const Status s = WriteFileAtomic(a.report, md);
+    if (!s.ok()) return ReportError(s.message());
+  }
+  if (!a.plot.empty()) {
+    const Status s = WriteDCorrPlot(a.plot, *r);
     if (!s.ok()) return ReportError(s.message());
   }
   if (a.json) {
@@ -74,7 +78,10 @@ void AddValidateCommands(CLI::App* app, int* exit_code) {
   v->add_option("--tracker", a->tracker, "knn (CPU baseline) or oracle (GT: checks the data)")
       ->capture_default_str()
       ->check(CLI::IsMember({"knn", "oracle"}));
-  v->add_option("--report", a->report, "Also write the table as Markdown");
+  v->add_option("--report", a->report, "Also write the tables as Markdown");
+  v->add_option(
+      "--plot", a->plot,
+      "PNG of D_corr over time: a panel per category, a line per video, the A_d thresholds dotted");
   v->add_flag(
       "--json", a->json,
       "Per category: A3cm, A5cm, A8cm, A10cm, A15cm, D_corr_cm, D_chamf_cm, D_nocs, frames, fps");

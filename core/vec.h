@@ -129,4 +129,41 @@ struct Box3d {
   }
 };
 
+// The point of triangle (a, b, c) closest to p (Ericson, Real-Time Collision Detection 5.1.5), and
+// its barycentric weights (wa, wb, wc) in `w` if not null.
+inline Vec3d ClosestPointOnTriangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c,
+                                    Vec3d* w = nullptr) {
+  auto out = [&](double wa, double wb, double wc) {
+    if (w) *w = {wa, wb, wc};
+    return a * wa + b * wb + c * wc;
+  };
+  const Vec3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = Dot(ab, ap), d2 = Dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return out(1, 0, 0);
+  const Vec3d bp = p - b;
+  const double d3 = Dot(ab, bp), d4 = Dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return out(0, 1, 0);
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const double v = d1 / (d1 - d3);
+    return out(1 - v, v, 0);
+  }
+  const Vec3d cp = p - c;
+  const double d5 = Dot(ab, cp), d6 = Dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return out(0, 0, 1);
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const double v = d2 / (d2 - d6);
+    return out(1 - v, 0, v);
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const double v = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return out(0, 1 - v, v);
+  }
+  const double denom = 1 / (va + vb + vc);
+  const double v = vb * denom, u = vc * denom;
+  return out(1 - v - u, v, u);
+}
+
 }  // namespace vrg

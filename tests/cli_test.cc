@@ -419,10 +419,15 @@ TEST(CliTest, ValidateOracleIsZeroAndNoiseMakesItWorse) {
   EXPECT_EQ(j["D_chamf_cm"].get<double>(), 0.0);
   EXPECT_EQ(j["D_nocs"].get<double>(), 0.0);
   EXPECT_EQ(j["A3cm"].get<double>(), 1.0);
+  // The data itself: points on the mesh (float16 storage: well under a millimetre), valid ids.
+  EXPECT_LT(j["integrity"]["point_mesh_mm_mean"].get<double>(), 0.5);
+  EXPECT_LT(j["integrity"]["point_mesh_mm_max"].get<double>(), 2.0);
+  EXPECT_LT(j["integrity"]["nocs_error_mean"].get<double>(), 0.005);
+  EXPECT_EQ(j["integrity"]["bad_grip_ids"].get<int>(), 0);
   double last = -1;
   for (const char* init : {"gt", "noise1", "noise2", "noise3"}) {
     r = Vrg("validate '" + dir + "/ds.zarr' --split all --init " + init + " --json --report '" +
-            dir + "/report_" + init + ".md'");
+            dir + "/report_" + init + ".md' --plot '" + dir + "/plot.png'");
     ASSERT_EQ(r.code, 0) << r.err;
     j = nlohmann::json::parse(r.out)["categories"]["Top"];
     for (const char* k : {"A3cm", "A5cm", "A8cm", "A10cm", "A15cm", "D_corr_cm", "D_chamf_cm",
@@ -433,6 +438,7 @@ TEST(CliTest, ValidateOracleIsZeroAndNoiseMakesItWorse) {
     EXPECT_GT(d, last) << init;
     last = d;
     EXPECT_TRUE(ReadFileToString(dir + "/report_" + init + ".md").ok());
+    EXPECT_TRUE(ReadFileToString(dir + "/plot.png").ok());
   }
 }
 

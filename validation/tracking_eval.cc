@@ -18,6 +18,7 @@
 #include "dataset/splits.h"
 #include "dataset/vrfolding_export.h"
 #include "render/zarr_writer.h"
+#include "sim/preview.h"
 
 namespace vrg {
 namespace {
@@ -166,6 +167,7 @@ struct Sample {
   std::vector<Vec3f> points, nocs;  // garment (cls 0) points
   std::vector<Vec3f> verts, mesh_nocs;
   std::vector<int32_t> faces;
+  std::vector<int32_t> grip_ids;  // both hands, without the -1s
   bool grasping = false;
 };
 
@@ -193,8 +195,12 @@ StatusOr<Sample> LoadSample(const ZarrStore& ds, const std::string& sg) {
   for (const char* side : {"left", "right"}) {
     VRG_ASSIGN_OR_RETURN(const std::string gb,
                          Read(ds, sg + "/grip_vertex_id/" + side + "_grip_vertex_id", &k));
-    const std::vector<int32_t> ids = AsVector<int32_t>(gb);
-    if (!ids.empty() && ids[0] != -1) s.grasping = true;
+    std::vector<int32_t> ids = AsVector<int32_t>(gb);
+    ids.resize(static_cast<size_t>(k));
+    if (!ids.empty() && ids[0] != -1) {
+      s.grasping = true;
+      s.grip_ids.insert(s.grip_ids.end(), ids.begin(), ids.end());
+    }
   }
   return s;
 }
@@ -425,6 +431,8 @@ StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOp
     }
     std::vector<double> d_nocs, d_chamf, d_corr;
     int64_t track_ns = 0, tracked = 0;
+    double point_mesh_sum = 0, nocs_err_sum = 0;
+    int64_t integrity_points = 0;
     for (const auto& [video, vkeys] : videos) {
       if (root_attrs.contains("videos") && root_attrs["videos"].contains(cat) &&
           root_attrs["videos"][cat].contains(video)) {
@@ -506,6 +514,32 @@ StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOp
         const TrackPrediction p = tracker->Track(input);
         track_ns += MonotonicNowNs() - t0;
         ++tracked;
+        // Data integrity: input points on the GT mesh, with the mesh's NOCS there; grip ids.
+        const Sample& sn = frames[next];
+        for (size_t pi = 0; pi < f.points.size(); pi += 20) {
+          const Vec3d q = ToDouble(f.points[pi]);
+          double best = INFINITY;
+          Vec3d best_nocs;
+          for (size_t t = 0; t + 2 < sn.faces.size(); t += 3) {
+            const int32_t a = sn.faces[t], b = sn.faces[t + 1], c = sn.faces[t + 2];
+            Vec3d w;
+            const double d =
+                Norm(q - ClosestPointOnTriangle(q, ToDouble(sn.verts[a]), ToDouble(sn.verts[b]),
+                                                ToDouble(sn.verts[c]), &w));
+            if (d < best) {
+              best = d;
+              best_nocs = ToDouble(sn.mesh_nocs[a]) * w.x + ToDouble(sn.mesh_nocs[b]) * w.y +
+                          ToDouble(sn.mesh_nocs[c]) * w.z;
+            }
+          }
+          point_mesh_sum += best;
+          cm.point_mesh_mm_max = std::max(cm.point_mesh_mm_max, 1000 * best);
+          nocs_err_sum += Norm(ToDouble(f.gt_nocs[pi]) - best_nocs);
+          ++integrity_points;
+        }
+        for (int32_t id : sn.grip_ids) {
+          cm.bad_grip_ids += id < 0 || id >= static_cast<int32_t>(sn.verts.size());
+        }
         d_nocs.push_back(NocsDistance(p.nocs, f.gt_nocs, max_edge));
         d_chamf.push_back(ChamferDistance(p.surface, f.gt_surface));
         d_corr.push_back(CorrespondenceDistance(p.surface, f.gt_surface));
@@ -519,6 +553,10 @@ StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOp
     cm.d_corr_m = Mean(d_corr);
     cm.accuracy = Accuracies(d_corr);
     cm.fps = track_ns > 0 ? tracked / NsToSeconds(track_ns) : 0;
+    if (integrity_points > 0) {
+      cm.point_mesh_mm_mean = 1000 * point_mesh_sum / static_cast<double>(integrity_points);
+      cm.nocs_error_mean = nocs_err_sum / static_cast<double>(integrity_points);
+    }
   }
   report.task = tasks.size() == 1 ? *tasks.begin() : (tasks.empty() ? "unknown" : "mixed");
   return report;
@@ -538,7 +576,12 @@ nlohmann::json ValidationReportJson(const ValidationReport& r, const ValidateOpt
                   {"D_corr_cm", 100 * c.d_corr_m},
                   {"D_chamf_cm", 100 * c.d_chamf_m},
                   {"D_nocs", c.d_nocs},
-                  {"fps", c.fps}};
+                  {"fps", c.fps},
+                  {"integrity",
+                   {{"point_mesh_mm_mean", c.point_mesh_mm_mean},
+                    {"point_mesh_mm_max", c.point_mesh_mm_max},
+                    {"nocs_error_mean", c.nocs_error_mean},
+                    {"bad_grip_ids", c.bad_grip_ids}}}};
   }
   return {{"split", o.split}, {"tracker", o.tracker}, {"task", r.task}, {"categories", cats}};
 }
@@ -558,7 +601,67 @@ std::string ValidationReportMarkdown(const ValidationReport& r, const ValidateOp
                   c.d_nocs, c.fps);
     s += buf;
   }
+  s += "\nData integrity (every 20th input point of every evaluated frame):\n\n";
+  s += "| category | point to GT mesh, mean (mm) | max (mm) | NOCS vs mesh NOCS, mean | grasped "
+       "ids out of range |\n";
+  s += "| --- | --- | --- | --- | --- |\n";
+  for (const auto& [name, c] : r.categories) {
+    std::snprintf(buf, sizeof(buf), "| %s | %.2f | %.2f | %.4f | %lld |\n", name.c_str(),
+                  c.point_mesh_mm_mean, c.point_mesh_mm_max, c.nocs_error_mean,
+                  static_cast<long long>(c.bad_grip_ids));
+    s += buf;
+  }
   return s;
+}
+
+Status WriteDCorrPlot(const std::string& path, const ValidationReport& r) {
+  const int W = 800, panel = 220, margin = 30;
+  const int H = std::max<int>(1, static_cast<int>(r.categories.size())) * panel;
+  std::vector<uint8_t> img(static_cast<size_t>(W) * H * 3, 255);
+  auto put = [&](int x, int y, const uint8_t* c) {
+    if (x < 0 || y < 0 || x >= W || y >= H) return;
+    uint8_t* p = &img[3 * (static_cast<size_t>(y) * W + x)];
+    p[0] = c[0], p[1] = c[1], p[2] = c[2];
+  };
+  auto line = [&](int x0, int y0, int x1, int y1, const uint8_t* c) {
+    const int n = std::max(std::abs(x1 - x0), std::abs(y1 - y0)) + 1;
+    for (int i = 0; i <= n; ++i) put(x0 + (x1 - x0) * i / n, y0 + (y1 - y0) * i / n, c);
+  };
+  static const uint8_t kPalette[6][3] = {{31, 119, 180}, {255, 127, 14},  {44, 160, 44},
+                                         {214, 39, 40},  {148, 103, 189}, {140, 86, 75}};
+  const uint8_t grey[3] = {170, 170, 170}, black[3] = {0, 0, 0};
+  int row = 0;
+  for (const auto& [name, c] : r.categories) {
+    const int top = row * panel + 10, bottom = (row + 1) * panel - margin;
+    double ymax = 0.30;  // m; at least 30 cm
+    size_t xmax = 1;
+    for (const auto& v : c.d_corr_per_video) {
+      xmax = std::max(xmax, v.size());
+      for (double d : v) {
+        if (std::isfinite(d)) ymax = std::max(ymax, d);
+      }
+    }
+    line(margin, top, margin, bottom, black);
+    line(margin, bottom, W - 10, bottom, black);
+    for (double cm : {0.03, 0.05, 0.10, 0.15}) {  // the A_d thresholds
+      const int y = bottom - static_cast<int>((bottom - top) * cm / ymax);
+      for (int x = margin; x < W - 10; x += 4) put(x, y, grey);
+    }
+    for (size_t vi = 0; vi < c.d_corr_per_video.size(); ++vi) {
+      const auto& v = c.d_corr_per_video[vi];
+      const uint8_t* col = kPalette[vi % 6];
+      for (size_t i = 1; i < v.size(); ++i) {
+        if (!std::isfinite(v[i - 1]) || !std::isfinite(v[i])) continue;
+        auto px = [&](size_t k) {
+          return margin + static_cast<int>((W - 10 - margin) * k / std::max<size_t>(1, xmax - 1));
+        };
+        auto py = [&](double d) { return bottom - static_cast<int>((bottom - top) * d / ymax); };
+        line(px(i - 1), py(v[i - 1]), px(i), py(v[i]), col);
+      }
+    }
+    ++row;
+  }
+  return WritePngRgb(path, W, H, img);
 }
 
 }  // namespace vrg

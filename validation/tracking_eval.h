@@ -65,6 +65,10 @@ struct CategoryMetrics {
   double d_nocs = 0, d_chamf_m = 0, d_corr_m = 0;     // means over frames (NaN skipped)
   std::array<double, 5> accuracy{};                   // A_3, A_5, A_8, A_10, A_15 cm
   double fps = 0;                                     // tracker frames/s
+  // Data integrity, on every 20th input point of every evaluated frame: distance to the GT mesh
+  // (mm), NOCS error against the mesh's NOCS at the closest point, grasped ids out of range.
+  double point_mesh_mm_mean = 0, point_mesh_mm_max = 0, nocs_error_mean = 0;
+  int64_t bad_grip_ids = 0;
   std::vector<std::vector<double>> d_corr_per_video;  // for the plot
 };
 
@@ -78,6 +82,8 @@ constexpr std::array<double, 5> kAccuracyThresholdsM = {0.03, 0.05, 0.08, 0.10, 
 StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOptions& options);
 nlohmann::json ValidationReportJson(const ValidationReport& r, const ValidateOptions& o);
 std::string ValidationReportMarkdown(const ValidationReport& r, const ValidateOptions& o);
+// D_corr over time: one panel per category, one line per video (PNG).
+Status WriteDCorrPlot(const std::string& path, const ValidationReport& r);
 
 // ---- the metric functions (tested against known answers)
 double NocsDistance(const std::vector<Vec3f>& pred, const std::vector<Vec3f>& gt,
