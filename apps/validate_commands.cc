@@ -75,9 +75,12 @@ void AddValidateCommands(CLI::App* app, int* exit_code) {
                 "First-frame initialisation: gt, or noise1/2/3 (1x/2x/3x the paper's perturbation)")
       ->capture_default_str()
       ->check(CLI::IsMember({"gt", "noise1", "noise2", "noise3"}));
-  v->add_option("--tracker", a->tracker, "knn (CPU baseline) or oracle (GT: checks the data)")
+  v->add_option(
+       "--tracker", a->tracker,
+       "knn (NOCS nearest-neighbour baseline), mesh (experimental non-rigid canonical-mesh "
+       "tracker) or oracle (GT: checks the data)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"knn", "oracle"}));
+      ->check(CLI::IsMember({"mesh", "knn", "oracle"}));
   v->add_option("--report", a->report, "Also write the tables as Markdown");
   v->add_option(
       "--plot", a->plot,

@@ -1,5 +1,5 @@
 # vrg_validation: the validation stage (tracker + GarmentTracking's metrics) on exported datasets.
-add_library(vrg_validation tracking_eval.cc)
+add_library(vrg_validation mesh_tracker.cc tracking_eval.cc)
 target_link_libraries(vrg_validation PUBLIC vrg_dataset)
 
 if(VRG_BUILD_TESTS)

@@ -19,6 +19,7 @@
 #include "dataset/vrfolding_export.h"
 #include "render/zarr_writer.h"
 #include "sim/preview.h"
+#include "validation/mesh_tracker.h"
 
 namespace vrg {
 namespace {
@@ -293,6 +294,7 @@ double Mean(const std::vector<double>& v) {
 std::unique_ptr<Tracker> MakeTracker(const std::string& name) {
   if (name == "oracle") return std::make_unique<OracleTracker>();
   if (name == "knn") return std::make_unique<KnnTracker>();
+  if (name == "mesh") return MakeMeshTracker();
   return nullptr;
 }
 
@@ -300,8 +302,8 @@ Status ValidateOptions::Check() const {
   VRG_RETURN_IF_ERROR(
       CheckOption(split == "train" || split == "val" || split == "test" || split == "all",
                   "ValidateOptions.split", "must be train, val, test or all"));
-  return CheckOption(tracker == "oracle" || tracker == "knn", "ValidateOptions.tracker",
-                     "must be oracle or knn");
+  return CheckOption(tracker == "oracle" || tracker == "knn" || tracker == "mesh",
+                     "ValidateOptions.tracker", "must be mesh, knn or oracle");
 }
 
 double NocsDistance(const std::vector<Vec3f>& pred, const std::vector<Vec3f>& gt,
@@ -499,6 +501,7 @@ StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOp
         }
       }
       std::unique_ptr<Tracker> tracker = MakeTracker(o.tracker);
+      tracker->SetCanonicalMesh(frames[valid[0]].mesh_nocs, frames[valid[0]].faces);
       tracker->Init(first, first_nocs, query);
       std::vector<double> video_corr;
       for (size_t i = 0; i < valid.size(); ++i) {
@@ -565,23 +568,35 @@ StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOp
 nlohmann::json ValidationReportJson(const ValidationReport& r, const ValidateOptions& o) {
   nlohmann::json cats = nlohmann::json::object();
   for (const auto& [name, c] : r.categories) {
-    cats[name] = {{"task", r.task},
-                  {"frames", c.frames},
-                  {"videos", c.videos},
-                  {"A3cm", c.accuracy[0]},
-                  {"A5cm", c.accuracy[1]},
-                  {"A8cm", c.accuracy[2]},
-                  {"A10cm", c.accuracy[3]},
-                  {"A15cm", c.accuracy[4]},
-                  {"D_corr_cm", 100 * c.d_corr_m},
-                  {"D_chamf_cm", 100 * c.d_chamf_m},
-                  {"D_nocs", c.d_nocs},
-                  {"fps", c.fps},
-                  {"integrity",
-                   {{"point_mesh_mm_mean", c.point_mesh_mm_mean},
-                    {"point_mesh_mm_max", c.point_mesh_mm_max},
-                    {"nocs_error_mean", c.nocs_error_mean},
-                    {"bad_grip_ids", c.bad_grip_ids}}}};
+    cats[name] = {
+        {"task", r.task},
+        {"frames", c.frames},
+        {"videos", c.videos},
+        {"A3cm", c.accuracy[0]},
+        {"A5cm", c.accuracy[1]},
+        {"A8cm", c.accuracy[2]},
+        {"A10cm", c.accuracy[3]},
+        {"A15cm", c.accuracy[4]},
+        {"D_corr_cm", 100 * c.d_corr_m},
+        {"D_chamf_cm", 100 * c.d_chamf_m},
+        {"D_nocs", c.d_nocs},
+        {"fps", c.fps},
+        {"d_corr_cm_per_video",
+         [&] {
+           nlohmann::json v = nlohmann::json::array();
+           for (const auto& d : c.d_corr_per_video) {
+             nlohmann::json row = nlohmann::json::array();
+             for (double x : d)
+               row.push_back(std::isfinite(x) ? nlohmann::json(100 * x) : nlohmann::json(nullptr));
+             v.push_back(row);
+           }
+           return v;
+         }()},
+        {"integrity",
+         {{"point_mesh_mm_mean", c.point_mesh_mm_mean},
+          {"point_mesh_mm_max", c.point_mesh_mm_max},
+          {"nocs_error_mean", c.nocs_error_mean},
+          {"bad_grip_ids", c.bad_grip_ids}}}};
   }
   return {{"split", o.split}, {"tracker", o.tracker}, {"task", r.task}, {"categories", cats}};
 }

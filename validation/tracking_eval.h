@@ -38,6 +38,10 @@ class Tracker {
  public:
   virtual ~Tracker() = default;
   // First frame of a video: its frame, and the query NOCS points (GT surface NOCS, or perturbed).
+  // The instance's canonical mesh (NOCS vertices, triangles), known to category-level trackers;
+  // called before Init.
+  virtual void SetCanonicalMesh(const std::vector<Vec3f>& nocs_vertices,
+                                const std::vector<int32_t>& faces) {}
   virtual void Init(const TrackFrame& first, const std::vector<Vec3f>& first_nocs,
                     const std::vector<Vec3f>& query_nocs) = 0;
   // Frame t+1 (GT fields empty except for the oracle).
@@ -48,6 +52,10 @@ class Tracker {
 // "knn": NOCS propagated frame to frame (each new point takes the predicted NOCS of its nearest
 // point in the previous frame), and each query NOCS point placed at the mean position of the 4
 // new points whose NOCS are nearest (a CPU baseline, not GarmentTracking's network).
+// "mesh" (experimental): the canonical mesh deformed to the points (validation/mesh_tracker.h):
+// NOCS-based correspondences on the first frame, then ICP-like closest-point correspondences to
+// the previous frame's mesh, each solved with an edge-preserving regulariser so occluded parts
+// follow. Measured worse than "knn" on folding (flipped layers defeat closest points).
 std::unique_ptr<Tracker> MakeTracker(const std::string& name);
 
 enum class InitMode { kGt, kNoise1, kNoise2, kNoise3 };
@@ -62,9 +70,9 @@ struct ValidateOptions {
 
 struct CategoryMetrics {
   int64_t frames = 0, videos = 0;
-  double d_nocs = 0, d_chamf_m = 0, d_corr_m = 0;     // means over frames (NaN skipped)
-  std::array<double, 5> accuracy{};                   // A_3, A_5, A_8, A_10, A_15 cm
-  double fps = 0;                                     // tracker frames/s
+  double d_nocs = 0, d_chamf_m = 0, d_corr_m = 0;  // means over frames (NaN skipped)
+  std::array<double, 5> accuracy{};                // A_3, A_5, A_8, A_10, A_15 cm
+  double fps = 0;                                  // tracker frames/s
   // Data integrity, on every 20th input point of every evaluated frame: distance to the GT mesh
   // (mm), NOCS error against the mesh's NOCS at the closest point, grasped ids out of range.
   double point_mesh_mm_mean = 0, point_mesh_mm_max = 0, nocs_error_mean = 0;

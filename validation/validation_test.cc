@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/random.h"
+#include "validation/mesh_tracker.h"
 #include "validation/tracking_eval.h"
 
 namespace vrg {
@@ -59,6 +60,55 @@ TEST(GripIntervals, OpenAtGraspCloseAfterTheFirstFreeFrame) {
   EXPECT_EQ(GripIntervals(g), (std::vector<int>{-1, -1, 0, 0, 0, -1, 1, 1}));
   EXPECT_EQ(GripIntervals({false, false}), (std::vector<int>{-1, -1}));
   EXPECT_EQ(GripIntervals({true}), (std::vector<int>{0}));
+}
+
+// The mesh tracker on a synthetic sheet lifted 1 cm per frame (motion along the surface normal;
+// sliding within its own plane is unobservable from untextured points, for any tracker without
+// appearance): every query point follows.
+TEST(MeshTracker, FollowsALiftedSheet) {
+  // Canonical sheet in NOCS: 21 x 21 vertices over [0.2, 0.8] x {0.5} x [0.2, 0.8].
+  std::vector<Vec3f> nocs;
+  std::vector<int32_t> faces;
+  const int n = 21;
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < n; ++k)
+      nocs.push_back({0.2f + 0.6f * k / (n - 1), 0.5f, 0.2f + 0.6f * i / (n - 1)});
+  for (int i = 0; i + 1 < n; ++i)
+    for (int k = 0; k + 1 < n; ++k) {
+      const int a = i * n + k;
+      faces.insert(faces.end(), {a, a + 1, a + n, a + 1, a + n + 1, a + n});
+    }
+  // Task space: NOCS x 1 m, lying at height 0.6 + 1 cm per frame.
+  auto world = [](const Vec3f& q, int t) { return Vec3f(q.x, 0.6f + 0.01f * t, q.z); };
+  Rng rng(4);
+  auto frame = [&](int t) {
+    TrackFrame f;
+    for (int i = 0; i < 4000; ++i) {
+      const Vec3f q(static_cast<float>(rng.Uniform(0.2, 0.8)), 0.5f,
+                    static_cast<float>(rng.Uniform(0.2, 0.8)));
+      f.points.push_back(world(q, t));
+      f.gt_nocs.push_back(q);
+    }
+    return f;
+  };
+  std::vector<Vec3f> query;
+  for (int i = 0; i < 500; ++i)
+    query.push_back({static_cast<float>(rng.Uniform(0.25, 0.75)), 0.5f,
+                     static_cast<float>(rng.Uniform(0.25, 0.75))});
+  std::unique_ptr<Tracker> t = MakeMeshTracker();
+  t->SetCanonicalMesh(nocs, faces);
+  const TrackFrame f0 = frame(0);
+  t->Init(f0, f0.gt_nocs, query);
+  for (int step = 1; step <= 5; ++step) {
+    TrackFrame f = frame(step);
+    const std::vector<Vec3f> gt_nocs = f.gt_nocs;
+    f.gt_nocs.clear();
+    const TrackPrediction p = t->Track(f);
+    std::vector<Vec3f> gt;
+    for (const Vec3f& q : query) gt.push_back(world(q, step));
+    EXPECT_LT(CorrespondenceDistance(p.surface, gt), 0.01) << "step " << step;
+    EXPECT_LT(NocsDistance(p.nocs, gt_nocs, 1.0), 0.01) << "step " << step;
+  }
 }
 
 }  // namespace
