@@ -12,7 +12,8 @@ namespace vrg {
 namespace {
 
 struct ValidateArgs {
-  std::string dataset, split = "test", splits, init = "gt", tracker = "knn", report, plot;
+  std::string dataset, split = "test", splits, init = "gt", tracker = "knn", report, plot,
+                       predictions_out, model_cmd;
   bool json = false;
 };
 
@@ -21,6 +22,8 @@ int RunValidate(const ValidateArgs& a) {
   o.split = a.split;
   o.splits_json = a.splits;
   o.tracker = a.tracker;
+  o.predictions_out = a.predictions_out;
+  o.model_cmd = a.model_cmd;
   o.init = a.init == "noise1"   ? InitMode::kNoise1
            : a.init == "noise2" ? InitMode::kNoise2
            : a.init == "noise3" ? InitMode::kNoise3
@@ -82,6 +85,13 @@ void AddValidateCommands(CLI::App* app, int* exit_code) {
       ->capture_default_str()
       ->check(CLI::IsMember({"mesh", "knn", "oracle"}));
   v->add_option("--report", a->report, "Also write the tables as Markdown");
+  v->add_option(
+      "--predictions-out", a->predictions_out,
+      "Also write the predictions in GarmentTracking's layout: DIR/<Category>/prediction.zarr "
+      "+ config.yaml (their eval_tracking.py reads them)");
+  v->add_option("--model-cmd", a->model_cmd,
+                "Score an external model instead: the command runs with VRG_DATASET, VRG_SPLIT and "
+                "VRG_PREDICTION_DIR set and writes $VRG_PREDICTION_DIR/<Category>/prediction.zarr");
   v->add_option(
       "--plot", a->plot,
       "PNG of D_corr over time: a panel per category, a line per video, the A_d thresholds dotted");

@@ -55,19 +55,7 @@ std::vector<T> AsVector(const std::string& bytes) {
 template <typename T>
 Status Put(const ZarrStore& s, const std::string& name, std::vector<int64_t> shape, ZarrDtype dt,
            const T* data, size_t count, nlohmann::json fill = 0) {
-  ZarrArraySpec spec;
-  spec.shape = shape;
-  spec.chunks = shape;
-  for (int64_t& c : spec.chunks) c = std::max<int64_t>(c, 1);
-  spec.dtype = dt;
-  spec.fill_value = fill;
-  VRG_RETURN_IF_ERROR(s.CreateArray(name, spec));
-  size_t expected = ZarrDtypeSize(dt);
-  for (int64_t c : spec.chunks) expected *= static_cast<size_t>(c);
-  std::string bytes(reinterpret_cast<const char*>(data), count * sizeof(T));
-  bytes.resize(expected, '\0');  // empty arrays: one padded chunk
-  return s.WriteChunk(name, spec, std::vector<int64_t>(shape.size(), 0), bytes.data(),
-                      bytes.size());
+  return s.WriteArray(name, shape, dt, data, count * sizeof(T), fill);
 }
 
 // Swaps `tmp` into `out` (RENAME_EXCHANGE when `out` exists), then removes the old one.
@@ -190,16 +178,19 @@ StatusOr<ExportReport> ExportVrFolding(const std::vector<std::string>& stores,
         mx = {cb["max"][0], cb["max"][1], cb["max"][2]};
       } else {
         VRG_ASSIGN_OR_RETURN(const ZarrArraySpec rest_spec, spec("mesh/rest"));
-        VRG_ASSIGN_OR_RETURN(const std::string rest_b, src.ReadChunk(g + "mesh/rest", rest_spec, {0, 0}));
+        VRG_ASSIGN_OR_RETURN(const std::string rest_b,
+                             src.ReadChunk(g + "mesh/rest", rest_spec, {0, 0}));
         const std::vector<float> rest = AsVector<float>(rest_b);
         int64_t far = 0;
         double best = 0;
         for (int64_t i = 1; i < N; ++i) {
-          const double d = std::hypot(rest[3 * i] - rest[0], rest[3 * i + 1] - rest[1], rest[3 * i + 2] - rest[2]);
+          const double d = std::hypot(rest[3 * i] - rest[0], rest[3 * i + 1] - rest[1],
+                                      rest[3 * i + 2] - rest[2]);
           if (d > best) best = d, far = i;
         }
-        const double dn = std::hypot(mesh_nocs[3 * far] - mesh_nocs[0], mesh_nocs[3 * far + 1] - mesh_nocs[1],
-                                     mesh_nocs[3 * far + 2] - mesh_nocs[2]);
+        const double dn =
+            std::hypot(mesh_nocs[3 * far] - mesh_nocs[0], mesh_nocs[3 * far + 1] - mesh_nocs[1],
+                       mesh_nocs[3 * far + 2] - mesh_nocs[2]);
         const double edge = dn > 0 ? best / dn : 1;
         const Vec3d c(rest[0] - (mesh_nocs[0] - 0.5) * edge, rest[1] - (mesh_nocs[1] - 0.5) * edge,
                       rest[2] - (mesh_nocs[2] - 0.5) * edge);

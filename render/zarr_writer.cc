@@ -4,6 +4,7 @@
 #include <immintrin.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -216,6 +217,23 @@ Status ZarrStore::WriteChunk(const std::string& name, const ZarrArraySpec& spec,
   if (n <= 0)
     return Status::Internal(key + ": blosc compression failed (" + std::to_string(n) + ")");
   return WriteFileAtomic(key, std::string_view(out.data(), static_cast<size_t>(n)), /*sync=*/false);
+}
+
+Status ZarrStore::WriteArray(const std::string& name, const std::vector<int64_t>& shape,
+                             ZarrDtype dtype, const void* data, size_t bytes,
+                             const nlohmann::json& fill_value) const {
+  ZarrArraySpec spec;
+  spec.shape = shape;
+  spec.chunks = shape;
+  for (int64_t& c : spec.chunks) c = std::max<int64_t>(c, 1);
+  spec.dtype = dtype;
+  spec.fill_value = fill_value;
+  VRG_RETURN_IF_ERROR(CreateArray(name, spec));
+  size_t expected = ZarrDtypeSize(dtype);
+  for (int64_t c : spec.chunks) expected *= static_cast<size_t>(c);
+  std::string chunk(static_cast<const char*>(data), std::min(bytes, expected));
+  chunk.resize(expected, '\0');
+  return WriteChunk(name, spec, std::vector<int64_t>(shape.size(), 0), chunk.data(), chunk.size());
 }
 
 StatusOr<ZarrArraySpec> ZarrStore::ReadArraySpec(const std::string& name) const {

@@ -48,6 +48,10 @@ class ZarrStore {
   Status WriteChunk(const std::string& name, const ZarrArraySpec& spec,
                     const std::vector<int64_t>& chunk_index, const void* data, size_t bytes) const;
   bool ChunkExists(const std::string& name, const std::vector<int64_t>& chunk_index) const;
+  // A whole array as one chunk (chunks = shape; empty dimensions padded to 1). `bytes` may be
+  // shorter than the chunk (the rest is zeros), e.g. for empty arrays.
+  Status WriteArray(const std::string& name, const std::vector<int64_t>& shape, ZarrDtype dtype,
+                    const void* data, size_t bytes, const nlohmann::json& fill_value = 0) const;
 
   // Reading back (our own stores; the exporters read render stores this way). The array's
   // .zarray must be one this writer makes (C order, no filters, blosc or raw).

@@ -440,6 +440,25 @@ TEST(CliTest, ValidateOracleIsZeroAndNoiseMakesItWorse) {
     EXPECT_TRUE(ReadFileToString(dir + "/report_" + init + ".md").ok());
     EXPECT_TRUE(ReadFileToString(dir + "/plot.png").ok());
   }
+  // Predictions in GarmentTracking's layout, scored back through --model-cmd (an "external model"
+  // that copies them): the same metrics as in-process.
+  r = Vrg("validate '" + dir + "/ds.zarr' --split all --json --predictions-out '" + dir + "/pred'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json in_process = nlohmann::json::parse(r.out)["categories"]["Top"];
+  EXPECT_TRUE(ReadFileToString(dir + "/pred/Top/config.yaml").ok());
+  EXPECT_TRUE(ReadFileToString(dir + "/pred/Top/prediction.zarr/.zattrs").ok());
+  r = Vrg("validate '" + dir + "/ds.zarr' --split all --json --model-cmd 'cp -r \"" + dir +
+          "/pred/Top\" \"$VRG_PREDICTION_DIR/\"'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json external = nlohmann::json::parse(r.out)["categories"]["Top"];
+  EXPECT_EQ(external["frames"], in_process["frames"]);
+  EXPECT_NEAR(external["D_corr_cm"].get<double>(), in_process["D_corr_cm"].get<double>(), 1e-9);
+  EXPECT_NEAR(external["D_chamf_cm"].get<double>(), in_process["D_chamf_cm"].get<double>(), 1e-9);
+  EXPECT_NEAR(external["D_nocs"].get<double>(), in_process["D_nocs"].get<double>(), 1e-9);
+  EXPECT_EQ(external["A5cm"], in_process["A5cm"]);
+  r = Vrg("validate '" + dir + "/ds.zarr' --split all --model-cmd false");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--model-cmd exited"), std::string::npos) << r.err;
 }
 
 }  // namespace

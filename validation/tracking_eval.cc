@@ -166,6 +166,7 @@ std::vector<Vec3f> Halves3(const std::string& b, int64_t rows) {
 
 struct Sample {
   std::vector<Vec3f> points, nocs;  // garment (cls 0) points
+  std::vector<std::array<uint8_t, 3>> rgb;
   std::vector<Vec3f> verts, mesh_nocs;
   std::vector<int32_t> faces;
   std::vector<int32_t> grip_ids;  // both hands, without the -1s
@@ -178,11 +179,14 @@ StatusOr<Sample> LoadSample(const ZarrStore& ds, const std::string& sg) {
   VRG_ASSIGN_OR_RETURN(const std::string pb, Read(ds, sg + "/point_cloud/point", &n));
   VRG_ASSIGN_OR_RETURN(const std::string nb, Read(ds, sg + "/point_cloud/nocs", nullptr));
   VRG_ASSIGN_OR_RETURN(const std::string cb, Read(ds, sg + "/point_cloud/cls", nullptr));
+  VRG_ASSIGN_OR_RETURN(const std::string rb, Read(ds, sg + "/point_cloud/rgb", nullptr));
   const std::vector<Vec3f> pts = Halves3(pb, n), nocs = Halves3(nb, n);
   for (int64_t i = 0; i < n; ++i) {
     if (static_cast<uint8_t>(cb[i]) != 0) continue;
     s.points.push_back(pts[i]);
     s.nocs.push_back(nocs[i]);
+    s.rgb.push_back({static_cast<uint8_t>(rb[3 * i]), static_cast<uint8_t>(rb[3 * i + 1]),
+                     static_cast<uint8_t>(rb[3 * i + 2])});
   }
   VRG_ASSIGN_OR_RETURN(const std::string vb, Read(ds, sg + "/mesh/cloth_verts", &nv));
   VRG_ASSIGN_OR_RETURN(const std::string mb, Read(ds, sg + "/mesh/cloth_nocs_verts", nullptr));
@@ -231,9 +235,11 @@ Status ProcessPoints(const Sample& s, uint32_t seed, TrackFrame* f, const std::s
       NumpyLegacyRandomState(seed).Permutation(static_cast<int64_t>(kept.size()));
   f->points.resize(4000);
   f->gt_nocs.resize(4000);
+  f->rgb.resize(4000);
   for (int i = 0; i < 4000; ++i) {
     f->points[i] = s.points[kept[pick[i]]];
     f->gt_nocs[i] = s.nocs[kept[pick[i]]];
+    f->rgb[i] = s.rgb[kept[pick[i]]];
   }
   return Status::Ok();
 }
@@ -383,6 +389,38 @@ StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOp
     if (splits_file.is_discarded() || !splits_file.contains("categories"))
       return Status::InvalidArgument(o.splits_json + ": not a splits.json (no 'categories')");
   }
+  if (!o.model_cmd.empty()) {
+    // An external model: run it once, then score what it wrote.
+    const std::string dir = o.predictions_out.empty()
+                                ? std::filesystem::temp_directory_path().string() +
+                                      "/vrg_predictions_" + std::to_string(MonotonicNowNs())
+                                : o.predictions_out;
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    auto quote = [](const std::string& v) {
+      std::string q = "'";
+      for (char c : v) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      return q + "'";
+    };
+    // Exported, so that the command itself can use $VRG_... in its words.
+    const std::string cmd = "export VRG_DATASET=" + quote(dataset) +
+                            " VRG_SPLIT=" + quote(o.split) + " VRG_PREDICTION_DIR=" + quote(dir) +
+                            "; " + o.model_cmd;
+    const int rc = std::system(cmd.c_str());
+    if (rc != 0)
+      return Status::Internal("--model-cmd exited with status " + std::to_string(rc) + ": " +
+                              o.model_cmd);
+    ValidationReport report;
+    report.task = "external";
+    for (const std::string& cat : cats) {
+      const std::string pred = dir + "/" + cat + "/prediction.zarr";
+      if (!std::filesystem::exists(pred)) continue;
+      VRG_ASSIGN_OR_RETURN(report.categories[cat], ScorePredictions(pred, dataset, cat));
+    }
+    if (report.categories.empty())
+      return Status::InvalidArgument("--model-cmd wrote no " + dir + "/<Category>/prediction.zarr");
+    return report;
+  }
   ValidationReport report;
   std::set<std::string> tasks;
   VRG_ASSIGN_OR_RETURN(const nlohmann::json root_attrs, ds.ReadAttributes(""));
@@ -433,6 +471,20 @@ StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOp
     }
     std::vector<double> d_nocs, d_chamf, d_corr;
     int64_t track_ns = 0, tracked = 0;
+    std::unique_ptr<ZarrStore> pred;
+    if (!o.predictions_out.empty()) {
+      const std::string pdir = o.predictions_out + "/" + cat;
+      std::error_code rm_ec;
+      std::filesystem::remove_all(pdir + "/prediction.zarr", rm_ec);
+      VRG_ASSIGN_OR_RETURN(ZarrStore store, ZarrStore::Open(pdir + "/prediction.zarr"));
+      pred = std::make_unique<ZarrStore>(store);
+      VRG_RETURN_IF_ERROR(pred->WriteAttributes("", {{"subset", o.split}, {"tracker", o.tracker}}));
+      VRG_RETURN_IF_ERROR(pred->CreateGroup("samples", nullptr));
+      const std::string abs = std::filesystem::absolute(dataset + "/" + cat).string();
+      VRG_RETURN_IF_ERROR(WriteFileAtomic(pdir + "/config.yaml",
+                                          "config:\n  datamodule:\n    zarr_path: " + abs + "\n"));
+    }
+    int64_t batch_idx = 0;
     double point_mesh_sum = 0, nocs_err_sum = 0;
     int64_t integrity_points = 0;
     for (const auto& [video, vkeys] : videos) {
@@ -504,6 +556,10 @@ StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOp
       tracker->SetCanonicalMesh(frames[valid[0]].mesh_nocs, frames[valid[0]].faces);
       tracker->Init(first, first_nocs, query);
       std::vector<double> video_corr;
+      std::vector<Vec3f> prev_nocs = first_nocs;
+      std::vector<Vec3f> gt_nocs_points(query.size());
+      for (size_t i = 0; i < query.size(); ++i) gt_nocs_points[i] = gn[nn[i]];
+      std::map<int, int> interval_frame;  // frames seen per interval
       for (size_t i = 0; i < valid.size(); ++i) {
         const size_t next = valid[std::min(i + 1, valid.size() - 1)];  // the last frame twice
         TrackFrame f;
@@ -543,6 +599,44 @@ StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOp
         for (int32_t id : sn.grip_ids) {
           cm.bad_grip_ids += id < 0 || id >= static_cast<int32_t>(sn.verts.size());
         }
+        if (pred) {
+          // GarmentTracking's layout: the group named after frame t holds frame t+1.
+          const size_t t = valid[i];
+          const std::string sg = "samples/" + vkeys[t];
+          const int interval = intervals[t];
+          VRG_RETURN_IF_ERROR(
+              pred->CreateGroup(sg, {{"scale", 1.0},
+                                     {"sample_id", vkeys[t]},
+                                     {"garment_name", cat},
+                                     {"batch_idx", batch_idx++},
+                                     {"video_id", video},
+                                     {"video_frame_idx", static_cast<int64_t>(t)},
+                                     {"interval_id", interval},
+                                     {"interval_frame_idx", interval_frame[interval]++}}));
+          for (const char* g : {"point_cloud", "mesh_points", "gt_mesh"})
+            VRG_RETURN_IF_ERROR(pred->CreateGroup(sg + "/" + g, nullptr));
+          auto put3 = [&](const std::string& name, const std::vector<Vec3f>& v) {
+            return pred->WriteArray(sg + "/" + name, {static_cast<int64_t>(v.size()), 3},
+                                    ZarrDtype::kF4, v.data(), v.size() * 12);
+          };
+          VRG_RETURN_IF_ERROR(put3("point_cloud/input_prev_nocs", prev_nocs));
+          VRG_RETURN_IF_ERROR(put3("point_cloud/pred_nocs", p.nocs));
+          VRG_RETURN_IF_ERROR(put3("point_cloud/input_points", f.points));
+          VRG_RETURN_IF_ERROR(put3("point_cloud/gt_nocs", f.gt_nocs));
+          VRG_RETURN_IF_ERROR(pred->WriteArray(sg + "/point_cloud/input_rgb",
+                                               {static_cast<int64_t>(f.rgb.size()), 3},
+                                               ZarrDtype::kU1, f.rgb.data(), f.rgb.size() * 3));
+          VRG_RETURN_IF_ERROR(put3("mesh_points/pred_nocs_points", query));
+          VRG_RETURN_IF_ERROR(put3("mesh_points/pred_sim_points", p.surface));
+          VRG_RETURN_IF_ERROR(put3("mesh_points/gt_sim_points", f.gt_surface));
+          VRG_RETURN_IF_ERROR(put3("mesh_points/gt_nocs_points", gt_nocs_points));
+          VRG_RETURN_IF_ERROR(put3("gt_mesh/cloth_verts", sn.verts));
+          VRG_RETURN_IF_ERROR(put3("gt_mesh/cloth_nocs_verts", sn.mesh_nocs));
+          VRG_RETURN_IF_ERROR(pred->WriteArray(
+              sg + "/gt_mesh/cloth_faces_tri", {static_cast<int64_t>(sn.faces.size() / 3), 3},
+              ZarrDtype::kI4, sn.faces.data(), sn.faces.size() * 4));
+        }
+        prev_nocs = p.nocs;
         d_nocs.push_back(NocsDistance(p.nocs, f.gt_nocs, max_edge));
         d_chamf.push_back(ChamferDistance(p.surface, f.gt_surface));
         d_corr.push_back(CorrespondenceDistance(p.surface, f.gt_surface));
@@ -563,6 +657,60 @@ StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOp
   }
   report.task = tasks.size() == 1 ? *tasks.begin() : (tasks.empty() ? "unknown" : "mixed");
   return report;
+}
+
+StatusOr<CategoryMetrics> ScorePredictions(const std::string& prediction_zarr,
+                                           const std::string& dataset,
+                                           const std::string& category) {
+  VRG_ASSIGN_OR_RETURN(const ZarrStore ds, ZarrStore::Open(dataset, false));
+  int64_t rows = 0;
+  VRG_ASSIGN_OR_RETURN(const std::string bb,
+                       Read(ds, category + "/summary/cloth_canonical_aabb_union", &rows));
+  const std::vector<float> box = AsVector<float>(bb);
+  const double max_edge = std::max({box[3] - box[0], box[4] - box[1], box[5] - box[2]});
+  VRG_ASSIGN_OR_RETURN(const ZarrStore pz, ZarrStore::Open(prediction_zarr, false));
+  std::vector<std::string> keys;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(prediction_zarr + "/samples", ec)) {
+    const std::string k = e.path().filename().string();
+    if (k[0] != '.') keys.push_back(k);
+  }
+  if (ec) return Status::NotFound(prediction_zarr + "/samples: cannot list: " + ec.message());
+  std::sort(keys.begin(), keys.end());
+  auto read3 = [&](const std::string& name) -> StatusOr<std::vector<Vec3f>> {
+    int64_t n = 0;
+    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec s, pz.ReadArraySpec(name));
+    if (s.dtype != ZarrDtype::kF4 || s.shape.size() != 2 || s.shape[1] != 3)
+      return Status::DataLoss(prediction_zarr + "/" + name + ": expected <f4 (N, 3)");
+    VRG_ASSIGN_OR_RETURN(const std::string b, Read(pz, name, &n));
+    std::vector<Vec3f> v = AsVector<Vec3f>(b);
+    v.resize(static_cast<size_t>(n));
+    return v;
+  };
+  CategoryMetrics cm;
+  std::vector<double> d_nocs, d_chamf, d_corr;
+  std::set<std::string> videos;
+  for (const std::string& k : keys) {
+    const std::string sg = "samples/" + k;
+    VRG_ASSIGN_OR_RETURN(const std::vector<Vec3f> pn, read3(sg + "/point_cloud/pred_nocs"));
+    VRG_ASSIGN_OR_RETURN(const std::vector<Vec3f> gn, read3(sg + "/point_cloud/gt_nocs"));
+    VRG_ASSIGN_OR_RETURN(const std::vector<Vec3f> ps, read3(sg + "/mesh_points/pred_sim_points"));
+    VRG_ASSIGN_OR_RETURN(const std::vector<Vec3f> gs, read3(sg + "/mesh_points/gt_sim_points"));
+    if (pn.size() != gn.size() || ps.size() != gs.size())
+      return Status::DataLoss(prediction_zarr + "/" + sg + ": prediction and GT sizes differ");
+    d_nocs.push_back(NocsDistance(pn, gn, max_edge));
+    d_chamf.push_back(ChamferDistance(ps, gs));
+    d_corr.push_back(CorrespondenceDistance(ps, gs));
+    const size_t b = k.rfind('_'), m = k.rfind('_', b - 1);
+    if (m != std::string::npos) videos.insert(k.substr(m + 1, b - m - 1));
+  }
+  cm.frames = static_cast<int64_t>(d_corr.size());
+  cm.videos = static_cast<int64_t>(videos.size());
+  cm.d_nocs = Mean(d_nocs);
+  cm.d_chamf_m = Mean(d_chamf);
+  cm.d_corr_m = Mean(d_corr);
+  cm.accuracy = Accuracies(d_corr);
+  return cm;
 }
 
 nlohmann::json ValidationReportJson(const ValidationReport& r, const ValidateOptions& o) {

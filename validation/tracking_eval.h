@@ -23,9 +23,10 @@ namespace vrg {
 
 // One frame of a video, as the tracker sees it.
 struct TrackFrame {
-  std::vector<Vec3f> points;      // the 4000 input points (task space, m)
-  std::vector<Vec3f> gt_nocs;     // their GT NOCS
-  std::vector<Vec3f> gt_surface;  // the 6000 surface samples at this frame (task space)
+  std::vector<Vec3f> points;                // the 4000 input points (task space, m)
+  std::vector<Vec3f> gt_nocs;               // their GT NOCS
+  std::vector<Vec3f> gt_surface;            // the 6000 surface samples at this frame (task space)
+  std::vector<std::array<uint8_t, 3>> rgb;  // the input points' colours
 };
 
 // What a tracker returns for frame t+1.
@@ -65,6 +66,13 @@ struct ValidateOptions {
   std::string splits_json;     // a splits.json; empty = GarmentTracking's split (8,1,1, seed 0)
   std::string tracker = "knn";
   InitMode init = InitMode::kGt;
+  // Also write the predictions in GarmentTracking's layout: DIR/<Category>/prediction.zarr and
+  // DIR/<Category>/config.yaml (for their eval_tracking.py). Empty = none.
+  std::string predictions_out;
+  // Score an external model instead of a built-in tracker: the command runs once with
+  // VRG_DATASET, VRG_SPLIT and VRG_PREDICTION_DIR set and must write
+  // $VRG_PREDICTION_DIR/<Category>/prediction.zarr for every category it predicts.
+  std::string model_cmd;
   Status Check() const;
 };
 
@@ -92,6 +100,12 @@ nlohmann::json ValidationReportJson(const ValidationReport& r, const ValidateOpt
 std::string ValidationReportMarkdown(const ValidationReport& r, const ValidateOptions& o);
 // D_corr over time: one panel per category, one line per video (PNG).
 Status WriteDCorrPlot(const std::string& path, const ValidationReport& r);
+
+// Scores a prediction zarr in GarmentTracking's layout (ours or theirs) against the dataset's
+// category (for the NOCS box): every samples/<key> with point_cloud/{pred_nocs, gt_nocs} and
+// mesh_points/{pred_sim_points, gt_sim_points}.
+StatusOr<CategoryMetrics> ScorePredictions(const std::string& prediction_zarr,
+                                           const std::string& dataset, const std::string& category);
 
 // ---- the metric functions (tested against known answers)
 double NocsDistance(const std::vector<Vec3f>& pred, const std::vector<Vec3f>& gt,

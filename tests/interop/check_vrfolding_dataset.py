@@ -112,6 +112,27 @@ def main():
                 sorted(inst[i] for i in perm[k[0] + k[1]:])]
         split = json.loads(run(vrg, "split", ds_path, "--seed", "3"))["categories"][cat]
         assert [split["train"], split["val"], split["test"]] == want, (split, want)
+    # Predictions in GarmentTracking's layout (what their eval_tracking.py reads).
+    pred_dir = os.path.join(a.work, "pred")
+    run(vrg, "validate", ds_path, "--split", "all", "--predictions-out", pred_dir)
+    for cat in ["Skirt", "Top"]:
+        assert "zarr_path:" in open(os.path.join(pred_dir, cat, "config.yaml")).read()
+        pz = zarr.open_group(os.path.join(pred_dir, cat, "prediction.zarr"), mode="r")
+        assert "subset" in dict(pz.attrs)
+        keys = list(pz["samples"].group_keys())
+        assert keys, cat
+        for key in keys[:5]:
+            s = pz["samples"][key]
+            at = dict(s.attrs)
+            for k in ["scale", "sample_id", "garment_name", "batch_idx", "video_id", "video_frame_idx",
+                      "interval_id", "interval_frame_idx"]:
+                assert k in at, (key, k)
+            for name in ["input_prev_nocs", "pred_nocs", "input_points", "gt_nocs"]:
+                assert s["point_cloud"][name].shape == (4000, 3) and s["point_cloud"][name].dtype == np.float32
+            assert s["point_cloud"]["input_rgb"].dtype == np.uint8
+            for name in ["pred_nocs_points", "pred_sim_points", "gt_sim_points", "gt_nocs_points"]:
+                assert s["mesh_points"][name].shape == (6000, 3) and s["mesh_points"][name].dtype == np.float32
+            assert s["gt_mesh"]["cloth_faces_tri"].dtype == np.int32
     check = run(vrg, "dataset", "check", ds_path)
     assert check.strip().endswith(": ok"), check
     print(f"ok: {ds_path}: {report['frames']} frames")
