@@ -1,5 +1,7 @@
 #include "render/fusion.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -11,28 +13,43 @@ namespace vrg {
 void FusePointCloud(const std::vector<Camera>& cameras, const std::vector<ViewImages>& views,
                     const FusionOptions& o, uint64_t frame_key, FusedCloud* out) {
   using Ref = std::array<uint32_t, 2>;  // view, pixel
-  std::vector<Ref>& refs = out->scratch;
-  refs.clear();
-  for (size_t v = 0; v < views.size(); ++v) {
+  // The candidates of each view (scanned in parallel), then concatenated in view order.
+  out->per_view.resize(views.size());
+  tbb::parallel_for(size_t{0}, views.size(), [&](size_t v) {
+    std::vector<Ref>& r = out->per_view[v];
+    r.clear();
     const ViewImages& img = views[v];
     for (size_t px = 0; px < img.mask.size(); ++px) {
       const uint8_t m = img.mask[px];
       const bool keep = m == kMaskGarment || (o.include_table && m == kMaskTable) ||
                         (o.include_hands && (m == kMaskLeftHand || m == kMaskRightHand));
-      if (keep) refs.push_back({static_cast<uint32_t>(v), static_cast<uint32_t>(px)});
+      if (keep) r.push_back({static_cast<uint32_t>(v), static_cast<uint32_t>(px)});
     }
-  }
+  });
+  std::vector<Ref>& refs = out->scratch;
+  refs.clear();
+  for (const std::vector<Ref>& r : out->per_view) refs.insert(refs.end(), r.begin(), r.end());
   out->candidates = static_cast<int64_t>(refs.size());
   if (o.max_points > 0 && refs.size() > static_cast<size_t>(o.max_points)) {
-    // Partial Fisher-Yates with the pinned RNG, then back into view/pixel order.
+    // A partial Fisher-Yates over candidate indices with the pinned RNG chooses the subset; the
+    // kept candidates are then gathered in view/pixel order (a mark pass, not a sort).
     Rng rng = Rng(o.seed).Fork(frame_key);
     const size_t k = static_cast<size_t>(o.max_points);
+    std::vector<uint32_t>& idx = out->index_scratch;
+    idx.resize(refs.size());
+    for (size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<uint32_t>(i);
     for (size_t i = 0; i < k; ++i) {
-      const size_t j = i + static_cast<size_t>(rng.UniformInt(refs.size() - i));
-      std::swap(refs[i], refs[j]);
+      const size_t j = i + static_cast<size_t>(rng.UniformInt(idx.size() - i));
+      std::swap(idx[i], idx[j]);
     }
-    refs.resize(k);
-    std::sort(refs.begin(), refs.end());
+    std::vector<uint8_t>& keep = out->keep_scratch;
+    keep.assign(refs.size(), 0);
+    for (size_t i = 0; i < k; ++i) keep[idx[i]] = 1;
+    size_t w = 0;
+    for (size_t i = 0; i < refs.size(); ++i) {
+      if (keep[i]) refs[w++] = refs[i];
+    }
+    refs.resize(w);
   }
   const size_t n = refs.size();
   out->points.resize(n);
@@ -42,7 +59,7 @@ void FusePointCloud(const std::vector<Camera>& cameras, const std::vector<ViewIm
   out->view.resize(n);
   out->view_counts.assign(views.size(), 0);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (size_t i = 0; i < n; ++i) {
+  tbb::parallel_for(size_t{0}, n, [&](size_t i) {
     const uint32_t rv = refs[i][0], rp = refs[i][1];
     const ViewImages& img = views[rv];
     const Camera& cam = cameras[rv];
@@ -58,8 +75,8 @@ void FusePointCloud(const std::vector<Camera>& cameras, const std::vector<ViewIm
                        : Vec3f(nan, nan, nan);
     out->rgb[i] = {img.rgb[3 * rp], img.rgb[3 * rp + 1], img.rgb[3 * rp + 2]};
     out->view[i] = static_cast<uint8_t>(rv);
-    ++out->view_counts[rv];
-  }
+  });
+  for (size_t i = 0; i < n; ++i) ++out->view_counts[out->view[i]];
 }
 
 }  // namespace vrg

@@ -39,6 +39,9 @@ struct FusedCloud {
   int64_t candidates = 0;            // points before downsampling
   // Scratch kept between frames (fresh multi-megabyte buffers page-fault on every frame).
   std::vector<std::array<uint32_t, 2>> scratch;
+  std::vector<std::vector<std::array<uint32_t, 2>>> per_view;
+  std::vector<uint32_t> index_scratch;
+  std::vector<uint8_t> keep_scratch;
 };
 
 // Points are ordered by view, then row-major pixel order; a downsampled cloud keeps that order.

@@ -1,5 +1,7 @@
 #include "render/render_store.h"
 
+#include <tbb/parallel_invoke.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -329,8 +331,9 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
                        EmbreeRenderer::Create(h.garment, h.sim, o.renderer));
   std::vector<ViewImages> views(static_cast<size_t>(V));
   FusedCloud cloud;
-  std::vector<uint16_t> half;
-  std::vector<uint8_t> u8;
+  std::vector<uint16_t> half, img_nocs;
+  std::vector<uint8_t> u8, img_rgb, img_mask;
+  std::vector<float> img_depth;
   std::vector<float> f32;
   std::vector<int32_t> i32;
   const std::string g = report.group + "/";
@@ -396,21 +399,40 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
     const size_t pix = static_cast<size_t>(H * W);
     const std::vector<int64_t> idx_img4 = {k, 0, 0, 0}, idx_img5 = {k, 0, 0, 0, 0},
                                idx3 = {k, 0, 0};
-    u8.clear();
-    for (const ViewImages& img : views) u8.insert(u8.end(), img.rgb.begin(), img.rgb.end());
-    VRG_RETURN_IF_ERROR(store.WriteChunk(g + "rgb", a.rgb, idx_img5, u8.data(), u8.size()));
-    f32.clear();
-    for (const ViewImages& img : views) f32.insert(f32.end(), img.depth.begin(), img.depth.end());
-    VRG_RETURN_IF_ERROR(
-        store.WriteChunk(g + "depth", a.depth, idx_img4, f32.data(), f32.size() * 4));
-    u8.clear();
-    for (const ViewImages& img : views) u8.insert(u8.end(), img.mask.begin(), img.mask.end());
-    VRG_RETURN_IF_ERROR(store.WriteChunk(g + "mask", a.mask, idx_img4, u8.data(), u8.size()));
-    half.resize(static_cast<size_t>(V) * pix * 3);
-    for (int64_t v = 0; v < V; ++v)
-      FloatsToHalves(views[v].nocs.data(), 3 * pix, &half[v * 3 * pix]);
-    VRG_RETURN_IF_ERROR(
-        store.WriteChunk(g + "nocs", a.nocs, idx_img5, half.data(), half.size() * 2));
+    // The four image chunks are compressed and written in parallel (blosc contexts and the
+    // compression scratch are per thread); each has its own buffer, reused across frames.
+    img_rgb.clear();
+    for (const ViewImages& img : views)
+      img_rgb.insert(img_rgb.end(), img.rgb.begin(), img.rgb.end());
+    img_depth.clear();
+    for (const ViewImages& img : views)
+      img_depth.insert(img_depth.end(), img.depth.begin(), img.depth.end());
+    img_mask.clear();
+    for (const ViewImages& img : views)
+      img_mask.insert(img_mask.end(), img.mask.begin(), img.mask.end());
+    img_nocs.resize(static_cast<size_t>(V) * pix * 3);
+    for (int64_t v = 0; v < V; ++v) {
+      FloatsToHalves(views[v].nocs.data(), 3 * pix, &img_nocs[v * 3 * pix]);
+    }
+    Status image_status[4];
+    tbb::parallel_invoke(
+        [&] {
+          image_status[0] =
+              store.WriteChunk(g + "rgb", a.rgb, idx_img5, img_rgb.data(), img_rgb.size());
+        },
+        [&] {
+          image_status[1] = store.WriteChunk(g + "depth", a.depth, idx_img4, img_depth.data(),
+                                             img_depth.size() * 4);
+        },
+        [&] {
+          image_status[2] =
+              store.WriteChunk(g + "mask", a.mask, idx_img4, img_mask.data(), img_mask.size());
+        },
+        [&] {
+          image_status[3] =
+              store.WriteChunk(g + "nocs", a.nocs, idx_img5, img_nocs.data(), img_nocs.size() * 2);
+        });
+    for (const Status& st : image_status) VRG_RETURN_IF_ERROR(st);
 
     // The cloud, padded to P.
     const size_t np = cloud.points.size();
