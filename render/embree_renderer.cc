@@ -271,6 +271,12 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
   const int W = cam.width, H = cam.height;
   const bool shade = options.rgb && lights && mat;
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  // Material colours as floats, once per tile (not per pixel).
+  const Vec3f col_background = mat ? ToFloat(mat->background) : Vec3f(0, 0, 0);
+  const Vec3f col_front = mat ? ToFloat(mat->garment_front) : Vec3f(0, 0, 0);
+  const Vec3f col_back = mat ? ToFloat(mat->garment_back) : Vec3f(0, 0, 0);
+  const Vec3f col_table = mat ? ToFloat(mat->table) : Vec3f(0, 0, 0);
+  const Vec3f col_hand = mat ? ToFloat(mat->hand) : Vec3f(0, 0, 0);
   for (int by = ty; by < std::min(ty + kTile, H); by += kBlock) {
     for (int bx = tx; bx < std::min(tx + kTile, W); bx += kBlock) {
       alignas(64) RTCRayHit16 rh;
@@ -314,7 +320,7 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
         out->depth[px] = t;
         const uint8_t label = hit ? Label(geom) : static_cast<uint8_t>(kMaskBackground);
         out->mask[px] = label;
-        Vec3f albedo = mat ? ToFloat(mat->background) : Vec3f(0, 0, 0);
+        Vec3f albedo = mat ? col_background : Vec3f(0, 0, 0);
         if (label == kMaskGarment) {
           const uint32_t prim = rh.hit.primID[k];
           const float bu = rh.hit.u[k], bv = rh.hit.v[k], bw = 1.f - bu - bv;
@@ -325,7 +331,7 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
           out->nocs[3 * px + 2] = n.z;
           if (mat) {
             const Vec3f w = front_weight[i0] * bw + front_weight[i1] * bu + front_weight[i2] * bv;
-            albedo = ToFloat(mat->garment_front) * w.x + ToFloat(mat->garment_back) * w.y;
+            albedo = col_front * w.x + col_back * w.y;
             if (mat->garment_texture) {
               // Pattern-plane coordinates: u along canonical x, v down from canonical z.
               const Vec3f q = pattern[i0] * bw + pattern[i1] * bu + pattern[i2] * bv;
@@ -338,9 +344,8 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
           }
         } else {
           out->nocs[3 * px + 0] = out->nocs[3 * px + 1] = out->nocs[3 * px + 2] = nan;
-          if (label == kMaskTable && mat) albedo = ToFloat(mat->table);
-          if ((label == kMaskLeftHand || label == kMaskRightHand) && mat)
-            albedo = ToFloat(mat->hand);
+          if (label == kMaskTable && mat) albedo = col_table;
+          if ((label == kMaskLeftHand || label == kMaskRightHand) && mat) albedo = col_hand;
         }
         ar[k] = albedo.x, ag[k] = albedo.y, ab[k] = albedo.z;
         hitf[k] = hit ? 1.f : 0.f;
