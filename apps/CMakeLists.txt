@@ -1,6 +1,7 @@
 # The one binary, `vrgarment`: thin subcommands (COLMAP-style RunX entry points) over the libraries.
 add_executable(vrgarment
   dataset_commands.cc
+  devices_commands.cc
   garment_commands.cc
   recording_commands.cc
   render_commands.cc
@@ -9,4 +10,4 @@ add_executable(vrgarment
   version.cc
   vrgarment.cc
 )
-target_link_libraries(vrgarment PRIVATE vrg_recorder vrg_validation CLI11::CLI11)
+target_link_libraries(vrgarment PRIVATE vrg_recorder vrg_validation vrg_devices CLI11::CLI11)

@@ -19,6 +19,7 @@ void AddRecordingCommands(CLI::App* app, int* exit_code);
 void AddRenderCommands(CLI::App* app, int* exit_code);
 void AddDatasetCommands(CLI::App* app, int* exit_code);
 void AddValidateCommands(CLI::App* app, int* exit_code);
+void AddDevicesCommands(CLI::App* app, int* exit_code);
 
 // Prints "vrgarment: error: MESSAGE" to stderr and returns the exit code for a failed command.
 int ReportError(const std::string& message);

@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   vrg::AddRenderCommands(&app, &exit_code);
   vrg::AddDatasetCommands(&app, &exit_code);
   vrg::AddValidateCommands(&app, &exit_code);
+  vrg::AddDevicesCommands(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

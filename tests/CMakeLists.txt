@@ -1,7 +1,8 @@
 # Cross-stage tests: the CLI as users run it, and interop checks against independent readers.
 add_executable(cli_test cli_test.cc)
 target_link_libraries(cli_test PRIVATE vrg_core nlohmann_json::nlohmann_json GTest::gtest_main)
-target_compile_definitions(cli_test PRIVATE VRG_BINARY="$<TARGET_FILE:vrgarment>")
+target_compile_definitions(cli_test PRIVATE VRG_BINARY="$<TARGET_FILE:vrgarment>"
+                           VRG_CAPTURES="${CMAKE_CURRENT_SOURCE_DIR}/data/usb-captures")
 add_dependencies(cli_test vrgarment)
 gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60)
 

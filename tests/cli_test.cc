@@ -461,5 +461,26 @@ TEST(CliTest, ValidateOracleIsZeroAndNoiseMakesItWorse) {
   EXPECT_NE(r.err.find("--model-cmd exited"), std::string::npos) << r.err;
 }
 
+TEST(CliTest, DevicesPcapSummarisesACapture) {
+  CliRun r = Vrg(std::string("devices pcap '") + VRG_CAPTURES + "/vive_cal.pcap.gz' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["link_type"], 220);
+  bool found = false;
+  for (const auto& s : j["streams"]) {
+    if (s["device"] == 62 && s["endpoint"] == 0x81) {
+      found = true;
+      EXPECT_EQ(s["report_ids"]["32"], 20569);
+      EXPECT_NEAR(s["vive_imu"]["rate_hz"].get<double>(), 1000, 30);
+    }
+  }
+  EXPECT_TRUE(found);
+  const std::string junk = Dir() + "/junk.pcap";
+  std::ofstream(junk) << "not a capture at all, just text";
+  r = Vrg("devices pcap '" + junk + "'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("junk.pcap: byte 0"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace vrg

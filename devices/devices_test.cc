@@ -1,0 +1,164 @@
+// The device parsers on real traffic: public usbmon captures of an original Vive HMD and a wired
+// Vive Tracker (tests/data/usb-captures, MIT), checked against the facts in
+// shared/reference/devices.md §1.2.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "core/random.h"
+#include "core/time.h"
+#include "devices/usbmon_pcap.h"
+#include "devices/vive_imu.h"
+
+namespace vrg {
+namespace {
+
+struct ImuStats {
+  int64_t reports = 0, samples = 0, lost = 0;
+  int64_t distinct_slot_samples = 0;  // independent count: distinct timestamps over every slot
+  int64_t median_spacing_ticks = 0;
+  double median_accel_raw = 0;  // |acc| in raw units, at the median
+  double seconds = 0;
+};
+
+ImuStats Decode(const std::string& file, uint16_t bus, uint8_t device) {
+  StatusOr<UsbCapture> c = ReadUsbmonPcap(std::string(VRG_CAPTURES) + "/" + file);
+  EXPECT_TRUE(c.ok()) << c.status().ToString();
+  ImuStats s;
+  if (!c.ok()) return s;
+  EXPECT_EQ(c->link_type, 220u);
+  const std::vector<const UsbPacket*> in = InterruptIn(*c, bus, device, 0x81);
+  ViveImuDecoder dec;
+  std::vector<ViveImuSample> samples;
+  std::vector<uint32_t> slot_ticks;
+  for (const UsbPacket* p : in) {
+    if (p->data.empty() || static_cast<uint8_t>(p->data[0]) != 0x20) continue;
+    EXPECT_EQ(p->data.size(), kViveImuReportSize);
+    EXPECT_TRUE(dec.Add(p->data, &samples).ok());
+    const StatusOr<std::array<ViveImuRawSample, 3>> parsed = ParseViveImuReport(p->data);
+    if (parsed.ok()) {
+      for (const ViveImuRawSample& x : *parsed) slot_ticks.push_back(x.ticks);
+    }
+    ++s.reports;
+  }
+  std::sort(slot_ticks.begin(), slot_ticks.end());
+  s.distinct_slot_samples = std::unique(slot_ticks.begin(), slot_ticks.end()) - slot_ticks.begin();
+  s.samples = static_cast<int64_t>(samples.size());
+  s.lost = dec.lost_samples();
+  std::vector<int64_t> dt;
+  std::vector<double> acc;
+  for (size_t i = 1; i < samples.size(); ++i) {
+    EXPECT_GT(samples[i].device_ns, samples[i - 1].device_ns);  // unwrapped: strictly increasing
+    dt.push_back(static_cast<int64_t>(
+        static_cast<uint32_t>(samples[i].raw.ticks - samples[i - 1].raw.ticks)));
+  }
+  for (const ViveImuSample& x : samples) {
+    acc.push_back(std::sqrt(double(x.raw.accel[0]) * x.raw.accel[0] +
+                            double(x.raw.accel[1]) * x.raw.accel[1] +
+                            double(x.raw.accel[2]) * x.raw.accel[2]));
+  }
+  if (!dt.empty()) {
+    std::nth_element(dt.begin(), dt.begin() + dt.size() / 2, dt.end());
+    s.median_spacing_ticks = dt[dt.size() / 2];
+    std::nth_element(acc.begin(), acc.begin() + acc.size() / 2, acc.end());
+    s.median_accel_raw = acc[acc.size() / 2];
+    s.seconds = NsToSeconds(samples.back().device_ns - samples.front().device_ns);
+  }
+  return s;
+}
+
+TEST(ViveImu, OriginalViveCapture) {
+  // The HMD's lighthouse FPGA: bus 1, device 62 (vive_cal.pcap.gz.usbdevs), IMU on EP 0x81.
+  const ImuStats s = Decode("vive_cal.pcap.gz", 1, 62);
+  EXPECT_EQ(s.reports, 20569);                     // reference: 20 569 reports of 52 bytes
+  EXPECT_NEAR(s.median_spacing_ticks, 47983, 50);  // 1 kHz samples at 48 MHz
+  EXPECT_NEAR(s.seconds, 22.4, 0.6);               // ~22.4 s
+  // Every distinct sample in any slot is decoded exactly once (the 32-bit ticks do not wrap within
+  // 22 s); the redundancy recovers single missed reports, longer gaps (the reference lists gaps of
+  // 11, 12 and 46 samples between reports) lose samples, and those are counted.
+  EXPECT_EQ(s.samples, s.distinct_slot_samples);
+  EXPECT_GT(s.samples, s.reports);
+  EXPECT_GE(s.lost, 46 - 3);
+  // Decoded + counted-lost samples vs the 48 MHz clock at 1 kHz: measured 22 246 vs 22 356
+  // (0.5 % short; the 8-bit sequence number cannot see gaps of 256 samples or more).
+  EXPECT_NEAR(static_cast<double>(s.samples + s.lost), s.seconds * 1000, 0.01 * s.seconds * 1000);
+  // At rest |acc| ~ 1 g with the default +-4 g range: raw 32768 = 4 g.
+  const double g = s.median_accel_raw * (*ViveAccelRangeG(1)) / 32768.0;
+  EXPECT_NEAR(g, 0.996, 0.02);
+}
+
+TEST(ViveImu, WiredTrackerCapture) {
+  const ImuStats s = Decode("tracker-gen2-wired-buttons.pcap.gz", 1, 12);  // 28de:2300 "T2"
+  EXPECT_GT(s.reports, 100);
+  EXPECT_NEAR(s.median_spacing_ticks, 191744, 200);  // 250 Hz
+  // |acc| is 0.5 g under +-4 g: this device runs +-8 g (the range must be read per device).
+  EXPECT_NEAR(s.median_accel_raw * (*ViveAccelRangeG(1)) / 32768.0, 0.5, 0.03);
+  EXPECT_NEAR(s.median_accel_raw * (*ViveAccelRangeG(2)) / 32768.0, 1.0, 0.06);
+}
+
+TEST(ViveImu, ReportsAreValidatedAndRangesBounded) {
+  std::string r(52, '\0');
+  r[0] = 0x21;
+  StatusOr<std::array<ViveImuRawSample, 3>> p = ParseViveImuReport(r);
+  ASSERT_FALSE(p.ok());
+  EXPECT_NE(p.status().message().find("byte 0: report id 33"), std::string::npos)
+      << p.status().message();
+  EXPECT_FALSE(ParseViveImuReport(r.substr(0, 40)).ok());
+  EXPECT_FALSE(ViveAccelRangeG(5).ok());
+  EXPECT_EQ(*ViveGyroRangeDps(1), 500.0);
+  // Tick wrap-around: 2^32 ticks later is still later.
+  ViveImuDecoder dec;
+  std::vector<ViveImuSample> out;
+  r[0] = 0x20;
+  auto put = [&](int slot, uint32_t ticks, uint8_t seq) {
+    std::memcpy(&r[1 + 17 * slot + 12], &ticks, 4);
+    r[1 + 17 * slot + 16] = static_cast<char>(seq);
+  };
+  put(0, 0xfffff000u, 254);
+  put(1, 0xfffff000u - 48000, 253);
+  put(2, 0xfffff000u - 96000, 252);
+  ASSERT_TRUE(dec.Add(r, &out).ok());
+  put(0, 0x00010000u, 1);  // wrapped, and seq 255, 0 lost
+  ASSERT_TRUE(dec.Add(r, &out).ok());
+  ASSERT_EQ(out.size(), 4u);
+  EXPECT_GT(out[3].device_ns, out[2].device_ns);
+  EXPECT_NEAR(static_cast<double>(out[3].device_ns - out[2].device_ns),
+              (0x00010000u + 0x1000u) / 48e6 * 1e9, 1);
+  EXPECT_EQ(dec.lost_samples(), 2);
+  ASSERT_TRUE(dec.Add(r, &out).ok());  // the same report again
+  EXPECT_EQ(dec.duplicate_reports(), 1);
+}
+
+TEST(UsbmonPcap, DamagedInputIsNamedNeverCrashes) {
+  const std::string good = [] {
+    StatusOr<UsbCapture> c =
+        ReadUsbmonPcap(std::string(VRG_CAPTURES) + "/tracker-gen2-wired-buttons.pcap.gz");
+    return c.ok() ? std::string("ok") : std::string();
+  }();
+  ASSERT_EQ(good, "ok");
+  EXPECT_FALSE(ParseUsbmonPcap("short", "x.pcap").ok());
+  std::string bytes(24, '\0');
+  const uint32_t magic = 0xa1b2c3d4, link = 1;
+  std::memcpy(&bytes[0], &magic, 4);
+  std::memcpy(&bytes[20], &link, 4);
+  StatusOr<UsbCapture> c = ParseUsbmonPcap(bytes, "eth.pcap");
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("eth.pcap: byte 20: link type 1"), std::string::npos)
+      << c.status().message();
+  // Random garbage after a valid header: an error or a result, never a crash.
+  Rng rng(5);
+  for (int t = 0; t < 200; ++t) {
+    std::string g = bytes;
+    const uint32_t usb = 220;
+    std::memcpy(&g[20], &usb, 4);
+    for (int i = 0; i < 200; ++i) g.push_back(static_cast<char>(rng.UniformInt(256)));
+    (void)ParseUsbmonPcap(g, "g.pcap");
+    for (size_t i = 0; i + 52 <= g.size(); i += 52)
+      (void)ParseViveImuReport(std::string_view(g).substr(i, 52));
+  }
+}
+
+}  // namespace
+}  // namespace vrg
