@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace vrg {
@@ -164,6 +165,20 @@ inline Vec3d ClosestPointOnTriangle(const Vec3d& p, const Vec3d& a, const Vec3d&
   const double denom = 1 / (va + vb + vc);
   const double v = vb * denom, u = vc * denom;
   return out(1 - v - u, v, u);
+}
+
+// The integer cell of `p` on a grid of `cell` spacing (floor), packed 21 bits per axis into one
+// key (coordinates wrap every 2^21 cells: far beyond any scene here). Spatial hashes and voxel
+// counts use this one definition.
+inline uint64_t CellKey(int64_t x, int64_t y, int64_t z) {
+  return (static_cast<uint64_t>(x & 0x1fffff) << 42) | (static_cast<uint64_t>(y & 0x1fffff) << 21) |
+         static_cast<uint64_t>(z & 0x1fffff);
+}
+template <typename T>
+uint64_t CellKeyOf(const Vec3<T>& p, double cell) {
+  return CellKey(static_cast<int64_t>(std::floor(p.x / cell)),
+                 static_cast<int64_t>(std::floor(p.y / cell)),
+                 static_cast<int64_t>(std::floor(p.z / cell)));
 }
 
 }  // namespace vrg

@@ -150,26 +150,17 @@ StatusOr<DatasetReport> InspectDataset(const std::string& dataset, bool check,
       if (sum != n)
         problem(key,
                 "point_cloud/sizes: sums to " + std::to_string(sum) + ", not " + std::to_string(n));
-      int64_t garment = 0;
-      std::unordered_set<uint64_t> voxels;
-      for (int64_t i = 0; i < n && i < cls_spec->shape[0]; ++i) {
-        if (static_cast<uint8_t>((*cls)[i]) != 0) continue;
-        ++garment;
-        int64_t q[3];
-        for (int c = 0; c < 3; ++c) {
-          uint16_t h;
-          std::memcpy(&h, pb->data() + 2 * (3 * i + c), 2);
-          q[c] = static_cast<int64_t>(std::floor(HalfToFloat(h) / o.voxel_m));
-        }
-        voxels.insert((static_cast<uint64_t>(q[0] & 0x1fffff) << 42) |
-                      (static_cast<uint64_t>(q[1] & 0x1fffff) << 21) |
-                      static_cast<uint64_t>(q[2] & 0x1fffff));
-      }
+      const size_t counted = static_cast<size_t>(std::min<int64_t>(n, cls_spec->shape[0]));
+      std::vector<uint16_t> halves(3 * counted);
+      std::memcpy(halves.data(), pb->data(), halves.size() * 2);
+      const LoaderCounts counts = CountLoaderPoints(
+          halves.data(), reinterpret_cast<const uint8_t*>(cls->data()), counted, o.voxel_m);
+      const int64_t garment = counts.garment_points;
       if (garment < o.min_garment_points)
         problem(key, std::to_string(garment) + " garment points (cls 0); the loader samples " +
                          std::to_string(o.min_garment_points));
-      if (static_cast<int64_t>(voxels.size()) < o.min_voxels)
-        problem(key, std::to_string(voxels.size()) + " distinct voxels of " +
+      if (counts.voxels < o.min_voxels)
+        problem(key, std::to_string(counts.voxels) + " distinct voxels of " +
                          std::to_string(o.voxel_m * 1000) + " mm; the loader keeps " +
                          std::to_string(o.min_voxels));
       for (const char* side : {"left", "right"}) {

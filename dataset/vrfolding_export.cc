@@ -289,24 +289,14 @@ StatusOr<ExportReport> ExportVrFolding(const std::vector<std::string>& stores,
       }
       FloatsToHalves(f32.data(), f32.size(), point.data());
       // The loader's constraints, on the stored (float16) garment points.
-      int64_t garment = 0;
-      std::unordered_set<uint64_t> voxels;
-      for (size_t i = 0; i < n; ++i) {
-        if (cls[i] != 0) continue;
-        ++garment;
-        int64_t q[3];
-        for (int c = 0; c < 3; ++c)
-          q[c] = static_cast<int64_t>(std::floor(HalfToFloat(point[3 * i + c]) / o.voxel_m));
-        voxels.insert((static_cast<uint64_t>(q[0] & 0x1fffff) << 42) |
-                      (static_cast<uint64_t>(q[1] & 0x1fffff) << 21) |
-                      static_cast<uint64_t>(q[2] & 0x1fffff));
-      }
+      const LoaderCounts counts = CountLoaderPoints(point.data(), cls.data(), n, o.voxel_m);
+      const int64_t garment = counts.garment_points, voxel_count = counts.voxels;
       VRG_ASSIGN_OR_RETURN(const std::string fi_b, chunk("frame_index", fi_spec));
       const int32_t source_frame = AsVector<int32_t>(fi_b)[0];
-      if (garment < o.min_garment_points || static_cast<int64_t>(voxels.size()) < o.min_voxels) {
+      if (garment < o.min_garment_points || voxel_count < o.min_voxels) {
         report.dropped.push_back(ep.episode_id + " frame " + std::to_string(source_frame) + ": " +
                                  std::to_string(garment) + " garment points in " +
-                                 std::to_string(voxels.size()) + " voxels (the loader needs " +
+                                 std::to_string(voxel_count) + " voxels (the loader needs " +
                                  std::to_string(o.min_garment_points) + " and " +
                                  std::to_string(o.min_voxels) + ")");
         if (progress) progress->Advance();
@@ -403,6 +393,20 @@ StatusOr<ExportReport> ExportVrFolding(const std::vector<std::string>& stores,
   VRG_RETURN_IF_ERROR(Publish(tmp, out));
   report.wall_s = NsToSeconds(MonotonicNowNs() - wall_start);
   return report;
+}
+
+LoaderCounts CountLoaderPoints(const uint16_t* p, const uint8_t* cls, size_t n, double voxel_m) {
+  LoaderCounts c;
+  std::unordered_set<uint64_t> voxels;
+  for (size_t i = 0; i < n; ++i) {
+    if (cls[i] != 0) continue;
+    ++c.garment_points;
+    voxels.insert(CellKeyOf(
+        Vec3f(HalfToFloat(p[3 * i]), HalfToFloat(p[3 * i + 1]), HalfToFloat(p[3 * i + 2])),
+        voxel_m));
+  }
+  c.voxels = static_cast<int64_t>(voxels.size());
+  return c;
 }
 
 StatusOr<std::vector<std::string>> DatasetCategories(const std::string& dataset) {

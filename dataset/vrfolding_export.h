@@ -50,6 +50,15 @@ StatusOr<ExportReport> ExportVrFolding(const std::vector<std::string>& stores,
                                        const std::string& out, const ExportOptions& options,
                                        ProgressReporter* progress);
 
+// The loader's constraint quantities for one frame: garment points (cls 0) and the distinct voxels
+// of `voxel_m` they occupy (floor of the coordinates, as MinkowskiEngine quantises), computed on
+// the points as stored (float16, given as raw halves, 3 per point).
+struct LoaderCounts {
+  int64_t garment_points = 0, voxels = 0;
+};
+LoaderCounts CountLoaderPoints(const uint16_t* points_f16, const uint8_t* cls, size_t n,
+                               double voxel_m);
+
 // Instance ids of a category of an exported dataset (sorted).
 StatusOr<std::vector<std::string>> DatasetInstanceIds(const std::string& dataset,
                                                       const std::string& category);

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <unordered_map>
+#include <memory>
+
+#include "validation/point_grid.h"
 
 namespace vrg {
 namespace {
@@ -12,16 +14,16 @@ struct Location {
   Vec3d w;  // barycentric weights
 };
 
-// Closest surface locations on a triangle mesh: the nearest vertex (hash grid), then the closest
+// Closest surface locations on a triangle mesh: the nearest vertex (PointGrid), then the closest
 // point over the triangles around it.
 class SurfaceLocator {
  public:
   void Build(const std::vector<Vec3d>& v, const std::vector<int32_t>& faces, double cell) {
     v_ = &v;
     f_ = &faces;
-    cell_ = cell;
-    grid_.clear();
-    for (size_t i = 0; i < v.size(); ++i) grid_[Key(Cell(v[i]))].push_back(static_cast<int32_t>(i));
+    vf_.resize(v.size());
+    for (size_t i = 0; i < v.size(); ++i) vf_[i] = ToFloat(v[i]);
+    grid_ = std::make_unique<PointGrid>(vf_, cell);
     if (vertex_faces_.size() != v.size()) {
       vertex_faces_.assign(v.size(), {});
       for (size_t t = 0; t < faces.size() / 3; ++t) {
@@ -31,27 +33,7 @@ class SurfaceLocator {
     }
   }
   Location Locate(const Vec3d& p) const {
-    const std::array<int64_t, 3> c = Cell(p);
-    int32_t best_v = -1;
-    double best = INFINITY;
-    for (int r = 0; r < 64 && best_v < 0; ++r) {
-      for (int64_t dx = -r; dx <= r; ++dx)
-        for (int64_t dy = -r; dy <= r; ++dy)
-          for (int64_t dz = -r; dz <= r; ++dz) {
-            auto it = grid_.find(Key({c[0] + dx, c[1] + dy, c[2] + dz}));
-            if (it == grid_.end()) continue;
-            for (int32_t i : it->second) {
-              const double d = Norm((*v_)[i] - p);
-              if (d < best) best = d, best_v = i;
-            }
-          }
-    }
-    if (best_v < 0) {  // far from everything: scan
-      for (size_t i = 0; i < v_->size(); ++i) {
-        const double d = Norm((*v_)[i] - p);
-        if (d < best) best = d, best_v = static_cast<int32_t>(i);
-      }
-    }
+    const int32_t best_v = grid_->Nearest(ToFloat(p));
     Location loc;
     double best_t = INFINITY;
     for (int32_t t : vertex_faces_[best_v]) {
@@ -66,19 +48,10 @@ class SurfaceLocator {
   }
 
  private:
-  std::array<int64_t, 3> Cell(const Vec3d& p) const {
-    return {static_cast<int64_t>(std::floor(p.x / cell_)),
-            static_cast<int64_t>(std::floor(p.y / cell_)),
-            static_cast<int64_t>(std::floor(p.z / cell_))};
-  }
-  static uint64_t Key(const std::array<int64_t, 3>& c) {
-    return (static_cast<uint64_t>(c[0] & 0x1fffff) << 42) |
-           (static_cast<uint64_t>(c[1] & 0x1fffff) << 21) | static_cast<uint64_t>(c[2] & 0x1fffff);
-  }
   const std::vector<Vec3d>* v_ = nullptr;
   const std::vector<int32_t>* f_ = nullptr;
-  double cell_ = 0.01;
-  std::unordered_map<uint64_t, std::vector<int32_t>> grid_;
+  std::vector<Vec3f> vf_;
+  std::unique_ptr<PointGrid> grid_;
   std::vector<std::vector<int32_t>> vertex_faces_;
 };
 
