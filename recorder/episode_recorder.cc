@@ -99,7 +99,9 @@ Status EpisodeRecorder::Substep(const SimModel& model, const std::array<HandInpu
   if (!writer_) return Status::Internal("EpisodeRecorder::Substep before Begin");
   // Round to the file's precision first: the simulator sees exactly what replay will feed it.
   std::array<HandInput, 2> q = {QuantizeHand(hands[0]), QuantizeHand(hands[1])};
-  std::string packed;
+  // Packed into a buffer that keeps its capacity (no allocation per substep on the VR loop).
+  std::string& packed = packed_scratch_;
+  packed.clear();
   ByteWriter w(&packed);
   PackHand(q[0], &w);
   PackHand(q[1], &w);
@@ -109,7 +111,7 @@ Status EpisodeRecorder::Substep(const SimModel& model, const std::array<HandInpu
     in.time_ns = o_.monotonic_anchor_ns + state->time_ns();
     in.hands = q;
     VRG_RETURN_IF_ERROR(writer_->AppendInput(in));
-    last_packed_hands_ = std::move(packed);
+    last_packed_hands_.swap(packed);
   }
   last_hands_ = q;
   VRG_RETURN_IF_ERROR(Step(model, q, state));

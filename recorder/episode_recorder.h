@@ -74,7 +74,7 @@ class EpisodeRecorder : public SubstepRunner {
   std::unique_ptr<RecordingWriter> writer_;
   GestureRecognizer gestures_;
   std::vector<SessionCommand> commands_;
-  std::string last_packed_hands_;
+  std::string last_packed_hands_, packed_scratch_;
   std::array<HandInput, 2> last_hands_{};
   nlohmann::json pending_events_ = nlohmann::json::array();
   int64_t next_frame_ns_ = 0, last_frame_substep_ = -1;

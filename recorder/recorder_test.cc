@@ -2,8 +2,8 @@
 
 #include <cstdlib>
 #include <fstream>
-#include <sstream>
 
+#include "core/file_util.h"
 #include "recorder/episode_recorder.h"
 #include "recorder/replay.h"
 #include "recording/recording_check.h"
@@ -13,12 +13,7 @@
 namespace vrg {
 namespace {
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string Slurp(const std::string& path) { return ReadFileToString(path).value(); }
 
 VolunteerOptions SmallFolding() {
   VolunteerOptions vo;

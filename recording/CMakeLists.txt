@@ -20,7 +20,8 @@ if(VRG_BUILD_TESTS)
     ${PROJECT_SOURCE_DIR}/sim/garment_types.cc ${PROJECT_SOURCE_DIR}/sim/garment_asset.cc
     ${PROJECT_SOURCE_DIR}/sim/cloth_sim_options.cc ${PROJECT_SOURCE_DIR}/core/status.cc
     ${PROJECT_SOURCE_DIR}/core/options.cc ${PROJECT_SOURCE_DIR}/core/time.cc
-    ${PROJECT_SOURCE_DIR}/core/random.cc ${PROJECT_SOURCE_DIR}/core/rigid3.cc)
+    ${PROJECT_SOURCE_DIR}/core/random.cc ${PROJECT_SOURCE_DIR}/core/rigid3.cc
+    ${PROJECT_SOURCE_DIR}/core/file_util.cc)
   target_include_directories(recording_fuzz_test PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_options(recording_fuzz_test PRIVATE -fsanitize=address,undefined
                          -fno-sanitize-recover=all -fno-omit-frame-pointer -O1)

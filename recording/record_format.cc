@@ -156,7 +156,8 @@ HandInput UnpackHand(ByteReader* r) {
 }
 
 HandInput QuantizeHand(const HandInput& hand) {
-  std::string s;
+  thread_local std::string s;  // keeps its capacity: called every substep while recording
+  s.clear();
   ByteWriter w(&s);
   PackHand(hand, &w);
   ByteReader r(s, 0);

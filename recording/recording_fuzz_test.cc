@@ -5,8 +5,8 @@
 
 #include <cstdio>
 #include <fstream>
-#include <sstream>
 
+#include "core/file_util.h"
 #include "recording/recording_check.h"
 #include "recording/recording_reader.h"
 #include "recording/recording_test_util.h"
@@ -14,13 +14,6 @@
 
 namespace vrg {
 namespace {
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 void Spit(const std::string& path, const std::string& data) {
   std::ofstream(path, std::ios::binary | std::ios::trunc) << data;
@@ -39,7 +32,7 @@ TEST(RecordingFuzz, DamagedFilesNeverCrashAndAreReported) {
     }
     ASSERT_TRUE((*w)->Close(nullptr).ok());
   }
-  const std::string good = Slurp(path);
+  const std::string good = ReadFileToString(path).value();
   Rng rng(77);
   int reported = 0;
   const int kTrials = 300;

@@ -143,7 +143,6 @@ Status RecordingWriter::Append(RecordType type, const std::string& payload, int6
 Status RecordingWriter::AppendInput(const InputRecord& input) {
   const int64_t start = MonotonicNowNs();
   ++inputs_;
-  if (first_substep_ < 0) first_substep_ = input.substep;
   last_substep_ = std::max(last_substep_, input.substep);
   const Status s = Append(RecordType::kInput, EncodeInput(input), input.time_ns);
   busy_ns_ += MonotonicNowNs() - start;

@@ -81,7 +81,7 @@ class RecordingWriter {
   std::vector<uint64_t> frame_offsets_;
   int64_t inputs_ = 0;
   int64_t last_time_ns_ = 0, last_flush_ns_ = 0, last_sync_ns_ = 0;
-  int64_t first_substep_ = -1, last_substep_ = 0;
+  int64_t last_substep_ = 0;
   int64_t busy_ns_ = 0;
   bool closed_ = false;
 };
