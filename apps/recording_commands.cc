@@ -30,6 +30,7 @@ struct RecordArgs {
   std::string out = "recordings";
   int vertices = 2000;
   double rate = 25;
+  std::vector<std::string> set;  // NAME=VALUE simulator overrides
   bool json = false;
 };
 
@@ -67,6 +68,7 @@ int RunRecord(const RecordArgs& a) {
   o.pilot_id = a.pilot_id.empty() ? a.pilot : a.pilot_id;
   o.target_vertices = a.vertices;
   o.frame_rate_hz = a.rate;
+  o.overrides = a.set;
   const Category category = *ParseCategory(a.category);
   if (a.garments.empty()) {
     for (int i = 0; i < a.instances; ++i)
@@ -427,6 +429,9 @@ void AddRecordingCommands(CLI::App* app, int* exit_code) {
     rec->add_option("--rate", a->rate, "Logged frames per second")
         ->capture_default_str()
         ->check(CLI::Range(1.0, 240.0));
+    rec->add_option("--set", a->set,
+                    "Override an option for every episode, NAME=VALUE (repeatable, as `simulate "
+                    "--set`; simulator values are stored in each header)");
     rec->add_flag("--json", a->json, "One JSON line per episode instead of the progress line");
     rec->footer(
         "Set SOURCE_DATE_EPOCH (Unix seconds) to fix the wall-clock start stored in headers; two "

@@ -28,6 +28,7 @@ struct SimulateArgs {
   bool no_self_collision = false;
   int iterations = ClothSimOptions().position_iterations;
   bool json = false;
+  std::vector<std::string> set;  // NAME=VALUE overrides of ClothSimOptions
 };
 
 double DefaultSeconds(Scenario s) {
@@ -43,7 +44,6 @@ double DefaultSeconds(Scenario s) {
   }
   return 3;
 }
-
 
 nlohmann::json ResultJson(const ScenarioOptions& o, const ScenarioResult& r) {
   int64_t grasps = 0;
@@ -99,6 +99,11 @@ int RunTask(const SimulateArgs& a) {
   VolunteerOptions o;
   o.task = *ParseTask(a.task);
   SetGarmentAndSim(a, &o.garment, &o.sim);
+  for (const std::string& assignment : a.set) {
+    if (const Status st = SetVolunteerOption(assignment, &o); !st.ok()) {
+      return ReportError(st.message());
+    }
+  }
   StatusOr<EpisodeResult> r = RunEpisode(o);
   if (!r.ok()) return ReportError(r.status().message());
   if (!a.preview.empty()) {
@@ -140,6 +145,11 @@ int RunSimulate(const SimulateArgs& a) {
   ScenarioOptions o;
   o.scenario = *ParseScenario(a.scenario);
   SetGarmentAndSim(a, &o.garment, &o.sim);
+  for (const std::string& assignment : a.set) {
+    if (const Status st = SetClothSimOption(assignment, &o.sim); !st.ok()) {
+      return ReportError(st.message());
+    }
+  }
   o.seconds = std::isnan(a.seconds) ? DefaultSeconds(o.scenario) : a.seconds;
   StatusOr<ScenarioResult> r = RunScenario(o);
   if (!r.ok()) return ReportError(r.status().message());
@@ -252,6 +262,10 @@ void AddSimCommands(CLI::App* app, int* exit_code) {
         ->capture_default_str()
         ->check(CLI::Range(1, 100));
     sim->add_flag("--no-self-collision", a->no_self_collision, "Disable our self-collision pass");
+    sim->add_option("--set", a->set,
+                    "Override an option, NAME=VALUE (repeatable): any simulator option (names "
+                    "as in docs/SIMULATION.md and recording headers, e.g. --set friction=0.8) "
+                    "and, with --task, hand_speed_mps and place_undershoot_m");
     sim->add_flag("--json", a->json,
                   "Machine-readable output: settled_speed_mps, below_table_nodes, "
                   "self_overlap_pairs, max_strain, grasp_events, nan_detected, timings, ...");

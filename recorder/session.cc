@@ -67,6 +67,11 @@ Status SessionOptions::Check() const {
                                   "must be 1-96 characters of [A-Za-z0-9_-]"));
   VRG_RETURN_IF_ERROR(CheckOption(frame_rate_hz > 0 && frame_rate_hz <= 240,
                                   "SessionOptions.frame_rate_hz", "must be in (0, 240]"));
+  VolunteerOptions volunteer;
+  for (const std::string& assignment : overrides) {
+    const Status st = SetVolunteerOption(assignment, &volunteer);
+    if (!st.ok()) return Status::InvalidArgument("SessionOptions.overrides: " + st.message());
+  }
   return writer.Check();
 }
 
@@ -111,6 +116,10 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
     vo.garment.seed = item.seed;
     vo.garment.target_vertices = o.target_vertices;
     vo.sim = DefaultClothSimOptions(item.category);
+    for (const std::string& assignment : o.overrides) {
+      // Checked in SessionOptions::Check(); a category's defaults cannot make one fail.
+      (void)SetVolunteerOption(assignment, &vo);
+    }
     std::string asset_hash;
     Status prepared;
     if (!item.asset_path.empty()) {

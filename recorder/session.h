@@ -32,6 +32,10 @@ struct SessionOptions {
   std::string pilot_id = "scripted";
   int target_vertices = 2000;  // procedural garments
   double frame_rate_hz = 25;
+  // "NAME=VALUE" overrides of the volunteer's and the simulator's options (on top of
+  // DefaultClothSimOptions(category)) for every episode, see SetVolunteerOption; the simulator
+  // values used are stored in each recording's header.
+  std::vector<std::string> overrides;
   std::optional<int64_t> wall_clock_unix_ns;  // see EpisodeRecorderOptions
   RecordingWriterOptions writer;
   Status Check() const;

@@ -41,41 +41,6 @@ Rigid3d PoseFromJson(const json& obj, const std::string& path, Fields* f) {
   return p;
 }
 
-// ClothSimOptions fields by name (one table for writing and reading).
-struct DoubleField {
-  const char* name;
-  double ClothSimOptions::*member;
-};
-constexpr DoubleField kDoubleFields[] = {
-    {"substep_s", &ClothSimOptions::substep_s},
-    {"total_mass_kg", &ClothSimOptions::total_mass_kg},
-    {"stretch_stiffness", &ClothSimOptions::stretch_stiffness},
-    {"bend_stiffness", &ClothSimOptions::bend_stiffness},
-    {"damping", &ClothSimOptions::damping},
-    {"friction", &ClothSimOptions::friction},
-    {"drag", &ClothSimOptions::drag},
-    {"lift", &ClothSimOptions::lift},
-    {"collision_margin_m", &ClothSimOptions::collision_margin_m},
-    {"gravity_mps2", &ClothSimOptions::gravity_mps2},
-    {"table_top_m", &ClothSimOptions::table_top_m},
-    {"table_size_x_m", &ClothSimOptions::table_size_x_m},
-    {"table_size_z_m", &ClothSimOptions::table_size_z_m},
-    {"table_thickness_m", &ClothSimOptions::table_thickness_m},
-    {"table_friction", &ClothSimOptions::table_friction},
-    {"self_collision_thickness_m", &ClothSimOptions::self_collision_thickness_m},
-    {"self_collision_rest_exclusion", &ClothSimOptions::self_collision_rest_exclusion},
-    {"self_collision_friction", &ClothSimOptions::self_collision_friction},
-    {"max_speed_mps", &ClothSimOptions::max_speed_mps},
-    {"fingertip_radius_m", &ClothSimOptions::fingertip_radius_m},
-    {"palm_radius_m", &ClothSimOptions::palm_radius_m},
-    {"pinch_close_m", &ClothSimOptions::pinch_close_m},
-    {"pinch_open_m", &ClothSimOptions::pinch_open_m},
-    {"contact_distance_m", &ClothSimOptions::contact_distance_m},
-    {"grasp_radius_m", &ClothSimOptions::grasp_radius_m},
-    {"grasp_window_s", &ClothSimOptions::grasp_window_s},
-    {"overstretch_ratio", &ClothSimOptions::overstretch_ratio},
-};
-
 uint64_t Fnv1a(uint64_t h, const void* data, size_t n) {
   const unsigned char* p = static_cast<const unsigned char*>(data);
   for (size_t i = 0; i < n; ++i) {
@@ -118,9 +83,10 @@ std::string GarmentContentHash(const GarmentAsset& g) {
 
 json ClothSimOptionsToJson(const ClothSimOptions& o) {
   json j;
-  for (const DoubleField& f : kDoubleFields) j[f.name] = o.*(f.member);
+  for (const ClothSimDoubleField& f : ClothSimDoubleFields()) j[f.name] = o.*(f.member);
   j["position_iterations"] = o.position_iterations;
   j["max_grasp_nodes"] = o.max_grasp_nodes;
+  j["strain_limit_sweeps"] = o.strain_limit_sweeps;
   j["self_collision"] = o.self_collision;
   return j;
 }
@@ -128,7 +94,17 @@ json ClothSimOptionsToJson(const ClothSimOptions& o) {
 Status ClothSimOptionsFromJson(const json& j, const std::string& file, const std::string& field,
                                ClothSimOptions* o) {
   Fields f(file);
-  for (const DoubleField& d : kDoubleFields) o->*(d.member) = f.Number(j, d.name, field);
+  for (const ClothSimDoubleField& d : ClothSimDoubleFields()) {
+    // Recordings made before the strain limit existed ran without it.
+    if (d.member == &ClothSimOptions::strain_limit && !f.Has(j, d.name)) {
+      o->strain_limit = 0;
+      continue;
+    }
+    o->*(d.member) = f.Number(j, d.name, field);
+  }
+  if (f.Has(j, "strain_limit_sweeps")) {
+    o->strain_limit_sweeps = static_cast<int>(f.Int(j, "strain_limit_sweeps", field));
+  }
   o->position_iterations = static_cast<int>(f.Int(j, "position_iterations", field));
   o->max_grasp_nodes = static_cast<int>(f.Int(j, "max_grasp_nodes", field));
   o->self_collision = f.Bool(j, "self_collision", field);

@@ -98,6 +98,20 @@ TEST(RecordingHeader, JsonRoundTripIsExact) {
   EXPECT_EQ(RecordingHeaderToJson(*back), j);
 }
 
+TEST(RecordingHeader, HeadersFromBeforeTheStrainLimitReadAsRunWithoutIt) {
+  nlohmann::json j = RecordingHeaderToJson(TestHeader());
+  EXPECT_EQ(j["sim"]["strain_limit"], ClothSimOptions().strain_limit);
+  j["sim"].erase("strain_limit");
+  j["sim"].erase("strain_limit_sweeps");
+  StatusOr<RecordingHeader> back = RecordingHeaderFromJson(j, "old.vrgrec");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->sim.strain_limit, 0) << "off, as the simulator that wrote it ran";
+  j["sim"]["strain_limit"] = 0.5;  // neither off nor > 1
+  back = RecordingHeaderFromJson(j, "old.vrgrec");
+  ASSERT_FALSE(back.ok());
+  EXPECT_NE(back.status().message().find("strain_limit"), std::string::npos);
+}
+
 TEST(RecordingHeader, ErrorsNameTheField) {
   const nlohmann::json good = RecordingHeaderToJson(TestHeader());
   struct Case {

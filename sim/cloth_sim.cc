@@ -332,6 +332,38 @@ void ClothState::PushOutOfHands(const SimModel& m, const std::array<HandInput, 2
   }
 }
 
+void ClothState::LimitStrain(const SimModel& m) {
+  const ClothSimOptions& o = m.options;
+  if (o.strain_limit <= 0) return;
+  // Provot-style deformation limit: Gauss-Seidel sweeps that pull the endpoints of every link
+  // longer than strain_limit x rest back to that length, split by inverse mass (grasped nodes
+  // stay), and remove the separating part of their relative velocity. Bullet alone lets layers
+  // pressed onto the table hold links stretched 2-4x: contact friction cancels the link
+  // corrections each iteration.
+  for (int sweep = 0; sweep < o.strain_limit_sweeps; ++sweep) {
+    for (size_t k = 0; k < m.edges.size(); ++k) {
+      const int32_t a = m.edges[k][0], b = m.edges[k][1];
+      const double wa = inv_mass_[a], wb = inv_mass_[b];
+      if (wa + wb <= 0) continue;
+      const Vec3d d = x_[b] - x_[a];
+      const double len2 = Dot(d, d);
+      const double limit = o.strain_limit * m.edge_rest_m[k];
+      if (len2 <= limit * limit) continue;
+      const double len = std::sqrt(len2);
+      const Vec3d dir = d / len;
+      const double excess = (len - limit) / (wa + wb);
+      x_[a] += dir * (excess * wa);
+      x_[b] = x_[b] - dir * (excess * wb);
+      const double separating = Dot(v_[b] - v_[a], dir);
+      if (separating > 0) {
+        const double dv = separating / (wa + wb);
+        v_[a] += dir * (dv * wa);
+        v_[b] = v_[b] - dir * (dv * wb);
+      }
+    }
+  }
+}
+
 void ClothState::Guard(const SimModel& m) {
   const ClothSimOptions& o = m.options;
   for (size_t i = 0; i < x_.size(); ++i) {
@@ -372,6 +404,7 @@ Status Step(const SimModel& model, const std::array<HandInput, 2>& hands, ClothS
   const int64_t bullet_end_ns = MonotonicNowNs();
   s->bullet_->GetState(s->x_.data(), s->v_.data());
   s->PushOutOfHands(model, hands);
+  s->LimitStrain(model);
   int64_t self_ns = 0;
   if (o.self_collision) {
     const int64_t self_start_ns = MonotonicNowNs();

@@ -116,6 +116,7 @@ class ClothState {
   void Release(HandSide side);
   void DriveGrasped(const SimModel& m, const std::array<HandInput, 2>& hands, double dt);
   void PushOutOfHands(const SimModel& m, const std::array<HandInput, 2>& hands);
+  void LimitStrain(const SimModel& m);
   void Guard(const SimModel& m);
 
   const SimModel* model_ = nullptr;

@@ -1,8 +1,104 @@
 #include "sim/cloth_sim_options.h"
 
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+
 #include "core/options.h"
 
 namespace vrg {
+namespace {
+
+const std::vector<ClothSimDoubleField> kDoubleFields = {
+    {"substep_s", &ClothSimOptions::substep_s},
+    {"total_mass_kg", &ClothSimOptions::total_mass_kg},
+    {"stretch_stiffness", &ClothSimOptions::stretch_stiffness},
+    {"bend_stiffness", &ClothSimOptions::bend_stiffness},
+    {"damping", &ClothSimOptions::damping},
+    {"friction", &ClothSimOptions::friction},
+    {"drag", &ClothSimOptions::drag},
+    {"lift", &ClothSimOptions::lift},
+    {"collision_margin_m", &ClothSimOptions::collision_margin_m},
+    {"gravity_mps2", &ClothSimOptions::gravity_mps2},
+    {"table_top_m", &ClothSimOptions::table_top_m},
+    {"table_size_x_m", &ClothSimOptions::table_size_x_m},
+    {"table_size_z_m", &ClothSimOptions::table_size_z_m},
+    {"table_thickness_m", &ClothSimOptions::table_thickness_m},
+    {"table_friction", &ClothSimOptions::table_friction},
+    {"self_collision_thickness_m", &ClothSimOptions::self_collision_thickness_m},
+    {"self_collision_rest_exclusion", &ClothSimOptions::self_collision_rest_exclusion},
+    {"self_collision_friction", &ClothSimOptions::self_collision_friction},
+    {"strain_limit", &ClothSimOptions::strain_limit},
+    {"max_speed_mps", &ClothSimOptions::max_speed_mps},
+    {"fingertip_radius_m", &ClothSimOptions::fingertip_radius_m},
+    {"palm_radius_m", &ClothSimOptions::palm_radius_m},
+    {"pinch_close_m", &ClothSimOptions::pinch_close_m},
+    {"pinch_open_m", &ClothSimOptions::pinch_open_m},
+    {"contact_distance_m", &ClothSimOptions::contact_distance_m},
+    {"grasp_radius_m", &ClothSimOptions::grasp_radius_m},
+    {"grasp_window_s", &ClothSimOptions::grasp_window_s},
+    {"overstretch_ratio", &ClothSimOptions::overstretch_ratio},
+};
+
+}  // namespace
+
+const std::vector<ClothSimDoubleField>& ClothSimDoubleFields() { return kDoubleFields; }
+
+Status SetClothSimOption(const std::string& assignment, ClothSimOptions* options) {
+  const size_t eq = assignment.find('=');
+  const std::string name = assignment.substr(0, eq);
+  if (eq == std::string::npos || eq == 0 || eq + 1 == assignment.size()) {
+    return Status::InvalidArgument("sim option '" + assignment + "': expected NAME=VALUE");
+  }
+  const std::string text = assignment.substr(eq + 1);
+  errno = 0;
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (errno != 0 || end == text.c_str() || *end != '\0') {
+    if (name == "self_collision" && (text == "true" || text == "false")) {
+      options->self_collision = text == "true";
+      return options->Check();
+    }
+    return Status::InvalidArgument("sim option " + name + ": '" + text + "' is not a number");
+  }
+  ClothSimOptions o = *options;
+  bool found = false;
+  for (const ClothSimDoubleField& f : ClothSimDoubleFields()) {
+    if (name == f.name) {
+      o.*(f.member) = value;
+      found = true;
+    }
+  }
+  auto integer = [&](int* field) {
+    found = true;
+    if (value != std::floor(value)) return false;
+    *field = static_cast<int>(value);
+    return true;
+  };
+  if (name == "position_iterations" && !integer(&o.position_iterations)) {
+    return Status::InvalidArgument("sim option position_iterations: must be an integer");
+  }
+  if (name == "max_grasp_nodes" && !integer(&o.max_grasp_nodes)) {
+    return Status::InvalidArgument("sim option max_grasp_nodes: must be an integer");
+  }
+  if (name == "strain_limit_sweeps" && !integer(&o.strain_limit_sweeps)) {
+    return Status::InvalidArgument("sim option strain_limit_sweeps: must be an integer");
+  }
+  if (name == "self_collision") {
+    found = true;
+    o.self_collision = value != 0;
+  }
+  if (!found) {
+    std::string names;
+    for (const ClothSimDoubleField& f : ClothSimDoubleFields()) names += std::string(" ") + f.name;
+    return Status::InvalidArgument(
+        "unknown sim option '" + name +
+        "'; known: position_iterations max_grasp_nodes strain_limit_sweeps self_collision" + names);
+  }
+  VRG_RETURN_IF_ERROR(o.Check());
+  *options = o;
+  return Status::Ok();
+}
 
 Status ClothSimOptions::Check() const {
   const std::string p = "ClothSimOptions.";
@@ -35,6 +131,9 @@ Status ClothSimOptions::Check() const {
       CheckOptionRange(p + "self_collision_rest_exclusion", self_collision_rest_exclusion, 0, 4));
   VRG_RETURN_IF_ERROR(
       CheckOptionRange(p + "self_collision_friction", self_collision_friction, 0, 1));
+  VRG_RETURN_IF_ERROR(CheckOption(strain_limit == 0 || (strain_limit > 1 && strain_limit <= 10),
+                                  p + "strain_limit", "must be 0 (off) or in (1, 10]"));
+  VRG_RETURN_IF_ERROR(CheckOptionRange(p + "strain_limit_sweeps", strain_limit_sweeps, 1, 10));
   VRG_RETURN_IF_ERROR(CheckOption(max_speed_mps > 0, p + "max_speed_mps", "must be > 0"));
   VRG_RETURN_IF_ERROR(CheckOption(fingertip_radius_m > 0 && fingertip_radius_m <= 0.05,
                                   p + "fingertip_radius_m", "must be in (0, 0.05]"));

@@ -3,6 +3,9 @@
 // Values follow shared/reference/cloth-sim.md §6 (Bullet 3.24 classic soft-body world).
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include "core/status.h"
 #include "sim/garment_types.h"
 
@@ -39,6 +42,10 @@ struct ClothSimOptions {
   double self_collision_rest_exclusion = 1.0;
   double self_collision_friction = 0.3;  // fraction of tangential relative velocity removed; [0, 1]
 
+  // ---- strain limiting (after Bullet, before self-collision); 0 disables
+  double strain_limit = 1.1;    // links are kept at most this times their rest length; 0 or > 1
+  int strain_limit_sweeps = 2;  // Gauss-Seidel sweeps over the links per substep; [1, 10]
+
   // ---- stability guards
   double max_speed_mps = 8.0;  // node speeds are clamped to this (counted as a warning); > 0
 
@@ -59,5 +66,17 @@ struct ClothSimOptions {
 
 // Tuned defaults per category (masses: Tshirt 0.25 kg, Top 0.15, Skirt 0.2, Trousers 0.4).
 ClothSimOptions DefaultClothSimOptions(Category category);
+
+// The floating-point fields by name (the names used in recording headers and by --set); the
+// integer and boolean fields are position_iterations, max_grasp_nodes and self_collision.
+struct ClothSimDoubleField {
+  const char* name;
+  double ClothSimOptions::*member;
+};
+const std::vector<ClothSimDoubleField>& ClothSimDoubleFields();
+
+// Applies "NAME=VALUE" (any field above; self_collision takes true/false or 1/0) and checks the
+// result; on error `options` is unchanged and the message names the field.
+Status SetClothSimOption(const std::string& assignment, ClothSimOptions* options);
 
 }  // namespace vrg

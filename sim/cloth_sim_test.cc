@@ -8,6 +8,7 @@
 #include "sim/garment_generator.h"
 #include "sim/hand_model.h"
 #include "sim/scenarios.h"
+#include "sim/volunteer.h"
 
 namespace vrg {
 namespace {
@@ -194,22 +195,96 @@ TEST(ClothSimTest, PinchGraspsLiftsAndReleases) {
   EXPECT_FALSE(ComputeClothStats(m, *s).nan_detected);
 }
 
-TEST(ClothSimTest, AerodynamicsHelpAFlingLayTheGarmentDown) {
-  ScenarioOptions o = TshirtScenario(Scenario::kFling, 5);
-  auto with = RunScenario(o);
+TEST(ClothSimTest, AerodynamicDragSlowsAFlatGarmentFallingThroughTheAir) {
+  // A Skirt falling flat 1 m above the table for 0.3 s. Measured 2026-12-13: mean fall speed
+  // 2.08 m/s without drag (kDP damping already holds it well below free fall, 2.94 m/s), 2.08 at
+  // the default drag 0.01, 2.02 at 0.3, 1.88 at 1.0: Bullet's aerodynamics act, but at the
+  // default values they are small next to kDP damping (docs/SIMULATION.md).
+  auto mean_fall_speed = [](double drag, double lift) {
+    GarmentOptions g;
+    g.category = Category::kSkirt;
+    g.seed = 2;
+    g.target_vertices = 800;
+    ClothSimOptions o = DefaultClothSimOptions(g.category);
+    o.drag = drag;
+    o.lift = lift;
+    const SimModel m = *CompileSimModel(*MakeProceduralGarment(g), o);
+    auto s = std::move(ClothState::Create(m, FlatOnTable(m, 1.0)).value());
+    Simulate(m, s.get(), 0.3, NoHands());
+    double vy = 0;
+    for (const Vec3d& v : s->velocities()) vy += v.y;
+    return -vy / s->velocities().size();
+  };
+  const double still_air = mean_fall_speed(0, 0);
+  EXPECT_GT(still_air, 1.5) << "falling";
+  EXPECT_LT(still_air, 9.81 * 0.3) << "damped below free fall";
+  const double some = mean_fall_speed(0.3, 0.05), more = mean_fall_speed(1.0, 0.05);
+  EXPECT_LT(some, still_air - 0.03);
+  EXPECT_LT(more, some - 0.05);
+}
+
+TEST(ClothSimTest, AFlingLaysTheGarmentDownAndLetsGo) {
+  auto with = RunScenario(TshirtScenario(Scenario::kFling, 5));
   ASSERT_TRUE(with.ok()) << with.status().ToString();
-  o.sim.drag = 0;
-  o.sim.lift = 0;
-  auto without = RunScenario(o);
-  ASSERT_TRUE(without.ok());
-  // Measured 2026-12-13: coverage 0.61 with the default drag/lift, 0.49 without.
-  EXPECT_GT(with->coverage, without->coverage + 0.05);
   EXPECT_GT(with->coverage, 0.5);
   EXPECT_EQ(with->stats.below_table_nodes, 0);
   EXPECT_LT(with->settled_speed_mps, 0.05);
   ASSERT_EQ(with->events.size(), 2u);
   EXPECT_EQ(with->events[0].type, SimEventType::kGrasp);
   EXPECT_EQ(with->events[1].type, SimEventType::kRelease);
+}
+
+TEST(ClothSimOptionsTest, SetByNameChecksNameValueAndRange) {
+  ClothSimOptions o;
+  ASSERT_TRUE(SetClothSimOption("friction=0.9", &o).ok());
+  EXPECT_EQ(o.friction, 0.9);
+  ASSERT_TRUE(SetClothSimOption("position_iterations=12", &o).ok());
+  EXPECT_EQ(o.position_iterations, 12);
+  ASSERT_TRUE(SetClothSimOption("self_collision=false", &o).ok());
+  EXPECT_FALSE(o.self_collision);
+  ASSERT_TRUE(SetClothSimOption("self_collision=1", &o).ok());
+  EXPECT_TRUE(o.self_collision);
+  ASSERT_TRUE(SetClothSimOption("strain_limit=0", &o).ok());
+  EXPECT_EQ(o.strain_limit, 0);
+  const ClothSimOptions before = o;
+  struct Bad {
+    const char* assignment;
+    const char* message;
+  };
+  for (const Bad& b :
+       {Bad{"frictio=1", "unknown sim option 'frictio'"}, Bad{"friction", "expected NAME=VALUE"},
+        Bad{"friction=", "expected NAME=VALUE"}, Bad{"friction=abc", "not a number"},
+        Bad{"friction=9", "ClothSimOptions.friction"},
+        Bad{"position_iterations=2.5", "must be an integer"},
+        Bad{"strain_limit=0.9", "ClothSimOptions.strain_limit"}}) {
+    const Status st = SetClothSimOption(b.assignment, &o);
+    ASSERT_FALSE(st.ok()) << b.assignment;
+    EXPECT_NE(st.message().find(b.message), std::string::npos) << st.message();
+  }
+  for (const ClothSimDoubleField& f : ClothSimDoubleFields()) {
+    EXPECT_EQ(o.*(f.member), before.*(f.member)) << f.name << " unchanged on error";
+  }
+  EXPECT_EQ(o.position_iterations, before.position_iterations);
+}
+
+TEST(ClothSimTest, StrainLimitKeepsAFoldedStackFromHoldingLinksStretched) {
+  // Folding presses layers onto the table, where Bullet's contact friction cancels its own link
+  // corrections; measured 2026-12-13 on this episode: max strain at the end 5.9 without the
+  // limit, 1.6 with it.
+  auto final_max_strain = [](double strain_limit) {
+    VolunteerOptions o;
+    o.task = Task::kFolding;
+    o.garment.category = Category::kSkirt;
+    o.garment.target_vertices = 900;
+    o.sim = DefaultClothSimOptions(Category::kSkirt);
+    o.sim.strain_limit = strain_limit;
+    StatusOr<EpisodeResult> r = RunEpisode(o);
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    return r.ok() ? r->stats.max_strain : 0.0;
+  };
+  const double limited = final_max_strain(1.1), unlimited = final_max_strain(0);
+  EXPECT_LT(limited, 2.0);
+  EXPECT_GT(unlimited, limited + 1.0);
 }
 
 TEST(CoverageTest, ProjectedAreaOfKnownShapes) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #include "core/options.h"
 #include "core/random.h"
@@ -11,15 +12,20 @@
 namespace vrg {
 namespace {
 
+// How far the hands follow a partner vertex that moves while they carry (m).
+constexpr double kMaxFollow = 0.15;
+
 double MinJerk(double u) {
   u = std::clamp(u, 0.0, 1.0);
   return u * u * u * (10 - 15 * u + 6 * u * u);
 }
 
 // One bimanual pick-and-place: hand h grasps vertex grasp[h] and carries it to place[h].
+// The hands follow the partners' current positions while they carry (closed loop: the stationary
+// side may shift under the carried layer).
 struct PickPlace {
   std::array<int32_t, 2> grasp{};
-  std::array<Vec3d, 2> place{};
+  std::array<int32_t, 2> partner{};  // stationary vertex at the mirror image of grasp[h]
 };
 
 class Episode {
@@ -59,19 +65,28 @@ class Episode {
 
   // Executes the action; returns whether both hands held cloth through the carry.
   StatusOr<bool> Execute(const PickPlace& a, double speed_mps) {
-    std::array<Vec3d, 2> start, target;
-    double distance = 0;
-    for (int h = 0; h < 2; ++h) {
-      start[h] = s_->positions()[a.grasp[h]] + Vec3d(0, 0.006, 0);
-      // Stop short of the mirror image: the carried layer drags the crease a few centimetres past
-      // the fold line (measured 6-12 cm pair offsets when placing exactly).
-      Vec3d carry = a.place[h] - start[h];
+    std::array<Vec3d, 2> start;
+    for (int h = 0; h < 2; ++h) start[h] = s_->positions()[a.grasp[h]] + Vec3d(0, 0.006, 0);
+    // Where hand h lowers the grasp point: 2 cm above the partner's current position, stopped
+    // short along the carry direction because the carried layer drags the crease a few
+    // centimetres past the fold line (measured 6-12 cm pair offsets when placing exactly).
+    std::array<Vec3d, 2> partner_start;
+    for (int h = 0; h < 2; ++h) partner_start[h] = s_->positions()[a.partner[h]];
+    auto target = [&](int h) {
+      // Following the partner, but at most kMaxFollow from where it was: when the carried layer
+      // drags the whole garment along, following it further would run away with it.
+      Vec3d moved = s_->positions()[a.partner[h]] - partner_start[h];
+      const double moved_len = Norm(moved);
+      if (moved_len > kMaxFollow) moved = moved * (kMaxFollow / moved_len);
+      const Vec3d place = partner_start[h] + moved + Vec3d(0, 0.02, 0);
+      Vec3d carry = place - start[h];
       carry.y = 0;
       const double len = Norm(carry);
-      target[h] = a.place[h] - (len > 1e-6 ? carry * (std::min(undershoot_m_, 0.25 * len) / len)
-                                           : Vec3d(0, 0, 0));
-      distance = std::max(distance, Norm(target[h] - start[h]));
-    }
+      return place -
+             (len > 1e-6 ? carry * (std::min(undershoot_m_, 0.25 * len) / len) : Vec3d(0, 0, 0));
+    };
+    double distance = 0;
+    for (int h = 0; h < 2; ++h) distance = std::max(distance, Norm(target(h) - start[h]));
     const double t_descend = 0.5, t_close = 0.2, t_open = 0.2, t_rise = 0.4;
     const double t_carry = std::max(1.0, distance / speed_mps);
     const double apex = 0.05 + 0.25 * distance;
@@ -132,16 +147,17 @@ class Episode {
       const double u = MinJerk(t / t_carry);
       std::array<Vec3d, 2> p;
       for (int h = 0; h < 2; ++h) {
-        p[h] = start[h] + (target[h] - start[h]) * u + Vec3d(0, apex * 4 * u * (1 - u), 0);
+        p[h] = start[h] + (target(h) - start[h]) * u + Vec3d(0, apex * 4 * u * (1 - u), 0);
       }
       held &= s_->grasp(HandSide::kLeft).count > 0 && s_->grasp(HandSide::kRight).count > 0;
       return hands_at(p, 0.01);
     }));
+    const std::array<Vec3d, 2> placed = {target(0), target(1)};
     VRG_RETURN_IF_ERROR(
-        Run(t_open, [&](double t) { return hands_at(target, 0.01 + 0.06 * MinJerk(t / t_open)); }));
+        Run(t_open, [&](double t) { return hands_at(placed, 0.01 + 0.06 * MinJerk(t / t_open)); }));
     VRG_RETURN_IF_ERROR(Run(t_rise, [&](double t) {
       std::array<Vec3d, 2> p;
-      for (int h = 0; h < 2; ++h) p[h] = target[h] + Vec3d(0, 0.15 * MinJerk(t / t_rise), 0);
+      for (int h = 0; h < 2; ++h) p[h] = placed[h] + Vec3d(0, 0.15 * MinJerk(t / t_rise), 0);
       return hands_at(p, 0.07);
     }));
     return held;
@@ -248,12 +264,12 @@ PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line,
         partner = static_cast<int32_t>(i);
       }
     }
-    a.place[h] = s.positions()[partner] + Vec3d(0, 0.02, 0);
+    a.partner[h] = partner;
   }
   // The hand with the smaller x takes the left-most point (hands do not cross).
   if (s.positions()[a.grasp[0]].x > s.positions()[a.grasp[1]].x) {
     std::swap(a.grasp[0], a.grasp[1]);
-    std::swap(a.place[0], a.place[1]);
+    std::swap(a.partner[0], a.partner[1]);
   }
   return a;
 }
@@ -438,6 +454,27 @@ Status VolunteerOptions::Check() const {
         " differs from garment.category " + CategoryName(garment.category));
   }
   return sim.Check();
+}
+
+Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* options) {
+  const size_t eq = assignment.find('=');
+  const std::string name = assignment.substr(0, eq);
+  double VolunteerOptions::*field = name == "hand_speed_mps" ? &VolunteerOptions::hand_speed_mps
+                                    : name == "place_undershoot_m"
+                                        ? &VolunteerOptions::place_undershoot_m
+                                        : nullptr;
+  if (!field) return SetClothSimOption(assignment, &options->sim);
+  const std::string text = eq == std::string::npos ? "" : assignment.substr(eq + 1);
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0') {
+    return Status::InvalidArgument("volunteer option " + name + ": '" + text + "' is not a number");
+  }
+  VolunteerOptions o = *options;
+  o.*field = value;
+  VRG_RETURN_IF_ERROR(o.Check());
+  *options = std::move(o);
+  return Status::Ok();
 }
 
 StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunner* runner) {

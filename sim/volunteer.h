@@ -34,7 +34,7 @@ struct VolunteerOptions {
   ClothSimOptions sim;          // usually DefaultClothSimOptions(garment.category)
   double hand_speed_mps = 0.4;  // mean carrying speed; (0, 3]
   // Folding: hands stop this far short of the mirror image of their grasp points (m); [0, 0.2].
-  double place_undershoot_m = 0.04;
+  double place_undershoot_m = 0.05;
   Status Check() const;
 };
 
@@ -85,6 +85,10 @@ class SubstepRunner {
     return Status::Ok();
   }
 };
+
+// Applies "NAME=VALUE" to the volunteer's own options (hand_speed_mps, place_undershoot_m) or
+// else to `sim` (SetClothSimOption); checks the result, leaves `options` unchanged on error.
+Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* options);
 
 // Runs one episode. `runner` may be null (plain stepping).
 StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options,

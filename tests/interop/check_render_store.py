@@ -81,6 +81,8 @@ def main():
         for v in range(V):
             sel = view == v
             assert sel.sum() == counts[v]
+            if not sel.any():
+                continue  # this view saw no garment point that the subsample kept
             p = pts[sel]
             cam = (T[v, :3, :3] @ p.T).T + T[v, :3, 3]
             uv = (K[v] @ cam.T).T
