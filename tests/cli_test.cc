@@ -482,5 +482,40 @@ TEST(CliTest, DevicesPcapSummarisesACapture) {
   EXPECT_NE(r.err.find("junk.pcap: byte 0"), std::string::npos) << r.err;
 }
 
+TEST(CliTest, BridgeSendReplaysARecordingToBridgeListen) {
+  const std::string out = Dir() + "/bridge";
+  CliRun r =
+      Vrg("record --task folding --category Skirt --seed 1 --vertices 300 --out '" + out + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string port = std::to_string(40000 + getpid() % 20000);
+  const std::string listen_json = Dir() + "/listen.json";
+  // The listener runs in the background for 4 s; the sender starts after 0.5 s at 10x speed.
+  const std::string cmd = std::string("'") + VRG_BINARY +
+                          "' devices bridge-listen --on udp://127.0.0.1:" + port +
+                          " --seconds 4 --json > '" + listen_json + "' & sleep 0.5; '" +
+                          VRG_BINARY + "' devices bridge-send '" + out +
+                          "/folding_Skirt_000001.vrgrec' --to udp://127.0.0.1:" + port +
+                          " --speed 10 --json > '" + Dir() + "/send.json'; wait";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const nlohmann::json sent = nlohmann::json::parse(ReadFileToString(Dir() + "/send.json").value());
+  const nlohmann::json got = nlohmann::json::parse(ReadFileToString(listen_json).value());
+  const int64_t packets = sent["hand_packets"].get<int64_t>() + sent["pose_packets"].get<int64_t>();
+  EXPECT_GT(sent["hand_packets"].get<int64_t>(), 500);
+  // Loopback may drop a datagram when the sender outruns the socket buffer on a busy machine; what
+  // arrived must be accounted for exactly.
+  EXPECT_GE(got["datagrams"].get<int64_t>(), packets * 95 / 100);
+  EXPECT_EQ(got["garbage"], 0);
+  EXPECT_EQ(got["duplicates"], 0);
+  EXPECT_EQ(got["accepted"].get<int64_t>() + got["ring_overflow"].get<int64_t>(),
+            got["datagrams"].get<int64_t>());
+  ASSERT_EQ(got["streams"].size(), 3u);
+  EXPECT_EQ(got["streams"][0]["role"], "headset");
+  EXPECT_EQ(got["streams"][1]["role"], "left_hand");
+  EXPECT_EQ(got["streams"][2]["role"], "right_hand");
+  r = Vrg("devices bridge-send '" + out + "/folding_Skirt_000001.vrgrec' --to udp://nowhere:1");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("'nowhere' is not an IPv4 address"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace vrg

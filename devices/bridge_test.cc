@@ -1,0 +1,334 @@
+#include <gtest/gtest.h>
+#include <zlib.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <thread>
+
+#include "core/random.h"
+#include "core/time.h"
+#include "devices/bridge_protocol.h"
+#include "devices/bridge_receiver.h"
+#include "devices/pose_history.h"
+#include "devices/spsc_ring.h"
+
+namespace vrg {
+namespace {
+
+BridgePacket PosePacket(uint16_t stream, double x) {
+  BridgePacket p;
+  p.type = BridgeMessage::kPose;
+  p.stream = stream;
+  p.sender_time_ns = 123456789;
+  p.source_time = 42;
+  p.pose.world_from_device.translation = {x, 1.5, -0.25};
+  p.pose.world_from_device.rotation = Quatd::FromAxisAngle({0, 1, 0}, 0.5);
+  p.pose.linear_velocity_mps = {0.1, 0, 0};
+  p.pose.flags = kBridgePositionValid | kBridgeOrientationValid | kBridgePositionTracked;
+  return p;
+}
+
+BridgePacket HandPacket() {
+  BridgePacket p;
+  p.type = BridgeMessage::kHand;
+  p.stream = 7;
+  p.hand_side = HandSide::kRight;
+  p.hand.active = true;
+  for (int k = 0; k < kNumHandJoints; ++k) {
+    HandJointPose& j = p.hand.joints[k];
+    j.world_from_joint.translation = {0.01 * k, 0.8, 0.1};
+    j.world_from_joint.rotation = Quatd::FromAxisAngle({1, 0, 0}, 0.05 * k);
+    j.radius_m = 0.008;
+    j.position_valid = true;
+    j.orientation_valid = k % 2 == 0;
+    j.tracked = k != 5;
+  }
+  return p;
+}
+
+std::vector<uint8_t> Encode(const BridgePacket& p) {
+  std::vector<uint8_t> b;
+  EncodeBridgePacket(p, &b);
+  return b;
+}
+
+TEST(BridgeProtocol, PoseHandAndStreamInfoRoundTrip) {
+  const BridgePacket pose = PosePacket(3, 0.25);
+  std::vector<uint8_t> bytes = Encode(pose);
+  EXPECT_EQ(bytes.size(), kBridgeHeaderBytes + 56 + 4);
+  StatusOr<BridgePacket> back = ParseBridgePacket(bytes.data(), bytes.size());
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->type, BridgeMessage::kPose);
+  EXPECT_EQ(back->stream, 3);
+  EXPECT_EQ(back->sender_time_ns, 123456789);
+  EXPECT_EQ(back->source_time, 42u);
+  EXPECT_EQ(back->pose.flags, pose.pose.flags);
+  EXPECT_NEAR(back->pose.world_from_device.translation.x, 0.25, 1e-7);
+  EXPECT_NEAR(back->pose.world_from_device.rotation.y, pose.pose.world_from_device.rotation.y,
+              1e-7);
+
+  const BridgePacket hand = HandPacket();
+  bytes = Encode(hand);
+  EXPECT_LE(bytes.size(), kBridgeMaxPacketBytes);
+  back = ParseBridgePacket(bytes.data(), bytes.size());
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->hand_side, HandSide::kRight);
+  EXPECT_TRUE(back->hand.active);
+  for (int k = 0; k < kNumHandJoints; ++k) {
+    const HandJointPose& a = hand.hand.joints[k];
+    const HandJointPose& b = back->hand.joints[k];
+    EXPECT_NEAR(Norm(a.world_from_joint.translation - b.world_from_joint.translation), 0, 1e-7);
+    EXPECT_EQ(a.orientation_valid, b.orientation_valid);
+    EXPECT_EQ(a.tracked, b.tracked);
+    EXPECT_FLOAT_EQ(b.radius_m, 0.008f);
+  }
+  EXPECT_NEAR(back->hand.world_from_wrist.translation.x, 0.01 * kWrist, 1e-7);
+
+  BridgePacket info;
+  info.type = BridgeMessage::kStreamInfo;
+  info.stream = 9;
+  info.info = {BridgeRole::kTracker, "LHR-1A2B3C4D"};
+  bytes = Encode(info);
+  back = ParseBridgePacket(bytes.data(), bytes.size());
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->info.role, BridgeRole::kTracker);
+  EXPECT_EQ(back->info.name, "LHR-1A2B3C4D");
+}
+
+TEST(BridgeProtocol, BadPacketsNameTheByteAndField) {
+  const std::vector<uint8_t> good = Encode(PosePacket(1, 0));
+  struct Case {
+    std::function<void(std::vector<uint8_t>*)> edit;
+    std::string message;
+  };
+  auto fix_crc = [](std::vector<uint8_t>* b) {
+    const uint32_t crc = static_cast<uint32_t>(crc32(0L, b->data(), b->size() - 4));
+    std::memcpy(b->data() + b->size() - 4, &crc, 4);
+  };
+  const std::vector<Case> cases = {
+      {[](std::vector<uint8_t>* b) { b->resize(20); }, "shorter than a header"},
+      {[](std::vector<uint8_t>* b) { (*b)[0] = 'X'; }, "byte 0 (magic)"},
+      {[&](std::vector<uint8_t>* b) {
+         (*b)[4] = 2;
+         fix_crc(b);
+       },
+       "byte 4 (version): 2"},
+      {[](std::vector<uint8_t>* b) { (*b)[40] ^= 1; }, "(crc32): mismatch"},
+      {[](std::vector<uint8_t>* b) { b->push_back(0); }, "byte 14 (payload_length)"},
+      {[&](std::vector<uint8_t>* b) {
+         (*b)[6] = 77;
+         fix_crc(b);
+       },
+       "byte 6 (type): unknown message type 77"},
+      {[&](std::vector<uint8_t>* b) {
+         const float nan = NAN;
+         std::memcpy(b->data() + 36, &nan, 4);  // position.y
+         fix_crc(b);
+       },
+       "byte 36 (position): not a finite number"},
+      {[&](std::vector<uint8_t>* b) {
+         const float two = 2;
+         std::memcpy(b->data() + 56, &two, 4);  // orientation.w
+         fix_crc(b);
+       },
+       "byte 44 (orientation): not a unit quaternion"},
+  };
+  for (const Case& c : cases) {
+    std::vector<uint8_t> b = good;
+    c.edit(&b);
+    const StatusOr<BridgePacket> p = ParseBridgePacket(b.data(), b.size());
+    ASSERT_FALSE(p.ok()) << c.message;
+    EXPECT_NE(p.status().message().find(c.message), std::string::npos) << p.status().message();
+  }
+}
+
+TEST(BridgeProtocol, RandomGarbageNeverParsesOrCrashes) {
+  Rng rng(5);
+  const std::vector<uint8_t> good = Encode(HandPacket());
+  int parsed = 0;
+  for (int i = 0; i < 20000; ++i) {
+    std::vector<uint8_t> b;
+    if (i % 2 == 0) {
+      b.resize(rng.UniformInt(1500));
+      for (uint8_t& x : b) x = static_cast<uint8_t>(rng.UniformInt(256));
+    } else {
+      b = good;  // one to three flipped bytes: the CRC catches them
+      for (uint64_t k = 0, n = 1 + rng.UniformInt(3); k < n; ++k) {
+        b[rng.UniformInt(b.size())] ^= static_cast<uint8_t>(1 + rng.UniformInt(255));
+      }
+      if (b == good) continue;  // two flips of one byte cancelled out
+    }
+    parsed += ParseBridgePacket(b.data(), b.size()).ok();
+  }
+  EXPECT_EQ(parsed, 0);
+}
+
+TEST(SequenceTracker, CountsLossReorderDuplicatesAndRestarts) {
+  SequenceTracker t;
+  using V = SequenceTracker::Verdict;
+  EXPECT_EQ(t.Observe(10), V::kAccept);
+  EXPECT_EQ(t.Observe(11), V::kAccept);
+  EXPECT_EQ(t.Observe(14), V::kAccept);  // 12, 13 missing
+  EXPECT_EQ(t.lost(), 2);
+  EXPECT_EQ(t.Observe(12), V::kLate);  // arrives after all
+  EXPECT_EQ(t.lost(), 1);
+  EXPECT_EQ(t.reordered(), 1);
+  EXPECT_EQ(t.Observe(12), V::kDuplicate);
+  EXPECT_EQ(t.Observe(14), V::kDuplicate);
+  EXPECT_EQ(t.Observe(5), V::kDuplicate) << "inside the window, before the first: treated as seen";
+  EXPECT_EQ(t.Observe(3), V::kDuplicate);
+  // Wrap-around of the 32-bit sequence.
+  SequenceTracker w;
+  EXPECT_EQ(w.Observe(0xFFFFFFFEu), V::kAccept);
+  EXPECT_EQ(w.Observe(0xFFFFFFFFu), V::kAccept);
+  EXPECT_EQ(w.Observe(1), V::kAccept);
+  EXPECT_EQ(w.lost(), 1);
+  // A sender restart: the sequence jumps far back.
+  EXPECT_EQ(w.Observe(5000), V::kAccept);
+  EXPECT_EQ(w.Observe(0), V::kRestart);
+  EXPECT_EQ(w.Observe(1), V::kAccept);
+}
+
+TEST(SpscRing, FifoAcrossThreadsAndCountedOverflow) {
+  SpscRing<int64_t> ring(1000);
+  EXPECT_EQ(ring.capacity(), 1024u);
+  constexpr int64_t kN = 200000;
+  std::thread producer([&] {
+    for (int64_t i = 0; i < kN; ++i) {
+      while (!ring.TryPush(i)) std::this_thread::yield();
+    }
+  });
+  int64_t expect = 0, v = 0;
+  while (expect < kN) {
+    if (ring.TryPop(&v)) {
+      ASSERT_EQ(v, expect);
+      ++expect;
+    }
+  }
+  producer.join();
+  EXPECT_FALSE(ring.TryPop(&v));
+  SpscRing<int> small(4);
+  for (int i = 0; i < 6; ++i) small.TryPush(i);
+  EXPECT_EQ(small.overflow(), 2u) << "newest dropped and counted";
+  int x = -1;
+  ASSERT_TRUE(small.TryPop(&x));
+  EXPECT_EQ(x, 0);
+}
+
+TEST(PoseHistory, ExactInterpolatedPredictedUnknown) {
+  PoseHistory h(4, 50'000'000);
+  Rigid3d out;
+  EXPECT_EQ(h.Query(0, &out), PoseQuery::kUnknown);
+  for (int k = 0; k < 6; ++k) {  // keeps the newest 4: t = 20..50 ms
+    PoseSample s;
+    s.time_ns = k * 10'000'000;
+    s.world_from_device.translation = {0.1 * k, 1, 0};
+    s.world_from_device.rotation = Quatd::FromAxisAngle({0, 0, 1}, 0.1 * k);
+    ASSERT_TRUE(h.Push(s));
+  }
+  PoseSample late;
+  late.time_ns = 40'000'000;
+  EXPECT_FALSE(h.Push(late)) << "older than the newest: refused";
+  EXPECT_EQ(h.size(), 4u);
+  EXPECT_EQ(h.Query(10'000'000, &out), PoseQuery::kUnknown) << "dropped from the history";
+  ASSERT_EQ(h.Query(30'000'000, &out), PoseQuery::kExact);
+  EXPECT_NEAR(out.translation.x, 0.3, 1e-12);
+  ASSERT_EQ(h.Query(35'000'000, &out), PoseQuery::kInterpolated);
+  EXPECT_NEAR(out.translation.x, 0.35, 1e-12);
+  const Quatd q = Quatd::FromAxisAngle({0, 0, 1}, 0.35);
+  EXPECT_NEAR(std::abs(out.rotation.w * q.w + out.rotation.z * q.z), 1, 1e-12) << "slerp";
+  // Past the newest: the last two samples' motion (1 cm/ms... 10 m/s, 10 rad/s) carried on.
+  ASSERT_EQ(h.Query(60'000'000, &out), PoseQuery::kPredicted);
+  EXPECT_NEAR(out.translation.x, 0.6, 1e-9);
+  const Quatd qp = Quatd::FromAxisAngle({0, 0, 1}, 0.6);
+  EXPECT_NEAR(std::abs(out.rotation.w * qp.w + out.rotation.z * qp.z), 1, 1e-9);
+  EXPECT_EQ(h.Query(101'000'000, &out), PoseQuery::kUnknown) << "beyond the prediction limit";
+}
+
+// Waits (up to 2 s) until the receiver has seen `datagrams` datagrams.
+void WaitFor(const BridgeReceiver& r, int64_t datagrams) {
+  const int64_t until = MonotonicNowNs() + 2'000'000'000;
+  while (r.stats().datagrams < datagrams && MonotonicNowNs() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
+TEST(BridgeReceiver, LoopbackWithLossReorderDuplicatesAndGarbage) {
+  auto r = BridgeReceiver::Start({});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  auto s = BridgeSender::Connect("127.0.0.1", (*r)->port());
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  // Stream 1 sends sequences 0..9 in a shuffled, lossy, duplicated order; stream 2 is clean.
+  const std::vector<uint32_t> order = {0, 1, 3, 2, 2, 5, 6, 6, 9, 8};  // 4 and 7 never arrive
+  int64_t sent = 0;
+  for (uint32_t seq : order) {
+    BridgePacket p = PosePacket(1, seq);
+    p.sequence = seq;
+    std::vector<uint8_t> b;
+    EncodeBridgePacket(p, &b);
+    ASSERT_TRUE((*s)->SendBytes(b).ok());
+    ++sent;
+  }
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_TRUE((*s)->Send(PosePacket(2, i)).ok());
+    ++sent;
+  }
+  ASSERT_TRUE((*s)->SendBytes({'h', 'e', 'l', 'l', 'o'}).ok());
+  ++sent;
+  WaitFor(**r, sent);
+  const BridgeStats st = (*r)->stats();
+  EXPECT_EQ(st.datagrams, sent);
+  EXPECT_EQ(st.garbage, 1);
+  EXPECT_NE((*r)->last_error().find("shorter than a header"), std::string::npos);
+  EXPECT_EQ(st.duplicates, 2);  // the second 2 and the second 6
+  EXPECT_EQ(st.reordered, 2);   // 2 after 3, 8 after 9
+  EXPECT_EQ(st.lost, 2);        // 4 and 7
+  EXPECT_EQ(st.accepted, 6 + 5);
+  EXPECT_EQ(st.ring_overflow, 0);
+  // The consumer sees accepted packets in arrival order, with host timestamps.
+  BridgeSample sample;
+  std::vector<uint32_t> stream1;
+  int64_t last_t = 0;
+  while ((*r)->Pop(&sample)) {
+    EXPECT_GE(sample.host_time_ns, last_t);
+    last_t = sample.host_time_ns;
+    if (sample.packet.stream == 1) stream1.push_back(sample.packet.sequence);
+  }
+  EXPECT_EQ(stream1, (std::vector<uint32_t>{0, 1, 3, 5, 6, 9}));
+}
+
+TEST(BridgeReceiver, AConsumerThatFallsBehindLosesTheNewestAndItIsCounted) {
+  BridgeReceiverOptions o;
+  o.ring_slots = 8;
+  auto r = BridgeReceiver::Start(o);
+  ASSERT_TRUE(r.ok());
+  auto s = BridgeSender::Connect("127.0.0.1", (*r)->port());
+  ASSERT_TRUE(s.ok());
+  for (int i = 0; i < 20; ++i) ASSERT_TRUE((*s)->Send(PosePacket(1, i)).ok());
+  WaitFor(**r, 20);
+  const BridgeStats st = (*r)->stats();
+  EXPECT_EQ(st.accepted, 8);
+  EXPECT_EQ(st.ring_overflow, 12);
+  BridgeSample sample;
+  ASSERT_TRUE((*r)->Pop(&sample));
+  EXPECT_EQ(sample.packet.sequence, 0u) << "the oldest are kept";
+}
+
+TEST(BridgeReceiver, BadAddressesAreNamed) {
+  BridgeReceiverOptions o;
+  o.host = "localhost:9";
+  EXPECT_NE(BridgeReceiver::Start(o).status().message().find("'localhost:9'"), std::string::npos);
+  std::string host;
+  uint16_t port = 0;
+  EXPECT_TRUE(ParseUdpAddress("udp://127.0.0.1:7788", &host, &port).ok());
+  EXPECT_EQ(host, "127.0.0.1");
+  EXPECT_EQ(port, 7788);
+  EXPECT_FALSE(ParseUdpAddress("udp://127.0.0.1", &host, &port).ok());
+  EXPECT_FALSE(ParseUdpAddress("udp://127.0.0.1:99999", &host, &port).ok());
+  EXPECT_FALSE(ParseUdpAddress("tcp://x:1", &host, &port).ok());
+}
+
+}  // namespace
+}  // namespace vrg
