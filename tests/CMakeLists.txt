@@ -35,3 +35,7 @@ add_test(NAME interop.vrfolding_dataset
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/interop/check_vrfolding_dataset.py
           --vrgarment $<TARGET_FILE:vrgarment>
           --work ${CMAKE_CURRENT_BINARY_DIR}/interop_vrfolding)
+
+# The udev rules files, checked textually (bookworm's udev has no `udevadm verify`).
+add_test(NAME packaging.udev_rules
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_udev_rules.py ${PROJECT_SOURCE_DIR})
