@@ -25,8 +25,11 @@ struct RecordArgs {
   int instances = 1;
   uint64_t seed = 0;
   std::vector<std::string> garments;
-  std::string pilot = "scripted";
+  std::string pilot = "scripted";  // --input
   std::string pilot_id;
+  double quiet_end_s = LiveEpisodeOptions().quiet_end_s;
+  double max_seconds = LiveEpisodeOptions().max_seconds;
+  double wait_s = LiveEpisodeOptions().wait_for_data_s;
   std::string out = "recordings";
   int vertices = 2000;
   double rate = 25;
@@ -65,7 +68,10 @@ int RunRecord(const RecordArgs& a) {
   o.task = *ParseTask(a.task);
   o.out_dir = a.out;
   o.pilot = a.pilot;
-  o.pilot_id = a.pilot_id.empty() ? a.pilot : a.pilot_id;
+  o.pilot_id = !a.pilot_id.empty() ? a.pilot_id : a.pilot == "scripted" ? "scripted" : "volunteer";
+  o.live.quiet_end_s = a.quiet_end_s;
+  o.live.max_seconds = a.max_seconds;
+  o.live.wait_for_data_s = a.wait_s;
   o.target_vertices = a.vertices;
   o.frame_rate_hz = a.rate;
   o.overrides = a.set;
@@ -417,11 +423,25 @@ void AddRecordingCommands(CLI::App* app, int* exit_code) {
                     "Record these garment files (.glb/.gltf/.obj of --category) instead of "
                     "procedural ones; repeatable")
         ->check(CLI::ExistingFile);
-    rec->add_option("--pilot", a->pilot, "Who drives the hands: scripted (the scripted volunteer)")
+    rec->add_option("--input", a->pilot,
+                    "Who drives the hands: scripted (the scripted volunteer, faster than real "
+                    "time) or bridge:udp://HOST:PORT (live, in real time: hands from the pose "
+                    "bridge, schemas/BRIDGE.md; an episode ends on the save gesture, after "
+                    "--quiet-end s without data, or after --max-seconds)")
+        ->capture_default_str();
+    rec->add_option("--quiet-end", a->quiet_end_s,
+                    "Live: end the episode when no hand data came for this long (s)")
         ->capture_default_str()
-        ->check(CLI::IsMember({"scripted"}));
+        ->check(CLI::Range(0.05, 3600.0));
+    rec->add_option("--max-seconds", a->max_seconds, "Live: longest episode (s)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.1, 86400.0));
+    rec->add_option("--wait", a->wait_s, "Live: how long to wait for the first hand data (s)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.1, 86400.0));
     rec->add_option("--pilot-id", a->pilot_id,
-                    "Volunteer id stored in the header (default: the pilot)");
+                    "Volunteer id stored in the header (default: scripted, or volunteer when "
+                    "live)");
     rec->add_option("--out,-o", a->out, "Output folder")->capture_default_str();
     rec->add_option("--vertices,-n", a->vertices, "Procedural garment vertex budget")
         ->capture_default_str()

@@ -1,16 +1,18 @@
 # vrg_recorder: the session loop around the simulator (episode recorder, replay, gestures, the
-# session controller and queue). Writes recordings through vrg_recording.
+# session controller and queue, live episodes from device or bridge hands). Writes recordings
+# through vrg_recording; live hands come from vrg_devices.
 add_library(vrg_recorder
   episode_recorder.cc
   gestures.cc
+  live_episode.cc
   replay.cc
   session.cc
   session_controller.cc
 )
-target_link_libraries(vrg_recorder PUBLIC vrg_recording vrg_sim)
+target_link_libraries(vrg_recorder PUBLIC vrg_recording vrg_sim vrg_devices)
 
 if(VRG_BUILD_TESTS)
   vrg_add_test(recorder_test
-    SOURCES gestures_test.cc recorder_test.cc session_test.cc
+    SOURCES gestures_test.cc live_episode_test.cc recorder_test.cc session_test.cc
     LIBS vrg_recorder)
 endif()

@@ -79,9 +79,13 @@ Status EpisodeRecorder::Begin(const SimModel& model, const ClothState& state) {
                                          std::chrono::system_clock::now().time_since_epoch())
                                          .count();
   h.wall_clock_start = IsoUtc(h.wall_clock_start_unix_ns);
+  if (o_.real_time) {
+    // Live: simulated time runs with the clock from now on, so the anchor is the clock now.
+    pace_start_ns_ = clock_->NowNs() - state.time_ns();
+    o_.monotonic_anchor_ns = pace_start_ns_;
+  }
   h.monotonic_anchor_ns = o_.monotonic_anchor_ns;
   VRG_ASSIGN_OR_RETURN(writer_, RecordingWriter::Create(o_.path, h, o_.writer));
-  if (o_.real_time) pace_start_ns_ = clock_->NowNs() - state.time_ns();
   next_frame_ns_ = state.time_ns();
   return LogFrame(state);  // frame 0: the initial state
 }

@@ -30,7 +30,8 @@ struct EpisodeRecorderOptions {
   // Wall-clock start stored in the header (Unix ns); nullopt = now. Set it (e.g. from
   // SOURCE_DATE_EPOCH) to make two recordings of the same inputs bit-identical.
   std::optional<int64_t> wall_clock_unix_ns;
-  // Monotonic clock at simulated time 0 (0 for scripted sessions, which run on simulated time).
+  // Monotonic clock at simulated time 0 (0 for scripted sessions, which run on simulated time;
+  // real-time recordings take the clock's time at Begin()).
   int64_t monotonic_anchor_ns = 0;
   // Pace substeps to `clock` (live sessions); otherwise as fast as possible.
   bool real_time = false;

@@ -61,8 +61,19 @@ bool Exists(const std::string& p) {
 Status SessionOptions::Check() const {
   VRG_RETURN_IF_ERROR(CheckOption(!queue.empty(), "SessionOptions.queue", "is empty"));
   VRG_RETURN_IF_ERROR(CheckOption(!out_dir.empty(), "SessionOptions.out_dir", "is empty"));
-  VRG_RETURN_IF_ERROR(CheckOption(pilot == "scripted", "SessionOptions.pilot",
-                                  "must be \"scripted\" (device pilots arrive with the drivers)"));
+  if (pilot != "scripted") {
+    std::string host;
+    uint16_t port = 0;
+    const Status address = pilot.rfind("bridge:", 0) == 0
+                               ? ParseUdpAddress(pilot.substr(7), &host, &port)
+                               : Status::InvalidArgument("unknown pilot");
+    if (!address.ok()) {
+      return Status::InvalidArgument("SessionOptions.pilot: '" + pilot +
+                                     "': expected scripted or bridge:udp://HOST:PORT (" +
+                                     address.message() + ")");
+    }
+    VRG_RETURN_IF_ERROR(live.Check());
+  }
   VRG_RETURN_IF_ERROR(CheckOption(IsSafeName(pilot_id), "SessionOptions.pilot_id",
                                   "must be 1-96 characters of [A-Za-z0-9_-]"));
   VRG_RETURN_IF_ERROR(CheckOption(frame_rate_hz > 0 && frame_rate_hz <= 240,
@@ -101,6 +112,14 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
              {"pilot", o.pilot},
              {"pilot_id", o.pilot_id},
              {"queue", o.queue.size()}});
+
+  // A live pilot's hands arrive through one receiver for the whole session.
+  std::unique_ptr<BridgeHandSource> live_source;
+  MonotonicClock clock;
+  if (o.pilot != "scripted") {
+    VRG_ASSIGN_OR_RETURN(live_source, BridgeHandSource::Start(o.pilot.substr(7)));
+    log.Write({{"event", "listening"}, {"input", live_source->description()}});
+  }
 
   std::vector<EpisodeOutcome> outcomes;
   SessionController controller(static_cast<int>(o.queue.size()));
@@ -177,13 +196,23 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
       ro.task = TaskName(o.task);
       ro.seed = item.seed;
       ro.frame_rate_hz = o.frame_rate_hz;
-      ro.input_source = o.pilot;
+      ro.input_source = live_source ? "bridge" : o.pilot;
+      if (live_source) ro.devices = {live_source->description()};
       ro.pilot_id = o.pilot_id;
       ro.wall_clock_unix_ns = o.wall_clock_unix_ns;
       ro.writer = o.writer;
-      EpisodeRecorder recorder(ro, nullptr);
+      ro.real_time = live_source != nullptr;
+      EpisodeRecorder recorder(ro, live_source ? &clock : nullptr);
       recorder.on_frame = on_frame;
-      StatusOr<EpisodeResult> r = RunEpisode(vo, &recorder);
+      StatusOr<EpisodeResult> r =
+          live_source ? RunLiveEpisode(vo, o.live, live_source.get(), &clock, &recorder,
+                                       [&recorder] {
+                                         for (SessionCommand c : recorder.commands()) {
+                                           if (c == SessionCommand::kSaveAndNext) return true;
+                                         }
+                                         return false;
+                                       })
+                      : RunEpisode(vo, &recorder);
       out.frames = recorder.frames();
       out.bytes = recorder.bytes();
       out.writer_ms_per_frame = out.frames > 0

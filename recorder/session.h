@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "recorder/episode_recorder.h"
+#include "recorder/live_episode.h"
 #include "sim/volunteer.h"
 
 namespace vrg {
@@ -28,7 +29,11 @@ struct SessionOptions {
   Task task = Task::kFolding;
   std::vector<QueueItem> queue;
   std::string out_dir;
-  std::string pilot = "scripted";  // the pose source; only "scripted" until devices land
+  // Who drives the hands: "scripted" (the scripted volunteer, as fast as the CPU allows) or
+  // "bridge:udp://HOST:PORT" (a person, or a sender, through the pose bridge, schemas/BRIDGE.md:
+  // live episodes in real time, recorder/live_episode.h).
+  std::string pilot = "scripted";
+  LiveEpisodeOptions live;  // for a live pilot
   std::string pilot_id = "scripted";
   int target_vertices = 2000;  // procedural garments
   double frame_rate_hz = 25;

@@ -422,8 +422,28 @@ Status Flatten(const SimModel& m, ClothState* s, Episode* e, Rng* rng, EpisodeRe
 
 }  // namespace
 
-EpisodeResult Finish(const SimModel& model, const ClothState& state, int64_t wall_start_ns,
-                     EpisodeResult* r) {
+Rng VolunteerRng(uint64_t seed) { return Rng(seed).Fork(0x766f6c756e74ULL); }  // "volunt"
+
+Rigid3d EpisodeStartPlacement(const SimModel& model, Task task, Rng* rng) {
+  Rigid3d placement = FlatOnTable(model, 0.002);
+  if (task == Task::kFlattening) {
+    // Dropped from a random orientation: hanging in the air (sometimes upside down), turned by a
+    // random yaw and tilted, its lowest point 5 cm above the middle of the table.
+    const Quatd flip = rng->Bernoulli(0.3) ? Quatd::FromAxisAngle({1, 0, 0}, M_PI) : Quatd();
+    const Quatd tilt = Quatd::FromAxisAngle({1, 0, 0}, rng->Uniform(-0.6, 0.6));
+    const Quatd yaw = Quatd::FromAxisAngle({0, 1, 0}, rng->Uniform(0, 2 * M_PI));
+    placement.rotation = yaw * tilt * flip * HangingUpright(model, 0).rotation;
+    placement.translation = {0, 0, 0};
+    Box3d b;
+    for (const Vec3d& p : model.rest) b.Extend(placement * p);
+    placement.translation = {-b.Center().x, model.options.table_top_m + 0.05 - b.min.y,
+                             -b.Center().z};
+  }
+  return placement;
+}
+
+EpisodeResult FinishEpisode(const SimModel& model, const ClothState& state, int64_t wall_start_ns,
+                            EpisodeResult* r) {
   r->coverage_final = Coverage(model, state.positions());
   r->normalized_improvement = NormalizedImprovement(r->coverage_start, r->coverage_final);
   r->alignment = AlignmentToFlat(model, state.positions());
@@ -489,21 +509,8 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
     VRG_ASSIGN_OR_RETURN(garment, MakeProceduralGarment(options.garment));
   }
   VRG_ASSIGN_OR_RETURN(const SimModel model, CompileSimModel(std::move(garment), options.sim));
-  Rng rng = Rng(options.garment.seed).Fork(0x766f6c756e74ULL);  // "volunt"
-  Rigid3d placement = FlatOnTable(model, 0.002);
-  if (options.task == Task::kFlattening) {
-    // Dropped from a random orientation: hanging in the air (sometimes upside down), turned by a
-    // random yaw and tilted, its lowest point 5 cm above the middle of the table.
-    const Quatd flip = rng.Bernoulli(0.3) ? Quatd::FromAxisAngle({1, 0, 0}, M_PI) : Quatd();
-    const Quatd tilt = Quatd::FromAxisAngle({1, 0, 0}, rng.Uniform(-0.6, 0.6));
-    const Quatd yaw = Quatd::FromAxisAngle({0, 1, 0}, rng.Uniform(0, 2 * M_PI));
-    placement.rotation = yaw * tilt * flip * HangingUpright(model, 0).rotation;
-    placement.translation = {0, 0, 0};
-    Box3d b;
-    for (const Vec3d& p : model.rest) b.Extend(placement * p);
-    placement.translation = {-b.Center().x, model.options.table_top_m + 0.05 - b.min.y,
-                             -b.Center().z};
-  }
+  Rng rng = VolunteerRng(options.garment.seed);
+  const Rigid3d placement = EpisodeStartPlacement(model, options.task, &rng);
   VRG_ASSIGN_OR_RETURN(std::unique_ptr<ClothState> state, ClothState::Create(model, placement));
   EpisodeResult r;
   r.task = options.task;
@@ -519,7 +526,7 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
   if (options.task == Task::kFlattening) {
     VRG_RETURN_IF_ERROR(Flatten(model, state.get(), &episode, &rng, &r));
     episode.Phase("done");
-    EpisodeResult result = Finish(model, *state, wall_start_ns, &r);
+    EpisodeResult result = FinishEpisode(model, *state, wall_start_ns, &r);
     VRG_RETURN_IF_ERROR(runner->End(model, *state, result));
     return result;
   }
@@ -552,7 +559,7 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
     r.key_frames.push_back(state->positions());
   }
   episode.Phase("done");
-  EpisodeResult result = Finish(model, *state, wall_start_ns, &r);
+  EpisodeResult result = FinishEpisode(model, *state, wall_start_ns, &r);
   VRG_RETURN_IF_ERROR(runner->End(model, *state, result));
   return result;
 }

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "core/random.h"
 #include "core/status.h"
 #include "sim/cloth_sim.h"
 #include "sim/episode_metrics.h"
@@ -85,6 +86,16 @@ class SubstepRunner {
     return Status::Ok();
   }
 };
+
+// Building blocks shared with live (device-driven) episodes, recorder/live_episode.h:
+// the volunteer's random stream for a garment seed; the garment's initial placement for a task
+// (folding: flat in its T-pose, front up; flattening: hanging at a random orientation 5 cm above
+// the table, drawn from `rng`); and the end-of-episode metrics (coverage, improvement, alignment,
+// statistics, sanity flags, wall time since `wall_start_ns`) filled into `r`, which is returned.
+Rng VolunteerRng(uint64_t seed);
+Rigid3d EpisodeStartPlacement(const SimModel& model, Task task, Rng* rng);
+EpisodeResult FinishEpisode(const SimModel& model, const ClothState& state, int64_t wall_start_ns,
+                            EpisodeResult* r);
 
 // Applies "NAME=VALUE" to the volunteer's own options (hand_speed_mps, place_undershoot_m) or
 // else to `sim` (SetClothSimOption); checks the result, leaves `options` unchanged on error.

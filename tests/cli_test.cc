@@ -517,5 +517,43 @@ TEST(CliTest, BridgeSendReplaysARecordingToBridgeListen) {
   EXPECT_NE(r.err.find("'nowhere' is not an IPv4 address"), std::string::npos) << r.err;
 }
 
+TEST(CliTest, LiveRecordingFromTheBridgeGraspsAndFoldsLikeTheScriptedOne) {
+  // End to end over loopback: the reference sender streams a scripted episode's hands in real
+  // time; `record --input bridge:` simulates the same garment with them and records.
+  const std::string out = Dir() + "/live";
+  CliRun r = Vrg("record --task folding --category Skirt --seed 1 --vertices 300 --out '" + out +
+                 "/scripted'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string port = std::to_string(40000 + (getpid() + 7) % 20000);
+  const std::string cmd =
+      std::string("'") + VRG_BINARY +
+      "' record --task folding --category Skirt --seed 1 --vertices 300 --json --wait 20 --out '" +
+      out + "/live' --input bridge:udp://127.0.0.1:" + port + " > '" + out +
+      "/live.json' 2>&1 & sleep 0.5; '" + VRG_BINARY + "' devices bridge-send '" + out +
+      "/scripted/folding_Skirt_000001.vrgrec' --to udp://127.0.0.1:" + port + " > /dev/null; wait";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string live = out + "/live/folding_Skirt_000001.vrgrec";
+  r = Vrg("recording info '" + live + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err << ReadFileToString(out + "/live.json").value();
+  const nlohmann::json info = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(info["complete"].get<bool>());
+  EXPECT_EQ(info["input_source"], "bridge");
+  const nlohmann::json m = info["episode_metrics"];
+  EXPECT_GT(m["coverage_start"].get<double>(), 0.95);
+  EXPECT_LT(m["coverage_final"].get<double>(), 0.75) << "the streamed hands folded it";
+  EXPECT_TRUE(m["sanity_ok"].get<bool>());
+  r = Vrg("recording dump --no-vertices '" + live + "'");
+  ASSERT_EQ(r.code, 0);
+  size_t grasps = 0;
+  for (size_t at = r.out.find("\"type\":\"grasp\""); at != std::string::npos;
+       at = r.out.find("\"type\":\"grasp\"", at + 1)) {
+    ++grasps;
+  }
+  EXPECT_EQ(grasps, 4u) << "both hands grasped for both folds";
+  r = Vrg("record --input bridge:udp://127.0.0.1 --out '" + out + "/bad'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("SessionOptions.pilot"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace vrg

@@ -1,0 +1,120 @@
+#include "recorder/live_episode.h"
+
+#include <algorithm>
+
+#include "core/options.h"
+
+namespace vrg {
+
+StatusOr<std::unique_ptr<BridgeHandSource>> BridgeHandSource::Start(const std::string& address,
+                                                                    double stale_s) {
+  BridgeReceiverOptions o;
+  VRG_RETURN_IF_ERROR(ParseUdpAddress(address, &o.host, &o.port));
+  VRG_ASSIGN_OR_RETURN(std::unique_ptr<BridgeReceiver> receiver, BridgeReceiver::Start(o));
+  std::unique_ptr<BridgeHandSource> s(new BridgeHandSource());
+  s->receiver_ = std::move(receiver);
+  s->address_ = "udp://" + o.host + ":" + std::to_string(s->receiver_->port());
+  s->stale_ns_ = static_cast<int64_t>(stale_s * 1e9);
+  return s;
+}
+
+void BridgeHandSource::Poll(int64_t now_ns) {
+  BridgeSample sample;
+  while (receiver_->Pop(&sample)) {
+    if (sample.packet.type != BridgeMessage::kHand) continue;
+    const int h = static_cast<int>(sample.packet.hand_side);
+    hands_[h] = sample.packet.hand;
+    hands_[h].time_ns = sample.host_time_ns;
+    hand_ns_[h] = sample.host_time_ns;
+    last_data_ns_ = std::max(last_data_ns_, sample.host_time_ns);
+  }
+  for (int h = 0; h < 2; ++h) {
+    if (hand_ns_[h] >= 0 && now_ns - hand_ns_[h] > stale_ns_) hands_[h].active = false;
+  }
+}
+
+Status LiveEpisodeOptions::Check() const {
+  VRG_RETURN_IF_ERROR(
+      CheckOption(wait_for_data_s > 0, "LiveEpisodeOptions.wait_for_data_s", "must be > 0"));
+  VRG_RETURN_IF_ERROR(
+      CheckOption(quiet_end_s > 0, "LiveEpisodeOptions.quiet_end_s", "must be > 0"));
+  return CheckOption(max_seconds > 0, "LiveEpisodeOptions.max_seconds", "must be > 0");
+}
+
+StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpisodeOptions& o,
+                                       HandSource* source, Clock* clock, SubstepRunner* runner,
+                                       const std::function<bool()>& save_requested) {
+  VRG_RETURN_IF_ERROR(vo.Check());
+  VRG_RETURN_IF_ERROR(o.Check());
+  GarmentAsset garment;
+  if (vo.asset) {
+    garment = *vo.asset;
+  } else {
+    VRG_ASSIGN_OR_RETURN(garment, MakeProceduralGarment(vo.garment));
+  }
+  VRG_ASSIGN_OR_RETURN(const SimModel model, CompileSimModel(std::move(garment), vo.sim));
+  Rng rng = VolunteerRng(vo.garment.seed);
+  VRG_ASSIGN_OR_RETURN(std::unique_ptr<ClothState> state,
+                       ClothState::Create(model, EpisodeStartPlacement(model, vo.task, &rng)));
+
+  // Wait for the pilot's hands.
+  const int64_t wait_until = clock->NowNs() + static_cast<int64_t>(o.wait_for_data_s * 1e9);
+  for (;;) {
+    source->Poll(clock->NowNs());
+    if (source->last_data_ns() >= 0) break;
+    if (clock->NowNs() > wait_until) {
+      return Status::IoError(source->description() + ": no hand data within " +
+                             FormatNumber(o.wait_for_data_s) + " s");
+    }
+    clock->SleepUntilNs(clock->NowNs() + 2'000'000);
+  }
+
+  const int64_t wall_start_ns = MonotonicNowNs();
+  EpisodeResult r;
+  r.task = vo.task;
+  r.vertices = static_cast<int64_t>(model.rest.size());
+  VRG_RETURN_IF_ERROR(runner->Begin(model, *state));
+  runner->Phase(vo.task == Task::kFlattening ? "drop" : "settle", state->time_ns());
+  const double settle_s = vo.task == Task::kFlattening ? 1.5 : 0.3;
+  const int64_t settle_substeps = std::llround(settle_s / model.options.substep_s);
+  const int64_t max_substeps = std::llround(o.max_seconds / model.options.substep_s);
+  const int64_t quiet_ns = static_cast<int64_t>(o.quiet_end_s * 1e9);
+  const std::array<HandInput, 2> none{};
+  auto drain = [&] {
+    for (const SimEvent& e : state->events()) r.events.push_back(e);
+    state->ClearEvents();
+  };
+  for (int64_t k = 0; k < settle_substeps; ++k) {
+    source->Poll(clock->NowNs());  // keep the ring drained; the hands wait for the garment
+    VRG_RETURN_IF_ERROR(runner->Substep(model, none, state.get()));
+    drain();
+  }
+  r.coverage_start = Coverage(model, state->positions());
+  r.key_frame_names.push_back("start");
+  r.key_frames.push_back(state->positions());
+  runner->Phase("live", state->time_ns());
+  std::string end_reason = "max_seconds";
+  for (int64_t k = settle_substeps; k < max_substeps; ++k) {
+    const int64_t now = clock->NowNs();
+    source->Poll(now);
+    if (now - source->last_data_ns() > quiet_ns) {
+      end_reason = "source_quiet";
+      break;
+    }
+    VRG_RETURN_IF_ERROR(runner->Substep(model, source->hands(), state.get()));
+    drain();
+    if (save_requested && save_requested()) {
+      end_reason = "gesture";
+      break;
+    }
+  }
+  r.sim_s = NsToSeconds(state->time_ns());
+  r.key_frame_names.push_back("end (" + end_reason + ")");
+  r.key_frames.push_back(state->positions());
+  runner->Phase("done", state->time_ns());
+  EpisodeResult result = FinishEpisode(model, *state, wall_start_ns, &r);
+  VRG_RETURN_IF_ERROR(runner->End(model, *state, result));
+  return result;
+}
+
+}  // namespace vrg

@@ -1,0 +1,74 @@
+// Episodes driven by live hands (a person through the pose bridge or devices) instead of the
+// scripted volunteer: the same garment, start placement, simulator and recorder, stepped in real
+// time with whatever hands the source reports at each substep.
+//
+// The episode waits for the source's first hand data (so that a sender started a little later
+// lines up with simulated time 0), then runs until the pilot signs "save and next" (a fist held,
+// recorder/gestures.h), the source has been quiet for `quiet_end_s`, or `max_seconds` pass.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "core/hand_pose.h"
+#include "core/time.h"
+#include "devices/bridge_receiver.h"
+#include "sim/volunteer.h"
+
+namespace vrg {
+
+// Where live hands come from. Poll() is called once per substep on the VR loop and must not block.
+class HandSource {
+ public:
+  virtual ~HandSource() = default;
+  // Takes in whatever arrived up to `now_ns` (the clock's monotonic time).
+  virtual void Poll(int64_t now_ns) = 0;
+  // The newest hands (inactive when unknown or stale).
+  virtual const std::array<HandInput, 2>& hands() const = 0;
+  // Monotonic time of the newest hand data, or -1 before any.
+  virtual int64_t last_data_ns() const = 0;
+  // E.g. "bridge:udp://127.0.0.1:7788", stored in the header's input.devices.
+  virtual std::string description() const = 0;
+};
+
+// Hands from pose-bridge hand messages (schemas/BRIDGE.md). A hand whose newest message is older
+// than `stale_s` is reported inactive (so a grasp is released when a hand is lost).
+class BridgeHandSource : public HandSource {
+ public:
+  static StatusOr<std::unique_ptr<BridgeHandSource>> Start(const std::string& udp_address,
+                                                           double stale_s = 0.25);
+  void Poll(int64_t now_ns) override;
+  const std::array<HandInput, 2>& hands() const override { return hands_; }
+  int64_t last_data_ns() const override { return last_data_ns_; }
+  std::string description() const override { return "bridge:" + address_; }
+  BridgeStats stats() const { return receiver_->stats(); }
+  uint16_t port() const { return receiver_->port(); }
+
+ private:
+  std::unique_ptr<BridgeReceiver> receiver_;
+  std::string address_;
+  int64_t stale_ns_ = 0;
+  std::array<HandInput, 2> hands_{};
+  std::array<int64_t, 2> hand_ns_{-1, -1};
+  int64_t last_data_ns_ = -1;
+};
+
+struct LiveEpisodeOptions {
+  double wait_for_data_s = 60;  // fail if the source sends no hands for this long at the start
+  double quiet_end_s = 1.0;     // end when no hand data arrived for this long
+  double max_seconds = 600;     // end after this much simulated (= real) time
+  Status Check() const;
+};
+
+// Runs one live episode of `vo.task` on `vo`'s garment: waits for data, settles the garment as the
+// volunteer does (0.3 s flat, 1.5 s dropped), then steps with the source's hands. `runner` (the
+// EpisodeRecorder, real_time with `clock`) paces and logs; End() receives the metrics (no fold
+// pairs: a person's folds follow no planned rule). `save_requested` (may be empty) is asked after
+// every substep, e.g. whether the recorder saw the "save and next" gesture.
+StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpisodeOptions& o,
+                                       HandSource* source, Clock* clock, SubstepRunner* runner,
+                                       const std::function<bool()>& save_requested = {});
+
+}  // namespace vrg

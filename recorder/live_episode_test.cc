@@ -1,0 +1,134 @@
+#include "recorder/live_episode.h"
+
+#include <gtest/gtest.h>
+
+#include <functional>
+
+#include "recorder/episode_recorder.h"
+#include "recording/recording_reader.h"
+#include "sim/hand_model.h"
+#include "sim/test_util.h"
+
+namespace vrg {
+namespace {
+
+class FakeClock final : public Clock {
+ public:
+  int64_t NowNs() const override { return now_ns_; }
+  void SleepUntilNs(int64_t deadline_ns) override { now_ns_ = std::max(now_ns_, deadline_ns); }
+
+ private:
+  int64_t now_ns_ = 0;
+};
+
+// Hands given by `fn(seconds since the source started sending)` from `start_s` (clock time) for
+// `duration_s`, then silence.
+class FakeHandSource : public HandSource {
+ public:
+  FakeHandSource(double start_s, double duration_s,
+                 std::function<std::array<HandInput, 2>(double)> fn)
+      : start_ns_(static_cast<int64_t>(start_s * 1e9)),
+        end_ns_(start_ns_ + static_cast<int64_t>(duration_s * 1e9)),
+        fn_(std::move(fn)) {}
+  void Poll(int64_t now_ns) override {
+    if (now_ns < start_ns_) return;
+    if (now_ns <= end_ns_) {
+      hands_ = fn_((now_ns - start_ns_) * 1e-9);
+      last_ = now_ns;
+    } else {
+      hands_ = {};
+    }
+  }
+  const std::array<HandInput, 2>& hands() const override { return hands_; }
+  int64_t last_data_ns() const override { return last_; }
+  std::string description() const override { return "fake"; }
+
+ private:
+  int64_t start_ns_, end_ns_, last_ = -1;
+  std::function<std::array<HandInput, 2>(double)> fn_;
+  std::array<HandInput, 2> hands_{};
+};
+
+VolunteerOptions SmallGarment() {
+  VolunteerOptions vo;
+  vo.task = Task::kFolding;
+  vo.garment.category = Category::kSkirt;
+  vo.garment.seed = 1;
+  vo.garment.target_vertices = 300;
+  vo.sim = DefaultClothSimOptions(Category::kSkirt);
+  return vo;
+}
+
+std::array<HandInput, 2> Hover(HandShape shape) {
+  std::array<HandInput, 2> h;
+  for (int s = 0; s < 2; ++s) {
+    Rigid3d wrist;
+    wrist.translation = {s == 0 ? -0.2 : 0.2, 1.0, 0.1};
+    h[s] = MakeGestureHand(static_cast<HandSide>(s), wrist, shape, 0);
+  }
+  return h;
+}
+
+TEST(LiveEpisode, EndsOnTheSaveGestureAndRecordsInRealTime) {
+  const std::string dir = testing::ScratchDir("live_episode_gesture");
+  FakeClock clock;
+  // Data from 2 s on: open hands for 1 s, then both index fingers pointing (save and next).
+  FakeHandSource source(
+      2.0, 30, [](double t) { return Hover(t < 1.0 ? HandShape::kOpen : HandShape::kIndexPoint); });
+  EpisodeRecorderOptions ro;
+  ro.path = dir + "/live.vrgrec";
+  ro.episode_id = "live";
+  ro.task = "folding";
+  ro.input_source = "fake";
+  ro.real_time = true;
+  EpisodeRecorder rec(ro, &clock);
+  StatusOr<EpisodeResult> r =
+      RunLiveEpisode(SmallGarment(), LiveEpisodeOptions(), &source, &clock, &rec, [&rec] {
+        for (SessionCommand c : rec.commands()) {
+          if (c == SessionCommand::kSaveAndNext) return true;
+        }
+        return false;
+      });
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->key_frame_names.back(), "end (gesture)");
+  // Simulated time 0 is when the data started (the garment settles meanwhile): open hands until
+  // 1 s, then the 0.4 s hold of the gesture: ended at ~1.4 s, which the recorder paced to the
+  // clock.
+  EXPECT_NEAR(r->sim_s, 1.4, 0.05);
+  EXPECT_NEAR(clock.NowNs() * 1e-9, 2.0 + r->sim_s, 0.05);
+  auto reader = RecordingReader::Open(ro.path);
+  ASSERT_TRUE(reader.ok()) << reader.status().ToString();
+  EXPECT_TRUE((*reader)->complete());
+  EXPECT_NEAR((*reader)->header().monotonic_anchor_ns * 1e-9, 2.0, 0.01);
+}
+
+TEST(LiveEpisode, EndsWhenTheSourceGoesQuietAndFailsWithoutData) {
+  const std::string dir = testing::ScratchDir("live_episode_quiet");
+  FakeClock clock;
+  FakeHandSource source(0.0, 0.5, [](double) { return Hover(HandShape::kOpen); });
+  EpisodeRecorderOptions ro;
+  ro.path = dir + "/quiet.vrgrec";
+  ro.episode_id = "quiet";
+  ro.task = "folding";
+  ro.real_time = true;
+  EpisodeRecorder rec(ro, &clock);
+  LiveEpisodeOptions o;
+  o.quiet_end_s = 0.5;
+  StatusOr<EpisodeResult> r = RunLiveEpisode(SmallGarment(), o, &source, &clock, &rec);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->key_frame_names.back(), "end (source_quiet)");
+  EXPECT_NEAR(r->sim_s, 1.0, 0.05) << "data until 0.5 s, then 0.5 s of silence";
+  EXPECT_NEAR(r->coverage_final, 1.0, 0.03) << "hovering hands leave the flat garment alone";
+
+  FakeHandSource silent(1e9, 1, [](double) { return Hover(HandShape::kOpen); });
+  ro.path = dir + "/silent.vrgrec";
+  EpisodeRecorder rec2(ro, &clock);
+  o.wait_for_data_s = 0.5;
+  r = RunLiveEpisode(SmallGarment(), o, &silent, &clock, &rec2);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("fake: no hand data within 0.5 s"), std::string::npos)
+      << r.status().message();
+}
+
+}  // namespace
+}  // namespace vrg
