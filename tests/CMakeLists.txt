@@ -39,3 +39,9 @@ add_test(NAME interop.vrfolding_dataset
 # The udev rules files, checked textually (bookworm's udev has no `udevadm verify`).
 add_test(NAME packaging.udev_rules
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_udev_rules.py ${PROJECT_SOURCE_DIR})
+
+# libFuzzer targets for the device parsers (fuzz/), built with clang apart from this build and run
+# for 5 s each; `scripts/fuzz 3600` is the long run.
+add_test(NAME fuzz.device_parsers COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz 5)
+set_tests_properties(fuzz.device_parsers PROPERTIES
+  ENVIRONMENT "VRG_FUZZ_DIR=${CMAKE_BINARY_DIR}/fuzz;VRG_SKIP_SETUP=1" TIMEOUT 600)
