@@ -16,6 +16,7 @@
 #include "core/time.h"
 #include "devices/bridge_receiver.h"
 #include "devices/usbmon_pcap.h"
+#include "devices/vive_capture.h"
 #include "devices/vive_imu.h"
 #include "recording/recording_reader.h"
 
@@ -76,6 +77,75 @@ int RunPcap(const std::string& file, bool json) {
                   static_cast<long long>(v["samples"].get<int64_t>()), v["seconds"].get<double>(),
                   v["rate_hz"].get<double>(),
                   static_cast<long long>(v["lost_samples"].get<int64_t>()));
+    }
+  }
+  return 0;
+}
+
+int RunReplayPcap(const std::string& file, bool json) {
+  StatusOr<UsbCapture> c = ReadUsbmonPcap(file);
+  if (!c.ok()) return ReportError(c.status().message());
+  nlohmann::json out = {{"file", file}, {"devices", nlohmann::json::array()}};
+  for (const ViveDeviceSummary& d : SummarizeViveCapture(*c)) {
+    nlohmann::json j = {{"bus", d.bus},
+                        {"device", d.device},
+                        {"imu_endpoint", d.imu_endpoint},
+                        {"imu_reports", d.imu_reports},
+                        {"imu_samples", d.imu_samples},
+                        {"sample_rate_hz", d.sample_rate_hz},
+                        {"mean_rate_hz", d.mean_rate_hz},
+                        {"time_gaps", d.time_gaps},
+                        {"time_gap_samples", d.time_gap_samples},
+                        {"sequence_gaps", d.sequence_gaps},
+                        {"duplicate_reports", d.duplicate_reports},
+                        {"accel_range_g", d.accel_range_g},
+                        {"accel_range_source", d.accel_range_source},
+                        {"accel_rest_mps2_median", d.accel_rest_mps2_median},
+                        {"config_chunks", d.config_chunks},
+                        {"config_compressed_bytes", d.config_compressed_bytes},
+                        {"config_json_bytes", d.config_json_bytes},
+                        {"model_number", d.config ? d.config->model_number : ""},
+                        {"serial", d.config ? d.config->serial : ""},
+                        {"device_class", d.config ? d.config->device_class : ""},
+                        {"photodiodes", d.config ? d.config->photodiodes : 0}};
+    if (!d.config_error.empty()) j["config_error"] = d.config_error;
+    out["devices"].push_back(j);
+  }
+  if (json) {
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%s: %zu USB devices with IMU or configuration traffic\n", file.c_str(),
+              out["devices"].size());
+  for (const auto& d : out["devices"]) {
+    std::printf("  bus %d device %d", d["bus"].get<int>(), d["device"].get<int>());
+    if (!d["model_number"].get<std::string>().empty()) {
+      std::printf(" \"%s\" %s (%s, %d photodiodes)", d["model_number"].get<std::string>().c_str(),
+                  d["serial"].get<std::string>().c_str(),
+                  d["device_class"].get<std::string>().c_str(), d["photodiodes"].get<int>());
+    }
+    std::printf("\n");
+    if (d["config_chunks"].get<int>() > 0) {
+      std::printf("    config: %d chunks, %zu B compressed -> %zu B JSON%s\n",
+                  d["config_chunks"].get<int>(), d["config_compressed_bytes"].get<size_t>(),
+                  d["config_json_bytes"].get<size_t>(),
+                  d.contains("config_error")
+                      ? (" (" + d["config_error"].get<std::string>() + ")").c_str()
+                      : "");
+    }
+    if (d["imu_endpoint"].get<int>() >= 0) {
+      std::printf(
+          "    IMU on endpoint 0x%02x: %lld reports, %lld samples at %.1f Hz (mean %.1f), "
+          "%lld lost by sequence, %lld time gaps (%lld samples); "
+          "|acc| at rest %.3f m/s^2 at +-%g g (%s)\n",
+          d["imu_endpoint"].get<int>(), static_cast<long long>(d["imu_reports"].get<int64_t>()),
+          static_cast<long long>(d["imu_samples"].get<int64_t>()),
+          d["sample_rate_hz"].get<double>(), d["mean_rate_hz"].get<double>(),
+          static_cast<long long>(d["sequence_gaps"].get<int64_t>()),
+          static_cast<long long>(d["time_gaps"].get<int64_t>()),
+          static_cast<long long>(d["time_gap_samples"].get<int64_t>()),
+          d["accel_rest_mps2_median"].get<double>(), d["accel_range_g"].get<double>(),
+          d["accel_range_source"].get<std::string>().c_str());
     }
   }
   return 0;
@@ -271,6 +341,24 @@ void AddDevicesCommands(CLI::App* app, int* exit_code) {
   p->add_option("file", *file, "usbmon capture")->required()->check(CLI::ExistingFile);
   p->add_flag("--json", *json, "Machine-readable output");
   p->callback([file, json, exit_code] { *exit_code = RunPcap(*file, *json); });
+
+  auto replay_pcap = std::make_shared<std::string>();
+  auto replay_json = std::make_shared<bool>(false);
+  CLI::App* rp = d->add_subcommand(
+      "replay",
+      "Replay raw device traffic through the drivers' parsers and summarise each device: IMU "
+      "reports, samples, rate, sequence gaps, |acc| at rest, IMU range, configuration (model, "
+      "serial, JSON size)");
+  rp->add_option("--pcap", *replay_pcap, "A Linux usbmon capture (.pcap or .pcap.gz)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  rp->add_flag("--json", *replay_json,
+               "Machine-readable: per device imu_reports, imu_samples, sample_rate_hz, "
+               "sequence_gaps, accel_rest_mps2_median, accel_range_g, config_json_bytes, "
+               "model_number, ...");
+  rp->callback([replay_pcap, replay_json, exit_code] {
+    *exit_code = RunReplayPcap(*replay_pcap, *replay_json);
+  });
 
   auto send = std::make_shared<BridgeSendArgs>();
   CLI::App* bs = d->add_subcommand(

@@ -2,6 +2,7 @@
 // Vive Tracker (tests/data/usb-captures, MIT), checked against the facts in
 // shared/reference/devices.md §1.2.
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
@@ -10,6 +11,8 @@
 #include "core/random.h"
 #include "core/time.h"
 #include "devices/usbmon_pcap.h"
+#include "devices/vive_capture.h"
+#include "devices/vive_config.h"
 #include "devices/vive_imu.h"
 
 namespace vrg {
@@ -158,6 +161,113 @@ TEST(UsbmonPcap, DamagedInputIsNamedNeverCrashes) {
     for (size_t i = 0; i + 52 <= g.size(); i += 52)
       (void)ParseViveImuReport(std::string_view(g).substr(i, 52));
   }
+}
+
+UsbCapture Load(const std::string& file) {
+  StatusOr<UsbCapture> c = ReadUsbmonPcap(std::string(VRG_CAPTURES) + "/" + file);
+  EXPECT_TRUE(c.ok()) << c.status().ToString();
+  return c.ok() ? *std::move(c) : UsbCapture();
+}
+
+const ViveDeviceSummary* FindDevice(const std::vector<ViveDeviceSummary>& all, int device) {
+  for (const ViveDeviceSummary& d : all) {
+    if (d.device == device) return &d;
+  }
+  return nullptr;
+}
+
+TEST(ViveCapture, ConfigurationsInflateAndParseAndGravityIsOneG) {
+  // Original Vive HMD capture: the HMD (device 62) and a paired controller (61) read their
+  // configuration; the HMD streams its IMU.
+  const std::vector<ViveDeviceSummary> vive = SummarizeViveCapture(Load("vive_cal.pcap.gz"));
+  const ViveDeviceSummary* hmd = FindDevice(vive, 62);
+  ASSERT_NE(hmd, nullptr);
+  ASSERT_TRUE(hmd->config.has_value()) << hmd->config_error;
+  EXPECT_EQ(hmd->config_chunks, 58) << "57 data chunks and the empty final one";
+  EXPECT_EQ(hmd->config_compressed_bytes, 3530u);
+  EXPECT_EQ(hmd->config_json_bytes, 16650u);
+  EXPECT_EQ(hmd->config->model_number, "Vive MV");
+  EXPECT_EQ(hmd->config->device_class, "hmd");
+  EXPECT_EQ(hmd->config->photodiodes, 32);
+  EXPECT_NE(hmd->config->acc_scale.x, 1.0) << "calibration read from the JSON";
+  EXPECT_EQ(hmd->imu_endpoint, 0x81);
+  EXPECT_EQ(hmd->imu_reports, 20569);
+  EXPECT_NEAR(hmd->sample_rate_hz, 1000, 2);
+  EXPECT_NEAR(hmd->accel_rest_mps2_median, 9.81, 0.1);
+  EXPECT_EQ(hmd->accel_range_g, 4);
+  EXPECT_EQ(hmd->accel_range_source, "inferred_from_gravity") << "the capture lacks the 0x01 reply";
+  // Every sample is accounted for: delivered, or inside a time gap (which also catches gaps the
+  // 8-bit sequence number wraps over).
+  const double span_s = (hmd->imu_samples - 1 + hmd->time_gap_samples) / hmd->sample_rate_hz;
+  EXPECT_NEAR(hmd->mean_rate_hz * span_s, hmd->imu_samples - 1, 0.01 * hmd->imu_samples);
+  EXPECT_GE(hmd->time_gap_samples, hmd->sequence_gaps);
+  const ViveDeviceSummary* controller = FindDevice(vive, 61);
+  ASSERT_NE(controller, nullptr);
+  ASSERT_TRUE(controller->config.has_value()) << controller->config_error;
+  EXPECT_EQ(controller->config_json_bytes, 8198u);
+  EXPECT_EQ(controller->config->device_class, "controller");
+
+  // The wired gen-2 tracker: configuration under "imu", 22 photodiodes, IMU at 250 Hz, +-8 g.
+  const std::vector<ViveDeviceSummary> t =
+      SummarizeViveCapture(Load("tracker-gen2-wired-buttons.pcap.gz"));
+  const ViveDeviceSummary* tracker = FindDevice(t, 12);
+  ASSERT_NE(tracker, nullptr);
+  ASSERT_TRUE(tracker->config.has_value()) << tracker->config_error;
+  EXPECT_EQ(tracker->config_json_bytes, 8735u);
+  EXPECT_EQ(tracker->config->model_number, "VIVE Tracker Pro MV");
+  EXPECT_EQ(tracker->config->device_class, "generic_tracker");
+  EXPECT_EQ(tracker->config->photodiodes, 22);
+  EXPECT_NEAR(tracker->sample_rate_hz, 250, 2);
+  EXPECT_EQ(tracker->accel_range_g, 8);
+  EXPECT_NEAR(tracker->accel_rest_mps2_median, 9.81, 0.3);
+}
+
+TEST(ViveConfig, BadChunksStreamsAndJsonAreNamed) {
+  ViveConfigReader r;
+  EXPECT_NE(r.AddChunk(std::string("\x12\x01x", 3)).message().find("chunk 0, byte 0: report id 18"),
+            std::string::npos);
+  EXPECT_NE(r.AddChunk(std::string("\x11\x46", 2)).message().find("byte 1: length 70 > 62"),
+            std::string::npos);
+  EXPECT_NE(r.AddChunk(std::string("\x11\x05"
+                                   "ab",
+                                   4))
+                .message()
+                .find("exceeds the report"),
+            std::string::npos);
+  // A real stream: compress a JSON document, split it into 0x11 chunks, read it back.
+  const std::string json =
+      R"({"model_number": "Test MV", "imu": {"acc_scale": [1.01, 0.99, 1.0], "acc_bias": [0.1, 0, 0]},
+          "lighthouse_config": {"modelPoints": [[0,0,0],[1,0,0]]}})";
+  std::string z(compressBound(json.size()), '\0');
+  uLongf zn = z.size();
+  ASSERT_EQ(compress(reinterpret_cast<Bytef*>(z.data()), &zn,
+                     reinterpret_cast<const Bytef*>(json.data()), json.size()),
+            Z_OK);
+  z.resize(zn);
+  ViveConfigReader good;
+  for (size_t at = 0; at < z.size(); at += 62) {
+    const std::string part = z.substr(at, 62);
+    ASSERT_TRUE(good.AddChunk(std::string("\x11") + char(part.size()) + part).ok());
+  }
+  ASSERT_TRUE(good.AddChunk(std::string("\x11\x00", 2)).ok());
+  EXPECT_TRUE(good.done());
+  EXPECT_FALSE(good.AddChunk(std::string("\x11\x00", 2)).ok()) << "nothing after the end";
+  StatusOr<std::string> inflated = InflateViveConfig(good.compressed());
+  ASSERT_TRUE(inflated.ok()) << inflated.status().ToString();
+  EXPECT_EQ(*inflated, json);
+  StatusOr<ViveConfig> c = ParseViveConfig(*inflated);
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->model_number, "Test MV");
+  EXPECT_EQ(c->acc_scale.x, 1.01);
+  EXPECT_EQ(c->photodiodes, 2);
+  EXPECT_NE(InflateViveConfig(good.compressed().substr(0, 10))
+                .status()
+                .message()
+                .find("not a complete zlib stream"),
+            std::string::npos);
+  EXPECT_NE(ParseViveConfig("{\"acc_scale\": [1, 2]}").status().message().find("'acc_scale'"),
+            std::string::npos);
+  EXPECT_FALSE(ParseViveConfig("not json").ok());
 }
 
 }  // namespace

@@ -475,6 +475,21 @@ TEST(CliTest, DevicesPcapSummarisesACapture) {
     }
   }
   EXPECT_TRUE(found);
+  // The driver-side summary: configuration and IMU per device.
+  r = Vrg(std::string("devices replay --pcap '") + VRG_CAPTURES +
+          "/tracker-gen2-wired-buttons.pcap.gz' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json rep = nlohmann::json::parse(r.out);
+  ASSERT_EQ(rep["devices"].size(), 1u);
+  const nlohmann::json& t = rep["devices"][0];
+  for (const char* k :
+       {"imu_reports", "imu_samples", "sample_rate_hz", "sequence_gaps", "accel_rest_mps2_median",
+        "accel_range_g", "config_json_bytes", "model_number"}) {
+    EXPECT_TRUE(t.contains(k)) << k;
+  }
+  EXPECT_EQ(t["model_number"], "VIVE Tracker Pro MV");
+  EXPECT_EQ(t["config_json_bytes"], 8735);
+  EXPECT_NEAR(t["accel_rest_mps2_median"].get<double>(), 9.81, 0.3);
   const std::string junk = Dir() + "/junk.pcap";
   std::ofstream(junk) << "not a capture at all, just text";
   r = Vrg("devices pcap '" + junk + "'");
