@@ -19,4 +19,12 @@ Status CheckOption(bool condition, const std::string& field, const std::string& 
 // Formats a double with up to 6 significant digits ("0.012", "2500").
 std::string FormatNumber(double value);
 
+// Splits a command-line override "NAME=VALUE" (both non-empty); `what` names the kind in errors
+// ("sim option 'x': expected NAME=VALUE").
+Status SplitAssignment(const std::string& assignment, const std::string& what, std::string* name,
+                       std::string* value);
+// The whole of `text` as a finite number, or an error "WHAT NAME: 'TEXT' is not a number".
+StatusOr<double> ParseOptionNumber(const std::string& text, const std::string& what,
+                                   const std::string& name);
+
 }  // namespace vrg

@@ -1,8 +1,6 @@
 #include "sim/cloth_sim_options.h"
 
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
 
 #include "core/options.h"
 
@@ -45,22 +43,13 @@ const std::vector<ClothSimDoubleField> kDoubleFields = {
 const std::vector<ClothSimDoubleField>& ClothSimDoubleFields() { return kDoubleFields; }
 
 Status SetClothSimOption(const std::string& assignment, ClothSimOptions* options) {
-  const size_t eq = assignment.find('=');
-  const std::string name = assignment.substr(0, eq);
-  if (eq == std::string::npos || eq == 0 || eq + 1 == assignment.size()) {
-    return Status::InvalidArgument("sim option '" + assignment + "': expected NAME=VALUE");
+  std::string name, text;
+  VRG_RETURN_IF_ERROR(SplitAssignment(assignment, "sim option", &name, &text));
+  if (name == "self_collision" && (text == "true" || text == "false")) {
+    options->self_collision = text == "true";
+    return Status::Ok();
   }
-  const std::string text = assignment.substr(eq + 1);
-  errno = 0;
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (errno != 0 || end == text.c_str() || *end != '\0') {
-    if (name == "self_collision" && (text == "true" || text == "false")) {
-      options->self_collision = text == "true";
-      return options->Check();
-    }
-    return Status::InvalidArgument("sim option " + name + ": '" + text + "' is not a number");
-  }
+  VRG_ASSIGN_OR_RETURN(const double value, ParseOptionNumber(text, "sim option", name));
   ClothSimOptions o = *options;
   bool found = false;
   for (const ClothSimDoubleField& f : ClothSimDoubleFields()) {

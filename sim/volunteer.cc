@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 
 #include "core/options.h"
 #include "core/random.h"
@@ -20,9 +19,9 @@ double MinJerk(double u) {
   return u * u * u * (10 - 15 * u + 6 * u * u);
 }
 
-// One bimanual pick-and-place: hand h grasps vertex grasp[h] and carries it to place[h].
-// The hands follow the partners' current positions while they carry (closed loop: the stationary
-// side may shift under the carried layer).
+// One bimanual pick-and-place: hand h grasps vertex grasp[h] and lays it down just short of
+// partner[h], following the partner's current position while it carries (closed loop: the
+// stationary side may shift under the carried layer).
 struct PickPlace {
   std::array<int32_t, 2> grasp{};
   std::array<int32_t, 2> partner{};  // stationary vertex at the mirror image of grasp[h]
@@ -477,19 +476,14 @@ Status VolunteerOptions::Check() const {
 }
 
 Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* options) {
-  const size_t eq = assignment.find('=');
-  const std::string name = assignment.substr(0, eq);
+  std::string name, text;
+  VRG_RETURN_IF_ERROR(SplitAssignment(assignment, "option", &name, &text));
   double VolunteerOptions::*field = name == "hand_speed_mps" ? &VolunteerOptions::hand_speed_mps
                                     : name == "place_undershoot_m"
                                         ? &VolunteerOptions::place_undershoot_m
                                         : nullptr;
   if (!field) return SetClothSimOption(assignment, &options->sim);
-  const std::string text = eq == std::string::npos ? "" : assignment.substr(eq + 1);
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0') {
-    return Status::InvalidArgument("volunteer option " + name + ": '" + text + "' is not a number");
-  }
+  VRG_ASSIGN_OR_RETURN(const double value, ParseOptionNumber(text, "volunteer option", name));
   VolunteerOptions o = *options;
   o.*field = value;
   VRG_RETURN_IF_ERROR(o.Check());
