@@ -30,6 +30,8 @@ find_package(ZLIB REQUIRED)                      # ZLIB::ZLIB, CRC32 of recordin
 find_package(TBB REQUIRED CONFIG)                # TBB::tbb, the renderer's tiles
 pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)  # PkgConfig::BLOSC, zarr chunks
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)      # PkgConfig::STB, render textures
+# PkgConfig::HIDAPI, only in devices/hid_backend_hidapi.cc; the hidraw backend (one per binary).
+pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
 find_package(Threads REQUIRED)                   # Threads::Threads, the recording writer's I/O thread
 if(VRG_BUILD_TESTS)
   find_package(GTest REQUIRED)

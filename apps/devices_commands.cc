@@ -15,6 +15,8 @@
 #include "apps/commands.h"
 #include "core/time.h"
 #include "devices/bridge_receiver.h"
+#include "devices/fake_hid.h"
+#include "devices/hid_backend.h"
 #include "devices/usbmon_pcap.h"
 #include "devices/vive_capture.h"
 #include "devices/vive_imu.h"
@@ -78,6 +80,50 @@ int RunPcap(const std::string& file, bool json) {
                   v["rate_hz"].get<double>(),
                   static_cast<long long>(v["lost_samples"].get<int64_t>()));
     }
+  }
+  return 0;
+}
+
+// VR HID devices: HTC (0x0bb4) and Valve (0x28de) vendor ids.
+int RunList(const std::string& capture, bool json) {
+  std::unique_ptr<HidBackend> backend;
+  if (capture.empty()) {
+    backend = MakeHidapiBackend();
+  } else {
+    StatusOr<UsbCapture> c = ReadUsbmonPcap(capture);
+    if (!c.ok()) return ReportError(c.status().message());
+    StatusOr<std::vector<CaptureDeviceId>> ids = ReadUsbdevs(capture + ".usbdevs");
+    backend = std::make_unique<CaptureHidBackend>(*std::move(c),
+                                                  ids.ok() ? *ids : std::vector<CaptureDeviceId>());
+  }
+  nlohmann::json out = {{"backend", backend->name()}, {"devices", nlohmann::json::array()}};
+  for (uint16_t vid : {0x0bb4, 0x28de}) {
+    StatusOr<std::vector<HidDeviceInfo>> found = backend->Enumerate(vid, 0);
+    if (!found.ok()) return ReportError(found.status().message());
+    for (const HidDeviceInfo& d : *found) {
+      char id[16];
+      std::snprintf(id, sizeof(id), "%04x:%04x", d.vendor_id, d.product_id);
+      out["devices"].push_back({{"id", id},
+                                {"interface", d.interface_number},
+                                {"path", d.path},
+                                {"serial", d.serial},
+                                {"manufacturer", d.manufacturer},
+                                {"product", d.product}});
+    }
+  }
+  if (json) {
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%s: %zu VR HID interfaces\n", backend->name().c_str(), out["devices"].size());
+  for (const auto& d : out["devices"]) {
+    std::printf("  %s interface %d  %s  %s %s %s\n", d["id"].get<std::string>().c_str(),
+                d["interface"].get<int>(), d["path"].get<std::string>().c_str(),
+                d["manufacturer"].get<std::string>().c_str(),
+                d["product"].get<std::string>().c_str(), d["serial"].get<std::string>().c_str());
+  }
+  if (out["devices"].empty() && capture.empty()) {
+    std::printf("  (none: plugged in? readable? see scripts/install-udev-rules)\n");
   }
   return 0;
 }
@@ -341,6 +387,18 @@ void AddDevicesCommands(CLI::App* app, int* exit_code) {
   p->add_option("file", *file, "usbmon capture")->required()->check(CLI::ExistingFile);
   p->add_flag("--json", *json, "Machine-readable output");
   p->callback([file, json, exit_code] { *exit_code = RunPcap(*file, *json); });
+
+  auto list_capture = std::make_shared<std::string>();
+  auto list_json = std::make_shared<bool>(false);
+  CLI::App* ls = d->add_subcommand(
+      "list",
+      "List VR HID interfaces (HTC 0bb4, Valve 28de) through hidapi, or those of a capture");
+  ls->add_option("--capture", *list_capture,
+                 "List the devices of a usbmon capture instead (with its .usbdevs file)")
+      ->check(CLI::ExistingFile);
+  ls->add_flag("--json", *list_json, "Machine-readable output");
+  ls->callback(
+      [list_capture, list_json, exit_code] { *exit_code = RunList(*list_capture, *list_json); });
 
   auto replay_pcap = std::make_shared<std::string>();
   auto replay_json = std::make_shared<bool>(false);

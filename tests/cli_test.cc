@@ -475,6 +475,16 @@ TEST(CliTest, DevicesPcapSummarisesACapture) {
     }
   }
   EXPECT_TRUE(found);
+  // Devices: none through hidapi on a machine without them; a capture's as the drivers see them.
+  r = Vrg("devices list --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(nlohmann::json::parse(r.out)["backend"].get<std::string>().find("hidapi"),
+            std::string::npos);
+  r = Vrg(std::string("devices list --json --capture '") + VRG_CAPTURES + "/vive_cal.pcap.gz'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json listed = nlohmann::json::parse(r.out);
+  ASSERT_EQ(listed["devices"].size(), 3u);
+  EXPECT_EQ(listed["devices"][1]["id"], "28de:2000");
   // The driver-side summary: configuration and IMU per device.
   r = Vrg(std::string("devices replay --pcap '") + VRG_CAPTURES +
           "/tracker-gen2-wired-buttons.pcap.gz' --json");

@@ -1,0 +1,129 @@
+// The Vive IMU driver run on real device traffic: the public captures served by CaptureHidBackend
+// (feature-report replies and input reports as the device sent them), with faults injected.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "devices/fake_hid.h"
+#include "devices/vive_device.h"
+
+namespace vrg {
+namespace {
+
+std::unique_ptr<CaptureHidBackend> Backend(const std::string& file) {
+  const std::string path = std::string(VRG_CAPTURES) + "/" + file;
+  StatusOr<UsbCapture> c = ReadUsbmonPcap(path);
+  EXPECT_TRUE(c.ok()) << c.status().ToString();
+  StatusOr<std::vector<CaptureDeviceId>> ids = ReadUsbdevs(path + ".usbdevs");
+  EXPECT_TRUE(ids.ok()) << ids.status().ToString();
+  return std::make_unique<CaptureHidBackend>(c.ok() ? *std::move(c) : UsbCapture(),
+                                             ids.ok() ? *ids : std::vector<CaptureDeviceId>());
+}
+
+HidDeviceInfo Find(CaptureHidBackend* b, uint16_t vid, uint16_t pid, int interface_number) {
+  StatusOr<std::vector<HidDeviceInfo>> all = b->Enumerate(vid, pid);
+  EXPECT_TRUE(all.ok());
+  for (const HidDeviceInfo& d : *all) {
+    if (d.interface_number == interface_number) return d;
+  }
+  ADD_FAILURE() << "no " << vid << ":" << pid << " interface " << interface_number;
+  return {};
+}
+
+// The HMD capture's IMU endpoint: 20,569 IMU reports and one other (id 0x00).
+constexpr int64_t kHmdEndpointReports = 20570;
+
+// Polls until `reports` reports were taken or dropped (at most 10 s).
+std::vector<ViveImuReading> Drain(ViveImuDevice* d, int64_t reports) {
+  std::vector<ViveImuReading> out;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (d->reports() + d->other_reports() + d->ring_overflow() < reports && !d->lost() &&
+         std::chrono::steady_clock::now() < until) {
+    EXPECT_TRUE(d->Poll(&out).ok());
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  EXPECT_TRUE(d->Poll(&out).ok());
+  return out;
+}
+
+TEST(ViveImuDriver, OriginalViveHmdFromItsCapture) {
+  auto backend = Backend("vive_cal.pcap.gz");
+  const HidDeviceInfo imu = Find(backend.get(), 0x28de, 0x2000, 0);  // IMU: interface 0
+  ViveImuDeviceOptions o;
+  o.ring_slots = 32768;  // the whole capture fits: nothing is dropped
+  StatusOr<std::unique_ptr<ViveImuDevice>> d = ViveImuDevice::Open(backend.get(), imu, o);
+  ASSERT_TRUE(d.ok()) << d.status().ToString();
+  // The init sequence, as data: 0x10, the config chunks until the empty one, then 0x01.
+  const std::vector<std::string> req = backend->feature_requests();
+  ASSERT_EQ(req.size(), 1u + 58u + 1u);
+  EXPECT_EQ(req.front(), imu.path + ":0x10");
+  EXPECT_EQ(req[1], imu.path + ":0x11");
+  EXPECT_EQ(req.back(), imu.path + ":0x01");
+  EXPECT_EQ((*d)->config().model_number, "Vive MV");
+  EXPECT_EQ((*d)->config_json().size(), 16650u);
+  EXPECT_EQ((*d)->range_source(), "default") << "the HMD's 0x01 reply is not in the capture";
+
+  const std::vector<ViveImuReading> r = Drain(d->get(), kHmdEndpointReports);
+  EXPECT_EQ((*d)->reports(), 20569);
+  EXPECT_EQ((*d)->other_reports(), 1);
+  EXPECT_EQ((*d)->ring_overflow(), 0);
+  EXPECT_EQ(r.size(), 22075u) << "the same samples as the decoder alone";
+  for (size_t i = 1; i < r.size(); ++i) ASSERT_GT(r[i].device_ns, r[i - 1].device_ns);
+  std::vector<double> acc;
+  for (const ViveImuReading& s : r) acc.push_back(Norm(s.accel_mps2));
+  std::nth_element(acc.begin(), acc.begin() + acc.size() / 2, acc.end());
+  EXPECT_NEAR(acc[acc.size() / 2], 9.81, 0.15) << "calibrated gravity at rest";
+  EXPECT_FALSE((*d)->lost());
+}
+
+TEST(ViveImuDriver, ASlowConsumerLosesTheNewestReportsAndCountsThem) {
+  auto backend = Backend("vive_cal.pcap.gz");
+  ViveImuDeviceOptions o;
+  o.ring_slots = 64;
+  auto d = ViveImuDevice::Open(backend.get(), Find(backend.get(), 0x28de, 0x2000, 0), o);
+  ASSERT_TRUE(d.ok()) << d.status().ToString();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the reader runs ahead
+  std::vector<ViveImuReading> r;
+  ASSERT_TRUE((*d)->Poll(&r).ok());
+  EXPECT_EQ((*d)->reports() + (*d)->other_reports(), 64);
+  EXPECT_EQ((*d)->ring_overflow(), kHmdEndpointReports - 64);
+}
+
+TEST(ViveImuDriver, UnplugIsReportedNotACrash) {
+  auto backend = Backend("vive_cal.pcap.gz");
+  const HidDeviceInfo imu = Find(backend.get(), 0x28de, 0x2000, 0);
+  backend->UnplugAfter(imu.path, 1000);
+  ViveImuDeviceOptions o;
+  o.ring_slots = 2048;
+  auto d = ViveImuDevice::Open(backend.get(), imu, o);
+  ASSERT_TRUE(d.ok()) << d.status().ToString();
+  const std::vector<ViveImuReading> r = Drain(d->get(), 1000);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (!(*d)->lost() && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_TRUE((*d)->lost());
+  EXPECT_NE((*d)->lost_reason().find("unplugged"), std::string::npos) << (*d)->lost_reason();
+  std::vector<ViveImuReading> rest;
+  ASSERT_TRUE((*d)->Poll(&rest).ok());
+  EXPECT_EQ((*d)->reports() + (*d)->other_reports(), 1000)
+      << "everything read before the unplug is delivered";
+}
+
+TEST(ViveImuDriver, WiredTrackerAndMissingDevices) {
+  auto backend = Backend("tracker-gen2-wired-buttons.pcap.gz");
+  auto d = ViveImuDevice::Open(backend.get(), Find(backend.get(), 0x28de, 0x2300, 0));
+  ASSERT_TRUE(d.ok()) << d.status().ToString();
+  EXPECT_EQ((*d)->config().model_number, "VIVE Tracker Pro MV");
+  EXPECT_EQ((*d)->config().photodiodes, 22);
+  EXPECT_FALSE(backend->Open("capture:9:9:129").ok());
+  EXPECT_FALSE(backend->Open("/dev/hidraw0").ok());
+  // Interface 1 (lightcap, EP 0x82) exists too; the driver opens the IMU interface only.
+  auto vive = Backend("vive_cal.pcap.gz");
+  EXPECT_FALSE(Find(vive.get(), 0x28de, 0x2000, 1).path.empty());
+}
+
+}  // namespace
+}  // namespace vrg

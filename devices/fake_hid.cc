@@ -1,0 +1,144 @@
+#include "devices/fake_hid.h"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <thread>
+
+namespace vrg {
+
+class CaptureHidDevice final : public HidDevice {
+ public:
+  CaptureHidDevice(CaptureHidBackend* backend, std::string path, std::deque<std::string> reports,
+                   std::map<uint8_t, std::deque<std::string>> features, int64_t unplug_after)
+      : backend_(backend),
+        path_(std::move(path)),
+        reports_(std::move(reports)),
+        features_(std::move(features)),
+        unplug_after_(unplug_after) {}
+  StatusOr<std::string> Read(int timeout_ms) override {
+    if (unplug_after_ >= 0 && delivered_ >= unplug_after_) {
+      return Status::IoError(path_ + ": read failed: No such device (unplugged)");
+    }
+    if (reports_.empty()) {  // the capture is over: timeouts from now on
+      std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
+      return std::string();
+    }
+    std::string r = std::move(reports_.front());
+    reports_.pop_front();
+    ++delivered_;
+    return r;
+  }
+  StatusOr<std::string> GetFeature(uint8_t id, size_t max_bytes) override {
+    {
+      std::lock_guard<std::mutex> lock(backend_->mutex_);
+      char buf[16];
+      std::snprintf(buf, sizeof(buf), ":0x%02x", id);
+      backend_->feature_requests_.push_back(path_ + buf);
+    }
+    std::deque<std::string>& q = features_[id];
+    if (q.empty()) {
+      return Status::IoError(path_ + ": feature report " + std::to_string(id) +
+                             " failed: Broken pipe (not in the capture)");
+    }
+    std::string r = std::move(q.front());
+    q.pop_front();
+    if (r.size() > max_bytes + 1) r.resize(max_bytes + 1);
+    return r;
+  }
+
+ private:
+  CaptureHidBackend* backend_;
+  std::string path_;
+  std::deque<std::string> reports_;
+  std::map<uint8_t, std::deque<std::string>> features_;
+  int64_t unplug_after_;
+  int64_t delivered_ = 0;
+};
+
+CaptureHidBackend::CaptureHidBackend(UsbCapture capture, std::vector<CaptureDeviceId> ids)
+    : capture_(std::move(capture)), ids_(std::move(ids)) {}
+
+StatusOr<std::vector<HidDeviceInfo>> CaptureHidBackend::Enumerate(uint16_t vid, uint16_t pid) {
+  std::set<std::tuple<int, int, int>> endpoints;
+  for (const UsbPacket& p : capture_.packets) {
+    if (p.event == 'C' && p.transfer == 1 && (p.endpoint & 0x80) && p.status == 0 &&
+        !p.data.empty()) {
+      endpoints.insert({p.bus, p.device, p.endpoint});
+    }
+  }
+  std::vector<HidDeviceInfo> out;
+  for (const auto& [bus, dev, ep] : endpoints) {
+    HidDeviceInfo d;
+    for (const CaptureDeviceId& id : ids_) {
+      if (id.bus == bus && id.device == dev) {
+        d.vendor_id = id.vendor_id;
+        d.product_id = id.product_id;
+      }
+    }
+    if ((vid && d.vendor_id != vid) || (pid && d.product_id != pid)) continue;
+    d.path =
+        "capture:" + std::to_string(bus) + ":" + std::to_string(dev) + ":" + std::to_string(ep);
+    d.interface_number = (ep & 0x7f) - 1;  // Vive devices: EP 0x81 = interface 0, 0x82 = 1
+    d.product = "captured device " + std::to_string(dev);
+    out.push_back(d);
+  }
+  return out;
+}
+
+StatusOr<std::unique_ptr<HidDevice>> CaptureHidBackend::Open(const std::string& path) {
+  int bus = 0, dev = 0, ep = 0;
+  if (std::sscanf(path.c_str(), "capture:%d:%d:%d", &bus, &dev, &ep) != 3) {
+    return Status::NotFound(path + ": not a capture device path");
+  }
+  std::deque<std::string> reports;
+  std::map<uint8_t, std::deque<std::string>> features;
+  for (const UsbPacket& p : capture_.packets) {
+    if (p.bus != bus || p.device != dev || p.event != 'C' || p.status != 0 || p.data.empty()) {
+      continue;
+    }
+    if (p.transfer == 1 && p.endpoint == ep) reports.push_back(p.data);
+    if (p.transfer == 2) features[static_cast<uint8_t>(p.data[0])].push_back(p.data);
+  }
+  if (reports.empty()) return Status::NotFound(path + ": no input reports in the capture");
+  int64_t unplug = -1;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (unplug_after_.count(path)) unplug = unplug_after_[path];
+  }
+  return std::unique_ptr<HidDevice>(
+      new CaptureHidDevice(this, path, std::move(reports), std::move(features), unplug));
+}
+
+void CaptureHidBackend::UnplugAfter(const std::string& path, int64_t reports) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  unplug_after_[path] = reports;
+}
+
+std::vector<std::string> CaptureHidBackend::feature_requests() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return feature_requests_;
+}
+
+StatusOr<std::vector<CaptureDeviceId>> ReadUsbdevs(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return Status::NotFound(path + ": cannot open");
+  std::vector<CaptureDeviceId> out;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.empty()) continue;
+    std::istringstream s(line);
+    unsigned vid = 0, pid = 0, bus = 0, dev = 0;
+    if (!(s >> vid >> pid >> bus >> dev) || vid > 0xffff || pid > 0xffff || dev > 255) {
+      return Status::DataLoss(path + ": line " + std::to_string(n) +
+                              ": expected \"VID PID BUS DEV NAME\" in decimal");
+    }
+    out.push_back({static_cast<uint16_t>(vid), static_cast<uint16_t>(pid),
+                   static_cast<uint16_t>(bus), static_cast<uint8_t>(dev)});
+  }
+  return out;
+}
+
+}  // namespace vrg

@@ -1,0 +1,49 @@
+// A HidBackend that serves a usbmon capture (devices/usbmon_pcap.h) as devices: each (bus,
+// device, interrupt-IN endpoint) with input reports is one device, whose Read() returns the
+// captured reports in order and whose GetFeature() answers from the captured feature-report
+// replies of that USB device, in order per report id. Replays a real device's traffic through a
+// driver, and injects faults (an unplug after N reports) for tests.
+#pragma once
+
+#include <deque>
+#include <map>
+#include <mutex>
+
+#include "devices/hid_backend.h"
+#include "devices/usbmon_pcap.h"
+
+namespace vrg {
+
+struct CaptureDeviceId {
+  uint16_t vendor_id = 0, product_id = 0;
+  uint16_t bus = 0;
+  uint8_t device = 0;
+};
+
+class CaptureHidBackend final : public HidBackend {
+ public:
+  // `ids` give the VID:PID of the capture's devices (from the capture's .usbdevs file, see
+  // ReadUsbdevs); devices without an id are listed as 0000:0000.
+  CaptureHidBackend(UsbCapture capture, std::vector<CaptureDeviceId> ids);
+  std::string name() const override { return "capture"; }
+  StatusOr<std::vector<HidDeviceInfo>> Enumerate(uint16_t vendor_id, uint16_t product_id) override;
+  StatusOr<std::unique_ptr<HidDevice>> Open(const std::string& path) override;
+
+  // Fault injection: the device at `path` fails every Read after `reports` reports (an unplug).
+  void UnplugAfter(const std::string& path, int64_t reports);
+  // Every GetFeature request made so far, as "path:0xID", in order (init sequences are data).
+  std::vector<std::string> feature_requests() const;
+
+ private:
+  friend class CaptureHidDevice;
+  UsbCapture capture_;
+  std::vector<CaptureDeviceId> ids_;
+  std::map<std::string, int64_t> unplug_after_;
+  mutable std::mutex mutex_;
+  std::vector<std::string> feature_requests_;
+};
+
+// Parses a libsurvive-style .usbdevs file: lines "VID PID BUS DEV NAME" (decimal).
+StatusOr<std::vector<CaptureDeviceId>> ReadUsbdevs(const std::string& path);
+
+}  // namespace vrg

@@ -1,0 +1,111 @@
+#include "devices/vive_device.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "core/time.h"
+
+namespace vrg {
+namespace {
+
+constexpr double kGravity = 9.80665;
+constexpr int kMaxConfigChunks = 512;  // 16 KiB / 62 B per chunk, with room
+
+}  // namespace
+
+StatusOr<std::unique_ptr<ViveImuDevice>> ViveImuDevice::Open(HidBackend* backend,
+                                                             const HidDeviceInfo& info,
+                                                             const ViveImuDeviceOptions& o) {
+  if (o.ring_slots < 2 || o.read_timeout_ms <= 0) {
+    return Status::InvalidArgument("ViveImuDeviceOptions: ring_slots >= 2, read_timeout_ms > 0");
+  }
+  VRG_ASSIGN_OR_RETURN(std::unique_ptr<HidDevice> device, backend->Open(info.path));
+  std::unique_ptr<ViveImuDevice> d(new ViveImuDevice(std::move(device), o));
+  VRG_RETURN_IF_ERROR(d->Init());
+  // Feature reports are done: from here on only the reader thread touches the device.
+  d->reader_ = std::thread([p = d.get()] { p->Run(); });
+  return d;
+}
+
+Status ViveImuDevice::Init() {
+  // Configuration: 0x10 resets the read pointer, then 0x11 chunks until the empty one.
+  VRG_RETURN_IF_ERROR(device_->GetFeature(0x10, 64).status());
+  ViveConfigReader reader;
+  while (!reader.done()) {
+    if (reader.chunks() >= kMaxConfigChunks) {
+      return Status::DataLoss("config: no final chunk after " + std::to_string(kMaxConfigChunks));
+    }
+    VRG_ASSIGN_OR_RETURN(const std::string chunk, device_->GetFeature(0x11, 64));
+    VRG_RETURN_IF_ERROR(reader.AddChunk(chunk));
+  }
+  config_compressed_ = reader.compressed();
+  VRG_ASSIGN_OR_RETURN(config_json_, InflateViveConfig(config_compressed_));
+  VRG_ASSIGN_OR_RETURN(config_, ParseViveConfig(config_json_));
+  // IMU ranges: byte 1 gyro index, byte 2 accel index. Not every device answers.
+  StatusOr<std::string> range = device_->GetFeature(0x01, 64);
+  if (range.ok() && range->size() >= 3) {
+    StatusOr<double> g = ViveGyroRangeDps(static_cast<uint8_t>((*range)[1]));
+    StatusOr<double> a = ViveAccelRangeG(static_cast<uint8_t>((*range)[2]));
+    if (g.ok() && a.ok()) {
+      gyro_range_dps_ = *g;
+      accel_range_g_ = *a;
+      range_source_ = "feature_0x01";
+    }
+  }
+  return Status::Ok();
+}
+
+ViveImuDevice::~ViveImuDevice() {
+  stop_.store(true);
+  if (reader_.joinable()) reader_.join();
+}
+
+void ViveImuDevice::Run() {
+  while (!stop_.load(std::memory_order_relaxed)) {
+    StatusOr<std::string> r = device_->Read(options_.read_timeout_ms);
+    if (!r.ok()) {
+      lost_reason_ = r.status().message();
+      lost_.store(true);
+      return;
+    }
+    if (r->empty()) continue;
+    RawReport raw;
+    raw.host_ns = MonotonicNowNs();
+    raw.length = static_cast<uint8_t>(std::min<size_t>(r->size(), raw.bytes.size()));
+    std::memcpy(raw.bytes.data(), r->data(), raw.length);
+    ring_.TryPush(raw);  // full: dropped and counted (ring_overflow)
+  }
+}
+
+std::string ViveImuDevice::lost_reason() const { return lost_.load() ? lost_reason_ : ""; }
+
+Status ViveImuDevice::Poll(std::vector<ViveImuReading>* out) {
+  const double ka = accel_range_g_ * kGravity / 32768.0;
+  const double kg = gyro_range_dps_ * M_PI / 180.0 / 32768.0;
+  const ViveConfig& c = config_;
+  RawReport raw;
+  while (ring_.TryPop(&raw)) {
+    if (raw.length != kViveImuReportSize || static_cast<uint8_t>(raw.bytes[0]) != 0x20) {
+      ++other_reports_;
+      continue;
+    }
+    ++reports_;
+    scratch_.clear();
+    VRG_RETURN_IF_ERROR(decoder_.Add(std::string_view(raw.bytes.data(), raw.length), &scratch_));
+    for (const ViveImuSample& s : scratch_) {
+      ViveImuReading r;
+      r.device_ns = s.device_ns;
+      r.host_ns = raw.host_ns;
+      r.accel_mps2 = {s.raw.accel[0] * ka * c.acc_scale.x - c.acc_bias.x,
+                      s.raw.accel[1] * ka * c.acc_scale.y - c.acc_bias.y,
+                      s.raw.accel[2] * ka * c.acc_scale.z - c.acc_bias.z};
+      r.gyro_radps = {s.raw.gyro[0] * kg * c.gyro_scale.x - c.gyro_bias.x,
+                      s.raw.gyro[1] * kg * c.gyro_scale.y - c.gyro_bias.y,
+                      s.raw.gyro[2] * kg * c.gyro_scale.z - c.gyro_bias.z};
+      out->push_back(r);
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace vrg
