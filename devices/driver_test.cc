@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "devices/fake_hid.h"
+#include "devices/orientation_filter.h"
 #include "devices/vive_device.h"
 
 namespace vrg {
@@ -123,6 +124,70 @@ TEST(ViveImuDriver, WiredTrackerAndMissingDevices) {
   // Interface 1 (lightcap, EP 0x82) exists too; the driver opens the IMU interface only.
   auto vive = Backend("vive_cal.pcap.gz");
   EXPECT_FALSE(Find(vive.get(), 0x28de, 0x2000, 1).path.empty());
+}
+
+double AngleBetween(const Quatd& a, const Quatd& b) {
+  const double d = std::abs(a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z);
+  return 2 * std::acos(std::min(1.0, d));
+}
+
+TEST(OrientationFilter, HoldsTiltAgainstAGyroBiasAndLearnsIt) {
+  // A device at rest, tilted 30 degrees and turned 40 degrees, with a biased gyro, at 1 kHz.
+  const Quatd truth = Quatd::FromAxisAngle({0, 1, 0}, 0.7) * Quatd::FromAxisAngle({1, 0, 0}, 0.52);
+  const Vec3d up_imu = truth.Conjugate().Rotate({0, 9.80665, 0});
+  const Vec3d bias(0.01, -0.02, 0.005);
+  OrientationFilter f;
+  // 200 s: the bias estimate converges with the slow pole ki / kp = 0.025 /s (40 s).
+  for (int k = 0; k <= 200000; ++k) f.Update(int64_t{k} * 1'000'000, bias, up_imu);
+  ASSERT_TRUE(f.initialized());
+  const Vec3d up_est = f.world_from_imu().Conjugate().Rotate({0, 1, 0});
+  EXPECT_LT(std::acos(std::min(1.0, Dot(up_est, up_imu / Norm(up_imu)))), 0.5 * M_PI / 180);
+  // The bias across gravity is observable and learnt; along gravity (yaw) it is not.
+  const Vec3d err = f.gyro_bias() - bias;
+  const Vec3d g = up_imu / Norm(up_imu);
+  EXPECT_LT(Norm(err - g * Dot(err, g)), 1e-3);
+}
+
+TEST(OrientationFilter, TracksARotatingDevice) {
+  // Tilted 20 degrees and spinning about the world's up at 1 rad/s for 6 s (ideal sensors).
+  const Quatd tilt = Quatd::FromAxisAngle({0, 0, 1}, 0.35);
+  OrientationFilter f;
+  const double rate = 1.0;
+  Quatd truth;
+  for (int k = 0; k <= 6000; ++k) {
+    const double t = k * 1e-3;
+    truth = Quatd::FromAxisAngle({0, 1, 0}, rate * t) * tilt;
+    const Vec3d gyro = truth.Conjugate().Rotate({0, rate, 0});  // body rates
+    const Vec3d accel = truth.Conjugate().Rotate({0, 9.80665, 0});
+    f.Update(int64_t{k} * 1'000'000, gyro, accel);
+  }
+  // Started at yaw 0 like the truth, so the whole orientation must match, not only the tilt.
+  EXPECT_LT(AngleBetween(f.world_from_imu(), truth), 0.5 * M_PI / 180);
+}
+
+TEST(OrientationFilter, TheViveHmdCaptureSettlesLevelWithASmallBias) {
+  auto backend = Backend("vive_cal.pcap.gz");
+  ViveImuDeviceOptions o;
+  o.ring_slots = 32768;
+  auto d = ViveImuDevice::Open(backend.get(), Find(backend.get(), 0x28de, 0x2000, 0), o);
+  ASSERT_TRUE(d.ok()) << d.status().ToString();
+  const std::vector<ViveImuReading> r = Drain(d->get(), kHmdEndpointReports);
+  ASSERT_GT(r.size(), 20000u);
+  OrientationFilter f;
+  Quatd at_half;
+  for (size_t i = 0; i < r.size(); ++i) {
+    f.Update(r[i].device_ns, r[i].gyro_radps, r[i].accel_mps2);
+    if (i == r.size() / 2) at_half = f.world_from_imu();
+  }
+  EXPECT_LT(f.tilt_error_rad(), 1.0 * M_PI / 180);
+  EXPECT_LT(Norm(f.gyro_bias()), 0.05) << "rad/s";
+  // The headset lay still: over the second half (~11 s) its up direction stayed within 0.5
+  // degrees; yaw, which gravity cannot correct, drifted with the residual bias (measured
+  // 2026-12-13: 4.2 degrees, 0.38 degrees/s).
+  const Vec3d up_half = at_half.Conjugate().Rotate({0, 1, 0});
+  const Vec3d up_end = f.world_from_imu().Conjugate().Rotate({0, 1, 0});
+  EXPECT_LT(std::acos(std::min(1.0, Dot(up_half, up_end))), 0.5 * M_PI / 180);
+  EXPECT_LT(AngleBetween(at_half, f.world_from_imu()), 8.0 * M_PI / 180);
 }
 
 }  // namespace
