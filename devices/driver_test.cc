@@ -142,10 +142,17 @@ TEST(OrientationFilter, HoldsTiltAgainstAGyroBiasAndLearnsIt) {
   ASSERT_TRUE(f.initialized());
   const Vec3d up_est = f.world_from_imu().Conjugate().Rotate({0, 1, 0});
   EXPECT_LT(std::acos(std::min(1.0, Dot(up_est, up_imu / Norm(up_imu)))), 0.5 * M_PI / 180);
-  // The bias across gravity is observable and learnt; along gravity (yaw) it is not.
-  const Vec3d err = f.gyro_bias() - bias;
+  // Still: the whole bias is learnt (the zero-velocity update). Without it only the part across
+  // gravity is observable.
+  EXPECT_LT(Norm(f.gyro_bias() - bias), 1e-3);
+  OrientationFilterOptions no_zupt;
+  no_zupt.still_rate_radps = 0;
+  OrientationFilter g_only(no_zupt);
+  for (int k = 0; k <= 200000; ++k) g_only.Update(int64_t{k} * 1'000'000, bias, up_imu);
+  const Vec3d err = g_only.gyro_bias() - bias;
   const Vec3d g = up_imu / Norm(up_imu);
   EXPECT_LT(Norm(err - g * Dot(err, g)), 1e-3);
+  EXPECT_GT(std::abs(Dot(err, g)), 0.5 * std::abs(Dot(bias, g))) << "yaw bias unobservable";
 }
 
 TEST(OrientationFilter, TracksARotatingDevice) {
@@ -182,12 +189,12 @@ TEST(OrientationFilter, TheViveHmdCaptureSettlesLevelWithASmallBias) {
   EXPECT_LT(f.tilt_error_rad(), 1.0 * M_PI / 180);
   EXPECT_LT(Norm(f.gyro_bias()), 0.05) << "rad/s";
   // The headset lay still: over the second half (~11 s) its up direction stayed within 0.5
-  // degrees; yaw, which gravity cannot correct, drifted with the residual bias (measured
-  // 2026-12-13: 4.2 degrees, 0.38 degrees/s).
+  // degrees, and so did its yaw once the zero-velocity update had learnt the bias (measured
+  // 2026-12-13: 0.02 degrees; without that update yaw drifted 4.2 degrees, 0.38 degrees/s).
   const Vec3d up_half = at_half.Conjugate().Rotate({0, 1, 0});
   const Vec3d up_end = f.world_from_imu().Conjugate().Rotate({0, 1, 0});
   EXPECT_LT(std::acos(std::min(1.0, Dot(up_half, up_end))), 0.5 * M_PI / 180);
-  EXPECT_LT(AngleBetween(at_half, f.world_from_imu()), 8.0 * M_PI / 180);
+  EXPECT_LT(AngleBetween(at_half, f.world_from_imu()), 1.0 * M_PI / 180);
 }
 
 }  // namespace

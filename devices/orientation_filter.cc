@@ -28,6 +28,8 @@ Quatd FromTo(const Vec3d& a, const Vec3d& b) {
 Status OrientationFilterOptions::Check() const {
   VRG_RETURN_IF_ERROR(CheckOptionRange("OrientationFilterOptions.kp", kp, 0, 100));
   VRG_RETURN_IF_ERROR(CheckOptionRange("OrientationFilterOptions.ki", ki, 0, 100));
+  VRG_RETURN_IF_ERROR(
+      CheckOptionRange("OrientationFilterOptions.still_rate_radps", still_rate_radps, 0, 1));
   return CheckOptionRange("OrientationFilterOptions.accel_band", accel_band, 0, 1);
 }
 
@@ -44,6 +46,19 @@ void OrientationFilter::Update(int64_t t_ns, const Vec3d& gyro, const Vec3d& acc
   if (t_ns <= last_ns_) return;
   const double dt = (t_ns - last_ns_) * 1e-9;
   last_ns_ = t_ns;
+  // Zero-velocity update: a still device's gyro reads its bias.
+  const bool still = o_.still_rate_radps > 0 && Norm(gyro) < o_.still_rate_radps &&
+                     std::abs(a_norm - kGravity) < 0.02 * kGravity;
+  if (still) {
+    still_mean_ = still_s_ == 0 ? gyro : still_mean_ + (gyro - still_mean_) * std::min(1.0, dt);
+    still_s_ += dt;
+    if (still_s_ > 0.5) {
+      const Vec3d target = Vec3d(0, 0, 0) - still_mean_;  // integral_ is minus the bias
+      integral_ += (target - integral_) * std::min(1.0, dt / 2.0);
+    }
+  } else {
+    still_s_ = 0;
+  }
   Vec3d omega = gyro;
   if (usable) {
     // Estimated up in the IMU frame vs the measured one; their cross product is the rotation

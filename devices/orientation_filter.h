@@ -1,8 +1,9 @@
 // A gravity-referenced 3-DoF orientation filter for an IMU (Mahony et al. 2008's complementary
 // filter on SO(3)): integrates the gyroscope and pulls the estimated "up" towards the
 // accelerometer's (at rest an accelerometer measures +g, up) with a proportional and an integral
-// gain, so tilt does not drift and a constant gyro bias is learnt; yaw is free (no magnetometer:
-// it drifts with the residual bias). World frame: the recorder's, y up.
+// gain, so tilt does not drift and the gyro bias across gravity is learnt; while the device is
+// still, the whole bias (yaw included) is learnt from the mean gyro reading. Yaw has no absolute
+// reference (no magnetometer). World frame: the recorder's, y up.
 #pragma once
 
 #include <cstdint>
@@ -18,6 +19,10 @@ struct OrientationFilterOptions {
   // Accelerometer readings whose magnitude is further than this fraction from g are not used
   // (the device is accelerating: they do not point up).
   double accel_band = 0.15;
+  // Zero-velocity bias update: while the gyro reads below this (rad/s) and the accelerometer is
+  // within 2 % of g for more than 0.5 s, the device is taken to be still and the bias estimate
+  // moves (time constant 2 s) to the mean gyro reading, yaw included. 0 disables.
+  double still_rate_radps = 0.05;
   Status Check() const;
 };
 
@@ -44,6 +49,8 @@ class OrientationFilter {
   Quatd q_;
   Vec3d integral_{0, 0, 0};
   double tilt_error_rad_ = 0;
+  double still_s_ = 0;         // how long the device has looked still
+  Vec3d still_mean_{0, 0, 0};  // running mean of the gyro while still
 };
 
 }  // namespace vrg
