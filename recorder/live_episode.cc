@@ -57,11 +57,14 @@ StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpi
   VRG_ASSIGN_OR_RETURN(std::unique_ptr<ClothState> state,
                        ClothState::Create(model, EpisodeStartPlacement(model, vo.task, &rng)));
 
-  // Wait for the pilot's hands.
-  const int64_t wait_until = clock->NowNs() + static_cast<int64_t>(o.wait_for_data_s * 1e9);
+  // Wait for the pilot's hands: data from within the last quiet_end_s (a stream that is still
+  // flowing, e.g. into the next episode of a session), or newer.
+  const int64_t quiet_ns = static_cast<int64_t>(o.quiet_end_s * 1e9);
+  const int64_t waiting_since = clock->NowNs();
+  const int64_t wait_until = waiting_since + static_cast<int64_t>(o.wait_for_data_s * 1e9);
   for (;;) {
     source->Poll(clock->NowNs());
-    if (source->last_data_ns() >= 0) break;
+    if (source->last_data_ns() >= 0 && source->last_data_ns() >= waiting_since - quiet_ns) break;
     if (clock->NowNs() > wait_until) {
       return Status::IoError(source->description() + ": no hand data within " +
                              FormatNumber(o.wait_for_data_s) + " s");
@@ -78,7 +81,6 @@ StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpi
   const double settle_s = vo.task == Task::kFlattening ? 1.5 : 0.3;
   const int64_t settle_substeps = std::llround(settle_s / model.options.substep_s);
   const int64_t max_substeps = std::llround(o.max_seconds / model.options.substep_s);
-  const int64_t quiet_ns = static_cast<int64_t>(o.quiet_end_s * 1e9);
   const std::array<HandInput, 2> none{};
   auto drain = [&] {
     for (const SimEvent& e : state->events()) r.events.push_back(e);

@@ -120,10 +120,16 @@ TEST(LiveEpisode, EndsWhenTheSourceGoesQuietAndFailsWithoutData) {
   EXPECT_NEAR(r->sim_s, 1.0, 0.05) << "data until 0.5 s, then 0.5 s of silence";
   EXPECT_NEAR(r->coverage_final, 1.0, 0.03) << "hovering hands leave the flat garment alone";
 
+  // The next episode of a session must not start on the previous one's stale data.
+  ro.path = dir + "/next.vrgrec";
+  EpisodeRecorder next(ro, &clock);
+  o.wait_for_data_s = 0.5;
+  r = RunLiveEpisode(SmallGarment(), o, &source, &clock, &next);
+  ASSERT_FALSE(r.ok()) << "the source went quiet and stays quiet";
+
   FakeHandSource silent(1e9, 1, [](double) { return Hover(HandShape::kOpen); });
   ro.path = dir + "/silent.vrgrec";
   EpisodeRecorder rec2(ro, &clock);
-  o.wait_for_data_s = 0.5;
   r = RunLiveEpisode(SmallGarment(), o, &silent, &clock, &rec2);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("fake: no hand data within 0.5 s"), std::string::npos)
