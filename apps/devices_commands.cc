@@ -17,8 +17,10 @@
 #include "devices/bridge_receiver.h"
 #include "devices/fake_hid.h"
 #include "devices/hid_backend.h"
+#include "devices/raw_log.h"
 #include "devices/usbmon_pcap.h"
 #include "devices/vive_capture.h"
+#include "devices/vive_device.h"
 #include "devices/vive_imu.h"
 #include "recording/recording_reader.h"
 
@@ -126,6 +128,148 @@ int RunList(const std::string& capture, bool json) {
     std::printf("  (none: plugged in? readable? see scripts/install-udev-rules)\n");
   }
   return 0;
+}
+
+// The IMU interfaces of the Vive-family devices a backend lists (interface 0 of the lighthouse
+// receivers 28de:2000 / 28de:2300 / 28de:2101, as the drivers open them).
+std::vector<HidDeviceInfo> ViveImuInterfaces(HidBackend* b, Status* st) {
+  std::vector<HidDeviceInfo> out;
+  StatusOr<std::vector<HidDeviceInfo>> all = b->Enumerate(0x28de, 0);
+  if (!all.ok()) {
+    *st = all.status();
+    return out;
+  }
+  for (const HidDeviceInfo& d : *all) {
+    if (d.interface_number == 0 &&
+        (d.product_id == 0x2000 || d.product_id == 0x2300 || d.product_id == 0x2101)) {
+      out.push_back(d);
+    }
+  }
+  return out;
+}
+
+// Runs the IMU driver on every Vive IMU interface of `backend` until each is lost or the time is
+// up (or, `stop_when_idle`, 1 s after the last data: a replay); with `raw_out`, logs the raw
+// traffic. Returns per device: model, reports, samples, rate,
+// |acc| at rest (median of the quieter half by gyro), lost.
+StatusOr<nlohmann::json> RunImuDrivers(HidBackend* backend, double seconds,
+                                       const std::string& raw_out, bool stop_when_idle) {
+  Status st;
+  const std::vector<HidDeviceInfo> imus = ViveImuInterfaces(backend, &st);
+  VRG_RETURN_IF_ERROR(st);
+  if (imus.empty()) return Status::NotFound(backend->name() + ": no Vive IMU interfaces");
+  std::unique_ptr<RawLogWriter> log;
+  if (!raw_out.empty()) {
+    VRG_ASSIGN_OR_RETURN(log, RawLogWriter::Create(raw_out, RawLogHeaderJson(imus)));
+  }
+  std::vector<std::unique_ptr<ViveImuDevice>> devices;
+  for (size_t i = 0; i < imus.size(); ++i) {
+    ViveImuDeviceOptions o;
+    o.ring_slots = 1 << 16;
+    o.raw_log = log.get();
+    o.raw_stream = static_cast<uint16_t>(i);
+    VRG_ASSIGN_OR_RETURN(std::unique_ptr<ViveImuDevice> d,
+                         ViveImuDevice::Open(backend, imus[i], o));
+    devices.push_back(std::move(d));
+  }
+  std::vector<std::vector<ViveImuReading>> readings(devices.size());
+  const int64_t end = MonotonicNowNs() + static_cast<int64_t>(seconds * 1e9);
+  int64_t idle_since = MonotonicNowNs();
+  while (MonotonicNowNs() < end) {
+    bool any = false, all_lost = true;
+    for (size_t i = 0; i < devices.size(); ++i) {
+      const size_t before = readings[i].size();
+      VRG_RETURN_IF_ERROR(devices[i]->Poll(&readings[i]));
+      any |= readings[i].size() > before;
+      all_lost &= devices[i]->lost();
+    }
+    if (all_lost) break;
+    if (any) idle_since = MonotonicNowNs();
+    // A replayed capture ends: stop after 1 s without data (live devices keep streaming).
+    if (stop_when_idle && MonotonicNowNs() - idle_since > 1'000'000'000) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  nlohmann::json out = nlohmann::json::array();
+  for (size_t i = 0; i < devices.size(); ++i) {
+    VRG_RETURN_IF_ERROR(devices[i]->Poll(&readings[i]));
+    const std::vector<ViveImuReading>& r = readings[i];
+    std::vector<double> spacing, gyro;
+    for (size_t k = 1; k < r.size(); ++k) {
+      spacing.push_back(static_cast<double>(r[k].device_ns - r[k - 1].device_ns));
+    }
+    for (const ViveImuReading& x : r) gyro.push_back(Norm(x.gyro_radps));
+    auto median = [](std::vector<double> v) {
+      if (v.empty()) return 0.0;
+      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+      return v[v.size() / 2];
+    };
+    const double quiet = median(gyro);
+    std::vector<double> acc;
+    for (const ViveImuReading& x : r) {
+      if (Norm(x.gyro_radps) <= quiet) acc.push_back(Norm(x.accel_mps2));
+    }
+    const double spacing_ns = median(spacing);
+    out.push_back({{"path", imus[i].path},
+                   {"model_number", devices[i]->config().model_number},
+                   {"serial", devices[i]->config().serial},
+                   {"config_json_bytes", devices[i]->config_json().size()},
+                   {"accel_range_g", devices[i]->accel_range_g()},
+                   {"range_source", devices[i]->range_source()},
+                   {"imu_reports", devices[i]->reports()},
+                   {"imu_samples", r.size()},
+                   {"sample_rate_hz", spacing_ns > 0 ? 1e9 / spacing_ns : 0},
+                   {"sequence_gaps", devices[i]->lost_samples()},
+                   {"ring_overflow", devices[i]->ring_overflow()},
+                   {"accel_rest_mps2_median", median(acc)},
+                   {"lost", devices[i]->lost_reason()}});
+  }
+  devices.clear();  // readers joined before the log closes
+  if (log) VRG_RETURN_IF_ERROR(log->Close());
+  return out;
+}
+
+int PrintImuRun(const StatusOr<nlohmann::json>& r, const std::string& what, bool json) {
+  if (!r.ok()) return ReportError(r.status().message());
+  if (json) {
+    std::cout << nlohmann::json{{"source", what}, {"devices", *r}}.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%s: %zu IMU devices\n", what.c_str(), r->size());
+  for (const auto& d : *r) {
+    std::printf(
+        "  %s \"%s\" %s: %lld reports, %lld samples at %.1f Hz, |acc| at rest %.3f m/s^2 "
+        "(+-%g g, %s)%s\n",
+        d["path"].get<std::string>().c_str(), d["model_number"].get<std::string>().c_str(),
+        d["serial"].get<std::string>().c_str(),
+        static_cast<long long>(d["imu_reports"].get<int64_t>()),
+        static_cast<long long>(d["imu_samples"].get<int64_t>()), d["sample_rate_hz"].get<double>(),
+        d["accel_rest_mps2_median"].get<double>(), d["accel_range_g"].get<double>(),
+        d["range_source"].get<std::string>().c_str(),
+        d["lost"].get<std::string>().empty() ? ""
+                                             : (", lost: " + d["lost"].get<std::string>()).c_str());
+  }
+  return 0;
+}
+
+int RunCapture(const std::string& out, const std::string& from_pcap, double seconds, bool json) {
+  std::unique_ptr<HidBackend> backend;
+  if (from_pcap.empty()) {
+    backend = MakeHidapiBackend();
+  } else {
+    StatusOr<UsbCapture> c = ReadUsbmonPcap(from_pcap);
+    if (!c.ok()) return ReportError(c.status().message());
+    StatusOr<std::vector<CaptureDeviceId>> ids = ReadUsbdevs(from_pcap + ".usbdevs");
+    if (!ids.ok()) return ReportError(ids.status().message());
+    backend = std::make_unique<CaptureHidBackend>(*std::move(c), *ids);
+  }
+  return PrintImuRun(RunImuDrivers(backend.get(), seconds, out, !from_pcap.empty()),
+                     "capture -> " + out, json);
+}
+
+int RunReplayRaw(const std::string& file, bool json) {
+  StatusOr<std::unique_ptr<RawLogHidBackend>> b = RawLogHidBackend::Load(file);
+  if (!b.ok()) return ReportError(b.status().message());
+  return PrintImuRun(RunImuDrivers(b->get(), 1e9, "", true), file, json);
 }
 
 int RunReplayPcap(const std::string& file, bool json) {
@@ -407,15 +551,44 @@ void AddDevicesCommands(CLI::App* app, int* exit_code) {
       "Replay raw device traffic through the drivers' parsers and summarise each device: IMU "
       "reports, samples, rate, sequence gaps, |acc| at rest, IMU range, configuration (model, "
       "serial, JSON size)");
+  auto replay_raw = std::make_shared<std::string>();
   rp->add_option("--pcap", *replay_pcap, "A Linux usbmon capture (.pcap or .pcap.gz)")
-      ->required()
+      ->check(CLI::ExistingFile);
+  rp->add_option("--raw", *replay_raw,
+                 "A raw device log (.vrgraw, from `devices capture`): replayed through the IMU "
+                 "driver")
       ->check(CLI::ExistingFile);
   rp->add_flag("--json", *replay_json,
                "Machine-readable: per device imu_reports, imu_samples, sample_rate_hz, "
                "sequence_gaps, accel_rest_mps2_median, accel_range_g, config_json_bytes, "
                "model_number, ...");
-  rp->callback([replay_pcap, replay_json, exit_code] {
-    *exit_code = RunReplayPcap(*replay_pcap, *replay_json);
+  rp->callback([replay_pcap, replay_raw, replay_json, exit_code] {
+    if (replay_pcap->empty() == replay_raw->empty()) {
+      *exit_code = ReportError("devices replay: give exactly one of --pcap FILE or --raw FILE");
+      return;
+    }
+    *exit_code = replay_raw->empty() ? RunReplayPcap(*replay_pcap, *replay_json)
+                                     : RunReplayRaw(*replay_raw, *replay_json);
+  });
+
+  auto cap_out = std::make_shared<std::string>();
+  auto cap_pcap = std::make_shared<std::string>();
+  auto cap_seconds = std::make_shared<double>(10);
+  auto cap_json = std::make_shared<bool>(false);
+  CLI::App* cp = d->add_subcommand(
+      "capture",
+      "Run the IMU driver on every Vive-family IMU (hidapi, or a usbmon capture with "
+      "--from-pcap) and log the raw traffic to a .vrgraw file for bit-exact replay");
+  cp->add_option("--out,-o", *cap_out, "Raw device log to create (.vrgraw)")->required();
+  cp->add_option("--from-pcap", *cap_pcap,
+                 "Drive the devices of a usbmon capture (and its .usbdevs) instead of hardware")
+      ->check(CLI::ExistingFile);
+  cp->add_option("--seconds", *cap_seconds, "How long to capture live devices")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 86400.0));
+  cp->add_flag("--json", *cap_json, "Machine-readable summary");
+  cp->callback([cap_out, cap_pcap, cap_seconds, cap_json, exit_code] {
+    *exit_code = RunCapture(*cap_out, *cap_pcap, *cap_seconds, *cap_json);
   });
 
   auto send = std::make_shared<BridgeSendArgs>();

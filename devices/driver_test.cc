@@ -4,11 +4,15 @@
 
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <thread>
 
+#include "core/file_util.h"
 #include "devices/fake_hid.h"
 #include "devices/orientation_filter.h"
+#include "devices/raw_log.h"
 #include "devices/vive_device.h"
+#include "sim/test_util.h"  // ScratchDir (header-only)
 
 namespace vrg {
 namespace {
@@ -195,6 +199,98 @@ TEST(OrientationFilter, TheViveHmdCaptureSettlesLevelWithASmallBias) {
   const Vec3d up_end = f.world_from_imu().Conjugate().Rotate({0, 1, 0});
   EXPECT_LT(std::acos(std::min(1.0, Dot(up_half, up_end))), 0.5 * M_PI / 180);
   EXPECT_LT(AngleBetween(at_half, f.world_from_imu()), 1.0 * M_PI / 180);
+}
+
+bool SameReadings(const std::vector<ViveImuReading>& a, const std::vector<ViveImuReading>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (a[i].device_ns != b[i].device_ns || !(a[i].accel_mps2 == b[i].accel_mps2) ||
+        !(a[i].gyro_radps == b[i].gyro_radps)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+TEST(RawLog, CapturedTrafficReplaysBitExactlyThroughTheDriver) {
+  const std::string dir = testing::ScratchDir("raw_log_replay");
+  const std::string path = dir + "/hmd.vrgraw";
+  auto backend = Backend("vive_cal.pcap.gz");
+  const HidDeviceInfo imu = Find(backend.get(), 0x28de, 0x2000, 0);
+  backend->UnplugAfter(imu.path, 5000);  // the log ends with the unplug, which replays too
+  std::vector<ViveImuReading> live;
+  {
+    auto log = RawLogWriter::Create(path, RawLogHeaderJson({imu}));
+    ASSERT_TRUE(log.ok()) << log.status().ToString();
+    ViveImuDeviceOptions o;
+    o.ring_slots = 8192;
+    o.raw_log = log->get();
+    auto d = ViveImuDevice::Open(backend.get(), imu, o);
+    ASSERT_TRUE(d.ok()) << d.status().ToString();
+    live = Drain(d->get(), 5000);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (!(*d)->lost() && std::chrono::steady_clock::now() < until) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    ASSERT_TRUE((*d)->lost());
+    d->reset();
+    ASSERT_TRUE((*log)->Close().ok());
+  }
+  StatusOr<RawLog> raw = ReadRawLog(path);
+  ASSERT_TRUE(raw.ok()) << raw.status().ToString();
+  EXPECT_TRUE(raw->truncated.empty()) << raw->truncated;
+  // 0x10 and 58 x 0x11 replies (the HMD did not answer 0x01), the reports, the unplug.
+  EXPECT_EQ(raw->records.size(), 59u + 5000u + 1u);
+
+  auto replay = RawLogHidBackend::Load(path);
+  ASSERT_TRUE(replay.ok()) << replay.status().ToString();
+  StatusOr<std::vector<HidDeviceInfo>> listed = (*replay)->Enumerate(0x28de, 0x2000);
+  ASSERT_TRUE(listed.ok());
+  ASSERT_EQ(listed->size(), 1u);
+  ViveImuDeviceOptions o;
+  o.ring_slots = 8192;
+  auto d = ViveImuDevice::Open(replay->get(), (*listed)[0], o);
+  ASSERT_TRUE(d.ok()) << d.status().ToString();
+  EXPECT_EQ((*d)->config_json().size(), 16650u);
+  const std::vector<ViveImuReading> again = Drain(d->get(), 5000);
+  EXPECT_TRUE(SameReadings(live, again)) << live.size() << " vs " << again.size();
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (!(*d)->lost() && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_TRUE((*d)->lost()) << "the recorded unplug replays";
+}
+
+TEST(RawLog, ATruncatedOrDamagedLogKeepsEveryWholeRecord) {
+  const std::string dir = testing::ScratchDir("raw_log_damage");
+  const std::string path = dir + "/a.vrgraw";
+  {
+    auto log = RawLogWriter::Create(path, "{\"devices\": []}");
+    ASSERT_TRUE(log.ok());
+    for (int i = 0; i < 100; ++i) {
+      ASSERT_TRUE((*log)->Append({RawKind::kInputReport, 0, i, std::string(52, char(i))}).ok());
+    }
+    ASSERT_TRUE((*log)->Close().ok());
+  }
+  EXPECT_FALSE(RawLogWriter::Create(path, "{}").ok()) << "never overwrites";
+  std::string bytes = ReadFileToString(path).value();
+  const size_t record = 4 + 1 + 2 + 8 + 52 + 4;
+  // Cut in the middle of record 60 (a killed writer): 60 whole records remain.
+  std::string cut = bytes.substr(0, bytes.size() - 40 * record + 10);
+  std::ofstream(dir + "/cut.vrgraw", std::ios::binary) << cut;
+  StatusOr<RawLog> r = ReadRawLog(dir + "/cut.vrgraw");
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->records.size(), 60u);
+  EXPECT_NE(r->truncated.find("incomplete record"), std::string::npos) << r->truncated;
+  // A flipped byte in record 30: the CRC stops the reader there, naming the byte.
+  bytes[bytes.size() - 70 * record + 20] ^= 0x40;
+  std::ofstream(dir + "/flip.vrgraw", std::ios::binary) << bytes;
+  r = ReadRawLog(dir + "/flip.vrgraw");
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->records.size(), 30u);
+  EXPECT_NE(r->truncated.find("CRC mismatch"), std::string::npos) << r->truncated;
+  std::ofstream(dir + "/junk.vrgraw") << "junk";
+  EXPECT_NE(ReadRawLog(dir + "/junk.vrgraw").status().message().find("byte 0"), std::string::npos);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -139,6 +140,114 @@ StatusOr<std::vector<CaptureDeviceId>> ReadUsbdevs(const std::string& path) {
                    static_cast<uint16_t>(bus), static_cast<uint8_t>(dev)});
   }
   return out;
+}
+
+}  // namespace vrg
+
+namespace vrg {
+namespace {
+
+class RawLogDevice final : public HidDevice {
+ public:
+  RawLogDevice(std::deque<std::string> reports, std::map<uint8_t, std::deque<std::string>> f,
+               std::string lost)
+      : reports_(std::move(reports)), features_(std::move(f)), lost_(std::move(lost)) {}
+  StatusOr<std::string> Read(int timeout_ms) override {
+    if (reports_.empty()) {
+      if (!lost_.empty()) return Status::IoError(lost_);  // replays the recorded unplug
+      std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
+      return std::string();
+    }
+    std::string r = std::move(reports_.front());
+    reports_.pop_front();
+    return r;
+  }
+  StatusOr<std::string> GetFeature(uint8_t id, size_t max_bytes) override {
+    std::deque<std::string>& q = features_[id];
+    if (q.empty()) return Status::IoError("feature report " + std::to_string(id) + " not logged");
+    std::string r = std::move(q.front());
+    q.pop_front();
+    if (r.size() > max_bytes + 1) r.resize(max_bytes + 1);
+    return r;
+  }
+
+ private:
+  std::deque<std::string> reports_;
+  std::map<uint8_t, std::deque<std::string>> features_;
+  std::string lost_;
+};
+
+}  // namespace
+
+std::string RawLogHeaderJson(const std::vector<HidDeviceInfo>& devices) {
+  nlohmann::json j = {{"format", "vrgarment-raw-device-log"}, {"format_version", 1}};
+  j["devices"] = nlohmann::json::array();
+  for (size_t i = 0; i < devices.size(); ++i) {
+    const HidDeviceInfo& d = devices[i];
+    j["devices"].push_back({{"stream", i},
+                            {"path", d.path},
+                            {"vendor_id", d.vendor_id},
+                            {"product_id", d.product_id},
+                            {"interface", d.interface_number},
+                            {"serial", d.serial},
+                            {"manufacturer", d.manufacturer},
+                            {"product", d.product}});
+  }
+  return j.dump();
+}
+
+StatusOr<std::unique_ptr<RawLogHidBackend>> RawLogHidBackend::Load(const std::string& path) {
+  std::unique_ptr<RawLogHidBackend> b(new RawLogHidBackend());
+  VRG_ASSIGN_OR_RETURN(b->log_, ReadRawLog(path));
+  const nlohmann::json j = nlohmann::json::parse(b->log_.header_json, nullptr, false);
+  if (j.is_discarded() || !j.contains("devices") || !j["devices"].is_array()) {
+    return Status::DataLoss(path + ": header: no \"devices\" list");
+  }
+  for (const nlohmann::json& d : j["devices"]) {
+    HidDeviceInfo info;
+    try {
+      info.path = "raw:" + std::to_string(d.at("stream").get<int>());
+      info.vendor_id = d.at("vendor_id").get<uint16_t>();
+      info.product_id = d.at("product_id").get<uint16_t>();
+      info.interface_number = d.at("interface").get<int>();
+      info.serial = d.value("serial", "");
+      info.manufacturer = d.value("manufacturer", "");
+      info.product = d.value("product", "");
+    } catch (const nlohmann::json::exception& e) {
+      return Status::DataLoss(path + ": header: devices: " + e.what());
+    }
+    b->devices_.push_back({d.at("stream").get<uint16_t>(), info});
+  }
+  return b;
+}
+
+StatusOr<std::vector<HidDeviceInfo>> RawLogHidBackend::Enumerate(uint16_t vid, uint16_t pid) {
+  std::vector<HidDeviceInfo> out;
+  for (const auto& [stream, d] : devices_) {
+    if ((vid && d.vendor_id != vid) || (pid && d.product_id != pid)) continue;
+    out.push_back(d);
+  }
+  return out;
+}
+
+StatusOr<std::unique_ptr<HidDevice>> RawLogHidBackend::Open(const std::string& path) {
+  int stream = -1;
+  if (std::sscanf(path.c_str(), "raw:%d", &stream) != 1) {
+    return Status::NotFound(path + ": not a raw-log device path");
+  }
+  std::deque<std::string> reports;
+  std::map<uint8_t, std::deque<std::string>> features;
+  std::string lost;
+  for (const RawRecord& r : log_.records) {
+    if (r.stream != stream || r.bytes.empty()) continue;
+    if (r.kind == RawKind::kInputReport) reports.push_back(r.bytes);
+    if (r.kind == RawKind::kFeatureReply) {
+      features[static_cast<uint8_t>(r.bytes[0])].push_back(r.bytes);
+    }
+    if (r.kind == RawKind::kDeviceLost) lost = r.bytes;
+  }
+  return std::unique_ptr<HidDevice>(
+      new RawLogDevice(std::move(reports), std::move(features), std::move(lost)));
 }
 
 }  // namespace vrg

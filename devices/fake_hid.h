@@ -10,6 +10,7 @@
 #include <mutex>
 
 #include "devices/hid_backend.h"
+#include "devices/raw_log.h"
 #include "devices/usbmon_pcap.h"
 
 namespace vrg {
@@ -42,6 +43,24 @@ class CaptureHidBackend final : public HidBackend {
   mutable std::mutex mutex_;
   std::vector<std::string> feature_requests_;
 };
+
+// A HidBackend serving a raw device log (devices/raw_log.h): each stream of the log's header is a
+// device ("raw:STREAM") whose Read() returns its input reports and GetFeature() its feature
+// replies, in the order they were captured: a session's devices replayed through the drivers.
+class RawLogHidBackend final : public HidBackend {
+ public:
+  static StatusOr<std::unique_ptr<RawLogHidBackend>> Load(const std::string& path);
+  std::string name() const override { return "raw log"; }
+  StatusOr<std::vector<HidDeviceInfo>> Enumerate(uint16_t vendor_id, uint16_t product_id) override;
+  StatusOr<std::unique_ptr<HidDevice>> Open(const std::string& path) override;
+
+ private:
+  RawLog log_;
+  std::vector<std::pair<uint16_t, HidDeviceInfo>> devices_;  // stream id, as captured
+};
+
+// The header JSON of a raw log for these devices (stream i = devices[i]).
+std::string RawLogHeaderJson(const std::vector<HidDeviceInfo>& devices);
 
 // Parses a libsurvive-style .usbdevs file: lines "VID PID BUS DEV NAME" (decimal).
 StatusOr<std::vector<CaptureDeviceId>> ReadUsbdevs(const std::string& path);

@@ -27,22 +27,31 @@ StatusOr<std::unique_ptr<ViveImuDevice>> ViveImuDevice::Open(HidBackend* backend
   return d;
 }
 
+StatusOr<std::string> ViveImuDevice::GetFeature(uint8_t id) {
+  StatusOr<std::string> r = device_->GetFeature(id, 64);
+  if (r.ok() && options_.raw_log) {
+    VRG_RETURN_IF_ERROR(options_.raw_log->Append(
+        {RawKind::kFeatureReply, options_.raw_stream, MonotonicNowNs(), *r}));
+  }
+  return r;
+}
+
 Status ViveImuDevice::Init() {
   // Configuration: 0x10 resets the read pointer, then 0x11 chunks until the empty one.
-  VRG_RETURN_IF_ERROR(device_->GetFeature(0x10, 64).status());
+  VRG_RETURN_IF_ERROR(GetFeature(0x10).status());
   ViveConfigReader reader;
   while (!reader.done()) {
     if (reader.chunks() >= kMaxConfigChunks) {
       return Status::DataLoss("config: no final chunk after " + std::to_string(kMaxConfigChunks));
     }
-    VRG_ASSIGN_OR_RETURN(const std::string chunk, device_->GetFeature(0x11, 64));
+    VRG_ASSIGN_OR_RETURN(const std::string chunk, GetFeature(0x11));
     VRG_RETURN_IF_ERROR(reader.AddChunk(chunk));
   }
   config_compressed_ = reader.compressed();
   VRG_ASSIGN_OR_RETURN(config_json_, InflateViveConfig(config_compressed_));
   VRG_ASSIGN_OR_RETURN(config_, ParseViveConfig(config_json_));
   // IMU ranges: byte 1 gyro index, byte 2 accel index. Not every device answers.
-  StatusOr<std::string> range = device_->GetFeature(0x01, 64);
+  StatusOr<std::string> range = GetFeature(0x01);
   if (range.ok() && range->size() >= 3) {
     StatusOr<double> g = ViveGyroRangeDps(static_cast<uint8_t>((*range)[1]));
     StatusOr<double> a = ViveAccelRangeG(static_cast<uint8_t>((*range)[2]));
@@ -65,12 +74,20 @@ void ViveImuDevice::Run() {
     StatusOr<std::string> r = device_->Read(options_.read_timeout_ms);
     if (!r.ok()) {
       lost_reason_ = r.status().message();
+      if (options_.raw_log) {
+        (void)options_.raw_log->Append(
+            {RawKind::kDeviceLost, options_.raw_stream, MonotonicNowNs(), lost_reason_});
+      }
       lost_.store(true);
       return;
     }
     if (r->empty()) continue;
     RawReport raw;
     raw.host_ns = MonotonicNowNs();
+    if (options_.raw_log) {
+      // A failed append (disk full) must not stop the device; the writer keeps the error.
+      (void)options_.raw_log->Append({RawKind::kInputReport, options_.raw_stream, raw.host_ns, *r});
+    }
     raw.length = static_cast<uint8_t>(std::min<size_t>(r->size(), raw.bytes.size()));
     std::memcpy(raw.bytes.data(), r->data(), raw.length);
     ring_.TryPush(raw);  // full: dropped and counted (ring_overflow)

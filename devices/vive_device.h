@@ -14,6 +14,7 @@
 
 #include "core/vec.h"
 #include "devices/hid_backend.h"
+#include "devices/raw_log.h"
 #include "devices/spsc_ring.h"
 #include "devices/vive_config.h"
 #include "devices/vive_imu.h"
@@ -23,6 +24,10 @@ namespace vrg {
 struct ViveImuDeviceOptions {
   size_t ring_slots = 4096;   // ~4 s of a 1 kHz IMU (the kernel's hidraw queue holds 64 reports)
   int read_timeout_ms = 100;  // the reader sees the stop flag this often
+  // Raw capture (devices/raw_log.h): every feature reply and input report, as it arrives, under
+  // stream id `raw_stream`. The log must outlive the device.
+  RawLogWriter* raw_log = nullptr;
+  uint16_t raw_stream = 0;
 };
 
 struct ViveImuReading {
@@ -66,6 +71,7 @@ class ViveImuDevice {
   ViveImuDevice(std::unique_ptr<HidDevice> device, const ViveImuDeviceOptions& o)
       : device_(std::move(device)), options_(o), ring_(o.ring_slots) {}
   Status Init();
+  StatusOr<std::string> GetFeature(uint8_t id);  // logged to the raw log
   void Run();
 
   std::unique_ptr<HidDevice> device_;

@@ -485,6 +485,27 @@ TEST(CliTest, DevicesPcapSummarisesACapture) {
   const nlohmann::json listed = nlohmann::json::parse(r.out);
   ASSERT_EQ(listed["devices"].size(), 3u);
   EXPECT_EQ(listed["devices"][1]["id"], "28de:2000");
+  // Raw capture through the driver and bit-exact replay of the log.
+  const std::string raw = Dir() + "/hmd.vrgraw";
+  std::remove(raw.c_str());
+  r = Vrg(std::string("devices capture --json --from-pcap '") + VRG_CAPTURES +
+          "/vive_cal.pcap.gz' --out '" + raw + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json captured = nlohmann::json::parse(r.out)["devices"];
+  r = Vrg("devices replay --json --raw '" + raw + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json replayed = nlohmann::json::parse(r.out)["devices"];
+  ASSERT_EQ(captured.size(), 2u);
+  ASSERT_EQ(replayed.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    for (const char* k : {"model_number", "imu_reports", "imu_samples", "sample_rate_hz",
+                          "accel_rest_mps2_median", "config_json_bytes"}) {
+      EXPECT_EQ(captured[i][k], replayed[i][k]) << k;
+    }
+  }
+  EXPECT_EQ(replayed[1]["imu_samples"], 22075);
+  r = Vrg("devices capture --out '" + raw + "' --seconds 0.2");
+  EXPECT_EQ(r.code, 1) << "no devices on this machine, or the file exists";
   // The driver-side summary: configuration and IMU per device.
   r = Vrg(std::string("devices replay --pcap '") + VRG_CAPTURES +
           "/tracker-gen2-wired-buttons.pcap.gz' --json");

@@ -1,0 +1,65 @@
+// Raw device traffic as it arrived, before parsing, in an append-only side file (.vrgraw), so a
+// session's device input can be replayed bit for bit through the same drivers and parsers
+// (shared/reference/devices.md §7.2). Format, little-endian:
+//   "VRGRAW01" (8 bytes), u32 header length, header JSON (devices: stream id, path, VID/PID,
+//   interface, serial; software), then records:
+//   u32 payload length, u8 kind, u16 stream, i64 host_monotonic_ns, payload, u32 CRC-32 of
+//   everything in the record before it.
+// A killed writer leaves a readable file: the reader stops at the first incomplete or damaged
+// record and says where.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "core/status.h"
+
+namespace vrg {
+
+enum class RawKind : uint8_t {
+  kInputReport = 1,   // an input report as hidapi returned it (report id first)
+  kFeatureReply = 2,  // a feature report reply (id first)
+  kDeviceLost = 3,    // payload: the reason
+};
+
+struct RawRecord {
+  RawKind kind = RawKind::kInputReport;
+  uint16_t stream = 0;
+  int64_t host_ns = 0;
+  std::string bytes;
+};
+
+// Thread-safe (one mutex): every device's reader thread may append.
+class RawLogWriter {
+ public:
+  static StatusOr<std::unique_ptr<RawLogWriter>> Create(const std::string& path,
+                                                        const std::string& header_json);
+  ~RawLogWriter();
+  Status Append(const RawRecord& record);
+  Status Close();  // flushes; further appends fail
+  int64_t records() const;
+
+ private:
+  RawLogWriter(FILE* f, std::string path) : f_(f), path_(std::move(path)) {}
+  mutable std::mutex mutex_;
+  FILE* f_;
+  std::string path_;
+  std::string buffer_;
+  int64_t records_ = 0;
+  Status error_;
+};
+
+struct RawLog {
+  std::string header_json;
+  std::vector<RawRecord> records;
+  // Empty when every byte was read; else why reading stopped ("byte N: ...").
+  std::string truncated;
+};
+
+StatusOr<RawLog> ReadRawLog(const std::string& path);
+
+}  // namespace vrg
