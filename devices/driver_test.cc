@@ -53,6 +53,14 @@ std::vector<ViveImuReading> Drain(ViveImuDevice* d, int64_t reports) {
   return out;
 }
 
+// Waits (at most 5 s) for the reader to hit the device's unplug.
+void WaitUntilLost(const ViveImuDevice* d) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (!d->lost() && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
 TEST(ViveImuDriver, OriginalViveHmdFromItsCapture) {
   auto backend = Backend("vive_cal.pcap.gz");
   const HidDeviceInfo imu = Find(backend.get(), 0x28de, 0x2000, 0);  // IMU: interface 0
@@ -105,10 +113,7 @@ TEST(ViveImuDriver, UnplugIsReportedNotACrash) {
   auto d = ViveImuDevice::Open(backend.get(), imu, o);
   ASSERT_TRUE(d.ok()) << d.status().ToString();
   const std::vector<ViveImuReading> r = Drain(d->get(), 1000);
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (!(*d)->lost() && std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
+  WaitUntilLost(d->get());
   ASSERT_TRUE((*d)->lost());
   EXPECT_NE((*d)->lost_reason().find("unplugged"), std::string::npos) << (*d)->lost_reason();
   std::vector<ViveImuReading> rest;
@@ -228,10 +233,7 @@ TEST(RawLog, CapturedTrafficReplaysBitExactlyThroughTheDriver) {
     auto d = ViveImuDevice::Open(backend.get(), imu, o);
     ASSERT_TRUE(d.ok()) << d.status().ToString();
     live = Drain(d->get(), 5000);
-    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-    while (!(*d)->lost() && std::chrono::steady_clock::now() < until) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
+    WaitUntilLost(d->get());
     ASSERT_TRUE((*d)->lost());
     d->reset();
     ASSERT_TRUE((*log)->Close().ok());
@@ -254,10 +256,7 @@ TEST(RawLog, CapturedTrafficReplaysBitExactlyThroughTheDriver) {
   EXPECT_EQ((*d)->config_json().size(), 16650u);
   const std::vector<ViveImuReading> again = Drain(d->get(), 5000);
   EXPECT_TRUE(SameReadings(live, again)) << live.size() << " vs " << again.size();
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (!(*d)->lost() && std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
+  WaitUntilLost(d->get());
   EXPECT_TRUE((*d)->lost()) << "the recorded unplug replays";
 }
 
