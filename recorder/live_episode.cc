@@ -38,6 +38,7 @@ Status LiveEpisodeOptions::Check() const {
       CheckOption(wait_for_data_s > 0, "LiveEpisodeOptions.wait_for_data_s", "must be > 0"));
   VRG_RETURN_IF_ERROR(
       CheckOption(quiet_end_s > 0, "LiveEpisodeOptions.quiet_end_s", "must be > 0"));
+  VRG_RETURN_IF_ERROR(gestures.Check());
   return CheckOption(max_seconds > 0, "LiveEpisodeOptions.max_seconds", "must be > 0");
 }
 
@@ -62,12 +63,22 @@ StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpi
   const int64_t quiet_ns = static_cast<int64_t>(o.quiet_end_s * 1e9);
   const int64_t waiting_since = clock->NowNs();
   const int64_t wait_until = waiting_since + static_cast<int64_t>(o.wait_for_data_s * 1e9);
+  // A pilot who just signed "save and next" for the previous episode may still hold it: this
+  // episode starts once the hands leave that gesture, so it is not saved at once too.
+  auto showing_save = [&] {
+    const std::array<HandInput, 2>& h = source->hands();
+    return CommandForGestures(ClassifyGesture(h[0], o.gestures),
+                              ClassifyGesture(h[1], o.gestures)) == SessionCommand::kSaveAndNext;
+  };
   for (;;) {
     source->Poll(clock->NowNs());
-    if (source->last_data_ns() >= 0 && source->last_data_ns() >= waiting_since - quiet_ns) break;
+    if (source->last_data_ns() >= 0 && source->last_data_ns() >= waiting_since - quiet_ns &&
+        !showing_save()) {
+      break;
+    }
     if (clock->NowNs() > wait_until) {
-      return Status::IoError(source->description() + ": no hand data within " +
-                             FormatNumber(o.wait_for_data_s) + " s");
+      return Status::IoError(source->description() + ": no hand data (other than the save " +
+                             "gesture) within " + FormatNumber(o.wait_for_data_s) + " s");
     }
     clock->SleepUntilNs(clock->NowNs() + 2'000'000);
   }

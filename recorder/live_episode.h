@@ -3,7 +3,8 @@
 // time with whatever hands the source reports at each substep.
 //
 // The episode waits for the source's first hand data (so that a sender started a little later
-// lines up with simulated time 0), then runs until the pilot signs "save and next" (a fist held,
+// lines up with simulated time 0) that is not the save gesture still held from the previous
+// episode, then runs until the pilot signs "save and next" (a fist held,
 // recorder/gestures.h), the source has been quiet for `quiet_end_s`, or `max_seconds` pass.
 #pragma once
 
@@ -15,6 +16,7 @@
 #include "core/hand_pose.h"
 #include "core/time.h"
 #include "devices/bridge_receiver.h"
+#include "recorder/gestures.h"
 #include "sim/volunteer.h"
 
 namespace vrg {
@@ -59,6 +61,7 @@ struct LiveEpisodeOptions {
   double wait_for_data_s = 60;  // fail if the source sends no hands for this long at the start
   double quiet_end_s = 1.0;     // end when no hand data arrived for this long
   double max_seconds = 600;     // end after this much simulated (= real) time
+  GestureOptions gestures;      // as the recorder's (the save gesture must be lowered to start)
   Status Check() const;
 };
 

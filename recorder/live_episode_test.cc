@@ -102,6 +102,33 @@ TEST(LiveEpisode, EndsOnTheSaveGestureAndRecordsInRealTime) {
   EXPECT_NEAR((*reader)->header().monotonic_anchor_ns * 1e-9, 2.0, 0.01);
 }
 
+TEST(LiveEpisode, AHeldSaveGestureFromTheLastEpisodeDelaysTheStart) {
+  const std::string dir = testing::ScratchDir("live_episode_held");
+  FakeClock clock;
+  // The pilot still points both index fingers for 1 s, then opens the hands for 1 s.
+  FakeHandSource source(0.0, 2.0, [](double t) {
+    return Hover(t < 1.0 ? HandShape::kIndexPoint : HandShape::kOpen);
+  });
+  EpisodeRecorderOptions ro;
+  ro.path = dir + "/held.vrgrec";
+  ro.episode_id = "held";
+  ro.task = "folding";
+  ro.real_time = true;
+  EpisodeRecorder rec(ro, &clock);
+  StatusOr<EpisodeResult> r =
+      RunLiveEpisode(SmallGarment(), LiveEpisodeOptions(), &source, &clock, &rec, [&rec] {
+        for (SessionCommand c : rec.commands()) {
+          if (c == SessionCommand::kSaveAndNext) return true;
+        }
+        return false;
+      });
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->key_frame_names.back(), "end (source_quiet)") << "not saved by the held gesture";
+  auto reader = RecordingReader::Open(ro.path);
+  ASSERT_TRUE(reader.ok());
+  EXPECT_NEAR((*reader)->header().monotonic_anchor_ns * 1e-9, 1.0, 0.01) << "started when lowered";
+}
+
 TEST(LiveEpisode, EndsWhenTheSourceGoesQuietAndFailsWithoutData) {
   const std::string dir = testing::ScratchDir("live_episode_quiet");
   FakeClock clock;
@@ -132,7 +159,9 @@ TEST(LiveEpisode, EndsWhenTheSourceGoesQuietAndFailsWithoutData) {
   EpisodeRecorder rec2(ro, &clock);
   r = RunLiveEpisode(SmallGarment(), o, &silent, &clock, &rec2);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.status().message().find("fake: no hand data within 0.5 s"), std::string::npos)
+  EXPECT_NE(
+      r.status().message().find("fake: no hand data (other than the save gesture) within 0.5 s"),
+      std::string::npos)
       << r.status().message();
 }
 
