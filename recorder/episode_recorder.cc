@@ -144,8 +144,12 @@ Status EpisodeRecorder::LogFrame(const ClothState& state) {
   f.positions.reserve(state.positions().size());
   for (const Vec3d& p : state.positions()) f.positions.push_back(ToFloat(p));
   f.hands = last_hands_;
-  f.headset = ScriptedHeadset(model_->options);
-  if (o_.input_source != "scripted") f.headset.valid = false;  // devices fill it (next issue)
+  if (headset_) {
+    f.headset = *headset_;
+  } else {
+    f.headset = ScriptedHeadset(model_->options);
+    if (o_.input_source != "scripted") f.headset.valid = false;  // no headset data
+  }
   f.grip_vertex_ids = {state.GripVertexIds(HandSide::kLeft), state.GripVertexIds(HandSide::kRight)};
   f.events_json = pending_events_.dump();
   pending_events_ = nlohmann::json::array();

@@ -60,6 +60,9 @@ class EpisodeRecorder : public SubstepRunner {
   int64_t inputs() const { return writer_ ? writer_->inputs() : 0; }
   uint64_t bytes() const { return writer_ ? writer_->bytes() : 0; }
   int64_t writer_busy_ns() const { return writer_ ? writer_->busy_ns() : 0; }
+  // Live pilots: the headset pose logged with the following frames (scripted sessions log the
+  // scripted pilot's; live ones an invalid pose until this is called).
+  void SetHeadset(const HeadsetPose& headset) { headset_ = headset; }
   // Gesture commands recognised from the hands (live sessions act on them).
   const std::vector<SessionCommand>& commands() const { return commands_; }
   // Called after every logged frame with its index (tests and progress).
@@ -79,6 +82,7 @@ class EpisodeRecorder : public SubstepRunner {
   std::array<HandInput, 2> last_hands_{};
   nlohmann::json pending_events_ = nlohmann::json::array();
   int64_t next_frame_ns_ = 0, last_frame_substep_ = -1;
+  std::optional<HeadsetPose> headset_;
   int64_t pace_start_ns_ = 0;
 };
 

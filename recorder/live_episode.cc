@@ -21,6 +21,22 @@ StatusOr<std::unique_ptr<BridgeHandSource>> BridgeHandSource::Start(const std::s
 void BridgeHandSource::Poll(int64_t now_ns) {
   BridgeSample sample;
   while (receiver_->Pop(&sample)) {
+    const BridgePacket& p = sample.packet;
+    if (p.type == BridgeMessage::kStreamInfo) {
+      roles_[p.stream] = p.info.role;
+      continue;
+    }
+    if (p.type == BridgeMessage::kPose) {
+      const auto role = roles_.find(p.stream);
+      const uint32_t need = kBridgePositionValid | kBridgeOrientationValid;
+      if (role != roles_.end() && role->second == BridgeRole::kHeadset &&
+          (p.pose.flags & need) == need) {
+        headset_.valid = true;
+        headset_.world_from_head = p.pose.world_from_device;
+        headset_ns_ = sample.host_time_ns;
+      }
+      continue;
+    }
     if (sample.packet.type != BridgeMessage::kHand) continue;
     const int h = static_cast<int>(sample.packet.hand_side);
     hands_[h] = sample.packet.hand;
@@ -31,6 +47,7 @@ void BridgeHandSource::Poll(int64_t now_ns) {
   for (int h = 0; h < 2; ++h) {
     if (hand_ns_[h] >= 0 && now_ns - hand_ns_[h] > stale_ns_) hands_[h].active = false;
   }
+  if (headset_ns_ >= 0 && now_ns - headset_ns_ > stale_ns_) headset_.valid = false;
 }
 
 Status LiveEpisodeOptions::Check() const {
@@ -43,8 +60,8 @@ Status LiveEpisodeOptions::Check() const {
 }
 
 StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpisodeOptions& o,
-                                       HandSource* source, Clock* clock, SubstepRunner* runner,
-                                       const std::function<bool()>& save_requested) {
+                                       HandSource* source, Clock* clock,
+                                       EpisodeRecorder* recorder) {
   VRG_RETURN_IF_ERROR(vo.Check());
   VRG_RETURN_IF_ERROR(o.Check());
   GarmentAsset garment;
@@ -87,8 +104,8 @@ StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpi
   EpisodeResult r;
   r.task = vo.task;
   r.vertices = static_cast<int64_t>(model.rest.size());
-  VRG_RETURN_IF_ERROR(runner->Begin(model, *state));
-  runner->Phase(vo.task == Task::kFlattening ? "drop" : "settle", state->time_ns());
+  VRG_RETURN_IF_ERROR(recorder->Begin(model, *state));
+  recorder->Phase(vo.task == Task::kFlattening ? "drop" : "settle", state->time_ns());
   const double settle_s = vo.task == Task::kFlattening ? 1.5 : 0.3;
   const int64_t settle_substeps = std::llround(settle_s / model.options.substep_s);
   const int64_t max_substeps = std::llround(o.max_seconds / model.options.substep_s);
@@ -99,13 +116,13 @@ StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpi
   };
   for (int64_t k = 0; k < settle_substeps; ++k) {
     source->Poll(clock->NowNs());  // keep the ring drained; the hands wait for the garment
-    VRG_RETURN_IF_ERROR(runner->Substep(model, none, state.get()));
+    VRG_RETURN_IF_ERROR(recorder->Substep(model, none, state.get()));
     drain();
   }
   r.coverage_start = Coverage(model, state->positions());
   r.key_frame_names.push_back("start");
   r.key_frames.push_back(state->positions());
-  runner->Phase("live", state->time_ns());
+  recorder->Phase("live", state->time_ns());
   std::string end_reason = "max_seconds";
   for (int64_t k = settle_substeps; k < max_substeps; ++k) {
     const int64_t now = clock->NowNs();
@@ -114,9 +131,11 @@ StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpi
       end_reason = "source_quiet";
       break;
     }
-    VRG_RETURN_IF_ERROR(runner->Substep(model, source->hands(), state.get()));
+    recorder->SetHeadset(source->headset());
+    VRG_RETURN_IF_ERROR(recorder->Substep(model, source->hands(), state.get()));
     drain();
-    if (save_requested && save_requested()) {
+    if (std::count(recorder->commands().begin(), recorder->commands().end(),
+                   SessionCommand::kSaveAndNext) > 0) {
       end_reason = "gesture";
       break;
     }
@@ -124,9 +143,9 @@ StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpi
   r.sim_s = NsToSeconds(state->time_ns());
   r.key_frame_names.push_back("end (" + end_reason + ")");
   r.key_frames.push_back(state->positions());
-  runner->Phase("done", state->time_ns());
+  recorder->Phase("done", state->time_ns());
   EpisodeResult result = FinishEpisode(model, *state, wall_start_ns, &r);
-  VRG_RETURN_IF_ERROR(runner->End(model, *state, result));
+  VRG_RETURN_IF_ERROR(recorder->End(model, *state, result));
   return result;
 }
 

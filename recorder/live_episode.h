@@ -9,13 +9,14 @@
 #pragma once
 
 #include <array>
-#include <functional>
+#include <map>
 #include <memory>
 #include <string>
 
 #include "core/hand_pose.h"
 #include "core/time.h"
 #include "devices/bridge_receiver.h"
+#include "recorder/episode_recorder.h"
 #include "recorder/gestures.h"
 #include "sim/volunteer.h"
 
@@ -33,10 +34,13 @@ class HandSource {
   virtual int64_t last_data_ns() const = 0;
   // E.g. "bridge:udp://127.0.0.1:7788", stored in the header's input.devices.
   virtual std::string description() const = 0;
+  // The newest headset pose (invalid when unknown or stale).
+  virtual HeadsetPose headset() const { return {}; }
 };
 
-// Hands from pose-bridge hand messages (schemas/BRIDGE.md). A hand whose newest message is older
-// than `stale_s` is reported inactive (so a grasp is released when a hand is lost).
+// Hands from pose-bridge hand messages (schemas/BRIDGE.md), and the headset from pose messages of
+// a stream announced as the headset (stream_info). A hand or headset whose newest message is older
+// than `stale_s` is reported inactive / invalid (so a grasp is released when a hand is lost).
 class BridgeHandSource : public HandSource {
  public:
   static StatusOr<std::unique_ptr<BridgeHandSource>> Start(const std::string& udp_address,
@@ -45,6 +49,7 @@ class BridgeHandSource : public HandSource {
   const std::array<HandInput, 2>& hands() const override { return hands_; }
   int64_t last_data_ns() const override { return last_data_ns_; }
   std::string description() const override { return "bridge:" + address_; }
+  HeadsetPose headset() const override { return headset_; }
   BridgeStats stats() const { return receiver_->stats(); }
   uint16_t port() const { return receiver_->port(); }
 
@@ -54,6 +59,9 @@ class BridgeHandSource : public HandSource {
   int64_t stale_ns_ = 0;
   std::array<HandInput, 2> hands_{};
   std::array<int64_t, 2> hand_ns_{-1, -1};
+  std::map<uint16_t, BridgeRole> roles_;  // from stream_info
+  HeadsetPose headset_;
+  int64_t headset_ns_ = -1;
   int64_t last_data_ns_ = -1;
 };
 
@@ -66,12 +74,10 @@ struct LiveEpisodeOptions {
 };
 
 // Runs one live episode of `vo.task` on `vo`'s garment: waits for data, settles the garment as the
-// volunteer does (0.3 s flat, 1.5 s dropped), then steps with the source's hands. `runner` (the
-// EpisodeRecorder, real_time with `clock`) paces and logs; End() receives the metrics (no fold
-// pairs: a person's folds follow no planned rule). `save_requested` (may be empty) is asked after
-// every substep, e.g. whether the recorder saw the "save and next" gesture.
+// volunteer does (0.3 s flat, 1.5 s dropped), then steps with the source's hands. `recorder`
+// (real_time with `clock`) paces and logs, and its gestures end the episode; it gets the metrics
+// (no fold pairs: a person's folds follow no planned rule); the headset comes from the source too.
 StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpisodeOptions& o,
-                                       HandSource* source, Clock* clock, SubstepRunner* runner,
-                                       const std::function<bool()>& save_requested = {});
+                                       HandSource* source, Clock* clock, EpisodeRecorder* recorder);
 
 }  // namespace vrg

@@ -83,12 +83,7 @@ TEST(LiveEpisode, EndsOnTheSaveGestureAndRecordsInRealTime) {
   ro.real_time = true;
   EpisodeRecorder rec(ro, &clock);
   StatusOr<EpisodeResult> r =
-      RunLiveEpisode(SmallGarment(), LiveEpisodeOptions(), &source, &clock, &rec, [&rec] {
-        for (SessionCommand c : rec.commands()) {
-          if (c == SessionCommand::kSaveAndNext) return true;
-        }
-        return false;
-      });
+      RunLiveEpisode(SmallGarment(), LiveEpisodeOptions(), &source, &clock, &rec);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->key_frame_names.back(), "end (gesture)");
   // Simulated time 0 is when the data started (the garment settles meanwhile): open hands until
@@ -116,12 +111,7 @@ TEST(LiveEpisode, AHeldSaveGestureFromTheLastEpisodeDelaysTheStart) {
   ro.real_time = true;
   EpisodeRecorder rec(ro, &clock);
   StatusOr<EpisodeResult> r =
-      RunLiveEpisode(SmallGarment(), LiveEpisodeOptions(), &source, &clock, &rec, [&rec] {
-        for (SessionCommand c : rec.commands()) {
-          if (c == SessionCommand::kSaveAndNext) return true;
-        }
-        return false;
-      });
+      RunLiveEpisode(SmallGarment(), LiveEpisodeOptions(), &source, &clock, &rec);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->key_frame_names.back(), "end (source_quiet)") << "not saved by the held gesture";
   auto reader = RecordingReader::Open(ro.path);

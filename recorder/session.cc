@@ -205,13 +205,7 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
       EpisodeRecorder recorder(ro, live_source ? &clock : nullptr);
       recorder.on_frame = on_frame;
       StatusOr<EpisodeResult> r =
-          live_source ? RunLiveEpisode(vo, o.live, live_source.get(), &clock, &recorder,
-                                       [&recorder] {
-                                         for (SessionCommand c : recorder.commands()) {
-                                           if (c == SessionCommand::kSaveAndNext) return true;
-                                         }
-                                         return false;
-                                       })
+          live_source ? RunLiveEpisode(vo, o.live, live_source.get(), &clock, &recorder)
                       : RunEpisode(vo, &recorder);
       out.frames = recorder.frames();
       out.bytes = recorder.bytes();

@@ -596,6 +596,17 @@ TEST(CliTest, LiveRecordingFromTheBridgeGraspsAndFoldsLikeTheScriptedOne) {
     ++grasps;
   }
   EXPECT_EQ(grasps, 4u) << "both hands grasped for both folds";
+  // The headset came over the bridge too: frames while it streamed carry its pose; the last one,
+  // after a second of silence, marks it invalid (stale).
+  r = Vrg("recording dump '" + live + "'");
+  ASSERT_EQ(r.code, 0);
+  std::vector<nlohmann::json> frames;
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);) frames.push_back(nlohmann::json::parse(line));
+  ASSERT_GT(frames.size(), 100u);
+  EXPECT_TRUE(frames[100]["headset"]["valid"].get<bool>());
+  EXPECT_NEAR(frames[100]["headset"]["p"][1].get<double>(), 1.619, 0.01) << "the pilot's eyes";
+  EXPECT_FALSE(frames.back()["headset"]["valid"].get<bool>());
   r = Vrg("record --input bridge:udp://127.0.0.1 --out '" + out + "/bad'");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("SessionOptions.pilot"), std::string::npos) << r.err;
