@@ -329,8 +329,12 @@ Status Flatten(const SimModel& m, ClothState* s, Episode* e, Rng* rng, EpisodeRe
       a = NearestInPattern(m, {pattern.min.x + 0.1 * pattern.Size().x, pattern.max.z});
     }
     const Vec3d pa = s->positions()[a] + Vec3d(0, 0.006, 0);
-    const Vec3d lifted(0, top_y + 0.75, 0);
-    Vec3d pb_rest(0.3, top_y + 0.75, 0);
+    // Long garments (Trousers ~1 m) are held higher, so that they hang clear of the table before
+    // the fling instead of bunching on it.
+    const double length = pattern.Size().z;
+    const double lift_h = std::max(0.75, length + 0.1), stretch_h = std::max(0.6, length);
+    const Vec3d lifted(0, top_y + lift_h, 0);
+    Vec3d pb_rest(0.3, top_y + lift_h, 0);
     // Right hand (1) comes down on A, pinches, lifts; the left hand waits.
     VRG_RETURN_IF_ERROR(e->Drive(0.5, [&](double t) {
       Pose p;
@@ -387,7 +391,7 @@ Status Flatten(const SimModel& m, ClothState* s, Episode* e, Rng* rng, EpisodeRe
     // Stretch the two points apart at shoulder height, then fling: forward and up, then back and
     // down onto the table, and let go.
     const double span = 0.9 * Norm(m.rest[a] - m.rest[b]);
-    const Vec3d sl(-span / 2, top_y + 0.6, 0.15), sr(span / 2, top_y + 0.6, 0.15);
+    const Vec3d sl(-span / 2, top_y + stretch_h, 0.15), sr(span / 2, top_y + stretch_h, 0.15);
     const Vec3d left_from = pb, right_from = lifted;
     VRG_RETURN_IF_ERROR(e->Drive(1.0, [&](double t) {
       Pose p;
@@ -396,7 +400,7 @@ Status Flatten(const SimModel& m, ClothState* s, Episode* e, Rng* rng, EpisodeRe
       p.aperture = {0.01, 0.01};
       return p;
     }));
-    const Vec3d fwd(0, 0.1, 0.25), down(0, -0.57, -0.55);
+    const Vec3d fwd(0, 0.1, 0.25), down(0, -(stretch_h - 0.03), -(stretch_h - 0.05));
     VRG_RETURN_IF_ERROR(e->Drive(1.0, [&](double t) {
       Pose p;
       const Vec3d off = fwd * MinJerk(t / 0.35) + down * MinJerk((t - 0.35) / 0.65);
