@@ -349,9 +349,31 @@ Status Flatten(const SimModel& m, ClothState* s, Episode* e, Rng* rng, EpisodeRe
       p.active = {false, true};
       return p;
     }));
+    // A hand that came up empty reopens over where its vertex is now and pinches again (twice at
+    // most): a one-handed or empty fling drags the garment instead of spreading it.
+    auto retry = [&](int hand, int32_t vertex, Vec3d from, const Vec3d& other,
+                     bool other_active) -> Status {
+      for (int k = 0; k < 2 && s->grasp(static_cast<HandSide>(hand)).count == 0; ++k) {
+        VRG_RETURN_IF_ERROR(e->Drive(0.4, [&](double t) {
+          Pose p;
+          const Vec3d to = s->positions()[vertex] + Vec3d(0, 0.003, 0);
+          const double u = t / 0.4;
+          p.pinch[hand] = from + (to - from) * MinJerk(std::min(1.0, 2 * u));
+          p.pinch[1 - hand] = other;
+          p.aperture[hand] = u < 0.5 ? 0.05 : 0.05 - 0.04 * MinJerk(2 * u - 1);
+          p.aperture[1 - hand] = 0.01;
+          p.active[1 - hand] = other_active;
+          return p;
+        }));
+        from = s->positions()[vertex] + Vec3d(0, 0.003, 0);
+      }
+      return Status::Ok();
+    };
+    VRG_RETURN_IF_ERROR(retry(1, a, pa, pb_rest, false));
+    const Vec3d pa_held = s->positions()[a] + Vec3d(0, 0.003, 0);
     VRG_RETURN_IF_ERROR(e->Drive(1.2, [&](double t) {
       Pose p;
-      p.pinch = {pb_rest, pa + (lifted - pa) * MinJerk(t / 1.0)};
+      p.pinch = {pb_rest, pa_held + (lifted - pa_held) * MinJerk(t / 1.0)};
       p.aperture = {0.07, 0.01};
       p.active = {false, true};
       return p;
@@ -388,6 +410,10 @@ Status Flatten(const SimModel& m, ClothState* s, Episode* e, Rng* rng, EpisodeRe
       p.aperture = {0.07 - 0.06 * MinJerk(t / 0.2), 0.01};
       return p;
     }));
+    if (s->grasp(HandSide::kLeft).count == 0) {
+      VRG_RETURN_IF_ERROR(retry(0, b, pb, lifted, true));
+      pb = s->positions()[b] + Vec3d(0, 0.003, 0);
+    }
     // Stretch the two points apart at shoulder height, then fling: forward and up, then back and
     // down onto the table, and let go.
     const double span = 0.9 * Norm(m.rest[a] - m.rest[b]);
