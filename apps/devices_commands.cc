@@ -193,22 +193,7 @@ StatusOr<nlohmann::json> RunImuDrivers(HidBackend* backend, double seconds,
   for (size_t i = 0; i < devices.size(); ++i) {
     VRG_RETURN_IF_ERROR(devices[i]->Poll(&readings[i]));
     const std::vector<ViveImuReading>& r = readings[i];
-    std::vector<double> spacing, gyro;
-    for (size_t k = 1; k < r.size(); ++k) {
-      spacing.push_back(static_cast<double>(r[k].device_ns - r[k - 1].device_ns));
-    }
-    for (const ViveImuReading& x : r) gyro.push_back(Norm(x.gyro_radps));
-    auto median = [](std::vector<double> v) {
-      if (v.empty()) return 0.0;
-      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-      return v[v.size() / 2];
-    };
-    const double quiet = median(gyro);
-    std::vector<double> acc;
-    for (const ViveImuReading& x : r) {
-      if (Norm(x.gyro_radps) <= quiet) acc.push_back(Norm(x.accel_mps2));
-    }
-    const double spacing_ns = median(spacing);
+    const ImuStreamStats stats = SummarizeImuReadings(r);
     out.push_back({{"path", imus[i].path},
                    {"model_number", devices[i]->config().model_number},
                    {"serial", devices[i]->config().serial},
@@ -217,10 +202,10 @@ StatusOr<nlohmann::json> RunImuDrivers(HidBackend* backend, double seconds,
                    {"range_source", devices[i]->range_source()},
                    {"imu_reports", devices[i]->reports()},
                    {"imu_samples", r.size()},
-                   {"sample_rate_hz", spacing_ns > 0 ? 1e9 / spacing_ns : 0},
+                   {"sample_rate_hz", stats.sample_rate_hz},
                    {"sequence_gaps", devices[i]->lost_samples()},
                    {"ring_overflow", devices[i]->ring_overflow()},
-                   {"accel_rest_mps2_median", median(acc)},
+                   {"accel_rest_mps2_median", stats.accel_rest_mps2_median},
                    {"lost", devices[i]->lost_reason()}});
   }
   devices.clear();  // readers joined before the log closes

@@ -4,6 +4,7 @@
 
 #include <cstring>
 
+#include "core/bytes.h"
 #include "core/file_util.h"
 
 namespace vrg {
@@ -13,20 +14,6 @@ constexpr char kMagic[8] = {'V', 'R', 'G', 'R', 'A', 'W', '0', '1'};
 constexpr size_t kRecordHead = 4 + 1 + 2 + 8;
 constexpr uint32_t kMaxPayload = 1 << 16;
 
-template <typename T>
-void Put(std::string* s, T v) {
-  char b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));
-  s->append(b, sizeof(T));
-}
-
-template <typename T>
-T Get(const std::string& s, size_t at) {
-  T v;
-  std::memcpy(&v, s.data() + at, sizeof(T));
-  return v;
-}
-
 }  // namespace
 
 StatusOr<std::unique_ptr<RawLogWriter>> RawLogWriter::Create(const std::string& path,
@@ -34,7 +21,7 @@ StatusOr<std::unique_ptr<RawLogWriter>> RawLogWriter::Create(const std::string& 
   FILE* f = std::fopen(path.c_str(), "wbx");  // never overwrite
   if (!f) return Status::IoError(path + ": cannot create (exists, or the folder is missing)");
   std::string head(kMagic, sizeof(kMagic));
-  Put<uint32_t>(&head, static_cast<uint32_t>(header_json.size()));
+  AppendLittle<uint32_t>(&head, static_cast<uint32_t>(header_json.size()));
   head += header_json;
   if (std::fwrite(head.data(), 1, head.size(), f) != head.size() || std::fflush(f) != 0) {
     std::fclose(f);
@@ -53,14 +40,14 @@ Status RawLogWriter::Append(const RawRecord& r) {
                                    " bytes (at most 65536)");
   }
   const size_t start = buffer_.size();
-  Put<uint32_t>(&buffer_, static_cast<uint32_t>(r.bytes.size()));
-  Put<uint8_t>(&buffer_, static_cast<uint8_t>(r.kind));
-  Put<uint16_t>(&buffer_, r.stream);
-  Put<int64_t>(&buffer_, r.host_ns);
+  AppendLittle<uint32_t>(&buffer_, static_cast<uint32_t>(r.bytes.size()));
+  AppendLittle<uint8_t>(&buffer_, static_cast<uint8_t>(r.kind));
+  AppendLittle<uint16_t>(&buffer_, r.stream);
+  AppendLittle<int64_t>(&buffer_, r.host_ns);
   buffer_ += r.bytes;
-  Put<uint32_t>(&buffer_, static_cast<uint32_t>(
-                              crc32(0L, reinterpret_cast<const Bytef*>(buffer_.data() + start),
-                                    static_cast<uInt>(buffer_.size() - start))));
+  AppendLittle<uint32_t>(&buffer_, static_cast<uint32_t>(crc32(
+                                       0L, reinterpret_cast<const Bytef*>(buffer_.data() + start),
+                                       static_cast<uInt>(buffer_.size() - start))));
   ++records_;
   // Whole records reach the kernel at least every 64 KiB (a killed process loses at most that).
   if (buffer_.size() >= 65536) {
@@ -96,7 +83,7 @@ StatusOr<RawLog> ReadRawLog(const std::string& path) {
   if (s.size() < 12 || std::memcmp(s.data(), kMagic, 8) != 0) {
     return Status::DataLoss(path + ": byte 0: not a raw device log (no \"VRGRAW01\")");
   }
-  const uint32_t header = Get<uint32_t>(s, 8);
+  const uint32_t header = LoadLittle<uint32_t>(s.data() + 8);
   if (12 + static_cast<size_t>(header) > s.size()) {
     return Status::DataLoss(path + ": byte 8: header length " + std::to_string(header) +
                             " runs past the end");
@@ -109,22 +96,22 @@ StatusOr<RawLog> ReadRawLog(const std::string& path) {
       log.truncated = "byte " + std::to_string(at) + ": incomplete record";
       break;
     }
-    const uint32_t n = Get<uint32_t>(s, at);
+    const uint32_t n = LoadLittle<uint32_t>(s.data() + at);
     if (n > kMaxPayload || at + kRecordHead + n + 4 > s.size()) {
       log.truncated = "byte " + std::to_string(at) + ": record length " + std::to_string(n) +
                       (n > kMaxPayload ? " too large" : " runs past the end");
       break;
     }
-    const uint32_t crc = Get<uint32_t>(s, at + kRecordHead + n);
+    const uint32_t crc = LoadLittle<uint32_t>(s.data() + at + kRecordHead + n);
     if (crc != static_cast<uint32_t>(crc32(0L, reinterpret_cast<const Bytef*>(s.data() + at),
                                            static_cast<uInt>(kRecordHead + n)))) {
       log.truncated = "byte " + std::to_string(at) + ": record CRC mismatch";
       break;
     }
     RawRecord r;
-    r.kind = static_cast<RawKind>(Get<uint8_t>(s, at + 4));
-    r.stream = Get<uint16_t>(s, at + 5);
-    r.host_ns = Get<int64_t>(s, at + 7);
+    r.kind = static_cast<RawKind>(LoadLittle<uint8_t>(s.data() + at + 4));
+    r.stream = LoadLittle<uint16_t>(s.data() + at + 5);
+    r.host_ns = LoadLittle<int64_t>(s.data() + at + 7);
     r.bytes = s.substr(at + kRecordHead, n);
     log.records.push_back(std::move(r));
     at += kRecordHead + n + 4;

@@ -4,22 +4,13 @@
 
 #include <cstring>
 
+#include "core/bytes.h"
+
 namespace vrg {
-namespace {
-
-template <typename T>
-T Get(const std::string& b, size_t at) {
-  T v;
-  std::memcpy(&v, b.data() + at, sizeof(T));
-  return v;
-}
-
-}  // namespace
-
 StatusOr<UsbCapture> ParseUsbmonPcap(const std::string& b, const std::string& name) {
   if (b.size() < 24)
     return Status::AtOffset(StatusCode::kDataLoss, name, 0, "too short for a pcap header");
-  const uint32_t magic = Get<uint32_t>(b, 0);
+  const uint32_t magic = LoadLittle<uint32_t>(b.data());
   bool nano = false;
   if (magic == 0xa1b23c4d)
     nano = true;
@@ -27,7 +18,7 @@ StatusOr<UsbCapture> ParseUsbmonPcap(const std::string& b, const std::string& na
     return Status::AtOffset(StatusCode::kDataLoss, name, 0,
                             "not a little-endian pcap file (magic)");
   UsbCapture c;
-  c.link_type = Get<uint32_t>(b, 20);
+  c.link_type = LoadLittle<uint32_t>(b.data() + 20);
   size_t header = 0;
   if (c.link_type == 220)
     header = 64;
@@ -42,8 +33,9 @@ StatusOr<UsbCapture> ParseUsbmonPcap(const std::string& b, const std::string& na
     if (b.size() - at < 16)
       return Status::AtOffset(StatusCode::kDataLoss, name, static_cast<int64_t>(at),
                               "truncated record header");
-    const uint32_t sec = Get<uint32_t>(b, at), frac = Get<uint32_t>(b, at + 4);
-    const uint32_t incl = Get<uint32_t>(b, at + 8);
+    const uint32_t sec = LoadLittle<uint32_t>(b.data() + at),
+                   frac = LoadLittle<uint32_t>(b.data() + at + 4);
+    const uint32_t incl = LoadLittle<uint32_t>(b.data() + at + 8);
     if (incl > (1u << 24) || b.size() - at - 16 < incl)
       return Status::AtOffset(StatusCode::kDataLoss, name, static_cast<int64_t>(at),
                               "record of " + std::to_string(incl) + " bytes runs past the end");
@@ -56,9 +48,9 @@ StatusOr<UsbCapture> ParseUsbmonPcap(const std::string& b, const std::string& na
       p.transfer = static_cast<uint8_t>(b[rec + 9]);
       p.endpoint = static_cast<uint8_t>(b[rec + 10]);
       p.device = static_cast<uint8_t>(b[rec + 11]);
-      p.bus = Get<uint16_t>(b, rec + 12);
-      p.status = Get<int32_t>(b, rec + 28);
-      const uint32_t len_cap = Get<uint32_t>(b, rec + 36);
+      p.bus = LoadLittle<uint16_t>(b.data() + rec + 12);
+      p.status = LoadLittle<int32_t>(b.data() + rec + 28);
+      const uint32_t len_cap = LoadLittle<uint32_t>(b.data() + rec + 36);
       const size_t avail = incl - header;
       p.data = b.substr(rec + header, std::min<size_t>(len_cap, avail));
       c.packets.push_back(std::move(p));

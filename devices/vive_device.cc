@@ -1,5 +1,6 @@
 #include "devices/vive_device.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -11,7 +12,30 @@ namespace {
 constexpr double kGravity = 9.80665;
 constexpr int kMaxConfigChunks = 512;  // 16 KiB / 62 B per chunk, with room
 
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
 }  // namespace
+
+ImuStreamStats SummarizeImuReadings(const std::vector<ViveImuReading>& r) {
+  std::vector<double> spacing, gyro, acc;
+  for (size_t k = 1; k < r.size(); ++k) {
+    spacing.push_back(static_cast<double>(r[k].device_ns - r[k - 1].device_ns));
+  }
+  for (const ViveImuReading& x : r) gyro.push_back(Norm(x.gyro_radps));
+  const double quiet = Median(gyro);
+  for (const ViveImuReading& x : r) {
+    if (Norm(x.gyro_radps) <= quiet) acc.push_back(Norm(x.accel_mps2));
+  }
+  ImuStreamStats s;
+  const double spacing_ns = Median(spacing);
+  s.sample_rate_hz = spacing_ns > 0 ? 1e9 / spacing_ns : 0;
+  s.accel_rest_mps2_median = Median(acc);
+  return s;
+}
 
 StatusOr<std::unique_ptr<ViveImuDevice>> ViveImuDevice::Open(HidBackend* backend,
                                                              const HidDeviceInfo& info,

@@ -36,6 +36,14 @@ struct ViveImuReading {
   Vec3d accel_mps2, gyro_radps;  // calibrated, in the IMU's own axes
 };
 
+// What a stream of readings says about the device: the nominal rate (1 / median spacing of the
+// device clock) and the median |acc| over the quieter half of the samples (by |gyro|: at rest).
+struct ImuStreamStats {
+  double sample_rate_hz = 0;
+  double accel_rest_mps2_median = 0;
+};
+ImuStreamStats SummarizeImuReadings(const std::vector<ViveImuReading>& readings);
+
 class ViveImuDevice {
  public:
   static StatusOr<std::unique_ptr<ViveImuDevice>> Open(HidBackend* backend,
