@@ -192,8 +192,8 @@ int RunSimulate(const SimulateArgs& a) {
   return 0;
 }
 
-int RunBenchSim(bool json, int vertices) {
-  StatusOr<SimBenchmarkResult> r = RunSimBenchmark(vertices);
+int RunBenchSim(bool json, int vertices, const std::vector<std::string>& overrides) {
+  StatusOr<SimBenchmarkResult> r = RunSimBenchmark(vertices, overrides);
   if (!r.ok()) return ReportError(r.status().message());
   const double frame_budget_ms = 1000.0 / 90;
   const nlohmann::json j = {{"workload", "fling-and-drop, Tshirt seed 0, 5 s at 1/240 s"},
@@ -209,7 +209,8 @@ int RunBenchSim(bool json, int vertices) {
                             {"realtime_factor", r->realtime_factor},
                             {"vr_frame_ms_p50_3_substeps", 3 * r->substep_ms_p50},
                             {"vr_frame_budget_ms", frame_budget_ms},
-                            {"goal_substep_ms_p50", 1.0}};
+                            {"goal_substep_ms_p50", 1.0},
+                            {"overrides", overrides}};
   if (json) {
     std::cout << j.dump(2) << "\n";
     return 0;
@@ -276,13 +277,19 @@ void AddSimCommands(CLI::App* app, int* exit_code) {
     bench->require_subcommand(1);
     auto json = std::make_shared<bool>(false);
     auto vertices = std::make_shared<int>(2000);
+    auto overrides = std::make_shared<std::vector<std::string>>();
     CLI::App* sim = bench->add_subcommand(
         "sim", "Substep cost of a fixed fling-and-drop, with Bullet alone as the baseline");
     sim->add_option("--vertices,-n", *vertices, "Garment vertex budget")->capture_default_str();
     sim->add_flag("--json", *json,
                   "Machine-readable output: substep_ms_p50, substep_ms_p95, "
                   "substep_ms_p50_no_selfcollision, bullet_only_ms_p50, realtime_factor, vertices");
-    sim->callback([json, vertices, exit_code] { *exit_code = RunBenchSim(*json, *vertices); });
+    sim->add_option("--set", *overrides,
+                    "Override a simulator option for both runs, NAME=VALUE (repeatable), e.g. "
+                    "--set position_iterations=5");
+    sim->callback([json, vertices, overrides, exit_code] {
+      *exit_code = RunBenchSim(*json, *vertices, *overrides);
+    });
   }
 }
 

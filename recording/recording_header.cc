@@ -95,9 +95,11 @@ Status ClothSimOptionsFromJson(const json& j, const std::string& file, const std
                                ClothSimOptions* o) {
   Fields f(file);
   for (const ClothSimDoubleField& d : ClothSimDoubleFields()) {
-    // Recordings made before the strain limit existed ran without it.
-    if (d.member == &ClothSimOptions::strain_limit && !f.Has(j, d.name)) {
-      o->strain_limit = 0;
+    // Recordings made before the strain limit and the candidate list existed ran without them.
+    if ((d.member == &ClothSimOptions::strain_limit ||
+         d.member == &ClothSimOptions::self_collision_skin_m) &&
+        !f.Has(j, d.name)) {
+      o->*(d.member) = 0;
       continue;
     }
     o->*(d.member) = f.Number(j, d.name, field);

@@ -112,6 +112,16 @@ TEST(RecordingHeader, HeadersFromBeforeTheStrainLimitReadAsRunWithoutIt) {
   EXPECT_NE(back.status().message().find("strain_limit"), std::string::npos);
 }
 
+TEST(RecordingHeader, HeadersFromBeforeTheCandidateListReadAsRebuiltEveryPass) {
+  nlohmann::json j = RecordingHeaderToJson(TestHeader());
+  EXPECT_EQ(j["sim"]["self_collision_skin_m"], ClothSimOptions().self_collision_skin_m);
+  EXPECT_GT(ClothSimOptions().self_collision_skin_m, 0);
+  j["sim"].erase("self_collision_skin_m");
+  StatusOr<RecordingHeader> back = RecordingHeaderFromJson(j, "old.vrgrec");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->sim.self_collision_skin_m, 0);
+}
+
 TEST(RecordingHeader, ErrorsNameTheField) {
   const nlohmann::json good = RecordingHeaderToJson(TestHeader());
   struct Case {

@@ -131,7 +131,8 @@ StatusOr<std::unique_ptr<ClothState>> ClothState::Create(const SimModel& model,
   s->events_.reserve(kEventCapacity);
   s->self_collision_ =
       std::make_unique<SelfCollision>(model.rest, model.garment.faces, model.vertex_side,
-                                      model.mean_edge_m, model.options.self_collision_thickness_m);
+                                      model.mean_edge_m, model.options.self_collision_thickness_m,
+                                      model.options.self_collision_skin_m);
   return s;
 }
 

@@ -26,6 +26,7 @@ const std::vector<ClothSimDoubleField> kDoubleFields = {
     {"self_collision_thickness_m", &ClothSimOptions::self_collision_thickness_m},
     {"self_collision_rest_exclusion", &ClothSimOptions::self_collision_rest_exclusion},
     {"self_collision_friction", &ClothSimOptions::self_collision_friction},
+    {"self_collision_skin_m", &ClothSimOptions::self_collision_skin_m},
     {"strain_limit", &ClothSimOptions::strain_limit},
     {"max_speed_mps", &ClothSimOptions::max_speed_mps},
     {"fingertip_radius_m", &ClothSimOptions::fingertip_radius_m},
@@ -120,6 +121,8 @@ Status ClothSimOptions::Check() const {
       CheckOptionRange(p + "self_collision_rest_exclusion", self_collision_rest_exclusion, 0, 4));
   VRG_RETURN_IF_ERROR(
       CheckOptionRange(p + "self_collision_friction", self_collision_friction, 0, 1));
+  VRG_RETURN_IF_ERROR(
+      CheckOptionRange(p + "self_collision_skin_m", self_collision_skin_m, 0, 0.02));
   VRG_RETURN_IF_ERROR(CheckOption(strain_limit == 0 || (strain_limit > 1 && strain_limit <= 10),
                                   p + "strain_limit", "must be 0 (off) or in (1, 10]"));
   VRG_RETURN_IF_ERROR(CheckOptionRange(p + "strain_limit_sweeps", strain_limit_sweeps, 1, 10));

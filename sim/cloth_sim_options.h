@@ -41,6 +41,9 @@ struct ClothSimOptions {
   // collide (1-rings, across seams, the layer gap next to seams); [0, 4].
   double self_collision_rest_exclusion = 1.0;
   double self_collision_friction = 0.3;  // fraction of tangential relative velocity removed; [0, 1]
+  // Candidate pairs are listed within thickness + skin and the list is reused until a vertex has
+  // moved half the skin (m); 0 rebuilds it every pass. [0, 0.02]
+  double self_collision_skin_m = 0.008;
 
   // ---- strain limiting (after Bullet, before self-collision); 0 disables
   double strain_limit = 1.1;    // links are kept at most this times their rest length; 0 or > 1

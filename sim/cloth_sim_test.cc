@@ -104,7 +104,8 @@ TEST(ClothSimTest, DropSettlesOnTheTable) {
 }
 
 TEST(ClothSimTest, PileStacksLayersInsteadOfInterpenetrating) {
-  ScenarioOptions o = TshirtScenario(Scenario::kPile, 5);
+  // 7 s: a heap can still be sliding apart at 5 s (seed 0 is at 0.034 m/s then, 0.005 at 7 s).
+  ScenarioOptions o = TshirtScenario(Scenario::kPile, 7);
   auto with = RunScenario(o);
   ASSERT_TRUE(with.ok()) << with.status().ToString();
   o.sim.self_collision = false;
@@ -229,6 +230,12 @@ TEST(ClothSimTest, AFlingLaysTheGarmentDownAndLetsGo) {
   EXPECT_GT(with->coverage, 0.5);
   EXPECT_EQ(with->stats.below_table_nodes, 0);
   EXPECT_LT(with->settled_speed_mps, 0.05);
+  // Laid down on the table, not hanging over its edge (a garment that does slides off slowly).
+  const ClothSimOptions o = DefaultClothSimOptions(Category::kTshirt);
+  for (const Vec3d& p : with->final_positions) {
+    ASSERT_LT(std::abs(p.x), o.table_size_x_m / 2);
+    ASSERT_LT(std::abs(p.z), o.table_size_z_m / 2);
+  }
   ASSERT_EQ(with->events.size(), 2u);
   EXPECT_EQ(with->events[0].type, SimEventType::kGrasp);
   EXPECT_EQ(with->events[1].type, SimEventType::kRelease);
@@ -367,7 +374,7 @@ TEST(SelfCollisionTest, PushesANonNeighbourVertexToTheThickness) {
   x[3] = {0.2, 0.003, 0.2};
   v[3] = {0, -1, 0};
   std::vector<double> im(rest.size(), 1.0);
-  SelfCollision sc(rest, faces, side, 0.5, 0.008);
+  SelfCollision sc(rest, faces, side, 0.5, 0.008, 0.004);
   const SelfCollisionStats st = sc.Resolve(0.008, 1.0, 0.0, im.data(), x.data(), v.data());
   EXPECT_GE(st.corrections, 1);
   // Distance from vertex 3 to triangle 0 is now the thickness, and it no longer approaches.
@@ -387,9 +394,70 @@ TEST(SelfCollisionTest, RestNeighboursAreLeftAlone) {
   const std::vector<uint8_t> side(rest.size(), SelfCollision::kSideUnknown);
   std::vector<Vec3d> x = rest, v(rest.size(), Vec3d(0, 0, 0));
   std::vector<double> im(rest.size(), 1.0);
-  SelfCollision sc(rest, faces, side, 0.5, 0.008);
+  SelfCollision sc(rest, faces, side, 0.5, 0.008, 0.004);
   EXPECT_EQ(sc.Resolve(0.008, 1.0, 0.0, im.data(), x.data(), v.data()).corrections, 0);
   EXPECT_EQ(x, rest);
+}
+
+// Vertex 3 starts 20 mm above triangle 0 (outside thickness + skin = 12 mm) and sinks `step_m` per
+// pass for `passes` passes (then rests on it, pushed back to the thickness); returns the number of
+// list rebuilds and whether any pass was in fast-motion mode. The vertex must be stopped at the
+// thickness in every pass.
+struct Approach {
+  int rebuilds = 0;
+  bool fast_motion = false;
+  int64_t listed_after_rest = 0;
+  bool rebuilt_after_rest = true;
+};
+Approach SinkOntoATriangle(double step_m, int passes) {
+  const std::vector<Vec3d> rest = {{0, 0, 0},     {1, 0, 0}, {0, 0, 1},
+                                   {0.2, 1, 0.2}, {2, 1, 2}, {2, 1, 3}};
+  const std::vector<std::array<int32_t, 3>> faces = {{0, 1, 2}, {3, 4, 5}};
+  const std::vector<uint8_t> side(rest.size(), SelfCollision::kSideUnknown);
+  std::vector<Vec3d> x = rest, v(rest.size(), Vec3d(0, 0, 0));
+  x[3] = {0.2, 0.020, 0.2};
+  x[4] = {2, 0.020, 2};
+  x[5] = {2, 0.020, 3};
+  std::vector<double> im(rest.size(), 1.0);
+  im[0] = im[1] = im[2] = 0;  // the triangle stays put
+  SelfCollision sc(rest, faces, side, 0.5, 0.008, 0.004);
+  Approach r;
+  for (int pass = 0; pass < passes; ++pass) {
+    const SelfCollisionStats st = sc.Resolve(0.008, 1.0, 0.0, im.data(), x.data(), v.data());
+    r.rebuilds += st.rebuilt;
+    r.fast_motion |= st.fast_motion;
+    EXPECT_GE(x[3].y, 0.008 - 1e-9) << "pass " << pass;
+    x[3].y -= step_m;
+  }
+  // Then at rest for long enough to leave fast-motion mode and reuse the list.
+  x[3].y += step_m;
+  SelfCollisionStats st;
+  for (int pass = 0; pass < 20; ++pass) {
+    st = sc.Resolve(0.008, 1.0, 0.0, im.data(), x.data(), v.data());
+  }
+  r.rebuilt_after_rest = st.rebuilt;
+  r.listed_after_rest = st.listed_pairs;
+  EXPECT_FALSE(st.fast_motion);
+  return r;
+}
+
+TEST(SelfCollisionTest, AReusedCandidateListStillCatchesASlowApproach) {
+  // 0.1 mm per pass: the list lasts ~20 passes (half the 4 mm skin), so it is reused.
+  const Approach slow = SinkOntoATriangle(0.0001, 200);
+  EXPECT_GE(slow.rebuilds, 2);
+  EXPECT_LE(slow.rebuilds, 12) << "the list should be reused between rebuilds";
+  EXPECT_FALSE(slow.fast_motion);
+  EXPECT_FALSE(slow.rebuilt_after_rest) << "nothing moved";
+  EXPECT_GE(slow.listed_after_rest, 1);
+}
+
+TEST(SelfCollisionTest, FastMotionRebuildsWithoutASkinEveryPassAndStillCatches) {
+  // 1 mm per pass: a list with the skin would last 2 passes, so it is rebuilt every pass until the
+  // vertex lands (after 12 passes) and a probe sees it at rest.
+  const Approach fast = SinkOntoATriangle(0.001, 40);
+  EXPECT_TRUE(fast.fast_motion);
+  EXPECT_GE(fast.rebuilds, 10);
+  EXPECT_FALSE(fast.rebuilt_after_rest);
 }
 
 TEST(SelfCollisionTest, ClosestPointBarycentrics) {

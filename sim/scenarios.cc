@@ -160,7 +160,7 @@ StatusOr<ScenarioResult> RunScenario(const ScenarioOptions& options) {
         pinch += Vec3d(0, 0.50, 0) * MinJerk(t, script.close_end, 1.6);
         // Two flings along z (peak hand speed ~1.6 m/s), then lay it down and let go.
         if (t > 1.6 && t < 2.6) pinch += Vec3d(0, 0, 0.2 * std::sin(2 * M_PI * (t - 1.6) / 0.5));
-        pinch += Vec3d(0, -0.45, -0.35) * MinJerk(t, 2.6, 3.2);
+        pinch += Vec3d(0, -0.45, -0.2) * MinJerk(t, 2.6, 3.2);
         pinch += Vec3d(0, 0.30, 0) * MinJerk(t, 3.4, 3.8);
       }
       Rigid3d world_from_wrist;

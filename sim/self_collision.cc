@@ -8,6 +8,18 @@ namespace vrg {
 namespace {
 
 constexpr int kMaxCellsPerTriangle = 64;
+constexpr uint32_t kChunk = 128;  // bucket entries box-tested per batch
+constexpr int kProbePasses = 8;   // a list with a skin must last this many passes to pay off
+
+// Whether any vertex of `x` is farther than sqrt(limit2) from `ref` (NaN compares false: such
+// vertices are left out of the list anyway).
+bool MovedMoreThan(const std::vector<Vec3d>& ref, const Vec3d* x, double limit2) {
+  for (size_t p = 0; p < ref.size(); ++p) {
+    const Vec3d d = x[p] - ref[p];
+    if (Dot(d, d) > limit2) return true;
+  }
+  return false;
+}
 
 int64_t CellOf(double x, double cell) { return static_cast<int64_t>(std::floor(x / cell)); }
 int32_t Cell(double x, double inv_cell) { return static_cast<int32_t>(std::floor(x * inv_cell)); }
@@ -48,11 +60,12 @@ Vec3d ClosestPointBarycentric(const Vec3d& p, const Vec3d& a, const Vec3d& b, co
 SelfCollision::SelfCollision(const std::vector<Vec3d>& rest,
                              const std::vector<std::array<int32_t, 3>>& faces,
                              const std::vector<uint8_t>& vertex_side, double mean_edge_m,
-                             double thickness_m)
+                             double thickness_m, double skin_m)
     : rest_(rest),
       faces_(faces),
       vertex_side_(vertex_side),
-      cell_(std::max(mean_edge_m + thickness_m, 1e-3)),
+      skin_(std::max(skin_m, 0.0)),
+      cell_(std::max(mean_edge_m + thickness_m + skin_, 1e-3)),
       near_rest_m_(2 * mean_edge_m) {
   // A triangle is on a panel side if its vertices are (seam vertices belong to both sides).
   face_side_.resize(faces.size());
@@ -81,11 +94,13 @@ SelfCollision::SelfCollision(const std::vector<Vec3d>& rest,
   entries_.assign(16 * faces.size() + 64, Entry{});
   tri_cells_.assign(faces.size(), {0, 0, 0, 0, 0, 0});
   tri_box_.assign(faces.size(), {0, 0, 0, 0, 0, 0});
+  // A vertex in a dense heap has a few dozen triangles within reach; 32 per vertex is ample.
+  candidates_.assign(32 * rest.size() + 64, Candidate{});
+  x_built_.assign(rest.size(), Vec3d(0, 0, 0));
+  x_probe_.assign(rest.size(), Vec3d(0, 0, 0));
 }
 
-SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, double friction,
-                                          const double* inv_mass, Vec3d* x, Vec3d* v) {
-  SelfCollisionStats stats;
+void SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stats) {
   const size_t nf = faces_.size();
   std::fill(bucket_start_.begin(), bucket_start_.end(), 0);
 
@@ -99,11 +114,12 @@ SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, doubl
     std::array<float, 6>& box = tri_box_[f];
     if (!std::isfinite(a.x + a.y + a.z + b.x + b.y + b.z + c.x + c.y + c.z)) {
       r = {0, 0, 0, -1, -1, -1};  // empty range: left out
-      ++stats.overflow;
+      ++stats->overflow;
       continue;
     }
     for (int k = 0; k < 3; ++k) {
-      const double lo = std::min({a[k], b[k], c[k]}) - t, hi = std::max({a[k], b[k], c[k]}) + t;
+      const double lo = std::min({a[k], b[k], c[k]}) - reach;
+      const double hi = std::max({a[k], b[k], c[k]}) + reach;
       box[k] = static_cast<float>(lo);
       box[k + 3] = static_cast<float>(hi);
       r[k] = Cell(lo, inv_cell_);
@@ -112,7 +128,7 @@ SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, doubl
     const int64_t cells = int64_t{r[3] - r[0] + 1} * (r[4] - r[1] + 1) * (r[5] - r[2] + 1);
     if (cells > kMaxCellsPerTriangle) {
       r[3] = r[0] - 1;  // an exploded or non-finite triangle: leave it out
-      ++stats.overflow;
+      ++stats->overflow;
       continue;
     }
     for (int32_t ix = r[0]; ix <= r[3]; ++ix) {
@@ -133,23 +149,23 @@ SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, doubl
           if (slot < entries_.size()) {
             Entry& entry = entries_[slot];
             std::copy(tri_box_[f].begin(), tri_box_[f].end(), entry.box);
-            std::copy(face_rest_centroid_[f].begin(), face_rest_centroid_[f].end(), entry.rest);
             entry.face = static_cast<int32_t>(f);
-            entry.side = face_side_[f];
           } else {
-            ++stats.overflow;
+            ++stats->overflow;
           }
         }
       }
     }
   }
 
-  // Narrow phase: each vertex against the triangles hashed to its cell (boxes were expanded by t,
-  // so one cell suffices).
-  const double exclusion = t * rest_exclusion;
+  // Candidates: each vertex against the triangles hashed to its cell (boxes were expanded by the
+  // reach, so one cell suffices), less pattern neighbours and the triangles around it.
+  num_candidates_ = 0;
   const int32_t n = static_cast<int32_t>(rest_.size());
+  const float near2 = static_cast<float>(near_rest_m_ * near_rest_m_);
   for (int32_t p = 0; p < n; ++p) {
     const Vec3d xp = x[p];
+    x_built_[p] = xp;
     if (!std::isfinite(xp.x + xp.y + xp.z)) continue;
     const uint32_t bucket =
         Hash(Cell(xp.x, inv_cell_), Cell(xp.y, inv_cell_), Cell(xp.z, inv_cell_));
@@ -160,66 +176,130 @@ SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, doubl
     const float rx = static_cast<float>(rest_[p].x), ry = static_cast<float>(rest_[p].y),
                 rz = static_cast<float>(rest_[p].z);
     const uint8_t side = vertex_side_[p];
-    const float near2 = static_cast<float>(near_rest_m_ * near_rest_m_);
-    for (uint32_t e = bucket_start_[bucket]; e < end; ++e) {
-      // Cheap reject: outside the triangle's box expanded by t.
-      const Entry& entry = entries_[e];
-      const float* box = entry.box;
-      const bool inside = (px >= box[0]) & (py >= box[1]) & (pz >= box[2]) & (px <= box[3]) &
-                          (py <= box[4]) & (pz <= box[5]);
-      // Same panel side and close in the pattern: a neighbour that bending keeps apart.
-      const float dx = rx - entry.rest[0], dy = ry - entry.rest[1], dz = rz - entry.rest[2];
-      const bool same_side = side != kSideUnknown && entry.side != kSideUnknown &&
-                             (side == kSideSeam || entry.side == kSideSeam || side == entry.side);
-      const bool neighbour = same_side & (dx * dx + dy * dy + dz * dz < near2);
-      if (!inside | neighbour) continue;
-      const int32_t f = entry.face;
-      const auto& tri = faces_[f];
-      if (tri[0] == p || tri[1] == p || tri[2] == p) continue;
-      const Vec3d& a = x[tri[0]];
-      const Vec3d& b = x[tri[1]];
-      const Vec3d& c = x[tri[2]];
-      ++stats.candidate_pairs;
-      const Vec3d w = ClosestPointBarycentric(x[p], a, b, c);
-      const Vec3d q = a * w.x + b * w.y + c * w.z;
-      Vec3d d = x[p] - q;
-      const double dist = Norm(d);
-      if (dist >= t) continue;
-      // Neighbours in the rest pose never collide.
-      const Vec3d q_rest = rest_[tri[0]] * w.x + rest_[tri[1]] * w.y + rest_[tri[2]] * w.z;
-      if (Norm(rest_[p] - q_rest) < exclusion) continue;
-      Vec3d nrm;
-      if (dist > 1e-9) {
-        nrm = d / dist;
-      } else {
-        nrm = Normalized(Cross(b - a, c - a));
+    for (uint32_t chunk = bucket_start_[bucket]; chunk < end; chunk += kChunk) {
+      // Cheap reject: outside the triangle's box expanded by the reach. Most entries fail, so the
+      // test is branchless and the survivors are compacted first (no mispredicted branches).
+      int32_t hits[kChunk];
+      int count = 0;
+      const uint32_t chunk_end = std::min(end, chunk + kChunk);
+      for (uint32_t e = chunk; e < chunk_end; ++e) {
+        const Entry& entry = entries_[e];
+        const float* box = entry.box;
+        const bool inside = (px >= box[0]) & (py >= box[1]) & (pz >= box[2]) & (px <= box[3]) &
+                            (py <= box[4]) & (pz <= box[5]);
+        hits[count] = entry.face;
+        count += inside;
       }
-      const double im_p = inv_mass[p];
-      const double im_t = w.x * w.x * inv_mass[tri[0]] + w.y * w.y * inv_mass[tri[1]] +
-                          w.z * w.z * inv_mass[tri[2]];
-      const double im_sum = im_p + im_t;
-      if (im_sum <= 0) continue;
-      // Position: move both sides apart along the normal, by inverse mass.
-      const double s = (t - dist) / im_sum;
-      x[p] += nrm * (s * im_p);
-      x[tri[0]] += nrm * (-s * w.x * inv_mass[tri[0]]);
-      x[tri[1]] += nrm * (-s * w.y * inv_mass[tri[1]]);
-      x[tri[2]] += nrm * (-s * w.z * inv_mass[tri[2]]);
-      // Velocity: remove the approaching normal component, damp the tangential one.
-      const Vec3d vt_tri = v[tri[0]] * w.x + v[tri[1]] * w.y + v[tri[2]] * w.z;
-      const Vec3d rel = v[p] - vt_tri;
-      const double vn = Dot(rel, nrm);
-      Vec3d impulse(0, 0, 0);
-      if (vn < 0) impulse = nrm * (-vn);
-      const Vec3d tangential = rel - nrm * vn;
-      impulse += tangential * (-friction);
-      const Vec3d k = impulse / im_sum;
-      v[p] += k * im_p;
-      v[tri[0]] += k * (-w.x * inv_mass[tri[0]]);
-      v[tri[1]] += k * (-w.y * inv_mass[tri[1]]);
-      v[tri[2]] += k * (-w.z * inv_mass[tri[2]]);
-      ++stats.corrections;
+      for (int h = 0; h < count; ++h) {
+        const int32_t f = hits[h];
+        // Same panel side and close in the pattern: a neighbour that bending keeps apart.
+        const std::array<float, 3>& rc = face_rest_centroid_[f];
+        const uint8_t fside = face_side_[f];
+        const float dx = rx - rc[0], dy = ry - rc[1], dz = rz - rc[2];
+        const bool same_side = side != kSideUnknown && fside != kSideUnknown &&
+                               (side == kSideSeam || fside == kSideSeam || side == fside);
+        if (same_side && dx * dx + dy * dy + dz * dz < near2) continue;
+        const auto& tri = faces_[f];
+        if (tri[0] == p || tri[1] == p || tri[2] == p) continue;
+        if (num_candidates_ == candidates_.size()) {
+          ++stats->overflow;
+          continue;
+        }
+        candidates_[num_candidates_++] = {p, f};
+      }
     }
+  }
+  built_ = true;
+}
+
+SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, double friction,
+                                          const double* inv_mass, Vec3d* x, Vec3d* v) {
+  SelfCollisionStats stats;
+  // Reuse the list while every vertex stays within half the skin of where it was at the build.
+  const double limit2 = 0.25 * skin_ * skin_;
+  bool rebuild =
+      !built_ || built_skin_ <= 0 || t != built_thickness_ || MovedMoreThan(x_built_, x, limit2);
+  if (skin_ > 0) {
+    if (fast_) {
+      if (++probe_passes_ >= kProbePasses) {
+        // Slow again if a list with a skin would have lasted the probe interval.
+        if (!MovedMoreThan(x_probe_, x, limit2)) fast_ = false;
+        std::copy(x, x + x_probe_.size(), x_probe_.begin());
+        probe_passes_ = 0;
+      }
+    } else if (rebuild && built_ && passes_since_build_ < kProbePasses) {
+      fast_ = true;
+      std::copy(x, x + x_probe_.size(), x_probe_.begin());
+      probe_passes_ = 0;
+    }
+    if (!fast_ && built_skin_ <= 0) rebuild = true;
+  }
+  if (rebuild) {
+    const double skin = fast_ ? 0.0 : skin_;
+    Build(t + skin, x, &stats);
+    built_thickness_ = t;
+    built_skin_ = skin;
+    passes_since_build_ = 0;
+    stats.rebuilt = true;
+  }
+  ++passes_since_build_;
+  stats.fast_motion = fast_;
+  stats.listed_pairs = static_cast<int64_t>(num_candidates_);
+
+  // Narrow phase, in list order (vertex by vertex, as built): deterministic.
+  const double exclusion = t * rest_exclusion;
+  const double t2 = t * t;
+  for (size_t k = 0; k < num_candidates_; ++k) {
+    const int32_t p = candidates_[k].vertex;
+    const auto& tri = faces_[candidates_[k].face];
+    const Vec3d& a = x[tri[0]];
+    const Vec3d& b = x[tri[1]];
+    const Vec3d& c = x[tri[2]];
+    // Plane reject: a point farther than t from the triangle's plane is farther from the triangle.
+    const Vec3d nrm_raw = Cross(b - a, c - a);
+    const double plane = Dot(x[p] - a, nrm_raw);
+    if (plane * plane >= t2 * Dot(nrm_raw, nrm_raw)) continue;
+    ++stats.candidate_pairs;
+    const Vec3d w = ClosestPointBarycentric(x[p], a, b, c);
+    const Vec3d q = a * w.x + b * w.y + c * w.z;
+    const Vec3d d = x[p] - q;
+    const double dist2 = Dot(d, d);
+    if (!(dist2 < t2)) continue;  // also skips NaN
+    // Neighbours in the rest pose never collide.
+    const Vec3d q_rest = rest_[tri[0]] * w.x + rest_[tri[1]] * w.y + rest_[tri[2]] * w.z;
+    if (Norm(rest_[p] - q_rest) < exclusion) continue;
+    const double dist = std::sqrt(dist2);
+    Vec3d nrm;
+    if (dist > 1e-9) {
+      nrm = d / dist;
+    } else {
+      nrm = Normalized(nrm_raw);
+    }
+    const double im_p = inv_mass[p];
+    const double im_t =
+        w.x * w.x * inv_mass[tri[0]] + w.y * w.y * inv_mass[tri[1]] + w.z * w.z * inv_mass[tri[2]];
+    const double im_sum = im_p + im_t;
+    if (im_sum <= 0) continue;
+    // Position: move both sides apart along the normal, by inverse mass.
+    const double s = (t - dist) / im_sum;
+    x[p] += nrm * (s * im_p);
+    x[tri[0]] += nrm * (-s * w.x * inv_mass[tri[0]]);
+    x[tri[1]] += nrm * (-s * w.y * inv_mass[tri[1]]);
+    x[tri[2]] += nrm * (-s * w.z * inv_mass[tri[2]]);
+    // Velocity: remove the approaching normal component, damp the tangential one.
+    const Vec3d vt_tri = v[tri[0]] * w.x + v[tri[1]] * w.y + v[tri[2]] * w.z;
+    const Vec3d rel = v[p] - vt_tri;
+    const double vn = Dot(rel, nrm);
+    Vec3d impulse(0, 0, 0);
+    if (vn < 0) impulse = nrm * (-vn);
+    const Vec3d tangential = rel - nrm * vn;
+    impulse += tangential * (-friction);
+    const Vec3d kk = impulse / im_sum;
+    v[p] += kk * im_p;
+    v[tri[0]] += kk * (-w.x * inv_mass[tri[0]]);
+    v[tri[1]] += kk * (-w.y * inv_mass[tri[1]]);
+    v[tri[2]] += kk * (-w.z * inv_mass[tri[2]]);
+    ++stats.corrections;
   }
   return stats;
 }

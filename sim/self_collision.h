@@ -2,14 +2,20 @@
 // substep, each vertex is kept at least `thickness` away from every triangle that is not its
 // neighbour, with position and velocity corrections split by inverse mass.
 //
-// Broad phase: a spatial hash (Teschner et al. 2003) of triangle boxes expanded by the thickness,
-// rebuilt every pass by counting sort into preallocated arrays (no allocation per pass). Narrow
-// phase: exact point-triangle distance. Neighbour filters: (1) a vertex and a triangle on the same
-// panel side (front or back; seams count as both) whose rest positions are within two mean edges
-// never collide: bending keeps such pattern neighbours apart, and skipping them cheaply removes
-// most candidates; (2) any pair whose closest points were closer than `thickness * rest_exclusion`
-// in the rest pose never collides (1-rings, seams, the layer gap next to seams), so the rest state
-// is collision-free by construction. Meshes without panel labels use (2) alone.
+// Broad phase: a spatial hash (Teschner et al. 2003) of triangle boxes expanded by the thickness
+// plus a skin, built by counting sort into preallocated arrays (no allocation per pass), and from
+// it a list of candidate vertex-triangle pairs. As in molecular dynamics' Verlet lists, the list is
+// reused while no vertex has moved more than half the skin since it was built: a pair closer than
+// the thickness now was closer than thickness + skin then, so it is in the list. A resting or
+// slowly moving garment therefore pays for the narrow phase alone; while the list would not last
+// kProbePasses passes (a fling) it is built without a skin every pass instead. Narrow phase: a
+// plane-distance reject, then the exact point-triangle distance. Neighbour filters: (1) a vertex
+// and a triangle on the same panel side (front or back; seams count as both) whose rest positions
+// are within two mean edges never collide: bending keeps such pattern neighbours apart, and
+// skipping them cheaply removes most candidates; (2) any pair whose closest points were closer than
+// `thickness * rest_exclusion` in the rest pose never collides (1-rings, seams, the layer gap next
+// to seams), so the rest state is collision-free by construction. Meshes without panel labels use
+// (2) alone.
 #pragma once
 
 #include <array>
@@ -23,7 +29,10 @@ namespace vrg {
 struct SelfCollisionStats {
   int64_t candidate_pairs = 0;  // vertex-triangle pairs tested exactly
   int64_t corrections = 0;      // pairs pushed apart
-  int64_t overflow = 0;         // triangle cells dropped because the hash was full (warning)
+  int64_t overflow = 0;         // triangle cells or candidates dropped: arrays full (warning)
+  int64_t listed_pairs = 0;     // candidate pairs in the (possibly reused) list
+  bool rebuilt = false;         // the candidate list was rebuilt in this pass
+  bool fast_motion = false;     // built without a skin: the cloth moves too fast to reuse it
 };
 
 class SelfCollision {
@@ -31,9 +40,11 @@ class SelfCollision {
   static constexpr uint8_t kSideFront = 0, kSideBack = 1, kSideSeam = 2, kSideUnknown = 3;
 
   // Preallocates for this mesh. `rest` is the rest pose (m), `vertex_side` the panel side of each
-  // vertex (kSide*); the cell size is mean_edge_m + thickness_m. The arrays must outlive this.
+  // vertex (kSide*); the cell size is mean_edge_m + thickness_m + skin_m. `skin_m` 0 rebuilds the
+  // candidate list every pass. The arrays must outlive this.
   SelfCollision(const std::vector<Vec3d>& rest, const std::vector<std::array<int32_t, 3>>& faces,
-                const std::vector<uint8_t>& vertex_side, double mean_edge_m, double thickness_m);
+                const std::vector<uint8_t>& vertex_side, double mean_edge_m, double thickness_m,
+                double skin_m);
 
   // One pass over positions `x` and velocities `v` (both modified). `inv_mass` 0 = immovable.
   SelfCollisionStats Resolve(double thickness_m, double rest_exclusion, double friction,
@@ -46,11 +57,15 @@ class SelfCollision {
            mask_;
   }
 
+  // Rebuilds the hash and the candidate list for positions `x` with boxes expanded by `reach`.
+  void Build(double reach, const Vec3d* x, SelfCollisionStats* stats);
+
   const std::vector<Vec3d>& rest_;
   const std::vector<std::array<int32_t, 3>>& faces_;
   const std::vector<uint8_t>& vertex_side_;
   std::vector<uint8_t> face_side_;
   std::vector<std::array<float, 3>> face_rest_centroid_;
+  double skin_;
   double cell_;
   double near_rest_m_;
   double inv_cell_;
@@ -59,14 +74,29 @@ class SelfCollision {
   std::vector<uint32_t> bucket_start_;  // table_size_ + 1
   std::vector<uint32_t> bucket_fill_;   // table_size_
   struct Entry {
-    float box[6];   // the triangle's box expanded by the thickness (min xyz, max xyz)
-    float rest[3];  // its rest centroid
+    float box[6];  // the triangle's box expanded by the reach (min xyz, max xyz)
     int32_t face;
-    uint8_t side;
   };
   std::vector<Entry> entries_;  // grouped by bucket; boxes inline so a bucket scan reads linearly
   std::vector<std::array<int32_t, 6>> tri_cells_;  // per triangle: cell range min/max (x,y,z)
-  std::vector<std::array<float, 6>> tri_box_;      // per triangle: box expanded by the thickness
+  std::vector<std::array<float, 6>> tri_box_;      // per triangle: box expanded by the reach
+  struct Candidate {
+    int32_t vertex;
+    int32_t face;
+  };
+  std::vector<Candidate> candidates_;  // preallocated; the first `num_candidates_` are valid
+  size_t num_candidates_ = 0;
+  std::vector<Vec3d> x_built_;  // positions when the list was built
+  double built_thickness_ = 0;
+  double built_skin_ = 0;
+  bool built_ = false;
+  int passes_since_build_ = 0;
+  // Fast motion: a list with a skin would last only a pass or two, and building it costs ~2.5x a
+  // list without one, so while the cloth moves fast the list is built without a skin every pass.
+  // Every kProbePasses passes the displacement since the last probe decides whether to go back.
+  bool fast_ = false;
+  std::vector<Vec3d> x_probe_;
+  int probe_passes_ = 0;
 };
 
 // Closest point to `p` on triangle (a, b, c); returns barycentric weights (u, v, w), u+v+w = 1.

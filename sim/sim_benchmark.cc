@@ -4,12 +4,15 @@
 
 namespace vrg {
 
-StatusOr<SimBenchmarkResult> RunSimBenchmark(int target_vertices) {
+StatusOr<SimBenchmarkResult> RunSimBenchmark(int target_vertices,
+                                             const std::vector<std::string>& overrides) {
   ScenarioOptions o;
   o.scenario = Scenario::kFling;
   o.garment.category = Category::kTshirt;
   o.garment.target_vertices = target_vertices;
   o.sim = DefaultClothSimOptions(Category::kTshirt);
+  for (const std::string& kv : overrides) VRG_RETURN_IF_ERROR(SetClothSimOption(kv, &o.sim));
+  VRG_RETURN_IF_ERROR(o.sim.Check());
   o.seconds = 5;
   VRG_ASSIGN_OR_RETURN(const ScenarioResult with, RunScenario(o));
   o.sim.self_collision = false;

@@ -3,6 +3,9 @@
 // self-collision is the baseline. Used by `vrgarment bench sim` and bench/sim_bench.
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include "core/status.h"
 
 namespace vrg {
@@ -17,6 +20,9 @@ struct SimBenchmarkResult {
   double realtime_factor = 0;     // simulated / wall seconds, self-collision on
 };
 
-StatusOr<SimBenchmarkResult> RunSimBenchmark(int target_vertices = 2000);
+// `overrides`: simulator options as NAME=VALUE (SetClothSimOption), applied to both runs (the run
+// without self-collision still turns it off).
+StatusOr<SimBenchmarkResult> RunSimBenchmark(int target_vertices = 2000,
+                                             const std::vector<std::string>& overrides = {});
 
 }  // namespace vrg
