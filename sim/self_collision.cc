@@ -94,13 +94,16 @@ SelfCollision::SelfCollision(const std::vector<Vec3d>& rest,
   entries_.assign(16 * faces.size() + 64, Entry{});
   tri_cells_.assign(faces.size(), {0, 0, 0, 0, 0, 0});
   tri_box_.assign(faces.size(), {0, 0, 0, 0, 0, 0});
-  // A vertex in a dense heap has a few dozen triangles within reach; 32 per vertex is ample.
-  candidates_.assign(32 * rest.size() + 64, Candidate{});
+  // Within thickness + skin a vertex of a four-layer fold has ~56 triangles (a 2,000-vertex Top
+  // after two folds, measured), a heap a few dozen; a skinned list that still overflows is rebuilt
+  // without the skin.
+  candidates_.assign(96 * rest.size() + 64, Candidate{});
   x_built_.assign(rest.size(), Vec3d(0, 0, 0));
   x_probe_.assign(rest.size(), Vec3d(0, 0, 0));
 }
 
-void SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stats) {
+bool SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stats) {
+  bool full = false;
   const size_t nf = faces_.size();
   std::fill(bucket_start_.begin(), bucket_start_.end(), 0);
 
@@ -202,7 +205,7 @@ void SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stat
         const auto& tri = faces_[f];
         if (tri[0] == p || tri[1] == p || tri[2] == p) continue;
         if (num_candidates_ == candidates_.size()) {
-          ++stats->overflow;
+          full = true;
           continue;
         }
         candidates_[num_candidates_++] = {p, f};
@@ -210,6 +213,7 @@ void SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stat
     }
   }
   built_ = true;
+  return !full;
 }
 
 SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, double friction,
@@ -235,8 +239,19 @@ SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, doubl
     if (!fast_ && built_skin_ <= 0) rebuild = true;
   }
   if (rebuild) {
-    const double skin = fast_ ? 0.0 : skin_;
-    Build(t + skin, x, &stats);
+    double skin = fast_ ? 0.0 : skin_;
+    const int64_t overflow_before = stats.overflow;
+    bool complete = Build(t + skin, x, &stats);
+    if (!complete && skin > 0) {
+      // Too many pairs within the skin (a deep stack): go without it until a probe says otherwise.
+      skin = 0;
+      fast_ = true;
+      std::copy(x, x + x_probe_.size(), x_probe_.begin());
+      probe_passes_ = 0;
+      stats.overflow = overflow_before;
+      complete = Build(t, x, &stats);
+    }
+    if (!complete) ++stats.overflow;
     built_thickness_ = t;
     built_skin_ = skin;
     passes_since_build_ = 0;

@@ -58,7 +58,8 @@ class SelfCollision {
   }
 
   // Rebuilds the hash and the candidate list for positions `x` with boxes expanded by `reach`.
-  void Build(double reach, const Vec3d* x, SelfCollisionStats* stats);
+  // False when the candidate list filled up (pairs were dropped).
+  bool Build(double reach, const Vec3d* x, SelfCollisionStats* stats);
 
   const std::vector<Vec3d>& rest_;
   const std::vector<std::array<int32_t, 3>>& faces_;
