@@ -252,9 +252,53 @@ int RunCapture(const std::string& out, const std::string& from_pcap, double seco
 }
 
 int RunReplayRaw(const std::string& file, bool json) {
+  // HID devices' reports go through the drivers; pose-bridge datagrams through the bridge filter.
+  StatusOr<RawLog> log = ReadRawLog(file);
+  if (!log.ok()) return ReportError(log.status().message());
   StatusOr<std::unique_ptr<RawLogHidBackend>> b = RawLogHidBackend::Load(file);
   if (!b.ok()) return ReportError(b.status().message());
-  return PrintImuRun(RunImuDrivers(b->get(), 1e9, "", true), file, json);
+  const BridgeLogSummary bridge = SummarizeBridgeLog(log->records);
+  // A bridge-only log (a live session's) has no IMU to run; any other log must have one.
+  StatusOr<nlohmann::json> imu = nlohmann::json::array();
+  if (bridge.stats.datagrams == 0 || !(*b)->Enumerate(0, 0).value().empty()) {
+    imu = RunImuDrivers(b->get(), 1e9, "", true);
+  }
+  if (!imu.ok()) return ReportError(imu.status().message());
+  const BridgeStats& s = bridge.stats;
+  const nlohmann::json bridge_json = {{"datagrams", s.datagrams},
+                                      {"accepted", s.accepted},
+                                      {"garbage", s.garbage},
+                                      {"duplicates", s.duplicates},
+                                      {"reordered", s.reordered},
+                                      {"lost", s.lost},
+                                      {"restarts", s.restarts},
+                                      {"pose_messages", bridge.pose_messages},
+                                      {"hand_messages", bridge.hand_messages},
+                                      {"info_messages", bridge.info_messages},
+                                      {"duration_s", bridge.duration_s}};
+  if (json) {
+    nlohmann::json out = {{"source", file},
+                          {"records", log->records.size()},
+                          {"truncated", log->truncated},
+                          {"devices", *imu}};
+    if (s.datagrams > 0) out["bridge"] = bridge_json;
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%s: %zu records%s\n", file.c_str(), log->records.size(),
+              log->truncated.empty() ? "" : (" (stopped at " + log->truncated + ")").c_str());
+  if (s.datagrams > 0) {
+    std::printf(
+        "  pose bridge: %lld datagrams over %.1f s: %lld hand, %lld pose, %lld stream-info "
+        "messages; %lld garbage, %lld duplicates, %lld reordered, %lld lost, %lld restarts\n",
+        static_cast<long long>(s.datagrams), bridge.duration_s,
+        static_cast<long long>(bridge.hand_messages), static_cast<long long>(bridge.pose_messages),
+        static_cast<long long>(bridge.info_messages), static_cast<long long>(s.garbage),
+        static_cast<long long>(s.duplicates), static_cast<long long>(s.reordered),
+        static_cast<long long>(s.lost), static_cast<long long>(s.restarts));
+  }
+  if (imu->empty()) return 0;
+  return PrintImuRun(imu, file, false);
 }
 
 int RunReplayPcap(const std::string& file, bool json) {

@@ -425,9 +425,11 @@ void AddRecordingCommands(CLI::App* app, int* exit_code) {
         ->check(CLI::ExistingFile);
     rec->add_option("--input", a->pilot,
                     "Who drives the hands: scripted (the scripted volunteer, faster than real "
-                    "time) or bridge:udp://HOST:PORT (live, in real time: hands from the pose "
+                    "time), bridge:udp://HOST:PORT (live, in real time: hands from the pose "
                     "bridge, schemas/BRIDGE.md; an episode ends on the save gesture, after "
-                    "--quiet-end s without data, or after --max-seconds)")
+                    "--quiet-end s without data, or after --max-seconds; every datagram is "
+                    "logged to OUT/session.vrgraw) or replay:FILE.vrgraw (such a log replayed "
+                    "through the same parsers, faster than real time and deterministically)")
         ->capture_default_str();
     rec->add_option("--quiet-end", a->quiet_end_s,
                     "Live: end the episode when no hand data came for this long (s)")

@@ -68,6 +68,51 @@ SequenceTracker::Verdict SequenceTracker::Observe(uint32_t seq) {
   return Verdict::kLate;
 }
 
+std::optional<BridgePacket> BridgeDatagramFilter::Accept(const uint8_t* data, size_t size) {
+  ++stats_.datagrams;
+  StatusOr<BridgePacket> p = ParseBridgePacket(data, size);
+  if (!p.ok()) {
+    ++stats_.garbage;
+    last_error_ = p.status().message();
+    return std::nullopt;
+  }
+  SequenceTracker& t = streams_[p->stream];
+  const int64_t lost_before = t.lost(), reordered_before = t.reordered();
+  const SequenceTracker::Verdict v = t.Observe(p->sequence);
+  stats_.lost += t.lost() - lost_before;
+  stats_.reordered += t.reordered() - reordered_before;
+  if (v == SequenceTracker::Verdict::kDuplicate) {
+    ++stats_.duplicates;
+    return std::nullopt;
+  }
+  if (v == SequenceTracker::Verdict::kLate) return std::nullopt;
+  if (v == SequenceTracker::Verdict::kRestart) ++stats_.restarts;
+  ++stats_.accepted;
+  return *std::move(p);
+}
+
+BridgeLogSummary SummarizeBridgeLog(const std::vector<RawRecord>& records) {
+  BridgeLogSummary s;
+  BridgeDatagramFilter filter;
+  int64_t first_ns = 0, last_ns = 0;
+  bool any = false;
+  for (const RawRecord& r : records) {
+    if (r.kind != RawKind::kBridgeDatagram) continue;
+    if (!any) first_ns = r.host_ns;
+    any = true;
+    last_ns = r.host_ns;
+    const std::optional<BridgePacket> p =
+        filter.Accept(reinterpret_cast<const uint8_t*>(r.bytes.data()), r.bytes.size());
+    if (!p) continue;
+    s.pose_messages += p->type == BridgeMessage::kPose;
+    s.hand_messages += p->type == BridgeMessage::kHand;
+    s.info_messages += p->type == BridgeMessage::kStreamInfo;
+  }
+  s.stats = filter.stats();
+  s.duration_s = 1e-9 * static_cast<double>(last_ns - first_ns);
+  return s;
+}
+
 Status BridgeReceiverOptions::Check() const {
   if (ring_slots < 2 || ring_slots > (1u << 20)) {
     return Status::InvalidArgument("BridgeReceiverOptions.ring_slots: must be in [2, 2^20]");
@@ -90,7 +135,7 @@ StatusOr<std::unique_ptr<BridgeReceiver>> BridgeReceiver::Start(const BridgeRece
   }
   socklen_t len = sizeof(addr);
   getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  std::unique_ptr<BridgeReceiver> r(new BridgeReceiver(fd, ntohs(addr.sin_port), o.ring_slots));
+  std::unique_ptr<BridgeReceiver> r(new BridgeReceiver(fd, ntohs(addr.sin_port), o));
   r->thread_ = std::thread([p = r.get()] { p->Run(); });
   return r;
 }
@@ -109,25 +154,30 @@ void BridgeReceiver::Run() {
     const ssize_t n = recv(fd_, buf.data(), buf.size(), MSG_DONTWAIT);
     if (n < 0) continue;
     const int64_t now = MonotonicNowNs();
-    datagrams_.fetch_add(1, std::memory_order_relaxed);
-    StatusOr<BridgePacket> p = ParseBridgePacket(buf.data(), static_cast<size_t>(n));
-    if (!p.ok()) {
-      garbage_.fetch_add(1, std::memory_order_relaxed);
-      std::lock_guard<std::mutex> lock(error_mutex_);
-      last_error_ = p.status().message();
+    if (raw_log_ != nullptr) {
+      RawRecord record;
+      record.kind = RawKind::kBridgeDatagram;
+      record.stream = raw_stream_;
+      record.host_ns = now;
+      record.bytes.assign(reinterpret_cast<const char*>(buf.data()), static_cast<size_t>(n));
+      if (!raw_log_->Append(record).ok()) raw_log_errors_.fetch_add(1, std::memory_order_relaxed);
+    }
+    const int64_t garbage_before = filter_.stats().garbage;
+    std::optional<BridgePacket> p = filter_.Accept(buf.data(), static_cast<size_t>(n));
+    const BridgeStats& f = filter_.stats();
+    datagrams_.store(f.datagrams, std::memory_order_relaxed);
+    garbage_.store(f.garbage, std::memory_order_relaxed);
+    duplicates_.store(f.duplicates, std::memory_order_relaxed);
+    reordered_.store(f.reordered, std::memory_order_relaxed);
+    lost_.store(f.lost, std::memory_order_relaxed);
+    restarts_.store(f.restarts, std::memory_order_relaxed);
+    if (!p) {
+      if (f.garbage > garbage_before) {
+        std::lock_guard<std::mutex> lock(error_mutex_);
+        last_error_ = filter_.last_error();
+      }
       continue;
     }
-    SequenceTracker& t = streams_[p->stream];
-    const int64_t lost_before = t.lost(), reordered_before = t.reordered();
-    const SequenceTracker::Verdict v = t.Observe(p->sequence);
-    lost_.fetch_add(t.lost() - lost_before, std::memory_order_relaxed);
-    reordered_.fetch_add(t.reordered() - reordered_before, std::memory_order_relaxed);
-    if (v == SequenceTracker::Verdict::kDuplicate) {
-      duplicates_.fetch_add(1, std::memory_order_relaxed);
-      continue;
-    }
-    if (v == SequenceTracker::Verdict::kLate) continue;
-    if (v == SequenceTracker::Verdict::kRestart) restarts_.fetch_add(1, std::memory_order_relaxed);
     if (ring_.TryPush(BridgeSample{now, *std::move(p)})) {
       accepted_.fetch_add(1, std::memory_order_relaxed);
     }

@@ -9,11 +9,14 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "core/status.h"
 #include "devices/bridge_protocol.h"
+#include "devices/raw_log.h"
 #include "devices/spsc_ring.h"
 
 namespace vrg {
@@ -47,6 +50,31 @@ struct BridgeStats {
   int64_t ring_overflow = 0;  // accepted but dropped because the consumer fell behind
 };
 
+// The receiver's logic for one datagram, without the socket: parse, then per-stream sequence
+// bookkeeping. The reader thread and the replay of raw logs (recorder/) share it, so a replayed
+// stream meets exactly the checks a live one did. Single-threaded.
+class BridgeDatagramFilter {
+ public:
+  // The packet if it is to be passed on; nullopt for garbage, duplicates and late packets.
+  std::optional<BridgePacket> Accept(const uint8_t* data, size_t size);
+  // `accepted` counts packets passed on; ring_overflow stays 0 (no ring here).
+  const BridgeStats& stats() const { return stats_; }
+  const std::string& last_error() const { return last_error_; }
+
+ private:
+  std::map<uint16_t, SequenceTracker> streams_;
+  BridgeStats stats_;
+  std::string last_error_;
+};
+
+// What a raw log's pose-bridge datagrams (RawKind::kBridgeDatagram) hold, through the filter.
+struct BridgeLogSummary {
+  BridgeStats stats;
+  int64_t pose_messages = 0, hand_messages = 0, info_messages = 0;  // accepted, by type
+  double duration_s = 0;  // first to last datagram (host clock)
+};
+BridgeLogSummary SummarizeBridgeLog(const std::vector<RawRecord>& records);
+
 struct BridgeSample {
   int64_t host_time_ns = 0;  // MonotonicNowNs() when the datagram arrived
   BridgePacket packet;
@@ -56,6 +84,10 @@ struct BridgeReceiverOptions {
   std::string host = "127.0.0.1";  // loopback by default; "0.0.0.0" listens on every interface
   uint16_t port = 0;               // 0: an ephemeral port (see BridgeReceiver::port())
   size_t ring_slots = 1024;        // ~1 s of a 90 Hz headset, two hands and 4 trackers
+  // When set (it must outlive the receiver), every datagram is appended as it arrived, before
+  // parsing, as RawKind::kBridgeDatagram on `raw_stream`: the session can be replayed bit for bit.
+  RawLogWriter* raw_log = nullptr;
+  uint16_t raw_stream = 0;
   Status Check() const;
 };
 
@@ -71,9 +103,11 @@ class BridgeReceiver {
   bool Pop(BridgeSample* sample) { return ring_.TryPop(sample); }
   BridgeStats stats() const;
   std::string last_error() const;  // the most recent garbage datagram's parse error
+  int64_t raw_log_errors() const { return raw_log_errors_.load(); }  // appends that failed
 
  private:
-  BridgeReceiver(int fd, uint16_t port, size_t slots) : fd_(fd), port_(port), ring_(slots) {}
+  BridgeReceiver(int fd, uint16_t port, const BridgeReceiverOptions& o)
+      : fd_(fd), port_(port), ring_(o.ring_slots), raw_log_(o.raw_log), raw_stream_(o.raw_stream) {}
   void Run();
   int fd_;
   uint16_t port_;
@@ -81,10 +115,12 @@ class BridgeReceiver {
   std::atomic<bool> stop_{false};
   std::thread thread_;
   // Written by the reader thread only; read through stats().
+  RawLogWriter* raw_log_;
+  uint16_t raw_stream_;
   std::atomic<int64_t> datagrams_{0}, accepted_{0}, garbage_{0}, duplicates_{0}, reordered_{0},
-      lost_{0}, restarts_{0};
-  std::map<uint16_t, SequenceTracker> streams_;  // reader thread only
-  mutable std::mutex error_mutex_;               // not on the VR loop's path
+      lost_{0}, restarts_{0}, raw_log_errors_{0};
+  BridgeDatagramFilter filter_;     // reader thread only
+  mutable std::mutex error_mutex_;  // not on the VR loop's path
   std::string last_error_;
 };
 

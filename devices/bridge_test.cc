@@ -12,7 +12,9 @@
 #include "devices/bridge_protocol.h"
 #include "devices/bridge_receiver.h"
 #include "devices/pose_history.h"
+#include "devices/raw_log.h"
 #include "devices/spsc_ring.h"
+#include "sim/test_util.h"  // ScratchDir (header-only)
 
 namespace vrg {
 namespace {
@@ -256,7 +258,15 @@ void WaitFor(const BridgeReceiver& r, int64_t datagrams) {
 }
 
 TEST(BridgeReceiver, LoopbackWithLossReorderDuplicatesAndGarbage) {
-  auto r = BridgeReceiver::Start({});
+  // Every datagram is also logged raw, before parsing.
+  const std::string log_path = testing::ScratchDir("bridge_raw_tap") + "/tap.vrgraw";
+  std::remove(log_path.c_str());
+  auto writer = RawLogWriter::Create(log_path, R"({"devices": [{"stream": 3, "kind": "bridge"}]})");
+  ASSERT_TRUE(writer.ok()) << writer.status().ToString();
+  BridgeReceiverOptions options;
+  options.raw_log = writer->get();
+  options.raw_stream = 3;
+  auto r = BridgeReceiver::Start(options);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   auto s = BridgeSender::Connect("127.0.0.1", (*r)->port());
   ASSERT_TRUE(s.ok()) << s.status().ToString();
@@ -297,6 +307,28 @@ TEST(BridgeReceiver, LoopbackWithLossReorderDuplicatesAndGarbage) {
     if (sample.packet.stream == 1) stream1.push_back(sample.packet.sequence);
   }
   EXPECT_EQ(stream1, (std::vector<uint32_t>{0, 1, 3, 5, 6, 9}));
+
+  // The raw log holds every datagram (the garbage too) in arrival order, and replaying it through
+  // the receiver's filter gives the receiver's counts.
+  r->reset();
+  ASSERT_TRUE((*writer)->Close().ok());
+  StatusOr<RawLog> log = ReadRawLog(log_path);
+  ASSERT_TRUE(log.ok()) << log.status().ToString();
+  EXPECT_EQ(log->truncated, "");
+  ASSERT_EQ(static_cast<int64_t>(log->records.size()), sent);
+  for (const RawRecord& rec : log->records) {
+    EXPECT_EQ(rec.kind, RawKind::kBridgeDatagram);
+    EXPECT_EQ(rec.stream, 3);
+  }
+  EXPECT_EQ(log->records.back().bytes, "hello");
+  const BridgeLogSummary summary = SummarizeBridgeLog(log->records);
+  EXPECT_EQ(summary.stats.datagrams, st.datagrams);
+  EXPECT_EQ(summary.stats.accepted, st.accepted);
+  EXPECT_EQ(summary.stats.garbage, st.garbage);
+  EXPECT_EQ(summary.stats.duplicates, st.duplicates);
+  EXPECT_EQ(summary.stats.reordered, st.reordered);
+  EXPECT_EQ(summary.stats.lost, st.lost);
+  EXPECT_EQ(summary.pose_messages, st.accepted);
 }
 
 TEST(BridgeReceiver, AConsumerThatFallsBehindLosesTheNewestAndItIsCounted) {

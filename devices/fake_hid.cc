@@ -204,6 +204,7 @@ StatusOr<std::unique_ptr<RawLogHidBackend>> RawLogHidBackend::Load(const std::st
     return Status::DataLoss(path + ": header: no \"devices\" list");
   }
   for (const nlohmann::json& d : j["devices"]) {
+    if (d.is_object() && d.value("kind", "hid") != "hid") continue;  // e.g. the pose bridge
     HidDeviceInfo info;
     try {
       info.path = "raw:" + std::to_string(d.at("stream").get<int>());

@@ -79,7 +79,10 @@ int64_t RawLogWriter::records() const {
 StatusOr<RawLog> ReadRawLog(const std::string& path) {
   StatusOr<std::string> file = ReadFileToString(path);
   if (!file.ok()) return file.status();
-  const std::string& s = *file;
+  return ParseRawLog(*file, path);
+}
+
+StatusOr<RawLog> ParseRawLog(const std::string& s, const std::string& path) {
   if (s.size() < 12 || std::memcmp(s.data(), kMagic, 8) != 0) {
     return Status::DataLoss(path + ": byte 0: not a raw device log (no \"VRGRAW01\")");
   }

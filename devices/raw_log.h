@@ -21,9 +21,10 @@
 namespace vrg {
 
 enum class RawKind : uint8_t {
-  kInputReport = 1,   // an input report as hidapi returned it (report id first)
-  kFeatureReply = 2,  // a feature report reply (id first)
-  kDeviceLost = 3,    // payload: the reason
+  kInputReport = 1,     // an input report as hidapi returned it (report id first)
+  kFeatureReply = 2,    // a feature report reply (id first)
+  kDeviceLost = 3,      // payload: the reason
+  kBridgeDatagram = 4,  // a pose-bridge UDP datagram as received (schemas/BRIDGE.md)
 };
 
 struct RawRecord {
@@ -61,5 +62,7 @@ struct RawLog {
 };
 
 StatusOr<RawLog> ReadRawLog(const std::string& path);
+// The same over a file's bytes in memory; `path` only names it in errors.
+StatusOr<RawLog> ParseRawLog(const std::string& bytes, const std::string& path);
 
 }  // namespace vrg

@@ -6,48 +6,91 @@
 
 namespace vrg {
 
+void BridgePilotState::Consume(const BridgeSample& sample) {
+  const BridgePacket& p = sample.packet;
+  if (p.type == BridgeMessage::kStreamInfo) {
+    roles_[p.stream] = p.info.role;
+    return;
+  }
+  if (p.type == BridgeMessage::kPose) {
+    const auto role = roles_.find(p.stream);
+    const uint32_t need = kBridgePositionValid | kBridgeOrientationValid;
+    if (role != roles_.end() && role->second == BridgeRole::kHeadset &&
+        (p.pose.flags & need) == need) {
+      headset_.valid = true;
+      headset_.world_from_head = p.pose.world_from_device;
+      headset_ns_ = sample.host_time_ns;
+    }
+    return;
+  }
+  if (p.type != BridgeMessage::kHand) return;
+  const int h = static_cast<int>(p.hand_side);
+  hands_[h] = p.hand;
+  hands_[h].time_ns = sample.host_time_ns;
+  hand_ns_[h] = sample.host_time_ns;
+  last_data_ns_ = std::max(last_data_ns_, sample.host_time_ns);
+}
+
+void BridgePilotState::Expire(int64_t now_ns) {
+  for (int h = 0; h < 2; ++h) {
+    if (hand_ns_[h] >= 0 && now_ns - hand_ns_[h] > stale_ns_) hands_[h].active = false;
+  }
+  if (headset_ns_ >= 0 && now_ns - headset_ns_ > stale_ns_) headset_.valid = false;
+}
+
 StatusOr<std::unique_ptr<BridgeHandSource>> BridgeHandSource::Start(const std::string& address,
-                                                                    double stale_s) {
+                                                                    double stale_s,
+                                                                    RawLogWriter* raw_log) {
   BridgeReceiverOptions o;
   VRG_RETURN_IF_ERROR(ParseUdpAddress(address, &o.host, &o.port));
+  o.raw_log = raw_log;
   VRG_ASSIGN_OR_RETURN(std::unique_ptr<BridgeReceiver> receiver, BridgeReceiver::Start(o));
-  std::unique_ptr<BridgeHandSource> s(new BridgeHandSource());
+  std::unique_ptr<BridgeHandSource> s(new BridgeHandSource(static_cast<int64_t>(stale_s * 1e9)));
   s->receiver_ = std::move(receiver);
   s->address_ = "udp://" + o.host + ":" + std::to_string(s->receiver_->port());
-  s->stale_ns_ = static_cast<int64_t>(stale_s * 1e9);
   return s;
 }
 
 void BridgeHandSource::Poll(int64_t now_ns) {
   BridgeSample sample;
-  while (receiver_->Pop(&sample)) {
-    const BridgePacket& p = sample.packet;
-    if (p.type == BridgeMessage::kStreamInfo) {
-      roles_[p.stream] = p.info.role;
-      continue;
-    }
-    if (p.type == BridgeMessage::kPose) {
-      const auto role = roles_.find(p.stream);
-      const uint32_t need = kBridgePositionValid | kBridgeOrientationValid;
-      if (role != roles_.end() && role->second == BridgeRole::kHeadset &&
-          (p.pose.flags & need) == need) {
-        headset_.valid = true;
-        headset_.world_from_head = p.pose.world_from_device;
-        headset_ns_ = sample.host_time_ns;
-      }
-      continue;
-    }
-    if (sample.packet.type != BridgeMessage::kHand) continue;
-    const int h = static_cast<int>(sample.packet.hand_side);
-    hands_[h] = sample.packet.hand;
-    hands_[h].time_ns = sample.host_time_ns;
-    hand_ns_[h] = sample.host_time_ns;
-    last_data_ns_ = std::max(last_data_ns_, sample.host_time_ns);
+  while (receiver_->Pop(&sample)) pilot_.Consume(sample);
+  pilot_.Expire(now_ns);
+}
+
+StatusOr<std::unique_ptr<RawLogHandSource>> RawLogHandSource::Open(const std::string& path,
+                                                                   double stale_s) {
+  VRG_ASSIGN_OR_RETURN(RawLog log, ReadRawLog(path));
+  std::unique_ptr<RawLogHandSource> s(new RawLogHandSource(static_cast<int64_t>(stale_s * 1e9)));
+  s->path_ = path;
+  s->truncated_ = log.truncated;
+  for (RawRecord& r : log.records) {
+    if (r.kind == RawKind::kBridgeDatagram) s->datagrams_.push_back(std::move(r));
   }
-  for (int h = 0; h < 2; ++h) {
-    if (hand_ns_[h] >= 0 && now_ns - hand_ns_[h] > stale_ns_) hands_[h].active = false;
+  if (s->datagrams_.empty()) {
+    return Status::InvalidArgument(path + ": no pose-bridge datagrams to replay" +
+                                   (log.truncated.empty() ? "" : " (" + log.truncated + ")"));
   }
-  if (headset_ns_ >= 0 && now_ns - headset_ns_ > stale_ns_) headset_.valid = false;
+  for (size_t i = 1; i < s->datagrams_.size(); ++i) {
+    if (s->datagrams_[i].host_ns < s->datagrams_[i - 1].host_ns) {
+      return Status::AtField(StatusCode::kDataLoss, path,
+                             "record " + std::to_string(i) + " host_monotonic_ns",
+                             "goes back in time");
+    }
+  }
+  return s;
+}
+
+void RawLogHandSource::Poll(int64_t now_ns) {
+  if (anchor_ns_ < 0) anchor_ns_ = now_ns;
+  const int64_t first_ns = datagrams_.front().host_ns;
+  while (next_ < datagrams_.size() &&
+         anchor_ns_ + (datagrams_[next_].host_ns - first_ns) <= now_ns) {
+    const RawRecord& r = datagrams_[next_++];
+    const std::optional<BridgePacket> p =
+        filter_.Accept(reinterpret_cast<const uint8_t*>(r.bytes.data()), r.bytes.size());
+    if (p) pilot_.Consume(BridgeSample{anchor_ns_ + (r.host_ns - first_ns), *p});
+  }
+  pilot_.Expire(now_ns);
 }
 
 Status LiveEpisodeOptions::Check() const {

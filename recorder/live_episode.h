@@ -16,6 +16,7 @@
 #include "core/hand_pose.h"
 #include "core/time.h"
 #include "devices/bridge_receiver.h"
+#include "devices/raw_log.h"
 #include "recorder/episode_recorder.h"
 #include "recorder/gestures.h"
 #include "sim/volunteer.h"
@@ -38,31 +39,79 @@ class HandSource {
   virtual HeadsetPose headset() const { return {}; }
 };
 
-// Hands from pose-bridge hand messages (schemas/BRIDGE.md), and the headset from pose messages of
-// a stream announced as the headset (stream_info). A hand or headset whose newest message is older
-// than `stale_s` is reported inactive / invalid (so a grasp is released when a hand is lost).
-class BridgeHandSource : public HandSource {
+// What the bridge's messages say about the pilot: hands from hand messages (schemas/BRIDGE.md),
+// the headset from pose messages of a stream announced as the headset (stream_info). A hand or
+// headset whose newest message is older than `stale_ns` is inactive / invalid (so a grasp is
+// released when a hand is lost). Shared by the live and the replayed bridge sources.
+class BridgePilotState {
  public:
-  static StatusOr<std::unique_ptr<BridgeHandSource>> Start(const std::string& udp_address,
-                                                           double stale_s = 0.25);
-  void Poll(int64_t now_ns) override;
-  const std::array<HandInput, 2>& hands() const override { return hands_; }
-  int64_t last_data_ns() const override { return last_data_ns_; }
-  std::string description() const override { return "bridge:" + address_; }
-  HeadsetPose headset() const override { return headset_; }
-  BridgeStats stats() const { return receiver_->stats(); }
-  uint16_t port() const { return receiver_->port(); }
+  explicit BridgePilotState(int64_t stale_ns) : stale_ns_(stale_ns) {}
+  void Consume(const BridgeSample& sample);
+  void Expire(int64_t now_ns);  // marks stale hands and headset
+  const std::array<HandInput, 2>& hands() const { return hands_; }
+  int64_t last_data_ns() const { return last_data_ns_; }
+  const HeadsetPose& headset() const { return headset_; }
 
  private:
-  std::unique_ptr<BridgeReceiver> receiver_;
-  std::string address_;
-  int64_t stale_ns_ = 0;
+  int64_t stale_ns_;
   std::array<HandInput, 2> hands_{};
   std::array<int64_t, 2> hand_ns_{-1, -1};
   std::map<uint16_t, BridgeRole> roles_;  // from stream_info
   HeadsetPose headset_;
   int64_t headset_ns_ = -1;
   int64_t last_data_ns_ = -1;
+};
+
+// The pilot through a live pose-bridge receiver. With `raw_log` set (it must outlive the source)
+// every datagram is also appended to it as it arrived, for replay (RawLogHandSource).
+class BridgeHandSource : public HandSource {
+ public:
+  static StatusOr<std::unique_ptr<BridgeHandSource>> Start(const std::string& udp_address,
+                                                           double stale_s = 0.25,
+                                                           RawLogWriter* raw_log = nullptr);
+  void Poll(int64_t now_ns) override;
+  const std::array<HandInput, 2>& hands() const override { return pilot_.hands(); }
+  int64_t last_data_ns() const override { return pilot_.last_data_ns(); }
+  std::string description() const override { return "bridge:" + address_; }
+  HeadsetPose headset() const override { return pilot_.headset(); }
+  BridgeStats stats() const { return receiver_->stats(); }
+  uint16_t port() const { return receiver_->port(); }
+
+ private:
+  explicit BridgeHandSource(int64_t stale_ns) : pilot_(stale_ns) {}
+  std::unique_ptr<BridgeReceiver> receiver_;
+  std::string address_;
+  BridgePilotState pilot_;
+};
+
+// The pilot replayed from a raw log (devices/raw_log.h) that a live session wrote: its bridge
+// datagrams go through the same filter and pilot state as live ones, each when the clock has
+// advanced as far past the first Poll() as the datagram arrived after the log's first record. On a
+// FakeClock (record --input replay:FILE) a replay runs as fast as the simulator allows and is
+// deterministic: two replays of one log give bit-identical recordings.
+class RawLogHandSource : public HandSource {
+ public:
+  static StatusOr<std::unique_ptr<RawLogHandSource>> Open(const std::string& path,
+                                                          double stale_s = 0.25);
+  void Poll(int64_t now_ns) override;
+  const std::array<HandInput, 2>& hands() const override { return pilot_.hands(); }
+  int64_t last_data_ns() const override { return pilot_.last_data_ns(); }
+  std::string description() const override { return "replay:" + path_; }
+  HeadsetPose headset() const override { return pilot_.headset(); }
+  const BridgeStats& stats() const { return filter_.stats(); }
+  // Datagrams not yet delivered; the log's own damage, if any ("" when it was read whole).
+  size_t remaining() const { return datagrams_.size() - next_; }
+  const std::string& truncated() const { return truncated_; }
+
+ private:
+  explicit RawLogHandSource(int64_t stale_ns) : pilot_(stale_ns) {}
+  std::string path_;
+  std::vector<RawRecord> datagrams_;  // the log's kBridgeDatagram records, in file order
+  std::string truncated_;
+  size_t next_ = 0;
+  int64_t anchor_ns_ = -1;  // clock time of the first Poll
+  BridgeDatagramFilter filter_;
+  BridgePilotState pilot_;
 };
 
 struct LiveEpisodeOptions {

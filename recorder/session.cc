@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "core/build_info.h"
 #include "core/options.h"
 #include "recorder/session_controller.h"
 #include "recording/recording_reader.h"
@@ -64,13 +65,16 @@ Status SessionOptions::Check() const {
   if (pilot != "scripted") {
     std::string host;
     uint16_t port = 0;
-    const Status address = pilot.rfind("bridge:", 0) == 0
-                               ? ParseUdpAddress(pilot.substr(7), &host, &port)
-                               : Status::InvalidArgument("unknown pilot");
+    const Status address =
+        pilot.rfind("bridge:", 0) == 0 ? ParseUdpAddress(pilot.substr(7), &host, &port)
+        : pilot.rfind("replay:", 0) == 0
+            ? (pilot.size() > 7 ? Status::Ok() : Status::InvalidArgument("no file"))
+            : Status::InvalidArgument("unknown pilot");
     if (!address.ok()) {
-      return Status::InvalidArgument("SessionOptions.pilot: '" + pilot +
-                                     "': expected scripted or bridge:udp://HOST:PORT (" +
-                                     address.message() + ")");
+      return Status::InvalidArgument(
+          "SessionOptions.pilot: '" + pilot +
+          "': expected scripted, bridge:udp://HOST:PORT or replay:FILE.vrgraw (" +
+          address.message() + ")");
     }
     VRG_RETURN_IF_ERROR(live.Check());
   }
@@ -113,12 +117,32 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
              {"pilot_id", o.pilot_id},
              {"queue", o.queue.size()}});
 
-  // A live pilot's hands arrive through one receiver for the whole session.
-  std::unique_ptr<BridgeHandSource> live_source;
-  MonotonicClock clock;
-  if (o.pilot != "scripted") {
-    VRG_ASSIGN_OR_RETURN(live_source, BridgeHandSource::Start(o.pilot.substr(7)));
-    log.Write({{"event", "listening"}, {"input", live_source->description()}});
+  // A live pilot's hands arrive through one receiver for the whole session, and every datagram
+  // goes to the session's raw log; a replayed pilot's come from such a log, on a fake clock.
+  std::unique_ptr<RawLogWriter> raw_log;
+  std::unique_ptr<HandSource> live_source;
+  MonotonicClock monotonic_clock;
+  FakeClock replay_clock(1'000'000'000);
+  Clock* clock = &monotonic_clock;
+  if (o.pilot.rfind("bridge:", 0) == 0) {
+    std::string raw_path = o.out_dir + "/session.vrgraw";
+    for (int k = 2; Exists(raw_path); ++k) {
+      raw_path = o.out_dir + "/session-" + std::to_string(k) + ".vrgraw";
+    }
+    const nlohmann::json header = {
+        {"format", "vrgarment-raw-device-log"},
+        {"format_version", 1},
+        {"devices", {{{"stream", 0}, {"kind", "bridge"}, {"address", o.pilot.substr(7)}}}},
+        {"software", {{"name", "vrgarment"}, {"version", GetBuildInfo().version}}}};
+    VRG_ASSIGN_OR_RETURN(raw_log, RawLogWriter::Create(raw_path, header.dump()));
+    VRG_ASSIGN_OR_RETURN(live_source,
+                         BridgeHandSource::Start(o.pilot.substr(7), 0.25, raw_log.get()));
+    log.Write(
+        {{"event", "listening"}, {"input", live_source->description()}, {"raw_log", raw_path}});
+  } else if (o.pilot.rfind("replay:", 0) == 0) {
+    VRG_ASSIGN_OR_RETURN(live_source, RawLogHandSource::Open(o.pilot.substr(7)));
+    clock = &replay_clock;
+    log.Write({{"event", "replaying"}, {"input", live_source->description()}});
   }
 
   std::vector<EpisodeOutcome> outcomes;
@@ -196,16 +220,16 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
       ro.task = TaskName(o.task);
       ro.seed = item.seed;
       ro.frame_rate_hz = o.frame_rate_hz;
-      ro.input_source = live_source ? "bridge" : o.pilot;
+      ro.input_source = !live_source ? o.pilot : raw_log ? "bridge" : "replay";
       if (live_source) ro.devices = {live_source->description()};
       ro.pilot_id = o.pilot_id;
       ro.wall_clock_unix_ns = o.wall_clock_unix_ns;
       ro.writer = o.writer;
       ro.real_time = live_source != nullptr;
-      EpisodeRecorder recorder(ro, live_source ? &clock : nullptr);
+      EpisodeRecorder recorder(ro, live_source ? clock : nullptr);
       recorder.on_frame = on_frame;
       StatusOr<EpisodeResult> r =
-          live_source ? RunLiveEpisode(vo, o.live, live_source.get(), &clock, &recorder)
+          live_source ? RunLiveEpisode(vo, o.live, live_source.get(), clock, &recorder)
                       : RunEpisode(vo, &recorder);
       out.frames = recorder.frames();
       out.bytes = recorder.bytes();

@@ -29,9 +29,12 @@ struct SessionOptions {
   Task task = Task::kFolding;
   std::vector<QueueItem> queue;
   std::string out_dir;
-  // Who drives the hands: "scripted" (the scripted volunteer, as fast as the CPU allows) or
+  // Who drives the hands: "scripted" (the scripted volunteer, as fast as the CPU allows),
   // "bridge:udp://HOST:PORT" (a person, or a sender, through the pose bridge, schemas/BRIDGE.md:
-  // live episodes in real time, recorder/live_episode.h).
+  // live episodes in real time, recorder/live_episode.h; every datagram is also logged raw to
+  // OUT_DIR/session.vrgraw, or session-2.vrgraw, ... if that exists) or "replay:FILE.vrgraw" (such
+  // a log replayed through the same parsers on a fake clock: as fast as the CPU allows, and
+  // deterministic).
   std::string pilot = "scripted";
   LiveEpisodeOptions live;  // for a live pilot
   std::string pilot_id = "scripted";

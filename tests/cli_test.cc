@@ -27,10 +27,11 @@ std::string Dir() {
   return dir;
 }
 
-CliRun Vrg(const std::string& args) {
+// `env`: "NAME=VALUE ..." set for the command.
+CliRun Vrg(const std::string& args, const std::string& env = "") {
   const std::string out = Dir() + "/stdout", err = Dir() + "/stderr";
-  const std::string cmd =
-      std::string("'") + VRG_BINARY + "' " + args + " > '" + out + "' 2> '" + err + "'";
+  const std::string cmd = (env.empty() ? "" : "env " + env + " ") + "'" + VRG_BINARY + "' " + args +
+                          " > '" + out + "' 2> '" + err + "'";
   const int status = std::system(cmd.c_str());
   CliRun r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -607,6 +608,37 @@ TEST(CliTest, LiveRecordingFromTheBridgeGraspsAndFoldsLikeTheScriptedOne) {
   EXPECT_TRUE(frames[100]["headset"]["valid"].get<bool>());
   EXPECT_NEAR(frames[100]["headset"]["p"][1].get<double>(), 1.619, 0.01) << "the pilot's eyes";
   EXPECT_FALSE(frames.back()["headset"]["valid"].get<bool>());
+
+  // Every datagram went to the session's raw log; replaying it through the same parsers (on a fake
+  // clock, faster than real time) folds the garment again, and two replays are bit-identical.
+  const std::string raw = out + "/live/session.vrgraw";
+  r = Vrg("devices replay --raw '" + raw + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json raw_summary = nlohmann::json::parse(r.out);
+  EXPECT_GT(raw_summary["bridge"]["hand_messages"].get<int64_t>(), 1000) << r.out;
+  EXPECT_EQ(raw_summary["bridge"]["garbage"], 0);
+  EXPECT_EQ(raw_summary["records"], raw_summary["bridge"]["datagrams"]);
+  for (const char* name : {"replay_a", "replay_b"}) {
+    r = Vrg("record --task folding --category Skirt --seed 1 --vertices 300 --input 'replay:" +
+                raw + "' --out '" + out + "/" + name + "'",
+            "SOURCE_DATE_EPOCH=1700000000");
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  const std::string replayed = out + "/replay_a/folding_Skirt_000001.vrgrec";
+  r = Vrg("recording info '" + replayed + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json again = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(again["complete"].get<bool>());
+  EXPECT_EQ(again["input_source"], "replay");
+  EXPECT_LT(again["episode_metrics"]["coverage_final"].get<double>(), 0.75);
+  EXPECT_EQ(again["episode_metrics"]["grasp_events"], m["grasp_events"]);
+  EXPECT_EQ(ReadFileToString(replayed).value(),
+            ReadFileToString(out + "/replay_b/folding_Skirt_000001.vrgrec").value())
+      << "two replays of one log are bit-identical";
+  r = Vrg("record --input 'replay:" + out + "/live.json' --out '" + out + "/bad'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("live.json"), std::string::npos) << r.err;
+
   r = Vrg("record --input bridge:udp://127.0.0.1 --out '" + out + "/bad'");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("SessionOptions.pilot"), std::string::npos) << r.err;
