@@ -92,11 +92,9 @@ int RunList(const std::string& capture, bool json) {
   if (capture.empty()) {
     backend = MakeHidapiBackend();
   } else {
-    StatusOr<UsbCapture> c = ReadUsbmonPcap(capture);
+    StatusOr<std::unique_ptr<CaptureHidBackend>> c = OpenCaptureHidBackend(capture);
     if (!c.ok()) return ReportError(c.status().message());
-    StatusOr<std::vector<CaptureDeviceId>> ids = ReadUsbdevs(capture + ".usbdevs");
-    backend = std::make_unique<CaptureHidBackend>(*std::move(c),
-                                                  ids.ok() ? *ids : std::vector<CaptureDeviceId>());
+    backend = std::move(*c);
   }
   nlohmann::json out = {{"backend", backend->name()}, {"devices", nlohmann::json::array()}};
   for (uint16_t vid : {0x0bb4, 0x28de}) {
@@ -130,33 +128,13 @@ int RunList(const std::string& capture, bool json) {
   return 0;
 }
 
-// The IMU interfaces of the Vive-family devices a backend lists (interface 0 of the lighthouse
-// receivers 28de:2000 / 28de:2300 / 28de:2101, as the drivers open them).
-std::vector<HidDeviceInfo> ViveImuInterfaces(HidBackend* b, Status* st) {
-  std::vector<HidDeviceInfo> out;
-  StatusOr<std::vector<HidDeviceInfo>> all = b->Enumerate(0x28de, 0);
-  if (!all.ok()) {
-    *st = all.status();
-    return out;
-  }
-  for (const HidDeviceInfo& d : *all) {
-    if (d.interface_number == 0 &&
-        (d.product_id == 0x2000 || d.product_id == 0x2300 || d.product_id == 0x2101)) {
-      out.push_back(d);
-    }
-  }
-  return out;
-}
-
 // Runs the IMU driver on every Vive IMU interface of `backend` until each is lost or the time is
 // up (or, `stop_when_idle`, 1 s after the last data: a replay); with `raw_out`, logs the raw
 // traffic. Returns per device: model, reports, samples, rate,
 // |acc| at rest (median of the quieter half by gyro), lost.
 StatusOr<nlohmann::json> RunImuDrivers(HidBackend* backend, double seconds,
                                        const std::string& raw_out, bool stop_when_idle) {
-  Status st;
-  const std::vector<HidDeviceInfo> imus = ViveImuInterfaces(backend, &st);
-  VRG_RETURN_IF_ERROR(st);
+  VRG_ASSIGN_OR_RETURN(const std::vector<HidDeviceInfo> imus, FindViveImuInterfaces(backend));
   if (imus.empty()) return Status::NotFound(backend->name() + ": no Vive IMU interfaces");
   std::unique_ptr<RawLogWriter> log;
   if (!raw_out.empty()) {
@@ -377,6 +355,7 @@ struct BridgeSendArgs {
   std::string recording;
   std::string to = "udp://127.0.0.1:7788";
   double speed = 1;  // 0: as fast as possible
+  bool no_headset = false;
   bool json = false;
 };
 
@@ -437,7 +416,7 @@ int RunBridgeSend(const BridgeSendArgs& a) {
         VRG_RETURN_IF_ERROR((*s)->Send(p));
         ++hands;
       }
-    } else if (f->headset.valid) {
+    } else if (f->headset.valid && !a.no_headset) {
       p.type = BridgeMessage::kPose;
       p.stream = kHeadsetStream;
       p.pose.world_from_device = f->headset.world_from_head;
@@ -632,6 +611,9 @@ void AddDevicesCommands(CLI::App* app, int* exit_code) {
   bs->add_option("--speed", send->speed, "Playback speed (1 = recorded time; 0 = no pacing)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 100.0));
+  bs->add_flag("--no-headset", send->no_headset,
+               "Send the hands only (the receiver then has no 6-DoF headset: e.g. vive+bridge "
+               "takes the headset's orientation from its IMU)");
   bs->add_flag("--json", send->json, "Machine-readable summary");
   bs->callback([send, exit_code] { *exit_code = RunBridgeSend(*send); });
 

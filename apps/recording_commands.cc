@@ -28,6 +28,7 @@ struct RecordArgs {
   std::string pilot = "scripted";  // --input
   std::string pilot_id;
   double quiet_end_s = LiveEpisodeOptions().quiet_end_s;
+  std::string hid_capture;
   double max_seconds = LiveEpisodeOptions().max_seconds;
   double wait_s = LiveEpisodeOptions().wait_for_data_s;
   std::string out = "recordings";
@@ -70,6 +71,7 @@ int RunRecord(const RecordArgs& a) {
   o.pilot = a.pilot;
   o.pilot_id = !a.pilot_id.empty() ? a.pilot_id : a.pilot == "scripted" ? "scripted" : "volunteer";
   o.live.quiet_end_s = a.quiet_end_s;
+  o.hid_capture = a.hid_capture;
   o.live.max_seconds = a.max_seconds;
   o.live.wait_for_data_s = a.wait_s;
   o.target_vertices = a.vertices;
@@ -428,9 +430,15 @@ void AddRecordingCommands(CLI::App* app, int* exit_code) {
                     "time), bridge:udp://HOST:PORT (live, in real time: hands from the pose "
                     "bridge, schemas/BRIDGE.md; an episode ends on the save gesture, after "
                     "--quiet-end s without data, or after --max-seconds; every datagram is "
-                    "logged to OUT/session.vrgraw) or replay:FILE.vrgraw (such a log replayed "
-                    "through the same parsers, faster than real time and deterministically)")
+                    "logged to OUT/session.vrgraw), vive+bridge:udp://HOST:PORT (the same, with "
+                    "the headset's orientation from a Vive-family IMU over hidapi, its reports "
+                    "logged too) or replay:FILE.vrgraw (a bridge log replayed through the same "
+                    "parsers, faster than real time and deterministically)")
         ->capture_default_str();
+    rec->add_option("--hid-capture", a->hid_capture,
+                    "With vive+bridge: serve the HID devices from this usbmon capture (and its "
+                    ".usbdevs) instead of hidapi, to try the driver path without hardware")
+        ->check(CLI::ExistingFile);
     rec->add_option("--quiet-end", a->quiet_end_s,
                     "Live: end the episode when no hand data came for this long (s)")
         ->capture_default_str()

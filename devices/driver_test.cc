@@ -292,5 +292,30 @@ TEST(RawLog, ATruncatedOrDamagedLogKeepsEveryWholeRecord) {
   EXPECT_NE(ReadRawLog(dir + "/junk.vrgraw").status().message().find("byte 0"), std::string::npos);
 }
 
+TEST(ViveImuDriver, AxisFixUpsPerModel) {
+  ViveConfig c;
+  c.model_number = "Vive MV";
+  ImuAxisSigns s = ImuAxisSignsFor(0x2000, c);
+  EXPECT_TRUE(s.known);
+  EXPECT_EQ(s.sign, Vec3d(1, -1, -1));
+  c.model_number = "Vive Pro MV";
+  s = ImuAxisSignsFor(0x2300, c);
+  EXPECT_TRUE(s.known);
+  EXPECT_EQ(s.sign, Vec3d(-1, 1, -1));
+  // Trackers and controllers (and unknown models) stay in the IMU's own axes.
+  for (const auto& [pid, model] : std::vector<std::pair<uint16_t, std::string>>{
+           {0x2300, "VIVE Tracker Pro MV"}, {0x2101, "Vive Controller MV"}, {0x2000, ""}}) {
+    c.model_number = model;
+    s = ImuAxisSignsFor(pid, c);
+    EXPECT_FALSE(s.known) << model;
+    EXPECT_EQ(s.sign, Vec3d(1, 1, 1)) << model;
+  }
+  // The models the public captures report.
+  auto backend = Backend("vive_cal.pcap.gz");
+  auto d = ViveImuDevice::Open(backend.get(), Find(backend.get(), 0x28de, 0x2000, 0));
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(ImuAxisSignsFor(0x2000, (*d)->config()).model, "Vive");
+}
+
 }  // namespace
 }  // namespace vrg

@@ -251,4 +251,11 @@ StatusOr<std::unique_ptr<HidDevice>> RawLogHidBackend::Open(const std::string& p
       new RawLogDevice(std::move(reports), std::move(features), std::move(lost)));
 }
 
+StatusOr<std::unique_ptr<CaptureHidBackend>> OpenCaptureHidBackend(const std::string& pcap_path) {
+  VRG_ASSIGN_OR_RETURN(UsbCapture capture, ReadUsbmonPcap(pcap_path));
+  StatusOr<std::vector<CaptureDeviceId>> ids = ReadUsbdevs(pcap_path + ".usbdevs");
+  return std::make_unique<CaptureHidBackend>(std::move(capture),
+                                             ids.ok() ? *ids : std::vector<CaptureDeviceId>());
+}
+
 }  // namespace vrg

@@ -62,6 +62,9 @@ class RawLogHidBackend final : public HidBackend {
 // The header JSON of a raw log for these devices (stream i = devices[i]).
 std::string RawLogHeaderJson(const std::vector<HidDeviceInfo>& devices);
 
+// A usbmon capture (and its FILE.usbdevs, for the devices' VID:PID, when present) as HID devices.
+StatusOr<std::unique_ptr<CaptureHidBackend>> OpenCaptureHidBackend(const std::string& pcap_path);
+
 // Parses a libsurvive-style .usbdevs file: lines "VID PID BUS DEV NAME" (decimal).
 StatusOr<std::vector<CaptureDeviceId>> ReadUsbdevs(const std::string& path);
 

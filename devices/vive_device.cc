@@ -1,6 +1,7 @@
 #include "devices/vive_device.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 
@@ -147,6 +148,34 @@ Status ViveImuDevice::Poll(std::vector<ViveImuReading>* out) {
     }
   }
   return Status::Ok();
+}
+
+StatusOr<std::vector<HidDeviceInfo>> FindViveImuInterfaces(HidBackend* backend) {
+  VRG_ASSIGN_OR_RETURN(const std::vector<HidDeviceInfo> all, backend->Enumerate(0x28de, 0));
+  std::vector<HidDeviceInfo> out;
+  for (const HidDeviceInfo& d : all) {
+    if (d.interface_number == 0 &&
+        (d.product_id == 0x2000 || d.product_id == 0x2300 || d.product_id == 0x2101)) {
+      out.push_back(d);
+    }
+  }
+  return out;
+}
+
+ImuAxisSigns ImuAxisSignsFor(uint16_t product_id, const ViveConfig& config) {
+  std::string model = config.model_number;
+  for (char& ch : model) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  const bool tracker =
+      model.find("tracker") != std::string::npos || model.find("controller") != std::string::npos;
+  ImuAxisSigns s;
+  if (tracker) return s;
+  if (product_id == 0x2000 && model.find("vive") != std::string::npos &&
+      model.find("pro") == std::string::npos) {
+    s = {{1, -1, -1}, true, "Vive"};
+  } else if (product_id == 0x2300 && model.find("vive pro") != std::string::npos) {
+    s = {{-1, 1, -1}, true, "Vive Pro"};
+  }
+  return s;
 }
 
 }  // namespace vrg

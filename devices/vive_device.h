@@ -10,7 +10,9 @@
 #include <array>
 #include <atomic>
 #include <memory>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "core/vec.h"
 #include "devices/hid_backend.h"
@@ -43,6 +45,22 @@ struct ImuStreamStats {
   double accel_rest_mps2_median = 0;
 };
 ImuStreamStats SummarizeImuReadings(const std::vector<ViveImuReading>& readings);
+
+// The IMU interfaces of the Vive-family devices a backend lists (interface 0 of the lighthouse
+// receivers 28de:2000 / 28de:2300 / 28de:2101, as the drivers open them).
+StatusOr<std::vector<HidDeviceInfo>> FindViveImuInterfaces(HidBackend* backend);
+
+// Per-model axis fix-ups (shared/reference/devices.md §1.2, from Monado's and OpenHMD's drivers;
+// unverified on our hardware): the sign to apply to each IMU axis to get the device's own frame
+// (OpenXR convention for a headset: +x right, +y up, +z back). The original Vive (28de:2000,
+// model "Vive MV"...) negates y and z; the Vive Pro (28de:2300 with a "Vive Pro" model that is
+// not a tracker) negates x and z; anything else is left as is (`known` false).
+struct ImuAxisSigns {
+  Vec3d sign{1, 1, 1};
+  bool known = false;
+  std::string model;  // what the rule matched: "Vive", "Vive Pro", or "" (unknown)
+};
+ImuAxisSigns ImuAxisSignsFor(uint16_t product_id, const ViveConfig& config);
 
 class ViveImuDevice {
  public:

@@ -15,4 +15,6 @@ if(VRG_BUILD_TESTS)
   vrg_add_test(recorder_test
     SOURCES gestures_test.cc live_episode_test.cc recorder_test.cc session_test.cc
     LIBS vrg_recorder)
+  target_compile_definitions(recorder_test PRIVATE
+    VRG_CAPTURES="${PROJECT_SOURCE_DIR}/tests/data/usb-captures")
 endif()

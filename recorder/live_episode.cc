@@ -93,6 +93,64 @@ void RawLogHandSource::Poll(int64_t now_ns) {
   pilot_.Expire(now_ns);
 }
 
+ImuHeadsetSource::ImuHeadsetSource(std::unique_ptr<HandSource> inner,
+                                   std::unique_ptr<ViveImuDevice> imu, uint16_t product_id,
+                                   const Vec3d& eye_m, const Vec3d& forward)
+    : inner_(std::move(inner)),
+      imu_(std::move(imu)),
+      axes_(ImuAxisSignsFor(product_id, imu_->config())),
+      eye_m_(eye_m),
+      forward_(forward) {
+  readings_.reserve(4096);
+}
+
+std::string ImuHeadsetSource::description() const {
+  const std::string serial = imu_->config().serial;
+  return "vive:" + (serial.empty() ? std::string("unknown") : serial) + "+" + inner_->description();
+}
+
+void ImuHeadsetSource::Poll(int64_t now_ns) {
+  inner_->Poll(now_ns);
+  readings_.clear();
+  if (imu_->Poll(&readings_).ok()) {
+    for (const ViveImuReading& r : readings_) {
+      const Vec3d& s = axes_.sign;
+      filter_.Update(r.device_ns,
+                     {r.gyro_radps.x * s.x, r.gyro_radps.y * s.y, r.gyro_radps.z * s.z},
+                     {r.accel_mps2.x * s.x, r.accel_mps2.y * s.y, r.accel_mps2.z * s.z});
+    }
+    samples_ += static_cast<int64_t>(readings_.size());
+  }
+  if (filter_.initialized() && !aligned_) {
+    // Turn about +y so that the head's -z, projected on the floor, points along `forward`.
+    const Vec3d look = filter_.world_from_imu().Rotate({0, 0, -1});
+    const double have = std::atan2(-look.x, -look.z), want = std::atan2(-forward_.x, -forward_.z);
+    world_from_filter_ = Quatd::FromAxisAngle({0, 1, 0}, want - have);
+    aligned_ = true;
+  }
+  if (imu_->lost() && !lost_reported_) {
+    lost_reported_ = true;
+    lost_.emplace_back(description(), imu_->lost_reason());
+  }
+}
+
+HeadsetPose ImuHeadsetSource::headset() const {
+  const HeadsetPose from_inner = inner_->headset();
+  if (from_inner.valid || !aligned_ || imu_->lost()) return from_inner;
+  HeadsetPose h;
+  h.valid = true;
+  h.world_from_head.rotation = world_from_filter_ * filter_.world_from_imu();
+  h.world_from_head.translation = eye_m_;
+  return h;
+}
+
+std::vector<std::pair<std::string, std::string>> ImuHeadsetSource::TakeLostDevices() {
+  std::vector<std::pair<std::string, std::string>> out = inner_->TakeLostDevices();
+  out.insert(out.end(), lost_.begin(), lost_.end());
+  lost_.clear();
+  return out;
+}
+
 Status LiveEpisodeOptions::Check() const {
   VRG_RETURN_IF_ERROR(
       CheckOption(wait_for_data_s > 0, "LiveEpisodeOptions.wait_for_data_s", "must be > 0"));
@@ -173,6 +231,9 @@ StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpi
     if (now - source->last_data_ns() > quiet_ns) {
       end_reason = "source_quiet";
       break;
+    }
+    for (const auto& [device, reason] : source->TakeLostDevices()) {
+      recorder->DeviceLost(device, reason, state->time_ns());
     }
     recorder->SetHeadset(source->headset());
     VRG_RETURN_IF_ERROR(recorder->Substep(model, source->hands(), state.get()));

@@ -12,11 +12,15 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/hand_pose.h"
 #include "core/time.h"
 #include "devices/bridge_receiver.h"
+#include "devices/orientation_filter.h"
 #include "devices/raw_log.h"
+#include "devices/vive_device.h"
 #include "recorder/episode_recorder.h"
 #include "recorder/gestures.h"
 #include "sim/volunteer.h"
@@ -37,6 +41,8 @@ class HandSource {
   virtual std::string description() const = 0;
   // The newest headset pose (invalid when unknown or stale).
   virtual HeadsetPose headset() const { return {}; }
+  // Devices that went away since the last call ("device", "reason"), for the recording's events.
+  virtual std::vector<std::pair<std::string, std::string>> TakeLostDevices() { return {}; }
 };
 
 // What the bridge's messages say about the pilot: hands from hand messages (schemas/BRIDGE.md),
@@ -112,6 +118,39 @@ class RawLogHandSource : public HandSource {
   int64_t anchor_ns_ = -1;  // clock time of the first Poll
   BridgeDatagramFilter filter_;
   BridgePilotState pilot_;
+};
+
+// The headset's orientation from a Vive-family IMU (3-DoF: devices/vive_device.h, the per-model
+// axis fix-ups and devices/orientation_filter.h) with the hands from `inner` (the pose bridge). The
+// position is fixed at `eye_m` (no lighthouse solving); yaw has no reference, so the first
+// orientation is turned about +y to look along `forward` (the table). A valid 6-DoF headset from
+// `inner` (a bridge stream announced as the headset) wins. When the IMU is lost (unplugged) the
+// headset falls back to `inner`'s and TakeLostDevices() reports it once.
+class ImuHeadsetSource : public HandSource {
+ public:
+  ImuHeadsetSource(std::unique_ptr<HandSource> inner, std::unique_ptr<ViveImuDevice> imu,
+                   uint16_t product_id, const Vec3d& eye_m, const Vec3d& forward);
+  void Poll(int64_t now_ns) override;
+  const std::array<HandInput, 2>& hands() const override { return inner_->hands(); }
+  int64_t last_data_ns() const override { return inner_->last_data_ns(); }
+  std::string description() const override;
+  HeadsetPose headset() const override;
+  std::vector<std::pair<std::string, std::string>> TakeLostDevices() override;
+  int64_t imu_samples() const { return samples_; }
+  const ImuAxisSigns& axes() const { return axes_; }
+
+ private:
+  std::unique_ptr<HandSource> inner_;
+  std::unique_ptr<ViveImuDevice> imu_;
+  ImuAxisSigns axes_;
+  Vec3d eye_m_, forward_;
+  OrientationFilter filter_;
+  std::vector<ViveImuReading> readings_;
+  bool aligned_ = false;
+  Quatd world_from_filter_;  // the yaw alignment
+  int64_t samples_ = 0;
+  bool lost_reported_ = false;
+  std::vector<std::pair<std::string, std::string>> lost_;
 };
 
 struct LiveEpisodeOptions {

@@ -2,8 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <functional>
+#include <thread>
 
+#include "devices/fake_hid.h"
 #include "recorder/episode_recorder.h"
 #include "recording/recording_reader.h"
 #include "sim/hand_model.h"
@@ -153,6 +158,70 @@ TEST(LiveEpisode, EndsWhenTheSourceGoesQuietAndFailsWithoutData) {
       r.status().message().find("fake: no hand data (other than the save gesture) within 0.5 s"),
       std::string::npos)
       << r.status().message();
+}
+
+// An ImuHeadsetSource on the Vive HMD of the public capture (lying still), unplugged after
+// `unplug_after` reports (0: never); the hands come from another source (here silent).
+std::unique_ptr<ImuHeadsetSource> CaptureHeadset(int64_t unplug_after, const Vec3d& eye,
+                                                 const Vec3d& forward,
+                                                 std::unique_ptr<CaptureHidBackend>* backend) {
+  auto b = OpenCaptureHidBackend(std::string(VRG_CAPTURES) + "/vive_cal.pcap.gz");
+  EXPECT_TRUE(b.ok()) << b.status().ToString();
+  *backend = std::move(*b);
+  auto imus = FindViveImuInterfaces(backend->get());
+  const auto hmd = std::find_if(imus->begin(), imus->end(),
+                                [](const HidDeviceInfo& d) { return d.product_id == 0x2000; });
+  EXPECT_NE(hmd, imus->end());
+  if (unplug_after > 0) (*backend)->UnplugAfter(hmd->path, unplug_after);
+  auto imu = ViveImuDevice::Open(backend->get(), *hmd);
+  EXPECT_TRUE(imu.ok()) << imu.status().ToString();
+  return std::make_unique<ImuHeadsetSource>(
+      std::make_unique<FakeHandSource>(0, 0, [](double) { return std::array<HandInput, 2>{}; }),
+      std::move(*imu), hmd->product_id, eye, forward);
+}
+
+TEST(ImuHeadsetSource, HeadsetOrientationFromTheImuAtAFixedEye) {
+  const Vec3d eye(0, 1.6, -0.9), forward(0, -0.5, 0.87);
+  std::unique_ptr<CaptureHidBackend> backend;
+  std::unique_ptr<ImuHeadsetSource> source = CaptureHeadset(0, eye, forward, &backend);
+  EXPECT_TRUE(source->axes().known);
+  EXPECT_EQ(source->axes().model, "Vive");
+  EXPECT_FALSE(source->headset().valid) << "no IMU data yet";
+  for (int k = 0; k < 2000 && source->imu_samples() < 5000; ++k) {
+    source->Poll(k * 5'000'000);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_GE(source->imu_samples(), 5000);
+  const HeadsetPose h = source->headset();
+  ASSERT_TRUE(h.valid);
+  EXPECT_EQ(h.world_from_head.translation, eye);
+  const Quatd& q = h.world_from_head.rotation;
+  EXPECT_NEAR(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z, 1.0, 1e-9);
+  // Yaw was turned so that the view, projected on the floor, points along `forward`.
+  const Vec3d look = q.Rotate({0, 0, -1});
+  ASSERT_GT(std::hypot(look.x, look.z), 0.1);
+  EXPECT_NEAR(std::atan2(look.x, look.z), std::atan2(forward.x, forward.z), 0.05);
+  EXPECT_NE(source->description().find("vive:LHR-D8EC5307+fake"), std::string::npos)
+      << source->description();
+  EXPECT_TRUE(source->TakeLostDevices().empty());
+}
+
+TEST(ImuHeadsetSource, AnUnpluggedImuIsReportedOnceAndGivesNoHeadset) {
+  std::unique_ptr<CaptureHidBackend> backend;
+  std::unique_ptr<ImuHeadsetSource> source =
+      CaptureHeadset(1000, Vec3d(0, 1.6, -0.9), Vec3d(0, 0, 1), &backend);
+  std::vector<std::pair<std::string, std::string>> lost;
+  for (int k = 0; k < 2000 && lost.empty(); ++k) {
+    source->Poll(k * 5'000'000);
+    lost = source->TakeLostDevices();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_EQ(lost.size(), 1u);
+  EXPECT_NE(lost[0].first.find("vive:LHR-D8EC5307"), std::string::npos) << lost[0].first;
+  EXPECT_NE(lost[0].second.find("unplugged"), std::string::npos) << lost[0].second;
+  EXPECT_FALSE(source->headset().valid);
+  source->Poll(20'000'000'000);
+  EXPECT_TRUE(source->TakeLostDevices().empty()) << "reported once";
 }
 
 }  // namespace

@@ -12,6 +12,8 @@
 
 #include "core/build_info.h"
 #include "core/options.h"
+#include "devices/fake_hid.h"
+#include "devices/hid_backend.h"
 #include "recorder/session_controller.h"
 #include "recording/recording_reader.h"
 #include "sim/episode_json.h"
@@ -65,16 +67,19 @@ Status SessionOptions::Check() const {
   if (pilot != "scripted") {
     std::string host;
     uint16_t port = 0;
-    const Status address =
-        pilot.rfind("bridge:", 0) == 0 ? ParseUdpAddress(pilot.substr(7), &host, &port)
-        : pilot.rfind("replay:", 0) == 0
-            ? (pilot.size() > 7 ? Status::Ok() : Status::InvalidArgument("no file"))
-            : Status::InvalidArgument("unknown pilot");
+    const size_t colon = pilot.find(':');
+    const std::string scheme = colon == std::string::npos ? pilot : pilot.substr(0, colon);
+    Status address = Status::InvalidArgument("unknown pilot");
+    if (scheme == "bridge" || scheme == "vive+bridge") {
+      address = ParseUdpAddress(pilot.substr(colon + 1), &host, &port);
+    } else if (scheme == "replay") {
+      address = pilot.size() > 7 ? Status::Ok() : Status::InvalidArgument("no file");
+    }
     if (!address.ok()) {
-      return Status::InvalidArgument(
-          "SessionOptions.pilot: '" + pilot +
-          "': expected scripted, bridge:udp://HOST:PORT or replay:FILE.vrgraw (" +
-          address.message() + ")");
+      return Status::InvalidArgument("SessionOptions.pilot: '" + pilot +
+                                     "': expected scripted, bridge:udp://HOST:PORT, "
+                                     "vive+bridge:udp://HOST:PORT or replay:FILE.vrgraw (" +
+                                     address.message() + ")");
     }
     VRG_RETURN_IF_ERROR(live.Check());
   }
@@ -119,24 +124,68 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
 
   // A live pilot's hands arrive through one receiver for the whole session, and every datagram
   // goes to the session's raw log; a replayed pilot's come from such a log, on a fake clock.
+  std::unique_ptr<HidBackend> hid;  // declared first: outlives the devices opened on it
   std::unique_ptr<RawLogWriter> raw_log;
   std::unique_ptr<HandSource> live_source;
   MonotonicClock monotonic_clock;
   FakeClock replay_clock(1'000'000'000);
   Clock* clock = &monotonic_clock;
-  if (o.pilot.rfind("bridge:", 0) == 0) {
+  const bool vive = o.pilot.rfind("vive+bridge:", 0) == 0;
+  if (vive || o.pilot.rfind("bridge:", 0) == 0) {
+    const std::string address = o.pilot.substr(o.pilot.find(':') + 1);
     std::string raw_path = o.out_dir + "/session.vrgraw";
     for (int k = 2; Exists(raw_path); ++k) {
       raw_path = o.out_dir + "/session-" + std::to_string(k) + ".vrgraw";
     }
-    const nlohmann::json header = {
+    nlohmann::json header = {
         {"format", "vrgarment-raw-device-log"},
         {"format_version", 1},
-        {"devices", {{{"stream", 0}, {"kind", "bridge"}, {"address", o.pilot.substr(7)}}}},
+        {"devices", {{{"stream", 0}, {"kind", "bridge"}, {"address", address}}}},
         {"software", {{"name", "vrgarment"}, {"version", GetBuildInfo().version}}}};
+    HidDeviceInfo imu_info;
+    if (vive) {
+      if (o.hid_capture.empty()) {
+        hid = MakeHidapiBackend();
+      } else {
+        VRG_ASSIGN_OR_RETURN(hid, OpenCaptureHidBackend(o.hid_capture));
+      }
+      VRG_ASSIGN_OR_RETURN(const std::vector<HidDeviceInfo> imus, FindViveImuInterfaces(hid.get()));
+      if (imus.empty()) {
+        return Status::NotFound(hid->name() +
+                                ": no Vive-family IMU interface (see `vrgarment devices list`; "
+                                "without access, install the udev rules: "
+                                "scripts/install-udev-rules)");
+      }
+      // The headset's sensors (28de:2000 Vive, 28de:2300 Vive Pro) before a watchman dongle.
+      auto rank = [](const HidDeviceInfo& d) {
+        return d.product_id == 0x2000 ? 0 : d.product_id == 0x2300 ? 1 : 2;
+      };
+      imu_info = *std::min_element(imus.begin(), imus.end(),
+                                   [&](const auto& a, const auto& b) { return rank(a) < rank(b); });
+      header["devices"].push_back({{"stream", 1},
+                                   {"kind", "hid"},
+                                   {"path", imu_info.path},
+                                   {"vendor_id", imu_info.vendor_id},
+                                   {"product_id", imu_info.product_id},
+                                   {"interface", imu_info.interface_number},
+                                   {"serial", imu_info.serial},
+                                   {"product", imu_info.product}});
+    }
     VRG_ASSIGN_OR_RETURN(raw_log, RawLogWriter::Create(raw_path, header.dump()));
-    VRG_ASSIGN_OR_RETURN(live_source,
-                         BridgeHandSource::Start(o.pilot.substr(7), 0.25, raw_log.get()));
+    VRG_ASSIGN_OR_RETURN(std::unique_ptr<BridgeHandSource> bridge,
+                         BridgeHandSource::Start(address, 0.25, raw_log.get()));
+    live_source = std::move(bridge);
+    if (vive) {
+      ViveImuDeviceOptions io;
+      io.raw_log = raw_log.get();
+      io.raw_stream = 1;
+      VRG_ASSIGN_OR_RETURN(std::unique_ptr<ViveImuDevice> imu,
+                           ViveImuDevice::Open(hid.get(), imu_info, io));
+      const HeadsetPose eye = ScriptedHeadset(ClothSimOptions());
+      live_source = std::make_unique<ImuHeadsetSource>(
+          std::move(live_source), std::move(imu), imu_info.product_id,
+          eye.world_from_head.translation, eye.world_from_head.rotation.Rotate({0, 0, -1}));
+    }
     log.Write(
         {{"event", "listening"}, {"input", live_source->description()}, {"raw_log", raw_path}});
   } else if (o.pilot.rfind("replay:", 0) == 0) {
@@ -220,7 +269,7 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
       ro.task = TaskName(o.task);
       ro.seed = item.seed;
       ro.frame_rate_hz = o.frame_rate_hz;
-      ro.input_source = !live_source ? o.pilot : raw_log ? "bridge" : "replay";
+      ro.input_source = !live_source ? o.pilot : !raw_log ? "replay" : vive ? "devices" : "bridge";
       if (live_source) ro.devices = {live_source->description()};
       ro.pilot_id = o.pilot_id;
       ro.wall_clock_unix_ns = o.wall_clock_unix_ns;

@@ -34,9 +34,14 @@ struct SessionOptions {
   // live episodes in real time, recorder/live_episode.h; every datagram is also logged raw to
   // OUT_DIR/session.vrgraw, or session-2.vrgraw, ... if that exists) or "replay:FILE.vrgraw" (such
   // a log replayed through the same parsers on a fake clock: as fast as the CPU allows, and
-  // deterministic).
+  // deterministic), or "vive+bridge:udp://HOST:PORT" (the bridge's hands with the headset's
+  // orientation from a Vive-family IMU over hidapi, recorder/live_episode.h ImuHeadsetSource; its
+  // reports go to the same raw log).
   std::string pilot = "scripted";
   LiveEpisodeOptions live;  // for a live pilot
+  // vive+bridge: serve the HID devices from this usbmon capture instead of hidapi (try the driver
+  // path without hardware); "" = hidapi.
+  std::string hid_capture;
   std::string pilot_id = "scripted";
   int target_vertices = 2000;  // procedural garments
   double frame_rate_hz = 25;

@@ -644,5 +644,48 @@ TEST(CliTest, LiveRecordingFromTheBridgeGraspsAndFoldsLikeTheScriptedOne) {
   EXPECT_NE(r.err.find("SessionOptions.pilot"), std::string::npos) << r.err;
 }
 
+TEST(CliTest, LiveRecordingWithTheHeadsetFromTheViveImu) {
+  // vive+bridge: the hands over the bridge (no headset stream), the headset's orientation from the
+  // Vive HMD of the public capture served as a HID device; both go to the session's raw log.
+  const std::string out = Dir() + "/vive";
+  CliRun r = Vrg("record --task folding --category Skirt --seed 1 --vertices 300 --out '" + out +
+                 "/scripted'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string port = std::to_string(40000 + (getpid() + 11) % 20000);
+  const std::string cmd =
+      std::string("'") + VRG_BINARY +
+      "' record --task folding --category Skirt --seed 1 --vertices 300 --wait 20 --out '" + out +
+      "/live' --input vive+bridge:udp://127.0.0.1:" + port + " --hid-capture '" + VRG_CAPTURES +
+      "/vive_cal.pcap.gz' > '" + out + "/live.txt' 2>&1 & sleep 0.5; '" + VRG_BINARY +
+      "' devices bridge-send --no-headset '" + out +
+      "/scripted/folding_Skirt_000001.vrgrec' --to udp://127.0.0.1:" + port + " > /dev/null; wait";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string live = out + "/live/folding_Skirt_000001.vrgrec";
+  r = Vrg("recording info '" + live + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err << ReadFileToString(out + "/live.txt").value();
+  const nlohmann::json info = nlohmann::json::parse(r.out);
+  EXPECT_EQ(info["input_source"], "devices");
+  EXPECT_LT(info["episode_metrics"]["coverage_final"].get<double>(), 0.75);
+  r = Vrg("recording dump '" + live + "'");
+  ASSERT_EQ(r.code, 0);
+  std::vector<nlohmann::json> frames;
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);) frames.push_back(nlohmann::json::parse(line));
+  ASSERT_GT(frames.size(), 100u);
+  // 3-DoF: the orientation comes from the IMU, the position is the fixed eye of the scripted pilot.
+  const nlohmann::json& head = frames[100]["headset"];
+  EXPECT_TRUE(head["valid"].get<bool>());
+  EXPECT_NEAR(head["p"][1].get<double>(), 1.619, 0.01);
+  // The raw log holds the IMU's reports and the bridge's datagrams; both replay.
+  r = Vrg("devices replay --raw '" + out + "/live/session.vrgraw' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json raw = nlohmann::json::parse(r.out);
+  ASSERT_EQ(raw["devices"].size(), 1u) << r.out;
+  EXPECT_EQ(raw["devices"][0]["model_number"], "Vive MV");
+  EXPECT_EQ(raw["devices"][0]["imu_reports"], 20569);
+  EXPECT_GT(raw["bridge"]["hand_messages"].get<int64_t>(), 1000);
+  EXPECT_EQ(raw["bridge"]["pose_messages"], 0) << "--no-headset";
+}
+
 }  // namespace
 }  // namespace vrg
