@@ -255,9 +255,26 @@ int RunReplayRaw(const std::string& file, bool json) {
                                       {"info_messages", bridge.info_messages},
                                       {"duration_s", bridge.duration_s}};
   if (json) {
+    // Records per stream and kind (e.g. a headset's lightcap interface, logged but not parsed).
+    std::map<uint16_t, std::map<std::string, int64_t>> streams;
+    for (const RawRecord& rec : log->records) {
+      const char* kind = rec.kind == RawKind::kInputReport      ? "input_reports"
+                         : rec.kind == RawKind::kFeatureReply   ? "feature_replies"
+                         : rec.kind == RawKind::kDeviceLost     ? "device_lost"
+                         : rec.kind == RawKind::kBridgeDatagram ? "bridge_datagrams"
+                                                                : "other";
+      ++streams[rec.stream][kind];
+    }
+    nlohmann::json per_stream = nlohmann::json::array();
+    for (const auto& [id, counts] : streams) {
+      nlohmann::json j = counts;
+      j["stream"] = id;
+      per_stream.push_back(j);
+    }
     nlohmann::json out = {{"source", file},
                           {"records", log->records.size()},
                           {"truncated", log->truncated},
+                          {"streams", per_stream},
                           {"devices", *imu}};
     if (s.datagrams > 0) out["bridge"] = bridge_json;
     std::cout << out.dump(2) << "\n";

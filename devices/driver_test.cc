@@ -10,6 +10,7 @@
 #include "core/file_util.h"
 #include "devices/fake_hid.h"
 #include "devices/orientation_filter.h"
+#include "devices/raw_hid_logger.h"
 #include "devices/raw_log.h"
 #include "devices/vive_device.h"
 #include "sim/test_util.h"  // ScratchDir (header-only)
@@ -315,6 +316,36 @@ TEST(ViveImuDriver, AxisFixUpsPerModel) {
   auto d = ViveImuDevice::Open(backend.get(), Find(backend.get(), 0x28de, 0x2000, 0));
   ASSERT_TRUE(d.ok());
   EXPECT_EQ(ImuAxisSignsFor(0x2000, (*d)->config()).model, "Vive");
+}
+
+TEST(RawHidLogger, LogsTheLightcapInterfaceRawAndTheUnplug) {
+  auto backend = Backend("vive_cal.pcap.gz");
+  const HidDeviceInfo lightcap = Find(backend.get(), 0x28de, 0x2000, 1);
+  backend->UnplugAfter(lightcap.path, 500);
+  const std::string path = testing::ScratchDir("raw_hid_logger") + "/lightcap.vrgraw";
+  std::remove(path.c_str());
+  auto log = RawLogWriter::Create(path, "{}");
+  ASSERT_TRUE(log.ok()) << log.status().ToString();
+  {
+    auto logger = RawHidLogger::Open(backend.get(), lightcap, log->get(), 2);
+    ASSERT_TRUE(logger.ok()) << logger.status().ToString();
+    for (int k = 0; k < 2000 && !(*logger)->lost(); ++k) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    ASSERT_TRUE((*logger)->lost());
+    EXPECT_EQ((*logger)->reports(), 500);
+  }
+  ASSERT_TRUE((*log)->Close().ok());
+  auto back = ReadRawLog(path);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(back->records.size(), 501u);
+  for (size_t i = 0; i < 500; ++i) {
+    EXPECT_EQ(back->records[i].kind, RawKind::kInputReport);
+    EXPECT_EQ(back->records[i].stream, 2);
+    ASSERT_FALSE(back->records[i].bytes.empty());
+    EXPECT_EQ(static_cast<uint8_t>(back->records[i].bytes[0]), 0x25) << "lightcap report";
+  }
+  EXPECT_EQ(back->records.back().kind, RawKind::kDeviceLost);
 }
 
 }  // namespace

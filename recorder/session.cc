@@ -9,11 +9,13 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 
 #include "core/build_info.h"
 #include "core/options.h"
 #include "devices/fake_hid.h"
 #include "devices/hid_backend.h"
+#include "devices/raw_hid_logger.h"
 #include "recorder/session_controller.h"
 #include "recording/recording_reader.h"
 #include "sim/episode_json.h"
@@ -126,6 +128,7 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
   // goes to the session's raw log; a replayed pilot's come from such a log, on a fake clock.
   std::unique_ptr<HidBackend> hid;  // declared first: outlives the devices opened on it
   std::unique_ptr<RawLogWriter> raw_log;
+  std::unique_ptr<RawHidLogger> lightcap;  // the headset's lightcap interface, logged raw
   std::unique_ptr<HandSource> live_source;
   MonotonicClock monotonic_clock;
   FakeClock replay_clock(1'000'000'000);
@@ -143,6 +146,7 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
         {"devices", {{{"stream", 0}, {"kind", "bridge"}, {"address", address}}}},
         {"software", {{"name", "vrgarment"}, {"version", GetBuildInfo().version}}}};
     HidDeviceInfo imu_info;
+    std::optional<HidDeviceInfo> lightcap_info;
     if (vive) {
       if (o.hid_capture.empty()) {
         hid = MakeHidapiBackend();
@@ -162,14 +166,27 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
       };
       imu_info = *std::min_element(imus.begin(), imus.end(),
                                    [&](const auto& a, const auto& b) { return rank(a) < rank(b); });
-      header["devices"].push_back({{"stream", 1},
-                                   {"kind", "hid"},
-                                   {"path", imu_info.path},
-                                   {"vendor_id", imu_info.vendor_id},
-                                   {"product_id", imu_info.product_id},
-                                   {"interface", imu_info.interface_number},
-                                   {"serial", imu_info.serial},
-                                   {"product", imu_info.product}});
+      // The same device's lightcap interface (1), logged raw for offline lighthouse solving.
+      VRG_ASSIGN_OR_RETURN(const std::vector<HidDeviceInfo> same,
+                           hid->Enumerate(imu_info.vendor_id, imu_info.product_id));
+      for (const HidDeviceInfo& d : same) {
+        if (d.interface_number == 1 && d.serial == imu_info.serial) {
+          lightcap_info = d;
+          break;
+        }
+      }
+      auto entry = [](int stream, const HidDeviceInfo& d) {
+        return nlohmann::json{{"stream", stream},
+                              {"kind", "hid"},
+                              {"path", d.path},
+                              {"vendor_id", d.vendor_id},
+                              {"product_id", d.product_id},
+                              {"interface", d.interface_number},
+                              {"serial", d.serial},
+                              {"product", d.product}};
+      };
+      header["devices"].push_back(entry(1, imu_info));
+      if (lightcap_info) header["devices"].push_back(entry(2, *lightcap_info));
     }
     VRG_ASSIGN_OR_RETURN(raw_log, RawLogWriter::Create(raw_path, header.dump()));
     VRG_ASSIGN_OR_RETURN(std::unique_ptr<BridgeHandSource> bridge,
@@ -181,6 +198,10 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
       io.raw_stream = 1;
       VRG_ASSIGN_OR_RETURN(std::unique_ptr<ViveImuDevice> imu,
                            ViveImuDevice::Open(hid.get(), imu_info, io));
+      if (lightcap_info) {
+        VRG_ASSIGN_OR_RETURN(lightcap,
+                             RawHidLogger::Open(hid.get(), *lightcap_info, raw_log.get(), 2));
+      }
       const HeadsetPose eye = ScriptedHeadset(ClothSimOptions());
       live_source = std::make_unique<ImuHeadsetSource>(
           std::move(live_source), std::move(imu), imu_info.product_id,

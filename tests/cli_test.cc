@@ -685,6 +685,15 @@ TEST(CliTest, LiveRecordingWithTheHeadsetFromTheViveImu) {
   EXPECT_EQ(raw["devices"][0]["imu_reports"], 20569);
   EXPECT_GT(raw["bridge"]["hand_messages"].get<int64_t>(), 1000);
   EXPECT_EQ(raw["bridge"]["pose_messages"], 0) << "--no-headset";
+  // The headset's lightcap interface (report 0x25 on EP 0x82) is logged raw, as stream 2.
+  bool lightcap = false;
+  for (const nlohmann::json& s : raw["streams"]) {
+    if (s["stream"] == 2) {
+      lightcap = true;
+      EXPECT_EQ(s["input_reports"], 16311) << s;
+    }
+  }
+  EXPECT_TRUE(lightcap) << r.out;
 }
 
 }  // namespace
