@@ -32,6 +32,8 @@ pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)  # PkgConfig::BLOSC, zar
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)      # PkgConfig::STB, render textures
 # PkgConfig::HIDAPI, only in devices/hid_backend_hidapi.cc; the hidraw backend (one per binary).
 pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
+# PkgConfig::LIBUSB, only in devices/hotplug_libusb.cc: arrival/removal notifications.
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 find_package(Threads REQUIRED)                   # Threads::Threads, the recording writer's I/O thread
 if(VRG_BUILD_TESTS)
   find_package(GTest REQUIRED)

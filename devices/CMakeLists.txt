@@ -2,10 +2,11 @@
 # and configuration, the pose bridge), the HID layer (hidapi hidraw; a capture-backed fake), the
 # Vive IMU driver, the bridge's UDP receiver and sender, and per-device pose histories.
 add_library(vrg_devices usbmon_pcap.cc vive_imu.cc vive_config.cc vive_capture.cc vive_device.cc
-            orientation_filter.cc raw_log.cc raw_hid_logger.cc
+            orientation_filter.cc raw_log.cc raw_hid_logger.cc hotplug_libusb.cc
             hid_backend_hidapi.cc fake_hid.cc bridge_protocol.cc bridge_receiver.cc pose_history.cc)
 target_link_libraries(vrg_devices PUBLIC vrg_core Threads::Threads
-                      PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json PkgConfig::HIDAPI)
+                      PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json PkgConfig::HIDAPI
+                              PkgConfig::LIBUSB)
 
 if(VRG_BUILD_TESTS)
   vrg_add_test(devices_test SOURCES devices_test.cc LIBS vrg_devices)

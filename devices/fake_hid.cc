@@ -118,6 +118,11 @@ void CaptureHidBackend::UnplugAfter(const std::string& path, int64_t reports) {
   unplug_after_[path] = reports;
 }
 
+void CaptureHidBackend::Replug(const std::string& path) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  unplug_after_.erase(path);
+}
+
 std::vector<std::string> CaptureHidBackend::feature_requests() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return feature_requests_;

@@ -32,6 +32,8 @@ class CaptureHidBackend final : public HidBackend {
 
   // Fault injection: the device at `path` fails every Read after `reports` reports (an unplug).
   void UnplugAfter(const std::string& path, int64_t reports);
+  // The device comes back healthy: devices opened from now on read on (a reconnect).
+  void Replug(const std::string& path);
   // Every GetFeature request made so far, as "path:0xID", in order (init sequences are data).
   std::vector<std::string> feature_requests() const;
 

@@ -94,12 +94,12 @@ void EpisodeRecorder::AddEvent(nlohmann::json event) {
   pending_events_.push_back(std::move(event));
 }
 
-void EpisodeRecorder::DeviceLost(const std::string& device, const std::string& reason,
-                                 int64_t time_ns) {
-  AddEvent({{"time_ns", o_.monotonic_anchor_ns + time_ns},
-            {"type", "device_lost"},
-            {"device", device},
-            {"reason", reason}});
+void EpisodeRecorder::DeviceEvent(const std::string& type, const std::string& device,
+                                  const std::string& detail, int64_t time_ns) {
+  nlohmann::json e = {
+      {"time_ns", o_.monotonic_anchor_ns + time_ns}, {"type", type}, {"device", device}};
+  if (!detail.empty()) e["reason"] = detail;
+  AddEvent(std::move(e));
 }
 
 void EpisodeRecorder::Phase(const std::string& name, int64_t time_ns) {

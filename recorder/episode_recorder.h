@@ -63,8 +63,10 @@ class EpisodeRecorder : public SubstepRunner {
   // Live pilots: the headset pose logged with the following frames (scripted sessions log the
   // scripted pilot's; live ones an invalid pose until this is called).
   void SetHeadset(const HeadsetPose& headset) { headset_ = headset; }
-  // A device went away mid-episode (an unplug): a `device_lost` event with the next frame.
-  void DeviceLost(const std::string& device, const std::string& reason, int64_t time_ns);
+  // A device went away mid-episode (an unplug, `type` "device_lost", `detail` the reason) or came
+  // back ("device_reconnected"): an event with the next frame.
+  void DeviceEvent(const std::string& type, const std::string& device, const std::string& detail,
+                   int64_t time_ns);
   // Gesture commands recognised from the hands (live sessions act on them).
   const std::vector<SessionCommand>& commands() const { return commands_; }
   // Called after every logged frame with its index (tests and progress).

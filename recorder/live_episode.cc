@@ -95,22 +95,69 @@ void RawLogHandSource::Poll(int64_t now_ns) {
 
 ImuHeadsetSource::ImuHeadsetSource(std::unique_ptr<HandSource> inner,
                                    std::unique_ptr<ViveImuDevice> imu, uint16_t product_id,
-                                   const Vec3d& eye_m, const Vec3d& forward)
+                                   const Vec3d& eye_m, const Vec3d& forward, Reopen reopen,
+                                   HotplugMonitor* hotplug, double retry_s)
     : inner_(std::move(inner)),
       imu_(std::move(imu)),
+      product_id_(product_id),
       axes_(ImuAxisSignsFor(product_id, imu_->config())),
+      name_("vive:" +
+            (imu_->config().serial.empty() ? std::string("unknown") : imu_->config().serial)),
       eye_m_(eye_m),
-      forward_(forward) {
+      forward_(forward),
+      reopen_(std::move(reopen)),
+      hotplug_(hotplug),
+      retry_ns_(static_cast<int64_t>(retry_s * 1e9)) {
   readings_.reserve(4096);
 }
 
-std::string ImuHeadsetSource::description() const {
-  const std::string serial = imu_->config().serial;
-  return "vive:" + (serial.empty() ? std::string("unknown") : serial) + "+" + inner_->description();
+ImuHeadsetSource::~ImuHeadsetSource() {
+  if (reopen_thread_.joinable()) reopen_thread_.join();
+}
+
+std::string ImuHeadsetSource::description() const { return name_ + "+" + inner_->description(); }
+
+void ImuHeadsetSource::StartReopen() {
+  if (reopen_thread_.joinable()) reopen_thread_.join();
+  reopen_done_.store(false);
+  reopen_thread_ = std::thread([this] {
+    reopened_ = reopen_();
+    reopen_done_.store(true);
+  });
 }
 
 void ImuHeadsetSource::Poll(int64_t now_ns) {
   inner_->Poll(now_ns);
+  hotplug_events_.clear();
+  if (hotplug_ != nullptr) hotplug_->Drain(&hotplug_events_);
+  if (imu_->lost()) {
+    if (!lost_reported_) {
+      lost_reported_ = true;
+      notices_.push_back({true, name_, imu_->lost_reason()});
+      next_retry_ns_ = now_ns + retry_ns_;
+    }
+    // A reopen that finished: swap the device in and start the filter over (a new device clock).
+    if (reopen_thread_.joinable() && reopen_done_.load()) {
+      reopen_thread_.join();
+      if (reopened_.ok() && *reopened_) {
+        imu_ = std::move(*reopened_);
+        filter_ = OrientationFilter();
+        aligned_ = false;
+        lost_reported_ = false;
+        ++reconnects_;
+        notices_.push_back({false, name_, ""});
+      }
+      reopened_ = std::unique_ptr<ViveImuDevice>();
+    }
+    const bool arrived =
+        std::any_of(hotplug_events_.begin(), hotplug_events_.end(),
+                    [](const HotplugEvent& e) { return e.arrived && e.vendor_id == 0x28de; });
+    if (reopen_ && imu_->lost() && !reopen_thread_.joinable() &&
+        (arrived || now_ns >= next_retry_ns_)) {
+      next_retry_ns_ = now_ns + retry_ns_;
+      StartReopen();
+    }
+  }
   readings_.clear();
   if (imu_->Poll(&readings_).ok()) {
     for (const ViveImuReading& r : readings_) {
@@ -128,10 +175,6 @@ void ImuHeadsetSource::Poll(int64_t now_ns) {
     world_from_filter_ = Quatd::FromAxisAngle({0, 1, 0}, want - have);
     aligned_ = true;
   }
-  if (imu_->lost() && !lost_reported_) {
-    lost_reported_ = true;
-    lost_.emplace_back(description(), imu_->lost_reason());
-  }
 }
 
 HeadsetPose ImuHeadsetSource::headset() const {
@@ -144,10 +187,10 @@ HeadsetPose ImuHeadsetSource::headset() const {
   return h;
 }
 
-std::vector<std::pair<std::string, std::string>> ImuHeadsetSource::TakeLostDevices() {
-  std::vector<std::pair<std::string, std::string>> out = inner_->TakeLostDevices();
-  out.insert(out.end(), lost_.begin(), lost_.end());
-  lost_.clear();
+std::vector<DeviceNotice> ImuHeadsetSource::TakeDeviceNotices() {
+  std::vector<DeviceNotice> out = inner_->TakeDeviceNotices();
+  out.insert(out.end(), notices_.begin(), notices_.end());
+  notices_.clear();
   return out;
 }
 
@@ -232,8 +275,9 @@ StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpi
       end_reason = "source_quiet";
       break;
     }
-    for (const auto& [device, reason] : source->TakeLostDevices()) {
-      recorder->DeviceLost(device, reason, state->time_ns());
+    for (const DeviceNotice& n : source->TakeDeviceNotices()) {
+      recorder->DeviceEvent(n.lost ? "device_lost" : "device_reconnected", n.device, n.detail,
+                            state->time_ns());
     }
     recorder->SetHeadset(source->headset());
     VRG_RETURN_IF_ERROR(recorder->Substep(model, source->hands(), state.get()));

@@ -9,15 +9,19 @@
 #pragma once
 
 #include <array>
+#include <atomic>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
 #include "core/hand_pose.h"
 #include "core/time.h"
 #include "devices/bridge_receiver.h"
+#include "devices/hotplug.h"
 #include "devices/orientation_filter.h"
 #include "devices/raw_log.h"
 #include "devices/vive_device.h"
@@ -26,6 +30,12 @@
 #include "sim/volunteer.h"
 
 namespace vrg {
+
+struct DeviceNotice {
+  bool lost = true;    // false: reconnected
+  std::string device;  // e.g. "vive:LHR-D8EC5307"
+  std::string detail;  // why it was lost
+};
 
 // Where live hands come from. Poll() is called once per substep on the VR loop and must not block.
 class HandSource {
@@ -41,8 +51,8 @@ class HandSource {
   virtual std::string description() const = 0;
   // The newest headset pose (invalid when unknown or stale).
   virtual HeadsetPose headset() const { return {}; }
-  // Devices that went away since the last call ("device", "reason"), for the recording's events.
-  virtual std::vector<std::pair<std::string, std::string>> TakeLostDevices() { return {}; }
+  // Devices that went away or came back since the last call, for the recording's events.
+  virtual std::vector<DeviceNotice> TakeDeviceNotices() { return {}; }
 };
 
 // What the bridge's messages say about the pilot: hands from hand messages (schemas/BRIDGE.md),
@@ -125,24 +135,35 @@ class RawLogHandSource : public HandSource {
 // position is fixed at `eye_m` (no lighthouse solving); yaw has no reference, so the first
 // orientation is turned about +y to look along `forward` (the table). A valid 6-DoF headset from
 // `inner` (a bridge stream announced as the headset) wins. When the IMU is lost (unplugged) the
-// headset falls back to `inner`'s and TakeLostDevices() reports it once.
+// headset falls back to `inner`'s and a notice says so once. With `reopen`, a lost IMU is reopened
+// on a background thread (never on the VR loop: the init sequence reads feature reports) when
+// `hotplug` reports a Valve device arriving, or every `retry_s` without one; the filter then starts
+// over (a new device clock) and a notice says it is back.
 class ImuHeadsetSource : public HandSource {
  public:
+  using Reopen = std::function<StatusOr<std::unique_ptr<ViveImuDevice>>()>;
   ImuHeadsetSource(std::unique_ptr<HandSource> inner, std::unique_ptr<ViveImuDevice> imu,
-                   uint16_t product_id, const Vec3d& eye_m, const Vec3d& forward);
+                   uint16_t product_id, const Vec3d& eye_m, const Vec3d& forward,
+                   Reopen reopen = nullptr, HotplugMonitor* hotplug = nullptr,
+                   double retry_s = 2.0);
+  ~ImuHeadsetSource() override;
   void Poll(int64_t now_ns) override;
   const std::array<HandInput, 2>& hands() const override { return inner_->hands(); }
   int64_t last_data_ns() const override { return inner_->last_data_ns(); }
   std::string description() const override;
   HeadsetPose headset() const override;
-  std::vector<std::pair<std::string, std::string>> TakeLostDevices() override;
+  std::vector<DeviceNotice> TakeDeviceNotices() override;
   int64_t imu_samples() const { return samples_; }
+  int reconnects() const { return reconnects_; }
   const ImuAxisSigns& axes() const { return axes_; }
 
  private:
+  void StartReopen();
   std::unique_ptr<HandSource> inner_;
   std::unique_ptr<ViveImuDevice> imu_;
+  uint16_t product_id_;
   ImuAxisSigns axes_;
+  std::string name_;  // "vive:SERIAL", fixed at the first open
   Vec3d eye_m_, forward_;
   OrientationFilter filter_;
   std::vector<ViveImuReading> readings_;
@@ -150,7 +171,17 @@ class ImuHeadsetSource : public HandSource {
   Quatd world_from_filter_;  // the yaw alignment
   int64_t samples_ = 0;
   bool lost_reported_ = false;
-  std::vector<std::pair<std::string, std::string>> lost_;
+  std::vector<DeviceNotice> notices_;
+  // Reconnection.
+  Reopen reopen_;
+  HotplugMonitor* hotplug_;
+  int64_t retry_ns_;
+  int64_t next_retry_ns_ = -1;
+  std::vector<HotplugEvent> hotplug_events_;
+  std::thread reopen_thread_;
+  std::atomic<bool> reopen_done_{false};
+  StatusOr<std::unique_ptr<ViveImuDevice>> reopened_{nullptr};
+  int reconnects_ = 0;
 };
 
 struct LiveEpisodeOptions {

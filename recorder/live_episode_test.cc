@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -203,25 +204,73 @@ TEST(ImuHeadsetSource, HeadsetOrientationFromTheImuAtAFixedEye) {
   EXPECT_NEAR(std::atan2(look.x, look.z), std::atan2(forward.x, forward.z), 0.05);
   EXPECT_NE(source->description().find("vive:LHR-D8EC5307+fake"), std::string::npos)
       << source->description();
-  EXPECT_TRUE(source->TakeLostDevices().empty());
+  EXPECT_TRUE(source->TakeDeviceNotices().empty());
 }
 
 TEST(ImuHeadsetSource, AnUnpluggedImuIsReportedOnceAndGivesNoHeadset) {
   std::unique_ptr<CaptureHidBackend> backend;
   std::unique_ptr<ImuHeadsetSource> source =
       CaptureHeadset(1000, Vec3d(0, 1.6, -0.9), Vec3d(0, 0, 1), &backend);
-  std::vector<std::pair<std::string, std::string>> lost;
-  for (int k = 0; k < 2000 && lost.empty(); ++k) {
+  std::vector<DeviceNotice> notices;
+  for (int k = 0; k < 2000 && notices.empty(); ++k) {
     source->Poll(k * 5'000'000);
-    lost = source->TakeLostDevices();
+    notices = source->TakeDeviceNotices();
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  ASSERT_EQ(lost.size(), 1u);
-  EXPECT_NE(lost[0].first.find("vive:LHR-D8EC5307"), std::string::npos) << lost[0].first;
-  EXPECT_NE(lost[0].second.find("unplugged"), std::string::npos) << lost[0].second;
+  ASSERT_EQ(notices.size(), 1u);
+  EXPECT_TRUE(notices[0].lost);
+  EXPECT_EQ(notices[0].device, "vive:LHR-D8EC5307");
+  EXPECT_NE(notices[0].detail.find("unplugged"), std::string::npos) << notices[0].detail;
   EXPECT_FALSE(source->headset().valid);
   source->Poll(20'000'000'000);
-  EXPECT_TRUE(source->TakeLostDevices().empty()) << "reported once";
+  EXPECT_TRUE(source->TakeDeviceNotices().empty()) << "reported once; no reopen without one";
+}
+
+TEST(ImuHeadsetSource, ARepluggedImuIsReopenedOnArrivalOffTheVrLoop) {
+  // Unplugged after 1,000 reports; the hotplug monitor then reports it back (the device serves its
+  // reports again) and the source reopens it on its own thread.
+  auto b = OpenCaptureHidBackend(std::string(VRG_CAPTURES) + "/vive_cal.pcap.gz");
+  ASSERT_TRUE(b.ok());
+  CaptureHidBackend* backend = b->get();
+  const auto imus = FindViveImuInterfaces(backend);
+  const HidDeviceInfo hmd = *std::find_if(
+      imus->begin(), imus->end(), [](const HidDeviceInfo& d) { return d.product_id == 0x2000; });
+  backend->UnplugAfter(hmd.path, 1000);
+  auto imu = ViveImuDevice::Open(backend, hmd);
+  ASSERT_TRUE(imu.ok());
+  FakeHotplugMonitor hotplug;
+  std::atomic<int> reopens{0};
+  ImuHeadsetSource source(
+      std::make_unique<FakeHandSource>(0, 0, [](double) { return std::array<HandInput, 2>{}; }),
+      std::move(*imu), hmd.product_id, Vec3d(0, 1.6, -0.9), Vec3d(0, 0, 1),
+      [&]() -> StatusOr<std::unique_ptr<ViveImuDevice>> {
+        ++reopens;
+        return ViveImuDevice::Open(backend, hmd);
+      },
+      &hotplug, /*retry_s=*/1000);
+  std::vector<DeviceNotice> notices;
+  int64_t now = 0;
+  auto poll_until = [&](const std::function<bool()>& done) {
+    for (int k = 0; k < 3000 && !done(); ++k) {
+      source.Poll(now += 5'000'000);
+      for (const DeviceNotice& n : source.TakeDeviceNotices()) notices.push_back(n);
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  };
+  poll_until([&] { return !notices.empty(); });
+  ASSERT_EQ(notices.size(), 1u);
+  EXPECT_TRUE(notices[0].lost);
+  source.Poll(now += 5'000'000);
+  EXPECT_EQ(reopens.load(), 0) << "no arrival yet and the retry timer is far away";
+  backend->Replug(hmd.path);
+  hotplug.Inject({true, 0x28de, 0x2000, 1, 62, 0});
+  poll_until([&] { return notices.size() >= 2 && source.headset().valid; });
+  ASSERT_EQ(notices.size(), 2u);
+  EXPECT_FALSE(notices[1].lost) << "reconnected";
+  EXPECT_EQ(notices[1].device, "vive:LHR-D8EC5307");
+  EXPECT_EQ(reopens.load(), 1);
+  EXPECT_EQ(source.reconnects(), 1);
+  EXPECT_TRUE(source.headset().valid) << "the reopened IMU drives the headset again";
 }
 
 }  // namespace

@@ -127,6 +127,7 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
   // A live pilot's hands arrive through one receiver for the whole session, and every datagram
   // goes to the session's raw log; a replayed pilot's come from such a log, on a fake clock.
   std::unique_ptr<HidBackend> hid;  // declared first: outlives the devices opened on it
+  std::unique_ptr<HotplugMonitor> hotplug;
   std::unique_ptr<RawLogWriter> raw_log;
   std::unique_ptr<RawHidLogger> lightcap;  // the headset's lightcap interface, logged raw
   std::unique_ptr<HandSource> live_source;
@@ -202,10 +203,29 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
         VRG_ASSIGN_OR_RETURN(lightcap,
                              RawHidLogger::Open(hid.get(), *lightcap_info, raw_log.get(), 2));
       }
+      // Reopened by serial when it comes back (hotplug arrival, or a retry every 2 s without it).
+      StatusOr<std::unique_ptr<HotplugMonitor>> monitor = StartLibusbHotplug(0x28de);
+      if (monitor.ok()) {
+        hotplug = std::move(*monitor);
+      } else {
+        log.Write({{"event", "warning"},
+                   {"message", monitor.status().message() + "; reconnects by polling instead"}});
+      }
+      HidBackend* backend = hid.get();
+      auto reopen = [backend, imu_info, io]() -> StatusOr<std::unique_ptr<ViveImuDevice>> {
+        VRG_ASSIGN_OR_RETURN(const std::vector<HidDeviceInfo> now, FindViveImuInterfaces(backend));
+        for (const HidDeviceInfo& d : now) {
+          if (d.product_id == imu_info.product_id && d.serial == imu_info.serial) {
+            return ViveImuDevice::Open(backend, d, io);
+          }
+        }
+        return Status::NotFound("not back yet");
+      };
       const HeadsetPose eye = ScriptedHeadset(ClothSimOptions());
       live_source = std::make_unique<ImuHeadsetSource>(
           std::move(live_source), std::move(imu), imu_info.product_id,
-          eye.world_from_head.translation, eye.world_from_head.rotation.Rotate({0, 0, -1}));
+          eye.world_from_head.translation, eye.world_from_head.rotation.Rotate({0, 0, -1}), reopen,
+          hotplug.get());
     }
     log.Write(
         {{"event", "listening"}, {"input", live_source->description()}, {"raw_log", raw_path}});
