@@ -99,7 +99,6 @@ ImuHeadsetSource::ImuHeadsetSource(std::unique_ptr<HandSource> inner,
                                    HotplugMonitor* hotplug, double retry_s)
     : inner_(std::move(inner)),
       imu_(std::move(imu)),
-      product_id_(product_id),
       axes_(ImuAxisSignsFor(product_id, imu_->config())),
       name_("vive:" +
             (imu_->config().serial.empty() ? std::string("unknown") : imu_->config().serial)),

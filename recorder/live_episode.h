@@ -161,7 +161,6 @@ class ImuHeadsetSource : public HandSource {
   void StartReopen();
   std::unique_ptr<HandSource> inner_;
   std::unique_ptr<ViveImuDevice> imu_;
-  uint16_t product_id_;
   ImuAxisSigns axes_;
   std::string name_;  // "vive:SERIAL", fixed at the first open
   Vec3d eye_m_, forward_;
