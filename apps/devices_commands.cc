@@ -236,9 +236,9 @@ int RunReplayRaw(const std::string& file, bool json) {
   StatusOr<std::unique_ptr<RawLogHidBackend>> b = RawLogHidBackend::Load(file);
   if (!b.ok()) return ReportError(b.status().message());
   const BridgeLogSummary bridge = SummarizeBridgeLog(log->records);
-  // A bridge-only log (a live session's) has no IMU to run; any other log must have one.
+  // A log without HID devices (a bridge session's) has no IMU to run; any other must have one.
   StatusOr<nlohmann::json> imu = nlohmann::json::array();
-  if (bridge.stats.datagrams == 0 || !(*b)->Enumerate(0, 0).value().empty()) {
+  if (!(*b)->Enumerate(0, 0).value().empty()) {
     imu = RunImuDrivers(b->get(), 1e9, "", true);
   }
   if (!imu.ok()) return ReportError(imu.status().message());

@@ -221,6 +221,13 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
         }
         return Status::NotFound("not back yet");
       };
+      const ImuAxisSigns axes = ImuAxisSignsFor(imu_info.product_id, imu->config());
+      if (!axes.known) {
+        log.Write({{"event", "warning"},
+                   {"message", "no axis fix-up known for \"" + imu->config().model_number + "\" (" +
+                                   std::to_string(imu_info.product_id) +
+                                   "): the headset's orientation uses the IMU's own axes"}});
+      }
       const HeadsetPose eye = ScriptedHeadset(ClothSimOptions());
       live_source = std::make_unique<ImuHeadsetSource>(
           std::move(live_source), std::move(imu), imu_info.product_id,
@@ -347,6 +354,16 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
     log.Write(line);
     outcomes.push_back(out);
     if (on_episode) on_episode(out, index, total);
+  }
+  // Stop every device and the receiver (they append to the raw log), then close the log: a write
+  // error (disk full) is reported, not lost.
+  live_source.reset();
+  lightcap.reset();
+  if (raw_log) {
+    const Status closed = raw_log->Close();
+    if (!closed.ok()) {
+      log.Write({{"event", "warning"}, {"message", "raw device log: " + closed.message()}});
+    }
   }
   int64_t failed = 0;
   for (const EpisodeOutcome& e : outcomes) failed += e.status == "failed";

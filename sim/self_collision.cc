@@ -11,12 +11,12 @@ constexpr int kMaxCellsPerTriangle = 64;
 constexpr uint32_t kChunk = 128;  // bucket entries box-tested per batch
 constexpr int kProbePasses = 8;   // a list with a skin must last this many passes to pay off
 
-// Whether any vertex of `x` is farther than sqrt(limit2) from `ref` (NaN compares false: such
-// vertices are left out of the list anyway).
+// Whether any vertex of `x` is farther than sqrt(limit2) from `ref`. A NaN on either side counts
+// as moved: a vertex left out of a list while non-finite is back in once the guard repaired it.
 bool MovedMoreThan(const std::vector<Vec3d>& ref, const Vec3d* x, double limit2) {
   for (size_t p = 0; p < ref.size(); ++p) {
     const Vec3d d = x[p] - ref[p];
-    if (Dot(d, d) > limit2) return true;
+    if (!(Dot(d, d) <= limit2)) return true;
   }
   return false;
 }
@@ -155,6 +155,7 @@ bool SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stat
             entry.face = static_cast<int32_t>(f);
           } else {
             ++stats->overflow;
+            full = true;
           }
         }
       }
@@ -252,10 +253,13 @@ SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, doubl
       complete = Build(t, x, &stats);
     }
     if (!complete) ++stats.overflow;
+    build_overflow_ = stats.overflow;
     built_thickness_ = t;
     built_skin_ = skin;
     passes_since_build_ = 0;
     stats.rebuilt = true;
+  } else {
+    stats.overflow = build_overflow_;  // what the reused list lacks, counted on every pass
   }
   ++passes_since_build_;
   stats.fast_motion = fast_;
@@ -273,7 +277,8 @@ SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, doubl
     // Plane reject: a point farther than t from the triangle's plane is farther from the triangle.
     const Vec3d nrm_raw = Cross(b - a, c - a);
     const double plane = Dot(x[p] - a, nrm_raw);
-    if (plane * plane >= t2 * Dot(nrm_raw, nrm_raw)) continue;
+    const double n2 = Dot(nrm_raw, nrm_raw);
+    if (n2 > 0 && plane * plane >= t2 * n2) continue;  // a zero-area triangle goes on to its edges
     ++stats.candidate_pairs;
     const Vec3d w = ClosestPointBarycentric(x[p], a, b, c);
     const Vec3d q = a * w.x + b * w.y + c * w.z;

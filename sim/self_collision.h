@@ -90,6 +90,7 @@ class SelfCollision {
   std::vector<Vec3d> x_built_;  // positions when the list was built
   double built_thickness_ = 0;
   double built_skin_ = 0;
+  int64_t build_overflow_ = 0;  // cells or pairs the current list lacks
   bool built_ = false;
   int passes_since_build_ = 0;
   // Fast motion: a list with a skin would last only a pass or two, and building it costs ~2.5x a
