@@ -55,8 +55,10 @@ StatusOr<std::unique_ptr<ViveImuDevice>> ViveImuDevice::Open(HidBackend* backend
 StatusOr<std::string> ViveImuDevice::GetFeature(uint8_t id) {
   StatusOr<std::string> r = device_->GetFeature(id, 64);
   if (r.ok() && options_.raw_log) {
-    VRG_RETURN_IF_ERROR(options_.raw_log->Append(
-        {RawKind::kFeatureReply, options_.raw_stream, MonotonicNowNs(), *r}));
+    // As in the reader: a failed append (disk full) must not stop the device, nor a later reopen;
+    // the writer keeps the error and Close() reports it.
+    (void)options_.raw_log->Append(
+        {RawKind::kFeatureReply, options_.raw_stream, MonotonicNowNs(), *r});
   }
   return r;
 }

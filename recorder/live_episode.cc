@@ -257,8 +257,16 @@ StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpi
     for (const SimEvent& e : state->events()) r.events.push_back(e);
     state->ClearEvents();
   };
+  // Devices lost or back (an unplug mid-episode is an event, not a crash).
+  auto record_notices = [&] {
+    for (const DeviceNotice& n : source->TakeDeviceNotices()) {
+      recorder->DeviceEvent(n.lost ? "device_lost" : "device_reconnected", n.device, n.detail,
+                            state->time_ns());
+    }
+  };
   for (int64_t k = 0; k < settle_substeps; ++k) {
     source->Poll(clock->NowNs());  // keep the ring drained; the hands wait for the garment
+    record_notices();
     VRG_RETURN_IF_ERROR(recorder->Substep(model, none, state.get()));
     drain();
   }
@@ -274,10 +282,7 @@ StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpi
       end_reason = "source_quiet";
       break;
     }
-    for (const DeviceNotice& n : source->TakeDeviceNotices()) {
-      recorder->DeviceEvent(n.lost ? "device_lost" : "device_reconnected", n.device, n.detail,
-                            state->time_ns());
-    }
+    record_notices();
     recorder->SetHeadset(source->headset());
     VRG_RETURN_IF_ERROR(recorder->Substep(model, source->hands(), state.get()));
     drain();
