@@ -68,6 +68,28 @@ SequenceTracker::Verdict SequenceTracker::Observe(uint32_t seq) {
   return Verdict::kLate;
 }
 
+BridgeClockMap::BridgeClockMap(int64_t window_ns, int64_t jump_ns, size_t capacity)
+    : window_ns_(window_ns), jump_ns_(jump_ns), ring_(std::max<size_t>(capacity, 2)) {}
+
+int64_t BridgeClockMap::offset_ns() const { return size_ > 0 ? At(0).delta_ns : 0; }
+
+void BridgeClockMap::Observe(int64_t sender_ns, int64_t arrival_ns) {
+  const int64_t delta = arrival_ns - sender_ns;
+  if (size_ > 0 && delta - At(0).delta_ns > jump_ns_) {
+    size_ = 0;  // the sender's clock went back (a restart): start over
+    ++resets_;
+  }
+  // Monotonic queue for the sliding minimum: drop samples that can never be the minimum again...
+  while (size_ > 0 && At(size_ - 1).delta_ns >= delta) --size_;
+  // ...and those older than the window (or the oldest, when full).
+  while (size_ > 0 && (At(0).arrival_ns < arrival_ns - window_ns_ || size_ == ring_.size())) {
+    head_ = (head_ + 1) % ring_.size();
+    --size_;
+  }
+  ring_[(head_ + size_) % ring_.size()] = {arrival_ns, delta};
+  ++size_;
+}
+
 std::optional<BridgePacket> BridgeDatagramFilter::Accept(const uint8_t* data, size_t size) {
   ++stats_.datagrams;
   StatusOr<BridgePacket> p = ParseBridgePacket(data, size);

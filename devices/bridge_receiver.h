@@ -39,6 +39,34 @@ class SequenceTracker {
   int64_t lost_ = 0, reordered_ = 0;
 };
 
+// Maps a sender's monotonic clock onto the host's from one-way traffic (no ping/pong needed): the
+// offset is the smallest (arrival - sender_time) over the last `window_ns` of arrivals. Transport
+// delay is never negative and its minimum over a window is its fixed part (a fraction of a
+// millisecond on loopback or a LAN), so queueing jitter is rejected and slow drift between the two
+// clocks is followed; a delay far above the minimum (`jump_ns`) means the sender's clock jumped (a
+// restart) and starts the estimate over. Fixed capacity: no allocation after construction.
+class BridgeClockMap {
+ public:
+  explicit BridgeClockMap(int64_t window_ns = 2'000'000'000, int64_t jump_ns = 500'000'000,
+                          size_t capacity = 4096);
+  void Observe(int64_t sender_ns, int64_t arrival_ns);
+  bool valid() const { return size_ > 0; }
+  int64_t offset_ns() const;  // host - sender; 0 before any observation
+  // The sender time on the host clock (never later than the newest sample's arrival).
+  int64_t ToHost(int64_t sender_ns) const { return sender_ns + offset_ns(); }
+  int64_t resets() const { return resets_; }
+
+ private:
+  struct Entry {
+    int64_t arrival_ns, delta_ns;
+  };
+  const Entry& At(size_t i) const { return ring_[(head_ + i) % ring_.size()]; }
+  int64_t window_ns_, jump_ns_;
+  std::vector<Entry> ring_;  // deltas increase from front (the minimum) to back
+  size_t head_ = 0, size_ = 0;
+  int64_t resets_ = 0;
+};
+
 struct BridgeStats {
   int64_t datagrams = 0;  // received
   int64_t accepted = 0;   // passed to the consumer

@@ -167,6 +167,33 @@ TEST(BridgeProtocol, RandomGarbageNeverParsesOrCrashes) {
   EXPECT_EQ(parsed, 0);
 }
 
+TEST(BridgeClockMap, FindsTheOffsetThroughJitterFollowsDriftAndRestartsOnAJump) {
+  // The sender's clock is 5 s behind the host's and runs 100 ppm slow; datagrams take 0.1 ms plus
+  // up to 3 ms of queueing; one every millisecond for 20 s.
+  BridgeClockMap map;
+  Rng rng(3);
+  const int64_t offset = 5'000'000'000;
+  int64_t worst_ns = 0;
+  for (int64_t k = 0; k < 20000; ++k) {
+    const int64_t host_sample = 1'000'000'000 + k * 1'000'000;  // when the sample was taken
+    const int64_t sender = host_sample - offset - (host_sample / 10000);  // 100 ppm
+    const int64_t arrival = host_sample + 100'000 + static_cast<int64_t>(rng.Uniform() * 3e6);
+    map.Observe(sender, arrival);
+    ASSERT_LE(map.ToHost(sender), arrival) << "never later than the arrival";
+    if (k > 2000) worst_ns = std::max(worst_ns, std::abs(map.ToHost(sender) - host_sample));
+  }
+  // Off by the fixed delay (0.1 ms) plus drift over the 2 s window (0.2 ms) at most.
+  EXPECT_LT(worst_ns, 350'000);
+  EXPECT_GT(worst_ns, 50'000) << "the fixed part of the delay cannot be seen one way";
+  EXPECT_EQ(map.resets(), 0);
+  // The sender restarts with its clock 10 s back: the estimate starts over at once.
+  const int64_t host_sample = 30'000'000'000;
+  const int64_t sender = host_sample - offset - 10'000'000'000;
+  map.Observe(sender, host_sample + 100'000);
+  EXPECT_EQ(map.resets(), 1);
+  EXPECT_EQ(map.ToHost(sender), host_sample + 100'000);
+}
+
 TEST(SequenceTracker, CountsLossReorderDuplicatesAndRestarts) {
   SequenceTracker t;
   using V = SequenceTracker::Verdict;

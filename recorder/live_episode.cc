@@ -24,9 +24,11 @@ void BridgePilotState::Consume(const BridgeSample& sample) {
     return;
   }
   if (p.type != BridgeMessage::kHand) return;
+  BridgeClockMap& clock = clocks_[p.stream];
+  clock.Observe(p.sender_time_ns, sample.host_time_ns);
   const int h = static_cast<int>(p.hand_side);
   hands_[h] = p.hand;
-  hands_[h].time_ns = sample.host_time_ns;
+  hands_[h].time_ns = clock.ToHost(p.sender_time_ns);
   hand_ns_[h] = sample.host_time_ns;
   last_data_ns_ = std::max(last_data_ns_, sample.host_time_ns);
 }

@@ -58,7 +58,8 @@ class HandSource {
 // What the bridge's messages say about the pilot: hands from hand messages (schemas/BRIDGE.md),
 // the headset from pose messages of a stream announced as the headset (stream_info). A hand or
 // headset whose newest message is older than `stale_ns` is inactive / invalid (so a grasp is
-// released when a hand is lost). Shared by the live and the replayed bridge sources.
+// released when a hand is lost). A hand's time_ns is its sender time mapped onto the host clock
+// (BridgeClockMap), not its arrival time. Shared by the live and the replayed bridge sources.
 class BridgePilotState {
  public:
   explicit BridgePilotState(int64_t stale_ns) : stale_ns_(stale_ns) {}
@@ -72,7 +73,8 @@ class BridgePilotState {
   int64_t stale_ns_;
   std::array<HandInput, 2> hands_{};
   std::array<int64_t, 2> hand_ns_{-1, -1};
-  std::map<uint16_t, BridgeRole> roles_;  // from stream_info
+  std::map<uint16_t, BridgeRole> roles_;       // from stream_info
+  std::map<uint16_t, BridgeClockMap> clocks_;  // per stream: sender -> host clock
   HeadsetPose headset_;
   int64_t headset_ns_ = -1;
   int64_t last_data_ns_ = -1;
