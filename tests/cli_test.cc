@@ -564,24 +564,44 @@ TEST(CliTest, BridgeSendReplaysARecordingToBridgeListen) {
   EXPECT_NE(r.err.find("'nowhere' is not an IPv4 address"), std::string::npos) << r.err;
 }
 
+// Records a scripted Skirt fold into OUT/scripted, then a live session of the same garment into
+// OUT/live with `input` (a pilot address ending in :PORT, appended here) and `record_flags`,
+// while the reference sender (with `send_flags`) streams the scripted episode's hands to it over
+// loopback. The live command's output goes to OUT/live.txt. Returns the live recording's path.
+std::string RecordLiveFromScripted(const std::string& out, const std::string& input, int port_salt,
+                                   const std::string& record_flags, const std::string& send_flags) {
+  CliRun r = Vrg("record --task folding --category Skirt --seed 1 --vertices 300 --out '" + out +
+                 "/scripted'");
+  EXPECT_EQ(r.code, 0) << r.err;
+  const std::string port = std::to_string(40000 + (getpid() + port_salt) % 20000);
+  const std::string cmd =
+      std::string("'") + VRG_BINARY +
+      "' record --task folding --category Skirt --seed 1 --vertices 300 --wait 20 --out '" + out +
+      "/live' --input " + input + port + " " + record_flags + " > '" + out +
+      "/live.txt' 2>&1 & sleep 0.5; '" + VRG_BINARY + "' devices bridge-send " + send_flags + " '" +
+      out + "/scripted/folding_Skirt_000001.vrgrec' --to udp://127.0.0.1:" + port +
+      " > /dev/null; wait";
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  return out + "/live/folding_Skirt_000001.vrgrec";
+}
+
+// `recording dump` of a recording, one JSON object per frame.
+std::vector<nlohmann::json> DumpFrames(const std::string& recording) {
+  const CliRun r = Vrg("recording dump '" + recording + "'");
+  EXPECT_EQ(r.code, 0) << r.err;
+  std::vector<nlohmann::json> frames;
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);) frames.push_back(nlohmann::json::parse(line));
+  return frames;
+}
+
 TEST(CliTest, LiveRecordingFromTheBridgeGraspsAndFoldsLikeTheScriptedOne) {
   // End to end over loopback: the reference sender streams a scripted episode's hands in real
   // time; `record --input bridge:` simulates the same garment with them and records.
   const std::string out = Dir() + "/live";
-  CliRun r = Vrg("record --task folding --category Skirt --seed 1 --vertices 300 --out '" + out +
-                 "/scripted'");
-  ASSERT_EQ(r.code, 0) << r.err;
-  const std::string port = std::to_string(40000 + (getpid() + 7) % 20000);
-  const std::string cmd =
-      std::string("'") + VRG_BINARY +
-      "' record --task folding --category Skirt --seed 1 --vertices 300 --json --wait 20 --out '" +
-      out + "/live' --input bridge:udp://127.0.0.1:" + port + " > '" + out +
-      "/live.json' 2>&1 & sleep 0.5; '" + VRG_BINARY + "' devices bridge-send '" + out +
-      "/scripted/folding_Skirt_000001.vrgrec' --to udp://127.0.0.1:" + port + " > /dev/null; wait";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
-  const std::string live = out + "/live/folding_Skirt_000001.vrgrec";
-  r = Vrg("recording info '" + live + "' --json");
-  ASSERT_EQ(r.code, 0) << r.err << ReadFileToString(out + "/live.json").value();
+  const std::string live = RecordLiveFromScripted(out, "bridge:udp://127.0.0.1:", 7, "--json", "");
+  CliRun r = Vrg("recording info '" + live + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err << ReadFileToString(out + "/live.txt").value();
   const nlohmann::json info = nlohmann::json::parse(r.out);
   EXPECT_TRUE(info["complete"].get<bool>());
   EXPECT_EQ(info["input_source"], "bridge");
@@ -599,11 +619,7 @@ TEST(CliTest, LiveRecordingFromTheBridgeGraspsAndFoldsLikeTheScriptedOne) {
   EXPECT_EQ(grasps, 4u) << "both hands grasped for both folds";
   // The headset came over the bridge too: frames while it streamed carry its pose; the last one,
   // after a second of silence, marks it invalid (stale).
-  r = Vrg("recording dump '" + live + "'");
-  ASSERT_EQ(r.code, 0);
-  std::vector<nlohmann::json> frames;
-  std::istringstream lines(r.out);
-  for (std::string line; std::getline(lines, line);) frames.push_back(nlohmann::json::parse(line));
+  const std::vector<nlohmann::json> frames = DumpFrames(live);
   ASSERT_GT(frames.size(), 100u);
   EXPECT_TRUE(frames[100]["headset"]["valid"].get<bool>());
   EXPECT_NEAR(frames[100]["headset"]["p"][1].get<double>(), 1.619, 0.01) << "the pilot's eyes";
@@ -635,9 +651,9 @@ TEST(CliTest, LiveRecordingFromTheBridgeGraspsAndFoldsLikeTheScriptedOne) {
   EXPECT_EQ(ReadFileToString(replayed).value(),
             ReadFileToString(out + "/replay_b/folding_Skirt_000001.vrgrec").value())
       << "two replays of one log are bit-identical";
-  r = Vrg("record --input 'replay:" + out + "/live.json' --out '" + out + "/bad'");
+  r = Vrg("record --input 'replay:" + out + "/live.txt' --out '" + out + "/bad'");
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("live.json"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("live.txt"), std::string::npos) << r.err;
 
   r = Vrg("record --input bridge:udp://127.0.0.1 --out '" + out + "/bad'");
   EXPECT_EQ(r.code, 1);
@@ -648,29 +664,15 @@ TEST(CliTest, LiveRecordingWithTheHeadsetFromTheViveImu) {
   // vive+bridge: the hands over the bridge (no headset stream), the headset's orientation from the
   // Vive HMD of the public capture served as a HID device; both go to the session's raw log.
   const std::string out = Dir() + "/vive";
-  CliRun r = Vrg("record --task folding --category Skirt --seed 1 --vertices 300 --out '" + out +
-                 "/scripted'");
-  ASSERT_EQ(r.code, 0) << r.err;
-  const std::string port = std::to_string(40000 + (getpid() + 11) % 20000);
-  const std::string cmd =
-      std::string("'") + VRG_BINARY +
-      "' record --task folding --category Skirt --seed 1 --vertices 300 --wait 20 --out '" + out +
-      "/live' --input vive+bridge:udp://127.0.0.1:" + port + " --hid-capture '" + VRG_CAPTURES +
-      "/vive_cal.pcap.gz' > '" + out + "/live.txt' 2>&1 & sleep 0.5; '" + VRG_BINARY +
-      "' devices bridge-send --no-headset '" + out +
-      "/scripted/folding_Skirt_000001.vrgrec' --to udp://127.0.0.1:" + port + " > /dev/null; wait";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
-  const std::string live = out + "/live/folding_Skirt_000001.vrgrec";
-  r = Vrg("recording info '" + live + "' --json");
+  const std::string live = RecordLiveFromScripted(
+      out, "vive+bridge:udp://127.0.0.1:", 11,
+      std::string("--hid-capture '") + VRG_CAPTURES + "/vive_cal.pcap.gz'", "--no-headset");
+  CliRun r = Vrg("recording info '" + live + "' --json");
   ASSERT_EQ(r.code, 0) << r.err << ReadFileToString(out + "/live.txt").value();
   const nlohmann::json info = nlohmann::json::parse(r.out);
   EXPECT_EQ(info["input_source"], "devices");
   EXPECT_LT(info["episode_metrics"]["coverage_final"].get<double>(), 0.75);
-  r = Vrg("recording dump '" + live + "'");
-  ASSERT_EQ(r.code, 0);
-  std::vector<nlohmann::json> frames;
-  std::istringstream lines(r.out);
-  for (std::string line; std::getline(lines, line);) frames.push_back(nlohmann::json::parse(line));
+  const std::vector<nlohmann::json> frames = DumpFrames(live);
   ASSERT_GT(frames.size(), 100u);
   // 3-DoF: the orientation comes from the IMU, the position is the fixed eye of the scripted pilot.
   const nlohmann::json& head = frames[100]["headset"];
