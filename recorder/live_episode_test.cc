@@ -188,11 +188,12 @@ TEST(ImuHeadsetSource, HeadsetOrientationFromTheImuAtAFixedEye) {
   EXPECT_TRUE(source->axes().known);
   EXPECT_EQ(source->axes().model, "Vive");
   EXPECT_FALSE(source->headset().valid) << "no IMU data yet";
-  for (int k = 0; k < 2000 && source->imu_samples() < 5000; ++k) {
+  // The reader may fill the 4,096-report ring before the first Poll: ~4,400 samples at least.
+  for (int64_t k = 0; k < 2000 && source->imu_samples() < 3000; ++k) {
     source->Poll(k * 5'000'000);
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  ASSERT_GE(source->imu_samples(), 5000);
+  ASSERT_GE(source->imu_samples(), 3000);
   const HeadsetPose h = source->headset();
   ASSERT_TRUE(h.valid);
   EXPECT_EQ(h.world_from_head.translation, eye);
@@ -212,7 +213,7 @@ TEST(ImuHeadsetSource, AnUnpluggedImuIsReportedOnceAndGivesNoHeadset) {
   std::unique_ptr<ImuHeadsetSource> source =
       CaptureHeadset(1000, Vec3d(0, 1.6, -0.9), Vec3d(0, 0, 1), &backend);
   std::vector<DeviceNotice> notices;
-  for (int k = 0; k < 2000 && notices.empty(); ++k) {
+  for (int64_t k = 0; k < 2000 && notices.empty(); ++k) {
     source->Poll(k * 5'000'000);
     notices = source->TakeDeviceNotices();
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
