@@ -8,6 +8,8 @@
 #include <sstream>
 #include <thread>
 
+#include "core/build_info.h"
+
 namespace vrg {
 
 class CaptureHidDevice final : public HidDevice {
@@ -184,12 +186,19 @@ class RawLogDevice final : public HidDevice {
 
 }  // namespace
 
-std::string RawLogHeaderJson(const std::vector<HidDeviceInfo>& devices) {
-  nlohmann::json j = {{"format", "vrgarment-raw-device-log"}, {"format_version", 1}};
+std::string RawLogHeaderJson(const std::vector<HidDeviceInfo>& devices, uint16_t first_hid_stream,
+                             const std::string& bridge_address) {
+  nlohmann::json j = {{"format", "vrgarment-raw-device-log"},
+                      {"format_version", 1},
+                      {"software", {{"name", "vrgarment"}, {"version", GetBuildInfo().version}}}};
   j["devices"] = nlohmann::json::array();
+  if (!bridge_address.empty()) {
+    j["devices"].push_back({{"stream", 0}, {"kind", "bridge"}, {"address", bridge_address}});
+  }
   for (size_t i = 0; i < devices.size(); ++i) {
     const HidDeviceInfo& d = devices[i];
-    j["devices"].push_back({{"stream", i},
+    j["devices"].push_back({{"stream", first_hid_stream + i},
+                            {"kind", "hid"},
                             {"path", d.path},
                             {"vendor_id", d.vendor_id},
                             {"product_id", d.product_id},

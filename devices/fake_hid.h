@@ -61,8 +61,10 @@ class RawLogHidBackend final : public HidBackend {
   std::vector<std::pair<uint16_t, HidDeviceInfo>> devices_;  // stream id, as captured
 };
 
-// The header JSON of a raw log for these devices (stream i = devices[i]).
-std::string RawLogHeaderJson(const std::vector<HidDeviceInfo>& devices);
+// The header JSON of a raw log: the HID devices as streams first_hid_stream + i, and, when
+// `bridge_address` is not empty, the pose bridge as stream 0 (kind "bridge"); software version.
+std::string RawLogHeaderJson(const std::vector<HidDeviceInfo>& devices,
+                             uint16_t first_hid_stream = 0, const std::string& bridge_address = "");
 
 // A usbmon capture (and its FILE.usbdevs, for the devices' VID:PID, when present) as HID devices.
 StatusOr<std::unique_ptr<CaptureHidBackend>> OpenCaptureHidBackend(const std::string& pcap_path);

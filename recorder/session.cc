@@ -11,7 +11,6 @@
 #include <filesystem>
 #include <optional>
 
-#include "core/build_info.h"
 #include "core/options.h"
 #include "devices/fake_hid.h"
 #include "devices/hid_backend.h"
@@ -141,11 +140,7 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
     for (int k = 2; Exists(raw_path); ++k) {
       raw_path = o.out_dir + "/session-" + std::to_string(k) + ".vrgraw";
     }
-    nlohmann::json header = {
-        {"format", "vrgarment-raw-device-log"},
-        {"format_version", 1},
-        {"devices", {{{"stream", 0}, {"kind", "bridge"}, {"address", address}}}},
-        {"software", {{"name", "vrgarment"}, {"version", GetBuildInfo().version}}}};
+    std::vector<HidDeviceInfo> logged;  // HID streams 1, 2: the IMU and its lightcap interface
     HidDeviceInfo imu_info;
     std::optional<HidDeviceInfo> lightcap_info;
     if (vive) {
@@ -176,20 +171,11 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
           break;
         }
       }
-      auto entry = [](int stream, const HidDeviceInfo& d) {
-        return nlohmann::json{{"stream", stream},
-                              {"kind", "hid"},
-                              {"path", d.path},
-                              {"vendor_id", d.vendor_id},
-                              {"product_id", d.product_id},
-                              {"interface", d.interface_number},
-                              {"serial", d.serial},
-                              {"product", d.product}};
-      };
-      header["devices"].push_back(entry(1, imu_info));
-      if (lightcap_info) header["devices"].push_back(entry(2, *lightcap_info));
+      logged.push_back(imu_info);
+      if (lightcap_info) logged.push_back(*lightcap_info);
     }
-    VRG_ASSIGN_OR_RETURN(raw_log, RawLogWriter::Create(raw_path, header.dump()));
+    VRG_ASSIGN_OR_RETURN(raw_log,
+                         RawLogWriter::Create(raw_path, RawLogHeaderJson(logged, 1, address)));
     VRG_ASSIGN_OR_RETURN(std::unique_ptr<BridgeHandSource> bridge,
                          BridgeHandSource::Start(address, 0.25, raw_log.get()));
     live_source = std::move(bridge);
@@ -221,18 +207,19 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
         }
         return Status::NotFound("not back yet");
       };
-      const ImuAxisSigns axes = ImuAxisSignsFor(imu_info.product_id, imu->config());
-      if (!axes.known) {
-        log.Write({{"event", "warning"},
-                   {"message", "no axis fix-up known for \"" + imu->config().model_number + "\" (" +
-                                   std::to_string(imu_info.product_id) +
-                                   "): the headset's orientation uses the IMU's own axes"}});
-      }
+      const std::string model = imu->config().model_number;
       const HeadsetPose eye = ScriptedHeadset(ClothSimOptions());
-      live_source = std::make_unique<ImuHeadsetSource>(
+      auto headset = std::make_unique<ImuHeadsetSource>(
           std::move(live_source), std::move(imu), imu_info.product_id,
           eye.world_from_head.translation, eye.world_from_head.rotation.Rotate({0, 0, -1}), reopen,
           hotplug.get());
+      if (!headset->axes().known) {
+        log.Write({{"event", "warning"},
+                   {"message", "no axis fix-up known for \"" + model + "\" (" +
+                                   std::to_string(imu_info.product_id) +
+                                   "): the headset's orientation uses the IMU's own axes"}});
+      }
+      live_source = std::move(headset);
     }
     log.Write(
         {{"event", "listening"}, {"input", live_source->description()}, {"raw_log", raw_path}});
