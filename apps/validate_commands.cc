@@ -80,8 +80,8 @@ void AddValidateCommands(CLI::App* app, int* exit_code) {
       ->check(CLI::IsMember({"gt", "noise1", "noise2", "noise3"}));
   v->add_option(
        "--tracker", a->tracker,
-       "knn (NOCS nearest-neighbour baseline), mesh (experimental non-rigid canonical-mesh "
-       "tracker) or oracle (GT: checks the data)")
+       "knn (NOCS nearest-neighbour baseline), mesh (canonical mesh deformed as-rigid-as-possible "
+       "to the points; level with knn on folding, worse on flings) or oracle (GT: checks the data)")
       ->capture_default_str()
       ->check(CLI::IsMember({"mesh", "knn", "oracle"}));
   v->add_option("--report", a->report, "Also write the tables as Markdown");

@@ -167,6 +167,8 @@ Similarity Umeyama(const std::vector<Vec3d>& a, const std::vector<Vec3d>& b) {
 
 class MeshTracker : public Tracker {
  public:
+  explicit MeshTracker(const MeshTrackerOptions& o) : o_(o) {}
+
   void SetCanonicalMesh(const std::vector<Vec3f>& nocs,
                         const std::vector<int32_t>& faces) override {
     nocs_.clear();
@@ -182,7 +184,12 @@ class MeshTracker : public Tracker {
     }
     std::sort(edges_.begin(), edges_.end());
     edges_.erase(std::unique(edges_.begin(), edges_.end()), edges_.end());
-    nocs_locator_.Build(nocs_, faces_, 0.01);
+    neighbours_.assign(nocs_.size(), {});
+    for (const auto& e : edges_) {
+      neighbours_[e[0]].push_back(e[1]);
+      neighbours_[e[1]].push_back(e[0]);
+    }
+    nocs_locator_.Build(nocs_, faces_, 0.04);
   }
 
   void Init(const TrackFrame& first, const std::vector<Vec3f>& first_nocs,
@@ -201,42 +208,94 @@ class MeshTracker : public Tracker {
     const Similarity s = Umeyama(a, b);
     x_.resize(nocs_.size());
     for (size_t i = 0; i < nocs_.size(); ++i) x_[i] = s(nocs_[i]);
+    rotations_.assign(nocs_.size(), Identity());
     Solve(loc, first.points, x_);
+    x_prev_ = x_;
   }
 
   TrackPrediction Track(const TrackFrame& next) override {
     TrackPrediction p;
     std::vector<Location> loc(next.points.size());
     const std::vector<Vec3d> reference = x_;
-    for (int round = 0; round < 2; ++round) {
-      locator_.Build(x_, faces_, 0.01);
+    if (o_.predict_velocity) {
+      for (size_t i = 0; i < x_.size(); ++i) x_[i] += (reference[i] - x_prev_[i]) * 0.5;
+    }
+    rotations_.assign(nocs_.size(), Identity());
+    for (int round = 0; round < o_.rounds; ++round) {
+      locator_.Build(x_, faces_, 0.03);
       for (size_t i = 0; i < next.points.size(); ++i)
         loc[i] = locator_.Locate(ToDouble(next.points[i]));
+      if (o_.arap) FitRotations(reference);
       Solve(loc, next.points, reference);
     }
     p.nocs.resize(next.points.size());
     for (size_t i = 0; i < loc.size(); ++i) p.nocs[i] = ToFloat(At(nocs_, loc[i]));
     p.surface.resize(query_loc_.size());
     for (size_t q = 0; q < query_loc_.size(); ++q) p.surface[q] = ToFloat(At(x_, query_loc_[q]));
+    // Query points in view: read out at the observed points instead (the fit is smooth).
+    if (o_.visible_readout_nocs > 0) {
+      const PointGrid g(p.nocs, 0.02);
+      for (size_t q = 0; q < query_loc_.size(); ++q) {
+        const Vec3f qn = ToFloat(At(nocs_, query_loc_[q]));
+        int32_t nn[8];
+        const int n = g.KNearest(qn, 4, nn);
+        if (n < 4 || Norm(ToDouble(p.nocs[nn[n - 1]] - qn)) > o_.visible_readout_nocs) continue;
+        Vec3f s(0, 0, 0);
+        for (int k = 0; k < n; ++k) s += next.points[nn[k]];
+        p.surface[q] = s / static_cast<float>(n);
+      }
+    }
+    x_prev_ = reference;
     return p;
   }
 
  private:
+  struct Mat3 {
+    double m[9];
+  };
+  static Mat3 Identity() { return {{1, 0, 0, 0, 1, 0, 0, 0, 1}}; }
+
   Vec3d At(const std::vector<Vec3d>& v, const Location& l) const {
     return v[faces_[3 * l.tri]] * l.w.x + v[faces_[3 * l.tri + 1]] * l.w.y +
            v[faces_[3 * l.tri + 2]] * l.w.z;
   }
 
-  // min sum_c |B_c X - p_c|^2 + lambda sum_e |(X_i - X_j) - (R_i - R_j)|^2, CG from x_.
+  // As-rigid-as-possible: per vertex, the rotation that best maps its reference edges onto the
+  // current ones (Umeyama without scale on the 1-ring).
+  void FitRotations(const std::vector<Vec3d>& ref) {
+    std::vector<Vec3d> a, b;
+    for (size_t i = 0; i < x_.size(); ++i) {
+      a.clear(), b.clear();
+      a.push_back(Vec3d(0, 0, 0)), b.push_back(Vec3d(0, 0, 0));
+      for (int32_t j : neighbours_[i]) a.push_back(ref[j] - ref[i]), b.push_back(x_[j] - x_[i]);
+      if (a.size() < 3) continue;
+      const Similarity s = Umeyama(a, b);
+      std::copy(s.r, s.r + 9, rotations_[i].m);
+    }
+  }
+  static Vec3d Mul(const Mat3& r, const Vec3d& p) {
+    return Vec3d(r.m[0] * p.x + r.m[1] * p.y + r.m[2] * p.z,
+                 r.m[3] * p.x + r.m[4] * p.y + r.m[5] * p.z,
+                 r.m[6] * p.x + r.m[7] * p.y + r.m[8] * p.z);
+  }
+
+  // min sum_c |B_c X - p_c|^2 + lambda sum_e |(X_i - X_j) - Rbar_e (R_i - R_j)|^2, CG from x_,
+  // Rbar_e the mean of the edge's vertex rotations (identity unless ARAP).
   void Solve(const std::vector<Location>& loc, const std::vector<Vec3f>& pts,
              const std::vector<Vec3d>& ref) {
-    const double lambda = 1.0;
+    const double lambda = o_.lambda;
     const size_t n = x_.size();
     // Right-hand side b = B^T p + lambda L R; operator A x = B^T B x + lambda L x.
     std::vector<Vec3d> rhs(n, Vec3d(0, 0, 0));
     for (size_t c = 0; c < loc.size(); ++c) {
       const Vec3d p = ToDouble(pts[c]);
       for (int k = 0; k < 3; ++k) rhs[faces_[3 * loc[c].tri + k]] += p * (&loc[c].w.x)[k];
+    }
+    for (const auto& e : edges_) {
+      const Vec3d d0 = ref[e[0]] - ref[e[1]];
+      const Vec3d d = (Mul(rotations_[e[0]], d0) + Mul(rotations_[e[1]], d0)) * (0.5 * lambda);
+      rhs[e[0]] += d;
+      rhs[e[1]] += -d;
     }
     auto laplacian = [&](const std::vector<Vec3d>& v, std::vector<Vec3d>* out, double scale) {
       for (const auto& e : edges_) {
@@ -245,7 +304,6 @@ class MeshTracker : public Tracker {
         (*out)[e[1]] += -d;
       }
     };
-    laplacian(ref, &rhs, lambda);
     auto apply = [&](const std::vector<Vec3d>& v, std::vector<Vec3d>* out) {
       out->assign(n, Vec3d(0, 0, 0));
       for (size_t c = 0; c < loc.size(); ++c) {
@@ -262,7 +320,7 @@ class MeshTracker : public Tracker {
       p[i] = r[i];
       rr += Dot(r[i], r[i]);
     }
-    for (int it = 0; it < 60 && rr > 1e-14; ++it) {
+    for (int it = 0; it < o_.cg_iterations && rr > 1e-14; ++it) {
       apply(p, &ap);
       double pap = 0;
       for (size_t i = 0; i < n; ++i) pap += Dot(p[i], ap[i]);
@@ -280,15 +338,20 @@ class MeshTracker : public Tracker {
     }
   }
 
-  std::vector<Vec3d> nocs_, x_;
+  MeshTrackerOptions o_;
+  std::vector<Vec3d> nocs_, x_, x_prev_;
   std::vector<int32_t> faces_;
   std::vector<std::array<int32_t, 2>> edges_;
+  std::vector<std::vector<int32_t>> neighbours_;
+  std::vector<Mat3> rotations_;
   SurfaceLocator nocs_locator_, locator_;
   std::vector<Location> query_loc_;
 };
 
 }  // namespace
 
-std::unique_ptr<Tracker> MakeMeshTracker() { return std::make_unique<MeshTracker>(); }
+std::unique_ptr<Tracker> MakeMeshTracker(const MeshTrackerOptions& options) {
+  return std::make_unique<MeshTracker>(options);
+}
 
 }  // namespace vrg

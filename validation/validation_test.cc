@@ -111,5 +111,76 @@ TEST(MeshTracker, FollowsALiftedSheet) {
   }
 }
 
+// A sheet folded in half about a hinge, 9 degrees per frame (the moving edge travels 4.7 cm per
+// frame): the moving half flips over onto the stationary one, which it then hides. The mesh
+// tracker keeps the hidden half in place under the flipped one and ends nearer the truth than knn
+// (both lag: closest points let the turning half slip towards the hinge).
+TEST(MeshTracker, FollowsAFoldAndItsHiddenHalf) {
+  std::vector<Vec3f> nocs;
+  std::vector<int32_t> faces;
+  const int n = 25;
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < n; ++k)
+      nocs.push_back({0.2f + 0.6f * k / (n - 1), 0.5f, 0.2f + 0.6f * i / (n - 1)});
+  for (int i = 0; i + 1 < n; ++i)
+    for (int k = 0; k + 1 < n; ++k) {
+      const int a = i * n + k;
+      faces.insert(faces.end(), {a, a + 1, a + n, a + 1, a + n + 1, a + n});
+    }
+  // Task space: NOCS x 1 m at height 0.6; the half z > 0.5 turns about the hinge z = 0.5 (its
+  // axis 5 mm above the sheet, so the folded layer ends 1 cm above the other).
+  const int kFrames = 20;
+  auto angle = [&](int t) { return 3.14159265 * t / kFrames; };
+  auto world = [&](const Vec3f& q, int t) {
+    if (q.z <= 0.5f) return Vec3f(q.x, 0.6f, q.z);
+    const double d = q.z - 0.5, a = angle(t);
+    return Vec3f(q.x, static_cast<float>(0.605 - 0.005 * std::cos(a) + d * std::sin(a)),
+                 static_cast<float>(0.5 + d * std::cos(a)));
+  };
+  // Seen from above: a point of the stationary half under the folded one is hidden.
+  auto visible = [&](const Vec3f& q, int t) {
+    const double c = std::cos(angle(t));
+    return q.z > 0.5f || c >= 0 || 0.5 - q.z > 0.3 * -c;
+  };
+  Rng rng(5);
+  auto frame = [&](int t) {
+    TrackFrame f;
+    while (f.points.size() < 4000) {
+      const Vec3f q(static_cast<float>(rng.Uniform(0.2, 0.8)), 0.5f,
+                    static_cast<float>(rng.Uniform(0.2, 0.8)));
+      if (!visible(q, t)) continue;
+      f.points.push_back(world(q, t));
+      f.gt_nocs.push_back(q);
+    }
+    return f;
+  };
+  std::vector<Vec3f> query;
+  for (int i = 0; i < 500; ++i)
+    query.push_back({static_cast<float>(rng.Uniform(0.22, 0.78)), 0.5f,
+                     static_cast<float>(rng.Uniform(0.22, 0.78))});
+  auto run = [&](const MeshTrackerOptions& o, const char* name = nullptr) {
+    std::unique_ptr<Tracker> t = name ? MakeTracker(name) : MakeMeshTracker(o);
+    t->SetCanonicalMesh(nocs, faces);
+    const TrackFrame f0 = frame(0);
+    t->Init(f0, f0.gt_nocs, query);
+    double d_corr = 0;
+    for (int step = 1; step <= kFrames; ++step) {
+      TrackFrame f = frame(step);
+      f.gt_nocs.clear();
+      const TrackPrediction p = t->Track(f);
+      std::vector<Vec3f> gt;
+      for (const Vec3f& q : query) gt.push_back(world(q, step));
+      d_corr = CorrespondenceDistance(p.surface, gt);
+    }
+    return d_corr;  // at the end of the fold
+  };
+  // Measured: 3.6 cm for the mesh tracker, 5.0 cm for knn, whose hidden half collapses onto
+  // the visible points nearest in NOCS.
+  const double mesh = run(MeshTrackerOptions{});
+  const double knn = run({}, "knn");
+  EXPECT_LT(mesh, 0.045);
+  EXPECT_LT(mesh, 0.8 * knn);
+}
+
 }  // namespace
 }  // namespace vrg
