@@ -1,6 +1,6 @@
 #include "render/render_store.h"
 
-#include <tbb/parallel_invoke.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -69,10 +69,13 @@ Arrays MakeSpecs(int64_t f, int64_t v, int64_t h, int64_t w, int64_t p, int64_t 
     return s;
   };
   Arrays a;
+  // Images: one chunk per frame and view, so each view is compressed straight from its own
+  // buffer (no copy into a frame-sized one) and the 4 V chunks compress in parallel.
   a.rgb = spec({f, v, h, w, 3}, ZarrDtype::kU1, 0);
   a.depth = spec({f, v, h, w}, ZarrDtype::kF4, 0.0);
   a.mask = spec({f, v, h, w}, ZarrDtype::kU1, 0);
   a.nocs = spec({f, v, h, w, 3}, ZarrDtype::kF2, "NaN");
+  for (ZarrArraySpec* s : {&a.rgb, &a.depth, &a.mask, &a.nocs}) s->chunks[1] = 1;
   a.points = spec({f, p, 3}, ZarrDtype::kF4, 0.0);
   a.pc_nocs = spec({f, p, 3}, ZarrDtype::kF2, "NaN");
   a.pc_rgb = spec({f, p, 3}, ZarrDtype::kU1, 0);
@@ -155,6 +158,85 @@ Status WritePreview(const std::string& path, const std::vector<ViewImages>& view
 
 }  // namespace
 
+// Buffers for the small per-frame chunks, reused across frames.
+struct ChunkScratch {
+  std::vector<float> f32;
+  std::vector<uint16_t> half;
+  std::vector<uint8_t> u8;
+  std::vector<int32_t> i32;
+};
+
+// The fused cloud's chunks of frame k, padded to P points.
+Status WriteCloudChunks(const ZarrStore& store, const std::string& g, const Arrays& a, int64_t k,
+                        int64_t P, const FusedCloud& cloud, ChunkScratch* sc) {
+  const std::vector<int64_t> idx1 = {k}, idx3 = {k, 0, 0};
+  const size_t np = cloud.points.size();
+  sc->f32.assign(static_cast<size_t>(P) * 3, 0.f);
+  std::memcpy(sc->f32.data(), cloud.points.data(), np * 12);
+  VRG_RETURN_IF_ERROR(store.WriteChunk(g + "point_cloud/points", a.points, idx3, sc->f32.data(),
+                                       sc->f32.size() * 4));
+  sc->f32.assign(static_cast<size_t>(P) * 3, std::numeric_limits<float>::quiet_NaN());
+  std::memcpy(sc->f32.data(), cloud.nocs.data(), np * 12);
+  ToHalf(sc->f32.data(), sc->f32.size(), &sc->half);
+  VRG_RETURN_IF_ERROR(store.WriteChunk(g + "point_cloud/nocs", a.pc_nocs, idx3, sc->half.data(),
+                                       sc->half.size() * 2));
+  sc->u8.assign(static_cast<size_t>(P) * 3, 0);
+  std::memcpy(sc->u8.data(), cloud.rgb.data(), np * 3);
+  VRG_RETURN_IF_ERROR(
+      store.WriteChunk(g + "point_cloud/rgb", a.pc_rgb, idx3, sc->u8.data(), sc->u8.size()));
+  sc->u8.assign(static_cast<size_t>(P), 255);
+  std::memcpy(sc->u8.data(), cloud.cls.data(), np);
+  VRG_RETURN_IF_ERROR(
+      store.WriteChunk(g + "point_cloud/cls", a.pc_cls, {k, 0}, sc->u8.data(), sc->u8.size()));
+  sc->u8.assign(static_cast<size_t>(P), 255);
+  std::memcpy(sc->u8.data(), cloud.view.data(), np);
+  VRG_RETURN_IF_ERROR(
+      store.WriteChunk(g + "point_cloud/view", a.pc_view, {k, 0}, sc->u8.data(), sc->u8.size()));
+  const int32_t count = static_cast<int32_t>(np);
+  VRG_RETURN_IF_ERROR(store.WriteChunk(g + "point_cloud/count", a.pc_count, idx1, &count, 4));
+  VRG_RETURN_IF_ERROR(store.WriteChunk(g + "point_cloud/view_counts", a.pc_view_counts, {k, 0},
+                                       cloud.view_counts.data(), cloud.view_counts.size() * 4));
+
+  return Status::Ok();
+}
+
+// The chunks of frame k copied from the recording: GT mesh, grasped ids, hands, time.
+Status WriteRecordingChunks(const ZarrStore& store, const std::string& g, const Arrays& a,
+                            int64_t k, int64_t N, const FrameRecord& frame, ChunkScratch* sc) {
+  const std::vector<int64_t> idx1 = {k}, idx3 = {k, 0, 0};
+  VRG_RETURN_IF_ERROR(
+      store.WriteChunk(g + "mesh/verts", a.verts, idx3, frame.positions.data(), N * 12));
+  sc->i32.assign(16, -1);
+  for (int hand = 0; hand < 2; ++hand) {
+    const std::vector<int32_t>& ids = frame.grip_vertex_ids[hand];
+    for (size_t j = 0; j < ids.size() && j < 8; ++j) sc->i32[hand * 8 + j] = ids[j];
+  }
+  VRG_RETURN_IF_ERROR(store.WriteChunk(g + "grip_vertex_id", a.grip, idx3, sc->i32.data(), 64));
+  sc->f32.assign(2 * kNumHandJoints * 8, 0.f);
+  sc->u8.assign(2 * kNumHandJoints, 0);
+  for (int hand = 0; hand < 2; ++hand) {
+    for (int j = 0; j < kNumHandJoints; ++j) {
+      const HandJointPose& jp = frame.hands[hand].joints[j];
+      const Vec3d& t = jp.world_from_joint.translation;
+      const Quatd& q = jp.world_from_joint.rotation;
+      const float vals[8] = {static_cast<float>(t.x), static_cast<float>(t.y),
+                             static_cast<float>(t.z), static_cast<float>(q.w),
+                             static_cast<float>(q.x), static_cast<float>(q.y),
+                             static_cast<float>(q.z), static_cast<float>(jp.radius_m)};
+      std::copy(vals, vals + 8, &sc->f32[(hand * kNumHandJoints + j) * 8]);
+      sc->u8[hand * kNumHandJoints + j] =
+          static_cast<uint8_t>((frame.hands[hand].active ? 8 : 0) | (jp.position_valid ? 1 : 0) |
+                               (jp.orientation_valid ? 2 : 0) | (jp.tracked ? 4 : 0));
+    }
+  }
+  VRG_RETURN_IF_ERROR(
+      store.WriteChunk(g + "hand_pose", a.hands, {k, 0, 0, 0}, sc->f32.data(), sc->f32.size() * 4));
+  VRG_RETURN_IF_ERROR(
+      store.WriteChunk(g + "hand_flags", a.hand_flags, idx3, sc->u8.data(), sc->u8.size()));
+  VRG_RETURN_IF_ERROR(store.WriteChunk(g + "time_ns", a.time_ns, idx1, &frame.time_ns, 8));
+  return Status::Ok();
+}
+
 StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const RigConfig& rig,
                                        const LightsConfig& lights_config, const RenderJobOptions& o,
                                        const ZarrStore& store, ProgressReporter* progress) {
@@ -205,7 +287,8 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
                              {"cloud_seed", o.fusion.seed},
                              {"shadows", o.renderer.shadows},
                              {"recording_garment_hash", h.garment_hash},
-                             {"recording_episode_id", h.episode_id}};
+                             {"recording_episode_id", h.episode_id},
+                             {"image_chunks", "frame_view"}};
   const bool files = o.format == RenderFormat::kFiles;
   settings["format"] = files ? "files" : "zarr";
   const std::string group_dir = store.path() + "/" + report.group;
@@ -331,11 +414,9 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
                        EmbreeRenderer::Create(h.garment, h.sim, o.renderer));
   std::vector<ViewImages> views(static_cast<size_t>(V));
   FusedCloud cloud;
-  std::vector<uint16_t> half, img_nocs;
-  std::vector<uint8_t> u8, img_rgb, img_mask;
-  std::vector<float> img_depth;
-  std::vector<float> f32;
-  std::vector<int32_t> i32;
+  std::vector<uint16_t> img_nocs;
+  std::vector<Status> image_status;
+  ChunkScratch scratch;
   const std::string g = report.group + "/";
   int64_t render_ns = 0, fusion_ns = 0, write_ns = 0;
   for (int64_t k = 0; k < F; ++k) {
@@ -357,11 +438,6 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
       renderer->Render(cameras[v], lights, lights_config.materials, &views[v]);
     int64_t t1 = MonotonicNowNs();
     render_ns += t1 - t0;
-    FusionOptions fo = o.fusion;
-    fo.seed ^= key;
-    FusePointCloud(cameras, views, fo, static_cast<uint64_t>(selected[k]), &cloud);
-    int64_t t2 = MonotonicNowNs();
-    fusion_ns += t2 - t1;
     if (k == 0 && !o.preview_png.empty()) VRG_RETURN_IF_ERROR(WritePreview(o.preview_png, views));
 
     if (files) {
@@ -389,113 +465,51 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
                                    {"right_grip_vertex_id", frame.grip_vertex_ids[1]},
                                    {"views", views_meta}};
       VRG_RETURN_IF_ERROR(WriteFileAtomic(frame_dir + "/meta.json", meta.dump(2), false));  // last
-      write_ns += MonotonicNowNs() - t2;
+      write_ns += MonotonicNowNs() - t1;
       ++report.frames_rendered;
       if (progress) progress->Advance();
       continue;
     }
-    // Images: the views concatenated. Buffers are reused across frames: fresh multi-megabyte
-    // allocations page-fault on every frame, which costs ~4x the whole write on the test VM.
+    FusionOptions fo = o.fusion;
+    fo.seed ^= key;
+    FusePointCloud(cameras, views, fo, static_cast<uint64_t>(selected[k]), &cloud);
+    const int64_t t3 = MonotonicNowNs();
+    fusion_ns += t3 - t1;
+    // Images: one chunk per view and channel, compressed and written in parallel straight from
+    // the view buffers (blosc contexts and the compression scratch are per thread). The half
+    // NOCS buffer is reused across frames: fresh multi-megabyte allocations page-fault on every
+    // frame, which cost ~4x the whole write on the test VM.
     const size_t pix = static_cast<size_t>(H * W);
-    const std::vector<int64_t> idx_img4 = {k, 0, 0, 0}, idx_img5 = {k, 0, 0, 0, 0},
-                               idx3 = {k, 0, 0};
-    // The four image chunks are compressed and written in parallel (blosc contexts and the
-    // compression scratch are per thread); each has its own buffer, reused across frames.
-    img_rgb.clear();
-    for (const ViewImages& img : views)
-      img_rgb.insert(img_rgb.end(), img.rgb.begin(), img.rgb.end());
-    img_depth.clear();
-    for (const ViewImages& img : views)
-      img_depth.insert(img_depth.end(), img.depth.begin(), img.depth.end());
-    img_mask.clear();
-    for (const ViewImages& img : views)
-      img_mask.insert(img_mask.end(), img.mask.begin(), img.mask.end());
     img_nocs.resize(static_cast<size_t>(V) * pix * 3);
-    for (int64_t v = 0; v < V; ++v) {
-      FloatsToHalves(views[v].nocs.data(), 3 * pix, &img_nocs[v * 3 * pix]);
-    }
-    Status image_status[4];
-    tbb::parallel_invoke(
-        [&] {
-          image_status[0] =
-              store.WriteChunk(g + "rgb", a.rgb, idx_img5, img_rgb.data(), img_rgb.size());
-        },
-        [&] {
-          image_status[1] = store.WriteChunk(g + "depth", a.depth, idx_img4, img_depth.data(),
-                                             img_depth.size() * 4);
-        },
-        [&] {
-          image_status[2] =
-              store.WriteChunk(g + "mask", a.mask, idx_img4, img_mask.data(), img_mask.size());
-        },
-        [&] {
-          image_status[3] =
-              store.WriteChunk(g + "nocs", a.nocs, idx_img5, img_nocs.data(), img_nocs.size() * 2);
-        });
-    for (const Status& st : image_status) VRG_RETURN_IF_ERROR(st);
-
-    // The cloud, padded to P.
-    const size_t np = cloud.points.size();
-    f32.assign(static_cast<size_t>(P) * 3, 0.f);
-    std::memcpy(f32.data(), cloud.points.data(), np * 12);
-    VRG_RETURN_IF_ERROR(
-        store.WriteChunk(g + "point_cloud/points", a.points, idx3, f32.data(), f32.size() * 4));
-    f32.assign(static_cast<size_t>(P) * 3, std::numeric_limits<float>::quiet_NaN());
-    std::memcpy(f32.data(), cloud.nocs.data(), np * 12);
-    ToHalf(f32.data(), f32.size(), &half);
-    VRG_RETURN_IF_ERROR(
-        store.WriteChunk(g + "point_cloud/nocs", a.pc_nocs, idx3, half.data(), half.size() * 2));
-    u8.assign(static_cast<size_t>(P) * 3, 0);
-    std::memcpy(u8.data(), cloud.rgb.data(), np * 3);
-    VRG_RETURN_IF_ERROR(
-        store.WriteChunk(g + "point_cloud/rgb", a.pc_rgb, idx3, u8.data(), u8.size()));
-    u8.assign(static_cast<size_t>(P), 255);
-    std::memcpy(u8.data(), cloud.cls.data(), np);
-    VRG_RETURN_IF_ERROR(
-        store.WriteChunk(g + "point_cloud/cls", a.pc_cls, {k, 0}, u8.data(), u8.size()));
-    u8.assign(static_cast<size_t>(P), 255);
-    std::memcpy(u8.data(), cloud.view.data(), np);
-    VRG_RETURN_IF_ERROR(
-        store.WriteChunk(g + "point_cloud/view", a.pc_view, {k, 0}, u8.data(), u8.size()));
-    const int32_t count = static_cast<int32_t>(np);
-    VRG_RETURN_IF_ERROR(store.WriteChunk(g + "point_cloud/count", a.pc_count, idx1, &count, 4));
-    VRG_RETURN_IF_ERROR(store.WriteChunk(g + "point_cloud/view_counts", a.pc_view_counts, {k, 0},
-                                         cloud.view_counts.data(), cloud.view_counts.size() * 4));
-
-    // Copied from the recording.
-    VRG_RETURN_IF_ERROR(
-        store.WriteChunk(g + "mesh/verts", a.verts, idx3, frame.positions.data(), N * 12));
-    i32.assign(16, -1);
-    for (int hand = 0; hand < 2; ++hand) {
-      const std::vector<int32_t>& ids = frame.grip_vertex_ids[hand];
-      for (size_t j = 0; j < ids.size() && j < 8; ++j) i32[hand * 8 + j] = ids[j];
-    }
-    VRG_RETURN_IF_ERROR(store.WriteChunk(g + "grip_vertex_id", a.grip, idx3, i32.data(), 64));
-    f32.assign(2 * kNumHandJoints * 8, 0.f);
-    u8.assign(2 * kNumHandJoints, 0);
-    for (int hand = 0; hand < 2; ++hand) {
-      for (int j = 0; j < kNumHandJoints; ++j) {
-        const HandJointPose& jp = frame.hands[hand].joints[j];
-        const Vec3d& t = jp.world_from_joint.translation;
-        const Quatd& q = jp.world_from_joint.rotation;
-        const float vals[8] = {static_cast<float>(t.x), static_cast<float>(t.y),
-                               static_cast<float>(t.z), static_cast<float>(q.w),
-                               static_cast<float>(q.x), static_cast<float>(q.y),
-                               static_cast<float>(q.z), static_cast<float>(jp.radius_m)};
-        std::copy(vals, vals + 8, &f32[(hand * kNumHandJoints + j) * 8]);
-        u8[hand * kNumHandJoints + j] =
-            static_cast<uint8_t>((frame.hands[hand].active ? 8 : 0) | (jp.position_valid ? 1 : 0) |
-                                 (jp.orientation_valid ? 2 : 0) | (jp.tracked ? 4 : 0));
+    image_status.assign(static_cast<size_t>(4 * V), Status::Ok());
+    tbb::parallel_for(int64_t{0}, 4 * V, [&](int64_t j) {
+      const int64_t v = j / 4;
+      const ViewImages& img = views[v];
+      const std::vector<int64_t> i4 = {k, v, 0, 0}, i5 = {k, v, 0, 0, 0};
+      Status& st = image_status[j];
+      switch (j % 4) {
+        case 0: {  // the largest job first
+          uint16_t* half = &img_nocs[v * 3 * pix];
+          FloatsToHalves(img.nocs.data(), 3 * pix, half);
+          st = store.WriteChunk(g + "nocs", a.nocs, i5, half, 3 * pix * 2);
+          break;
+        }
+        case 1:
+          st = store.WriteChunk(g + "depth", a.depth, i4, img.depth.data(), img.depth.size() * 4);
+          break;
+        case 2:
+          st = store.WriteChunk(g + "rgb", a.rgb, i5, img.rgb.data(), img.rgb.size());
+          break;
+        default:
+          st = store.WriteChunk(g + "mask", a.mask, i4, img.mask.data(), img.mask.size());
       }
-    }
-    VRG_RETURN_IF_ERROR(
-        store.WriteChunk(g + "hand_pose", a.hands, {k, 0, 0, 0}, f32.data(), f32.size() * 4));
-    VRG_RETURN_IF_ERROR(
-        store.WriteChunk(g + "hand_flags", a.hand_flags, idx3, u8.data(), u8.size()));
-    VRG_RETURN_IF_ERROR(store.WriteChunk(g + "time_ns", a.time_ns, idx1, &frame.time_ns, 8));
+    });
+    for (const Status& st : image_status) VRG_RETURN_IF_ERROR(st);
+    VRG_RETURN_IF_ERROR(WriteCloudChunks(store, g, a, k, P, cloud, &scratch));
+    VRG_RETURN_IF_ERROR(WriteRecordingChunks(store, g, a, k, N, frame, &scratch));
     const int32_t fi = static_cast<int32_t>(selected[k]);
     VRG_RETURN_IF_ERROR(store.WriteChunk(g + "frame_index", a.frame_index, idx1, &fi, 4));  // last
-    write_ns += MonotonicNowNs() - t2;
+    write_ns += MonotonicNowNs() - t3;
     ++report.frames_rendered;
     if (progress) progress->Advance();
   }

@@ -51,7 +51,7 @@ def main():
     assert F == report["frames"] and V == 4 and (H, W) == (480, 640), g["depth"].shape
     assert g["rgb"].dtype == np.uint8 and g["rgb"].shape == (F, V, H, W, 3)
     assert g["nocs"].dtype == np.float16 and g["mask"].dtype == np.uint8
-    assert g["depth"].chunks == (1, V, H, W)
+    assert g["depth"].chunks == (1, 1, H, W) and g["rgb"].chunks == (1, 1, H, W, 3)
     K = g["cameras/K"][:]
     T = g["cameras/cam_from_world"][:]
     info = json.loads(subprocess.run([a.vrgarment, "recording", "info", rec, "--json"], check=True,
