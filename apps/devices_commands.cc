@@ -252,6 +252,7 @@ int RunReplayRaw(const std::string& file, bool json) {
                                       {"restarts", s.restarts},
                                       {"pose_messages", bridge.pose_messages},
                                       {"hand_messages", bridge.hand_messages},
+                                      {"glove_messages", bridge.glove_messages},
                                       {"info_messages", bridge.info_messages},
                                       {"duration_s", bridge.duration_s}};
   if (json) {
@@ -284,13 +285,15 @@ int RunReplayRaw(const std::string& file, bool json) {
               log->truncated.empty() ? "" : (" (stopped at " + log->truncated + ")").c_str());
   if (s.datagrams > 0) {
     std::printf(
-        "  pose bridge: %lld datagrams over %.1f s: %lld hand, %lld pose, %lld stream-info "
-        "messages; %lld garbage, %lld duplicates, %lld reordered, %lld lost, %lld restarts\n",
+        "  pose bridge: %lld datagrams over %.1f s: %lld hand, %lld glove, %lld pose, %lld "
+        "stream-info messages; %lld garbage, %lld duplicates, %lld reordered, %lld lost, %lld "
+        "restarts\n",
         static_cast<long long>(s.datagrams), bridge.duration_s,
-        static_cast<long long>(bridge.hand_messages), static_cast<long long>(bridge.pose_messages),
-        static_cast<long long>(bridge.info_messages), static_cast<long long>(s.garbage),
-        static_cast<long long>(s.duplicates), static_cast<long long>(s.reordered),
-        static_cast<long long>(s.lost), static_cast<long long>(s.restarts));
+        static_cast<long long>(bridge.hand_messages), static_cast<long long>(bridge.glove_messages),
+        static_cast<long long>(bridge.pose_messages), static_cast<long long>(bridge.info_messages),
+        static_cast<long long>(s.garbage), static_cast<long long>(s.duplicates),
+        static_cast<long long>(s.reordered), static_cast<long long>(s.lost),
+        static_cast<long long>(s.restarts));
   }
   if (imu->empty()) return 0;
   return PrintImuRun(imu, file, false);
@@ -365,22 +368,29 @@ int RunReplayPcap(const std::string& file, bool json) {
   return 0;
 }
 
-// The reference sender's streams: the headset and both hands of a recording.
-constexpr uint16_t kHeadsetStream = 0, kLeftStream = 1, kRightStream = 2;
+// The reference sender's streams: the headset and both hands of a recording (26-joint hands, or
+// with --gloves gloves on streams 1 and 2 and their wrist trackers on 3 and 4).
+constexpr uint16_t kHeadsetStream = 0, kLeftStream = 1, kRightStream = 2, kLeftWristStream = 3,
+                   kRightWristStream = 4;
 
 struct BridgeSendArgs {
   std::string recording;
   std::string to = "udp://127.0.0.1:7788";
   double speed = 1;  // 0: as fast as possible
   bool no_headset = false;
+  bool gloves = false;
   bool json = false;
 };
 
-Status SendStreamInfo(BridgeSender* s, int64_t now_ns) {
-  const std::pair<uint16_t, BridgeStreamInfo> streams[] = {
+Status SendStreamInfo(BridgeSender* s, int64_t now_ns, bool gloves) {
+  std::vector<std::pair<uint16_t, BridgeStreamInfo>> streams = {
       {kHeadsetStream, {BridgeRole::kHeadset, "replay-headset"}},
-      {kLeftStream, {BridgeRole::kLeftHand, "replay-left"}},
-      {kRightStream, {BridgeRole::kRightHand, "replay-right"}}};
+      {kLeftStream, {BridgeRole::kLeftHand, gloves ? "replay-left-glove" : "replay-left"}},
+      {kRightStream, {BridgeRole::kRightHand, gloves ? "replay-right-glove" : "replay-right"}}};
+  if (gloves) {
+    streams.push_back({kLeftWristStream, {BridgeRole::kLeftWrist, "replay-left-wrist"}});
+    streams.push_back({kRightWristStream, {BridgeRole::kRightWrist, "replay-right-wrist"}});
+  }
   for (const auto& [id, info] : streams) {
     BridgePacket p;
     p.type = BridgeMessage::kStreamInfo;
@@ -418,13 +428,30 @@ int RunBridgeSend(const BridgeSendArgs& a) {
     const int64_t t = in ? in->time_ns : f->time_ns;
     const int64_t now = pace(t);
     if (last_info_ns < 0 || now - last_info_ns > 1'000'000'000) {
-      VRG_RETURN_IF_ERROR(SendStreamInfo(s->get(), now));
+      VRG_RETURN_IF_ERROR(SendStreamInfo(s->get(), now, a.gloves));
       last_info_ns = now;
     }
     BridgePacket p;
     p.sender_time_ns = now;
     p.source_time = static_cast<uint64_t>(t);
-    if (in) {
+    if (in && a.gloves) {
+      // A glove per hand (finger bones fitted to the recorded fingertips) and the wrist tracker.
+      for (int h = 0; h < 2; ++h) {
+        const HandSide side = static_cast<HandSide>(h);
+        p.type = BridgeMessage::kPose;
+        p.stream = h == 0 ? kLeftWristStream : kRightWristStream;
+        p.pose = BridgePose{};
+        p.pose.world_from_device = in->hands[h].world_from_wrist;
+        p.pose.flags = kBridgePositionValid | kBridgeOrientationValid | kBridgePositionTracked |
+                       kBridgeOrientationTracked;
+        VRG_RETURN_IF_ERROR((*s)->Send(p));
+        p.type = BridgeMessage::kGlove;
+        p.stream = h == 0 ? kLeftStream : kRightStream;
+        p.glove = GloveFromHand(side, in->hands[h]);
+        VRG_RETURN_IF_ERROR((*s)->Send(p));
+        ++hands;
+      }
+    } else if (in) {
       p.type = BridgeMessage::kHand;
       for (int h = 0; h < 2; ++h) {
         p.stream = h == 0 ? kLeftStream : kRightStream;
@@ -631,6 +658,9 @@ void AddDevicesCommands(CLI::App* app, int* exit_code) {
   bs->add_flag("--no-headset", send->no_headset,
                "Send the hands only (the receiver then has no 6-DoF headset: e.g. vive+bridge "
                "takes the headset's orientation from its IMU)");
+  bs->add_flag("--gloves", send->gloves,
+               "Send each hand as a data glove (15 finger bones fitted to the recorded fingertips) "
+               "plus a wrist tracker, as a glove + tracker rig's sender would");
   bs->add_flag("--json", send->json, "Machine-readable summary");
   bs->callback([send, exit_code] { *exit_code = RunBridgeSend(*send); });
 

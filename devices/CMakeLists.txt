@@ -3,7 +3,7 @@
 # Vive IMU driver, the bridge's UDP receiver and sender, and per-device pose histories.
 add_library(vrg_devices usbmon_pcap.cc vive_imu.cc vive_config.cc vive_capture.cc vive_device.cc
             orientation_filter.cc raw_log.cc raw_hid_logger.cc hotplug_libusb.cc
-            hid_backend_hidapi.cc fake_hid.cc bridge_protocol.cc bridge_receiver.cc pose_history.cc)
+            hid_backend_hidapi.cc fake_hid.cc bridge_protocol.cc glove.cc bridge_receiver.cc pose_history.cc)
 target_link_libraries(vrg_devices PUBLIC vrg_core Threads::Threads
                       PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json PkgConfig::HIDAPI
                               PkgConfig::LIBUSB)

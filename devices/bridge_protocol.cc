@@ -13,6 +13,8 @@ constexpr size_t kPoseBytes = 56;
 constexpr size_t kJointBytes = 32;
 constexpr size_t kHandBytes = 4 + kNumHandJoints * kJointBytes + 28;
 constexpr uint8_t kOpenXr26 = 1;
+constexpr uint8_t kGlove15 = 2;
+constexpr size_t kGloveBytes = 4 + kGloveBones * 16 + 8;
 constexpr size_t kMaxNameBytes = 64;
 
 class Writer {
@@ -115,6 +117,17 @@ void EncodeHand(HandSide side, const HandInput& h, Writer* w) {
   w->Put<uint16_t>(0);
 }
 
+void EncodeGlove(const GloveState& g, Writer* w) {
+  w->Put<uint8_t>(static_cast<uint8_t>(g.side));
+  w->Put<uint8_t>(kGlove15);
+  w->Put<uint8_t>(kGloveBones);
+  w->Put<uint8_t>(g.active ? 1 : 0);
+  for (const Quatd& q : g.wrist_from_bone) w->Quat(q);
+  w->F32(g.battery);
+  w->Put<int16_t>(g.signal);
+  w->Put<uint16_t>(0);
+}
+
 }  // namespace
 
 const char* BridgeMessageName(BridgeMessage type) {
@@ -125,6 +138,8 @@ const char* BridgeMessageName(BridgeMessage type) {
       return "hand";
     case BridgeMessage::kStreamInfo:
       return "stream_info";
+    case BridgeMessage::kGlove:
+      return "glove";
   }
   return "?";
 }
@@ -139,6 +154,10 @@ const char* BridgeRoleName(BridgeRole role) {
       return "left_hand";
     case BridgeRole::kRightHand:
       return "right_hand";
+    case BridgeRole::kLeftWrist:
+      return "left_wrist";
+    case BridgeRole::kRightWrist:
+      return "right_wrist";
   }
   return "?";
 }
@@ -160,6 +179,9 @@ void EncodeBridgePacket(const BridgePacket& p, std::vector<uint8_t>* out) {
       break;
     case BridgeMessage::kHand:
       EncodeHand(p.hand_side, p.hand, &w);
+      break;
+    case BridgeMessage::kGlove:
+      EncodeGlove(p.glove, &w);
       break;
     case BridgeMessage::kStreamInfo: {
       const std::string name = p.info.name.substr(0, kMaxNameBytes);
@@ -254,7 +276,7 @@ StatusOr<BridgePacket> ParseBridgePacket(const uint8_t* data, size_t size) {
       p.type = BridgeMessage::kStreamInfo;
       if (payload < 2) return fail("byte 14 (payload_length): stream_info needs at least 2");
       const uint8_t role = r.Get<uint8_t>(), length = r.Get<uint8_t>();
-      if (role > static_cast<uint8_t>(BridgeRole::kRightHand)) {
+      if (role > static_cast<uint8_t>(BridgeRole::kRightWrist)) {
         return fail("byte 32 (stream_info.role): unknown role " + std::to_string(role));
       }
       if (length > kMaxNameBytes || 2u + length != payload) {
@@ -263,6 +285,24 @@ StatusOr<BridgePacket> ParseBridgePacket(const uint8_t* data, size_t size) {
       }
       p.info.role = static_cast<BridgeRole>(role);
       p.info.name.assign(reinterpret_cast<const char*>(data) + kBridgeHeaderBytes + 2, length);
+      break;
+    }
+    case static_cast<uint16_t>(BridgeMessage::kGlove): {
+      p.type = BridgeMessage::kGlove;
+      VRG_RETURN_IF_ERROR(expect_payload(kGloveBytes));
+      const uint8_t side = r.Get<uint8_t>();
+      if (side > 1) return fail("byte 32 (glove.side): " + std::to_string(side) + ", not 0 or 1");
+      p.glove.side = static_cast<HandSide>(side);
+      const uint8_t bone_set = r.Get<uint8_t>(), count = r.Get<uint8_t>();
+      if (bone_set != kGlove15 || count != kGloveBones) {
+        return fail(
+            "byte 33 (glove.bone_set): only the 15-bone glove set (set 2, 15 bones) is "
+            "defined");
+      }
+      p.glove.active = r.Get<uint8_t>() != 0;
+      for (Quatd& q : p.glove.wrist_from_bone) q = r.Quat("glove.bone.orientation", p.glove.active);
+      p.glove.battery = static_cast<float>(r.F32("glove.battery"));
+      p.glove.signal = r.Get<int16_t>();
       break;
     }
     default:

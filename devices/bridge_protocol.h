@@ -1,6 +1,7 @@
 // The pose bridge wire format, "VRGB" version 1 (spec: schemas/BRIDGE.md): small UDP datagrams
 // from a sender on the lab PC (SteamVR/OpenXR, libsurvive, a glove SDK, or our reference sender)
-// carrying 6-DoF poses of the headset and trackers and 26-joint OpenXR hands.
+// carrying 6-DoF poses of the headset and trackers, 26-joint OpenXR hands, and data-glove finger
+// bones (devices/glove.h) to combine with wrist trackers.
 //
 // Encoding and parsing are pure functions over bytes (no sockets, clocks or globals), so every
 // case is testable with synthetic packets and fuzzable. All integers and floats are little-endian.
@@ -13,6 +14,7 @@
 #include "core/hand_pose.h"
 #include "core/rigid3.h"
 #include "core/status.h"
+#include "devices/glove.h"
 
 namespace vrg {
 
@@ -24,11 +26,22 @@ enum class BridgeMessage : uint16_t {
   kPose = 1,        // one rigid body: headset, tracker, controller
   kHand = 2,        // 26 OpenXR joints of one hand
   kStreamInfo = 3,  // what a stream id is: role + name (serial)
+  kGlove = 4,       // 15 finger bone orientations of one data glove, in its wrist frame
 };
 const char* BridgeMessageName(BridgeMessage type);
 
 // What a stream is; sent by the sender at start and about once a second (datagrams get lost).
-enum class BridgeRole : uint8_t { kHeadset = 0, kTracker = 1, kLeftHand = 2, kRightHand = 3 };
+// kLeftWrist / kRightWrist: a tracker on a glove whose pose stream is already the wrist joint's
+// (the sender applies the tracker-to-wrist mount offset); with that side's glove stream it makes
+// the hand.
+enum class BridgeRole : uint8_t {
+  kHeadset = 0,
+  kTracker = 1,
+  kLeftHand = 2,
+  kRightHand = 3,
+  kLeftWrist = 4,
+  kRightWrist = 5,
+};
 const char* BridgeRoleName(BridgeRole role);
 
 // Pose flags (bits of BridgePose::flags).
@@ -60,6 +73,7 @@ struct BridgePacket {
   HandSide hand_side = HandSide::kLeft;  // kHand
   HandInput hand;  // kHand: active, 26 joints, world_from_wrist = the wrist joint; time_ns unset
   BridgeStreamInfo info;  // kStreamInfo
+  GloveState glove;       // kGlove
 };
 
 // Appends the datagram for `packet` to `out` (header, payload, CRC-32).

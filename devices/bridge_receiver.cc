@@ -128,6 +128,7 @@ BridgeLogSummary SummarizeBridgeLog(const std::vector<RawRecord>& records) {
     if (!p) continue;
     s.pose_messages += p->type == BridgeMessage::kPose;
     s.hand_messages += p->type == BridgeMessage::kHand;
+    s.glove_messages += p->type == BridgeMessage::kGlove;
     s.info_messages += p->type == BridgeMessage::kStreamInfo;
   }
   s.stats = filter.stats();

@@ -98,7 +98,7 @@ class BridgeDatagramFilter {
 // What a raw log's pose-bridge datagrams (RawKind::kBridgeDatagram) hold, through the filter.
 struct BridgeLogSummary {
   BridgeStats stats;
-  int64_t pose_messages = 0, hand_messages = 0, info_messages = 0;  // accepted, by type
+  int64_t pose_messages = 0, hand_messages = 0, glove_messages = 0, info_messages = 0;  // by type
   double duration_s = 0;  // first to last datagram (host clock)
 };
 BridgeLogSummary SummarizeBridgeLog(const std::vector<RawRecord>& records);

@@ -11,6 +11,7 @@
 #include "core/time.h"
 #include "devices/bridge_protocol.h"
 #include "devices/bridge_receiver.h"
+#include "devices/glove.h"
 #include "devices/pose_history.h"
 #include "devices/raw_log.h"
 #include "devices/spsc_ring.h"
@@ -144,6 +145,123 @@ TEST(BridgeProtocol, BadPacketsNameTheByteAndField) {
     ASSERT_FALSE(p.ok()) << c.message;
     EXPECT_NE(p.status().message().find(c.message), std::string::npos) << p.status().message();
   }
+}
+
+BridgePacket GlovePacket() {
+  BridgePacket p;
+  p.type = BridgeMessage::kGlove;
+  p.stream = 5;
+  p.glove.side = HandSide::kLeft;
+  p.glove.active = true;
+  for (int b = 0; b < kGloveBones; ++b)
+    p.glove.wrist_from_bone[b] = Quatd::FromAxisAngle({1, 0, 0}, 0.1 * b);
+  p.glove.battery = 0.75f;
+  p.glove.signal = -61;
+  return p;
+}
+
+TEST(BridgeProtocol, GloveRoundTripAndBadGlovesNameTheField) {
+  const std::vector<uint8_t> bytes = Encode(GlovePacket());
+  EXPECT_EQ(bytes.size(), kBridgeHeaderBytes + 252 + 4);
+  StatusOr<BridgePacket> p = ParseBridgePacket(bytes.data(), bytes.size());
+  ASSERT_TRUE(p.ok()) << p.status().message();
+  EXPECT_EQ(p->type, BridgeMessage::kGlove);
+  EXPECT_EQ(p->glove.side, HandSide::kLeft);
+  EXPECT_TRUE(p->glove.active);
+  EXPECT_FLOAT_EQ(p->glove.battery, 0.75f);
+  EXPECT_EQ(p->glove.signal, -61);
+  for (int b = 0; b < kGloveBones; ++b) {
+    const Quatd want = Quatd::FromAxisAngle({1, 0, 0}, 0.1 * b), got = p->glove.wrist_from_bone[b];
+    EXPECT_NEAR(std::abs(got.w * want.w + got.x * want.x + got.y * want.y + got.z * want.z), 1,
+                1e-6);
+  }
+  auto fix_crc = [](std::vector<uint8_t>* b) {
+    const uint32_t crc = static_cast<uint32_t>(crc32(0L, b->data(), b->size() - 4));
+    std::memcpy(b->data() + b->size() - 4, &crc, 4);
+  };
+  std::vector<uint8_t> bad = bytes;
+  bad[32] = 2;  // side
+  fix_crc(&bad);
+  p = ParseBridgePacket(bad.data(), bad.size());
+  ASSERT_FALSE(p.ok());
+  EXPECT_NE(p.status().message().find("byte 32 (glove.side)"), std::string::npos);
+  bad = bytes;
+  bad[33] = 1;  // bone set
+  fix_crc(&bad);
+  p = ParseBridgePacket(bad.data(), bad.size());
+  ASSERT_FALSE(p.ok());
+  EXPECT_NE(p.status().message().find("byte 33 (glove.bone_set)"), std::string::npos);
+  bad = bytes;
+  const float two = 2;
+  std::memcpy(bad.data() + 32 + 4 + 3 * 16 + 12, &two, 4);  // bone 3's w
+  fix_crc(&bad);
+  p = ParseBridgePacket(bad.data(), bad.size());
+  ASSERT_FALSE(p.ok());
+  EXPECT_NE(p.status().message().find("byte 84 (glove.bone.orientation): not a unit"),
+            std::string::npos)
+      << p.status().message();
+  // The wrist-tracker roles are known; the next one is not.
+  BridgePacket info;
+  info.type = BridgeMessage::kStreamInfo;
+  info.info = {BridgeRole::kRightWrist, "LHR-00000001"};
+  std::vector<uint8_t> ib = Encode(info);
+  p = ParseBridgePacket(ib.data(), ib.size());
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(p->info.role, BridgeRole::kRightWrist);
+  ib[32] = 6;
+  fix_crc(&ib);
+  EXPECT_FALSE(ParseBridgePacket(ib.data(), ib.size()).ok());
+}
+
+// Forward kinematics: a straight glove lays every finger along -z from its knuckle with the
+// skeleton's bone lengths; a left hand mirrors a right one; bone lengths hold for any pose.
+TEST(Glove, ForwardKinematicsKeepsTheSkeleton) {
+  const GloveSkeleton s;
+  GloveState g;
+  g.side = HandSide::kRight;
+  g.active = true;
+  Rigid3d world_from_wrist;
+  world_from_wrist.translation = {0.1, 0.8, -0.2};
+  world_from_wrist.rotation = Quatd::FromAxisAngle({0, 1, 0}, 0.7);
+  HandInput h = HandFromGlove(g, world_from_wrist, 5, s);
+  EXPECT_TRUE(h.active);
+  EXPECT_EQ(h.time_ns, 5);
+  const Rigid3d wrist_from_world = Inverse(world_from_wrist);
+  auto local = [&](const HandInput& hand, int j) {
+    return wrist_from_world * hand.joints[j].world_from_joint.translation;
+  };
+  const double index_length = s.finger_bones[0][0] + s.finger_bones[0][1] + s.finger_bones[0][2];
+  const Vec3d tip = local(h, kIndexTip), want = s.knuckle[0] + Vec3d(0, 0, -index_length);
+  EXPECT_LT(Norm(tip - want), 1e-9);
+  EXPECT_TRUE(h.joints[kIndexTip].tracked);
+
+  Rng rng(3);
+  for (int b = 0; b < kGloveBones; ++b) {
+    const Vec3d axis = Vec3d(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1));
+    g.wrist_from_bone[b] = Quatd::FromAxisAngle(axis / Norm(axis), rng.Uniform(0, 2));
+  }
+  h = HandFromGlove(g, world_from_wrist, 5, s);
+  for (int f = 0; f < 4; ++f) {
+    const int first = kIndexMetacarpal + 5 * f;
+    for (int b = 0; b < 3; ++b) {
+      EXPECT_NEAR(Norm(local(h, first + 2 + b) - local(h, first + 1 + b)), s.finger_bones[f][b],
+                  1e-9);
+    }
+  }
+  for (int b = 0; b < 3; ++b) {
+    EXPECT_NEAR(Norm(local(h, kThumbMetacarpal + 1 + b) - local(h, kThumbMetacarpal + b)),
+                s.thumb_bones[b], 1e-9);
+  }
+  GloveState left = g;
+  left.side = HandSide::kLeft;
+  for (Quatd& q : left.wrist_from_bone) q = {q.w, q.x, -q.y, -q.z};  // mirrored about x = 0
+  const HandInput hl = HandFromGlove(left, world_from_wrist, 5, s);
+  for (int j = 0; j < kNumHandJoints; ++j) {
+    const Vec3d r = local(h, j), l = local(hl, j);
+    EXPECT_LT(Norm(Vec3d(-r.x, r.y, r.z) - l), 1e-9) << "joint " << j;
+  }
+  g.active = false;
+  EXPECT_FALSE(HandFromGlove(g, world_from_wrist, 5, s).joints[kIndexTip].tracked);
 }
 
 TEST(BridgeProtocol, RandomGarbageNeverParsesOrCrashes) {

@@ -15,12 +15,27 @@ void BridgePilotState::Consume(const BridgeSample& sample) {
   if (p.type == BridgeMessage::kPose) {
     const auto role = roles_.find(p.stream);
     const uint32_t need = kBridgePositionValid | kBridgeOrientationValid;
-    if (role != roles_.end() && role->second == BridgeRole::kHeadset &&
-        (p.pose.flags & need) == need) {
+    if (role == roles_.end() || (p.pose.flags & need) != need) return;
+    if (role->second == BridgeRole::kHeadset) {
       headset_.valid = true;
       headset_.world_from_head = p.pose.world_from_device;
       headset_ns_ = sample.host_time_ns;
+    } else if (role->second == BridgeRole::kLeftWrist || role->second == BridgeRole::kRightWrist) {
+      const int h = role->second == BridgeRole::kLeftWrist ? 0 : 1;
+      wrist_[h] = p.pose.world_from_device;
+      wrist_ns_[h] = sample.host_time_ns;
+      ComposeGloveHand(h, sample.host_time_ns);
     }
+    return;
+  }
+  if (p.type == BridgeMessage::kGlove) {
+    BridgeClockMap& clock = clocks_[p.stream];
+    clock.Observe(p.sender_time_ns, sample.host_time_ns);
+    const int h = static_cast<int>(p.glove.side);
+    glove_[h] = p.glove;
+    glove_ns_[h] = sample.host_time_ns;
+    glove_time_ns_[h] = clock.ToHost(p.sender_time_ns);
+    ComposeGloveHand(h, sample.host_time_ns);
     return;
   }
   if (p.type != BridgeMessage::kHand) return;
@@ -31,6 +46,14 @@ void BridgePilotState::Consume(const BridgeSample& sample) {
   hands_[h].time_ns = clock.ToHost(p.sender_time_ns);
   hand_ns_[h] = sample.host_time_ns;
   last_data_ns_ = std::max(last_data_ns_, sample.host_time_ns);
+}
+
+void BridgePilotState::ComposeGloveHand(int h, int64_t host_ns) {
+  if (glove_ns_[h] < 0 || wrist_ns_[h] < 0) return;
+  if (host_ns - glove_ns_[h] > stale_ns_ || host_ns - wrist_ns_[h] > stale_ns_) return;
+  hands_[h] = HandFromGlove(glove_[h], wrist_[h], glove_time_ns_[h]);
+  hand_ns_[h] = std::min(glove_ns_[h], wrist_ns_[h]);  // stale when either is
+  last_data_ns_ = std::max(last_data_ns_, host_ns);
 }
 
 void BridgePilotState::Expire(int64_t now_ns) {

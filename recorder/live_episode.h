@@ -78,6 +78,13 @@ class BridgePilotState {
   HeadsetPose headset_;
   int64_t headset_ns_ = -1;
   int64_t last_data_ns_ = -1;
+  // Gloves: the latest glove and wrist-tracker pose per side, composed into the hand whenever
+  // either arrives while the other is fresh.
+  void ComposeGloveHand(int side, int64_t host_ns);
+  std::array<GloveState, 2> glove_{};
+  std::array<int64_t, 2> glove_ns_{-1, -1}, glove_time_ns_{-1, -1};
+  std::array<Rigid3d, 2> wrist_{};
+  std::array<int64_t, 2> wrist_ns_{-1, -1};
 };
 
 // The pilot through a live pose-bridge receiver. With `raw_log` set (it must outlive the source)

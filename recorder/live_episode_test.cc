@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "devices/fake_hid.h"
+#include "devices/glove.h"
 #include "recorder/episode_recorder.h"
 #include "recording/recording_reader.h"
 #include "sim/hand_model.h"
@@ -179,6 +180,75 @@ std::unique_ptr<ImuHeadsetSource> CaptureHeadset(int64_t unplug_after, const Vec
   return std::make_unique<ImuHeadsetSource>(
       std::make_unique<FakeHandSource>(0, 0, [](double) { return std::array<HandInput, 2>{}; }),
       std::move(*imu), hmd->product_id, eye, forward);
+}
+
+// The reference sender's glove fit: bone orientations fitted to a scripted hand put every
+// fingertip back where the scripted hand has it (within reach of the skeleton), so the pinch
+// aperture — what grasping reads — survives the trip through a glove.
+TEST(Glove, FittedToScriptedHandsReproducesTheFingertips) {
+  Rigid3d wrist;
+  wrist.translation = {0.2, 0.75, 0.1};
+  wrist.rotation = Quatd::FromAxisAngle({0.6, 0, 0.8}, 1.1);
+  for (HandSide side : {HandSide::kLeft, HandSide::kRight}) {
+    for (double aperture : {0.0, 0.01, 0.03, 0.06, 0.1}) {
+      const HandInput scripted = MakeScriptedHand(side, wrist, aperture, 0);
+      const GloveState g = GloveFromHand(side, scripted);
+      const HandInput h = HandFromGlove(g, wrist, 0);
+      for (HandJoint tip : {kIndexTip, kMiddleTip, kRingTip, kLittleTip}) {
+        EXPECT_LT(Norm(h.JointPosition(tip) - scripted.JointPosition(tip)), 1e-6)
+            << "joint " << tip << " aperture " << aperture;
+      }
+      EXPECT_LT(Norm(h.JointPosition(kThumbTip) - scripted.JointPosition(kThumbTip)), 0.003)
+          << "aperture " << aperture;
+      EXPECT_NEAR(Norm(h.JointPosition(kThumbTip) - h.JointPosition(kIndexTip)), aperture, 0.003);
+    }
+  }
+  const GloveState fist = GloveFromHand(
+      HandSide::kRight, MakeGestureHand(HandSide::kRight, wrist, HandShape::kFist, 0));
+  const HandInput h = HandFromGlove(fist, wrist, 0);
+  const HandInput want = MakeGestureHand(HandSide::kRight, wrist, HandShape::kFist, 0);
+  EXPECT_LT(Norm(h.JointPosition(kMiddleTip) - want.JointPosition(kMiddleTip)), 1e-6);
+}
+
+// Glove + wrist-tracker streams become the hand: composed while both are fresh, with the glove
+// sample's time; a silent tracker leaves the hand to go stale.
+TEST(BridgePilotState, ComposesAGloveAndItsWristTracker) {
+  BridgePilotState pilot(250'000'000);
+  auto sample = [](int64_t host_ns, BridgePacket p) {
+    BridgeSample s;
+    s.host_time_ns = host_ns;
+    p.sender_time_ns = host_ns;
+    s.packet = p;
+    return s;
+  };
+  BridgePacket info;
+  info.type = BridgeMessage::kStreamInfo;
+  info.stream = 3;
+  info.info = {BridgeRole::kRightWrist, "wrist"};
+  pilot.Consume(sample(0, info));
+  Rigid3d wrist;
+  wrist.translation = {0, 0.9, 0};
+  const HandInput scripted = MakeScriptedHand(HandSide::kRight, wrist, 0.0, 0);
+  BridgePacket glove;
+  glove.type = BridgeMessage::kGlove;
+  glove.stream = 2;
+  glove.glove = GloveFromHand(HandSide::kRight, scripted);
+  pilot.Consume(sample(1'000'000, glove));
+  EXPECT_FALSE(pilot.hands()[1].active) << "no wrist pose yet";
+  BridgePacket pose;
+  pose.type = BridgeMessage::kPose;
+  pose.stream = 3;
+  pose.pose.world_from_device = wrist;
+  pose.pose.flags = kBridgePositionValid | kBridgeOrientationValid;
+  pilot.Consume(sample(2'000'000, pose));
+  ASSERT_TRUE(pilot.hands()[1].active);
+  EXPECT_FALSE(pilot.hands()[0].active);
+  EXPECT_EQ(pilot.hands()[1].time_ns, 1'000'000) << "the glove sample's time";
+  EXPECT_LT(Norm(pilot.hands()[1].JointPosition(kIndexTip) - scripted.JointPosition(kIndexTip)),
+            1e-6);
+  pilot.Consume(sample(300'000'000, glove));  // the tracker went quiet 298 ms ago
+  pilot.Expire(300'000'000);
+  EXPECT_FALSE(pilot.hands()[1].active);
 }
 
 TEST(ImuHeadsetSource, HeadsetOrientationFromTheImuAtAFixedEye) {

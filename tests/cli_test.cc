@@ -585,6 +585,18 @@ std::string RecordLiveFromScripted(const std::string& out, const std::string& in
   return out + "/live/folding_Skirt_000001.vrgrec";
 }
 
+// Counts the grasp events in a recording.
+size_t CountGrasps(const std::string& recording) {
+  const CliRun r = Vrg("recording dump --no-vertices '" + recording + "'");
+  EXPECT_EQ(r.code, 0) << r.err;
+  size_t grasps = 0;
+  for (size_t at = r.out.find("\"type\":\"grasp\""); at != std::string::npos;
+       at = r.out.find("\"type\":\"grasp\"", at + 1)) {
+    ++grasps;
+  }
+  return grasps;
+}
+
 // `recording dump` of a recording, one JSON object per frame.
 std::vector<nlohmann::json> DumpFrames(const std::string& recording) {
   const CliRun r = Vrg("recording dump '" + recording + "'");
@@ -593,6 +605,26 @@ std::vector<nlohmann::json> DumpFrames(const std::string& recording) {
   std::istringstream lines(r.out);
   for (std::string line; std::getline(lines, line);) frames.push_back(nlohmann::json::parse(line));
   return frames;
+}
+
+TEST(CliTest, LiveRecordingFromGlovesAndWristTrackersGraspsAndFolds) {
+  // The same episode streamed as a glove + wrist-tracker rig would send it: per hand a wrist
+  // pose stream and a glove of 15 finger bones; the recorder composes the 26 joints.
+  const std::string out = Dir() + "/gloves";
+  const std::string live =
+      RecordLiveFromScripted(out, "bridge:udp://127.0.0.1:", 13, "", "--gloves --no-headset");
+  CliRun r = Vrg("recording info '" + live + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err << ReadFileToString(out + "/live.txt").value();
+  const nlohmann::json m = nlohmann::json::parse(r.out)["episode_metrics"];
+  EXPECT_LT(m["coverage_final"].get<double>(), 0.75) << "the gloved hands folded it";
+  EXPECT_TRUE(m["sanity_ok"].get<bool>());
+  EXPECT_EQ(CountGrasps(live), 4u);
+  r = Vrg("devices replay --raw '" + out + "/live/session.vrgraw' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json bridge = nlohmann::json::parse(r.out)["bridge"];
+  EXPECT_GT(bridge["glove_messages"].get<int64_t>(), 1000);
+  EXPECT_EQ(bridge["hand_messages"], 0);
+  EXPECT_EQ(bridge["garbage"], 0);
 }
 
 TEST(CliTest, LiveRecordingFromTheBridgeGraspsAndFoldsLikeTheScriptedOne) {
@@ -609,14 +641,7 @@ TEST(CliTest, LiveRecordingFromTheBridgeGraspsAndFoldsLikeTheScriptedOne) {
   EXPECT_GT(m["coverage_start"].get<double>(), 0.95);
   EXPECT_LT(m["coverage_final"].get<double>(), 0.75) << "the streamed hands folded it";
   EXPECT_TRUE(m["sanity_ok"].get<bool>());
-  r = Vrg("recording dump --no-vertices '" + live + "'");
-  ASSERT_EQ(r.code, 0);
-  size_t grasps = 0;
-  for (size_t at = r.out.find("\"type\":\"grasp\""); at != std::string::npos;
-       at = r.out.find("\"type\":\"grasp\"", at + 1)) {
-    ++grasps;
-  }
-  EXPECT_EQ(grasps, 4u) << "both hands grasped for both folds";
+  EXPECT_EQ(CountGrasps(live), 4u) << "both hands grasped for both folds";
   // The headset came over the bridge too: frames while it streamed carry its pose; the last one,
   // after a second of silence, marks it invalid (stale).
   const std::vector<nlohmann::json> frames = DumpFrames(live);
