@@ -226,7 +226,11 @@ class MeshTracker : public Tracker {
       for (size_t i = 0; i < next.points.size(); ++i)
         loc[i] = locator_.Locate(ToDouble(next.points[i]));
       if (o_.arap) FitRotations(reference);
+      const std::vector<Vec3d> before = x_;
       Solve(loc, next.points, reference);
+      double moved = 0;  // converged when no vertex moved more than converged_m this round
+      for (size_t i = 0; i < x_.size(); ++i) moved = std::max(moved, Norm(x_[i] - before[i]));
+      if (moved < o_.converged_m) break;
     }
     p.nocs.resize(next.points.size());
     for (size_t i = 0; i < loc.size(); ++i) p.nocs[i] = ToFloat(At(nocs_, loc[i]));
@@ -234,7 +238,7 @@ class MeshTracker : public Tracker {
     for (size_t q = 0; q < query_loc_.size(); ++q) p.surface[q] = ToFloat(At(x_, query_loc_[q]));
     // Query points in view: read out at the observed points instead (the fit is smooth).
     if (o_.visible_readout_nocs > 0) {
-      const PointGrid g(p.nocs, 0.02);
+      const PointGrid g(p.nocs, 0.04);
       for (size_t q = 0; q < query_loc_.size(); ++q) {
         const Vec3f qn = ToFloat(At(nocs_, query_loc_[q]));
         int32_t nn[8];

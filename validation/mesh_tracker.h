@@ -28,9 +28,10 @@ struct MeshTrackerOptions {
   // fitted before each solve, so a layer that folds over is not pulled back to its old
   // orientation. false = the plain edge-difference regulariser.
   bool arap = true;
-  int rounds = 6;          // closest-point + solve rounds per frame
-  int cg_iterations = 60;  // conjugate-gradient iterations per solve
-  double lambda = 1.0;     // regulariser weight per edge vs 1 per correspondence
+  int rounds = 6;             // closest-point + solve rounds per frame, at most
+  double converged_m = 5e-4;  // fewer once no vertex moves more than this in a round (m)
+  int cg_iterations = 60;     // conjugate-gradient iterations per solve
+  double lambda = 1.0;        // regulariser weight per edge vs 1 per correspondence
   // A query point whose 4 NOCS-nearest input points lie within this NOCS distance is read out at
   // their mean position instead of on the fitted mesh; 0 = always the mesh.
   double visible_readout_nocs = 0.05;
