@@ -1,13 +1,14 @@
-// Exact nearest neighbours of 3-D points on a uniform hash grid, shared by the trackers and the
+// Exact nearest neighbours of 3-D points on a uniform grid, shared by the trackers and the
 // metrics. Shells of cells grow around the query until no closer point can exist; far from every
-// point a linear scan takes over. Ties break by index, so results are deterministic.
+// point a linear scan takes over. Ties break by index, so results are deterministic. The cells
+// are a dense array over the points' bounding box (points sorted by cell, CSR), so a cell lookup is
+// an index computation, not a hash probe.
 #pragma once
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -15,12 +16,36 @@
 
 namespace vrg {
 
-// Nearest neighbours on a uniform hash grid (exact: rings grow until no closer point can exist).
+// Nearest neighbours on a uniform grid (exact: rings grow until no closer point can exist).
 class PointGrid {
  public:
+  // `cell` (m) is enlarged when the bounding box would need more than 2^22 cells.
   PointGrid(const std::vector<Vec3f>& pts, double cell) : pts_(pts), cell_(cell) {
-    for (size_t i = 0; i < pts.size(); ++i)
-      cells_[Key(Cell(pts[i]))].push_back(static_cast<int32_t>(i));
+    if (pts.empty()) return;
+    Vec3f lo = pts[0], hi = pts[0];
+    for (const Vec3f& p : pts) {
+      lo = Vec3f(std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z));
+      hi = Vec3f(std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z));
+    }
+    for (;;) {
+      origin_ = {static_cast<int64_t>(std::floor(lo.x / cell_)),
+                 static_cast<int64_t>(std::floor(lo.y / cell_)),
+                 static_cast<int64_t>(std::floor(lo.z / cell_))};
+      const std::array<int64_t, 3> top = Cell(hi);
+      for (int a = 0; a < 3; ++a) dims_[a] = top[a] - origin_[a] + 1;
+      if (dims_[0] * dims_[1] * dims_[2] <= (int64_t{1} << 22)) break;
+      cell_ *= 2;
+    }
+    start_.assign(static_cast<size_t>(dims_[0] * dims_[1] * dims_[2]) + 1, 0);
+    std::vector<int64_t> of(pts.size());
+    for (size_t i = 0; i < pts.size(); ++i) {
+      of[i] = Index(Cell(pts[i]));
+      ++start_[of[i] + 1];
+    }
+    for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    std::vector<int32_t> fill(start_.begin(), start_.end() - 1);
+    order_.resize(pts.size());
+    for (size_t i = 0; i < pts.size(); ++i) order_[fill[of[i]]++] = static_cast<int32_t>(i);
   }
   // The k nearest (k <= 8), closest first.
   int KNearest(const Vec3f& q, int k, int32_t* out) const {
@@ -51,9 +76,10 @@ class PointGrid {
         for (int64_t dy = -r; dy <= r; ++dy) {
           for (int64_t dz = -r; dz <= r; ++dz) {
             if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != r) continue;  // the shell
-            auto it = cells_.find(Key({c[0] + dx, c[1] + dy, c[2] + dz}));
-            if (it == cells_.end()) continue;
-            for (int32_t i : it->second) insert({Dist2(q, pts_[i]), i});
+            const int64_t cell = Index({c[0] + dx, c[1] + dy, c[2] + dz});
+            if (cell < 0) continue;
+            for (int32_t j = start_[cell]; j < start_[cell + 1]; ++j)
+              insert({Dist2(q, pts_[order_[j]]), order_[j]});
           }
         }
       }
@@ -81,10 +107,21 @@ class PointGrid {
             static_cast<int64_t>(std::floor(p.y / cell_)),
             static_cast<int64_t>(std::floor(p.z / cell_))};
   }
-  static uint64_t Key(const std::array<int64_t, 3>& c) { return CellKey(c[0], c[1], c[2]); }
+  // The dense index of a cell, or -1 outside the bounding box.
+  int64_t Index(const std::array<int64_t, 3>& c) const {
+    int64_t at = 0;
+    for (int a = 0; a < 3; ++a) {
+      const int64_t k = c[a] - origin_[a];
+      if (k < 0 || k >= dims_[a]) return -1;
+      at = at * dims_[a] + k;
+    }
+    return at;
+  }
   const std::vector<Vec3f>& pts_;
   double cell_;
-  std::unordered_map<uint64_t, std::vector<int32_t>> cells_;
+  std::array<int64_t, 3> origin_{}, dims_{};
+  std::vector<int32_t> start_;  // per cell, its first entry in order_ (CSR), plus the end
+  std::vector<int32_t> order_;  // point indices sorted by cell
 };
 
 }  // namespace vrg
