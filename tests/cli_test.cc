@@ -398,6 +398,51 @@ TEST(CliTest, DatasetCommandsNameBadInput) {
 // The whole chain on a small episode: record -> render -> export -> validate. The oracle scores
 // zero (the data is consistent); noisier first-frame initialisation scores monotonically worse
 // (at 10 fps; at 2 fps the kNN baseline loses track even from GT and the order is noise).
+// A dataset mixing tasks is scored per category and per task (the paper's Table 1 rows): the
+// per-task frames add up to the category's, and each task's D_corr is its own frames' mean.
+TEST(CliTest, ValidateScoresEachTaskApart) {
+  const std::string dir = Dir() + "/validate_tasks";
+  std::system(("rm -rf '" + dir + "'").c_str());
+  for (const char* task : {"folding", "flattening"}) {
+    ASSERT_EQ(Vrg(std::string("record --task ") + task +
+                  " --category Top --seed 2 --vertices 300 --out '" + dir + "/rec'")
+                  .code,
+              0);
+  }
+  ASSERT_EQ(Vrg("render '" + dir + "/rec/folding_Top_000002.vrgrec' '" + dir +
+                "/rec/flattening_Top_000002.vrgrec' --out '" + dir + "/r.zarr' --fps 2")
+                .code,
+            0);
+  ASSERT_EQ(
+      Vrg("export vrfolding '" + dir + "/r.zarr' --out '" + dir + "/ds.zarr' --points 20000").code,
+      0);
+  CliRun r =
+      Vrg("validate '" + dir + "/ds.zarr' --split all --json --report '" + dir + "/report.md'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json all = nlohmann::json::parse(r.out);
+  EXPECT_EQ(all["task"], "mixed");
+  const nlohmann::json top = all["categories"]["Top"];
+  ASSERT_TRUE(top["by_task"].contains("folding")) << top.dump();
+  ASSERT_TRUE(top["by_task"].contains("flattening")) << top.dump();
+  const nlohmann::json fold = top["by_task"]["folding"], flat = top["by_task"]["flattening"];
+  EXPECT_EQ(fold["videos"], 1);
+  EXPECT_EQ(flat["videos"], 1);
+  const int64_t nf = fold["frames"].get<int64_t>(), nl = flat["frames"].get<int64_t>();
+  EXPECT_GT(nf, 0);
+  EXPECT_GT(nl, 0);
+  EXPECT_EQ(nf + nl, top["frames"].get<int64_t>());
+  // Pooled D_corr is the frame-weighted mean of the tasks'.
+  EXPECT_NEAR(
+      top["D_corr_cm"].get<double>(),
+      (nf * fold["D_corr_cm"].get<double>() + nl * flat["D_corr_cm"].get<double>()) / (nf + nl),
+      1e-9);
+  for (const char* k : {"A3cm", "A5cm", "A8cm", "A10cm", "A15cm", "D_chamf_cm", "D_nocs"})
+    EXPECT_TRUE(fold.contains(k)) << k;
+  const std::string report = ReadFileToString(dir + "/report.md").value();
+  EXPECT_NE(report.find("| flattening | Top |"), std::string::npos) << report;
+  EXPECT_NE(report.find("| folding | Top |"), std::string::npos) << report;
+}
+
 TEST(CliTest, ValidateOracleIsZeroAndNoiseMakesItWorse) {
   const std::string dir = Dir() + "/validate";
   std::system(("rm -rf '" + dir + "'").c_str());

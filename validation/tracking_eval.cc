@@ -408,11 +408,16 @@ StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOp
     int64_t batch_idx = 0;
     double point_mesh_sum = 0, nocs_err_sum = 0;
     int64_t integrity_points = 0;
+    // Per task: the frames' scores (indices into d_nocs, d_chamf, d_corr) and the videos.
+    std::map<std::string, std::vector<size_t>> task_frames;
+    std::map<std::string, int64_t> task_videos;
     for (const auto& [video, vkeys] : videos) {
+      std::string video_task = "unknown";
       if (root_attrs.contains("videos") && root_attrs["videos"].contains(cat) &&
           root_attrs["videos"][cat].contains(video)) {
         const std::string ep = root_attrs["videos"][cat][video].value("episode_id", "");
-        tasks.insert(ep.substr(0, ep.find('_')));
+        video_task = ep.substr(0, ep.find('_'));
+        tasks.insert(video_task);
       }
       const uint32_t seed = static_cast<uint32_t>(std::stoul(video));
       std::vector<Sample> frames;
@@ -429,6 +434,7 @@ StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOp
       }
       if (valid.empty()) continue;
       ++cm.videos;
+      ++task_videos[video_task];
       // Surface samples (constant per video) and the query set.
       const Barycentric bc = SampleSurface(frames[valid[0]], seed, 6000);
       const std::vector<Vec3f> gn = Interp(bc, frames[valid[0]].mesh_nocs, frames[valid[0]].faces);
@@ -562,6 +568,7 @@ StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOp
         d_chamf.push_back(ChamferDistance(p.surface, f.gt_surface));
         d_corr.push_back(CorrespondenceDistance(p.surface, f.gt_surface));
         video_corr.push_back(d_corr.back());
+        task_frames[video_task].push_back(d_corr.size() - 1);
       }
       cm.d_corr_per_video.push_back(video_corr);
     }
@@ -571,6 +578,18 @@ StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOp
     cm.d_corr_m = Mean(d_corr);
     cm.accuracy = Accuracies(d_corr);
     cm.fps = track_ns > 0 ? tracked / NsToSeconds(track_ns) : 0;
+    for (const auto& [task, idx] : task_frames) {
+      std::vector<double> tn, tc, tr;
+      for (size_t i : idx)
+        tn.push_back(d_nocs[i]), tc.push_back(d_chamf[i]), tr.push_back(d_corr[i]);
+      TaskMetrics& tm = cm.by_task[task];
+      tm.frames = static_cast<int64_t>(idx.size());
+      tm.videos = task_videos[task];
+      tm.d_nocs = Mean(tn);
+      tm.d_chamf_m = Mean(tc);
+      tm.d_corr_m = Mean(tr);
+      tm.accuracy = Accuracies(tr);
+    }
     if (integrity_points > 0) {
       cm.point_mesh_mm_mean = 1000 * point_mesh_sum / static_cast<double>(integrity_points);
       cm.nocs_error_mean = nocs_err_sum / static_cast<double>(integrity_points);
@@ -650,6 +669,23 @@ nlohmann::json ValidationReportJson(const ValidationReport& r, const ValidateOpt
         {"D_chamf_cm", 100 * c.d_chamf_m},
         {"D_nocs", c.d_nocs},
         {"fps", c.fps},
+        {"by_task",
+         [&] {
+           nlohmann::json t = nlohmann::json::object();
+           for (const auto& [task, m] : c.by_task) {
+             t[task] = {{"frames", m.frames},
+                        {"videos", m.videos},
+                        {"A3cm", m.accuracy[0]},
+                        {"A5cm", m.accuracy[1]},
+                        {"A8cm", m.accuracy[2]},
+                        {"A10cm", m.accuracy[3]},
+                        {"A15cm", m.accuracy[4]},
+                        {"D_corr_cm", 100 * m.d_corr_m},
+                        {"D_chamf_cm", 100 * m.d_chamf_m},
+                        {"D_nocs", m.d_nocs}};
+           }
+           return t;
+         }()},
         {"d_corr_cm_per_video",
          [&] {
            nlohmann::json v = nlohmann::json::array();
@@ -684,6 +720,29 @@ std::string ValidationReportMarkdown(const ValidationReport& r, const ValidateOp
                   c.accuracy[2], c.accuracy[3], c.accuracy[4], 100 * c.d_corr_m, 100 * c.d_chamf_m,
                   c.d_nocs, c.fps);
     s += buf;
+  }
+  // The paper's Table 1 layout, a row per task and category, when the dataset mixes tasks.
+  std::set<std::string> task_names;
+  for (const auto& [name, c] : r.categories)
+    for (const auto& [task, m] : c.by_task) task_names.insert(task);
+  if (task_names.size() > 1) {
+    s += "\nPer task:\n\n| task | category | frames | A3cm | A5cm | A8cm | A10cm | A15cm | "
+         "D_corr (cm) | D_chamf (cm) | D_nocs |\n";
+    s += "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    for (const std::string& task : task_names) {
+      for (const auto& [name, c] : r.categories) {
+        const auto it = c.by_task.find(task);
+        if (it == c.by_task.end()) continue;
+        const TaskMetrics& m = it->second;
+        std::snprintf(
+            buf, sizeof(buf),
+            "| %s | %s | %lld | %.3f | %.3f | %.3f | %.3f | %.3f | %.2f | %.2f | %.4f |\n",
+            task.c_str(), name.c_str(), static_cast<long long>(m.frames), m.accuracy[0],
+            m.accuracy[1], m.accuracy[2], m.accuracy[3], m.accuracy[4], 100 * m.d_corr_m,
+            100 * m.d_chamf_m, m.d_nocs);
+        s += buf;
+      }
+    }
   }
   s += "\nData integrity (every 20th input point of every evaluated frame):\n\n";
   s += "| category | point to GT mesh, mean (mm) | max (mm) | NOCS vs mesh NOCS, mean | grasped "

@@ -77,7 +77,16 @@ struct ValidateOptions {
   Status Check() const;
 };
 
+// The scores of one category on one task (the paper's Table 1 has a row per task and category).
+struct TaskMetrics {
+  int64_t frames = 0, videos = 0;
+  double d_nocs = 0, d_chamf_m = 0, d_corr_m = 0;
+  std::array<double, 5> accuracy{};
+};
+
 struct CategoryMetrics {
+  // Per task ("folding", "flattening"; "unknown" for videos without an episode id), when known.
+  std::map<std::string, TaskMetrics> by_task;
   int64_t frames = 0, videos = 0;
   double d_nocs = 0, d_chamf_m = 0, d_corr_m = 0;  // means over frames (NaN skipped)
   std::array<double, 5> accuracy{};                // A_3, A_5, A_8, A_10, A_15 cm
