@@ -62,22 +62,25 @@ TEST(GripIntervals, OpenAtGraspCloseAfterTheFirstFreeFrame) {
   EXPECT_EQ(GripIntervals({true}), (std::vector<int>{0}));
 }
 
+// A canonical sheet in NOCS: n x n vertices over [0.2, 0.8] x {0.5} x [0.2, 0.8].
+void MakeSheet(int n, std::vector<Vec3f>* nocs, std::vector<int32_t>* faces) {
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < n; ++k)
+      nocs->push_back({0.2f + 0.6f * k / (n - 1), 0.5f, 0.2f + 0.6f * i / (n - 1)});
+  for (int i = 0; i + 1 < n; ++i)
+    for (int k = 0; k + 1 < n; ++k) {
+      const int a = i * n + k;
+      faces->insert(faces->end(), {a, a + 1, a + n, a + 1, a + n + 1, a + n});
+    }
+}
+
 // The mesh tracker on a synthetic sheet lifted 1 cm per frame (motion along the surface normal;
 // sliding within its own plane is unobservable from untextured points, for any tracker without
 // appearance): every query point follows.
 TEST(MeshTracker, FollowsALiftedSheet) {
-  // Canonical sheet in NOCS: 21 x 21 vertices over [0.2, 0.8] x {0.5} x [0.2, 0.8].
   std::vector<Vec3f> nocs;
   std::vector<int32_t> faces;
-  const int n = 21;
-  for (int i = 0; i < n; ++i)
-    for (int k = 0; k < n; ++k)
-      nocs.push_back({0.2f + 0.6f * k / (n - 1), 0.5f, 0.2f + 0.6f * i / (n - 1)});
-  for (int i = 0; i + 1 < n; ++i)
-    for (int k = 0; k + 1 < n; ++k) {
-      const int a = i * n + k;
-      faces.insert(faces.end(), {a, a + 1, a + n, a + 1, a + n + 1, a + n});
-    }
+  MakeSheet(21, &nocs, &faces);
   // Task space: NOCS x 1 m, lying at height 0.6 + 1 cm per frame.
   auto world = [](const Vec3f& q, int t) { return Vec3f(q.x, 0.6f + 0.01f * t, q.z); };
   Rng rng(4);
@@ -118,15 +121,7 @@ TEST(MeshTracker, FollowsALiftedSheet) {
 TEST(MeshTracker, FollowsAFoldAndItsHiddenHalf) {
   std::vector<Vec3f> nocs;
   std::vector<int32_t> faces;
-  const int n = 25;
-  for (int i = 0; i < n; ++i)
-    for (int k = 0; k < n; ++k)
-      nocs.push_back({0.2f + 0.6f * k / (n - 1), 0.5f, 0.2f + 0.6f * i / (n - 1)});
-  for (int i = 0; i + 1 < n; ++i)
-    for (int k = 0; k + 1 < n; ++k) {
-      const int a = i * n + k;
-      faces.insert(faces.end(), {a, a + 1, a + n, a + 1, a + n + 1, a + n});
-    }
+  MakeSheet(25, &nocs, &faces);
   // Task space: NOCS x 1 m at height 0.6; the half z > 0.5 turns about the hinge z = 0.5 (its
   // axis 5 mm above the sheet, so the folded layer ends 1 cm above the other).
   const int kFrames = 20;
