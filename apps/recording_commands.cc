@@ -29,6 +29,7 @@ struct RecordArgs {
   std::string pilot_id;
   double quiet_end_s = LiveEpisodeOptions().quiet_end_s;
   std::string hid_capture;
+  double glove_scale = 1.0;
   double max_seconds = LiveEpisodeOptions().max_seconds;
   double wait_s = LiveEpisodeOptions().wait_for_data_s;
   std::string out = "recordings";
@@ -72,6 +73,7 @@ int RunRecord(const RecordArgs& a) {
   o.pilot_id = !a.pilot_id.empty() ? a.pilot_id : a.pilot == "scripted" ? "scripted" : "volunteer";
   o.live.quiet_end_s = a.quiet_end_s;
   o.hid_capture = a.hid_capture;
+  o.glove_scale = a.glove_scale;
   o.live.max_seconds = a.max_seconds;
   o.live.wait_for_data_s = a.wait_s;
   o.target_vertices = a.vertices;
@@ -439,6 +441,12 @@ void AddRecordingCommands(CLI::App* app, int* exit_code) {
                     "With vive+bridge: serve the HID devices from this usbmon capture (and its "
                     ".usbdevs) instead of hidapi, to try the driver path without hardware")
         ->check(CLI::ExistingFile);
+    rec->add_option("--glove-scale", a->glove_scale,
+                    "Bridge: the wearer's hand size against the default skeleton that data gloves "
+                    "are composed with (bone lengths and joint offsets x this; kept in the raw log "
+                    "for replays)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.5, 2.0));
     rec->add_option("--quiet-end", a->quiet_end_s,
                     "Live: end the episode when no hand data came for this long (s)")
         ->capture_default_str()

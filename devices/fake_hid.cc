@@ -187,13 +187,16 @@ class RawLogDevice final : public HidDevice {
 }  // namespace
 
 std::string RawLogHeaderJson(const std::vector<HidDeviceInfo>& devices, uint16_t first_hid_stream,
-                             const std::string& bridge_address) {
+                             const std::string& bridge_address, double glove_scale) {
   nlohmann::json j = {{"format", "vrgarment-raw-device-log"},
                       {"format_version", 1},
                       {"software", {{"name", "vrgarment"}, {"version", GetBuildInfo().version}}}};
   j["devices"] = nlohmann::json::array();
   if (!bridge_address.empty()) {
-    j["devices"].push_back({{"stream", 0}, {"kind", "bridge"}, {"address", bridge_address}});
+    j["devices"].push_back({{"stream", 0},
+                            {"kind", "bridge"},
+                            {"address", bridge_address},
+                            {"glove_scale", glove_scale}});
   }
   for (size_t i = 0; i < devices.size(); ++i) {
     const HidDeviceInfo& d = devices[i];

@@ -62,9 +62,11 @@ class RawLogHidBackend final : public HidBackend {
 };
 
 // The header JSON of a raw log: the HID devices as streams first_hid_stream + i, and, when
-// `bridge_address` is not empty, the pose bridge as stream 0 (kind "bridge"); software version.
+// `bridge_address` is not empty, the pose bridge as stream 0 (kind "bridge", with the glove
+// skeleton's `glove_scale` so that a replay composes gloves the same way); software version.
 std::string RawLogHeaderJson(const std::vector<HidDeviceInfo>& devices,
-                             uint16_t first_hid_stream = 0, const std::string& bridge_address = "");
+                             uint16_t first_hid_stream = 0, const std::string& bridge_address = "",
+                             double glove_scale = 1.0);
 
 // A usbmon capture (and its FILE.usbdevs, for the devices' VID:PID, when present) as HID devices.
 StatusOr<std::unique_ptr<CaptureHidBackend>> OpenCaptureHidBackend(const std::string& pcap_path);

@@ -74,6 +74,18 @@ std::array<Vec3d, 3> ReachChain(const Vec3d& start, const Vec3d& target,
 
 }  // namespace
 
+GloveSkeleton GloveSkeleton::Scaled(double scale) const {
+  GloveSkeleton s = *this;
+  s.thumb_base = s.thumb_base * scale;
+  for (double& l : s.thumb_bones) l *= scale;
+  for (int f = 0; f < 4; ++f) {
+    s.finger_base[f] = s.finger_base[f] * scale;
+    s.knuckle[f] = s.knuckle[f] * scale;
+    for (double& l : s.finger_bones[f]) l *= scale;
+  }
+  return s;
+}
+
 HandInput HandFromGlove(const GloveState& glove, const Rigid3d& world_from_wrist, int64_t time_ns,
                         const GloveSkeleton& s) {
   HandInput h;

@@ -44,6 +44,8 @@ struct GloveSkeleton {
                                Vec3d{0.03, -0.007, -0.045}, Vec3d{0.045, -0.007, -0.038}};
   std::array<std::array<double, 3>, 4> finger_bones{
       {{0.045, 0.03, 0.025}, {0.03, 0.02, 0.018}, {0.028, 0.018, 0.016}, {0.022, 0.015, 0.013}}};
+  // The same hand `scale` times larger (a wearer's hand size against the default).
+  GloveSkeleton Scaled(double scale) const;
 };
 
 // The 26 joints for a glove on a wrist at `world_from_wrist` (all valid and tracked when the glove

@@ -1,6 +1,7 @@
 #include "recorder/live_episode.h"
 
 #include <algorithm>
+#include <nlohmann/json.hpp>
 
 #include "core/options.h"
 
@@ -51,7 +52,7 @@ void BridgePilotState::Consume(const BridgeSample& sample) {
 void BridgePilotState::ComposeGloveHand(int h, int64_t host_ns) {
   if (glove_ns_[h] < 0 || wrist_ns_[h] < 0) return;
   if (host_ns - glove_ns_[h] > stale_ns_ || host_ns - wrist_ns_[h] > stale_ns_) return;
-  hands_[h] = HandFromGlove(glove_[h], wrist_[h], glove_time_ns_[h]);
+  hands_[h] = HandFromGlove(glove_[h], wrist_[h], glove_time_ns_[h], glove_skeleton_);
   hand_ns_[h] = std::min(glove_ns_[h], wrist_ns_[h]);  // stale when either is
   last_data_ns_ = std::max(last_data_ns_, host_ns);
 }
@@ -65,12 +66,14 @@ void BridgePilotState::Expire(int64_t now_ns) {
 
 StatusOr<std::unique_ptr<BridgeHandSource>> BridgeHandSource::Start(const std::string& address,
                                                                     double stale_s,
-                                                                    RawLogWriter* raw_log) {
+                                                                    RawLogWriter* raw_log,
+                                                                    double glove_scale) {
   BridgeReceiverOptions o;
   VRG_RETURN_IF_ERROR(ParseUdpAddress(address, &o.host, &o.port));
   o.raw_log = raw_log;
   VRG_ASSIGN_OR_RETURN(std::unique_ptr<BridgeReceiver> receiver, BridgeReceiver::Start(o));
-  std::unique_ptr<BridgeHandSource> s(new BridgeHandSource(static_cast<int64_t>(stale_s * 1e9)));
+  std::unique_ptr<BridgeHandSource> s(new BridgeHandSource(static_cast<int64_t>(stale_s * 1e9),
+                                                           GloveSkeleton().Scaled(glove_scale)));
   s->receiver_ = std::move(receiver);
   s->address_ = "udp://" + o.host + ":" + std::to_string(s->receiver_->port());
   return s;
@@ -85,7 +88,20 @@ void BridgeHandSource::Poll(int64_t now_ns) {
 StatusOr<std::unique_ptr<RawLogHandSource>> RawLogHandSource::Open(const std::string& path,
                                                                    double stale_s) {
   VRG_ASSIGN_OR_RETURN(RawLog log, ReadRawLog(path));
-  std::unique_ptr<RawLogHandSource> s(new RawLogHandSource(static_cast<int64_t>(stale_s * 1e9)));
+  double glove_scale = 1;
+  const nlohmann::json header = nlohmann::json::parse(log.header_json, nullptr, false);
+  if (header.is_object() && header.contains("devices") && header["devices"].is_array()) {
+    for (const nlohmann::json& d : header["devices"]) {
+      if (!d.is_object() || d.value("kind", "") != "bridge" || !d.contains("glove_scale")) continue;
+      if (!d["glove_scale"].is_number() || !(d["glove_scale"].get<double>() > 0)) {
+        return Status::AtField(StatusCode::kDataLoss, path, "header devices[bridge].glove_scale",
+                               "must be a positive number");
+      }
+      glove_scale = d["glove_scale"].get<double>();
+    }
+  }
+  std::unique_ptr<RawLogHandSource> s(new RawLogHandSource(static_cast<int64_t>(stale_s * 1e9),
+                                                           GloveSkeleton().Scaled(glove_scale)));
   s->path_ = path;
   s->truncated_ = log.truncated;
   for (RawRecord& r : log.records) {

@@ -62,7 +62,9 @@ class HandSource {
 // (BridgeClockMap), not its arrival time. Shared by the live and the replayed bridge sources.
 class BridgePilotState {
  public:
-  explicit BridgePilotState(int64_t stale_ns) : stale_ns_(stale_ns) {}
+  // `glove`: the skeleton gloves are composed with (devices/glove.h).
+  explicit BridgePilotState(int64_t stale_ns, const GloveSkeleton& glove = {})
+      : stale_ns_(stale_ns), glove_skeleton_(glove) {}
   void Consume(const BridgeSample& sample);
   void Expire(int64_t now_ns);  // marks stale hands and headset
   const std::array<HandInput, 2>& hands() const { return hands_; }
@@ -81,6 +83,7 @@ class BridgePilotState {
   // Gloves: the latest glove and wrist-tracker pose per side, composed into the hand whenever
   // either arrives while the other is fresh.
   void ComposeGloveHand(int side, int64_t host_ns);
+  GloveSkeleton glove_skeleton_;
   std::array<GloveState, 2> glove_{};
   std::array<int64_t, 2> glove_ns_{-1, -1}, glove_time_ns_{-1, -1};
   std::array<Rigid3d, 2> wrist_{};
@@ -91,9 +94,11 @@ class BridgePilotState {
 // every datagram is also appended to it as it arrived, for replay (RawLogHandSource).
 class BridgeHandSource : public HandSource {
  public:
+  // `glove_scale`: the wearer's hand size against the default glove skeleton.
   static StatusOr<std::unique_ptr<BridgeHandSource>> Start(const std::string& udp_address,
                                                            double stale_s = 0.25,
-                                                           RawLogWriter* raw_log = nullptr);
+                                                           RawLogWriter* raw_log = nullptr,
+                                                           double glove_scale = 1.0);
   void Poll(int64_t now_ns) override;
   const std::array<HandInput, 2>& hands() const override { return pilot_.hands(); }
   int64_t last_data_ns() const override { return pilot_.last_data_ns(); }
@@ -103,7 +108,7 @@ class BridgeHandSource : public HandSource {
   uint16_t port() const { return receiver_->port(); }
 
  private:
-  explicit BridgeHandSource(int64_t stale_ns) : pilot_(stale_ns) {}
+  BridgeHandSource(int64_t stale_ns, const GloveSkeleton& glove) : pilot_(stale_ns, glove) {}
   std::unique_ptr<BridgeReceiver> receiver_;
   std::string address_;
   BridgePilotState pilot_;
@@ -116,6 +121,7 @@ class BridgeHandSource : public HandSource {
 // deterministic: two replays of one log give bit-identical recordings.
 class RawLogHandSource : public HandSource {
  public:
+  // Gloves are composed with the skeleton scale the log's header names (1 when it has none).
   static StatusOr<std::unique_ptr<RawLogHandSource>> Open(const std::string& path,
                                                           double stale_s = 0.25);
   void Poll(int64_t now_ns) override;
@@ -129,7 +135,7 @@ class RawLogHandSource : public HandSource {
   const std::string& truncated() const { return truncated_; }
 
  private:
-  explicit RawLogHandSource(int64_t stale_ns) : pilot_(stale_ns) {}
+  RawLogHandSource(int64_t stale_ns, const GloveSkeleton& glove) : pilot_(stale_ns, glove) {}
   std::string path_;
   std::vector<RawRecord> datagrams_;  // the log's kBridgeDatagram records, in file order
   std::string truncated_;

@@ -11,6 +11,7 @@
 
 #include "devices/fake_hid.h"
 #include "devices/glove.h"
+#include "devices/raw_log.h"
 #include "recorder/episode_recorder.h"
 #include "recording/recording_reader.h"
 #include "sim/hand_model.h"
@@ -249,6 +250,61 @@ TEST(BridgePilotState, ComposesAGloveAndItsWristTracker) {
   pilot.Consume(sample(300'000'000, glove));  // the tracker went quiet 298 ms ago
   pilot.Expire(300'000'000);
   EXPECT_FALSE(pilot.hands()[1].active);
+}
+
+// A session's glove scale travels in its raw log: a replay composes the gloves with the same,
+// larger skeleton (every joint 1.25x as far from the wrist for the same bones); a bad value in the
+// header is named.
+TEST(RawLogHandSource, ComposesGlovesWithTheSkeletonScaleOfItsLog) {
+  const std::string dir = testing::ScratchDir("glove_scale");
+  Rigid3d wrist;
+  wrist.translation = {0, 0.9, 0};
+  GloveState g;
+  g.side = HandSide::kLeft;
+  g.active = true;  // straight fingers
+  auto write_log = [&](const std::string& path, const std::string& header) {
+    auto w = RawLogWriter::Create(path, header);
+    ASSERT_TRUE(w.ok()) << w.status().message();
+    BridgePacket info, pose, glove;
+    info.type = BridgeMessage::kStreamInfo;
+    info.stream = 3;
+    info.info = {BridgeRole::kLeftWrist, "wrist"};
+    pose.type = BridgeMessage::kPose;
+    pose.stream = 3;
+    pose.sequence = 1;  // after the stream's info (the filter drops duplicates)
+    pose.pose.world_from_device = wrist;
+    pose.pose.flags = kBridgePositionValid | kBridgeOrientationValid;
+    glove.type = BridgeMessage::kGlove;
+    glove.stream = 1;
+    glove.glove = g;
+    int64_t t = 0;
+    for (const BridgePacket& p : {info, pose, glove}) {
+      std::vector<uint8_t> bytes;
+      EncodeBridgePacket(p, &bytes);
+      ASSERT_TRUE((*w)->Append({RawKind::kBridgeDatagram, 0, t += 1000,
+                                std::string(bytes.begin(), bytes.end())})
+                      .ok());
+    }
+    ASSERT_TRUE((*w)->Close().ok());
+  };
+  write_log(dir + "/scaled.vrgraw", RawLogHeaderJson({}, 1, "udp://127.0.0.1:7788", 1.25));
+  auto replay = RawLogHandSource::Open(dir + "/scaled.vrgraw");
+  ASSERT_TRUE(replay.ok()) << replay.status().message();
+  (*replay)->Poll(0);
+  (*replay)->Poll(1'000'000);
+  const HandInput& h = (*replay)->hands()[0];
+  ASSERT_TRUE(h.active);
+  const HandInput plain = HandFromGlove(g, wrist, 0);
+  for (HandJoint j : {kThumbTip, kIndexTip, kLittleTip}) {
+    EXPECT_NEAR(Norm(h.JointPosition(j) - wrist.translation),
+                1.25 * Norm(plain.JointPosition(j) - wrist.translation), 1e-6);  // f32 wire
+  }
+  write_log(dir + "/bad.vrgraw",
+            R"({"devices": [{"stream": 0, "kind": "bridge", "glove_scale": -1}]})");
+  replay = RawLogHandSource::Open(dir + "/bad.vrgraw");
+  ASSERT_FALSE(replay.ok());
+  EXPECT_NE(replay.status().message().find("glove_scale"), std::string::npos);
+  EXPECT_NE(replay.status().message().find("bad.vrgraw"), std::string::npos);
 }
 
 TEST(ImuHeadsetSource, HeadsetOrientationFromTheImuAtAFixedEye) {

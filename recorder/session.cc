@@ -84,6 +84,8 @@ Status SessionOptions::Check() const {
     }
     VRG_RETURN_IF_ERROR(live.Check());
   }
+  VRG_RETURN_IF_ERROR(CheckOption(glove_scale >= 0.5 && glove_scale <= 2,
+                                  "SessionOptions.glove_scale", "must be in [0.5, 2]"));
   VRG_RETURN_IF_ERROR(CheckOption(IsSafeName(pilot_id), "SessionOptions.pilot_id",
                                   "must be 1-96 characters of [A-Za-z0-9_-]"));
   VRG_RETURN_IF_ERROR(CheckOption(frame_rate_hz > 0 && frame_rate_hz <= 240,
@@ -174,10 +176,11 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
       logged.push_back(imu_info);
       if (lightcap_info) logged.push_back(*lightcap_info);
     }
-    VRG_ASSIGN_OR_RETURN(raw_log,
-                         RawLogWriter::Create(raw_path, RawLogHeaderJson(logged, 1, address)));
+    VRG_ASSIGN_OR_RETURN(
+        raw_log,
+        RawLogWriter::Create(raw_path, RawLogHeaderJson(logged, 1, address, o.glove_scale)));
     VRG_ASSIGN_OR_RETURN(std::unique_ptr<BridgeHandSource> bridge,
-                         BridgeHandSource::Start(address, 0.25, raw_log.get()));
+                         BridgeHandSource::Start(address, 0.25, raw_log.get(), o.glove_scale));
     live_source = std::move(bridge);
     if (vive) {
       ViveImuDeviceOptions io;

@@ -42,6 +42,9 @@ struct SessionOptions {
   // vive+bridge: serve the HID devices from this usbmon capture instead of hidapi (try the driver
   // path without hardware); "" = hidapi.
   std::string hid_capture;
+  // Bridge pilots: the wearer's hand size for data gloves against the default glove skeleton
+  // (devices/glove.h); stored in the raw log, so a replay composes the gloves the same way.
+  double glove_scale = 1.0;
   std::string pilot_id = "scripted";
   int target_vertices = 2000;  // procedural garments
   double frame_rate_hz = 25;
