@@ -95,9 +95,8 @@ void EpisodeRecorder::AddEvent(nlohmann::json event) {
 }
 
 void EpisodeRecorder::DeviceEvent(const std::string& type, const std::string& device,
-                                  const std::string& detail, int64_t time_ns) {
-  nlohmann::json e = {
-      {"time_ns", o_.monotonic_anchor_ns + time_ns}, {"type", type}, {"device", device}};
+                                  const std::string& detail, int64_t clock_ns) {
+  nlohmann::json e = {{"time_ns", clock_ns}, {"type", type}, {"device", device}};
   if (!detail.empty()) e["reason"] = detail;
   AddEvent(std::move(e));
 }

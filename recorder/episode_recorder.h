@@ -64,9 +64,11 @@ class EpisodeRecorder : public SubstepRunner {
   // scripted pilot's; live ones an invalid pose until this is called).
   void SetHeadset(const HeadsetPose& headset) { headset_ = headset; }
   // A device went away mid-episode (an unplug, `type` "device_lost", `detail` the reason) or came
-  // back ("device_reconnected"): an event with the next frame.
+  // back ("device_reconnected"): an event with the next frame, stamped `clock_ns` in the
+  // recording's time base (monotonic_anchor_ns + simulated time; for a real-time recorder that
+  // is its clock's own time, so a live source's Poll time goes in as is).
   void DeviceEvent(const std::string& type, const std::string& device, const std::string& detail,
-                   int64_t time_ns);
+                   int64_t clock_ns);
   // Gesture commands recognised from the hands (live sessions act on them).
   const std::vector<SessionCommand>& commands() const { return commands_; }
   // Called after every logged frame with its index (tests and progress).

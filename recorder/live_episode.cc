@@ -173,7 +173,7 @@ void ImuHeadsetSource::Poll(int64_t now_ns) {
   if (imu_->lost()) {
     if (!lost_reported_) {
       lost_reported_ = true;
-      notices_.push_back({true, name_, imu_->lost_reason()});
+      notices_.push_back({true, name_, imu_->lost_reason(), now_ns});
       next_retry_ns_ = now_ns + retry_ns_;
     }
     // A reopen that finished: swap the device in and start the filter over (a new device clock).
@@ -185,7 +185,7 @@ void ImuHeadsetSource::Poll(int64_t now_ns) {
         aligned_ = false;
         lost_reported_ = false;
         ++reconnects_;
-        notices_.push_back({false, name_, ""});
+        notices_.push_back({false, name_, "", now_ns});
       }
       reopened_ = std::unique_ptr<ViveImuDevice>();
     }
@@ -298,11 +298,13 @@ StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpi
     for (const SimEvent& e : state->events()) r.events.push_back(e);
     state->ClearEvents();
   };
-  // Devices lost or back (an unplug mid-episode is an event, not a crash).
+  // Devices lost or back (an unplug mid-episode is an event, not a crash), stamped when the source
+  // saw them: the live recorder's times are the same clock's (one lost while waiting for the pilot
+  // is stamped before the episode's start).
   auto record_notices = [&] {
     for (const DeviceNotice& n : source->TakeDeviceNotices()) {
       recorder->DeviceEvent(n.lost ? "device_lost" : "device_reconnected", n.device, n.detail,
-                            state->time_ns());
+                            n.time_ns);
     }
   };
   for (int64_t k = 0; k < settle_substeps; ++k) {

@@ -32,9 +32,10 @@
 namespace vrg {
 
 struct DeviceNotice {
-  bool lost = true;    // false: reconnected
-  std::string device;  // e.g. "vive:LHR-D8EC5307"
-  std::string detail;  // why it was lost
+  bool lost = true;     // false: reconnected
+  std::string device;   // e.g. "vive:LHR-D8EC5307"
+  std::string detail;   // why it was lost
+  int64_t time_ns = 0;  // the source's clock (Poll's now) when it saw the change
 };
 
 // Where live hands come from. Poll() is called once per substep on the VR loop and must not block.

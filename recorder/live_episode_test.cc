@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "devices/fake_hid.h"
@@ -103,6 +105,60 @@ TEST(LiveEpisode, EndsOnTheSaveGestureAndRecordsInRealTime) {
   ASSERT_TRUE(reader.ok()) << reader.status().ToString();
   EXPECT_TRUE((*reader)->complete());
   EXPECT_NEAR((*reader)->header().monotonic_anchor_ns * 1e-9, 2.0, 0.01);
+}
+
+// A source that loses a device while the recorder still waits for the pilot (at 1 s) and gets it
+// back mid-episode (at 2.5 s).
+class FlakyDeviceSource : public FakeHandSource {
+ public:
+  using FakeHandSource::FakeHandSource;
+  void Poll(int64_t now_ns) override {
+    FakeHandSource::Poll(now_ns);
+    if (!lost_ && now_ns >= 1'000'000'000) {
+      lost_ = true;
+      notices_.push_back({true, "fake:imu", "unplugged", now_ns});
+    }
+    if (!back_ && now_ns >= 2'500'000'000) {
+      back_ = true;
+      notices_.push_back({false, "fake:imu", "", now_ns});
+    }
+  }
+  std::vector<DeviceNotice> TakeDeviceNotices() override { return std::move(notices_); }
+
+ private:
+  bool lost_ = false, back_ = false;
+  std::vector<DeviceNotice> notices_;
+};
+
+TEST(LiveEpisode, DeviceEventsCarryTheTimeTheSourceSawThem) {
+  const std::string dir = testing::ScratchDir("live_episode_devices");
+  FakeClock clock;
+  FlakyDeviceSource source(
+      2.0, 30, [](double t) { return Hover(t < 1.0 ? HandShape::kOpen : HandShape::kIndexPoint); });
+  EpisodeRecorderOptions ro;
+  ro.path = dir + "/live.vrgrec";
+  ro.episode_id = "live";
+  ro.task = "folding";
+  ro.input_source = "fake";
+  ro.real_time = true;
+  EpisodeRecorder rec(ro, &clock);
+  ASSERT_TRUE(RunLiveEpisode(SmallGarment(), LiveEpisodeOptions(), &source, &clock, &rec).ok());
+  auto reader = RecordingReader::Open(ro.path);
+  ASSERT_TRUE(reader.ok()) << reader.status().ToString();
+  std::map<std::string, int64_t> at;
+  for (int64_t i = 0; i < (*reader)->frames(); ++i) {
+    const StatusOr<FrameRecord> f = (*reader)->ReadFrame(i);
+    ASSERT_TRUE(f.ok());
+    for (const auto& e : nlohmann::json::parse(f->events_json)) {
+      const std::string type = e["type"];
+      if (type.rfind("device_", 0) == 0) at[type] = e["time_ns"].get<int64_t>();
+    }
+  }
+  ASSERT_EQ(at.size(), 2u);
+  // Lost while waiting: stamped then (within a 2 ms wait step), before the episode's start (2 s).
+  EXPECT_NEAR(at["device_lost"] * 1e-9, 1.0, 0.003);
+  EXPECT_LT(at["device_lost"], (*reader)->header().monotonic_anchor_ns);
+  EXPECT_NEAR(at["device_reconnected"] * 1e-9, 2.5, 0.003);
 }
 
 TEST(LiveEpisode, AHeldSaveGestureFromTheLastEpisodeDelaysTheStart) {
@@ -339,13 +395,16 @@ TEST(ImuHeadsetSource, AnUnpluggedImuIsReportedOnceAndGivesNoHeadset) {
   std::unique_ptr<ImuHeadsetSource> source =
       CaptureHeadset(1000, Vec3d(0, 1.6, -0.9), Vec3d(0, 0, 1), &backend);
   std::vector<DeviceNotice> notices;
+  int64_t polled_ns = 0;
   for (int64_t k = 0; k < 2000 && notices.empty(); ++k) {
-    source->Poll(k * 5'000'000);
+    polled_ns = k * 5'000'000;
+    source->Poll(polled_ns);
     notices = source->TakeDeviceNotices();
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   ASSERT_EQ(notices.size(), 1u);
   EXPECT_TRUE(notices[0].lost);
+  EXPECT_EQ(notices[0].time_ns, polled_ns) << "stamped by the poll that saw it";
   EXPECT_EQ(notices[0].device, "vive:LHR-D8EC5307");
   EXPECT_NE(notices[0].detail.find("unplugged"), std::string::npos) << notices[0].detail;
   EXPECT_FALSE(source->headset().valid);
