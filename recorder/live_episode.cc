@@ -134,6 +134,32 @@ void RawLogHandSource::Poll(int64_t now_ns) {
   pilot_.Expire(now_ns);
 }
 
+StatusOr<std::unique_ptr<ViveImuDevice>> ReopenViveHeadset(HidBackend* backend,
+                                                           const HidDeviceInfo& imu,
+                                                           const ViveImuDeviceOptions& io,
+                                                           std::unique_ptr<RawHidLogger>* lightcap,
+                                                           uint16_t lightcap_stream) {
+  VRG_ASSIGN_OR_RETURN(const std::vector<HidDeviceInfo> now, FindViveImuInterfaces(backend));
+  for (const HidDeviceInfo& d : now) {
+    if (d.product_id != imu.product_id || d.serial != imu.serial) continue;
+    VRG_ASSIGN_OR_RETURN(std::unique_ptr<ViveImuDevice> device,
+                         ViveImuDevice::Open(backend, d, io));
+    if (lightcap != nullptr && io.raw_log != nullptr && (!*lightcap || (*lightcap)->lost())) {
+      StatusOr<std::vector<HidDeviceInfo>> same = backend->Enumerate(d.vendor_id, d.product_id);
+      for (const HidDeviceInfo& l : same.ok() ? *same : std::vector<HidDeviceInfo>{}) {
+        if (l.interface_number != 1 || l.serial != d.serial) continue;
+        lightcap->reset();  // the lost logger's reader has stopped; release its handle first
+        StatusOr<std::unique_ptr<RawHidLogger>> logger =
+            RawHidLogger::Open(backend, l, io.raw_log, lightcap_stream);
+        if (logger.ok()) *lightcap = std::move(*logger);
+        break;
+      }
+    }
+    return device;
+  }
+  return Status::NotFound("not back yet");
+}
+
 ImuHeadsetSource::ImuHeadsetSource(std::unique_ptr<HandSource> inner,
                                    std::unique_ptr<ViveImuDevice> imu, uint16_t product_id,
                                    const Vec3d& eye_m, const Vec3d& forward, Reopen reopen,

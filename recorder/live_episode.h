@@ -23,6 +23,7 @@
 #include "devices/bridge_receiver.h"
 #include "devices/hotplug.h"
 #include "devices/orientation_filter.h"
+#include "devices/raw_hid_logger.h"
 #include "devices/raw_log.h"
 #include "devices/vive_device.h"
 #include "recorder/episode_recorder.h"
@@ -145,6 +146,15 @@ class RawLogHandSource : public HandSource {
   BridgeDatagramFilter filter_;
   BridgePilotState pilot_;
 };
+
+// Reopens a Vive headset that came back: its IMU by product and serial (a replug may give it a new
+// path) and, with `lightcap` set and `io.raw_log` given, a lightcap logger that was lost, on the
+// same device's interface 1, into *lightcap (logging on `lightcap_stream` again). NotFound while
+// the headset is not back. Meant for ImuHeadsetSource's reopen thread: the caller must not touch
+// *lightcap until that thread is joined (destroying the source joins it).
+StatusOr<std::unique_ptr<ViveImuDevice>> ReopenViveHeadset(
+    HidBackend* backend, const HidDeviceInfo& imu, const ViveImuDeviceOptions& io,
+    std::unique_ptr<RawHidLogger>* lightcap = nullptr, uint16_t lightcap_stream = 2);
 
 // The headset's orientation from a Vive-family IMU (3-DoF: devices/vive_device.h, the per-model
 // axis fix-ups and devices/orientation_filter.h) with the hands from `inner` (the pose bridge). The

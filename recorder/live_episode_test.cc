@@ -459,5 +459,53 @@ TEST(ImuHeadsetSource, ARepluggedImuIsReopenedOnArrivalOffTheVrLoop) {
   EXPECT_TRUE(source.headset().valid) << "the reopened IMU drives the headset again";
 }
 
+// A replugged headset comes back whole: ReopenViveHeadset reopens the IMU and the lightcap
+// logger that was lost with it (same raw log, same stream), and leaves a healthy logger alone.
+TEST(ReopenViveHeadset, BringsBackTheImuAndItsLightcapLogger) {
+  const std::string dir = testing::ScratchDir("reopen_vive");
+  auto b = OpenCaptureHidBackend(std::string(VRG_CAPTURES) + "/vive_cal.pcap.gz");
+  ASSERT_TRUE(b.ok());
+  CaptureHidBackend* backend = b->get();
+  const auto imus = FindViveImuInterfaces(backend);
+  ASSERT_TRUE(imus.ok());
+  const HidDeviceInfo hmd = *std::find_if(
+      imus->begin(), imus->end(), [](const HidDeviceInfo& d) { return d.product_id == 0x2000; });
+  const auto same = backend->Enumerate(hmd.vendor_id, hmd.product_id);
+  ASSERT_TRUE(same.ok());
+  const auto lc = std::find_if(same->begin(), same->end(), [&](const HidDeviceInfo& d) {
+    return d.interface_number == 1 && d.serial == hmd.serial;
+  });
+  ASSERT_NE(lc, same->end());
+  auto log = RawLogWriter::Create(dir + "/session.vrgraw", RawLogHeaderJson({hmd, *lc}, 1));
+  ASSERT_TRUE(log.ok());
+  ViveImuDeviceOptions io;
+  io.raw_log = log->get();
+  io.raw_stream = 1;
+  backend->UnplugAfter(hmd.path, 500);
+  backend->UnplugAfter(lc->path, 200);
+  auto imu = ViveImuDevice::Open(backend, hmd, io);
+  ASSERT_TRUE(imu.ok()) << imu.status().ToString();
+  auto opened = RawHidLogger::Open(backend, *lc, log->get(), 2);
+  ASSERT_TRUE(opened.ok());
+  std::unique_ptr<RawHidLogger> lightcap = std::move(*opened);
+  for (int k = 0; k < 5000 && !((*imu)->lost() && lightcap->lost()); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ASSERT_TRUE(lightcap->lost());
+  EXPECT_EQ(lightcap->reports(), 200);
+  backend->Replug(hmd.path);
+  backend->Replug(lc->path);
+  auto again = ReopenViveHeadset(backend, hmd, io, &lightcap, 2);
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  ASSERT_NE(lightcap, nullptr);
+  for (int k = 0; k < 5000 && lightcap->reports() < 100; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_GE(lightcap->reports(), 100) << "the new logger logs the lightcap reports again";
+  EXPECT_FALSE(lightcap->lost());
+  const RawHidLogger* healthy = lightcap.get();
+  again = ReopenViveHeadset(backend, hmd, io, &lightcap, 2);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(lightcap.get(), healthy) << "a logger that still reads is left alone";
+}
+
 }  // namespace
 }  // namespace vrg

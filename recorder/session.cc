@@ -200,15 +200,12 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
         log.Write({{"event", "warning"},
                    {"message", monitor.status().message() + "; reconnects by polling instead"}});
       }
+      // The lightcap logger comes back with it (live_source, declared after `lightcap`, is
+      // destroyed first: the reopen thread is joined before the logger goes).
       HidBackend* backend = hid.get();
-      auto reopen = [backend, imu_info, io]() -> StatusOr<std::unique_ptr<ViveImuDevice>> {
-        VRG_ASSIGN_OR_RETURN(const std::vector<HidDeviceInfo> now, FindViveImuInterfaces(backend));
-        for (const HidDeviceInfo& d : now) {
-          if (d.product_id == imu_info.product_id && d.serial == imu_info.serial) {
-            return ViveImuDevice::Open(backend, d, io);
-          }
-        }
-        return Status::NotFound("not back yet");
+      std::unique_ptr<RawHidLogger>* lightcap_slot = lightcap_info ? &lightcap : nullptr;
+      auto reopen = [backend, imu_info, io, lightcap_slot] {
+        return ReopenViveHeadset(backend, imu_info, io, lightcap_slot, 2);
       };
       const std::string model = imu->config().model_number;
       const HeadsetPose eye = ScriptedHeadset(ClothSimOptions());
