@@ -54,10 +54,10 @@ class Tracker {
 // point in the previous frame), and each query NOCS point placed at the mean position of the 4
 // new points whose NOCS are nearest (a CPU baseline, not GarmentTracking's network).
 // "mesh": the canonical mesh deformed to the points (validation/mesh_tracker.h): NOCS-based
-// correspondences on the first frame, then per frame a damped constant-velocity prediction and 6
-// rounds of closest-point correspondences, each solved with an as-rigid-as-possible regulariser so
-// occluded parts follow; NOCS travel through the mesh. Level with "knn" on folding, worse on a
-// fling (docs/VALIDATION.md).
+// correspondences on the first frame, then per frame a damped constant-velocity prediction and up
+// to 6 rounds of closest-point correspondences, each solved with an as-rigid-as-possible
+// regulariser so occluded parts follow; NOCS travel through the mesh. Level with "knn" on folding,
+// worse on a fling (docs/VALIDATION.md).
 std::unique_ptr<Tracker> MakeTracker(const std::string& name);
 
 enum class InitMode { kGt, kNoise1, kNoise2, kNoise3 };
