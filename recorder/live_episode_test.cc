@@ -79,18 +79,24 @@ std::array<HandInput, 2> Hover(HandShape shape) {
   return h;
 }
 
+// A real-time recorder writing DIR/NAME.vrgrec (episode NAME, folding, from the "fake" source).
+EpisodeRecorderOptions RealTimeRecorderOptions(const std::string& dir, const std::string& name) {
+  EpisodeRecorderOptions ro;
+  ro.path = dir + "/" + name + ".vrgrec";
+  ro.episode_id = name;
+  ro.task = "folding";
+  ro.input_source = "fake";
+  ro.real_time = true;
+  return ro;
+}
+
 TEST(LiveEpisode, EndsOnTheSaveGestureAndRecordsInRealTime) {
   const std::string dir = testing::ScratchDir("live_episode_gesture");
   FakeClock clock;
   // Data from 2 s on: open hands for 1 s, then both index fingers pointing (save and next).
   FakeHandSource source(
       2.0, 30, [](double t) { return Hover(t < 1.0 ? HandShape::kOpen : HandShape::kIndexPoint); });
-  EpisodeRecorderOptions ro;
-  ro.path = dir + "/live.vrgrec";
-  ro.episode_id = "live";
-  ro.task = "folding";
-  ro.input_source = "fake";
-  ro.real_time = true;
+  const EpisodeRecorderOptions ro = RealTimeRecorderOptions(dir, "live");
   EpisodeRecorder rec(ro, &clock);
   StatusOr<EpisodeResult> r =
       RunLiveEpisode(SmallGarment(), LiveEpisodeOptions(), &source, &clock, &rec);
@@ -135,12 +141,7 @@ TEST(LiveEpisode, DeviceEventsCarryTheTimeTheSourceSawThem) {
   FakeClock clock;
   FlakyDeviceSource source(
       2.0, 30, [](double t) { return Hover(t < 1.0 ? HandShape::kOpen : HandShape::kIndexPoint); });
-  EpisodeRecorderOptions ro;
-  ro.path = dir + "/live.vrgrec";
-  ro.episode_id = "live";
-  ro.task = "folding";
-  ro.input_source = "fake";
-  ro.real_time = true;
+  const EpisodeRecorderOptions ro = RealTimeRecorderOptions(dir, "live");
   EpisodeRecorder rec(ro, &clock);
   ASSERT_TRUE(RunLiveEpisode(SmallGarment(), LiveEpisodeOptions(), &source, &clock, &rec).ok());
   auto reader = RecordingReader::Open(ro.path);
@@ -168,11 +169,7 @@ TEST(LiveEpisode, AHeldSaveGestureFromTheLastEpisodeDelaysTheStart) {
   FakeHandSource source(0.0, 2.0, [](double t) {
     return Hover(t < 1.0 ? HandShape::kIndexPoint : HandShape::kOpen);
   });
-  EpisodeRecorderOptions ro;
-  ro.path = dir + "/held.vrgrec";
-  ro.episode_id = "held";
-  ro.task = "folding";
-  ro.real_time = true;
+  const EpisodeRecorderOptions ro = RealTimeRecorderOptions(dir, "held");
   EpisodeRecorder rec(ro, &clock);
   StatusOr<EpisodeResult> r =
       RunLiveEpisode(SmallGarment(), LiveEpisodeOptions(), &source, &clock, &rec);
@@ -187,11 +184,7 @@ TEST(LiveEpisode, EndsWhenTheSourceGoesQuietAndFailsWithoutData) {
   const std::string dir = testing::ScratchDir("live_episode_quiet");
   FakeClock clock;
   FakeHandSource source(0.0, 0.5, [](double) { return Hover(HandShape::kOpen); });
-  EpisodeRecorderOptions ro;
-  ro.path = dir + "/quiet.vrgrec";
-  ro.episode_id = "quiet";
-  ro.task = "folding";
-  ro.real_time = true;
+  EpisodeRecorderOptions ro = RealTimeRecorderOptions(dir, "quiet");
   EpisodeRecorder rec(ro, &clock);
   LiveEpisodeOptions o;
   o.quiet_end_s = 0.5;
