@@ -414,13 +414,16 @@ int RunBridgeSend(const BridgeSendArgs& a) {
   if (!s.ok()) return ReportError(s.status().message());
   const int64_t wall_start = MonotonicNowNs();
   int64_t first_ns = -1, last_info_ns = -1, hands = 0, poses = 0;
-  // Paces a record at recording time t (ns) and stamps it with the sender's clock.
+  // Paces a record at recording time t (ns); returns its stamp on the sender's clock: when it is
+  // due (the sample is "taken" then, so a sender that fell behind sends true times late), or the
+  // send time with --speed 0.
   auto pace = [&](int64_t t) {
     if (first_ns < 0) first_ns = t;
     if (a.speed > 0) {
       const int64_t due = wall_start + static_cast<int64_t>((t - first_ns) / a.speed);
       const int64_t wait = due - MonotonicNowNs();
       if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
+      return due;
     }
     return MonotonicNowNs();
   };

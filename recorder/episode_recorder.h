@@ -69,6 +69,12 @@ class EpisodeRecorder : public SubstepRunner {
   // is its clock's own time, so a live source's Poll time goes in as is).
   void DeviceEvent(const std::string& type, const std::string& device, const std::string& detail,
                    int64_t clock_ns);
+  // The clock time that simulated time `sim_time_ns` stands for in a real-time recording (the
+  // clock at Begin() + simulated time: where the pacing holds it); nullopt when not real_time.
+  std::optional<int64_t> PacedClockNs(int64_t sim_time_ns) const {
+    if (!o_.real_time || !writer_) return std::nullopt;
+    return pace_start_ns_ + sim_time_ns;
+  }
   // Gesture commands recognised from the hands (live sessions act on them).
   const std::vector<SessionCommand>& commands() const { return commands_; }
   // Called after every logged frame with its index (tests and progress).

@@ -1,14 +1,36 @@
 #include "recorder/live_episode.h"
 
 #include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "core/options.h"
 
 namespace vrg {
 
-void BridgePilotState::Consume(const BridgeSample& sample) {
+void BridgePilotState::Push(const BridgeSample& sample) {
   const BridgePacket& p = sample.packet;
+  BridgeClockMap& clock = clocks_[p.stream];
+  clock.Observe(p.sender_time_ns, sample.host_time_ns);
+  pending_.push_back({clock.ToHost(p.sender_time_ns), p});
+}
+
+void BridgePilotState::Advance(int64_t as_of_ns) {
+  while (pending_head_ < pending_.size() && pending_[pending_head_].stamp_ns <= as_of_ns) {
+    const Stamped& s = pending_[pending_head_++];
+    Apply(s.packet, s.stamp_ns);
+  }
+  if (pending_head_ == pending_.size()) {
+    pending_.clear();
+    pending_head_ = 0;
+  } else if (pending_head_ >= 1024) {
+    pending_.erase(pending_.begin(), pending_.begin() + static_cast<ptrdiff_t>(pending_head_));
+    pending_head_ = 0;
+  }
+  Expire(as_of_ns);
+}
+
+void BridgePilotState::Apply(const BridgePacket& p, int64_t stamp_ns) {
   if (p.type == BridgeMessage::kStreamInfo) {
     roles_[p.stream] = p.info.role;
     return;
@@ -20,48 +42,43 @@ void BridgePilotState::Consume(const BridgeSample& sample) {
     if (role->second == BridgeRole::kHeadset) {
       headset_.valid = true;
       headset_.world_from_head = p.pose.world_from_device;
-      headset_ns_ = sample.host_time_ns;
+      headset_ns_ = stamp_ns;
     } else if (role->second == BridgeRole::kLeftWrist || role->second == BridgeRole::kRightWrist) {
       const int h = role->second == BridgeRole::kLeftWrist ? 0 : 1;
       wrist_[h] = p.pose.world_from_device;
-      wrist_ns_[h] = sample.host_time_ns;
-      ComposeGloveHand(h, sample.host_time_ns);
+      wrist_ns_[h] = stamp_ns;
+      ComposeGloveHand(h, stamp_ns);
     }
     return;
   }
   if (p.type == BridgeMessage::kGlove) {
-    BridgeClockMap& clock = clocks_[p.stream];
-    clock.Observe(p.sender_time_ns, sample.host_time_ns);
     const int h = static_cast<int>(p.glove.side);
     glove_[h] = p.glove;
-    glove_ns_[h] = sample.host_time_ns;
-    glove_time_ns_[h] = clock.ToHost(p.sender_time_ns);
-    ComposeGloveHand(h, sample.host_time_ns);
+    glove_ns_[h] = stamp_ns;
+    ComposeGloveHand(h, stamp_ns);
     return;
   }
   if (p.type != BridgeMessage::kHand) return;
-  BridgeClockMap& clock = clocks_[p.stream];
-  clock.Observe(p.sender_time_ns, sample.host_time_ns);
   const int h = static_cast<int>(p.hand_side);
   hands_[h] = p.hand;
-  hands_[h].time_ns = clock.ToHost(p.sender_time_ns);
-  hand_ns_[h] = sample.host_time_ns;
-  last_data_ns_ = std::max(last_data_ns_, sample.host_time_ns);
+  hands_[h].time_ns = stamp_ns;
+  hand_ns_[h] = stamp_ns;
+  last_data_ns_ = std::max(last_data_ns_, stamp_ns);
 }
 
-void BridgePilotState::ComposeGloveHand(int h, int64_t host_ns) {
+void BridgePilotState::ComposeGloveHand(int h, int64_t stamp_ns) {
   if (glove_ns_[h] < 0 || wrist_ns_[h] < 0) return;
-  if (host_ns - glove_ns_[h] > stale_ns_ || host_ns - wrist_ns_[h] > stale_ns_) return;
-  hands_[h] = HandFromGlove(glove_[h], wrist_[h], glove_time_ns_[h], glove_skeleton_);
+  if (stamp_ns - glove_ns_[h] > stale_ns_ || stamp_ns - wrist_ns_[h] > stale_ns_) return;
+  hands_[h] = HandFromGlove(glove_[h], wrist_[h], glove_ns_[h], glove_skeleton_);
   hand_ns_[h] = std::min(glove_ns_[h], wrist_ns_[h]);  // stale when either is
-  last_data_ns_ = std::max(last_data_ns_, host_ns);
+  last_data_ns_ = std::max(last_data_ns_, stamp_ns);
 }
 
-void BridgePilotState::Expire(int64_t now_ns) {
+void BridgePilotState::Expire(int64_t as_of_ns) {
   for (int h = 0; h < 2; ++h) {
-    if (hand_ns_[h] >= 0 && now_ns - hand_ns_[h] > stale_ns_) hands_[h].active = false;
+    if (hand_ns_[h] >= 0 && as_of_ns - hand_ns_[h] > stale_ns_) hands_[h].active = false;
   }
-  if (headset_ns_ >= 0 && now_ns - headset_ns_ > stale_ns_) headset_.valid = false;
+  if (headset_ns_ >= 0 && as_of_ns - headset_ns_ > stale_ns_) headset_.valid = false;
 }
 
 StatusOr<std::unique_ptr<BridgeHandSource>> BridgeHandSource::Start(const std::string& address,
@@ -79,10 +96,10 @@ StatusOr<std::unique_ptr<BridgeHandSource>> BridgeHandSource::Start(const std::s
   return s;
 }
 
-void BridgeHandSource::Poll(int64_t now_ns) {
+void BridgeHandSource::Poll(int64_t as_of_ns) {
   BridgeSample sample;
-  while (receiver_->Pop(&sample)) pilot_.Consume(sample);
-  pilot_.Expire(now_ns);
+  while (receiver_->Pop(&sample)) pilot_.Push(sample);
+  pilot_.Advance(as_of_ns);
 }
 
 StatusOr<std::unique_ptr<RawLogHandSource>> RawLogHandSource::Open(const std::string& path,
@@ -121,17 +138,17 @@ StatusOr<std::unique_ptr<RawLogHandSource>> RawLogHandSource::Open(const std::st
   return s;
 }
 
-void RawLogHandSource::Poll(int64_t now_ns) {
-  if (anchor_ns_ < 0) anchor_ns_ = now_ns;
+void RawLogHandSource::Poll(int64_t as_of_ns) {
+  if (anchor_ns_ < 0) anchor_ns_ = as_of_ns;
   const int64_t first_ns = datagrams_.front().host_ns;
   while (next_ < datagrams_.size() &&
-         anchor_ns_ + (datagrams_[next_].host_ns - first_ns) <= now_ns) {
+         anchor_ns_ + (datagrams_[next_].host_ns - first_ns) <= as_of_ns) {
     const RawRecord& r = datagrams_[next_++];
     const std::optional<BridgePacket> p =
         filter_.Accept(reinterpret_cast<const uint8_t*>(r.bytes.data()), r.bytes.size());
-    if (p) pilot_.Consume(BridgeSample{anchor_ns_ + (r.host_ns - first_ns), *p});
+    if (p) pilot_.Push(BridgeSample{anchor_ns_ + (r.host_ns - first_ns), *p});
   }
-  pilot_.Expire(now_ns);
+  pilot_.Advance(as_of_ns);
 }
 
 StatusOr<std::unique_ptr<ViveImuDevice>> ReopenViveHeadset(HidBackend* backend,
@@ -193,7 +210,7 @@ void ImuHeadsetSource::StartReopen() {
 }
 
 void ImuHeadsetSource::Poll(int64_t now_ns) {
-  inner_->Poll(now_ns);
+  inner_->Poll(now_ns);  // the IMU's orientation is always the newest
   hotplug_events_.clear();
   if (hotplug_ != nullptr) hotplug_->Drain(&hotplug_events_);
   if (imu_->lost()) {
@@ -265,6 +282,8 @@ Status LiveEpisodeOptions::Check() const {
       CheckOption(wait_for_data_s > 0, "LiveEpisodeOptions.wait_for_data_s", "must be > 0"));
   VRG_RETURN_IF_ERROR(
       CheckOption(quiet_end_s > 0, "LiveEpisodeOptions.quiet_end_s", "must be > 0"));
+  VRG_RETURN_IF_ERROR(CheckOption(max_input_lag_s >= 0 && std::isfinite(max_input_lag_s),
+                                  "LiveEpisodeOptions.max_input_lag_s", "must be >= 0"));
   VRG_RETURN_IF_ERROR(gestures.Check());
   return CheckOption(max_seconds > 0, "LiveEpisodeOptions.max_seconds", "must be > 0");
 }
@@ -344,10 +363,16 @@ StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpi
   r.key_frames.push_back(state->positions());
   recorder->Phase("live", state->time_ns());
   std::string end_reason = "max_seconds";
+  const int64_t max_lag_ns = static_cast<int64_t>(o.max_input_lag_s * 1e9);
+  int64_t max_lag_ns_seen = 0;
   for (int64_t k = settle_substeps; k < max_substeps; ++k) {
+    // The hands as of the clock time this state stands for (behind the clock after a hitch).
     const int64_t now = clock->NowNs();
-    source->Poll(now);
-    if (now - source->last_data_ns() > quiet_ns) {
+    const int64_t paced = recorder->PacedClockNs(state->time_ns()).value_or(now);
+    max_lag_ns_seen = std::max(max_lag_ns_seen, now - paced);
+    const int64_t as_of = std::max(std::min(now, paced), now - max_lag_ns);
+    source->Poll(as_of);
+    if (as_of - source->last_data_ns() > quiet_ns) {
       end_reason = "source_quiet";
       break;
     }
@@ -362,6 +387,7 @@ StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpi
     }
   }
   r.sim_s = NsToSeconds(state->time_ns());
+  r.max_lag_s = NsToSeconds(max_lag_ns_seen);
   r.key_frame_names.push_back("end (" + end_reason + ")");
   r.key_frames.push_back(state->positions());
   recorder->Phase("done", state->time_ns());

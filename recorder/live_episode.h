@@ -43,8 +43,11 @@ struct DeviceNotice {
 class HandSource {
  public:
   virtual ~HandSource() = default;
-  // Takes in whatever arrived up to `now_ns` (the clock's monotonic time).
-  virtual void Poll(int64_t now_ns) = 0;
+  // Takes in whatever has arrived and was taken (sender time on the host clock) at or before
+  // `as_of_ns` (monotonic): the live loop passes the clock time the simulator's state stands for,
+  // so a simulator running behind the clock sees the hands as they were at its own time. Data
+  // taken later waits for a later call.
+  virtual void Poll(int64_t as_of_ns) = 0;
   // The newest hands (inactive when unknown or stale).
   virtual const std::array<HandInput, 2>& hands() const = 0;
   // Monotonic time of the newest hand data, or -1 before any.
@@ -61,20 +64,37 @@ class HandSource {
 // the headset from pose messages of a stream announced as the headset (stream_info). A hand or
 // headset whose newest message is older than `stale_ns` is inactive / invalid (so a grasp is
 // released when a hand is lost). A hand's time_ns is its sender time mapped onto the host clock
-// (BridgeClockMap), not its arrival time. Shared by the live and the replayed bridge sources.
+// (BridgeClockMap), not its arrival time; the same stamp orders messages into the state: Push()
+// queues what arrived, Advance(t) takes in what was taken by t. Shared by the live and the
+// replayed bridge sources.
 class BridgePilotState {
  public:
   // `glove`: the skeleton gloves are composed with (devices/glove.h).
   explicit BridgePilotState(int64_t stale_ns, const GloveSkeleton& glove = {})
-      : stale_ns_(stale_ns), glove_skeleton_(glove) {}
-  void Consume(const BridgeSample& sample);
-  void Expire(int64_t now_ns);  // marks stale hands and headset
+      : stale_ns_(stale_ns), glove_skeleton_(glove) {
+    pending_.reserve(4096);
+  }
+  // A message that arrived (host_time_ns: its arrival): stamped with its sender time on the host
+  // clock (per stream; never later than its arrival) and queued.
+  void Push(const BridgeSample& sample);
+  // Takes in the queued messages stamped at or before `as_of_ns`, in arrival order (a later one
+  // holds back those behind it), then marks hands and headset stale as of then.
+  void Advance(int64_t as_of_ns);
+  size_t pending() const { return pending_.size() - pending_head_; }
   const std::array<HandInput, 2>& hands() const { return hands_; }
-  int64_t last_data_ns() const { return last_data_ns_; }
+  int64_t last_data_ns() const { return last_data_ns_; }  // newest stamp taken in
   const HeadsetPose& headset() const { return headset_; }
 
  private:
+  struct Stamped {
+    int64_t stamp_ns;
+    BridgePacket packet;
+  };
+  void Apply(const BridgePacket& p, int64_t stamp_ns);
+  void Expire(int64_t as_of_ns);
   int64_t stale_ns_;
+  std::vector<Stamped> pending_;  // arrived, not yet taken in: [pending_head_, end)
+  size_t pending_head_ = 0;
   std::array<HandInput, 2> hands_{};
   std::array<int64_t, 2> hand_ns_{-1, -1};
   std::map<uint16_t, BridgeRole> roles_;       // from stream_info
@@ -87,7 +107,7 @@ class BridgePilotState {
   void ComposeGloveHand(int side, int64_t host_ns);
   GloveSkeleton glove_skeleton_;
   std::array<GloveState, 2> glove_{};
-  std::array<int64_t, 2> glove_ns_{-1, -1}, glove_time_ns_{-1, -1};
+  std::array<int64_t, 2> glove_ns_{-1, -1};
   std::array<Rigid3d, 2> wrist_{};
   std::array<int64_t, 2> wrist_ns_{-1, -1};
 };
@@ -101,7 +121,7 @@ class BridgeHandSource : public HandSource {
                                                            double stale_s = 0.25,
                                                            RawLogWriter* raw_log = nullptr,
                                                            double glove_scale = 1.0);
-  void Poll(int64_t now_ns) override;
+  void Poll(int64_t as_of_ns) override;
   const std::array<HandInput, 2>& hands() const override { return pilot_.hands(); }
   int64_t last_data_ns() const override { return pilot_.last_data_ns(); }
   std::string description() const override { return "bridge:" + address_; }
@@ -126,7 +146,7 @@ class RawLogHandSource : public HandSource {
   // Gloves are composed with the skeleton scale the log's header names (1 when it has none).
   static StatusOr<std::unique_ptr<RawLogHandSource>> Open(const std::string& path,
                                                           double stale_s = 0.25);
-  void Poll(int64_t now_ns) override;
+  void Poll(int64_t as_of_ns) override;
   const std::array<HandInput, 2>& hands() const override { return pilot_.hands(); }
   int64_t last_data_ns() const override { return pilot_.last_data_ns(); }
   std::string description() const override { return "replay:" + path_; }
@@ -213,7 +233,11 @@ struct LiveEpisodeOptions {
   double wait_for_data_s = 60;  // fail if the source sends no hands for this long at the start
   double quiet_end_s = 1.0;     // end when no hand data arrived for this long
   double max_seconds = 600;     // end after this much simulated (= real) time
-  GestureOptions gestures;      // as the recorder's (the save gesture must be lowered to start)
+  // A simulator that fell behind the clock (a hitch on the VR loop) takes the hands as they were at
+  // its own time, so they do not jump ahead of the cloth; at most this far behind the clock (then
+  // they skip ahead rather than lag further). >= 0; 0: always the newest hands.
+  double max_input_lag_s = 0.5;
+  GestureOptions gestures;  // as the recorder's (the save gesture must be lowered to start)
   Status Check() const;
 };
 

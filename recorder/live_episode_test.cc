@@ -212,6 +212,76 @@ TEST(LiveEpisode, EndsWhenTheSourceGoesQuietAndFailsWithoutData) {
       << r.status().message();
 }
 
+// A clock on which one sleep overshoots by `hitch_s` once the time passes `at_s` (the VR loop
+// descheduled).
+class HitchClock final : public Clock {
+ public:
+  HitchClock(double at_s, double hitch_s)
+      : at_ns_(static_cast<int64_t>(at_s * 1e9)), hitch_ns_(static_cast<int64_t>(hitch_s * 1e9)) {}
+  int64_t NowNs() const override { return now_ns_; }
+  void SleepUntilNs(int64_t deadline_ns) override {
+    now_ns_ = std::max(now_ns_, deadline_ns);
+    if (!hitched_ && now_ns_ >= at_ns_) {
+      hitched_ = true;
+      now_ns_ += hitch_ns_;
+    }
+  }
+
+ private:
+  int64_t at_ns_, hitch_ns_, now_ns_ = 0;
+  bool hitched_ = false;
+};
+
+// After a hitch the simulator, behind the clock, takes the hands as they were at its own time (and
+// catches up), so they do not jump ahead of the cloth; one further behind than max_input_lag_s
+// skips ahead to that lag.
+TEST(LiveEpisode, AfterAHitchTheHandsFollowTheSimulatorsTime) {
+  const std::string dir = testing::ScratchDir("live_episode_hitch");
+  // The hands drift along +x at 0.1 m/s from data time 0 (clock 1 s): x says when they were.
+  auto drifting = [](double t) {
+    std::array<HandInput, 2> h = Hover(HandShape::kOpen);
+    for (int s = 0; s < 2; ++s) {
+      Rigid3d wrist = h[s].world_from_wrist;
+      wrist.translation.x += 0.1 * t;
+      h[s] = MakeGestureHand(static_cast<HandSide>(s), wrist, HandShape::kOpen, 0);
+    }
+    return h;
+  };
+  // Max offset of the logged hands from where they were at the input's own time, and how far
+  // behind the clock the simulator fell.
+  auto run = [&](const std::string& name, double hitch_s) {
+    HitchClock clock(2.5, hitch_s);
+    FakeHandSource source(1.0, 3.0, drifting);
+    const EpisodeRecorderOptions ro = RealTimeRecorderOptions(dir, name);
+    EpisodeRecorder rec(ro, &clock);
+    LiveEpisodeOptions o;
+    o.max_seconds = 2.5;
+    StatusOr<EpisodeResult> r = RunLiveEpisode(SmallGarment(), o, &source, &clock, &rec);
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    EXPECT_NEAR(clock.NowNs() * 1e-9, 1.0 + 2.5, 0.01) << "caught up with the clock";
+    if (r.ok()) EXPECT_NEAR(r->max_lag_s, hitch_s, 0.005) << "the episode says how far behind";
+    auto reader = RecordingReader::Open(ro.path);
+    EXPECT_TRUE(reader.ok()) << reader.status().ToString();
+    double worst = 0;
+    int64_t live_inputs = 0;
+    const Status st = (*reader)->ForEach([&](const InputRecord* in, const FrameRecord*) {
+      if (in == nullptr || !in->hands[0].active) return Status::Ok();
+      const double t = (in->time_ns - 1'000'000'000) * 1e-9;
+      const double want = drifting(t)[0].world_from_wrist.translation.x;
+      worst = std::max(worst, std::abs(in->hands[0].world_from_wrist.translation.x - want));
+      ++live_inputs;
+      return Status::Ok();
+    });
+    EXPECT_TRUE(st.ok()) << st.message();
+    EXPECT_GT(live_inputs, 400);
+    return worst;
+  };
+  EXPECT_LT(run("steady", 0.0), 0.0015);
+  EXPECT_LT(run("hitch", 0.3), 0.0015) << "0.3 s behind: the hands as they were (0.03 m back)";
+  const double skipped = run("long_hitch", 0.8);
+  EXPECT_NEAR(skipped, 0.1 * (0.8 - 0.5), 0.003) << "0.8 s behind: 0.3 s skipped";
+}
+
 // An ImuHeadsetSource on the Vive HMD of the public capture (lying still), unplugged after
 // `unplug_after` reports (0: never); the hands come from another source (here silent).
 std::unique_ptr<ImuHeadsetSource> CaptureHeadset(int64_t unplug_after, const Vec3d& eye,
@@ -275,7 +345,11 @@ TEST(BridgePilotState, ComposesAGloveAndItsWristTracker) {
   info.type = BridgeMessage::kStreamInfo;
   info.stream = 3;
   info.info = {BridgeRole::kRightWrist, "wrist"};
-  pilot.Consume(sample(0, info));
+  auto take = [&](int64_t host_ns, const BridgePacket& p) {
+    pilot.Push(sample(host_ns, p));
+    pilot.Advance(host_ns);
+  };
+  take(0, info);
   Rigid3d wrist;
   wrist.translation = {0, 0.9, 0};
   const HandInput scripted = MakeScriptedHand(HandSide::kRight, wrist, 0.0, 0);
@@ -283,22 +357,57 @@ TEST(BridgePilotState, ComposesAGloveAndItsWristTracker) {
   glove.type = BridgeMessage::kGlove;
   glove.stream = 2;
   glove.glove = GloveFromHand(HandSide::kRight, scripted);
-  pilot.Consume(sample(1'000'000, glove));
+  take(1'000'000, glove);
   EXPECT_FALSE(pilot.hands()[1].active) << "no wrist pose yet";
   BridgePacket pose;
   pose.type = BridgeMessage::kPose;
   pose.stream = 3;
   pose.pose.world_from_device = wrist;
   pose.pose.flags = kBridgePositionValid | kBridgeOrientationValid;
-  pilot.Consume(sample(2'000'000, pose));
+  take(2'000'000, pose);
   ASSERT_TRUE(pilot.hands()[1].active);
   EXPECT_FALSE(pilot.hands()[0].active);
   EXPECT_EQ(pilot.hands()[1].time_ns, 1'000'000) << "the glove sample's time";
   EXPECT_LT(Norm(pilot.hands()[1].JointPosition(kIndexTip) - scripted.JointPosition(kIndexTip)),
             1e-6);
-  pilot.Consume(sample(300'000'000, glove));  // the tracker went quiet 298 ms ago
-  pilot.Expire(300'000'000);
+  take(300'000'000, glove);  // the tracker went quiet 298 ms ago
   EXPECT_FALSE(pilot.hands()[1].active);
+}
+
+// Messages are taken in by their stamp (sender time on the host clock), not their arrival: after a
+// stall of the receiving side the backlog arrives at once, and the state as of a time inside the
+// stall is the hand that was sent then.
+TEST(BridgePilotState, TakesMessagesInByTheTimeTheyWereTaken) {
+  BridgePilotState pilot(250'000'000);
+  auto hand_at = [](int64_t sender_ns) {  // the hand's x says when it was sent (1 m per s)
+    BridgePacket p;
+    p.type = BridgeMessage::kHand;
+    p.stream = 1;
+    p.hand_side = HandSide::kLeft;
+    Rigid3d wrist;
+    wrist.translation = {sender_ns * 1e-9, 0.9, 0};
+    p.hand = MakeScriptedHand(HandSide::kLeft, wrist, 0.05, 0);
+    p.sender_time_ns = sender_ns;
+    return p;
+  };
+  const int64_t ms = 1'000'000;
+  for (int64_t t = 0; t <= 500 * ms; t += 4 * ms) {  // 1 ms transport delay
+    pilot.Push({t + ms, hand_at(t)});
+    pilot.Advance(t + ms);
+    ASSERT_EQ(pilot.hands()[0].time_ns, t + ms);
+  }
+  for (int64_t t = 504 * ms; t <= 800 * ms; t += 4 * ms) pilot.Push({800 * ms, hand_at(t)});
+  pilot.Advance(600 * ms);
+  ASSERT_TRUE(pilot.hands()[0].active);
+  EXPECT_EQ(pilot.hands()[0].time_ns, 597 * ms) << "sent at 596 ms, + the 1 ms delay";
+  EXPECT_NEAR(pilot.hands()[0].world_from_wrist.translation.x, 0.596, 1e-9);
+  EXPECT_EQ(pilot.pending(), 51u) << "600..800 ms wait";
+  EXPECT_EQ(pilot.last_data_ns(), 597 * ms);
+  pilot.Advance(801 * ms);
+  EXPECT_EQ(pilot.pending(), 0u);
+  EXPECT_NEAR(pilot.hands()[0].world_from_wrist.translation.x, 0.8, 1e-9);
+  pilot.Advance(1100 * ms);
+  EXPECT_FALSE(pilot.hands()[0].active) << "stale 0.25 s after its stamp";
 }
 
 // A session's glove scale travels in its raw log: a replay composes the gloves with the same,

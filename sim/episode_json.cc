@@ -33,23 +33,25 @@ nlohmann::json EpisodeMetricsJson(const EpisodeResult& r) {
   }
   int64_t grasps = 0;
   for (const SimEvent& e : r.events) grasps += e.type == SimEventType::kGrasp;
-  return {{"task", TaskName(r.task)},
-          {"vertices", r.vertices},
-          {"coverage_start", r.coverage_start},
-          {"coverage_final", r.coverage_final},
-          {"normalized_improvement", r.normalized_improvement},
-          {"alignment_distance_m", r.alignment.mean_distance_m},
-          {"fold_pair_distance_cm", pair_cm},
-          {"coverage_after_folds", coverage_after},
-          {"folds", folds},
-          {"sanity_ok", r.sanity_ok},
-          {"sanity_flags", r.sanity_flags},
-          {"max_strain", r.stats.max_strain},
-          {"self_overlap_pairs", r.stats.self_overlap_pairs},
-          {"below_table_nodes", r.stats.below_table_nodes},
-          {"nan_detected", r.stats.nan_detected},
-          {"grasp_events", grasps},
-          {"sim_s", r.sim_s}};
+  nlohmann::json j = {{"task", TaskName(r.task)},
+                      {"vertices", r.vertices},
+                      {"coverage_start", r.coverage_start},
+                      {"coverage_final", r.coverage_final},
+                      {"normalized_improvement", r.normalized_improvement},
+                      {"alignment_distance_m", r.alignment.mean_distance_m},
+                      {"fold_pair_distance_cm", pair_cm},
+                      {"coverage_after_folds", coverage_after},
+                      {"folds", folds},
+                      {"sanity_ok", r.sanity_ok},
+                      {"sanity_flags", r.sanity_flags},
+                      {"max_strain", r.stats.max_strain},
+                      {"self_overlap_pairs", r.stats.self_overlap_pairs},
+                      {"below_table_nodes", r.stats.below_table_nodes},
+                      {"nan_detected", r.stats.nan_detected},
+                      {"grasp_events", grasps},
+                      {"sim_s", r.sim_s}};
+  if (r.max_lag_s >= 0) j["max_lag_ms"] = 1e3 * r.max_lag_s;
+  return j;
 }
 
 }  // namespace vrg

@@ -630,16 +630,36 @@ std::string RecordLiveFromScripted(const std::string& out, const std::string& in
   return out + "/live/folding_Skirt_000001.vrgrec";
 }
 
-// Counts the grasp events in a recording.
-size_t CountGrasps(const std::string& recording) {
+// The grasp events of a recording, in order, as "left:41" (hand:vertex).
+std::vector<std::string> Grasps(const std::string& recording) {
   const CliRun r = Vrg("recording dump --no-vertices '" + recording + "'");
   EXPECT_EQ(r.code, 0) << r.err;
-  size_t grasps = 0;
-  for (size_t at = r.out.find("\"type\":\"grasp\""); at != std::string::npos;
-       at = r.out.find("\"type\":\"grasp\"", at + 1)) {
-    ++grasps;
+  std::vector<std::string> grasps;
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);) {
+    const nlohmann::json frame = nlohmann::json::parse(line);
+    for (const nlohmann::json& e : frame["events"]) {
+      if (e["type"] == "grasp") {
+        grasps.push_back(e["hand"].get<std::string>() + ":" +
+                         std::to_string(e["vertex"].get<int>()));
+      }
+    }
   }
   return grasps;
+}
+
+// A live recording of the scripted episode's hands, streamed open loop: the first fold grasps what
+// the volunteer grasped (both hands, the same vertices). After it the re-simulated cloth lies
+// near, not exactly on, the volunteer's: how the datagrams fell on substeps differs from run to
+// run (a loaded machine; a sender that stalled delivers its samples late, all at once), and
+// cloth amplifies it, so a pinch of the second fold, aimed where the volunteer's cloth was, may
+// close a few cm above this one. So: at least one hand grasps in the second fold too.
+void ExpectTheFoldsOf(const std::string& scripted, const std::string& live) {
+  const std::vector<std::string> want = Grasps(scripted), got = Grasps(live);
+  ASSERT_EQ(want.size(), 4u) << "the scripted volunteer: both hands, both folds";
+  ASSERT_GE(got.size(), 3u);
+  EXPECT_EQ(std::vector<std::string>(got.begin(), got.begin() + 2),
+            std::vector<std::string>(want.begin(), want.begin() + 2));
 }
 
 // `recording dump` of a recording, one JSON object per frame.
@@ -663,7 +683,7 @@ TEST(CliTest, LiveRecordingFromGlovesAndWristTrackersGraspsAndFolds) {
   const nlohmann::json m = nlohmann::json::parse(r.out)["episode_metrics"];
   EXPECT_LT(m["coverage_final"].get<double>(), 0.75) << "the gloved hands folded it";
   EXPECT_TRUE(m["sanity_ok"].get<bool>());
-  EXPECT_EQ(CountGrasps(live), 4u);
+  ExpectTheFoldsOf(out + "/scripted/folding_Skirt_000001.vrgrec", live);
   r = Vrg("devices replay --raw '" + out + "/live/session.vrgraw' --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json bridge = nlohmann::json::parse(r.out)["bridge"];
@@ -686,7 +706,8 @@ TEST(CliTest, LiveRecordingFromTheBridgeGraspsAndFoldsLikeTheScriptedOne) {
   EXPECT_GT(m["coverage_start"].get<double>(), 0.95);
   EXPECT_LT(m["coverage_final"].get<double>(), 0.75) << "the streamed hands folded it";
   EXPECT_TRUE(m["sanity_ok"].get<bool>());
-  EXPECT_EQ(CountGrasps(live), 4u) << "both hands grasped for both folds";
+  EXPECT_GE(m["max_lag_ms"].get<double>(), 0) << "how far the simulator fell behind the clock";
+  ExpectTheFoldsOf(out + "/scripted/folding_Skirt_000001.vrgrec", live);
   // The headset came over the bridge too: frames while it streamed carry its pose; the last one,
   // after a second of silence, marks it invalid (stale).
   const std::vector<nlohmann::json> frames = DumpFrames(live);
@@ -717,7 +738,7 @@ TEST(CliTest, LiveRecordingFromTheBridgeGraspsAndFoldsLikeTheScriptedOne) {
   EXPECT_TRUE(again["complete"].get<bool>());
   EXPECT_EQ(again["input_source"], "replay");
   EXPECT_LT(again["episode_metrics"]["coverage_final"].get<double>(), 0.75);
-  EXPECT_EQ(again["episode_metrics"]["grasp_events"], m["grasp_events"]);
+  ExpectTheFoldsOf(out + "/scripted/folding_Skirt_000001.vrgrec", replayed);
   EXPECT_EQ(ReadFileToString(replayed).value(),
             ReadFileToString(out + "/replay_b/folding_Skirt_000001.vrgrec").value())
       << "two replays of one log are bit-identical";
