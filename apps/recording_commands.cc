@@ -434,8 +434,9 @@ void AddRecordingCommands(CLI::App* app, int* exit_code) {
                     "--quiet-end s without data, or after --max-seconds; every datagram is "
                     "logged to OUT/session.vrgraw), vive+bridge:udp://HOST:PORT (the same, with "
                     "the headset's orientation from a Vive-family IMU over hidapi, its reports "
-                    "logged too) or replay:FILE.vrgraw (a bridge log replayed through the same "
-                    "parsers, faster than real time and deterministically)")
+                    "logged too) or replay:FILE.vrgraw (a session's raw log replayed through the "
+                    "same parsers and driver, bridge and headset IMU, faster than real time and "
+                    "deterministically)")
         ->capture_default_str();
     rec->add_option("--hid-capture", a->hid_capture,
                     "With vive+bridge: serve the HID devices from this usbmon capture (and its "

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <thread>
 
 #include "core/file_util.h"
@@ -259,6 +260,35 @@ TEST(RawLog, CapturedTrafficReplaysBitExactlyThroughTheDriver) {
   EXPECT_TRUE(SameReadings(live, again)) << live.size() << " vs " << again.size();
   WaitUntilLost(d->get());
   EXPECT_TRUE((*d)->lost()) << "the recorded unplug replays";
+
+  // Paced by a gate on the log's clock, without a reader thread: a Poll takes exactly the reports
+  // read by the gate's time, then the unplug once its time has come.
+  std::vector<int64_t> report_ns;
+  for (const RawRecord& r : raw->records) {
+    if (r.kind == RawKind::kInputReport) report_ns.push_back(r.host_ns);
+  }
+  ASSERT_EQ(report_ns.size(), 5000u);
+  int64_t gate = report_ns.front() - 1;
+  auto paced = RawLogHidBackend::Load(path);
+  ASSERT_TRUE(paced.ok());
+  (*paced)->SetGate([&gate] { return gate; });
+  o.reader_thread = false;
+  auto sync = ViveImuDevice::Open(paced->get(), (*listed)[0], o);
+  ASSERT_TRUE(sync.ok()) << sync.status().ToString();
+  std::vector<ViveImuReading> got;
+  ASSERT_TRUE((*sync)->Poll(&got).ok());
+  EXPECT_TRUE(got.empty()) << "nothing read before the first report's time";
+  gate = report_ns[2499];
+  ASSERT_TRUE((*sync)->Poll(&got).ok());
+  EXPECT_EQ((*sync)->reports() + (*sync)->other_reports(), 2500);
+  ASSERT_LT(got.size(), live.size());
+  EXPECT_TRUE(
+      SameReadings(std::vector<ViveImuReading>(live.begin(), live.begin() + got.size()), got));
+  EXPECT_FALSE((*sync)->lost());
+  gate = std::numeric_limits<int64_t>::max();
+  ASSERT_TRUE((*sync)->Poll(&got).ok());
+  EXPECT_TRUE(SameReadings(live, got)) << live.size() << " vs " << got.size();
+  EXPECT_TRUE((*sync)->lost()) << "then the unplug";
 }
 
 TEST(RawLog, ATruncatedOrDamagedLogKeepsEveryWholeRecord) {

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <functional>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -156,16 +158,26 @@ namespace {
 
 class RawLogDevice final : public HidDevice {
  public:
-  RawLogDevice(std::deque<std::string> reports, std::map<uint8_t, std::deque<std::string>> f,
-               std::string lost)
-      : reports_(std::move(reports)), features_(std::move(f)), lost_(std::move(lost)) {}
+  struct Report {
+    int64_t host_ns;
+    std::string bytes;
+  };
+  RawLogDevice(std::deque<Report> reports, std::map<uint8_t, std::deque<std::string>> f,
+               std::string lost, int64_t lost_ns, std::function<int64_t()> gate)
+      : reports_(std::move(reports)),
+        features_(std::move(f)),
+        lost_(std::move(lost)),
+        lost_ns_(lost_ns),
+        gate_(std::move(gate)) {}
   StatusOr<std::string> Read(int timeout_ms) override {
+    const int64_t gate = gate_ ? gate_() : std::numeric_limits<int64_t>::max();
     if (reports_.empty()) {
-      if (!lost_.empty()) return Status::IoError(lost_);  // replays the recorded unplug
-      std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
+      if (!lost_.empty() && lost_ns_ <= gate) return Status::IoError(lost_);  // the unplug
+      if (!gate_) std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
       return std::string();
     }
-    std::string r = std::move(reports_.front());
+    if (reports_.front().host_ns > gate) return std::string();  // not yet read at this time
+    std::string r = std::move(reports_.front().bytes);
     reports_.pop_front();
     return r;
   }
@@ -179,9 +191,11 @@ class RawLogDevice final : public HidDevice {
   }
 
  private:
-  std::deque<std::string> reports_;
+  std::deque<Report> reports_;
   std::map<uint8_t, std::deque<std::string>> features_;
   std::string lost_;
+  int64_t lost_ns_;
+  std::function<int64_t()> gate_;
 };
 
 }  // namespace
@@ -253,19 +267,23 @@ StatusOr<std::unique_ptr<HidDevice>> RawLogHidBackend::Open(const std::string& p
   if (std::sscanf(path.c_str(), "raw:%d", &stream) != 1) {
     return Status::NotFound(path + ": not a raw-log device path");
   }
-  std::deque<std::string> reports;
+  std::deque<RawLogDevice::Report> reports;
   std::map<uint8_t, std::deque<std::string>> features;
   std::string lost;
+  int64_t lost_ns = 0;
   for (const RawRecord& r : log_.records) {
     if (r.stream != stream || r.bytes.empty()) continue;
-    if (r.kind == RawKind::kInputReport) reports.push_back(r.bytes);
+    if (r.kind == RawKind::kInputReport) reports.push_back({r.host_ns, r.bytes});
     if (r.kind == RawKind::kFeatureReply) {
       features[static_cast<uint8_t>(r.bytes[0])].push_back(r.bytes);
     }
-    if (r.kind == RawKind::kDeviceLost) lost = r.bytes;
+    if (r.kind == RawKind::kDeviceLost) {
+      lost = r.bytes;
+      lost_ns = r.host_ns;
+    }
   }
   return std::unique_ptr<HidDevice>(
-      new RawLogDevice(std::move(reports), std::move(features), std::move(lost)));
+      new RawLogDevice(std::move(reports), std::move(features), std::move(lost), lost_ns, gate_));
 }
 
 StatusOr<std::unique_ptr<CaptureHidBackend>> OpenCaptureHidBackend(const std::string& pcap_path) {

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <deque>
+#include <functional>
 #include <map>
 #include <mutex>
 
@@ -55,9 +56,15 @@ class RawLogHidBackend final : public HidBackend {
   std::string name() const override { return "raw log"; }
   StatusOr<std::vector<HidDeviceInfo>> Enumerate(uint16_t vendor_id, uint16_t product_id) override;
   StatusOr<std::unique_ptr<HidDevice>> Open(const std::string& path) override;
+  // With a gate, the devices opened after this call return from Read() only the reports logged at
+  // or before gate() (the log's host clock), "" at once otherwise, and the recorded loss once its
+  // time has come: a replay paced by its caller (a ViveImuDevice without a reader thread, polled
+  // by a session replayed on a fake clock). Without one, Read() returns every report in order.
+  void SetGate(std::function<int64_t()> gate) { gate_ = std::move(gate); }
 
  private:
   RawLog log_;
+  std::function<int64_t()> gate_;
   std::vector<std::pair<uint16_t, HidDeviceInfo>> devices_;  // stream id, as captured
 };
 

@@ -48,7 +48,7 @@ StatusOr<std::unique_ptr<ViveImuDevice>> ViveImuDevice::Open(HidBackend* backend
   std::unique_ptr<ViveImuDevice> d(new ViveImuDevice(std::move(device), o));
   VRG_RETURN_IF_ERROR(d->Init());
   // Feature reports are done: from here on only the reader thread touches the device.
-  d->reader_ = std::thread([p = d.get()] { p->Run(); });
+  if (o.reader_thread) d->reader_ = std::thread([p = d.get()] { p->Run(); });
   return d;
 }
 
@@ -96,59 +96,70 @@ ViveImuDevice::~ViveImuDevice() {
   if (reader_.joinable()) reader_.join();
 }
 
-void ViveImuDevice::Run() {
-  while (!stop_.load(std::memory_order_relaxed)) {
-    StatusOr<std::string> r = device_->Read(options_.read_timeout_ms);
-    if (!r.ok()) {
-      lost_reason_ = r.status().message();
-      if (options_.raw_log) {
-        (void)options_.raw_log->Append(
-            {RawKind::kDeviceLost, options_.raw_stream, MonotonicNowNs(), lost_reason_});
-      }
-      lost_.store(true);
-      return;
-    }
-    if (r->empty()) continue;
-    RawReport raw;
-    raw.host_ns = MonotonicNowNs();
+bool ViveImuDevice::ReadOnce(int timeout_ms, RawReport* raw) {
+  StatusOr<std::string> r = device_->Read(timeout_ms);
+  if (!r.ok()) {
+    lost_reason_ = r.status().message();
     if (options_.raw_log) {
-      // A failed append (disk full) must not stop the device; the writer keeps the error.
-      (void)options_.raw_log->Append({RawKind::kInputReport, options_.raw_stream, raw.host_ns, *r});
+      (void)options_.raw_log->Append(
+          {RawKind::kDeviceLost, options_.raw_stream, MonotonicNowNs(), lost_reason_});
     }
-    raw.length = static_cast<uint8_t>(std::min<size_t>(r->size(), raw.bytes.size()));
-    std::memcpy(raw.bytes.data(), r->data(), raw.length);
-    ring_.TryPush(raw);  // full: dropped and counted (ring_overflow)
+    lost_.store(true);
+    return false;
+  }
+  if (r->empty()) return false;
+  raw->host_ns = MonotonicNowNs();
+  if (options_.raw_log) {
+    // A failed append (disk full) must not stop the device; the writer keeps the error.
+    (void)options_.raw_log->Append({RawKind::kInputReport, options_.raw_stream, raw->host_ns, *r});
+  }
+  raw->length = static_cast<uint8_t>(std::min<size_t>(r->size(), raw->bytes.size()));
+  std::memcpy(raw->bytes.data(), r->data(), raw->length);
+  return true;
+}
+
+void ViveImuDevice::Run() {
+  RawReport raw;
+  while (!stop_.load(std::memory_order_relaxed) && !lost_.load()) {
+    if (ReadOnce(options_.read_timeout_ms, &raw)) ring_.TryPush(raw);  // full: dropped, counted
   }
 }
 
 std::string ViveImuDevice::lost_reason() const { return lost_.load() ? lost_reason_ : ""; }
 
-Status ViveImuDevice::Poll(std::vector<ViveImuReading>* out) {
+Status ViveImuDevice::Decode(const RawReport& raw, std::vector<ViveImuReading>* out) {
+  if (raw.length != kViveImuReportSize || static_cast<uint8_t>(raw.bytes[0]) != 0x20) {
+    ++other_reports_;
+    return Status::Ok();
+  }
+  ++reports_;
   const double ka = accel_range_g_ * kGravity / 32768.0;
   const double kg = gyro_range_dps_ * M_PI / 180.0 / 32768.0;
   const ViveConfig& c = config_;
-  RawReport raw;
-  while (ring_.TryPop(&raw)) {
-    if (raw.length != kViveImuReportSize || static_cast<uint8_t>(raw.bytes[0]) != 0x20) {
-      ++other_reports_;
-      continue;
-    }
-    ++reports_;
-    scratch_.clear();
-    VRG_RETURN_IF_ERROR(decoder_.Add(std::string_view(raw.bytes.data(), raw.length), &scratch_));
-    for (const ViveImuSample& s : scratch_) {
-      ViveImuReading r;
-      r.device_ns = s.device_ns;
-      r.host_ns = raw.host_ns;
-      r.accel_mps2 = {s.raw.accel[0] * ka * c.acc_scale.x - c.acc_bias.x,
-                      s.raw.accel[1] * ka * c.acc_scale.y - c.acc_bias.y,
-                      s.raw.accel[2] * ka * c.acc_scale.z - c.acc_bias.z};
-      r.gyro_radps = {s.raw.gyro[0] * kg * c.gyro_scale.x - c.gyro_bias.x,
-                      s.raw.gyro[1] * kg * c.gyro_scale.y - c.gyro_bias.y,
-                      s.raw.gyro[2] * kg * c.gyro_scale.z - c.gyro_bias.z};
-      out->push_back(r);
-    }
+  scratch_.clear();
+  VRG_RETURN_IF_ERROR(decoder_.Add(std::string_view(raw.bytes.data(), raw.length), &scratch_));
+  for (const ViveImuSample& s : scratch_) {
+    ViveImuReading r;
+    r.device_ns = s.device_ns;
+    r.host_ns = raw.host_ns;
+    r.accel_mps2 = {s.raw.accel[0] * ka * c.acc_scale.x - c.acc_bias.x,
+                    s.raw.accel[1] * ka * c.acc_scale.y - c.acc_bias.y,
+                    s.raw.accel[2] * ka * c.acc_scale.z - c.acc_bias.z};
+    r.gyro_radps = {s.raw.gyro[0] * kg * c.gyro_scale.x - c.gyro_bias.x,
+                    s.raw.gyro[1] * kg * c.gyro_scale.y - c.gyro_bias.y,
+                    s.raw.gyro[2] * kg * c.gyro_scale.z - c.gyro_bias.z};
+    out->push_back(r);
   }
+  return Status::Ok();
+}
+
+Status ViveImuDevice::Poll(std::vector<ViveImuReading>* out) {
+  RawReport raw;
+  if (!options_.reader_thread) {
+    while (!lost_.load() && ReadOnce(0, &raw)) VRG_RETURN_IF_ERROR(Decode(raw, out));
+    return Status::Ok();
+  }
+  while (ring_.TryPop(&raw)) VRG_RETURN_IF_ERROR(Decode(raw, out));
   return Status::Ok();
 }
 

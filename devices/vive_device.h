@@ -30,6 +30,10 @@ struct ViveImuDeviceOptions {
   // stream id `raw_stream`. The log must outlive the device.
   RawLogWriter* raw_log = nullptr;
   uint16_t raw_stream = 0;
+  // false: no reader thread; Poll() reads the device itself (Read(0) until it has nothing), so
+  // what a Poll sees depends only on the device (deterministic for a replay paced by its caller,
+  // RawLogHidBackend::SetGate). Live devices want the thread (the kernel's queue is short).
+  bool reader_thread = true;
 };
 
 struct ViveImuReading {
@@ -99,6 +103,9 @@ class ViveImuDevice {
   Status Init();
   StatusOr<std::string> GetFeature(uint8_t id);  // logged to the raw log
   void Run();
+  // One Read(): true with a report in *raw; false on a timeout, or a loss (lost() is then set).
+  bool ReadOnce(int timeout_ms, RawReport* raw);
+  Status Decode(const RawReport& raw, std::vector<ViveImuReading>* out);
 
   std::unique_ptr<HidDevice> device_;
   ViveImuDeviceOptions options_;

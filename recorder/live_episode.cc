@@ -141,6 +141,7 @@ StatusOr<std::unique_ptr<RawLogHandSource>> RawLogHandSource::Open(const std::st
 void RawLogHandSource::Poll(int64_t as_of_ns) {
   if (anchor_ns_ < 0) anchor_ns_ = as_of_ns;
   const int64_t first_ns = datagrams_.front().host_ns;
+  log_time_ns_ = first_ns + (as_of_ns - anchor_ns_);
   while (next_ < datagrams_.size() &&
          anchor_ns_ + (datagrams_[next_].host_ns - first_ns) <= as_of_ns) {
     const RawRecord& r = datagrams_[next_++];

@@ -11,6 +11,7 @@
 #include <array>
 #include <atomic>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -152,6 +153,10 @@ class RawLogHandSource : public HandSource {
   std::string description() const override { return "replay:" + path_; }
   HeadsetPose headset() const override { return pilot_.headset(); }
   const BridgeStats& stats() const { return filter_.stats(); }
+  // The log's host time the last Poll() reached (the first datagram's at the first Poll, then
+  // as far on as the clock has advanced); INT64_MIN before any Poll. Paces the log's other
+  // devices (RawLogHidBackend::SetGate) on the same time line.
+  int64_t log_time_ns() const { return log_time_ns_; }
   // Datagrams not yet delivered; the log's own damage, if any ("" when it was read whole).
   size_t remaining() const { return datagrams_.size() - next_; }
   const std::string& truncated() const { return truncated_; }
@@ -163,6 +168,7 @@ class RawLogHandSource : public HandSource {
   std::string truncated_;
   size_t next_ = 0;
   int64_t anchor_ns_ = -1;  // clock time of the first Poll
+  int64_t log_time_ns_ = std::numeric_limits<int64_t>::min();
   BridgeDatagramFilter filter_;
   BridgePilotState pilot_;
 };

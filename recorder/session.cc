@@ -110,6 +110,32 @@ std::string EpisodeId(Task task, const QueueItem& item, const std::string& asset
   return id + seed;
 }
 
+namespace {
+
+// The headset's IMU among a backend's Vive-family ones: its sensors (28de:2000 Vive, 28de:2300
+// Vive Pro) before a watchman dongle's.
+HidDeviceInfo HeadsetImu(const std::vector<HidDeviceInfo>& imus) {
+  auto rank = [](const HidDeviceInfo& d) {
+    return d.product_id == 0x2000 ? 0 : d.product_id == 0x2300 ? 1 : 2;
+  };
+  return *std::min_element(imus.begin(), imus.end(),
+                           [&](const auto& a, const auto& b) { return rank(a) < rank(b); });
+}
+
+// The headset from `imu` (3-DoF, the scripted pilot's eye, facing the table), hands from `hands`.
+std::unique_ptr<ImuHeadsetSource> ImuHeadset(std::unique_ptr<HandSource> hands,
+                                             std::unique_ptr<ViveImuDevice> imu,
+                                             uint16_t product_id,
+                                             ImuHeadsetSource::Reopen reopen = nullptr,
+                                             HotplugMonitor* hotplug = nullptr) {
+  const HeadsetPose eye = ScriptedHeadset(ClothSimOptions());
+  return std::make_unique<ImuHeadsetSource>(
+      std::move(hands), std::move(imu), product_id, eye.world_from_head.translation,
+      eye.world_from_head.rotation.Rotate({0, 0, -1}), std::move(reopen), hotplug);
+}
+
+}  // namespace
+
 StatusOr<std::vector<EpisodeOutcome>> RunSession(
     const SessionOptions& o, const std::function<void(const EpisodeOutcome&, int, int)>& on_episode,
     const std::function<void(int64_t)>& on_frame) {
@@ -158,12 +184,7 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
                                 "without access, install the udev rules: "
                                 "scripts/install-udev-rules)");
       }
-      // The headset's sensors (28de:2000 Vive, 28de:2300 Vive Pro) before a watchman dongle.
-      auto rank = [](const HidDeviceInfo& d) {
-        return d.product_id == 0x2000 ? 0 : d.product_id == 0x2300 ? 1 : 2;
-      };
-      imu_info = *std::min_element(imus.begin(), imus.end(),
-                                   [&](const auto& a, const auto& b) { return rank(a) < rank(b); });
+      imu_info = HeadsetImu(imus);
       // The same device's lightcap interface (1), logged raw for offline lighthouse solving.
       VRG_ASSIGN_OR_RETURN(const std::vector<HidDeviceInfo> same,
                            hid->Enumerate(imu_info.vendor_id, imu_info.product_id));
@@ -208,11 +229,8 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
         return ReopenViveHeadset(backend, imu_info, io, lightcap_slot, 2);
       };
       const std::string model = imu->config().model_number;
-      const HeadsetPose eye = ScriptedHeadset(ClothSimOptions());
-      auto headset = std::make_unique<ImuHeadsetSource>(
-          std::move(live_source), std::move(imu), imu_info.product_id,
-          eye.world_from_head.translation, eye.world_from_head.rotation.Rotate({0, 0, -1}), reopen,
-          hotplug.get());
+      auto headset = ImuHeadset(std::move(live_source), std::move(imu), imu_info.product_id, reopen,
+                                hotplug.get());
       if (!headset->axes().known) {
         log.Write({{"event", "warning"},
                    {"message", "no axis fix-up known for \"" + model + "\" (" +
@@ -224,7 +242,31 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
     log.Write(
         {{"event", "listening"}, {"input", live_source->description()}, {"raw_log", raw_path}});
   } else if (o.pilot.rfind("replay:", 0) == 0) {
-    VRG_ASSIGN_OR_RETURN(live_source, RawLogHandSource::Open(o.pilot.substr(7)));
+    const std::string path = o.pilot.substr(7);
+    VRG_ASSIGN_OR_RETURN(std::unique_ptr<RawLogHandSource> replay, RawLogHandSource::Open(path));
+    // A vive+bridge session's headset IMU replays through the same driver, without its reader
+    // thread: each report once the replay has reached the time it was read (deterministic).
+    VRG_ASSIGN_OR_RETURN(std::unique_ptr<RawLogHidBackend> logged_hid,
+                         RawLogHidBackend::Load(path));
+    VRG_ASSIGN_OR_RETURN(const std::vector<HidDeviceInfo> imus,
+                         FindViveImuInterfaces(logged_hid.get()));
+    if (imus.empty()) {
+      live_source = std::move(replay);
+    } else {
+      const HidDeviceInfo imu_info = HeadsetImu(imus);
+      RawLogHandSource* bridge = replay.get();
+      logged_hid->SetGate([bridge] { return bridge->log_time_ns(); });
+      ViveImuDeviceOptions io;
+      io.reader_thread = false;
+      StatusOr<std::unique_ptr<ViveImuDevice>> imu =
+          ViveImuDevice::Open(logged_hid.get(), imu_info, io);
+      if (!imu.ok()) {
+        return Status::DataLoss(path + ": the logged headset IMU (" + imu_info.path +
+                                ") does not replay: " + imu.status().message());
+      }
+      live_source = ImuHeadset(std::move(replay), std::move(*imu), imu_info.product_id);
+    }
+    hid = std::move(logged_hid);
     clock = &replay_clock;
     log.Write({{"event", "replaying"}, {"input", live_source->description()}});
   }

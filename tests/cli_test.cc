@@ -787,6 +787,28 @@ TEST(CliTest, LiveRecordingWithTheHeadsetFromTheViveImu) {
     }
   }
   EXPECT_TRUE(lightcap) << r.out;
+
+  // `--input replay:` replays the IMU too (each report once the replay reaches the time it was
+  // read, through the same driver): the headset turns as it did live, and two replays of the log
+  // are bit-identical.
+  for (const char* name : {"replay_a", "replay_b"}) {
+    r = Vrg("record --task folding --category Skirt --seed 1 --vertices 300 --input 'replay:" +
+                out + "/live/session.vrgraw' --out '" + out + "/" + name + "'",
+            "SOURCE_DATE_EPOCH=1700000000");
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  const std::string replayed = out + "/replay_a/folding_Skirt_000001.vrgrec";
+  EXPECT_EQ(ReadFileToString(replayed).value(),
+            ReadFileToString(out + "/replay_b/folding_Skirt_000001.vrgrec").value());
+  const std::vector<nlohmann::json> again = DumpFrames(replayed);
+  ASSERT_GT(again.size(), 100u);
+  for (size_t i : {size_t{50}, size_t{100}, again.size() / 2}) {
+    ASSERT_TRUE(again[i]["headset"]["valid"].get<bool>()) << i;
+    const nlohmann::json &a = again[i]["headset"]["q"], &b = frames[i]["headset"]["q"];
+    double dot = 0;
+    for (int k = 0; k < 4; ++k) dot += a[k].get<double>() * b[k].get<double>();
+    EXPECT_GT(std::abs(dot), std::cos(0.5 * 2.0 * M_PI / 180)) << "within 2 degrees, frame " << i;
+  }
 }
 
 }  // namespace
