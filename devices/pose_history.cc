@@ -54,6 +54,8 @@ bool PoseHistory::Push(const PoseSample& sample) {
   return true;
 }
 
+int64_t PoseHistory::newest_ns() const { return count_ ? At(count_ - 1).time_ns : -1; }
+
 PoseQuery PoseHistory::Query(int64_t t, Rigid3d* out) const {
   if (count_ == 0 || t < At(0).time_ns) return PoseQuery::kUnknown;
   const PoseSample& newest = At(count_ - 1);

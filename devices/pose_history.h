@@ -34,6 +34,7 @@ class PoseHistory {
 
   PoseQuery Query(int64_t time_ns, Rigid3d* world_from_device) const;
   size_t size() const { return count_; }
+  int64_t newest_ns() const;  // -1 when empty
   void Clear() { count_ = 0; }
 
  private:

@@ -20,6 +20,12 @@ void BridgePilotState::Advance(int64_t as_of_ns) {
     const Stamped& s = pending_[pending_head_++];
     Apply(s.packet, s.stamp_ns);
   }
+  if (headset_.valid && headset_stream_ >= 0) {
+    Rigid3d pose;
+    if (PoseAt(static_cast<uint16_t>(headset_stream_), as_of_ns, &pose) != PoseQuery::kUnknown) {
+      headset_.world_from_head = pose;
+    }
+  }
   if (pending_head_ == pending_.size()) {
     pending_.clear();
     pending_head_ = 0;
@@ -33,16 +39,26 @@ void BridgePilotState::Advance(int64_t as_of_ns) {
 void BridgePilotState::Apply(const BridgePacket& p, int64_t stamp_ns) {
   if (p.type == BridgeMessage::kStreamInfo) {
     roles_[p.stream] = p.info.role;
+    names_[p.stream] = p.info.name;
     return;
   }
   if (p.type == BridgeMessage::kPose) {
-    const auto role = roles_.find(p.stream);
     const uint32_t need = kBridgePositionValid | kBridgeOrientationValid;
-    if (role == roles_.end() || (p.pose.flags & need) != need) return;
+    if ((p.pose.flags & need) != need) return;
+    PoseSample sample;
+    sample.time_ns = stamp_ns;
+    sample.world_from_device = p.pose.world_from_device;
+    sample.velocity_valid = (p.pose.flags & kBridgeVelocityValid) != 0;
+    sample.linear_velocity_mps = p.pose.linear_velocity_mps;
+    sample.angular_velocity_radps = p.pose.angular_velocity_radps;
+    poses_.try_emplace(p.stream, 64, 50'000'000).first->second.Push(sample);
+    const auto role = roles_.find(p.stream);
+    if (role == roles_.end()) return;
     if (role->second == BridgeRole::kHeadset) {
       headset_.valid = true;
       headset_.world_from_head = p.pose.world_from_device;
       headset_ns_ = stamp_ns;
+      headset_stream_ = p.stream;
     } else if (role->second == BridgeRole::kLeftWrist || role->second == BridgeRole::kRightWrist) {
       const int h = role->second == BridgeRole::kLeftWrist ? 0 : 1;
       wrist_[h] = p.pose.world_from_device;
@@ -64,6 +80,25 @@ void BridgePilotState::Apply(const BridgePacket& p, int64_t stamp_ns) {
   hands_[h].time_ns = stamp_ns;
   hand_ns_[h] = stamp_ns;
   last_data_ns_ = std::max(last_data_ns_, stamp_ns);
+}
+
+std::vector<BridgePilotState::PoseStream> BridgePilotState::pose_streams() const {
+  std::vector<PoseStream> out;
+  for (const auto& [stream, history] : poses_) {
+    PoseStream s;
+    s.stream = stream;
+    if (const auto r = roles_.find(stream); r != roles_.end()) s.role = r->second;
+    if (const auto n = names_.find(stream); n != names_.end()) s.name = n->second;
+    s.newest_ns = history.newest_ns();
+    out.push_back(s);
+  }
+  return out;
+}
+
+PoseQuery BridgePilotState::PoseAt(uint16_t stream, int64_t time_ns,
+                                   Rigid3d* world_from_device) const {
+  const auto h = poses_.find(stream);
+  return h == poses_.end() ? PoseQuery::kUnknown : h->second.Query(time_ns, world_from_device);
 }
 
 void BridgePilotState::ComposeGloveHand(int h, int64_t stamp_ns) {

@@ -24,6 +24,7 @@
 #include "devices/bridge_receiver.h"
 #include "devices/hotplug.h"
 #include "devices/orientation_filter.h"
+#include "devices/pose_history.h"
 #include "devices/raw_hid_logger.h"
 #include "devices/raw_log.h"
 #include "devices/vive_device.h"
@@ -84,7 +85,22 @@ class BridgePilotState {
   size_t pending() const { return pending_.size() - pending_head_; }
   const std::array<HandInput, 2>& hands() const { return hands_; }
   int64_t last_data_ns() const { return last_data_ns_; }  // newest stamp taken in
+  // The headset as of the last Advance() time: its pose stream's history there (the newest sample
+  // predicted forward, up to 50 ms); invalid when stale or never announced.
   const HeadsetPose& headset() const { return headset_; }
+
+  // Tracker poses: every pose stream taken in so far (headset, wrist trackers, other trackers),
+  // with its announced role (kTracker until announced) and name, and "where was it at time t"
+  // from its recent samples (devices/pose_history.h: exact, interpolated, or predicted up to
+  // 50 ms past the newest; unknown otherwise).
+  struct PoseStream {
+    uint16_t stream = 0;
+    BridgeRole role = BridgeRole::kTracker;
+    std::string name;
+    int64_t newest_ns = -1;  // stamp of its newest sample
+  };
+  std::vector<PoseStream> pose_streams() const;
+  PoseQuery PoseAt(uint16_t stream, int64_t time_ns, Rigid3d* world_from_device) const;
 
  private:
   struct Stamped {
@@ -99,9 +115,12 @@ class BridgePilotState {
   std::array<HandInput, 2> hands_{};
   std::array<int64_t, 2> hand_ns_{-1, -1};
   std::map<uint16_t, BridgeRole> roles_;       // from stream_info
+  std::map<uint16_t, std::string> names_;      // from stream_info
+  std::map<uint16_t, PoseHistory> poses_;      // per pose stream: recent samples
   std::map<uint16_t, BridgeClockMap> clocks_;  // per stream: sender -> host clock
   HeadsetPose headset_;
   int64_t headset_ns_ = -1;
+  int headset_stream_ = -1;
   int64_t last_data_ns_ = -1;
   // Gloves: the latest glove and wrist-tracker pose per side, composed into the hand whenever
   // either arrives while the other is fresh.
@@ -129,6 +148,7 @@ class BridgeHandSource : public HandSource {
   HeadsetPose headset() const override { return pilot_.headset(); }
   BridgeStats stats() const { return receiver_->stats(); }
   uint16_t port() const { return receiver_->port(); }
+  const BridgePilotState& pilot() const { return pilot_; }  // gloves, trackers
 
  private:
   BridgeHandSource(int64_t stale_ns, const GloveSkeleton& glove) : pilot_(stale_ns, glove) {}
@@ -153,6 +173,7 @@ class RawLogHandSource : public HandSource {
   std::string description() const override { return "replay:" + path_; }
   HeadsetPose headset() const override { return pilot_.headset(); }
   const BridgeStats& stats() const { return filter_.stats(); }
+  const BridgePilotState& pilot() const { return pilot_; }  // gloves, trackers
   // The log's host time the last Poll() reached (the first datagram's at the first Poll, then
   // as far on as the clock has advanced); INT64_MIN before any Poll. Paces the log's other
   // devices (RawLogHidBackend::SetGate) on the same time line.

@@ -410,6 +410,53 @@ TEST(BridgePilotState, TakesMessagesInByTheTimeTheyWereTaken) {
   EXPECT_FALSE(pilot.hands()[0].active) << "stale 0.25 s after its stamp";
 }
 
+// Pose streams keep their recent samples: the headset as of an Advance() time between samples is
+// its motion predicted there (not the last sample), and any tracker answers "where at time t".
+TEST(BridgePilotState, TrackersAnswerWhereTheyWereAtATime) {
+  BridgePilotState pilot(250'000'000);
+  auto info = [](uint16_t stream, BridgeRole role, const char* name) {
+    BridgePacket p;
+    p.type = BridgeMessage::kStreamInfo;
+    p.stream = stream;
+    p.info = {role, name};
+    return BridgeSample{1'000'000, p};  // sent at 0, the same 1 ms transport delay
+  };
+  // Both move along +x at 0.5 m/s; samples every 11 ms (90 Hz), 1 ms transport delay.
+  auto pose_at = [](uint16_t stream, int64_t t_ns) {
+    BridgePacket p;
+    p.type = BridgeMessage::kPose;
+    p.stream = stream;
+    p.sender_time_ns = t_ns;
+    p.pose.world_from_device.translation = {0.5 * t_ns * 1e-9, 1.6, 0};
+    p.pose.flags = kBridgePositionValid | kBridgeOrientationValid;
+    return BridgeSample{t_ns + 1'000'000, p};
+  };
+  pilot.Push(info(0, BridgeRole::kHeadset, "hmd"));
+  pilot.Push(info(7, BridgeRole::kTracker, "table"));
+  const int64_t ms = 1'000'000;
+  for (int64_t t = 0; t <= 110 * ms; t += 11 * ms) {
+    pilot.Push(pose_at(0, t));
+    pilot.Push(pose_at(7, t));
+  }
+  pilot.Advance(116 * ms);  // 5 ms after the newest sample's stamp (111 ms)
+  ASSERT_TRUE(pilot.headset().valid);
+  EXPECT_NEAR(pilot.headset().world_from_head.translation.x, 0.5 * 0.115, 1e-9) << "predicted";
+  Rigid3d at;
+  EXPECT_EQ(pilot.PoseAt(7, 50 * ms, &at), PoseQuery::kInterpolated);
+  EXPECT_NEAR(at.translation.x, 0.5 * 0.049, 1e-9) << "stamp 50 ms = sent at 49 ms";
+  EXPECT_EQ(pilot.PoseAt(7, 56 * ms, &at), PoseQuery::kExact);
+  EXPECT_EQ(pilot.PoseAt(7, 200 * ms, &at), PoseQuery::kUnknown) << "beyond 50 ms of prediction";
+  EXPECT_EQ(pilot.PoseAt(3, 50 * ms, &at), PoseQuery::kUnknown) << "no such stream";
+  const std::vector<BridgePilotState::PoseStream> streams = pilot.pose_streams();
+  ASSERT_EQ(streams.size(), 2u);
+  EXPECT_EQ(streams[1].stream, 7);
+  EXPECT_EQ(streams[1].role, BridgeRole::kTracker);
+  EXPECT_EQ(streams[1].name, "table");
+  EXPECT_EQ(streams[1].newest_ns, 111 * ms);
+  pilot.Advance(400 * ms);
+  EXPECT_FALSE(pilot.headset().valid) << "stale";
+}
+
 // A session's glove scale travels in its raw log: a replay composes the gloves with the same,
 // larger skeleton (every joint 1.25x as far from the wrist for the same bones); a bad value in the
 // header is named.
