@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <thread>
 #include <tuple>
 
@@ -379,6 +380,7 @@ struct BridgeSendArgs {
   double speed = 1;  // 0: as fast as possible
   bool no_headset = false;
   bool gloves = false;
+  double hand_rate_hz = 90;  // the held hands are repeated at least this often
   bool json = false;
 };
 
@@ -427,43 +429,61 @@ int RunBridgeSend(const BridgeSendArgs& a) {
     }
     return MonotonicNowNs();
   };
+  // The hands of one input record, stamped `now` (sender clock) at recording time `t`.
+  auto send_hands = [&](const InputRecord& in, int64_t now, int64_t t) -> Status {
+    BridgePacket p;
+    p.sender_time_ns = now;
+    p.source_time = static_cast<uint64_t>(t);
+    for (int h = 0; h < 2; ++h) {
+      if (a.gloves) {
+        // A glove per hand (finger bones fitted to the recorded fingertips) and its wrist tracker.
+        const HandSide side = static_cast<HandSide>(h);
+        p.type = BridgeMessage::kPose;
+        p.stream = h == 0 ? kLeftWristStream : kRightWristStream;
+        p.pose = BridgePose{};
+        p.pose.world_from_device = in.hands[h].world_from_wrist;
+        p.pose.flags = kBridgePositionValid | kBridgeOrientationValid | kBridgePositionTracked |
+                       kBridgeOrientationTracked;
+        VRG_RETURN_IF_ERROR(s->get()->Send(p));
+        p.type = BridgeMessage::kGlove;
+        p.stream = h == 0 ? kLeftStream : kRightStream;
+        p.glove = GloveFromHand(side, in.hands[h]);
+      } else {
+        p.type = BridgeMessage::kHand;
+        p.stream = h == 0 ? kLeftStream : kRightStream;
+        p.hand_side = static_cast<HandSide>(h);
+        p.hand = in.hands[h];
+      }
+      VRG_RETURN_IF_ERROR(s->get()->Send(p));
+      ++hands;
+    }
+    return Status::Ok();
+  };
+  // A recording logs the hands only when they change; a tracking system streams them at its rate
+  // whether they move or not. So the held hands go out again every 1/hand_rate_hz until the next
+  // record (else a receiver would take a still hand for a lost one).
+  const int64_t repeat_ns = static_cast<int64_t>(1e9 / a.hand_rate_hz);
+  std::optional<InputRecord> held;
+  int64_t held_t = 0;
   const Status st = (*r)->ForEach([&](const InputRecord* in, const FrameRecord* f) -> Status {
     const int64_t t = in ? in->time_ns : f->time_ns;
+    for (; held && t - held_t > repeat_ns;) {
+      held_t += repeat_ns;
+      VRG_RETURN_IF_ERROR(send_hands(*held, pace(held_t), held_t));
+    }
     const int64_t now = pace(t);
     if (last_info_ns < 0 || now - last_info_ns > 1'000'000'000) {
       VRG_RETURN_IF_ERROR(SendStreamInfo(s->get(), now, a.gloves));
       last_info_ns = now;
     }
-    BridgePacket p;
-    p.sender_time_ns = now;
-    p.source_time = static_cast<uint64_t>(t);
-    if (in && a.gloves) {
-      // A glove per hand (finger bones fitted to the recorded fingertips) and the wrist tracker.
-      for (int h = 0; h < 2; ++h) {
-        const HandSide side = static_cast<HandSide>(h);
-        p.type = BridgeMessage::kPose;
-        p.stream = h == 0 ? kLeftWristStream : kRightWristStream;
-        p.pose = BridgePose{};
-        p.pose.world_from_device = in->hands[h].world_from_wrist;
-        p.pose.flags = kBridgePositionValid | kBridgeOrientationValid | kBridgePositionTracked |
-                       kBridgeOrientationTracked;
-        VRG_RETURN_IF_ERROR((*s)->Send(p));
-        p.type = BridgeMessage::kGlove;
-        p.stream = h == 0 ? kLeftStream : kRightStream;
-        p.glove = GloveFromHand(side, in->hands[h]);
-        VRG_RETURN_IF_ERROR((*s)->Send(p));
-        ++hands;
-      }
-    } else if (in) {
-      p.type = BridgeMessage::kHand;
-      for (int h = 0; h < 2; ++h) {
-        p.stream = h == 0 ? kLeftStream : kRightStream;
-        p.hand_side = static_cast<HandSide>(h);
-        p.hand = in->hands[h];
-        VRG_RETURN_IF_ERROR((*s)->Send(p));
-        ++hands;
-      }
+    if (in) {
+      VRG_RETURN_IF_ERROR(send_hands(*in, now, t));
+      held = *in;
+      held_t = t;
     } else if (f->headset.valid && !a.no_headset) {
+      BridgePacket p;
+      p.sender_time_ns = now;
+      p.source_time = static_cast<uint64_t>(t);
       p.type = BridgeMessage::kPose;
       p.stream = kHeadsetStream;
       p.pose.world_from_device = f->headset.world_from_head;
@@ -661,6 +681,11 @@ void AddDevicesCommands(CLI::App* app, int* exit_code) {
   bs->add_flag("--no-headset", send->no_headset,
                "Send the hands only (the receiver then has no 6-DoF headset: e.g. vive+bridge "
                "takes the headset's orientation from its IMU)");
+  bs->add_option("--hand-rate", send->hand_rate_hz,
+                 "Hands are sent at least this often (Hz): held ones are repeated until the "
+                 "recording's next change, as a tracking system streams them")
+      ->check(CLI::Range(1.0, 1000.0))
+      ->capture_default_str();
   bs->add_flag("--gloves", send->gloves,
                "Send each hand as a data glove (15 finger bones fitted to the recorded fingertips) "
                "plus a wrist tracker, as a glove + tracker rig's sender would");

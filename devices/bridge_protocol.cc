@@ -226,6 +226,12 @@ StatusOr<BridgePacket> ParseBridgePacket(const uint8_t* data, size_t size) {
   std::memcpy(&crc, data + size - 4, 4);
   const uint32_t want = static_cast<uint32_t>(crc32(0L, data, static_cast<uInt>(size - 4)));
   if (crc != want) return fail("byte " + std::to_string(size - 4) + " (crc32): mismatch");
+  // A monotonic clock in ns: never negative, and below 2^62 (146 years) so that differences with
+  // the host's clock cannot overflow (found by fuzz_bridge_receiver).
+  if (p.sender_time_ns < 0 || p.sender_time_ns >= (int64_t{1} << 62)) {
+    return fail("byte 16 (sender_time_ns): " + std::to_string(p.sender_time_ns) +
+                " is not a monotonic time in [0, 2^62) ns");
+  }
   auto expect_payload = [&](size_t bytes) -> Status {
     if (payload == bytes) return Status::Ok();
     return fail("byte 14 (payload_length): " + std::to_string(payload) + " for a " +

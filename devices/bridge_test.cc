@@ -126,6 +126,12 @@ TEST(BridgeProtocol, BadPacketsNameTheByteAndField) {
        },
        "byte 6 (type): unknown message type 77"},
       {[&](std::vector<uint8_t>* b) {
+         const int64_t t = -5;  // not a monotonic time (differences would overflow)
+         std::memcpy(b->data() + 16, &t, 8);
+         fix_crc(b);
+       },
+       "byte 16 (sender_time_ns): -5 is not a monotonic time"},
+      {[&](std::vector<uint8_t>* b) {
          const float nan = NAN;
          std::memcpy(b->data() + 36, &nan, 4);  // position.y
          fix_crc(b);

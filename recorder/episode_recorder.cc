@@ -101,6 +101,15 @@ void EpisodeRecorder::DeviceEvent(const std::string& type, const std::string& de
   AddEvent(std::move(e));
 }
 
+void EpisodeRecorder::DeviceGap(const std::string& device, int64_t duration_ns,
+                                const std::string& why, int64_t clock_ns) {
+  AddEvent({{"time_ns", clock_ns},
+            {"type", "device_gap"},
+            {"device", device},
+            {"duration_ns", duration_ns},
+            {"reason", why}});
+}
+
 void EpisodeRecorder::Phase(const std::string& name, int64_t time_ns) {
   AddEvent({{"time_ns", o_.monotonic_anchor_ns + time_ns}, {"type", "phase"}, {"name", name}});
 }

@@ -69,6 +69,9 @@ class EpisodeRecorder : public SubstepRunner {
   // is its clock's own time, so a live source's Poll time goes in as is).
   void DeviceEvent(const std::string& type, const std::string& device, const std::string& detail,
                    int64_t clock_ns);
+  // A gap of `duration_ns` in a device's data (device_gap), seen at `clock_ns`; `why` says what.
+  void DeviceGap(const std::string& device, int64_t duration_ns, const std::string& why,
+                 int64_t clock_ns);
   // The clock time that simulated time `sim_time_ns` stands for in a real-time recording (the
   // clock at Begin() + simulated time: where the pacing holds it); nullopt when not real_time.
   std::optional<int64_t> PacedClockNs(int64_t sim_time_ns) const {

@@ -42,6 +42,10 @@ void BridgePilotState::Apply(const BridgePacket& p, int64_t stamp_ns) {
     names_[p.stream] = p.info.name;
     return;
   }
+  if (p.type == BridgeMessage::kPose || p.type == BridgeMessage::kHand ||
+      p.type == BridgeMessage::kGlove) {
+    NoteData(p.stream, stamp_ns);
+  }
   if (p.type == BridgeMessage::kPose) {
     const uint32_t need = kBridgePositionValid | kBridgeOrientationValid;
     if ((p.pose.flags & need) != need) return;
@@ -80,6 +84,27 @@ void BridgePilotState::Apply(const BridgePacket& p, int64_t stamp_ns) {
   hands_[h].time_ns = stamp_ns;
   hand_ns_[h] = stamp_ns;
   last_data_ns_ = std::max(last_data_ns_, stamp_ns);
+}
+
+void BridgePilotState::NoteData(uint16_t stream, int64_t stamp_ns) {
+  auto [it, first] = data_ns_.try_emplace(stream, stamp_ns);
+  if (first) return;
+  if (stamp_ns - it->second > kGapNs) {
+    const auto name = names_.find(stream);
+    const auto role = roles_.find(stream);
+    const std::string device =
+        "bridge:" + (name != names_.end() && !name->second.empty() ? name->second
+                     : role != roles_.end()                        ? BridgeRoleName(role->second)
+                                            : "stream " + std::to_string(stream));
+    DeviceNotice n;
+    n.lost = false;
+    n.device = device;
+    n.detail = "no data";
+    n.time_ns = stamp_ns;
+    n.gap_ns = stamp_ns - it->second;
+    gaps_.push_back(n);
+  }
+  it->second = std::max(it->second, stamp_ns);
 }
 
 std::vector<BridgePilotState::PoseStream> BridgePilotState::pose_streams() const {
@@ -129,6 +154,22 @@ StatusOr<std::unique_ptr<BridgeHandSource>> BridgeHandSource::Start(const std::s
   s->receiver_ = std::move(receiver);
   s->address_ = "udp://" + o.host + ":" + std::to_string(s->receiver_->port());
   return s;
+}
+
+namespace {
+nlohmann::json BridgeStatsJson(const BridgeStats& s) {
+  return {{"datagrams", s.datagrams},   {"accepted", s.accepted},          {"garbage", s.garbage},
+          {"duplicates", s.duplicates}, {"reordered", s.reordered},        {"lost", s.lost},
+          {"restarts", s.restarts},     {"ring_overflow", s.ring_overflow}};
+}
+}  // namespace
+
+nlohmann::json BridgeHandSource::StatsJson() const {
+  return {{"bridge", BridgeStatsJson(stats())}};
+}
+
+nlohmann::json RawLogHandSource::StatsJson() const {
+  return {{"bridge", BridgeStatsJson(stats())}};
 }
 
 void BridgeHandSource::Poll(int64_t as_of_ns) {
@@ -259,7 +300,11 @@ void ImuHeadsetSource::Poll(int64_t now_ns) {
     if (reopen_thread_.joinable() && reopen_done_.load()) {
       reopen_thread_.join();
       if (reopened_.ok() && *reopened_) {
+        lost_samples_before_ += imu_->lost_samples();
+        overflow_before_ += imu_->ring_overflow();
         imu_ = std::move(*reopened_);
+        last_device_ns_ = -1;
+        last_overflow_ = 0;
         filter_ = OrientationFilter();
         aligned_ = false;
         lost_reported_ = false;
@@ -279,13 +324,26 @@ void ImuHeadsetSource::Poll(int64_t now_ns) {
   }
   readings_.clear();
   if (imu_->Poll(&readings_).ok()) {
+    const uint64_t overflow = static_cast<uint64_t>(imu_->ring_overflow());
     for (const ViveImuReading& r : readings_) {
+      if (last_device_ns_ >= 0 && r.device_ns - last_device_ns_ > kImuGapNs) {
+        DeviceNotice n;
+        n.lost = false;
+        n.device = name_;
+        n.detail = overflow > last_overflow_ ? "reports dropped (ring overflow)" : "samples lost";
+        n.time_ns = now_ns;
+        n.gap_ns = r.device_ns - last_device_ns_;
+        notices_.push_back(n);
+        ++gaps_;
+      }
+      last_device_ns_ = std::max(last_device_ns_, r.device_ns);
       const Vec3d& s = axes_.sign;
       filter_.Update(r.device_ns,
                      {r.gyro_radps.x * s.x, r.gyro_radps.y * s.y, r.gyro_radps.z * s.z},
                      {r.accel_mps2.x * s.x, r.accel_mps2.y * s.y, r.accel_mps2.z * s.z});
     }
     samples_ += static_cast<int64_t>(readings_.size());
+    last_overflow_ = overflow;
   }
   if (filter_.initialized() && !aligned_) {
     // Turn about +y so that the head's -z, projected on the floor, points along `forward`.
@@ -304,6 +362,18 @@ HeadsetPose ImuHeadsetSource::headset() const {
   h.world_from_head.rotation = world_from_filter_ * filter_.world_from_imu();
   h.world_from_head.translation = eye_m_;
   return h;
+}
+
+nlohmann::json ImuHeadsetSource::StatsJson() const {
+  nlohmann::json j = inner_->StatsJson();
+  if (j.is_null()) j = nlohmann::json::object();
+  j["imu"] = {{"device", name_},
+              {"samples", samples_},
+              {"lost_samples", lost_samples_before_ + imu_->lost_samples()},
+              {"ring_overflow", overflow_before_ + imu_->ring_overflow()},
+              {"gaps", gaps_},
+              {"reconnects", reconnects_}};
+  return j;
 }
 
 std::vector<DeviceNotice> ImuHeadsetSource::TakeDeviceNotices() {
@@ -382,8 +452,15 @@ StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpi
   // Devices lost or back (an unplug mid-episode is an event, not a crash), stamped when the source
   // saw them: the live recorder's times are the same clock's (one lost while waiting for the pilot
   // is stamped before the episode's start).
+  const int64_t episode_start_ns = clock->NowNs();
   auto record_notices = [&] {
     for (const DeviceNotice& n : source->TakeDeviceNotices()) {
+      if (n.gap_ns > 0) {
+        // A gap that began before the episode (a pause between episodes) is not this one's.
+        if (n.time_ns - n.gap_ns < episode_start_ns) continue;
+        recorder->DeviceGap(n.device, n.gap_ns, n.detail, n.time_ns);
+        continue;
+      }
       recorder->DeviceEvent(n.lost ? "device_lost" : "device_reconnected", n.device, n.detail,
                             n.time_ns);
     }

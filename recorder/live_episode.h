@@ -14,6 +14,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 #include <utility>
@@ -35,10 +36,13 @@
 namespace vrg {
 
 struct DeviceNotice {
-  bool lost = true;     // false: reconnected
+  bool lost = true;     // false: reconnected (or a gap)
   std::string device;   // e.g. "vive:LHR-D8EC5307"
-  std::string detail;   // why it was lost
-  int64_t time_ns = 0;  // the source's clock (Poll's now) when it saw the change
+  std::string detail;   // why it was lost; what caused a gap
+  int64_t time_ns = 0;  // the source's clock (Poll's time) when it saw the change
+  // > 0: not a loss but a gap of this long in the device's data (the recording's device_gap):
+  // reports dropped by a full ring, samples the device numbered but never sent, a stalled stream.
+  int64_t gap_ns = 0;
 };
 
 // Where live hands come from. Poll() is called once per substep on the VR loop and must not block.
@@ -58,8 +62,12 @@ class HandSource {
   virtual std::string description() const = 0;
   // The newest headset pose (invalid when unknown or stale).
   virtual HeadsetPose headset() const { return {}; }
-  // Devices that went away or came back since the last call, for the recording's events.
+  // Devices that went away or came back, and gaps in their data, since the last call, for the
+  // recording's events.
   virtual std::vector<DeviceNotice> TakeDeviceNotices() { return {}; }
+  // What the source counted (datagrams, loss, garbage, ring overflow...), for the session log;
+  // null when it counts nothing.
+  virtual nlohmann::json StatsJson() const { return nullptr; }
 };
 
 // What the bridge's messages say about the pilot: hands from hand messages (schemas/BRIDGE.md),
@@ -101,6 +109,11 @@ class BridgePilotState {
   };
   std::vector<PoseStream> pose_streams() const;
   PoseQuery PoseAt(uint16_t stream, int64_t time_ns, Rigid3d* world_from_device) const;
+  // Gaps since the last call: a stream whose consecutive data messages (pose, hand, glove) are
+  // stamped more than `kGapNs` apart (a stalled sender, loss, a full receiver ring), as notices
+  // for "bridge:NAME" (the announced name, else the role), at the later message's stamp.
+  static constexpr int64_t kGapNs = 100'000'000;
+  std::vector<DeviceNotice> TakeGaps() { return std::move(gaps_); }
 
  private:
   struct Stamped {
@@ -114,9 +127,12 @@ class BridgePilotState {
   size_t pending_head_ = 0;
   std::array<HandInput, 2> hands_{};
   std::array<int64_t, 2> hand_ns_{-1, -1};
-  std::map<uint16_t, BridgeRole> roles_;       // from stream_info
-  std::map<uint16_t, std::string> names_;      // from stream_info
-  std::map<uint16_t, PoseHistory> poses_;      // per pose stream: recent samples
+  std::map<uint16_t, BridgeRole> roles_;   // from stream_info
+  std::map<uint16_t, std::string> names_;  // from stream_info
+  std::map<uint16_t, PoseHistory> poses_;  // per pose stream: recent samples
+  std::map<uint16_t, int64_t> data_ns_;    // per stream: its newest data message's stamp
+  std::vector<DeviceNotice> gaps_;
+  void NoteData(uint16_t stream, int64_t stamp_ns);
   std::map<uint16_t, BridgeClockMap> clocks_;  // per stream: sender -> host clock
   HeadsetPose headset_;
   int64_t headset_ns_ = -1;
@@ -147,6 +163,8 @@ class BridgeHandSource : public HandSource {
   std::string description() const override { return "bridge:" + address_; }
   HeadsetPose headset() const override { return pilot_.headset(); }
   BridgeStats stats() const { return receiver_->stats(); }
+  std::vector<DeviceNotice> TakeDeviceNotices() override { return pilot_.TakeGaps(); }
+  nlohmann::json StatsJson() const override;
   uint16_t port() const { return receiver_->port(); }
   const BridgePilotState& pilot() const { return pilot_; }  // gloves, trackers
 
@@ -173,6 +191,8 @@ class RawLogHandSource : public HandSource {
   std::string description() const override { return "replay:" + path_; }
   HeadsetPose headset() const override { return pilot_.headset(); }
   const BridgeStats& stats() const { return filter_.stats(); }
+  std::vector<DeviceNotice> TakeDeviceNotices() override { return pilot_.TakeGaps(); }
+  nlohmann::json StatsJson() const override;
   const BridgePilotState& pilot() const { return pilot_; }  // gloves, trackers
   // The log's host time the last Poll() reached (the first datagram's at the first Poll, then
   // as far on as the clock has advanced); INT64_MIN before any Poll. Paces the log's other
@@ -225,7 +245,11 @@ class ImuHeadsetSource : public HandSource {
   int64_t last_data_ns() const override { return inner_->last_data_ns(); }
   std::string description() const override;
   HeadsetPose headset() const override;
+  // Also a gap notice when consecutive IMU samples are more than `kImuGapNs` apart on the
+  // device's clock (dropped reports, lost samples).
   std::vector<DeviceNotice> TakeDeviceNotices() override;
+  nlohmann::json StatsJson() const override;
+  static constexpr int64_t kImuGapNs = 10'000'000;
   int64_t imu_samples() const { return samples_; }
   int reconnects() const { return reconnects_; }
   const ImuAxisSigns& axes() const { return axes_; }
@@ -242,6 +266,9 @@ class ImuHeadsetSource : public HandSource {
   bool aligned_ = false;
   Quatd world_from_filter_;  // the yaw alignment
   int64_t samples_ = 0;
+  int64_t last_device_ns_ = -1;  // newest sample's device time (-1: none, or a new device)
+  uint64_t last_overflow_ = 0;   // the device's ring_overflow at the last Poll
+  int64_t gaps_ = 0, lost_samples_before_ = 0, overflow_before_ = 0;  // over reopened devices
   bool lost_reported_ = false;
   std::vector<DeviceNotice> notices_;
   // Reconnection.

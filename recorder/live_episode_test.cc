@@ -457,6 +457,37 @@ TEST(BridgePilotState, TrackersAnswerWhereTheyWereAtATime) {
   EXPECT_FALSE(pilot.headset().valid) << "stale";
 }
 
+// A stream whose data stops for longer than kGapNs is a gap, named after the stream's announced
+// name, at the stamp of the message that ended it; the stream-info beacon does not count.
+TEST(BridgePilotState, AStalledStreamIsAGap) {
+  BridgePilotState pilot(250'000'000);
+  BridgePacket info;
+  info.type = BridgeMessage::kStreamInfo;
+  info.stream = 1;
+  info.info = {BridgeRole::kLeftHand, "left glove"};
+  pilot.Push({0, info});
+  auto hand = [](int64_t t_ns) {
+    BridgePacket p;
+    p.type = BridgeMessage::kHand;
+    p.stream = 1;
+    p.hand_side = HandSide::kLeft;
+    p.hand = MakeScriptedHand(HandSide::kLeft, Rigid3d(), 0.05, 0);
+    p.sender_time_ns = t_ns;
+    return BridgeSample{t_ns, p};
+  };
+  const int64_t ms = 1'000'000;
+  for (int64_t t = 0; t <= 200 * ms; t += 4 * ms) pilot.Push(hand(t));
+  for (int64_t t = 500 * ms; t <= 600 * ms; t += 4 * ms) pilot.Push(hand(t));
+  pilot.Advance(600 * ms);
+  const std::vector<DeviceNotice> gaps = pilot.TakeGaps();
+  ASSERT_EQ(gaps.size(), 1u);
+  EXPECT_FALSE(gaps[0].lost);
+  EXPECT_EQ(gaps[0].device, "bridge:left glove");
+  EXPECT_EQ(gaps[0].gap_ns, 300 * ms);
+  EXPECT_EQ(gaps[0].time_ns, 500 * ms);
+  EXPECT_TRUE(pilot.TakeGaps().empty()) << "taken once";
+}
+
 // A session's glove scale travels in its raw log: a replay composes the gloves with the same,
 // larger skeleton (every joint 1.25x as far from the wrist for the same bones); a bad value in the
 // header is named.
@@ -536,7 +567,21 @@ TEST(ImuHeadsetSource, HeadsetOrientationFromTheImuAtAFixedEye) {
   EXPECT_NEAR(std::atan2(look.x, look.z), std::atan2(forward.x, forward.z), 0.05);
   EXPECT_NE(source->description().find("vive:LHR-D8EC5307+fake"), std::string::npos)
       << source->description();
-  EXPECT_TRUE(source->TakeDeviceNotices().empty());
+  // The capture is served faster than real time: the reader fills the 4,096-report ring before
+  // the first Poll and drops the rest of that burst. Each drop is a gap on the device's clock,
+  // noticed (a device_gap in a recording) and counted; no loss.
+  const std::vector<DeviceNotice> notices = source->TakeDeviceNotices();
+  ASSERT_FALSE(notices.empty());
+  for (const DeviceNotice& n : notices) {
+    EXPECT_FALSE(n.lost);
+    EXPECT_GT(n.gap_ns, ImuHeadsetSource::kImuGapNs);
+    EXPECT_EQ(n.device, "vive:LHR-D8EC5307");
+    EXPECT_EQ(n.detail, "reports dropped (ring overflow)");
+  }
+  const nlohmann::json stats = source->StatsJson()["imu"];
+  EXPECT_GT(stats["ring_overflow"].get<int64_t>(), 0);
+  EXPECT_EQ(stats["gaps"].get<size_t>(), notices.size());
+  EXPECT_EQ(stats["samples"].get<int64_t>(), source->imu_samples());
 }
 
 TEST(ImuHeadsetSource, AnUnpluggedImuIsReportedOnceAndGivesNoHeadset) {
@@ -548,7 +593,9 @@ TEST(ImuHeadsetSource, AnUnpluggedImuIsReportedOnceAndGivesNoHeadset) {
   for (int64_t k = 0; k < 2000 && notices.empty(); ++k) {
     polled_ns = k * 5'000'000;
     source->Poll(polled_ns);
-    notices = source->TakeDeviceNotices();
+    for (const DeviceNotice& n : source->TakeDeviceNotices()) {
+      if (n.gap_ns == 0) notices.push_back(n);  // gaps: the capture's own and the ring's
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   ASSERT_EQ(notices.size(), 1u);
@@ -558,7 +605,9 @@ TEST(ImuHeadsetSource, AnUnpluggedImuIsReportedOnceAndGivesNoHeadset) {
   EXPECT_NE(notices[0].detail.find("unplugged"), std::string::npos) << notices[0].detail;
   EXPECT_FALSE(source->headset().valid);
   source->Poll(20'000'000'000);
-  EXPECT_TRUE(source->TakeDeviceNotices().empty()) << "reported once; no reopen without one";
+  for (const DeviceNotice& n : source->TakeDeviceNotices()) {
+    EXPECT_GT(n.gap_ns, 0) << "reported once; no reopen without one";
+  }
 }
 
 TEST(ImuHeadsetSource, ARepluggedImuIsReopenedOnArrivalOffTheVrLoop) {
@@ -588,7 +637,9 @@ TEST(ImuHeadsetSource, ARepluggedImuIsReopenedOnArrivalOffTheVrLoop) {
   auto poll_until = [&](const std::function<bool()>& done) {
     for (int k = 0; k < 3000 && !done(); ++k) {
       source.Poll(now += 5'000'000);
-      for (const DeviceNotice& n : source.TakeDeviceNotices()) notices.push_back(n);
+      for (const DeviceNotice& n : source.TakeDeviceNotices()) {
+        if (n.gap_ns == 0) notices.push_back(n);  // losses and returns only
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
   };

@@ -380,6 +380,12 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
                            {"wall_s", out.wall_s}, {"metrics", out.metrics}};
     if (!out.error.empty()) line["error"] = out.error;
     if (!out.moved_aside.empty()) line["moved_aside"] = out.moved_aside;
+    // The input's counters so far (bridge datagrams, loss, garbage, ring overflow; IMU samples,
+    // lost samples, gaps): cumulative over the session.
+    if (live_source) {
+      const nlohmann::json stats = live_source->StatsJson();
+      if (!stats.is_null()) line["input_stats"] = stats;
+    }
     log.Write(line);
     outcomes.push_back(out);
     if (on_episode) on_episode(out, index, total);

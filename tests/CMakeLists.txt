@@ -2,7 +2,8 @@
 add_executable(cli_test cli_test.cc)
 target_link_libraries(cli_test PRIVATE vrg_core nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(cli_test PRIVATE VRG_BINARY="$<TARGET_FILE:vrgarment>"
-                           VRG_CAPTURES="${CMAKE_CURRENT_SOURCE_DIR}/data/usb-captures")
+                           VRG_CAPTURES="${CMAKE_CURRENT_SOURCE_DIR}/data/usb-captures"
+                           VRG_GOLDEN="${CMAKE_CURRENT_SOURCE_DIR}/data/golden")
 add_dependencies(cli_test vrgarment)
 gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60)
 

@@ -507,6 +507,50 @@ TEST(CliTest, ValidateOracleIsZeroAndNoiseMakesItWorse) {
   EXPECT_NE(r.err.find("--model-cmd exited"), std::string::npos) << r.err;
 }
 
+// `got` against `want`, recursively: the same keys and strings, numbers within 1e-9 relative.
+void ExpectSameJson(const nlohmann::json& got, const nlohmann::json& want, const std::string& at) {
+  if (want.is_number() && got.is_number()) {
+    const double a = got.get<double>(), b = want.get<double>();
+    EXPECT_LE(std::abs(a - b), 1e-9 * std::max(1.0, std::abs(b))) << at << ": " << a << " vs " << b;
+    return;
+  }
+  ASSERT_EQ(got.type(), want.type()) << at;
+  if (want.is_object()) {
+    for (auto it = want.begin(); it != want.end(); ++it) {
+      ASSERT_TRUE(got.contains(it.key())) << at << "." << it.key() << " missing";
+      ExpectSameJson(got[it.key()], it.value(), at + "." + it.key());
+    }
+    EXPECT_EQ(got.size(), want.size()) << at << ": keys added";
+  } else if (want.is_array()) {
+    ASSERT_EQ(got.size(), want.size()) << at;
+    for (size_t i = 0; i < want.size(); ++i)
+      ExpectSameJson(got[i], want[i], at + "[" + std::to_string(i) + "]");
+  } else {
+    EXPECT_EQ(got, want) << at;
+  }
+}
+
+// The driver-side summaries of the public captures against golden outputs in tests/data/golden/
+// (every field: counts, rates, gaps, ranges, configuration). A deliberate change regenerates them:
+// VRG_UPDATE_GOLDEN=1 build/tests/cli_test --gtest_filter='*Golden*', then review the diff.
+TEST(CliTest, DevicesReplayMatchesTheGoldenSummaries) {
+  for (const char* capture : {"vive_cal", "tracker-gen2-wired-buttons"}) {
+    const CliRun r = Vrg(std::string("devices replay --json --pcap '") + VRG_CAPTURES + "/" +
+                         capture + ".pcap.gz'");
+    ASSERT_EQ(r.code, 0) << r.err;
+    nlohmann::json got = nlohmann::json::parse(r.out);
+    got.erase("file");
+    const std::string golden = std::string(VRG_GOLDEN) + "/devices-replay-" + capture + ".json";
+    if (std::getenv("VRG_UPDATE_GOLDEN")) {
+      std::ofstream(golden) << got.dump(2) << "\n";
+      continue;
+    }
+    const StatusOr<std::string> want = ReadFileToString(golden);
+    ASSERT_TRUE(want.ok()) << want.status().message();
+    ExpectSameJson(got, nlohmann::json::parse(*want), capture);
+  }
+}
+
 TEST(CliTest, DevicesPcapSummarisesACapture) {
   CliRun r = Vrg(std::string("devices pcap '") + VRG_CAPTURES + "/vive_cal.pcap.gz' --json");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -715,6 +759,23 @@ TEST(CliTest, LiveRecordingFromTheBridgeGraspsAndFoldsLikeTheScriptedOne) {
   EXPECT_TRUE(frames[100]["headset"]["valid"].get<bool>());
   EXPECT_NEAR(frames[100]["headset"]["p"][1].get<double>(), 1.619, 0.01) << "the pilot's eyes";
   EXPECT_FALSE(frames.back()["headset"]["valid"].get<bool>());
+  for (const nlohmann::json& f : frames) {
+    for (const nlohmann::json& e : f["events"]) {
+      EXPECT_NE(e["type"], "device_gap") << "the sender streams held hands too: " << e;
+    }
+  }
+  // The session log has the receiver's counters with each episode.
+  std::istringstream session(ReadFileToString(out + "/live/session.jsonl").value());
+  bool counted = false;
+  for (std::string line; std::getline(session, line);) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    if (j["event"] != "episode") continue;
+    counted = true;
+    EXPECT_GT(j["input_stats"]["bridge"]["datagrams"].get<int64_t>(), 1000) << line;
+    EXPECT_EQ(j["input_stats"]["bridge"]["garbage"], 0) << line;
+    EXPECT_EQ(j["input_stats"]["bridge"]["ring_overflow"], 0) << line;
+  }
+  EXPECT_TRUE(counted);
 
   // Every datagram went to the session's raw log; replaying it through the same parsers (on a fake
   // clock, faster than real time) folds the garment again, and two replays are bit-identical.
