@@ -18,6 +18,7 @@
 #include "recorder/session_controller.h"
 #include "recording/recording_reader.h"
 #include "sim/episode_json.h"
+#include "sim/garment_generator.h"
 #include "sim/garment_import.h"
 
 namespace vrg {
@@ -111,6 +112,40 @@ std::string EpisodeId(Task task, const QueueItem& item, const std::string& asset
 }
 
 namespace {
+
+// Why a complete recording from an earlier run of the session may not stand for this episode as
+// it would be recorded now ("" when it may): the same task, seed, frame rate, simulator options
+// and garment (by content hash; a procedural one is generated to compare).
+std::string ResumeMismatch(const RecordingHeader& h, const VolunteerOptions& vo, Task task,
+                           double frame_rate_hz, const std::string& asset_hash) {
+  auto differs = [](const std::string& field, const std::string& file, const std::string& now) {
+    return field + ": " + file + " in the file, " + now + " now";
+  };
+  if (h.task != TaskName(task)) return differs("task", h.task, TaskName(task));
+  if (h.seed != vo.garment.seed) {
+    return differs("seed", std::to_string(h.seed), std::to_string(vo.garment.seed));
+  }
+  if (h.frame_rate_hz != frame_rate_hz) {
+    return differs("frame_rate_hz", FormatNumber(h.frame_rate_hz), FormatNumber(frame_rate_hz));
+  }
+  const nlohmann::json was = ClothSimOptionsToJson(h.sim), now = ClothSimOptionsToJson(vo.sim);
+  for (auto it = now.begin(); it != now.end(); ++it) {
+    if (!was.contains(it.key()) || was[it.key()] != it.value()) {
+      return differs("sim." + it.key(), was.value(it.key(), nlohmann::json()).dump(),
+                     it.value().dump());
+    }
+  }
+  std::string hash = asset_hash;
+  if (hash.empty()) {
+    StatusOr<GarmentAsset> g = MakeProceduralGarment(vo.garment);
+    if (!g.ok()) return "garment: " + g.status().message();
+    hash = GarmentContentHash(*g);
+  }
+  if (h.garment_hash != hash) {
+    return differs("garment (content hash)", h.garment_hash, hash) + " (e.g. another --vertices)";
+  }
+  return "";
+}
 
 // The headset's IMU among a backend's Vive-family ones: its sensors (28de:2000 Vive, 28de:2300
 // Vive Pro) before a watchman dongle's.
@@ -309,7 +344,17 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
     bool skip = false;
     if (prepared.ok() && Exists(out.path)) {
       StatusOr<std::unique_ptr<RecordingReader>> existing = RecordingReader::Open(out.path);
-      if (existing.ok() && (*existing)->complete()) {
+      const std::string mismatch =
+          existing.ok() && (*existing)->complete()
+              ? ResumeMismatch((*existing)->header(), vo, o.task, o.frame_rate_hz, asset_hash)
+              : "";
+      if (existing.ok() && (*existing)->complete() && !mismatch.empty()) {
+        // Never skip an episode for a file that is not what this run would record, nor
+        // overwrite it: the episode fails, named, and the session goes on.
+        prepared =
+            Status::InvalidArgument(out.path + ": recorded with other settings (" + mismatch +
+                                    "); use another --out or move the file aside");
+      } else if (existing.ok() && (*existing)->complete()) {
         skip = true;
         out.status = "skipped";
         out.frames = (*existing)->frames();

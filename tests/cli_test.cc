@@ -267,6 +267,21 @@ TEST(CliTest, RecordInfoCheckRecoverDumpReplay) {
           out + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("folding_Skirt_000006: skipped"), std::string::npos) << r.out;
+  // ... but not with other settings: those episodes fail, named, and the files stay as they were.
+  const std::string before = ReadFileToString(file).value();
+  r = Vrg("record --task folding --category Skirt --instances 2 --seed 5 --vertices 400 --out '" +
+          out + "'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find(file + ": recorded with other settings (garment"), std::string::npos)
+      << r.out;
+  r =
+      Vrg("record --task folding --category Skirt --instances 2 --seed 5 --vertices 300 --set "
+          "position_iterations=5 --out '" +
+          out + "'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("(sim.position_iterations: 10 in the file, 5 now)"), std::string::npos)
+      << r.out;
+  EXPECT_EQ(ReadFileToString(file).value(), before);
 
   // Damage a byte in the middle: check names the offset, recover salvages the rest.
   std::string bytes = ReadFileToString(file).value();
