@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -380,7 +381,7 @@ struct BridgeSendArgs {
   double speed = 1;  // 0: as fast as possible
   bool no_headset = false;
   bool gloves = false;
-  double hand_rate_hz = 90;  // the held hands are repeated at least this often
+  double hand_rate_hz = 90;  // held hands and headset are repeated this often (wall time)
   bool json = false;
 };
 
@@ -459,17 +460,45 @@ int RunBridgeSend(const BridgeSendArgs& a) {
     }
     return Status::Ok();
   };
-  // A recording logs the hands only when they change; a tracking system streams them at its rate
-  // whether they move or not. So the held hands go out again every 1/hand_rate_hz until the next
-  // record (else a receiver would take a still hand for a lost one).
-  const int64_t repeat_ns = static_cast<int64_t>(1e9 / a.hand_rate_hz);
+  // The headset pose of one frame record, stamped `now` at recording time `t`.
+  auto send_headset = [&](const HeadsetPose& headset, int64_t now, int64_t t) -> Status {
+    BridgePacket p;
+    p.sender_time_ns = now;
+    p.source_time = static_cast<uint64_t>(t);
+    p.type = BridgeMessage::kPose;
+    p.stream = kHeadsetStream;
+    p.pose.world_from_device = headset.world_from_head;
+    p.pose.flags = kBridgePositionValid | kBridgeOrientationValid | kBridgePositionTracked |
+                   kBridgeOrientationTracked;
+    VRG_RETURN_IF_ERROR((*s)->Send(p));
+    ++poses;
+    return Status::Ok();
+  };
+  // A recording logs the hands only when they change and the headset once a frame; a tracking
+  // system streams them at its rate whether they move or not. So held hands and headset go out
+  // again every 1/hand_rate_hz of wall time until the next record (else a receiver would take a
+  // still hand for a lost one). Unpaced (--speed 0) there is no wall rate to keep: no repeats.
+  const int64_t repeat_ns =
+      a.speed > 0 ? std::max<int64_t>(1, static_cast<int64_t>(1e9 / a.hand_rate_hz * a.speed)) : 0;
   std::optional<InputRecord> held;
-  int64_t held_t = 0;
+  std::optional<HeadsetPose> held_headset;
+  int64_t held_t = 0, held_headset_t = 0;
   const Status st = (*r)->ForEach([&](const InputRecord* in, const FrameRecord* f) -> Status {
     const int64_t t = in ? in->time_ns : f->time_ns;
-    for (; held && t - held_t > repeat_ns;) {
-      held_t += repeat_ns;
-      VRG_RETURN_IF_ERROR(send_hands(*held, pace(held_t), held_t));
+    // Repeats due before this record, in time order across the two streams.
+    while (repeat_ns > 0) {
+      const int64_t hand_due = held ? held_t + repeat_ns : std::numeric_limits<int64_t>::max();
+      const int64_t head_due =
+          held_headset ? held_headset_t + repeat_ns : std::numeric_limits<int64_t>::max();
+      const int64_t due = std::min(hand_due, head_due);
+      if (due >= t) break;
+      if (hand_due <= head_due) {
+        held_t = due;
+        VRG_RETURN_IF_ERROR(send_hands(*held, pace(due), due));
+      } else {
+        held_headset_t = due;
+        VRG_RETURN_IF_ERROR(send_headset(*held_headset, pace(due), due));
+      }
     }
     const int64_t now = pace(t);
     if (last_info_ns < 0 || now - last_info_ns > 1'000'000'000) {
@@ -481,16 +510,11 @@ int RunBridgeSend(const BridgeSendArgs& a) {
       held = *in;
       held_t = t;
     } else if (f->headset.valid && !a.no_headset) {
-      BridgePacket p;
-      p.sender_time_ns = now;
-      p.source_time = static_cast<uint64_t>(t);
-      p.type = BridgeMessage::kPose;
-      p.stream = kHeadsetStream;
-      p.pose.world_from_device = f->headset.world_from_head;
-      p.pose.flags = kBridgePositionValid | kBridgeOrientationValid | kBridgePositionTracked |
-                     kBridgeOrientationTracked;
-      VRG_RETURN_IF_ERROR((*s)->Send(p));
-      ++poses;
+      VRG_RETURN_IF_ERROR(send_headset(f->headset, now, t));
+      held_headset = f->headset;
+      held_headset_t = t;
+    } else if (!f->headset.valid) {
+      held_headset.reset();  // the recorded headset was lost: so is the stream
     }
     return Status::Ok();
   });
@@ -682,8 +706,9 @@ void AddDevicesCommands(CLI::App* app, int* exit_code) {
                "Send the hands only (the receiver then has no 6-DoF headset: e.g. vive+bridge "
                "takes the headset's orientation from its IMU)");
   bs->add_option("--hand-rate", send->hand_rate_hz,
-                 "Hands are sent at least this often (Hz): held ones are repeated until the "
-                 "recording's next change, as a tracking system streams them")
+                 "Hands and headset are sent at least this often (Hz of wall time): held ones "
+                 "are repeated until the recording's next change, as a tracking system streams "
+                 "them (not with --speed 0)")
       ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();
   bs->add_flag("--gloves", send->gloves,

@@ -278,8 +278,11 @@ StatusOr<std::unique_ptr<HidDevice>> RawLogHidBackend::Open(const std::string& p
       features[static_cast<uint8_t>(r.bytes[0])].push_back(r.bytes);
     }
     if (r.kind == RawKind::kDeviceLost) {
+      // The device ends at its first loss: a reopened one (same stream, after a replug) is
+      // another device, with its own clock and init sequence, and is not served here.
       lost = r.bytes;
       lost_ns = r.host_ns;
+      break;
     }
   }
   return std::unique_ptr<HidDevice>(

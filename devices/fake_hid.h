@@ -49,7 +49,8 @@ class CaptureHidBackend final : public HidBackend {
 
 // A HidBackend serving a raw device log (devices/raw_log.h): each stream of the log's header is a
 // device ("raw:STREAM") whose Read() returns its input reports and GetFeature() its feature
-// replies, in the order they were captured: a session's devices replayed through the drivers.
+// replies, in the order they were captured, up to its first recorded loss (then an error): a
+// session's devices replayed through the drivers.
 class RawLogHidBackend final : public HidBackend {
  public:
   static StatusOr<std::unique_ptr<RawLogHidBackend>> Load(const std::string& path);

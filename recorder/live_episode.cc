@@ -485,11 +485,11 @@ StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpi
     max_lag_ns_seen = std::max(max_lag_ns_seen, now - paced);
     const int64_t as_of = std::max(std::min(now, paced), now - max_lag_ns);
     source->Poll(as_of);
+    record_notices();  // also what the last Poll saw before the source went quiet
     if (as_of - source->last_data_ns() > quiet_ns) {
       end_reason = "source_quiet";
       break;
     }
-    record_notices();
     recorder->SetHeadset(source->headset());
     VRG_RETURN_IF_ERROR(recorder->Substep(model, source->hands(), state.get()));
     drain();

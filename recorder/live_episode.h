@@ -113,7 +113,7 @@ class BridgePilotState {
   // stamped more than `kGapNs` apart (a stalled sender, loss, a full receiver ring), as notices
   // for "bridge:NAME" (the announced name, else the role), at the later message's stamp.
   static constexpr int64_t kGapNs = 100'000'000;
-  std::vector<DeviceNotice> TakeGaps() { return std::move(gaps_); }
+  std::vector<DeviceNotice> TakeGaps() { return std::exchange(gaps_, {}); }
 
  private:
   struct Stamped {

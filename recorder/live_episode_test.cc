@@ -567,21 +567,96 @@ TEST(ImuHeadsetSource, HeadsetOrientationFromTheImuAtAFixedEye) {
   EXPECT_NEAR(std::atan2(look.x, look.z), std::atan2(forward.x, forward.z), 0.05);
   EXPECT_NE(source->description().find("vive:LHR-D8EC5307+fake"), std::string::npos)
       << source->description();
-  // The capture is served faster than real time: the reader fills the 4,096-report ring before
-  // the first Poll and drops the rest of that burst. Each drop is a gap on the device's clock,
-  // noticed (a device_gap in a recording) and counted; no loss.
+  // No loss; gaps, if any (the capture's own, or reports a full ring dropped while the reader
+  // outran the first polls), are notices with their length, and counted.
   const std::vector<DeviceNotice> notices = source->TakeDeviceNotices();
-  ASSERT_FALSE(notices.empty());
   for (const DeviceNotice& n : notices) {
     EXPECT_FALSE(n.lost);
     EXPECT_GT(n.gap_ns, ImuHeadsetSource::kImuGapNs);
     EXPECT_EQ(n.device, "vive:LHR-D8EC5307");
-    EXPECT_EQ(n.detail, "reports dropped (ring overflow)");
   }
   const nlohmann::json stats = source->StatsJson()["imu"];
-  EXPECT_GT(stats["ring_overflow"].get<int64_t>(), 0);
   EXPECT_EQ(stats["gaps"].get<size_t>(), notices.size());
   EXPECT_EQ(stats["samples"].get<int64_t>(), source->imu_samples());
+}
+
+// Reports a full ring dropped are a gap on the device's clock: noticed (a device_gap in a
+// recording) with its cause, and counted. Deterministic: the capture's HMD is first logged raw,
+// then served from the log gated report by report, so the reader (with a 64-report ring) drops
+// exactly the reports the gate lets through beyond what the ring holds.
+TEST(ImuHeadsetSource, ReportsDroppedByAFullRingAreAGap) {
+  const std::string dir = testing::ScratchDir("imu_ring_gap");
+  const std::string path = dir + "/hmd.vrgraw";
+  auto b = OpenCaptureHidBackend(std::string(VRG_CAPTURES) + "/vive_cal.pcap.gz");
+  ASSERT_TRUE(b.ok());
+  const auto imus = FindViveImuInterfaces(b->get());
+  const HidDeviceInfo hmd = *std::find_if(
+      imus->begin(), imus->end(), [](const HidDeviceInfo& d) { return d.product_id == 0x2000; });
+  (*b)->UnplugAfter(hmd.path, 1000);
+  {
+    auto log = RawLogWriter::Create(path, RawLogHeaderJson({hmd}));
+    ASSERT_TRUE(log.ok());
+    ViveImuDeviceOptions io;
+    io.ring_slots = 2048;
+    io.raw_log = log->get();
+    auto imu = ViveImuDevice::Open(b->get(), hmd, io);
+    ASSERT_TRUE(imu.ok());
+    for (int k = 0; k < 5000 && !(*imu)->lost(); ++k) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    ASSERT_TRUE((*imu)->lost());
+    imu->reset();
+    ASSERT_TRUE((*log)->Close().ok());
+  }
+  StatusOr<RawLog> raw = ReadRawLog(path);
+  ASSERT_TRUE(raw.ok());
+  std::vector<int64_t> report_ns;
+  for (const RawRecord& r : raw->records) {
+    if (r.kind == RawKind::kInputReport) report_ns.push_back(r.host_ns);
+  }
+  ASSERT_EQ(report_ns.size(), 1000u);
+  auto replay = RawLogHidBackend::Load(path);
+  ASSERT_TRUE(replay.ok());
+  std::atomic<int64_t> gate{std::numeric_limits<int64_t>::min()};
+  (*replay)->SetGate([&gate] { return gate.load(); });
+  ViveImuDeviceOptions io;
+  io.ring_slots = 64;
+  auto imu = ViveImuDevice::Open(replay->get(), (*(*replay)->Enumerate(0x28de, 0x2000))[0], io);
+  ASSERT_TRUE(imu.ok()) << imu.status().ToString();
+  ViveImuDevice* device = imu->get();
+  // Lets the reader read every report logged up to report `k` and waits until it has, as the
+  // ring's drops say: the reports beyond its free slots are dropped.
+  auto let_through = [&](size_t k, int64_t drops) {
+    gate.store(report_ns[k]);
+    for (int i = 0; i < 5000 && device->ring_overflow() < drops; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    ASSERT_EQ(device->ring_overflow(), drops);
+  };
+  // Reports logged at or before report k's time (the capture served some in the same tick).
+  auto admitted = [&](size_t k) {
+    return static_cast<int64_t>(std::upper_bound(report_ns.begin(), report_ns.end(), report_ns[k]) -
+                                report_ns.begin());
+  };
+  const int64_t first = admitted(99), second = admitted(199);
+  ASSERT_GT(first, 64);
+  ASSERT_GT(second - first, 64);
+  let_through(99, first - 64);
+  ImuHeadsetSource source(
+      std::make_unique<FakeHandSource>(0, 0, [](double) { return std::array<HandInput, 2>{}; }),
+      std::move(*imu), hmd.product_id, Vec3d(0, 1.6, -0.9), Vec3d(0, 0, 1));
+  source.Poll(5'000'000);      // the 64 oldest (the ring's capacity); the rest were dropped
+  source.TakeDeviceNotices();  // the capture's own gaps among them (put down to the ring too)
+  let_through(199, (first - 64) + (second - first - 64));
+  source.Poll(10'000'000);  // 64 more, from the first report after the gate moved
+  const std::vector<DeviceNotice> notices = source.TakeDeviceNotices();
+  ASSERT_FALSE(notices.empty());
+  const DeviceNotice& n = notices.front();  // then, maybe, one of the capture's own gaps
+  EXPECT_FALSE(n.lost);
+  EXPECT_EQ(n.detail, "reports dropped (ring overflow)");
+  // The first - 64 dropped reports, ~1 ms of samples each (the device clock's own spacing).
+  EXPECT_GT(n.gap_ns, (first - 64) * 900'000) << n.gap_ns;
+  EXPECT_EQ(source.StatsJson()["imu"]["ring_overflow"].get<int64_t>(), second - 128);
 }
 
 TEST(ImuHeadsetSource, AnUnpluggedImuIsReportedOnceAndGivesNoHeadset) {

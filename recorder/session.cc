@@ -286,7 +286,7 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
     VRG_ASSIGN_OR_RETURN(const std::vector<HidDeviceInfo> imus,
                          FindViveImuInterfaces(logged_hid.get()));
     if (imus.empty()) {
-      live_source = std::move(replay);
+      live_source = std::move(replay);  // a bridge-only log: the backend goes
     } else {
       const HidDeviceInfo imu_info = HeadsetImu(imus);
       RawLogHandSource* bridge = replay.get();
@@ -300,8 +300,8 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
                                 ") does not replay: " + imu.status().message());
       }
       live_source = ImuHeadset(std::move(replay), std::move(*imu), imu_info.product_id);
+      hid = std::move(logged_hid);
     }
-    hid = std::move(logged_hid);
     clock = &replay_clock;
     log.Write({{"event", "replaying"}, {"input", live_source->description()}});
   }
