@@ -132,6 +132,29 @@ TEST(ViveImu, ReportsAreValidatedAndRangesBounded) {
   EXPECT_EQ(dec.lost_samples(), 2);
   ASSERT_TRUE(dec.Add(r, &out).ok());  // the same report again
   EXPECT_EQ(dec.duplicate_reports(), 1);
+
+  // 256 samples dropped (a full ring, a stalled bus): the sequence number is back where it was,
+  // but the clock says newer. Samples at a steady 1 ms first, so the decoder knows the spacing.
+  ViveImuDecoder steady;
+  out.clear();
+  uint32_t ticks = 1000;
+  uint8_t seq = 10;
+  for (int k = 0; k < 5; ++k) {
+    for (int slot = 0; slot < 3; ++slot) put(slot, ticks - 48000 * (2 - slot), seq - (2 - slot));
+    ASSERT_TRUE(steady.Add(r, &out).ok());
+    ticks += 48000;
+    ++seq;
+  }
+  const size_t before = out.size();
+  EXPECT_EQ(steady.lost_samples(), 0);
+  ticks += 256 * 48000;  // the newest slot: 257 samples on, its seq + 256: the same number
+  for (int slot = 0; slot < 3; ++slot) put(slot, ticks - 48000 * (2 - slot), seq - (2 - slot));
+  ASSERT_TRUE(steady.Add(r, &out).ok());
+  ASSERT_EQ(out.size(), before + 3) << "newer by the clock, not duplicates";
+  EXPECT_EQ(steady.duplicate_reports(), 0);
+  EXPECT_EQ(steady.lost_samples(), 256 - 2);
+  EXPECT_NEAR(static_cast<double>(out.back().device_ns - out[before - 1].device_ns), 257 * 1e6, 1)
+      << "257 ms on, the 254 samples before the report's three missing";
 }
 
 TEST(UsbmonPcap, DamagedInputIsNamedNeverCrashes) {

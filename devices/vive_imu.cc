@@ -1,6 +1,7 @@
 #include "devices/vive_imu.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 namespace vrg {
@@ -38,9 +39,18 @@ Status ViveImuDecoder::Add(std::string_view report, std::vector<ViveImuSample>* 
     const ViveImuRawSample& x = s[i];
     if (started_) {
       const uint8_t ahead = static_cast<uint8_t>(x.seq - last_seq_);
-      if (ahead == 0 || ahead >= 128) continue;  // already seen (or older)
-      lost_ += ahead - 1;
-      ticks64_ += static_cast<uint32_t>(x.ticks - last_ticks_);  // unsigned wrap-around
+      const uint32_t dt = static_cast<uint32_t>(x.ticks - last_ticks_);  // unsigned wrap-around
+      // Sequence numbers wrap every 256 samples, so after a long drop (a full ring, a USB stall)
+      // a newer sample can look older by them; its clock cannot: ahead of the last sample by
+      // more than 128 sample spacings (and by less than half the 32-bit range, 44.7 s) is newer.
+      const bool newer_by_clock =
+          spacing_ > 0 && dt < 0x80000000u && dt > 128 * static_cast<uint64_t>(spacing_);
+      if (!newer_by_clock && (ahead == 0 || ahead >= 128)) continue;  // seen (or older)
+      lost_ += newer_by_clock
+                   ? std::max<int64_t>(0, std::llround(static_cast<double>(dt) / spacing_) - 1)
+                   : ahead - 1;
+      if (ahead == 1 && dt > 0 && dt < 0x80000000u) spacing_ = dt;  // consecutive samples
+      ticks64_ += dt;
     } else {
       started_ = true;
       ticks64_ = x.ticks;

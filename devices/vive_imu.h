@@ -41,6 +41,7 @@ class ViveImuDecoder {
   bool started_ = false;
   uint8_t last_seq_ = 0;
   uint32_t last_ticks_ = 0;
+  uint32_t spacing_ = 0;  // ticks between the last two consecutive samples (0: none yet)
   uint64_t ticks64_ = 0;
   int64_t lost_ = 0, duplicates_ = 0;
 };
