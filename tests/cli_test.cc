@@ -727,6 +727,24 @@ void ExpectTheFoldsOf(const std::string& scripted, const std::string& live) {
   EXPECT_EQ(hands_of_first_fold(got), hands_of_first_fold(want)) << got[0] << " " << got[1];
 }
 
+// Records the live test episode twice from the raw log `raw` (`--input replay:`, into OUT/replay_a
+// and OUT/replay_b, the wall-clock start fixed), expects the two recordings bit-identical and
+// returns the first's path.
+std::string ReplayTwiceBitIdentically(const std::string& raw, const std::string& out) {
+  for (const char* name : {"replay_a", "replay_b"}) {
+    const CliRun r = Vrg(
+        "record --task folding --category Skirt --seed 1 --vertices 300 --input 'replay:" + raw +
+            "' --out '" + out + "/" + name + "'",
+        "SOURCE_DATE_EPOCH=1700000000");
+    EXPECT_EQ(r.code, 0) << r.err;
+  }
+  const std::string replayed = out + "/replay_a/folding_Skirt_000001.vrgrec";
+  const StatusOr<std::string> a = ReadFileToString(replayed),
+                              b = ReadFileToString(out + "/replay_b/folding_Skirt_000001.vrgrec");
+  EXPECT_TRUE(a.ok() && b.ok() && *a == *b) << "two replays of one log are bit-identical";
+  return replayed;
+}
+
 // `recording dump` of a recording, one JSON object per frame.
 std::vector<nlohmann::json> DumpFrames(const std::string& recording) {
   const CliRun r = Vrg("recording dump '" + recording + "'");
@@ -807,13 +825,7 @@ TEST(CliTest, LiveRecordingFromTheBridgeGraspsAndFoldsLikeTheScriptedOne) {
   EXPECT_GT(raw_summary["bridge"]["hand_messages"].get<int64_t>(), 1000) << r.out;
   EXPECT_EQ(raw_summary["bridge"]["garbage"], 0);
   EXPECT_EQ(raw_summary["records"], raw_summary["bridge"]["datagrams"]);
-  for (const char* name : {"replay_a", "replay_b"}) {
-    r = Vrg("record --task folding --category Skirt --seed 1 --vertices 300 --input 'replay:" +
-                raw + "' --out '" + out + "/" + name + "'",
-            "SOURCE_DATE_EPOCH=1700000000");
-    ASSERT_EQ(r.code, 0) << r.err;
-  }
-  const std::string replayed = out + "/replay_a/folding_Skirt_000001.vrgrec";
+  const std::string replayed = ReplayTwiceBitIdentically(raw, out);
   r = Vrg("recording info '" + replayed + "' --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json again = nlohmann::json::parse(r.out);
@@ -821,9 +833,6 @@ TEST(CliTest, LiveRecordingFromTheBridgeGraspsAndFoldsLikeTheScriptedOne) {
   EXPECT_EQ(again["input_source"], "replay");
   EXPECT_LT(again["episode_metrics"]["coverage_final"].get<double>(), 0.75);
   ExpectTheFoldsOf(out + "/scripted/folding_Skirt_000001.vrgrec", replayed);
-  EXPECT_EQ(ReadFileToString(replayed).value(),
-            ReadFileToString(out + "/replay_b/folding_Skirt_000001.vrgrec").value())
-      << "two replays of one log are bit-identical";
   r = Vrg("record --input 'replay:" + out + "/live.txt' --out '" + out + "/bad'");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("live.txt"), std::string::npos) << r.err;
@@ -873,15 +882,7 @@ TEST(CliTest, LiveRecordingWithTheHeadsetFromTheViveImu) {
   // `--input replay:` replays the IMU too (each report once the replay reaches the time it was
   // read, through the same driver): the headset turns as it did live, and two replays of the log
   // are bit-identical.
-  for (const char* name : {"replay_a", "replay_b"}) {
-    r = Vrg("record --task folding --category Skirt --seed 1 --vertices 300 --input 'replay:" +
-                out + "/live/session.vrgraw' --out '" + out + "/" + name + "'",
-            "SOURCE_DATE_EPOCH=1700000000");
-    ASSERT_EQ(r.code, 0) << r.err;
-  }
-  const std::string replayed = out + "/replay_a/folding_Skirt_000001.vrgrec";
-  EXPECT_EQ(ReadFileToString(replayed).value(),
-            ReadFileToString(out + "/replay_b/folding_Skirt_000001.vrgrec").value());
+  const std::string replayed = ReplayTwiceBitIdentically(out + "/live/session.vrgraw", out);
   const std::vector<nlohmann::json> again = DumpFrames(replayed);
   ASSERT_GT(again.size(), 100u);
   for (size_t i : {size_t{50}, size_t{100}, again.size() / 2}) {
