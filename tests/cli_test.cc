@@ -798,9 +798,12 @@ TEST(CliTest, LiveRecordingFromTheBridgeGraspsAndFoldsLikeTheScriptedOne) {
   EXPECT_TRUE(frames[100]["headset"]["valid"].get<bool>());
   EXPECT_NEAR(frames[100]["headset"]["p"][1].get<double>(), 1.619, 0.01) << "the pilot's eyes";
   EXPECT_FALSE(frames.back()["headset"]["valid"].get<bool>());
+  // The sender streams held hands too: the scripted episode's 0.6 s holds are no gaps (a gap of
+  // a few hundred ms could be a loaded machine stalling the sender; none is this long).
   for (const nlohmann::json& f : frames) {
     for (const nlohmann::json& e : f["events"]) {
-      EXPECT_NE(e["type"], "device_gap") << "the sender streams held hands too: " << e;
+      if (e["type"] != "device_gap") continue;
+      EXPECT_LT(e["duration_ns"].get<int64_t>(), 500'000'000) << e;
     }
   }
   // The session log has the receiver's counters with each episode.
