@@ -166,7 +166,6 @@ class BridgeHandSource : public HandSource {
   std::vector<DeviceNotice> TakeDeviceNotices() override { return pilot_.TakeGaps(); }
   nlohmann::json StatsJson() const override;
   uint16_t port() const { return receiver_->port(); }
-  const BridgePilotState& pilot() const { return pilot_; }  // gloves, trackers
 
  private:
   BridgeHandSource(int64_t stale_ns, const GloveSkeleton& glove) : pilot_(stale_ns, glove) {}
@@ -193,7 +192,6 @@ class RawLogHandSource : public HandSource {
   const BridgeStats& stats() const { return filter_.stats(); }
   std::vector<DeviceNotice> TakeDeviceNotices() override { return pilot_.TakeGaps(); }
   nlohmann::json StatsJson() const override;
-  const BridgePilotState& pilot() const { return pilot_; }  // gloves, trackers
   // The log's host time the last Poll() reached (the first datagram's at the first Poll, then
   // as far on as the clock has advanced); INT64_MIN before any Poll. Paces the log's other
   // devices (RawLogHidBackend::SetGate) on the same time line.
