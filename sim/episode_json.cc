@@ -1,5 +1,7 @@
 #include "sim/episode_json.h"
 
+#include <cmath>
+
 #include "core/time.h"
 
 namespace vrg {
@@ -22,12 +24,16 @@ nlohmann::json EpisodeMetricsJson(const EpisodeResult& r) {
   nlohmann::json folds = nlohmann::json::array(), pair_cm = nlohmann::json::array(),
                  coverage_after = nlohmann::json::array();
   for (const FoldStepResult& f : r.folds) {
-    folds.push_back({{"name", f.name},
-                     {"pairs", f.pairs},
-                     {"grasped", f.grasped},
-                     {"pair_distance_cm", 100 * f.pair_distance_m},
-                     {"stationary_drift_cm", 100 * f.stationary_drift_m},
-                     {"coverage_after", f.coverage_after}});
+    folds.push_back(
+        {{"name", f.name},
+         {"pairs", f.pairs},
+         {"grasped", f.grasped},
+         {"pair_distance_cm", 100 * f.pair_distance_m},
+         {"placement_offset_cm", {100 * f.fit.translation.x, 100 * f.fit.translation.y}},
+         {"placement_rotation_deg", f.fit.angle_rad * 180 / M_PI},
+         {"rigid_residual_cm", 100 * f.fit.residual_m},
+         {"stationary_drift_cm", 100 * f.stationary_drift_m},
+         {"coverage_after", f.coverage_after}});
     pair_cm.push_back(100 * f.pair_distance_m);
     coverage_after.push_back(f.coverage_after);
   }

@@ -15,32 +15,44 @@ std::vector<Vec3d> FlatPositions(const SimModel& m) {
   return x;
 }
 
-// Mean distance between 2-D point sets after the best proper rigid motion of `a` onto `b`
-// (Kabsch in 2-D: the rotation angle has a closed form).
-double AlignedMeanDistance(const std::vector<Vec2d>& a, const std::vector<Vec2d>& b) {
-  const size_t n = a.size();
-  Vec2d ca(0, 0), cb(0, 0);
-  for (size_t i = 0; i < n; ++i) {
-    ca = ca + a[i];
-    cb = cb + b[i];
+// The best proper rigid motion of the 2-D points `a` onto `b` (Kabsch in 2-D: the rotation
+// angle has a closed form), applied about the centroid of `a`.
+struct Motion2 {
+  Vec2d from, to;  // centroids of a and b
+  double angle = 0;
+  Vec2d Apply(const Vec2d& p) const {
+    const double c = std::cos(angle), s = std::sin(angle);
+    const Vec2d q = p - from;
+    return Vec2d(c * q.x - s * q.y, s * q.x + c * q.y) + to;
   }
-  ca = ca / static_cast<double>(n);
-  cb = cb / static_cast<double>(n);
+};
+
+Motion2 FitMotion2(const std::vector<Vec2d>& a, const std::vector<Vec2d>& b) {
+  Motion2 m{{0, 0}, {0, 0}, 0};
+  const size_t n = a.size();
+  if (n == 0) return m;
+  for (size_t i = 0; i < n; ++i) {
+    m.from = m.from + a[i];
+    m.to = m.to + b[i];
+  }
+  m.from = m.from / static_cast<double>(n);
+  m.to = m.to / static_cast<double>(n);
   double sxx = 0, sxy = 0;  // sum of dot and cross of the centred pairs
   for (size_t i = 0; i < n; ++i) {
-    const Vec2d p = a[i] - ca, q = b[i] - cb;
+    const Vec2d p = a[i] - m.from, q = b[i] - m.to;
     sxx += Dot(p, q);
     sxy += Cross(p, q);
   }
-  const double angle = std::atan2(sxy, sxx);
-  const double c = std::cos(angle), s = std::sin(angle);
+  m.angle = std::atan2(sxy, sxx);
+  return m;
+}
+
+// Mean distance between 2-D point sets after the best proper rigid motion of `a` onto `b`.
+double AlignedMeanDistance(const std::vector<Vec2d>& a, const std::vector<Vec2d>& b) {
+  const Motion2 m = FitMotion2(a, b);
   double sum = 0;
-  for (size_t i = 0; i < n; ++i) {
-    const Vec2d p = a[i] - ca;
-    const Vec2d r(c * p.x - s * p.y, s * p.x + c * p.y);
-    sum += Norm(r + cb - b[i]);
-  }
-  return sum / static_cast<double>(n);
+  for (size_t i = 0; i < a.size(); ++i) sum += Norm(m.Apply(a[i]) - b[i]);
+  return a.empty() ? 0 : sum / static_cast<double>(a.size());
 }
 
 }  // namespace
@@ -73,6 +85,23 @@ AlignmentResult AlignmentToFlat(const SimModel& m, const std::vector<Vec3d>& pos
   const double area = FlatArea(m);
   r.normalized = area > 0 ? r.mean_distance_m / std::sqrt(area) : 0;
   return r;
+}
+
+std::vector<Vec3d> FlatGoalInPlace(const SimModel& m, const std::vector<Vec3d>& positions) {
+  const std::vector<Vec3d> flat = FlatPositions(m);
+  const AlignmentResult a = AlignmentToFlat(m, positions);
+  std::vector<Vec2d> now(flat.size()), goal(flat.size());
+  for (size_t i = 0; i < flat.size(); ++i) {
+    now[i] = {positions[i].x, positions[i].z};
+    goal[i] = {a.mirrored ? -flat[i].x : flat[i].x, flat[i].z};
+  }
+  const Motion2 onto_now = FitMotion2(goal, now);
+  std::vector<Vec3d> out(flat.size());
+  for (size_t i = 0; i < flat.size(); ++i) {
+    const Vec2d g = onto_now.Apply(goal[i]);
+    out[i] = {g.x, flat[i].y, g.y};
+  }
+  return out;
 }
 
 FoldPairs MakeFoldPairs(const SimModel& m, const FoldLine& line, Panel which,
@@ -167,6 +196,34 @@ double StationaryDrift(const FoldPairs& fold, const std::vector<Vec3d>& before,
   double sum = 0;
   for (int32_t i : fold.stationary) sum += Norm(after[i] - before[i]);
   return sum / static_cast<double>(fold.stationary.size());
+}
+
+Vec2d FoldPairFit::Apply(const Vec2d& p) const {
+  const double c = std::cos(angle_rad), s = std::sin(angle_rad);
+  const Vec2d q = p - moving_centroid;
+  return Vec2d(c * q.x - s * q.y, s * q.x + c * q.y) + moving_centroid + translation;
+}
+
+FoldPairFit FitFoldPairs(const FoldPairs& fold, const std::vector<Vec3d>& x) {
+  FoldPairFit fit;
+  if (fold.pairs.empty()) return fit;
+  std::vector<Vec2d> moving, partner;
+  for (const auto& p : fold.pairs) {
+    moving.emplace_back(x[p[0]].x, x[p[0]].z);
+    partner.emplace_back(x[p[1]].x, x[p[1]].z);
+  }
+  const Motion2 m = FitMotion2(moving, partner);
+  fit.moving_centroid = m.from;
+  fit.translation = m.to - m.from;
+  fit.angle_rad = m.angle;
+  double sum = 0;
+  for (size_t i = 0; i < moving.size(); ++i) {
+    const Vec2d q = m.Apply(moving[i]);
+    const Vec3d& a = x[fold.pairs[i][0]];
+    sum += Norm(x[fold.pairs[i][1]] - Vec3d(q.x, a.y, q.y));
+  }
+  fit.residual_m = sum / static_cast<double>(moving.size());
+  return fit;
 }
 
 }  // namespace vrg

@@ -29,6 +29,12 @@ struct AlignmentResult {
 // per-vertex distance; the goal mirrored left-right (a garment lying back up) is tried too.
 AlignmentResult AlignmentToFlat(const SimModel& model, const std::vector<Vec3d>& positions);
 
+// The flat T-pose (mirrored left-right when that fits better, as for AlignmentToFlat) moved by
+// the best horizontal rigid motion onto `positions`: where each vertex would lie if the garment
+// were spread flat where it is now (y = the flat pose's height on the table). A least-squares
+// fit: a flap folded over pulls it towards itself by a fraction of the flap's share of vertices.
+std::vector<Vec3d> FlatGoalInPlace(const SimModel& model, const std::vector<Vec3d>& positions);
+
 // A fold: vertices on the moving side of a line in the pattern plane (canonical x-z) are folded
 // over it onto the stationary side.
 struct FoldLine {
@@ -58,5 +64,17 @@ double FoldPairDistance(const FoldPairs& fold, const std::vector<Vec3d>& positio
 // Mean displacement of the stationary vertices from `before` to `after` (m).
 double StationaryDrift(const FoldPairs& fold, const std::vector<Vec3d>& before,
                        const std::vector<Vec3d>& after);
+
+// The horizontal rigid motion (table plane x-z) that best carries each pair's moving vertex onto
+// its stationary partner (2-D Kabsch): where the moved layer should be slid to.
+struct FoldPairFit {
+  Vec2d moving_centroid;  // (x, z) of the moving vertices (m)
+  Vec2d translation;      // stationary centroid - moving centroid (x, z; m)
+  double angle_rad = 0;   // about +y, applied about moving_centroid (x' = cos x - sin z, ...)
+  double residual_m = 0;  // mean pair distance once the moving vertices are so moved (3-D)
+  // Where the motion takes point p (x, z).
+  Vec2d Apply(const Vec2d& p) const;
+};
+FoldPairFit FitFoldPairs(const FoldPairs& fold, const std::vector<Vec3d>& positions);
 
 }  // namespace vrg

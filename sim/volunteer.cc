@@ -302,6 +302,86 @@ int32_t NearestInPattern(const SimModel& m, const Vec2d& goal) {
 
 constexpr double kFlatCoverage = 0.9;
 constexpr int kMaxFlings = 3;
+constexpr int kMaxTidies = 4;
+// A vertex this far (m, horizontally) from where the spread garment would have it is worth a move.
+constexpr double kTidyMinError = 0.04;
+// Below this coverage the garment is crumpled or folded in half, not just a flap or two over.
+constexpr double kTidyMinCoverage = 0.7;
+
+// After the flings, while the garment is not yet flat: pick the top-exposed vertex farthest from
+// where it would lie if the garment were spread flat where it lies (FlatGoalInPlace; usually the
+// tip of a flap folded over, e.g. a sleeve or a corner) and lay it there with one hand, along a
+// low arc, as a person smooths out a garment after flinging it; up to kMaxTidies moves.
+Status Tidy(const SimModel& m, ClothState* s, Episode* e, EpisodeResult* r) {
+  using Pose = Episode::Pose;
+  const double top_y = m.options.table_top_m;
+  std::vector<int32_t> tried;
+  for (int k = 0; k < kMaxTidies; ++k) {
+    const double coverage = Coverage(m, s->positions());
+    if (coverage >= kFlatCoverage || coverage < kTidyMinCoverage) break;
+    const std::vector<Vec3d> goal = FlatGoalInPlace(m, s->positions());
+    const std::vector<bool> top = TopExposedVertices(s->positions());
+    int32_t pick = -1;
+    double worst = kTidyMinError;
+    for (size_t i = 0; i < goal.size(); ++i) {
+      if (!top[i] || std::count(tried.begin(), tried.end(), static_cast<int32_t>(i))) continue;
+      const Vec3d& p = s->positions()[i];
+      const double err = std::hypot(p.x - goal[i].x, p.z - goal[i].z);
+      if (err > worst) {
+        worst = err;
+        pick = static_cast<int32_t>(i);
+      }
+    }
+    if (pick < 0) break;
+    tried.push_back(pick);
+    e->Phase("tidy " + std::to_string(k + 1));
+    const Vec3d from = s->positions()[pick] + Vec3d(0, 0.006, 0);
+    const Vec3d to(goal[pick].x, std::max(from.y, top_y + 0.01), goal[pick].z);
+    // The hand on the side of the point does it; the other stays clear, above the table.
+    double centre_x = 0;
+    for (const Vec3d& p : s->positions()) centre_x += p.x / static_cast<double>(goal.size());
+    const int h = from.x < centre_x ? 0 : 1;
+    const Vec3d rest(h == 0 ? 0.4 : -0.4, top_y + 0.4, 0.2);
+    auto pose = [&](const Vec3d& pinch, double aperture) {
+      Pose p;
+      p.pinch[h] = pinch;
+      p.pinch[1 - h] = rest;
+      p.aperture[h] = aperture;
+      p.active[1 - h] = false;
+      return p;
+    };
+    VRG_RETURN_IF_ERROR(e->Drive(0.5, [&](double t) {
+      return pose(from + Vec3d(0, 0.12 * (1 - MinJerk(t / 0.5)), 0), 0.07);
+    }));
+    VRG_RETURN_IF_ERROR(
+        e->Drive(0.2, [&](double t) { return pose(from, 0.07 - 0.06 * MinJerk(t / 0.2)); }));
+    if (s->grasp(static_cast<HandSide>(h)).count == 0) {
+      // Nothing held (often a flap standing up, which the fingertips have pressed down): rise,
+      // and try the next point.
+      VRG_RETURN_IF_ERROR(e->Drive(
+          0.3, [&](double t) { return pose(from + Vec3d(0, 0.12 * MinJerk(t / 0.3), 0), 0.07); }));
+      VRG_RETURN_IF_ERROR(e->Settle(0.5));
+      r->key_frame_names.push_back("after tidy " + std::to_string(k + 1) + " (pressed)");
+      r->key_frames.push_back(s->positions());
+      continue;
+    }
+    const double distance = Norm(to - from);
+    const double t_carry = std::max(0.8, distance / 0.4);
+    const double apex = 0.05 + 0.5 * distance;  // high: the flap peels off, it is not dragged
+    VRG_RETURN_IF_ERROR(e->Drive(t_carry, [&](double t) {
+      const double u = MinJerk(t / t_carry);
+      return pose(from + (to - from) * u + Vec3d(0, apex * 4 * u * (1 - u), 0), 0.01);
+    }));
+    VRG_RETURN_IF_ERROR(
+        e->Drive(0.2, [&](double t) { return pose(to, 0.01 + 0.06 * MinJerk(t / 0.2)); }));
+    VRG_RETURN_IF_ERROR(e->Drive(
+        0.3, [&](double t) { return pose(to + Vec3d(0, 0.15 * MinJerk(t / 0.3), 0), 0.07); }));
+    VRG_RETURN_IF_ERROR(e->Settle(0.5));
+    r->key_frame_names.push_back("after tidy " + std::to_string(k + 1));
+    r->key_frames.push_back(s->positions());
+  }
+  return Status::Ok();
+}
 
 // Flattening (paper Sec. 3.2): grasp a point (random the first time, recorded in the events), lift
 // the garment into the air, grasp a second point with the other hand (the lowest point of the
@@ -313,6 +393,8 @@ Status Flatten(const SimModel& m, ClothState* s, Episode* e, Rng* rng, EpisodeRe
   for (const Vec3d& p : m.rest) pattern.Extend(p);
   const double top_y = m.options.table_top_m;
   using Pose = Episode::Pose;
+  // A garment that landed nearly flat is smoothed out, not flung.
+  VRG_RETURN_IF_ERROR(Tidy(m, s, e, r));
   for (int attempt = 0; attempt < kMaxFlings; ++attempt) {
     if (Coverage(m, s->positions()) >= kFlatCoverage) break;  // already flat: nothing to do
     e->Phase("fling " + std::to_string(attempt + 1));
@@ -446,7 +528,7 @@ Status Flatten(const SimModel& m, ClothState* s, Episode* e, Rng* rng, EpisodeRe
     r->key_frame_names.push_back("after fling " + std::to_string(attempt + 1));
     r->key_frames.push_back(s->positions());
   }
-  return Status::Ok();
+  return Tidy(m, s, e, r);
 }
 
 }  // namespace
@@ -576,6 +658,7 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
     VRG_ASSIGN_OR_RETURN(step.grasped, episode.Execute(action, options.hand_speed_mps));
     VRG_RETURN_IF_ERROR(episode.Settle(0.6));
     step.pair_distance_m = FoldPairDistance(pairs, state->positions());
+    step.fit = FitFoldPairs(pairs, state->positions());
     step.stationary_drift_m = StationaryDrift(pairs, before, state->positions());
     step.coverage_after = Coverage(model, state->positions());
     r.folds.push_back(step);

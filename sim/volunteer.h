@@ -4,7 +4,8 @@
 //
 // Flattening (paper Sec. 3.2): dropped from a random orientation, then lifted by one point, grasped
 // at a second by the other hand, stretched, flung and laid down, up to 3 times or until coverage
-// reaches 0.9 (docs/EPISODES.md).
+// reaches 0.9; a garment that lies nearly flat (coverage 0.7-0.9), before the flings or after
+// them, is smoothed out by one-handed moves of its worst-placed flap instead (docs/EPISODES.md).
 // Folding (paper appendix): the garment starts flat in its T-pose, front up; bimanual
 // pick-and-place actions by category rule: a long-sleeved Tshirt folds both sleeves, then the
 // trunk (3 actions); short-sleeved Tshirt, Trousers, Top and Skirt fold in half left-right, then
@@ -45,6 +46,9 @@ struct FoldStepResult {
   int64_t pairs = 0;           // vertex pairs that must meet
   bool grasped = false;        // both hands held the cloth while carrying
   double pair_distance_m = 0;  // after the step
+  // The best horizontal rigid motion of the folded layer onto its partners after the step: how
+  // much of pair_distance_m is placement (offset, rotation) and what remains (residual).
+  FoldPairFit fit;
   double stationary_drift_m = 0;
   double coverage_after = 0;
 };

@@ -96,5 +96,27 @@ TEST(VolunteerTest, FlatteningLiftsFlingsAndSpreadsTheGarment) {
   EXPECT_GT(mean, 0.2) << "mean normalised improvement";
 }
 
+TEST(VolunteerTest, FlatteningTidiesAGarmentThatLandedNearlyFlatInsteadOfFlingingIt) {
+  // Two drops that land nearly flat (coverage 0.7-0.9 at 900 vertices, measured 2026-12-14).
+  for (const auto& [category, seed] : {std::pair{Category::kTshirt, 7}, {Category::kSkirt, 4}}) {
+    SCOPED_TRACE(CategoryName(category));
+    VolunteerOptions o = Folding(category, seed);
+    o.task = Task::kFlattening;
+    auto r = RunEpisode(o);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    ASSERT_GE(r->coverage_start, 0.7) << "pick another seed: this one no longer lands nearly flat";
+    ASSERT_LT(r->coverage_start, 0.9) << "pick another seed: this one lands flat";
+    int tidies = 0, flings = 0;
+    for (const std::string& name : r->key_frame_names) {
+      tidies += name.rfind("after tidy", 0) == 0;
+      flings += name.rfind("after fling", 0) == 0;
+    }
+    EXPECT_GE(tidies, 1);
+    EXPECT_EQ(flings, 0) << "tidied flat, it needs no fling";
+    EXPECT_GE(r->coverage_final, 0.9);
+    EXPECT_TRUE(r->sanity_ok);
+  }
+}
+
 }  // namespace
 }  // namespace vrg

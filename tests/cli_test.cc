@@ -418,14 +418,16 @@ TEST(CliTest, DatasetCommandsNameBadInput) {
 TEST(CliTest, ValidateScoresEachTaskApart) {
   const std::string dir = Dir() + "/validate_tasks";
   std::system(("rm -rf '" + dir + "'").c_str());
-  for (const char* task : {"folding", "flattening"}) {
-    ASSERT_EQ(Vrg(std::string("record --task ") + task +
-                  " --category Top --seed 2 --vertices 300 --out '" + dir + "/rec'")
+  // Flattening seed 10: most 300-vertex Tops land flat, or are tidied flat without a grasp,
+  // which leaves no grasp interval to score; this one is flung.
+  for (const auto& [task, seed] : {std::pair{"folding", "2"}, {"flattening", "10"}}) {
+    ASSERT_EQ(Vrg(std::string("record --task ") + task + " --category Top --seed " + seed +
+                  " --vertices 300 --out '" + dir + "/rec'")
                   .code,
               0);
   }
   ASSERT_EQ(Vrg("render '" + dir + "/rec/folding_Top_000002.vrgrec' '" + dir +
-                "/rec/flattening_Top_000002.vrgrec' --out '" + dir + "/r.zarr' --fps 2")
+                "/rec/flattening_Top_000010.vrgrec' --out '" + dir + "/r.zarr' --fps 2")
                 .code,
             0);
   ASSERT_EQ(
