@@ -199,9 +199,7 @@ double StationaryDrift(const FoldPairs& fold, const std::vector<Vec3d>& before,
 }
 
 Vec2d FoldPairFit::Apply(const Vec2d& p) const {
-  const double c = std::cos(angle_rad), s = std::sin(angle_rad);
-  const Vec2d q = p - moving_centroid;
-  return Vec2d(c * q.x - s * q.y, s * q.x + c * q.y) + moving_centroid + translation;
+  return Motion2{moving_centroid, moving_centroid + translation, angle_rad}.Apply(p);
 }
 
 FoldPairFit FitFoldPairs(const FoldPairs& fold, const std::vector<Vec3d>& x) {

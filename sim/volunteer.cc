@@ -308,11 +308,12 @@ constexpr double kTidyMinError = 0.04;
 // Below this coverage the garment is crumpled or folded in half, not just a flap or two over.
 constexpr double kTidyMinCoverage = 0.7;
 
-// After the flings, while the garment is not yet flat: pick the top-exposed vertex farthest from
-// where it would lie if the garment were spread flat where it lies (FlatGoalInPlace; usually the
-// tip of a flap folded over, e.g. a sleeve or a corner) and lay it there with one hand, along a
-// low arc, as a person smooths out a garment after flinging it; up to kMaxTidies moves.
-Status Tidy(const SimModel& m, ClothState* s, Episode* e, EpisodeResult* r) {
+// While the garment lies nearly flat (coverage in [kTidyMinCoverage, kFlatCoverage)): pick the
+// top-exposed vertex farthest from where it would lie if the garment were spread flat where it lies
+// (FlatGoalInPlace; usually the tip of a flap folded over, e.g. a sleeve or a corner) and lay it
+// there with one hand, along a high arc, as a person smooths out a garment; up to kMaxTidies
+// moves. `moves` counts the moves of the episode (for phase and key frame names).
+Status Tidy(const SimModel& m, ClothState* s, Episode* e, EpisodeResult* r, int* moves) {
   using Pose = Episode::Pose;
   const double top_y = m.options.table_top_m;
   std::vector<int32_t> tried;
@@ -334,7 +335,8 @@ Status Tidy(const SimModel& m, ClothState* s, Episode* e, EpisodeResult* r) {
     }
     if (pick < 0) break;
     tried.push_back(pick);
-    e->Phase("tidy " + std::to_string(k + 1));
+    const std::string name = "tidy " + std::to_string(++*moves);
+    e->Phase(name);
     const Vec3d from = s->positions()[pick] + Vec3d(0, 0.006, 0);
     const Vec3d to(goal[pick].x, std::max(from.y, top_y + 0.01), goal[pick].z);
     // The hand on the side of the point does it; the other stays clear, above the table.
@@ -361,7 +363,7 @@ Status Tidy(const SimModel& m, ClothState* s, Episode* e, EpisodeResult* r) {
       VRG_RETURN_IF_ERROR(e->Drive(
           0.3, [&](double t) { return pose(from + Vec3d(0, 0.12 * MinJerk(t / 0.3), 0), 0.07); }));
       VRG_RETURN_IF_ERROR(e->Settle(0.5));
-      r->key_frame_names.push_back("after tidy " + std::to_string(k + 1) + " (pressed)");
+      r->key_frame_names.push_back("after " + name + " (pressed)");
       r->key_frames.push_back(s->positions());
       continue;
     }
@@ -377,7 +379,7 @@ Status Tidy(const SimModel& m, ClothState* s, Episode* e, EpisodeResult* r) {
     VRG_RETURN_IF_ERROR(e->Drive(
         0.3, [&](double t) { return pose(to + Vec3d(0, 0.15 * MinJerk(t / 0.3), 0), 0.07); }));
     VRG_RETURN_IF_ERROR(e->Settle(0.5));
-    r->key_frame_names.push_back("after tidy " + std::to_string(k + 1));
+    r->key_frame_names.push_back("after " + name);
     r->key_frames.push_back(s->positions());
   }
   return Status::Ok();
@@ -394,7 +396,8 @@ Status Flatten(const SimModel& m, ClothState* s, Episode* e, Rng* rng, EpisodeRe
   const double top_y = m.options.table_top_m;
   using Pose = Episode::Pose;
   // A garment that landed nearly flat is smoothed out, not flung.
-  VRG_RETURN_IF_ERROR(Tidy(m, s, e, r));
+  int tidies = 0;
+  VRG_RETURN_IF_ERROR(Tidy(m, s, e, r, &tidies));
   for (int attempt = 0; attempt < kMaxFlings; ++attempt) {
     if (Coverage(m, s->positions()) >= kFlatCoverage) break;  // already flat: nothing to do
     e->Phase("fling " + std::to_string(attempt + 1));
@@ -528,7 +531,7 @@ Status Flatten(const SimModel& m, ClothState* s, Episode* e, Rng* rng, EpisodeRe
     r->key_frame_names.push_back("after fling " + std::to_string(attempt + 1));
     r->key_frames.push_back(s->positions());
   }
-  return Tidy(m, s, e, r);
+  return Tidy(m, s, e, r, &tidies);
 }
 
 }  // namespace
