@@ -259,7 +259,9 @@ TEST(LiveEpisode, AfterAHitchTheHandsFollowTheSimulatorsTime) {
     StatusOr<EpisodeResult> r = RunLiveEpisode(SmallGarment(), o, &source, &clock, &rec);
     EXPECT_TRUE(r.ok()) << r.status().ToString();
     EXPECT_NEAR(clock.NowNs() * 1e-9, 1.0 + 2.5, 0.01) << "caught up with the clock";
-    if (r.ok()) EXPECT_NEAR(r->max_lag_s, hitch_s, 0.005) << "the episode says how far behind";
+    if (r.ok()) {
+      EXPECT_NEAR(r->max_lag_s, hitch_s, 0.005) << "the episode says how far behind";
+    }
     auto reader = RecordingReader::Open(ro.path);
     EXPECT_TRUE(reader.ok()) << reader.status().ToString();
     double worst = 0;
