@@ -20,6 +20,20 @@ std::vector<Vec3d> Place(const SimModel& m, const Rigid3d& t) {
   return x;
 }
 
+// The garment flat on the table with the wearer's left half (pattern x > 0) folded over the
+// vertical centre line, rigidly: mirrored across x = 0 (world x = pattern x when flat) and stacked
+// `gap` higher, turned over.
+std::vector<Vec3d> ExactHalfFold(const SimModel& m, double gap) {
+  const std::vector<Vec3d> flat = Place(m, FlatOnTable(m, 0));
+  double top = -INFINITY;
+  for (const Vec3d& p : flat) top = std::max(top, p.y);
+  std::vector<Vec3d> x = flat;
+  for (size_t i = 0; i < x.size(); ++i) {
+    if (m.rest[i].x > 0) x[i] = {-flat[i].x, top + gap + (top - flat[i].y), flat[i].z};
+  }
+  return x;
+}
+
 TEST(EpisodeMetricsTest, FlatGarmentHasFullCoverageAndZeroDistanceWhereverItLies) {
   for (Category c : AllCategories()) {
     SCOPED_TRACE(CategoryName(c));
@@ -102,17 +116,9 @@ TEST(EpisodeMetricsTest, ExactHalfFoldHalvesCoverageAndPairsMeetAtTheGap) {
   for (Category c : AllCategories()) {
     SCOPED_TRACE(CategoryName(c));
     const SimModel m = Model(c);
-    const Rigid3d lay = FlatOnTable(m, 0);
-    std::vector<Vec3d> x = Place(m, lay);
-    // Fold the wearer's left half (pattern x > 0) over the vertical centre line, rigidly: mirror
-    // it across x = 0 (world x = pattern x when flat) and stack it 8 mm higher, turned over.
+    const std::vector<Vec3d> flat = Place(m, FlatOnTable(m, 0));
     const double gap = 0.008;
-    double top = -INFINITY;
-    for (const Vec3d& p : x) top = std::max(top, p.y);
-    const std::vector<Vec3d> flat = x;
-    for (size_t i = 0; i < x.size(); ++i) {
-      if (m.rest[i].x > 0) x[i] = {-flat[i].x, top + gap + (top - flat[i].y), flat[i].z};
-    }
+    const std::vector<Vec3d> x = ExactHalfFold(m, gap);
     // The moving side is pattern x > 0: a line along -z through the centre has it on its left.
     const FoldPairs fold = MakeFoldPairs(m, {{0, 0}, {0, -1}});
     ASSERT_GT(fold.pairs.size(), m.rest.size() / 6);
@@ -127,16 +133,9 @@ TEST(EpisodeMetricsTest, ExactHalfFoldHalvesCoverageAndPairsMeetAtTheGap) {
 
 TEST(EpisodeMetricsTest, FoldPairFitFindsTheSlideThatPutsAMisplacedFoldRight) {
   const SimModel m = Model(Category::kSkirt);
-  std::vector<Vec3d> x = Place(m, FlatOnTable(m, 0));
-  const double gap = 0.008;
-  double top = -INFINITY;
-  for (const Vec3d& p : x) top = std::max(top, p.y);
-  const std::vector<Vec3d> flat = x;
-  for (size_t i = 0; i < x.size(); ++i) {
-    if (m.rest[i].x > 0) x[i] = {-flat[i].x, top + gap + (top - flat[i].y), flat[i].z};
-  }
+  const std::vector<Vec3d> exact = ExactHalfFold(m, 0.008);
+  std::vector<Vec3d> x = exact;
   const FoldPairs fold = MakeFoldPairs(m, {{0, 0}, {0, -1}});
-  const std::vector<Vec3d> exact = x;
   const double exact_distance = FoldPairDistance(fold, exact);
   // The folded half lands 4 cm off in x, 2 cm in z and turned by 8 degrees about (0.1, 0.05).
   const double angle = 8 * M_PI / 180, c = std::cos(angle), s = std::sin(angle);
