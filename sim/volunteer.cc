@@ -339,15 +339,13 @@ Status Tidy(const SimModel& m, ClothState* s, Episode* e, EpisodeResult* r, int*
     e->Phase(name);
     const Vec3d from = s->positions()[pick] + Vec3d(0, 0.006, 0);
     const Vec3d to(goal[pick].x, std::max(from.y, top_y + 0.01), goal[pick].z);
-    // The hand on the side of the point does it; the other stays clear, above the table.
+    // The hand on the side of the point does it; the other is not tracked meanwhile.
     double centre_x = 0;
     for (const Vec3d& p : s->positions()) centre_x += p.x / static_cast<double>(goal.size());
     const int h = from.x < centre_x ? 0 : 1;
-    const Vec3d rest(h == 0 ? 0.4 : -0.4, top_y + 0.4, 0.2);
     auto pose = [&](const Vec3d& pinch, double aperture) {
       Pose p;
       p.pinch[h] = pinch;
-      p.pinch[1 - h] = rest;
       p.aperture[h] = aperture;
       p.active[1 - h] = false;
       return p;
