@@ -266,7 +266,7 @@ void AddSimCommands(CLI::App* app, int* exit_code) {
     sim->add_option("--set", a->set,
                     "Override an option, NAME=VALUE (repeatable): any simulator option (names "
                     "as in docs/SIMULATION.md and recording headers, e.g. --set friction=0.8) "
-                    "and, with --task, hand_speed_mps and place_undershoot_m");
+                    "and, with --task, hand_speed_mps, place_undershoot_m and fold_swing");
     sim->add_flag("--json", a->json,
                   "Machine-readable output: settled_speed_mps, below_table_nodes, "
                   "self_overlap_pairs, max_strain, grasp_events, nan_detected, timings, ...");

@@ -276,22 +276,33 @@ TEST(ClothSimOptionsTest, SetByNameChecksNameValueAndRange) {
 
 TEST(ClothSimTest, StrainLimitKeepsAFoldedStackFromHoldingLinksStretched) {
   // Folding presses layers onto the table, where Bullet's contact friction cancels its own link
-  // corrections; measured 2026-12-13 on this episode: max strain at the end 5.9 without the
-  // limit, 1.6 with it.
-  auto final_max_strain = [](double strain_limit) {
+  // corrections. Measured 2026-12-13 on Skirt seed 0: max strain at the end 5.9 without the limit,
+  // 1.6 with it. Since session 9 the volunteer swings a folded stack over instead of pushing it
+  // along the table, and without the limit these episodes end at 2.4 / 2.6 / 2.6 (with it 1.6 /
+  // 1.9 / 1.8).
+  auto final_max_strain = [](Category c, uint64_t seed, double strain_limit) {
     VolunteerOptions o;
     o.task = Task::kFolding;
-    o.garment.category = Category::kSkirt;
+    o.garment.category = c;
+    o.garment.seed = seed;
     o.garment.target_vertices = 900;
-    o.sim = DefaultClothSimOptions(Category::kSkirt);
+    o.sim = DefaultClothSimOptions(c);
     o.sim.strain_limit = strain_limit;
     StatusOr<EpisodeResult> r = RunEpisode(o);
     EXPECT_TRUE(r.ok()) << r.status().ToString();
     return r.ok() ? r->stats.max_strain : 0.0;
   };
-  const double limited = final_max_strain(1.1), unlimited = final_max_strain(0);
-  EXPECT_LT(limited, 2.0);
-  EXPECT_GT(unlimited, limited + 1.0);
+  double gain = 0;
+  const std::pair<Category, uint64_t> episodes[] = {
+      {Category::kSkirt, 0}, {Category::kSkirt, 2}, {Category::kTop, 2}};
+  for (const auto& [c, seed] : episodes) {
+    SCOPED_TRACE(std::string(CategoryName(c)) + " seed " + std::to_string(seed));
+    const double limited = final_max_strain(c, seed, 1.1), unlimited = final_max_strain(c, seed, 0);
+    EXPECT_LT(limited, 2.0);
+    EXPECT_GT(unlimited, limited);
+    gain += (unlimited - limited) / 3;
+  }
+  EXPECT_GT(gain, 0.5) << "mean reduction of the final max strain";
 }
 
 TEST(CoverageTest, ProjectedAreaOfKnownShapes) {

@@ -14,6 +14,10 @@ namespace {
 // How far the hands follow a partner vertex that moves while they carry (m).
 constexpr double kMaxFollow = 0.15;
 
+// The highest a swing lifts the grasp points above where they were picked up (m): a long stack
+// (the legs of folded trousers) swung higher landed worse (docs/EPISODES.md).
+constexpr double kMaxSwingLift = 0.3;
+
 double MinJerk(double u) {
   u = std::clamp(u, 0.0, 1.0);
   return u * u * u * (10 - 15 * u + 6 * u * u);
@@ -63,7 +67,8 @@ class Episode {
   }
 
   // Executes the action; returns whether both hands held cloth through the carry.
-  StatusOr<bool> Execute(const PickPlace& a, double speed_mps) {
+  // `swing` 0 carries along a parabola; > 0 swings about the crease (VolunteerOptions::fold_swing).
+  StatusOr<bool> Execute(const PickPlace& a, double speed_mps, double swing) {
     std::array<Vec3d, 2> start;
     for (int h = 0; h < 2; ++h) start[h] = s_->positions()[a.grasp[h]] + Vec3d(0, 0.006, 0);
     // Where hand h lowers the grasp point: 2 cm above the partner's current position, stopped
@@ -71,10 +76,11 @@ class Episode {
     // centimetres past the fold line (measured 6-12 cm pair offsets when placing exactly).
     std::array<Vec3d, 2> partner_start;
     for (int h = 0; h < 2; ++h) partner_start[h] = s_->positions()[a.partner[h]];
+    auto partner_now = [&](int h) { return s_->positions()[a.partner[h]]; };
     auto target = [&](int h) {
       // Following the partner, but at most kMaxFollow from where it was: when the carried layer
       // drags the whole garment along, following it further would run away with it.
-      Vec3d moved = s_->positions()[a.partner[h]] - partner_start[h];
+      Vec3d moved = partner_now(h) - partner_start[h];
       const double moved_len = Norm(moved);
       if (moved_len > kMaxFollow) moved = moved * (kMaxFollow / moved_len);
       const Vec3d place = partner_start[h] + moved + Vec3d(0, 0.02, 0);
@@ -146,7 +152,28 @@ class Episode {
       const double u = MinJerk(t / t_carry);
       std::array<Vec3d, 2> p;
       for (int h = 0; h < 2; ++h) {
-        p[h] = start[h] + (target(h) - start[h]) * u + Vec3d(0, apex * 4 * u * (1 - u), 0);
+        const Vec3d end = target(h);
+        if (swing == 0) {
+          p[h] = start[h] + (end - start[h]) * u + Vec3d(0, apex * 4 * u * (1 - u), 0);
+          continue;
+        }
+        // Half a turn about the crease (half-way between the grasp point and its partner, at the
+        // grasp point's height) from the grasp point's distance to the target's, `swing` times
+        // that distance at the top (at most kMaxSwingLift high); sideways offsets and the height
+        // difference are blended in.
+        Vec3d crease = (start[h] + partner_now(h)) * 0.5;
+        crease.y = start[h].y;
+        Vec3d out = start[h] - crease, in = end - crease;
+        out.y = 0;
+        in.y = 0;
+        const double r0 = Norm(out);
+        const Vec3d dir = r0 > 1e-9 ? out / r0 : Vec3d(1, 0, 0);
+        const double r1 = -Dot(in, dir);  // the target lies across the crease
+        const Vec3d sideways = in + dir * r1;
+        const double th = M_PI * u;
+        const double r = (r0 + (r1 - r0) * u) * (1 - (1 - swing) * std::sin(th));
+        p[h] = crease + dir * (r * std::cos(th)) + sideways * u +
+               Vec3d(0, std::min(r, kMaxSwingLift) * std::sin(th) + (end.y - start[h].y) * u, 0);
       }
       held &= s_->grasp(HandSide::kLeft).count > 0 && s_->grasp(HandSide::kRight).count > 0;
       return hands_at(p, 0.01);
@@ -214,22 +241,68 @@ std::vector<FoldRule> FoldRules(const SimModel& m, Rng* rng) {
   return rules;
 }
 
-// Grasp vertices for a fold: top-exposed vertices on the moving side, far from the line, at about
-// 25 % and 75 % of the moving side's extent along the line (jittered by the seed); places: the
-// current position of the stationary vertex at the mirror image, a little above it.
-PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line, Rng* rng) {
+// Signed distance of vertex i from the fold line in the pattern (m); > 0 on the moving side.
+double SideOf(const SimModel& m, const FoldLine& line, size_t i) {
   const Vec2d d = line.direction / Norm(line.direction);
-  const Vec2d n(-d.y, d.x);
-  const std::vector<bool> top = TopExposedVertices(s.positions());
-  auto pattern = [&](size_t i) { return Vec2d(m.rest[i].x, m.rest[i].z); };
+  return Dot(Vec2d(m.rest[i].x, m.rest[i].z) - line.point, Vec2d(-d.y, d.x));
+}
+
+// Grasp vertices for a fold: top-exposed vertices on the moving side, far from the fold line, at
+// about 25 % and 75 % of the moving side's extent along the line (jittered by the seed); partners:
+// the top-exposed stationary vertices nearest to their mirror images. Planned in the pattern plane,
+// or, for a folded stack (`in_world`), in the world, about where the fold line lies now (the
+// current positions of the vertices on the pattern's fold line): once the garment is folded, the
+// mirror image of a point in the pattern may lie under another layer, and a hand aiming at the
+// nearest top-exposed vertex there would carry its point to the wrong place.
+PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line, bool in_world,
+                   Rng* rng) {
+  const std::vector<Vec3d>& x = s.positions();
+  const std::vector<bool> top = TopExposedVertices(x);
+  auto moves = [&](size_t i) { return SideOf(m, line, i) > 0; };
+  std::vector<Vec2d> at(x.size());
+  for (size_t i = 0; i < x.size(); ++i) {
+    at[i] = in_world ? Vec2d(x[i].x, x[i].z) : Vec2d(m.rest[i].x, m.rest[i].z);
+  }
+  // The line: a point c, its direction dw and its normal nw towards the moving side.
+  Vec2d c = line.point;
+  Vec2d dw = line.direction / Norm(line.direction);
+  Vec2d nw(-dw.y, dw.x);
+  if (in_world) {
+    // Centroid and principal direction of the line's vertices now.
+    auto on_line = [&](size_t i) { return std::abs(SideOf(m, line, i)) < 0.75 * m.mean_edge_m; };
+    Vec2d sum(0, 0), moving(0, 0);
+    int n_line = 0, n_moving = 0;
+    for (size_t i = 0; i < x.size(); ++i) {
+      if (on_line(i)) {
+        sum = sum + at[i];
+        ++n_line;
+      }
+      if (moves(i)) {
+        moving = moving + at[i];
+        ++n_moving;
+      }
+    }
+    c = sum / std::max(n_line, 1);
+    double sxx = 0, sxz = 0, szz = 0;
+    for (size_t i = 0; i < x.size(); ++i) {
+      if (!on_line(i)) continue;
+      const Vec2d q = at[i] - c;
+      sxx += q.x * q.x;
+      sxz += q.x * q.y;
+      szz += q.y * q.y;
+    }
+    const double angle = 0.5 * std::atan2(2 * sxz, sxx - szz);
+    dw = Vec2d(std::cos(angle), std::sin(angle));
+    nw = Vec2d(-dw.y, dw.x);
+    if (Dot(moving / std::max(n_moving, 1) - c, nw) < 0) nw = nw * -1.0;
+  }
   double far = 0, umin = INFINITY, umax = -INFINITY;
-  for (size_t i = 0; i < m.rest.size(); ++i) {
-    const double side = Dot(pattern(i) - line.point, n);
-    if (side <= 0) continue;
-    far = std::max(far, side);
-    const double u = Dot(pattern(i) - line.point, d);
-    umin = std::min(umin, u);
-    umax = std::max(umax, u);
+  for (size_t i = 0; i < x.size(); ++i) {
+    if (!moves(i)) continue;
+    const Vec2d q = at[i] - c;
+    far = std::max(far, Dot(q, nw));
+    umin = std::min(umin, Dot(q, dw));
+    umax = std::max(umax, Dot(q, dw));
   }
   PickPlace a;
   for (int h = 0; h < 2; ++h) {
@@ -238,26 +311,24 @@ PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line,
     const double side_goal = far * rng->Uniform(0.88, 0.96);
     int32_t best = -1;
     double best_d = INFINITY;
-    for (size_t i = 0; i < m.rest.size(); ++i) {
-      if (!top[i]) continue;
-      const Vec2d p = pattern(i) - line.point;
-      const double side = Dot(p, n);
-      if (side <= 0) continue;
-      const double dist = std::hypot(Dot(p, d) - u_goal, side - side_goal);
+    for (size_t i = 0; i < x.size(); ++i) {
+      if (!top[i] || !moves(i)) continue;
+      const Vec2d q = at[i] - c;
+      const double dist = std::hypot(Dot(q, dw) - u_goal, Dot(q, nw) - side_goal);
       if (dist < best_d) {
         best_d = dist;
         best = static_cast<int32_t>(i);
       }
     }
     a.grasp[h] = best < 0 ? 0 : best;
-    // Mirror image in the pattern -> the stationary vertex nearest to it.
-    const Vec2d p = pattern(a.grasp[h]);
-    const Vec2d image = p - n * (2 * Dot(p - line.point, n));
+    // Mirror image -> the stationary top-exposed vertex nearest to it.
+    const Vec2d p = at[a.grasp[h]];
+    const Vec2d image = p - nw * (2 * Dot(p - c, nw));
     int32_t partner = a.grasp[h];
     double partner_d = INFINITY;
-    for (size_t i = 0; i < m.rest.size(); ++i) {
-      if (Dot(pattern(i) - line.point, n) > 0 || !top[i]) continue;
-      const double dist = Norm(pattern(i) - image);
+    for (size_t i = 0; i < x.size(); ++i) {
+      if (moves(i) || !top[i]) continue;
+      const double dist = Norm(at[i] - image);
       if (dist < partner_d) {
         partner_d = dist;
         partner = static_cast<int32_t>(i);
@@ -579,6 +650,7 @@ Status VolunteerOptions::Check() const {
                                   "VolunteerOptions.hand_speed_mps", "must be in (0, 3]"));
   VRG_RETURN_IF_ERROR(
       CheckOptionRange("VolunteerOptions.place_undershoot_m", place_undershoot_m, 0, 0.2));
+  VRG_RETURN_IF_ERROR(CheckOptionRange("VolunteerOptions.fold_swing", fold_swing, 0, 1.5));
   VRG_RETURN_IF_ERROR(garment.Check());
   if (asset && asset->category != garment.category) {
     return Status::InvalidArgument(
@@ -594,7 +666,8 @@ Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* optio
   double VolunteerOptions::*field = name == "hand_speed_mps" ? &VolunteerOptions::hand_speed_mps
                                     : name == "place_undershoot_m"
                                         ? &VolunteerOptions::place_undershoot_m
-                                        : nullptr;
+                                    : name == "fold_swing" ? &VolunteerOptions::fold_swing
+                                                           : nullptr;
   if (!field) return SetClothSimOption(assignment, &options->sim);
   VRG_ASSIGN_OR_RETURN(const double value, ParseOptionNumber(text, "volunteer option", name));
   VolunteerOptions o = *options;
@@ -638,6 +711,7 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
     return result;
   }
 
+  std::vector<bool> folded(model.rest.size(), false);  // on the moving side of an earlier fold
   for (const FoldRule& rule : FoldRules(model, &rng)) {
     FoldStepResult step;
     step.name = rule.name;
@@ -655,9 +729,17 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
         MakeFoldPairs(model, rule.line, front >= back ? Panel::kFront : Panel::kBack, &top);
     step.pairs = static_cast<int64_t>(pairs.pairs.size());
     const std::vector<Vec3d> before = state->positions();
-    const PickPlace action = PlanFold(model, *state, rule.line, &rng);
-    VRG_ASSIGN_OR_RETURN(step.grasped, episode.Execute(action, options.hand_speed_mps));
+    // A fold whose moving side holds layers that an earlier fold laid there carries a folded
+    // stack, which is stiffer and drags the other half along when carried low (docs/EPISODES.md).
+    bool stack = false;
+    for (size_t i = 0; i < folded.size(); ++i)
+      stack |= folded[i] && SideOf(model, rule.line, i) > 0;
+    const PickPlace action = PlanFold(model, *state, rule.line, stack, &rng);
+    VRG_ASSIGN_OR_RETURN(step.grasped, episode.Execute(action, options.hand_speed_mps,
+                                                       stack ? options.fold_swing : 0));
     VRG_RETURN_IF_ERROR(episode.Settle(0.6));
+    for (size_t i = 0; i < folded.size(); ++i)
+      folded[i] = folded[i] || SideOf(model, rule.line, i) > 0;
     step.pair_distance_m = FoldPairDistance(pairs, state->positions());
     step.fit = FitFoldPairs(pairs, state->positions());
     step.stationary_drift_m = StationaryDrift(pairs, before, state->positions());

@@ -37,6 +37,10 @@ struct VolunteerOptions {
   double hand_speed_mps = 0.4;  // mean carrying speed; (0, 3]
   // Folding: hands stop this far short of the mirror image of their grasp points (m); [0, 0.2].
   double place_undershoot_m = 0.05;
+  // Folding a folded stack: 0 carries the grasp points along a low parabola (as the first fold);
+  // f > 0 swings them half a turn about the crease, at f times their distance from it at the top
+  // of the turn; [0, 1.5].
+  double fold_swing = 1.0;
   Status Check() const;
 };
 
@@ -103,8 +107,9 @@ Rigid3d EpisodeStartPlacement(const SimModel& model, Task task, Rng* rng);
 EpisodeResult FinishEpisode(const SimModel& model, const ClothState& state, int64_t wall_start_ns,
                             EpisodeResult* r);
 
-// Applies "NAME=VALUE" to the volunteer's own options (hand_speed_mps, place_undershoot_m) or
-// else to `sim` (SetClothSimOption); checks the result, leaves `options` unchanged on error.
+// Applies "NAME=VALUE" to the volunteer's own options (hand_speed_mps, place_undershoot_m,
+// fold_swing) or else to `sim` (SetClothSimOption); checks the result, leaves `options` unchanged
+// on error.
 Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* options);
 
 // Runs one episode. `runner` may be null (plain stepping).

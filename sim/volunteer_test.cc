@@ -54,6 +54,36 @@ TEST(VolunteerTest, LongSleevedTshirtFoldsSleevesThenTrunk) {
   EXPECT_LT(r->coverage_final, 0.6);
 }
 
+// The second fold carries a folded stack. Carried low along a parabola, the stiff stack pushes
+// its crease ahead and drags the stationary half across the table; swung about the crease, it is
+// laid over. Both ways on the same episodes: the swing must drag the other half less and lay the
+// stack closer to where the fold rule says.
+TEST(VolunteerTest, AFoldedStackIsSwungOverItsCreaseNotDraggedAcrossTheTable) {
+  double drift[2] = {0, 0}, pairs[2] = {0, 0};
+  int episodes = 0;
+  for (Category c : {Category::kTop, Category::kSkirt}) {
+    for (uint64_t seed : {0, 1, 2}) {
+      SCOPED_TRACE(std::string(CategoryName(c)) + " seed " + std::to_string(seed));
+      for (int swing = 0; swing < 2; ++swing) {
+        VolunteerOptions o = Folding(c, seed);
+        if (!swing) o.fold_swing = 0;
+        auto r = RunEpisode(o);
+        ASSERT_TRUE(r.ok()) << r.status().ToString();
+        ASSERT_EQ(r->folds.size(), 2u);
+        drift[swing] += r->folds[1].stationary_drift_m;
+        pairs[swing] += r->folds[1].pair_distance_m;
+      }
+      ++episodes;
+    }
+  }
+  EXPECT_LT(drift[1], 0.7 * drift[0])
+      << "mean drift of the stationary half, parabola " << drift[0] / episodes << " m, swing "
+      << drift[1] / episodes << " m";
+  EXPECT_LT(pairs[1], pairs[0]) << "mean second-fold pair distance, parabola "
+                                << pairs[0] / episodes << " m, swing " << pairs[1] / episodes
+                                << " m";
+}
+
 TEST(VolunteerTest, EpisodesAreDeterministic) {
   const VolunteerOptions o = Folding(Category::kSkirt, 5, 600);
   auto a = RunEpisode(o);
