@@ -104,6 +104,11 @@ std::vector<Vec3d> FlatGoalInPlace(const SimModel& m, const std::vector<Vec3d>& 
   return out;
 }
 
+double FoldLine::Side(const Vec2d& p) const {
+  const Vec2d d = direction / Norm(direction);
+  return Dot(p - point, Vec2d(-d.y, d.x));
+}
+
 FoldPairs MakeFoldPairs(const SimModel& m, const FoldLine& line, Panel which,
                         const std::vector<bool>* allowed) {
   FoldPairs out;
@@ -116,8 +121,7 @@ FoldPairs MakeFoldPairs(const SimModel& m, const FoldLine& line, Panel which,
   };
   std::vector<int32_t> stationary_front;
   for (size_t i = 0; i < m.rest.size(); ++i) {
-    const double side = Dot(pattern(i) - line.point, left);
-    if (side < 0) {
+    if (line.Side(pattern(i)) < 0) {
       out.stationary.push_back(static_cast<int32_t>(i));
       if (front(i)) stationary_front.push_back(static_cast<int32_t>(i));
     }
@@ -125,7 +129,7 @@ FoldPairs MakeFoldPairs(const SimModel& m, const FoldLine& line, Panel which,
   for (size_t i = 0; i < m.rest.size(); ++i) {
     if (!front(i)) continue;
     const Vec2d p = pattern(i);
-    const double side = Dot(p - line.point, left);
+    const double side = line.Side(p);
     if (side <= 0) continue;
     const Vec2d image = p - left * (2 * side);
     int32_t best = -1;

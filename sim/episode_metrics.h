@@ -40,6 +40,8 @@ std::vector<Vec3d> FlatGoalInPlace(const SimModel& model, const std::vector<Vec3
 struct FoldLine {
   Vec2d point;      // a point of the line (canonical x, z; m)
   Vec2d direction;  // along the line; the moving side is to its left (counter-clockwise normal)
+  // Signed distance of a pattern point from the line (m): > 0 on the moving side.
+  double Side(const Vec2d& p) const;
 };
 
 struct FoldPairs {

@@ -243,8 +243,7 @@ std::vector<FoldRule> FoldRules(const SimModel& m, Rng* rng) {
 
 // Signed distance of vertex i from the fold line in the pattern (m); > 0 on the moving side.
 double SideOf(const SimModel& m, const FoldLine& line, size_t i) {
-  const Vec2d d = line.direction / Norm(line.direction);
-  return Dot(Vec2d(m.rest[i].x, m.rest[i].z) - line.point, Vec2d(-d.y, d.x));
+  return line.Side(Vec2d(m.rest[i].x, m.rest[i].z));
 }
 
 // Grasp vertices for a fold: top-exposed vertices on the moving side, far from the fold line, at
