@@ -76,11 +76,10 @@ class Episode {
     // centimetres past the fold line (measured 6-12 cm pair offsets when placing exactly).
     std::array<Vec3d, 2> partner_start;
     for (int h = 0; h < 2; ++h) partner_start[h] = s_->positions()[a.partner[h]];
-    auto partner_now = [&](int h) { return s_->positions()[a.partner[h]]; };
     auto target = [&](int h) {
       // Following the partner, but at most kMaxFollow from where it was: when the carried layer
       // drags the whole garment along, following it further would run away with it.
-      Vec3d moved = partner_now(h) - partner_start[h];
+      Vec3d moved = s_->positions()[a.partner[h]] - partner_start[h];
       const double moved_len = Norm(moved);
       if (moved_len > kMaxFollow) moved = moved * (kMaxFollow / moved_len);
       const Vec3d place = partner_start[h] + moved + Vec3d(0, 0.02, 0);
@@ -161,7 +160,7 @@ class Episode {
         // grasp point's height) from the grasp point's distance to the target's, `swing` times
         // that distance at the top (at most kMaxSwingLift high); sideways offsets and the height
         // difference are blended in.
-        Vec3d crease = (start[h] + partner_now(h)) * 0.5;
+        Vec3d crease = (start[h] + s_->positions()[a.partner[h]]) * 0.5;
         crease.y = start[h].y;
         Vec3d out = start[h] - crease, in = end - crease;
         out.y = 0;

@@ -39,7 +39,7 @@ struct VolunteerOptions {
   double place_undershoot_m = 0.05;
   // Folding a folded stack: 0 carries the grasp points along a low parabola (as the first fold);
   // f > 0 swings them half a turn about the crease, at f times their distance from it at the top
-  // of the turn; [0, 1.5].
+  // of the turn but at most 30 cm above where they were picked up; [0, 1.5].
   double fold_swing = 1.0;
   Status Check() const;
 };
