@@ -204,6 +204,7 @@ int RunBenchSim(bool json, int vertices, const std::vector<std::string>& overrid
                             {"self_collision_ms_p50", r->self_collision_ms_p50},
                             {"substep_ms_p50_no_selfcollision", r->substep_ms_p50_no_selfcollision},
                             {"substep_ms_p95_no_selfcollision", r->substep_ms_p95_no_selfcollision},
+                            {"bullet_step_ms_p50", r->bullet_step_ms_p50},
                             {"bullet_only_ms_p50", r->bullet_only_ms_p50},
                             {"ratio_to_bullet_only", r->substep_ms_p50 / r->bullet_only_ms_p50},
                             {"realtime_factor", r->realtime_factor},
@@ -223,7 +224,8 @@ int RunBenchSim(bool json, int vertices, const std::vector<std::string>& overrid
       r->substep_ms_p50, r->substep_ms_p95, r->self_collision_ms_p50);
   std::printf("  substep without self-collision  p50 %.3f ms  p95 %.3f ms\n",
               r->substep_ms_p50_no_selfcollision, r->substep_ms_p95_no_selfcollision);
-  std::printf("  Bullet alone (baseline)         p50 %.3f ms; full substep = %.2fx baseline\n",
+  std::printf("  Bullet's step in it              p50 %.3f ms\n", r->bullet_step_ms_p50);
+  std::printf("  stock Bullet alone (baseline)   p50 %.3f ms; full substep = %.2fx baseline\n",
               r->bullet_only_ms_p50, r->substep_ms_p50 / r->bullet_only_ms_p50);
   std::printf(
       "  real-time factor %.2fx; 3 substeps per 90 Hz frame = %.2f ms of %.2f ms "
@@ -279,13 +281,14 @@ void AddSimCommands(CLI::App* app, int* exit_code) {
     auto vertices = std::make_shared<int>(2000);
     auto overrides = std::make_shared<std::vector<std::string>>();
     CLI::App* sim = bench->add_subcommand(
-        "sim", "Substep cost of a fixed fling-and-drop, with Bullet alone as the baseline");
+        "sim", "Substep cost of a fixed fling-and-drop, with stock Bullet alone as the baseline");
     sim->add_option("--vertices,-n", *vertices, "Garment vertex budget")->capture_default_str();
     sim->add_flag("--json", *json,
                   "Machine-readable output: substep_ms_p50, substep_ms_p95, "
-                  "substep_ms_p50_no_selfcollision, bullet_only_ms_p50, realtime_factor, vertices");
+                  "substep_ms_p50_no_selfcollision, bullet_step_ms_p50, bullet_only_ms_p50 "
+                  "(stock Bullet), realtime_factor, vertices");
     sim->add_option("--set", *overrides,
-                    "Override a simulator option for both runs, NAME=VALUE (repeatable), e.g. "
+                    "Override a simulator option for every run, NAME=VALUE (repeatable), e.g. "
                     "--set position_iterations=5");
     sim->callback([json, vertices, overrides, exit_code] {
       *exit_code = RunBenchSim(*json, *vertices, *overrides);

@@ -32,7 +32,9 @@ int main(int argc, char** argv) {
       static_cast<long long>(runs[0].vertices), static_cast<long long>(runs[0].substeps),
       repetitions);
   std::printf("%-44s %8s %8s\n", "", "ms", "ratio");
-  std::printf("%-44s %8.3f %8.2f\n", "bullet_only_ms_p50 (baseline)", base, 1.0);
+  std::printf("%-44s %8.3f %8.2f\n", "bullet_only_ms_p50 (stock Bullet, baseline)", base, 1.0);
+  std::printf("%-44s %8.3f %8.2f\n", "bullet_step_ms_p50 (with the batched links)",
+              median(&R::bullet_step_ms_p50), median(&R::bullet_step_ms_p50) / base);
   std::printf("%-44s %8.3f %8.2f\n", "substep_ms_p50_no_selfcollision",
               median(&R::substep_ms_p50_no_selfcollision),
               median(&R::substep_ms_p50_no_selfcollision) / base);

@@ -88,6 +88,7 @@ json ClothSimOptionsToJson(const ClothSimOptions& o) {
   j["max_grasp_nodes"] = o.max_grasp_nodes;
   j["strain_limit_sweeps"] = o.strain_limit_sweeps;
   j["self_collision"] = o.self_collision;
+  j["batched_links"] = o.batched_links;
   return j;
 }
 
@@ -110,6 +111,8 @@ Status ClothSimOptionsFromJson(const json& j, const std::string& file, const std
   o->position_iterations = static_cast<int>(f.Int(j, "position_iterations", field));
   o->max_grasp_nodes = static_cast<int>(f.Int(j, "max_grasp_nodes", field));
   o->self_collision = f.Bool(j, "self_collision", field);
+  // Recordings made before the batched link solve existed ran Bullet's own.
+  o->batched_links = f.Has(j, "batched_links") && f.Bool(j, "batched_links", field);
   VRG_RETURN_IF_ERROR(f.status());
   const Status check = o->Check();
   if (!check.ok()) return Status::AtField(StatusCode::kDataLoss, file, field, check.message());

@@ -18,6 +18,7 @@ add_library(vrg_sim
   garment_summary.cc
   garment_types.cc
   hand_model.cc
+  link_batches.cc
   mesh_topology.cc
   pattern_mesher.cc
   preview.cc
@@ -35,6 +36,6 @@ set_source_files_properties(bullet_cloth.cc PROPERTIES COMPILE_OPTIONS "-isystem
 if(VRG_BUILD_TESTS)
   vrg_add_test(sim_test
     SOURCES cloth_sim_test.cc episode_metrics_test.cc garment_batch_test.cc volunteer_test.cc garment_generator_test.cc garment_gltf_test.cc garment_import_test.cc
-            garment_params_test.cc mesh_topology_test.cc
+            garment_params_test.cc link_batches_test.cc mesh_topology_test.cc
     LIBS vrg_sim)
 endif()

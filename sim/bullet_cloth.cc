@@ -1,18 +1,117 @@
 #include "sim/bullet_cloth.h"
 
+#include <BulletSoftBody/btDefaultSoftBodySolver.h>
 #include <BulletSoftBody/btSoftBodyHelpers.h>
 #include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
 #include <BulletSoftBody/btSoftRigidDynamicsWorld.h>
 #include <btBulletDynamicsCommon.h>
 
+#include "sim/link_batches.h"
+
 namespace vrg {
+
+static_assert(sizeof(btScalar) == sizeof(float), "the batched link solve expects float Bullet");
 
 std::string BulletVersion() {
   const int v = btGetVersion();
   return std::to_string(v / 100) + "." + std::to_string(v % 100);
 }
 
+namespace {
+
+// Bullet's default soft-body solver with the position solve of one cloth replaced: the same
+// sequence as btSoftBody::solveConstraints() (Bullet 3.24) for a body without clusters, anchors,
+// velocity or drift iterations, but the links (ePSolver::Linear) are solved in node-disjoint
+// batches of 8 (link_batches.h) instead of one at a time by PSolve_Links. Everything else (rigid
+// contacts, the velocity update) is Bullet's own code or the same arithmetic.
+class BatchedLinkSolver : public btDefaultSoftBodySolver {
+ public:
+  // Call once the cloth's links exist (after bending constraints and randomizeConstraints).
+  void Attach(btSoftBody* cloth) {
+    cloth_ = cloth;
+    std::vector<std::array<int32_t, 2>> links(static_cast<size_t>(cloth->m_links.size()));
+    const btSoftBody::Node* base = &cloth->m_nodes[0];
+    for (int i = 0; i < cloth->m_links.size(); ++i) {
+      links[i] = {static_cast<int32_t>(cloth->m_links[i].m_n[0] - base),
+                  static_cast<int32_t>(cloth->m_links[i].m_n[1] - base)};
+    }
+    lane_link_ = BuildLinkBatchOrder(links, cloth->m_nodes.size()).link;
+    const size_t n = lane_link_.size();
+    lanes_.a.assign(n, lanes_.scratch);
+    lanes_.b.assign(n, lanes_.scratch);
+    lanes_.c0.assign(n, 0);
+    lanes_.c1.assign(n, 0);
+    lanes_.ima.assign(n, 0);
+    lanes_.imb.assign(n, 0);
+    for (size_t i = 0; i < n; ++i) {
+      if (lane_link_[i] < 0) continue;
+      btSoftBody::Link& l = cloth->m_links[lane_link_[i]];
+      lanes_.a[i] = &l.m_n[0]->m_x[0];
+      lanes_.b[i] = &l.m_n[1]->m_x[0];
+    }
+    constants_stale_ = true;
+  }
+  // Node masses changed: Bullet recomputes the links' m_c0 in its next predictMotion, and the
+  // lanes copy them at the next solve.
+  void MassesChanged() { constants_stale_ = true; }
+
+  void solveConstraints(btScalar solverdt) override {
+    for (int i = 0; i < m_softBodySet.size(); ++i) {
+      btSoftBody* sb = m_softBodySet[i];
+      if (!sb->isActive()) continue;
+      if (sb == cloth_) {
+        Solve(sb);
+      } else {
+        sb->solveConstraints();
+      }
+    }
+    (void)solverdt;
+  }
+
+ private:
+  void Solve(btSoftBody* sb) {
+    if (constants_stale_) {
+      for (size_t i = 0; i < lane_link_.size(); ++i) {
+        if (lane_link_[i] < 0) continue;
+        const btSoftBody::Link& l = sb->m_links[lane_link_[i]];
+        lanes_.c0[i] = l.m_c0;
+        lanes_.c1[i] = l.m_c1;
+        lanes_.ima[i] = l.m_n[0]->m_im;
+        lanes_.imb[i] = l.m_n[1]->m_im;
+      }
+      constants_stale_ = false;
+    }
+    // Bullet also prepares m_c2 and m_c3 of every link here; only its velocity solve reads them,
+    // and viterations is 0.
+    const btSoftBody::Config& cfg = sb->m_cfg;
+    for (int it = 0; it < cfg.piterations; ++it) {
+      const btScalar ti = it / static_cast<btScalar>(cfg.piterations);
+      for (int s = 0; s < cfg.m_psequence.size(); ++s) {
+        if (cfg.m_psequence[s] == btSoftBody::ePSolver::Linear) {
+          SolveLinkLanes(lanes_);
+        } else {
+          btSoftBody::getSolver(cfg.m_psequence[s])(sb, 1, ti);
+        }
+      }
+    }
+    const btScalar vc = sb->m_sst.isdt * (1 - cfg.kDP);
+    for (int i = 0; i < sb->m_nodes.size(); ++i) {
+      btSoftBody::Node& n = sb->m_nodes[i];
+      n.m_v = (n.m_x - n.m_q) * vc;
+      n.m_f = btVector3(0, 0, 0);
+    }
+  }
+
+  btSoftBody* cloth_ = nullptr;
+  std::vector<int32_t> lane_link_;
+  LinkLanes lanes_;
+  bool constants_stale_ = true;
+};
+
+}  // namespace
+
 struct BulletCloth::Impl {
+  BatchedLinkSolver link_solver;  // outlives `world`, which points at it
   btSoftBodyRigidBodyCollisionConfiguration config;
   btCollisionDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
@@ -38,8 +137,9 @@ std::unique_ptr<BulletCloth> BulletCloth::Create(const std::vector<Vec3d>& posit
                                                  const std::vector<std::array<int32_t, 3>>& faces,
                                                  const ClothSimOptions& o) {
   auto m = std::make_unique<Impl>();
-  m->world = std::make_unique<btSoftRigidDynamicsWorld>(&m->dispatcher, &m->broadphase, &m->solver,
-                                                        &m->config);
+  m->world = std::make_unique<btSoftRigidDynamicsWorld>(
+      &m->dispatcher, &m->broadphase, &m->solver, &m->config,
+      o.batched_links ? &m->link_solver : nullptr);
   const btVector3 gravity(0, static_cast<btScalar>(-o.gravity_mps2), 0);
   m->world->setGravity(gravity);
   btSoftBodyWorldInfo& info = m->world->getWorldInfo();
@@ -98,7 +198,10 @@ std::unique_ptr<BulletCloth> BulletCloth::Create(const std::vector<Vec3d>& posit
   cloth->generateBendingConstraints(2, bend);
   cloth->randomizeConstraints();  // fixed internal seed: deterministic
   cloth->setTotalMass(static_cast<btScalar>(o.total_mass_kg), /*fromfaces=*/true);
+  // The batched solve leaves out the parts of Bullet's solveConstraints() that this cloth does not
+  // use: clusters and anchors (none are made), velocity and drift iterations (both 0).
   m->world->addSoftBody(cloth);
+  if (o.batched_links) m->link_solver.Attach(cloth);
   return std::unique_ptr<BulletCloth>(new BulletCloth(std::move(m)));
 }
 
@@ -132,6 +235,7 @@ void BulletCloth::SetState(const Vec3d* x, const Vec3d* v) {
 
 void BulletCloth::SetNodeMass(int node, double mass_kg) {
   impl_->cloth->setMass(node, static_cast<btScalar>(mass_kg));
+  impl_->link_solver.MassesChanged();
 }
 
 void BulletCloth::Step(double dt) {

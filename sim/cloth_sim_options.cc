@@ -46,8 +46,9 @@ const std::vector<ClothSimDoubleField>& ClothSimDoubleFields() { return kDoubleF
 Status SetClothSimOption(const std::string& assignment, ClothSimOptions* options) {
   std::string name, text;
   VRG_RETURN_IF_ERROR(SplitAssignment(assignment, "sim option", &name, &text));
-  if (name == "self_collision" && (text == "true" || text == "false")) {
-    options->self_collision = text == "true";
+  if ((name == "self_collision" || name == "batched_links") &&
+      (text == "true" || text == "false")) {
+    (name == "self_collision" ? options->self_collision : options->batched_links) = text == "true";
     return Status::Ok();
   }
   VRG_ASSIGN_OR_RETURN(const double value, ParseOptionNumber(text, "sim option", name));
@@ -78,12 +79,18 @@ Status SetClothSimOption(const std::string& assignment, ClothSimOptions* options
     found = true;
     o.self_collision = value != 0;
   }
+  if (name == "batched_links") {
+    found = true;
+    o.batched_links = value != 0;
+  }
   if (!found) {
     std::string names;
     for (const ClothSimDoubleField& f : ClothSimDoubleFields()) names += std::string(" ") + f.name;
     return Status::InvalidArgument(
         "unknown sim option '" + name +
-        "'; known: position_iterations max_grasp_nodes strain_limit_sweeps self_collision" + names);
+        "'; known: position_iterations max_grasp_nodes strain_limit_sweeps self_collision "
+        "batched_links" +
+        names);
   }
   VRG_RETURN_IF_ERROR(o.Check());
   *options = o;

@@ -15,6 +15,10 @@ struct ClothSimOptions {
   // ---- time stepping
   double substep_s = 1.0 / 240;  // fixed substep (s); (0, 1/60]
   int position_iterations = 10;  // Bullet piterations per substep; [1, 100]
+  // Links are solved 8 at a time in node-disjoint batches (sim/link_batches.h) instead of one by
+  // one in Bullet's random order by its PSolve_Links; false is stock Bullet (the benchmark's
+  // baseline, and what recordings made before the option existed ran).
+  bool batched_links = true;
 
   // ---- garment material
   double total_mass_kg = 0.25;        // whole garment, distributed by triangle area; (0, 5]
@@ -71,7 +75,8 @@ struct ClothSimOptions {
 ClothSimOptions DefaultClothSimOptions(Category category);
 
 // The floating-point fields by name (the names used in recording headers and by --set); the
-// integer and boolean fields are position_iterations, max_grasp_nodes and self_collision.
+// integer and boolean fields are position_iterations, max_grasp_nodes, strain_limit_sweeps,
+// self_collision and batched_links.
 struct ClothSimDoubleField {
   const char* name;
   double ClothSimOptions::*member;

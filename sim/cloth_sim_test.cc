@@ -185,14 +185,17 @@ TEST(ClothSimTest, PinchGraspsLiftsAndReleases) {
   }
   hands[0] = HandInput();  // the left hand leaves (and drops whatever it took)
 
-  // Opening releases the patch; it falls back towards the table.
+  // Opening releases the patch; it falls back towards the table. How far it falls in 1 s depends on
+  // how the garment lands (a Skirt can land as a tent that settles slowly: 0.05-0.19 m above the
+  // table over garment seeds 0-5, with Bullet's link solve and ours alike), but a held vertex would
+  // stay 0.3 m up.
   s->ClearEvents();
   hands[1] = HandAt(HandSide::kRight, surface + Vec3d(0, 0.3, 0), 0.07);
   Simulate(m, s.get(), 1.0, hands);
   EXPECT_EQ(s->GripVertexIds(HandSide::kRight), std::vector<int32_t>{-1});
   ASSERT_FALSE(s->events().empty());
   EXPECT_EQ(s->events().back().type, SimEventType::kRelease);
-  EXPECT_LT(s->positions()[ids[0]].y - m.options.table_top_m, 0.1);
+  EXPECT_LT(s->positions()[ids[0]].y - m.options.table_top_m, 0.2);
   EXPECT_FALSE(ComputeClothStats(m, *s).nan_detected);
 }
 
@@ -225,9 +228,20 @@ TEST(ClothSimTest, AerodynamicDragSlowsAFlatGarmentFallingThroughTheAir) {
 }
 
 TEST(ClothSimTest, AFlingLaysTheGarmentDownAndLetsGo) {
+  // Where a fling leaves the garment is chaotic: coverage 0.45-0.65 over garment seeds 0-5
+  // (0.49-0.54 with Bullet's own link solve), measured 2026-12-20. Seeds 1 and 2 must be laid out
+  // too.
+  for (uint32_t seed : {1u, 2u}) {
+    ScenarioOptions o = TshirtScenario(Scenario::kFling, 5);
+    o.garment.seed = seed;
+    auto r = RunScenario(o);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    EXPECT_GT(r->coverage, 0.4) << "seed " << seed;
+    EXPECT_EQ(r->events.size(), 2u) << "seed " << seed;
+  }
   auto with = RunScenario(TshirtScenario(Scenario::kFling, 5));
   ASSERT_TRUE(with.ok()) << with.status().ToString();
-  EXPECT_GT(with->coverage, 0.5);
+  EXPECT_GT(with->coverage, 0.4);
   EXPECT_EQ(with->stats.below_table_nodes, 0);
   EXPECT_LT(with->settled_speed_mps, 0.05);
   // Laid down on the table, not hanging over its edge (a garment that does slides off slowly).

@@ -17,6 +17,8 @@ StatusOr<SimBenchmarkResult> RunSimBenchmark(int target_vertices,
   VRG_ASSIGN_OR_RETURN(const ScenarioResult with, RunScenario(o));
   o.sim.self_collision = false;
   VRG_ASSIGN_OR_RETURN(const ScenarioResult without, RunScenario(o));
+  o.sim.batched_links = false;
+  VRG_ASSIGN_OR_RETURN(const ScenarioResult stock, RunScenario(o));
   SimBenchmarkResult r;
   r.vertices = with.vertices;
   r.substeps = with.substeps;
@@ -25,7 +27,8 @@ StatusOr<SimBenchmarkResult> RunSimBenchmark(int target_vertices,
   r.self_collision_ms_p50 = with.timing.self_collision_ms_p50;
   r.substep_ms_p50_no_selfcollision = without.timing.total_ms_p50;
   r.substep_ms_p95_no_selfcollision = without.timing.total_ms_p95;
-  r.bullet_only_ms_p50 = without.timing.bullet_ms_p50;
+  r.bullet_step_ms_p50 = without.timing.bullet_ms_p50;
+  r.bullet_only_ms_p50 = stock.timing.bullet_ms_p50;
   r.realtime_factor = with.realtime_factor;
   return r;
 }

@@ -1,6 +1,7 @@
 // The simulator benchmark: a fixed fling-and-drop of a Tshirt (scenarios.h, "fling", 5 s at the
-// default substep), run with and without self-collision; Bullet's own step time in the run without
-// self-collision is the baseline. Used by `vrgarment bench sim` and bench/sim_bench.
+// default substep), run with and without self-collision, and once more as stock Bullet (Bullet's
+// own link solve, batched_links=false, no self-collision): that run's Bullet step time is the
+// baseline. Used by `vrgarment bench sim` and bench/sim_bench.
 #pragma once
 
 #include <string>
@@ -16,12 +17,14 @@ struct SimBenchmarkResult {
   double substep_ms_p50 = 0, substep_ms_p95 = 0;  // full substep, self-collision on
   double self_collision_ms_p50 = 0;
   double substep_ms_p50_no_selfcollision = 0, substep_ms_p95_no_selfcollision = 0;
-  double bullet_only_ms_p50 = 0;  // baseline
+  double bullet_step_ms_p50 =
+      0;  // Bullet's step with the options given (our link solve by default)
+  double bullet_only_ms_p50 = 0;  // baseline: stock Bullet's step
   double realtime_factor = 0;     // simulated / wall seconds, self-collision on
 };
 
-// `overrides`: simulator options as NAME=VALUE (SetClothSimOption), applied to both runs (the run
-// without self-collision still turns it off).
+// `overrides`: simulator options as NAME=VALUE (SetClothSimOption), applied to every run (the runs
+// without self-collision still turn it off, the baseline run still uses Bullet's link solve).
 StatusOr<SimBenchmarkResult> RunSimBenchmark(int target_vertices = 2000,
                                              const std::vector<std::string>& overrides = {});
 

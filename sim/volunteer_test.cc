@@ -127,8 +127,10 @@ TEST(VolunteerTest, FlatteningLiftsFlingsAndSpreadsTheGarment) {
 }
 
 TEST(VolunteerTest, FlatteningTidiesAGarmentThatLandedNearlyFlatInsteadOfFlingingIt) {
-  // Two drops that land nearly flat (coverage 0.7-0.9 at 900 vertices, measured 2026-12-14).
-  for (const auto& [category, seed] : {std::pair{Category::kTshirt, 7}, {Category::kSkirt, 4}}) {
+  // Two drops that land nearly flat (coverage 0.7-0.9 at 900 vertices, measured 2026-12-14). With
+  // the batched link solve (2026-12-20) Skirt seed 4 lands flat and no Skirt seed in 0-40 lands in
+  // that range, so the second is a Top.
+  for (const auto& [category, seed] : {std::pair{Category::kTshirt, 7}, {Category::kTop, 8}}) {
     SCOPED_TRACE(CategoryName(category));
     VolunteerOptions o = Folding(category, seed);
     o.task = Task::kFlattening;
