@@ -253,7 +253,7 @@ double SideOf(const SimModel& m, const FoldLine& line, size_t i) {
 // mirror image of a point in the pattern may lie under another layer, and a hand aiming at the
 // nearest top-exposed vertex there would carry its point to the wrong place.
 PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line, bool in_world,
-                   Rng* rng) {
+                   double spread, Rng* rng) {
   const std::vector<Vec3d>& x = s.positions();
   const std::vector<bool> top = TopExposedVertices(x);
   auto moves = [&](size_t i) { return SideOf(m, line, i) > 0; };
@@ -304,7 +304,7 @@ PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line,
   }
   PickPlace a;
   for (int h = 0; h < 2; ++h) {
-    const double frac = (h == 0 ? 0.25 : 0.75) + rng->Uniform(-0.1, 0.1);
+    const double frac = (h == 0 ? 0.5 - spread / 2 : 0.5 + spread / 2) + rng->Uniform(-0.1, 0.1);
     const double u_goal = umin + frac * (umax - umin);
     const double side_goal = far * rng->Uniform(0.88, 0.96);
     int32_t best = -1;
@@ -649,6 +649,8 @@ Status VolunteerOptions::Check() const {
   VRG_RETURN_IF_ERROR(
       CheckOptionRange("VolunteerOptions.place_undershoot_m", place_undershoot_m, 0, 0.2));
   VRG_RETURN_IF_ERROR(CheckOptionRange("VolunteerOptions.fold_swing", fold_swing, 0, 1.5));
+  VRG_RETURN_IF_ERROR(
+      CheckOptionRange("VolunteerOptions.fold_grasp_spread", fold_grasp_spread, 0.2, 0.8));
   VRG_RETURN_IF_ERROR(garment.Check());
   if (asset && asset->category != garment.category) {
     return Status::InvalidArgument(
@@ -661,11 +663,12 @@ Status VolunteerOptions::Check() const {
 Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* options) {
   std::string name, text;
   VRG_RETURN_IF_ERROR(SplitAssignment(assignment, "option", &name, &text));
-  double VolunteerOptions::*field = name == "hand_speed_mps" ? &VolunteerOptions::hand_speed_mps
-                                    : name == "place_undershoot_m"
-                                        ? &VolunteerOptions::place_undershoot_m
-                                    : name == "fold_swing" ? &VolunteerOptions::fold_swing
-                                                           : nullptr;
+  double VolunteerOptions::*field =
+      name == "hand_speed_mps"       ? &VolunteerOptions::hand_speed_mps
+      : name == "place_undershoot_m" ? &VolunteerOptions::place_undershoot_m
+      : name == "fold_swing"         ? &VolunteerOptions::fold_swing
+      : name == "fold_grasp_spread"  ? &VolunteerOptions::fold_grasp_spread
+                                     : nullptr;
   if (!field) return SetClothSimOption(assignment, &options->sim);
   VRG_ASSIGN_OR_RETURN(const double value, ParseOptionNumber(text, "volunteer option", name));
   VolunteerOptions o = *options;
@@ -732,7 +735,8 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
     bool stack = false;
     for (size_t i = 0; i < folded.size(); ++i)
       stack |= folded[i] && SideOf(model, rule.line, i) > 0;
-    const PickPlace action = PlanFold(model, *state, rule.line, stack, &rng);
+    const PickPlace action =
+        PlanFold(model, *state, rule.line, stack, options.fold_grasp_spread, &rng);
     VRG_ASSIGN_OR_RETURN(step.grasped, episode.Execute(action, options.hand_speed_mps,
                                                        stack ? options.fold_swing : 0));
     VRG_RETURN_IF_ERROR(episode.Settle(0.6));

@@ -41,6 +41,9 @@ struct VolunteerOptions {
   // f > 0 swings them half a turn about the crease, at f times their distance from it at the top
   // of the turn but at most 30 cm above where they were picked up; [0, 1.5].
   double fold_swing = 1.0;
+  // Folding: the two grasp points lie this fraction of the moving side's far edge apart, centred
+  // (0.5: at 25 % and 75 % of it), each jittered by up to 10 % of the edge; [0.2, 0.8].
+  double fold_grasp_spread = 0.5;
   Status Check() const;
 };
 

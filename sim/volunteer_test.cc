@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "sim/garment_generator.h"
+
 namespace vrg {
 namespace {
 
@@ -124,6 +126,29 @@ TEST(VolunteerTest, FlatteningLiftsFlingsAndSpreadsTheGarment) {
   double mean = 0;
   for (double x : ni) mean += x / ni.size();
   EXPECT_GT(mean, 0.2) << "mean normalised improvement";
+}
+
+TEST(VolunteerTest, FoldGraspSpreadSetsHowFarApartTheHandsTakeTheEdge) {
+  // The first fold's two grasps (the first two grasp events), spread 0.3 vs 0.8 of the far edge.
+  auto grasp_gap = [](double spread) {
+    VolunteerOptions o = Folding(Category::kTrousers, 0);
+    EXPECT_TRUE(SetVolunteerOption("fold_grasp_spread=" + std::to_string(spread), &o).ok());
+    auto r = RunEpisode(o);
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    std::vector<int32_t> v;
+    for (const SimEvent& e : r->events) {
+      if (e.type == SimEventType::kGrasp && v.size() < 2) v.push_back(e.vertex);
+    }
+    EXPECT_EQ(v.size(), 2u);
+    const SimModel m = *CompileSimModel(*MakeProceduralGarment(o.garment), o.sim);
+    return v.size() < 2 ? 0.0 : Norm(m.rest[v[0]] - m.rest[v[1]]);
+  };
+  const double narrow = grasp_gap(0.3), wide = grasp_gap(0.8);
+  EXPECT_GT(wide, narrow + 0.2) << "Trousers' far edge is a 1 m leg";
+  VolunteerOptions o;
+  const Status bad = SetVolunteerOption("fold_grasp_spread=0.9", &o);
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("fold_grasp_spread"), std::string::npos) << bad.message();
 }
 
 TEST(VolunteerTest, FlatteningTidiesAGarmentThatLandedNearlyFlatInsteadOfFlingingIt) {
