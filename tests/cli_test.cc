@@ -1,7 +1,10 @@
 // The `vrgarment` binary as a user runs it: exit codes, stderr messages, --help, --version,
 // --json, and byte-identical outputs.
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
@@ -636,12 +639,29 @@ TEST(CliTest, DevicesPcapSummarisesACapture) {
   EXPECT_NE(r.err.find("junk.pcap: byte 0"), std::string::npos) << r.err;
 }
 
+// A UDP port on 127.0.0.1 that is free now: the kernel picks it for a socket bound to port 0. Tests
+// run in parallel (ctest -j), so a port derived from the process id could collide with another
+// test's (it did: one test's sender fed another's listener).
+std::string FreeUdpPort() {
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  EXPECT_GE(fd, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  socklen_t len = sizeof(a);
+  EXPECT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)), 0);
+  EXPECT_EQ(getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len), 0);
+  close(fd);
+  return std::to_string(ntohs(a.sin_port));
+}
+
 TEST(CliTest, BridgeSendReplaysARecordingToBridgeListen) {
   const std::string out = Dir() + "/bridge";
   CliRun r =
       Vrg("record --task folding --category Skirt --seed 1 --vertices 300 --out '" + out + "'");
   ASSERT_EQ(r.code, 0) << r.err;
-  const std::string port = std::to_string(40000 + getpid() % 20000);
+  const std::string port = FreeUdpPort();
   const std::string listen_json = Dir() + "/listen.json";
   // The listener runs in the background for 4 s; the sender starts after 0.5 s at 10x speed.
   const std::string cmd = std::string("'") + VRG_BINARY +
@@ -675,12 +695,12 @@ TEST(CliTest, BridgeSendReplaysARecordingToBridgeListen) {
 // OUT/live with `input` (a pilot address ending in :PORT, appended here) and `record_flags`,
 // while the reference sender (with `send_flags`) streams the scripted episode's hands to it over
 // loopback. The live command's output goes to OUT/live.txt. Returns the live recording's path.
-std::string RecordLiveFromScripted(const std::string& out, const std::string& input, int port_salt,
+std::string RecordLiveFromScripted(const std::string& out, const std::string& input,
                                    const std::string& record_flags, const std::string& send_flags) {
   CliRun r = Vrg("record --task folding --category Skirt --seed 1 --vertices 300 --out '" + out +
                  "/scripted'");
   EXPECT_EQ(r.code, 0) << r.err;
-  const std::string port = std::to_string(40000 + (getpid() + port_salt) % 20000);
+  const std::string port = FreeUdpPort();
   const std::string cmd =
       std::string("'") + VRG_BINARY +
       "' record --task folding --category Skirt --seed 1 --vertices 300 --wait 20 --out '" + out +
@@ -769,7 +789,7 @@ TEST(CliTest, LiveRecordingFromGlovesAndWristTrackersGraspsAndFolds) {
   // pose stream and a glove of 15 finger bones; the recorder composes the 26 joints.
   const std::string out = Dir() + "/gloves";
   const std::string live =
-      RecordLiveFromScripted(out, "bridge:udp://127.0.0.1:", 13, "", "--gloves --no-headset");
+      RecordLiveFromScripted(out, "bridge:udp://127.0.0.1:", "", "--gloves --no-headset");
   CliRun r = Vrg("recording info '" + live + "' --json");
   ASSERT_EQ(r.code, 0) << r.err << ReadFileToString(out + "/live.txt").value();
   const nlohmann::json m = nlohmann::json::parse(r.out)["episode_metrics"];
@@ -788,7 +808,7 @@ TEST(CliTest, LiveRecordingFromTheBridgeGraspsAndFoldsLikeTheScriptedOne) {
   // End to end over loopback: the reference sender streams a scripted episode's hands in real
   // time; `record --input bridge:` simulates the same garment with them and records.
   const std::string out = Dir() + "/live";
-  const std::string live = RecordLiveFromScripted(out, "bridge:udp://127.0.0.1:", 7, "--json", "");
+  const std::string live = RecordLiveFromScripted(out, "bridge:udp://127.0.0.1:", "--json", "");
   CliRun r = Vrg("recording info '" + live + "' --json");
   ASSERT_EQ(r.code, 0) << r.err << ReadFileToString(out + "/live.txt").value();
   const nlohmann::json info = nlohmann::json::parse(r.out);
@@ -859,7 +879,7 @@ TEST(CliTest, LiveRecordingWithTheHeadsetFromTheViveImu) {
   // Vive HMD of the public capture served as a HID device; both go to the session's raw log.
   const std::string out = Dir() + "/vive";
   const std::string live = RecordLiveFromScripted(
-      out, "vive+bridge:udp://127.0.0.1:", 11,
+      out, "vive+bridge:udp://127.0.0.1:",
       std::string("--hid-capture '") + VRG_CAPTURES + "/vive_cal.pcap.gz'", "--no-headset");
   CliRun r = Vrg("recording info '" + live + "' --json");
   ASSERT_EQ(r.code, 0) << r.err << ReadFileToString(out + "/live.txt").value();
