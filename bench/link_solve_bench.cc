@@ -114,14 +114,8 @@ void BM_BatchedSweep(benchmark::State& state) {
   const float im = 1.0f / (0.25f / static_cast<float>(f.rest.size()));
   const LinkBatchOrder order = BuildLinkBatchOrder(f.links, static_cast<int>(f.rest.size()));
   LinkLanes lanes;
-  const size_t n = order.link.size();
-  lanes.a.assign(n, lanes.scratch);
-  lanes.b.assign(n, lanes.scratch);
-  lanes.c0.assign(n, 0);
-  lanes.c1.assign(n, 0);
-  lanes.ima.assign(n, 0);
-  lanes.imb.assign(n, 0);
-  for (size_t i = 0; i < n; ++i) {
+  lanes.Reset(order.link.size());
+  for (size_t i = 0; i < order.link.size(); ++i) {
     const int32_t k = order.link[i];
     if (k < 0) continue;
     lanes.a[i] = &x[f.links[k][0] * stride];

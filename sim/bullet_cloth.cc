@@ -36,14 +36,8 @@ class BatchedLinkSolver : public btDefaultSoftBodySolver {
                   static_cast<int32_t>(cloth->m_links[i].m_n[1] - base)};
     }
     lane_link_ = BuildLinkBatchOrder(links, cloth->m_nodes.size()).link;
-    const size_t n = lane_link_.size();
-    lanes_.a.assign(n, lanes_.scratch);
-    lanes_.b.assign(n, lanes_.scratch);
-    lanes_.c0.assign(n, 0);
-    lanes_.c1.assign(n, 0);
-    lanes_.ima.assign(n, 0);
-    lanes_.imb.assign(n, 0);
-    for (size_t i = 0; i < n; ++i) {
+    lanes_.Reset(lane_link_.size());
+    for (size_t i = 0; i < lane_link_.size(); ++i) {
       if (lane_link_[i] < 0) continue;
       btSoftBody::Link& l = cloth->m_links[lane_link_[i]];
       lanes_.a[i] = &l.m_n[0]->m_x[0];
@@ -55,7 +49,7 @@ class BatchedLinkSolver : public btDefaultSoftBodySolver {
   // lanes copy them at the next solve.
   void MassesChanged() { constants_stale_ = true; }
 
-  void solveConstraints(btScalar solverdt) override {
+  void solveConstraints(btScalar /*solverdt*/) override {
     for (int i = 0; i < m_softBodySet.size(); ++i) {
       btSoftBody* sb = m_softBodySet[i];
       if (!sb->isActive()) continue;
@@ -65,7 +59,6 @@ class BatchedLinkSolver : public btDefaultSoftBodySolver {
         sb->solveConstraints();
       }
     }
-    (void)solverdt;
   }
 
  private:

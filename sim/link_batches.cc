@@ -159,6 +159,15 @@ __attribute__((target("avx"))) void SolveAvx(const LinkLanes& lanes) {
 
 }  // namespace
 
+void LinkLanes::Reset(size_t lanes) {
+  a.assign(lanes, scratch);
+  b.assign(lanes, scratch);
+  c0.assign(lanes, 0);
+  c1.assign(lanes, 0);
+  ima.assign(lanes, 0);
+  imb.assign(lanes, 0);
+}
+
 void SolveLinkLanes(const LinkLanes& lanes, LinkSimd simd) {
   const size_t n = lanes.c0.size();
 #if defined(__SSE2__)

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -31,6 +32,8 @@ struct LinkLanes {
   LinkLanes() = default;
   LinkLanes(const LinkLanes&) = delete;  // padding lanes point into `scratch`
   LinkLanes& operator=(const LinkLanes&) = delete;
+  // `lanes` lanes, all padding (pointing at `scratch`, c0 = 0) until filled in.
+  void Reset(size_t lanes);
 
   std::vector<float*> a, b;
   std::vector<float> c0;        // (inverse mass a + inverse mass b) / stiffness, as Bullet's m_c0

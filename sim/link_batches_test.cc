@@ -79,14 +79,8 @@ std::vector<float> RestLength2(const Links& links, int n) {
 
 void FillLanes(const LinkBatchOrder& order, const Links& links, const std::vector<float>& c1,
                const std::vector<float>& stiffness, Cloth* c, LinkLanes* lanes) {
-  const size_t n = order.link.size();
-  lanes->a.assign(n, lanes->scratch);
-  lanes->b.assign(n, lanes->scratch);
-  lanes->c0.assign(n, 0);
-  lanes->c1.assign(n, 0);
-  lanes->ima.assign(n, 0);
-  lanes->imb.assign(n, 0);
-  for (size_t i = 0; i < n; ++i) {
+  lanes->Reset(order.link.size());
+  for (size_t i = 0; i < order.link.size(); ++i) {
     const int32_t k = order.link[i];
     if (k < 0) continue;
     const auto& l = links[k];
@@ -214,18 +208,13 @@ TEST(LinkBatchesTest, SweepsRestoreRestLengthsAndSkipUnsolvableLinks) {
   // skipped, as Bullet skips them: nothing moves and nothing becomes NaN.
   alignas(16) float p[4][4] = {{0, 0, 0, 1}, {0.5f, 0, 0, 1}, {1, 1, 1, 1}, {1, 1, 1, 1}};
   LinkLanes odd;
-  odd.a.assign(kLinkLanes, odd.scratch);
-  odd.b.assign(kLinkLanes, odd.scratch);
+  odd.Reset(kLinkLanes);
   odd.a[0] = p[0];
   odd.b[0] = p[1];
   odd.a[1] = p[2];
   odd.b[1] = p[3];
-  odd.c0.assign(kLinkLanes, 0);
   odd.c0[1] = 2;
-  odd.c1.assign(kLinkLanes, 0);
   odd.c1[0] = 0.01f;
-  odd.ima.assign(kLinkLanes, 0);
-  odd.imb.assign(kLinkLanes, 0);
   odd.ima[1] = odd.imb[1] = 1;
   SolveLinkLanes(odd);
   EXPECT_EQ(p[1][0], 0.5f);
