@@ -49,7 +49,7 @@ SequenceTracker::Verdict SequenceTracker::Observe(uint32_t seq) {
     last_ = seq;
     return Verdict::kAccept;
   }
-  const int32_t behind = -ahead;
+  const int64_t behind = -int64_t{ahead};  // ahead may be INT32_MIN: exactly half the ring away
   if (behind < kWindow) {
     const uint64_t bit = uint64_t{1} << behind;
     if (window_ & bit) return Verdict::kDuplicate;

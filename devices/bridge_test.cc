@@ -342,6 +342,13 @@ TEST(SequenceTracker, CountsLossReorderDuplicatesAndRestarts) {
   EXPECT_EQ(w.Observe(5000), V::kAccept);
   EXPECT_EQ(w.Observe(0), V::kRestart);
   EXPECT_EQ(w.Observe(1), V::kAccept);
+  // Exactly half the 32-bit ring away (seq - last = 2^31, which as int32 is INT32_MIN and cannot
+  // be negated; found by fuzz_bridge_receiver): far behind, a restart.
+  SequenceTracker h;
+  EXPECT_EQ(h.Observe(0), V::kAccept);
+  EXPECT_EQ(h.Observe(0x80000000u), V::kRestart);
+  EXPECT_EQ(h.Observe(0x80000001u), V::kAccept);
+  EXPECT_EQ(h.lost(), 0);
 }
 
 TEST(SpscRing, FifoAcrossThreadsAndCountedOverflow) {
