@@ -122,6 +122,24 @@ TEST(RecordingHeader, HeadersFromBeforeTheCandidateListReadAsRebuiltEveryPass) {
   EXPECT_EQ(back->sim.self_collision_skin_m, 0);
 }
 
+TEST(RecordingHeader, HeadersFromBeforeTheBatchedLinkSolveReadAsStockBullet) {
+  nlohmann::json j = RecordingHeaderToJson(TestHeader());
+  EXPECT_EQ(j["sim"]["batched_links"], true);
+  StatusOr<RecordingHeader> back = RecordingHeaderFromJson(j, "new.vrgrec");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_TRUE(back->sim.batched_links);
+  j["sim"].erase("batched_links");
+  back = RecordingHeaderFromJson(j, "old.vrgrec");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_FALSE(back->sim.batched_links)
+      << "Bullet's own link solve, as the simulator that wrote it";
+  j["sim"]["batched_links"] = 1;  // not a boolean
+  back = RecordingHeaderFromJson(j, "old.vrgrec");
+  ASSERT_FALSE(back.ok());
+  EXPECT_NE(back.status().message().find("batched_links"), std::string::npos)
+      << back.status().ToString();
+}
+
 TEST(RecordingHeader, ErrorsNameTheField) {
   const nlohmann::json good = RecordingHeaderToJson(TestHeader());
   struct Case {
