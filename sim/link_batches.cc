@@ -58,14 +58,15 @@ LinkBatchOrder BuildLinkBatchOrder(const std::vector<std::array<int32_t, 2>>& li
 namespace {
 
 #if defined(__SSE2__)
-// Lanes [begin, end) in groups of 4: each node stays a (x, y, z, w) vector; only |d|^2 needs the
-// lanes side by side (one transpose), and k is broadcast back per lane. w of d is masked to 0, so
-// w never changes.
-void SolveSse(const LinkLanes& lanes, size_t begin, size_t end) {
+// The lanes in groups of 4: each node stays a (x, y, z, w) vector; only |d|^2 needs the lanes side
+// by side (one transpose), and k is broadcast back per lane. w of d is masked to 0, so w never
+// changes.
+void SolveSse(const LinkLanes& lanes) {
+  const size_t n = lanes.c0.size();
   const __m128 zero = _mm_setzero_ps();
   const __m128 eps = _mm_set1_ps(FLT_EPSILON);
   const __m128 xyz = _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1));
-  for (size_t i = begin; i < end; i += 4) {
+  for (size_t i = 0; i < n; i += 4) {
     const __m128 a0 = _mm_loadu_ps(lanes.a[i]), a1 = _mm_loadu_ps(lanes.a[i + 1]);
     const __m128 a2 = _mm_loadu_ps(lanes.a[i + 2]), a3 = _mm_loadu_ps(lanes.a[i + 3]);
     const __m128 b0 = _mm_loadu_ps(lanes.b[i]), b1 = _mm_loadu_ps(lanes.b[i + 1]);
@@ -177,7 +178,7 @@ void SolveLinkLanes(const LinkLanes& lanes, LinkSimd simd) {
   if (simd == LinkSimd::kAvx) {
     SolveAvx(lanes);
   } else if (simd == LinkSimd::kSse) {
-    SolveSse(lanes, 0, n);
+    SolveSse(lanes);
   }
   if (simd != LinkSimd::kScalar) return;
 #endif

@@ -1,4 +1,4 @@
-// Distance links laid out for a 4-wide SIMD Gauss-Seidel sweep (the position solve that Bullet's
+// Distance links laid out for a SIMD Gauss-Seidel sweep (the position solve that Bullet's
 // btSoftBody::PSolve_Links does one link at a time). Links are greedily edge-coloured so that no
 // two links of a colour share a node; each colour is cut into batches of 8 lanes, so the 8 links
 // of a batch can be solved at once (AVX) or as two halves of 4 (SSE) and their results stored in
