@@ -37,6 +37,9 @@ nlohmann::json EpisodeMetricsJson(const EpisodeResult& r) {
     pair_cm.push_back(100 * f.pair_distance_m);
     coverage_after.push_back(f.coverage_after);
   }
+  nlohmann::json key_frames = nlohmann::json::array();
+  for (size_t k = 0; k < r.key_frame_names.size() && k < r.key_frame_coverage.size(); ++k)
+    key_frames.push_back({{"name", r.key_frame_names[k]}, {"coverage", r.key_frame_coverage[k]}});
   int64_t grasps = 0;
   for (const SimEvent& e : r.events) grasps += e.type == SimEventType::kGrasp;
   nlohmann::json j = {{"task", TaskName(r.task)},
@@ -48,6 +51,7 @@ nlohmann::json EpisodeMetricsJson(const EpisodeResult& r) {
                       {"fold_pair_distance_cm", pair_cm},
                       {"coverage_after_folds", coverage_after},
                       {"folds", folds},
+                      {"key_frames", key_frames},
                       {"sanity_ok", r.sanity_ok},
                       {"sanity_flags", r.sanity_flags},
                       {"max_strain", r.stats.max_strain},

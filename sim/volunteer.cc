@@ -355,11 +355,14 @@ void CheckSanity(const SimModel& m, EpisodeResult* r) {
   r->sanity_ok = r->sanity_flags.empty();
 }
 
-// The vertex nearest to a point of the pattern plane (canonical x, z).
-int32_t NearestInPattern(const SimModel& m, const Vec2d& goal) {
+// The vertex nearest to a point of the pattern plane (canonical x, z), of those in `among` if
+// given.
+int32_t NearestInPattern(const SimModel& m, const Vec2d& goal,
+                         const std::vector<bool>* among = nullptr) {
   int32_t best = 0;
   double best_d = INFINITY;
   for (size_t i = 0; i < m.rest.size(); ++i) {
+    if (among && !(*among)[i]) continue;
     const double d = std::hypot(m.rest[i].x - goal.x, m.rest[i].z - goal.y);
     if (d < best_d) {
       best_d = d;
@@ -455,9 +458,11 @@ Status Tidy(const SimModel& m, ClothState* s, Episode* e, EpisodeResult* r, int*
 // Flattening (paper Sec. 3.2): grasp a point (random the first time, recorded in the events), lift
 // the garment into the air, grasp a second point with the other hand (the lowest point of the
 // hanging garment the first time), stretch, fling forward and lay it down backwards; later attempts
-// grasp the vertices nearest the top corners of the pattern's box (10 % in from each side); repeat
-// until the coverage target (0.9) or the attempt limit (3 flings).
-Status Flatten(const SimModel& m, ClothState* s, Episode* e, Rng* rng, EpisodeResult* r) {
+// grasp the vertices nearest two corners of the pattern's box (10 % in from each side; the first
+// hand a top-exposed one), at the top edge or the hem by category; repeat until the coverage
+// target (0.9) or the attempt limit (3 flings).
+Status Flatten(const SimModel& m, double lay_speed_mps, ClothState* s, Episode* e, Rng* rng,
+               EpisodeResult* r) {
   Box3d pattern;
   for (const Vec3d& p : m.rest) pattern.Extend(p);
   const double top_y = m.options.table_top_m;
@@ -465,6 +470,12 @@ Status Flatten(const SimModel& m, ClothState* s, Episode* e, Rng* rng, EpisodeRe
   // A garment that landed nearly flat is smoothed out, not flung.
   int tidies = 0;
   VRG_RETURN_IF_ERROR(Tidy(m, s, e, r, &tidies));
+  // Later flings take two corners of the pattern's box, 10 % in from each side: the top edge's
+  // (shoulders, waist) for Tshirts and Trousers, the hem's for Tops and Skirts, whose hem is
+  // their widest straight edge (docs/EPISODES.md: Tops held by the straps were laid down folded).
+  const Category category = m.garment.category;
+  const double corner_z =
+      category == Category::kTop || category == Category::kSkirt ? pattern.min.z : pattern.max.z;
   for (int attempt = 0; attempt < kMaxFlings; ++attempt) {
     if (Coverage(m, s->positions()) >= kFlatCoverage) break;  // already flat: nothing to do
     e->Phase("fling " + std::to_string(attempt + 1));
@@ -478,7 +489,9 @@ Status Flatten(const SimModel& m, ClothState* s, Episode* e, Rng* rng, EpisodeRe
       }
       a = candidates.empty() ? 0 : candidates[rng->UniformInt(candidates.size())];
     } else {
-      a = NearestInPattern(m, {pattern.min.x + 0.1 * pattern.Size().x, pattern.max.z});
+      // The hand can only pinch what lies on top: a corner under another layer would give it
+      // that layer instead, so it takes the top-exposed vertex nearest the corner.
+      a = NearestInPattern(m, {pattern.min.x + 0.1 * pattern.Size().x, corner_z}, &top);
     }
     const Vec3d pa = s->positions()[a] + Vec3d(0, 0.006, 0);
     // Long garments (Trousers ~1 m) are held higher, so that they hang clear of the table before
@@ -544,7 +557,7 @@ Status Flatten(const SimModel& m, ClothState* s, Episode* e, Rng* rng, EpisodeRe
         }
       }
     } else {
-      b = NearestInPattern(m, {pattern.max.x - 0.1 * pattern.Size().x, pattern.max.z});
+      b = NearestInPattern(m, {pattern.max.x - 0.1 * pattern.Size().x, corner_z});
     }
     // The left hand reaches it (it follows the vertex while approaching) and pinches.
     const Vec3d left_start(-0.3, top_y + 0.5, 0.1);
@@ -579,9 +592,10 @@ Status Flatten(const SimModel& m, ClothState* s, Episode* e, Rng* rng, EpisodeRe
       return p;
     }));
     const Vec3d fwd(0, 0.1, 0.25), down(0, -(stretch_h - 0.03), -(stretch_h - 0.05));
-    VRG_RETURN_IF_ERROR(e->Drive(1.0, [&](double t) {
+    const double lay_s = Norm(down) / lay_speed_mps;
+    VRG_RETURN_IF_ERROR(e->Drive(0.35 + lay_s, [&](double t) {
       Pose p;
-      const Vec3d off = fwd * MinJerk(t / 0.35) + down * MinJerk((t - 0.35) / 0.65);
+      const Vec3d off = fwd * MinJerk(t / 0.35) + down * MinJerk((t - 0.35) / lay_s);
       p.pinch = {sl + off, sr + off};
       p.aperture = {0.01, 0.01};
       return p;
@@ -626,6 +640,9 @@ Rigid3d EpisodeStartPlacement(const SimModel& model, Task task, Rng* rng) {
 EpisodeResult FinishEpisode(const SimModel& model, const ClothState& state, int64_t wall_start_ns,
                             EpisodeResult* r) {
   r->coverage_final = Coverage(model, state.positions());
+  r->key_frame_coverage.clear();
+  for (const std::vector<Vec3d>& x : r->key_frames)
+    r->key_frame_coverage.push_back(Coverage(model, x));
   r->normalized_improvement = NormalizedImprovement(r->coverage_start, r->coverage_final);
   r->alignment = AlignmentToFlat(model, state.positions());
   r->stats = ComputeClothStats(model, state);
@@ -651,6 +668,8 @@ Status VolunteerOptions::Check() const {
   VRG_RETURN_IF_ERROR(CheckOptionRange("VolunteerOptions.fold_swing", fold_swing, 0, 1.5));
   VRG_RETURN_IF_ERROR(
       CheckOptionRange("VolunteerOptions.fold_grasp_spread", fold_grasp_spread, 0.2, 0.8));
+  VRG_RETURN_IF_ERROR(
+      CheckOptionRange("VolunteerOptions.fling_lay_speed_mps", fling_lay_speed_mps, 0.3, 3));
   VRG_RETURN_IF_ERROR(garment.Check());
   if (asset && asset->category != garment.category) {
     return Status::InvalidArgument(
@@ -664,11 +683,12 @@ Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* optio
   std::string name, text;
   VRG_RETURN_IF_ERROR(SplitAssignment(assignment, "option", &name, &text));
   double VolunteerOptions::*field =
-      name == "hand_speed_mps"       ? &VolunteerOptions::hand_speed_mps
-      : name == "place_undershoot_m" ? &VolunteerOptions::place_undershoot_m
-      : name == "fold_swing"         ? &VolunteerOptions::fold_swing
-      : name == "fold_grasp_spread"  ? &VolunteerOptions::fold_grasp_spread
-                                     : nullptr;
+      name == "hand_speed_mps"        ? &VolunteerOptions::hand_speed_mps
+      : name == "place_undershoot_m"  ? &VolunteerOptions::place_undershoot_m
+      : name == "fold_swing"          ? &VolunteerOptions::fold_swing
+      : name == "fold_grasp_spread"   ? &VolunteerOptions::fold_grasp_spread
+      : name == "fling_lay_speed_mps" ? &VolunteerOptions::fling_lay_speed_mps
+                                      : nullptr;
   if (!field) return SetClothSimOption(assignment, &options->sim);
   VRG_ASSIGN_OR_RETURN(const double value, ParseOptionNumber(text, "volunteer option", name));
   VolunteerOptions o = *options;
@@ -705,7 +725,8 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
   r.key_frame_names.push_back("start");
   r.key_frames.push_back(state->positions());
   if (options.task == Task::kFlattening) {
-    VRG_RETURN_IF_ERROR(Flatten(model, state.get(), &episode, &rng, &r));
+    VRG_RETURN_IF_ERROR(
+        Flatten(model, options.fling_lay_speed_mps, state.get(), &episode, &rng, &r));
     episode.Phase("done");
     EpisodeResult result = FinishEpisode(model, *state, wall_start_ns, &r);
     VRG_RETURN_IF_ERROR(runner->End(model, *state, result));

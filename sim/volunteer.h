@@ -44,6 +44,9 @@ struct VolunteerOptions {
   // Folding: the two grasp points lie this fraction of the moving side's far edge apart, centred
   // (0.5: at 25 % and 75 % of it), each jittered by up to 10 % of the edge; [0.2, 0.8].
   double fold_grasp_spread = 0.5;
+  // Flattening: the mean speed of the hands while they lay a flung garment down, backwards and
+  // down onto the table (m/s); long garments take longer, instead of being dragged; [0.3, 3].
+  double fling_lay_speed_mps = 1.2;
   Status Check() const;
 };
 
@@ -77,6 +80,7 @@ struct EpisodeResult {
   // Positions at key moments (start, after each action), for previews.
   std::vector<std::string> key_frame_names;
   std::vector<std::vector<Vec3d>> key_frames;
+  std::vector<double> key_frame_coverage;  // coverage of each key frame
 };
 
 // What the volunteer drives. By default each substep is a plain Step(); the recorder's session

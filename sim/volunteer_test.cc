@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <tuple>
+
+#include "core/time.h"
 #include "sim/garment_generator.h"
 
 namespace vrg {
@@ -43,6 +47,11 @@ TEST(VolunteerTest, FoldingFoldsByTheCategoryRule) {
     EXPECT_EQ(grasps, 4);
     EXPECT_EQ(releases, 4);
     EXPECT_EQ(r->key_frames.size(), 3u);
+    // Each key frame's coverage: the first is the start, the last (after the last fold) the end.
+    ASSERT_EQ(r->key_frame_coverage.size(), r->key_frames.size());
+    EXPECT_EQ(r->key_frame_coverage.front(), r->coverage_start);
+    EXPECT_EQ(r->key_frame_coverage.back(), r->coverage_final);
+    EXPECT_EQ(r->key_frame_coverage[1], r->folds[0].coverage_after);
   }
 }
 
@@ -100,13 +109,22 @@ TEST(VolunteerTest, EpisodesAreDeterministic) {
 }
 
 TEST(VolunteerTest, FlatteningLiftsFlingsAndSpreadsTheGarment) {
-  // Four dropped Tshirts (seeds 0, 2, 3, 4; seed 1 lands flat and needs no fling). A fling is
-  // chaotic: not every one helps (measured 2026-12-13 at 900 vertices, normalised improvement
-  // -0.15, 0.83, 0.17, 0.72), but most spread the garment out.
+  // The first four dropped Tshirts and Trousers (seed 1 lands flat and needs no fling). A fling is
+  // chaotic: not every one helps (measured 2026-12-20 at 900 vertices, normalised improvement
+  // 0.74, -0.30, -0.02, 0.78 for the Tshirts and 0.77, 0.87, 0.89, 0.19 for the Trousers), but
+  // most spread the garment out.
   int improved = 0;
   std::vector<double> ni;
-  for (uint64_t seed : {0, 2, 3, 4}) {
-    VolunteerOptions o = Folding(Category::kTshirt, seed);
+  for (const auto& [category, seed] : {std::pair{Category::kTshirt, 0},
+                                       {Category::kTshirt, 2},
+                                       {Category::kTshirt, 3},
+                                       {Category::kTshirt, 4},
+                                       {Category::kTrousers, 0},
+                                       {Category::kTrousers, 2},
+                                       {Category::kTrousers, 3},
+                                       {Category::kTrousers, 4}}) {
+    SCOPED_TRACE(std::string(CategoryName(category)) + " seed " + std::to_string(seed));
+    VolunteerOptions o = Folding(category, seed);
     o.task = Task::kFlattening;
     auto r = RunEpisode(o);
     ASSERT_TRUE(r.ok()) << r.status().ToString();
@@ -122,10 +140,10 @@ TEST(VolunteerTest, FlatteningLiftsFlingsAndSpreadsTheGarment) {
     EXPECT_FALSE(r->stats.nan_detected);
     EXPECT_EQ(r->stats.below_table_nodes, 0);
   }
-  EXPECT_GE(improved, 3);
+  EXPECT_GE(improved, 5) << "of 8";
   double mean = 0;
   for (double x : ni) mean += x / ni.size();
-  EXPECT_GT(mean, 0.2) << "mean normalised improvement";
+  EXPECT_GT(mean, 0.3) << "mean normalised improvement";
 }
 
 TEST(VolunteerTest, FoldGraspSpreadSetsHowFarApartTheHandsTakeTheEdge) {
@@ -149,6 +167,63 @@ TEST(VolunteerTest, FoldGraspSpreadSetsHowFarApartTheHandsTakeTheEdge) {
   const Status bad = SetVolunteerOption("fold_grasp_spread=0.9", &o);
   EXPECT_FALSE(bad.ok());
   EXPECT_NE(bad.message().find("fold_grasp_spread"), std::string::npos) << bad.message();
+}
+
+TEST(VolunteerTest, FlingLaySpeedSetsHowLongTheHandsTakeToLayTheGarmentDown) {
+  // The same Trousers episode at two lay speeds is identical up to the first lay-down, so the
+  // first release comes later by the difference in lay time: the hands' path (back and down from
+  // the stretch height, which for a 1 m garment is its length) over each speed.
+  auto first_release_s = [](double speed) {
+    VolunteerOptions o = Folding(Category::kTrousers, 0);
+    o.task = Task::kFlattening;
+    EXPECT_TRUE(SetVolunteerOption("fling_lay_speed_mps=" + std::to_string(speed), &o).ok());
+    auto r = RunEpisode(o);
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    for (const SimEvent& e : r->events) {
+      if (e.type == SimEventType::kRelease) return NsToSeconds(e.time_ns);
+    }
+    ADD_FAILURE() << "no release";
+    return 0.0;
+  };
+  VolunteerOptions o = Folding(Category::kTrousers, 0);
+  const SimModel m = *CompileSimModel(*MakeProceduralGarment(o.garment), o.sim);
+  Box3d pattern;
+  for (const Vec3d& p : m.rest) pattern.Extend(p);
+  const double h = std::max(0.6, pattern.Size().z);
+  ASSERT_GT(h, 0.8) << "Trousers are long";
+  const double path = std::hypot(h - 0.03, h - 0.05);
+  const double expected = path / 0.6 - path / 1.2;
+  EXPECT_NEAR(first_release_s(0.6) - first_release_s(1.2), expected, 2.0 / 240);
+  const Status bad = SetVolunteerOption("fling_lay_speed_mps=0.1", &o);
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("fling_lay_speed_mps"), std::string::npos) << bad.message();
+}
+
+TEST(VolunteerTest, LaterFlingsTakeTheWaistOfTrousersAndTheHemOfTops) {
+  // The second fling's two grasps (grasp events 3 and 4: these drops need no tidy first) lie near
+  // the top edge of the pattern for Trousers and near the hem for a Top, one on each side.
+  for (const auto& [category, seed, hem] :
+       {std::tuple{Category::kTrousers, 2, false}, {Category::kTop, 4, true}}) {
+    SCOPED_TRACE(CategoryName(category));
+    VolunteerOptions o = Folding(category, seed);
+    o.task = Task::kFlattening;
+    auto r = RunEpisode(o);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    std::vector<int32_t> v;
+    for (const SimEvent& e : r->events) {
+      if (e.type == SimEventType::kGrasp) v.push_back(e.vertex);
+    }
+    ASSERT_GE(v.size(), 4u) << "two flings";
+    const SimModel m = *CompileSimModel(*MakeProceduralGarment(o.garment), o.sim);
+    Box3d pattern;
+    for (const Vec3d& p : m.rest) pattern.Extend(p);
+    const double edge_z = hem ? pattern.min.z : pattern.max.z;
+    for (int k = 2; k < 4; ++k) {
+      EXPECT_LT(std::abs(m.rest[v[k]].z - edge_z), 0.15 * pattern.Size().z) << "grasp " << k;
+    }
+    EXPECT_LT((m.rest[v[2]].x - pattern.Center().x) * (m.rest[v[3]].x - pattern.Center().x), 0)
+        << "one corner on each side";
+  }
 }
 
 TEST(VolunteerTest, FlatteningTidiesAGarmentThatLandedNearlyFlatInsteadOfFlingingIt) {
