@@ -5,7 +5,12 @@ target_compile_definitions(cli_test PRIVATE VRG_BINARY="$<TARGET_FILE:vrgarment>
                            VRG_CAPTURES="${CMAKE_CURRENT_SOURCE_DIR}/data/usb-captures"
                            VRG_GOLDEN="${CMAKE_CURRENT_SOURCE_DIR}/data/golden")
 add_dependencies(cli_test vrgarment)
-gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60)
+# The live recordings stream devices in real time: two side by side on the 2-core CI machine made
+# each other fall behind the clock (a folded Skirt at coverage 0.87, a headset 7 degrees off its
+# replay), so they take turns.
+gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60 TEST_FILTER "-CliTest.LiveRecording*")
+gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60 TEST_FILTER "CliTest.LiveRecording*"
+                     PROPERTIES RESOURCE_LOCK live_clock)
 
 # The garment .glb read by an independent reader: Debian's Python (numpy + jsonschema, checking
 # schemas/garment.schema.json) and Assimp's importer.

@@ -207,6 +207,12 @@ TEST(CliTest, FoldingEpisodeReportsMetricsAndPreview) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_EQ(j["fold_pair_distance_cm"].size(), 2u);
+  // Key frames: the start, then one after each fold, whose coverage is that fold's.
+  ASSERT_EQ(j["key_frames"].size(), 3u);
+  EXPECT_EQ(j["key_frames"][0]["name"], "start");
+  EXPECT_EQ(j["key_frames"][0]["coverage"], j["coverage_start"]);
+  EXPECT_EQ(j["key_frames"][2]["coverage"], j["coverage_after_folds"][1]);
+  EXPECT_EQ(j["key_frames"][2]["coverage"], j["coverage_final"]);
   const std::string bytes = ReadFileToString(png).value();
   EXPECT_EQ(bytes.substr(1, 3), "PNG");
 }
