@@ -21,6 +21,16 @@ VolunteerOptions Folding(Category c, uint64_t seed, int vertices = 900) {
   return o;
 }
 
+// The episode's garment as the simulator compiles it, and the box of its rest pose (the pattern).
+SimModel ModelOf(const VolunteerOptions& o) {
+  return *CompileSimModel(*MakeProceduralGarment(o.garment), o.sim);
+}
+Box3d PatternBox(const SimModel& m) {
+  Box3d box;
+  for (const Vec3d& p : m.rest) box.Extend(p);
+  return box;
+}
+
 TEST(VolunteerTest, FoldingFoldsByTheCategoryRule) {
   for (Category c : {Category::kSkirt, Category::kTrousers}) {
     SCOPED_TRACE(CategoryName(c));
@@ -158,7 +168,7 @@ TEST(VolunteerTest, FoldGraspSpreadSetsHowFarApartTheHandsTakeTheEdge) {
       if (e.type == SimEventType::kGrasp && v.size() < 2) v.push_back(e.vertex);
     }
     EXPECT_EQ(v.size(), 2u);
-    const SimModel m = *CompileSimModel(*MakeProceduralGarment(o.garment), o.sim);
+    const SimModel m = ModelOf(o);
     return v.size() < 2 ? 0.0 : Norm(m.rest[v[0]] - m.rest[v[1]]);
   };
   const double narrow = grasp_gap(0.3), wide = grasp_gap(0.8);
@@ -186,9 +196,7 @@ TEST(VolunteerTest, FlingLaySpeedSetsHowLongTheHandsTakeToLayTheGarmentDown) {
     return 0.0;
   };
   VolunteerOptions o = Folding(Category::kTrousers, 0);
-  const SimModel m = *CompileSimModel(*MakeProceduralGarment(o.garment), o.sim);
-  Box3d pattern;
-  for (const Vec3d& p : m.rest) pattern.Extend(p);
+  const Box3d pattern = PatternBox(ModelOf(o));
   const double h = std::max(0.6, pattern.Size().z);
   ASSERT_GT(h, 0.8) << "Trousers are long";
   const double path = std::hypot(h - 0.03, h - 0.05);
@@ -214,9 +222,8 @@ TEST(VolunteerTest, LaterFlingsTakeTheWaistOfTrousersAndTheHemOfTops) {
       if (e.type == SimEventType::kGrasp) v.push_back(e.vertex);
     }
     ASSERT_GE(v.size(), 4u) << "two flings";
-    const SimModel m = *CompileSimModel(*MakeProceduralGarment(o.garment), o.sim);
-    Box3d pattern;
-    for (const Vec3d& p : m.rest) pattern.Extend(p);
+    const SimModel m = ModelOf(o);
+    const Box3d pattern = PatternBox(m);
     const double edge_z = hem ? pattern.min.z : pattern.max.z;
     for (int k = 2; k < 4; ++k) {
       EXPECT_LT(std::abs(m.rest[v[k]].z - edge_z), 0.15 * pattern.Size().z) << "grasp " << k;
