@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <mutex>
@@ -59,6 +60,51 @@ const SrgbTable& Srgb() {
   return t;
 }
 
+// a where mask is set, b elsewhere (SSE2 has no blendv).
+inline __m128 Select(__m128 mask, __m128 a, __m128 b) {
+  return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b));
+}
+
+// Stores the first `cols` lanes of a row.
+inline void StoreRow(float* dst, __m128 v, int cols) {
+  if (cols == 4) {
+    _mm_storeu_ps(dst, v);
+    return;
+  }
+  alignas(16) float tmp[4];
+  _mm_store_ps(tmp, v);
+  std::memcpy(dst, tmp, sizeof(float) * static_cast<size_t>(cols));
+}
+
+// Stores the first `cols` lanes of three channels interleaved (x0 y0 z0 x1 ...).
+inline void StoreRow3(float* dst, __m128 x, __m128 y, __m128 z, int cols) {
+  const __m128 xy01 = _mm_unpacklo_ps(x, y), xy23 = _mm_unpackhi_ps(x, y);  // x0 y0 x1 y1 ...
+  // x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
+  const __m128 a =
+      _mm_shuffle_ps(xy01, _mm_shuffle_ps(z, x, _MM_SHUFFLE(1, 1, 0, 0)), _MM_SHUFFLE(2, 0, 1, 0));
+  const __m128 b =
+      _mm_shuffle_ps(_mm_shuffle_ps(y, z, _MM_SHUFFLE(1, 1, 1, 1)), xy23, _MM_SHUFFLE(1, 0, 2, 0));
+  const __m128 c =
+      _mm_shuffle_ps(_mm_shuffle_ps(z, x, _MM_SHUFFLE(3, 3, 2, 2)),
+                     _mm_shuffle_ps(y, z, _MM_SHUFFLE(3, 3, 3, 3)), _MM_SHUFFLE(2, 0, 2, 0));
+  if (cols == 4) {
+    _mm_storeu_ps(dst, a), _mm_storeu_ps(dst + 4, b), _mm_storeu_ps(dst + 8, c);
+    return;
+  }
+  alignas(16) float tmp[12];
+  _mm_store_ps(tmp, a), _mm_store_ps(tmp + 4, b), _mm_store_ps(tmp + 8, c);
+  std::memcpy(dst, tmp, sizeof(float) * 3 * static_cast<size_t>(cols));
+}
+
+// Stores the first `cols` of 4 pixels' `bytes_per_pixel` bytes.
+inline void StoreBytes(uint8_t* dst, const uint8_t* src, int bytes_per_pixel, int cols) {
+  if (cols == 4) {
+    std::memcpy(dst, src, 4 * static_cast<size_t>(bytes_per_pixel));  // constant size: inlined
+    return;
+  }
+  std::memcpy(dst, src, static_cast<size_t>(bytes_per_pixel * cols));
+}
+
 // The hand's spheres: every joint (radius from the input, at least 6 mm so fingers stay visible).
 constexpr int kHandSpheres = kNumHandJoints;
 
@@ -76,9 +122,14 @@ struct EmbreeRenderer::Impl {
   std::vector<float> garment_vertices;  // 3 N + 1 padding float (Embree's 16-byte loads)
   std::array<std::vector<float>, 2> hand_vertices;  // 4 per sphere (x, y, z, r)
   std::vector<uint32_t> faces;
-  std::vector<Vec3f> nocs;
-  std::vector<Vec3f> front_weight;  // per vertex: (front, back, seam) weights for the colour
-  std::vector<Vec3f> pattern;       // per vertex: rest (x, z, 0), the texture coordinates (m)
+  // Per vertex, what shading interpolates: NOCS x, y, z and the front weight of the colour (1 on
+  // the front panel, 0 on the back, 0.5 on a seam), 16 bytes each so that one load fetches all.
+  struct alignas(16) VertexAttributes {
+    float nocs[3];
+    float front;
+  };
+  std::vector<VertexAttributes> attributes;
+  std::vector<Vec3f> pattern;  // per vertex: rest (x, z, 0), the texture coordinates (m)
   std::unique_ptr<tbb::task_arena> arena;
   int threads = 1;
   std::string error;  // from the device error callback
@@ -97,9 +148,29 @@ struct EmbreeRenderer::Impl {
     return kMaskBackground;
   }
 
+  // Material colours as floats (once per tile, not per pixel).
+  struct Palette {
+    float front[3] = {}, back[3] = {}, table[3] = {}, hand[3] = {}, background[3] = {};
+    Palette() = default;
+    explicit Palette(const Materials& m) {
+      for (int c = 0; c < 3; ++c) {
+        front[c] = static_cast<float>(m.garment_front[c]);
+        back[c] = static_cast<float>(m.garment_back[c]);
+        table[c] = static_cast<float>(m.table[c]);
+        hand[c] = static_cast<float>(m.hand[c]);
+        background[c] = static_cast<float>(m.background[c]);
+      }
+    }
+  };
+
   // Traces one tile; fills the outputs at its pixels.
   void TraceTile(const Camera& cam, int tx, int ty, const PreparedLights* lights,
                  const Materials* mat, ViewImages* out, std::vector<float>* depth_only) const;
+  // Fills row r (lanes 4r..4r+3, the first `cols` of them inside the image, starting at pixel
+  // px0) of a traced packet: depth, mask, NOCS and, with lights, RGB.
+  void ShadeRow(const RTCRayHit16& rh, int r, int cols, size_t px0, const PreparedLights* lights,
+                const Materials* mat, const Palette& pal, const Vec3d& origin,
+                ViewImages* out) const;
 };
 
 EmbreeRenderer::EmbreeRenderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -169,14 +240,16 @@ StatusOr<std::unique_ptr<EmbreeRenderer>> EmbreeRenderer::Create(const GarmentAs
   for (const auto& f : garment.faces) {
     for (int k = 0; k < 3; ++k) m.faces.push_back(static_cast<uint32_t>(f[k]));
   }
-  m.nocs = garment.nocs;
-  m.front_weight.resize(n);
+  if (garment.nocs.size() != n)
+    return Status::InvalidArgument("renderer: the garment has no NOCS for every vertex");
+  m.attributes.resize(n);
   for (const Vec3f& p : garment.rest_positions) m.pattern.push_back({p.x, p.z, 0});
   for (size_t i = 0; i < n; ++i) {
     const Panel p = i < garment.vertex_panel.size() ? garment.vertex_panel[i] : Panel::kUnknown;
-    m.front_weight[i] = p == Panel::kFront  ? Vec3f(1, 0, 0)
-                        : p == Panel::kBack ? Vec3f(0, 1, 0)
-                                            : Vec3f(0.5f, 0.5f, 0);
+    m.attributes[i] = {{garment.nocs[i].x, garment.nocs[i].y, garment.nocs[i].z},
+                       p == Panel::kFront  ? 1.f
+                       : p == Panel::kBack ? 0.f
+                                           : 0.5f};
   }
   m.garment_geom = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
   rtcSetSharedGeometryBuffer(m.garment_geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
@@ -211,7 +284,7 @@ StatusOr<std::unique_ptr<EmbreeRenderer>> EmbreeRenderer::Create(const GarmentAs
 Status EmbreeRenderer::SetFrame(const std::vector<Vec3f>& garment_world,
                                 const std::array<HandInput, 2>& hands) {
   Impl& m = *impl_;
-  const size_t n = m.front_weight.size();
+  const size_t n = m.attributes.size();
   if (garment_world.size() != n) {
     return Status::InvalidArgument("renderer: frame has " + std::to_string(garment_world.size()) +
                                    " vertices, the garment " + std::to_string(n));
@@ -270,13 +343,7 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
   ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   const int W = cam.width, H = cam.height;
   const bool shade = options.rgb && lights && mat;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  // Material colours as floats, once per tile (not per pixel).
-  const Vec3f col_background = mat ? ToFloat(mat->background) : Vec3f(0, 0, 0);
-  const Vec3f col_front = mat ? ToFloat(mat->garment_front) : Vec3f(0, 0, 0);
-  const Vec3f col_back = mat ? ToFloat(mat->garment_back) : Vec3f(0, 0, 0);
-  const Vec3f col_table = mat ? ToFloat(mat->table) : Vec3f(0, 0, 0);
-  const Vec3f col_hand = mat ? ToFloat(mat->hand) : Vec3f(0, 0, 0);
+  const Palette palette = shade ? Palette(*mat) : Palette();
   for (int by = ty; by < std::min(ty + kTile, H); by += kBlock) {
     for (int bx = tx; bx < std::min(tx + kTile, W); bx += kBlock) {
       alignas(64) RTCRayHit16 rh;
@@ -302,132 +369,200 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
         rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
       }
       rtcIntersect16(valid, scene, &ctx, &rh);
-      // Labels, depth, NOCS and albedo per lane.
-      alignas(64) float ar[16], ag[16], ab[16], hitf[16];
-      for (int k = 0; k < 16; ++k) {
-        ar[k] = ag[k] = ab[k] = 0;
-        hitf[k] = 0;
-        if (!valid[k]) continue;
-        const int u = bx + (k & 3), v = by + (k >> 2);
-        const size_t px = static_cast<size_t>(v) * W + u;
-        const unsigned geom = rh.hit.geomID[k];
-        const bool hit = geom != RTC_INVALID_GEOMETRY_ID;
-        const float t = hit ? rh.ray.tfar[k] : 0.f;
+      // The packet's 4 rows are 4 consecutive pixels each: 4 SSE lanes, one row at a time.
+      for (int r = 0; r < kBlock && by + r < H; ++r) {
+        const int cols = std::min(kBlock, W - bx);
+        const size_t px0 = static_cast<size_t>(by + r) * W + bx;
         if (depth_only) {
-          (*depth_only)[px] = t;
+          const __m128i geom = _mm_load_si128(reinterpret_cast<const __m128i*>(rh.hit.geomID) + r);
+          const __m128 hit = _mm_castsi128_ps(
+              _mm_xor_si128(_mm_cmpeq_epi32(geom, _mm_set1_epi32(-1)), _mm_set1_epi32(-1)));
+          StoreRow(depth_only->data() + px0, _mm_and_ps(hit, _mm_load_ps(rh.ray.tfar + 4 * r)),
+                   cols);
           continue;
         }
-        out->depth[px] = t;
-        const uint8_t label = hit ? Label(geom) : static_cast<uint8_t>(kMaskBackground);
-        out->mask[px] = label;
-        Vec3f albedo = mat ? col_background : Vec3f(0, 0, 0);
-        if (label == kMaskGarment) {
-          const uint32_t prim = rh.hit.primID[k];
-          const float bu = rh.hit.u[k], bv = rh.hit.v[k], bw = 1.f - bu - bv;
-          const uint32_t i0 = faces[3 * prim], i1 = faces[3 * prim + 1], i2 = faces[3 * prim + 2];
-          const Vec3f n = nocs[i0] * bw + nocs[i1] * bu + nocs[i2] * bv;
-          out->nocs[3 * px + 0] = n.x;
-          out->nocs[3 * px + 1] = n.y;
-          out->nocs[3 * px + 2] = n.z;
-          if (mat) {
-            const Vec3f w = front_weight[i0] * bw + front_weight[i1] * bu + front_weight[i2] * bv;
-            albedo = col_front * w.x + col_back * w.y;
-            if (mat->garment_texture) {
-              // Pattern-plane coordinates: u along canonical x, v down from canonical z.
-              const Vec3f q = pattern[i0] * bw + pattern[i1] * bu + pattern[i2] * bv;
-              const Vec3f tex = ToFloat(mat->garment_texture->Sample(q.x / mat->texture_scale_m,
-                                                                     -q.y / mat->texture_scale_m));
-              albedo = mat->texture_tint
-                           ? Vec3f(albedo.x * tex.x, albedo.y * tex.y, albedo.z * tex.z)
-                           : tex;
-            }
-          }
-        } else {
-          out->nocs[3 * px + 0] = out->nocs[3 * px + 1] = out->nocs[3 * px + 2] = nan;
-          if (label == kMaskTable && mat) albedo = col_table;
-          if ((label == kMaskLeftHand || label == kMaskRightHand) && mat) albedo = col_hand;
-        }
-        ar[k] = albedo.x, ag[k] = albedo.y, ab[k] = albedo.z;
-        hitf[k] = hit ? 1.f : 0.f;
-      }
-      if (depth_only || !shade) continue;
-      // Lighting over the 16 lanes (structure of arrays, float): two-sided Lambert.
-      alignas(64) float nx[16], ny[16], nz[16], lr[16], lg[16], lb[16];
-      for (int k = 0; k < 16; ++k) {
-        float x = rh.hit.Ng_x[k], y = rh.hit.Ng_y[k], z = rh.hit.Ng_z[k];
-        const float len2 = x * x + y * y + z * z;
-        const float inv = len2 > 0 ? 1.f / std::sqrt(len2) : 0.f;
-        const float facing = x * rh.ray.dir_x[k] + y * rh.ray.dir_y[k] + z * rh.ray.dir_z[k];
-        const float s = (facing > 0 ? -inv : inv);
-        nx[k] = x * s, ny[k] = y * s, nz[k] = z * s;
-        lr[k] = lights->ambient[0], lg[k] = lights->ambient[1], lb[k] = lights->ambient[2];
-      }
-      for (const PreparedLights::Directional& l : lights->directional) {
-        for (int k = 0; k < 16; ++k) {
-          float lam = nx[k] * l.to_light[0] + ny[k] * l.to_light[1] + nz[k] * l.to_light[2];
-          lam = lam > 0 ? lam : 0;
-          lr[k] += lam * l.color[0], lg[k] += lam * l.color[1], lb[k] += lam * l.color[2];
-        }
-      }
-      // Point lights and shadowed lights, per lane.
-      if (!lights->point.empty() || lights->shadowed_directional) {
-        for (int k = 0; k < 16; ++k) {
-          if (!valid[k] || hitf[k] == 0) continue;
-          const Vec3d dir(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
-          const Vec3d nrm(nx[k], ny[k], nz[k]);
-          const Vec3d p = origin + dir * static_cast<double>(rh.ray.tfar[k]);
-          for (const PreparedLights::Shadowed& l : lights->shadowed) {
-            Vec3d to_light = l.direction;
-            double dist = std::numeric_limits<double>::infinity(), falloff = 1;
-            if (l.point) {
-              to_light = l.position - p;
-              dist = Norm(to_light);
-              to_light = to_light / std::max(dist, 1e-9);
-              falloff = 1 / std::max(dist * dist, 1e-4);  // intensity is given at 1 m
-            }
-            const double lambert = Dot(nrm, to_light);
-            if (lambert <= 0) continue;
-            if (l.cast_shadows && options.shadows) {
-              RTCRay shadow;
-              const Vec3d o = p + nrm * 1e-4;
-              shadow.org_x = static_cast<float>(o.x);
-              shadow.org_y = static_cast<float>(o.y);
-              shadow.org_z = static_cast<float>(o.z);
-              shadow.dir_x = static_cast<float>(to_light.x);
-              shadow.dir_y = static_cast<float>(to_light.y);
-              shadow.dir_z = static_cast<float>(to_light.z);
-              shadow.tnear = 0;
-              shadow.tfar = std::isfinite(dist) ? static_cast<float>(dist) : 1e30f;
-              shadow.time = 0;
-              shadow.mask = 0xFFFFFFFFu;
-              shadow.id = 0;
-              shadow.flags = 0;
-              RTCIntersectContext sctx;
-              rtcInitIntersectContext(&sctx);
-              rtcOccluded1(scene, &sctx, &shadow);
-              if (shadow.tfar < 0) continue;  // occluded
-            }
-            const double w = lambert * falloff;
-            lr[k] += static_cast<float>(w * l.color.x);
-            lg[k] += static_cast<float>(w * l.color.y);
-            lb[k] += static_cast<float>(w * l.color.z);
-          }
-        }
-      }
-      const SrgbTable& srgb = Srgb();
-      for (int k = 0; k < 16; ++k) {
-        if (!valid[k]) continue;
-        const int u = bx + (k & 3), v = by + (k >> 2);
-        const size_t px = static_cast<size_t>(v) * W + u;
-        const float lit = hitf[k];
-        // Background pixels keep their colour; hit pixels get albedo x light.
-        const float r = ar[k] * (lit * lr[k] + (1 - lit)), g = ag[k] * (lit * lg[k] + (1 - lit)),
-                    b = ab[k] * (lit * lb[k] + (1 - lit));
-        out->rgb[3 * px + 0] = srgb(r);
-        out->rgb[3 * px + 1] = srgb(g);
-        out->rgb[3 * px + 2] = srgb(b);
+        ShadeRow(rh, r, cols, px0, shade ? lights : nullptr, mat, palette, origin, out);
       }
     }
+  }
+}
+
+void EmbreeRenderer::Impl::ShadeRow(const RTCRayHit16& rh, int r, int cols, size_t px0,
+                                    const PreparedLights* lights, const Materials* mat,
+                                    const Palette& pal, const Vec3d& origin,
+                                    ViewImages* out) const {
+  const int o = 4 * r;  // first lane of the row
+  const __m128i all = _mm_set1_epi32(-1);
+  const __m128i geom = _mm_load_si128(reinterpret_cast<const __m128i*>(rh.hit.geomID + o));
+  const __m128i hit_i = _mm_xor_si128(_mm_cmpeq_epi32(geom, all), all);
+  const __m128 hit = _mm_castsi128_ps(hit_i);
+  auto is = [&](unsigned id) {
+    return _mm_and_si128(hit_i, _mm_cmpeq_epi32(geom, _mm_set1_epi32(static_cast<int>(id))));
+  };
+  const __m128i garment_i = is(garment_id), table_i = is(table_id);
+  const __m128i left_i = is(hand_id[0]), right_i = is(hand_id[1]);
+  const __m128 garment = _mm_castsi128_ps(garment_i);
+  // Depth: z-distance where something is hit, 0 elsewhere.
+  StoreRow(out->depth.data() + px0, _mm_and_ps(hit, _mm_load_ps(rh.ray.tfar + o)), cols);
+  // Mask: the labels are 1..4, so the lanes' low bytes packed are the 4 mask bytes.
+  const __m128i label =
+      _mm_or_si128(_mm_or_si128(_mm_and_si128(garment_i, _mm_set1_epi32(kMaskGarment)),
+                                _mm_and_si128(table_i, _mm_set1_epi32(kMaskTable))),
+                   _mm_or_si128(_mm_and_si128(left_i, _mm_set1_epi32(kMaskLeftHand)),
+                                _mm_and_si128(right_i, _mm_set1_epi32(kMaskRightHand))));
+  const __m128i label16 = _mm_packs_epi32(label, label);
+  const int32_t label_bytes = _mm_cvtsi128_si32(_mm_packus_epi16(label16, label16));
+  StoreBytes(out->mask.data() + px0, reinterpret_cast<const uint8_t*>(&label_bytes), 1, cols);
+
+  // Garment lanes: each corner's attributes are one 16-byte load per lane, transposed to
+  // structure of arrays (lanes off the garment read triangle 0 and are masked), then
+  // interpolated as c0 * w + c1 * u + c2 * v.
+  const int garment_bits = _mm_movemask_ps(garment);
+  const __m128 bu = _mm_load_ps(rh.hit.u + o), bv = _mm_load_ps(rh.hit.v + o);
+  const __m128 bw = _mm_sub_ps(_mm_sub_ps(_mm_set1_ps(1.f), bu), bv);
+  __m128 attr[4] = {_mm_setzero_ps(), _mm_setzero_ps(), _mm_setzero_ps(), _mm_setzero_ps()};
+  if (garment_bits) {
+    const uint32_t* f[4];
+    for (int k = 0; k < 4; ++k)
+      f[k] = &faces[(garment_bits >> k & 1) ? 3 * static_cast<size_t>(rh.hit.primID[o + k]) : 0];
+    const __m128 weight[3] = {bw, bu, bv};
+    for (int j = 0; j < 3; ++j) {
+      __m128 a0 = _mm_load_ps(attributes[f[0][j]].nocs), a1 = _mm_load_ps(attributes[f[1][j]].nocs),
+             a2 = _mm_load_ps(attributes[f[2][j]].nocs), a3 = _mm_load_ps(attributes[f[3][j]].nocs);
+      _MM_TRANSPOSE4_PS(a0, a1, a2, a3);  // now x, y, z, front over the 4 lanes
+      const __m128 c[4] = {a0, a1, a2, a3};
+      for (int q = 0; q < 4; ++q) {
+        const __m128 t = _mm_mul_ps(c[q], weight[j]);
+        attr[q] = j == 0 ? t : _mm_add_ps(attr[q], t);
+      }
+    }
+  }
+  const __m128 nan = _mm_set1_ps(std::numeric_limits<float>::quiet_NaN());
+  StoreRow3(out->nocs.data() + 3 * px0, Select(garment, attr[0], nan),
+            Select(garment, attr[1], nan), Select(garment, attr[2], nan), cols);
+  if (!lights) return;
+
+  // Albedo by label; the garment's is its front colour times the front weight plus the back
+  // colour times the rest (a seam vertex is half each).
+  const __m128 wf = attr[3], wb = _mm_sub_ps(_mm_set1_ps(1.f), wf);
+  const __m128 hand_m = _mm_castsi128_ps(_mm_or_si128(left_i, right_i));
+  const __m128 table_m = _mm_castsi128_ps(table_i);
+  alignas(16) float alb[3][4];
+  for (int ch = 0; ch < 3; ++ch) {
+    const __m128 front = _mm_set1_ps(pal.front[ch]), back = _mm_set1_ps(pal.back[ch]);
+    __m128 a = _mm_set1_ps(pal.background[ch]);
+    a = Select(table_m, _mm_set1_ps(pal.table[ch]), a);
+    a = Select(hand_m, _mm_set1_ps(pal.hand[ch]), a);
+    a = Select(garment, _mm_add_ps(_mm_mul_ps(front, wf), _mm_mul_ps(back, wb)), a);
+    _mm_store_ps(alb[ch], a);
+  }
+  if (mat->garment_texture && garment_bits) {
+    // Texture lookups per garment lane (pattern-plane coordinates: u along canonical x, v down
+    // from canonical z).
+    for (int k = 0; k < 4; ++k) {
+      if (!(garment_bits >> k & 1)) continue;
+      const uint32_t* f = &faces[3 * rh.hit.primID[o + k]];
+      const float u = rh.hit.u[o + k], v = rh.hit.v[o + k], w = 1.f - u - v;
+      const Vec3f q = pattern[f[0]] * w + pattern[f[1]] * u + pattern[f[2]] * v;
+      const Vec3f tex = ToFloat(
+          mat->garment_texture->Sample(q.x / mat->texture_scale_m, -q.y / mat->texture_scale_m));
+      for (int ch = 0; ch < 3; ++ch) {
+        const float t = ch == 0 ? tex.x : ch == 1 ? tex.y : tex.z;
+        alb[ch][k] = mat->texture_tint ? alb[ch][k] * t : t;
+      }
+    }
+  }
+
+  // Two-sided Lambert: the geometric normal turned towards the camera.
+  const __m128 gx = _mm_load_ps(rh.hit.Ng_x + o), gy = _mm_load_ps(rh.hit.Ng_y + o),
+               gz = _mm_load_ps(rh.hit.Ng_z + o);
+  const __m128 len2 =
+      _mm_add_ps(_mm_add_ps(_mm_mul_ps(gx, gx), _mm_mul_ps(gy, gy)), _mm_mul_ps(gz, gz));
+  const __m128 inv = _mm_and_ps(_mm_cmpgt_ps(len2, _mm_setzero_ps()),
+                                _mm_div_ps(_mm_set1_ps(1.f), _mm_sqrt_ps(len2)));
+  const __m128 facing = _mm_add_ps(_mm_add_ps(_mm_mul_ps(gx, _mm_load_ps(rh.ray.dir_x + o)),
+                                              _mm_mul_ps(gy, _mm_load_ps(rh.ray.dir_y + o))),
+                                   _mm_mul_ps(gz, _mm_load_ps(rh.ray.dir_z + o)));
+  const __m128 s =
+      _mm_xor_ps(inv, _mm_and_ps(_mm_cmpgt_ps(facing, _mm_setzero_ps()), _mm_set1_ps(-0.f)));
+  const __m128 nx = _mm_mul_ps(gx, s), ny = _mm_mul_ps(gy, s), nz = _mm_mul_ps(gz, s);
+  __m128 lr = _mm_set1_ps(lights->ambient[0]), lg = _mm_set1_ps(lights->ambient[1]),
+         lb = _mm_set1_ps(lights->ambient[2]);
+  for (const PreparedLights::Directional& l : lights->directional) {
+    __m128 lam = _mm_add_ps(_mm_add_ps(_mm_mul_ps(nx, _mm_set1_ps(l.to_light[0])),
+                                       _mm_mul_ps(ny, _mm_set1_ps(l.to_light[1]))),
+                            _mm_mul_ps(nz, _mm_set1_ps(l.to_light[2])));
+    lam = _mm_max_ps(lam, _mm_setzero_ps());
+    lr = _mm_add_ps(lr, _mm_mul_ps(lam, _mm_set1_ps(l.color[0])));
+    lg = _mm_add_ps(lg, _mm_mul_ps(lam, _mm_set1_ps(l.color[1])));
+    lb = _mm_add_ps(lb, _mm_mul_ps(lam, _mm_set1_ps(l.color[2])));
+  }
+  alignas(16) float light[3][4];
+  _mm_store_ps(light[0], lr), _mm_store_ps(light[1], lg), _mm_store_ps(light[2], lb);
+  const int hit_bits = _mm_movemask_ps(hit);
+  if (!lights->shadowed.empty() && hit_bits) {
+    // Point lights and shadow casters, per lane.
+    alignas(16) float n[3][4];
+    _mm_store_ps(n[0], nx), _mm_store_ps(n[1], ny), _mm_store_ps(n[2], nz);
+    for (int k = 0; k < cols; ++k) {
+      if (!(hit_bits >> k & 1)) continue;
+      const Vec3d dir(rh.ray.dir_x[o + k], rh.ray.dir_y[o + k], rh.ray.dir_z[o + k]);
+      const Vec3d nrm(n[0][k], n[1][k], n[2][k]);
+      const Vec3d p = origin + dir * static_cast<double>(rh.ray.tfar[o + k]);
+      for (const PreparedLights::Shadowed& l : lights->shadowed) {
+        Vec3d to_light = l.direction;
+        double dist = std::numeric_limits<double>::infinity(), falloff = 1;
+        if (l.point) {
+          to_light = l.position - p;
+          dist = Norm(to_light);
+          to_light = to_light / std::max(dist, 1e-9);
+          falloff = 1 / std::max(dist * dist, 1e-4);  // intensity is given at 1 m
+        }
+        const double lambert = Dot(nrm, to_light);
+        if (lambert <= 0) continue;
+        if (l.cast_shadows && options.shadows) {
+          RTCRay shadow;
+          const Vec3d so = p + nrm * 1e-4;
+          shadow.org_x = static_cast<float>(so.x);
+          shadow.org_y = static_cast<float>(so.y);
+          shadow.org_z = static_cast<float>(so.z);
+          shadow.dir_x = static_cast<float>(to_light.x);
+          shadow.dir_y = static_cast<float>(to_light.y);
+          shadow.dir_z = static_cast<float>(to_light.z);
+          shadow.tnear = 0;
+          shadow.tfar = std::isfinite(dist) ? static_cast<float>(dist) : 1e30f;
+          shadow.time = 0;
+          shadow.mask = 0xFFFFFFFFu;
+          shadow.id = 0;
+          shadow.flags = 0;
+          RTCIntersectContext sctx;
+          rtcInitIntersectContext(&sctx);
+          rtcOccluded1(scene, &sctx, &shadow);
+          if (shadow.tfar < 0) continue;  // occluded
+        }
+        const double w = lambert * falloff;
+        light[0][k] += static_cast<float>(w * l.color.x);
+        light[1][k] += static_cast<float>(w * l.color.y);
+        light[2][k] += static_cast<float>(w * l.color.z);
+      }
+    }
+  }
+  // Hit pixels get albedo x light; the background keeps its colour.
+  const SrgbTable& srgb = Srgb();
+  const __m128 lit = _mm_and_ps(hit, _mm_set1_ps(1.f));
+  const __m128 unlit = _mm_sub_ps(_mm_set1_ps(1.f), lit);
+  alignas(16) int32_t index[3][4];  // into the sRGB table: clamp(linear, 0, 1) * 4096, rounded
+  for (int ch = 0; ch < 3; ++ch) {
+    const __m128 linear = _mm_mul_ps(_mm_load_ps(alb[ch]),
+                                     _mm_add_ps(_mm_mul_ps(lit, _mm_load_ps(light[ch])), unlit));
+    const __m128 clamped = _mm_max_ps(_mm_min_ps(linear, _mm_set1_ps(1.f)), _mm_setzero_ps());
+    _mm_store_si128(
+        reinterpret_cast<__m128i*>(index[ch]),
+        _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(clamped, _mm_set1_ps(4096.f)), _mm_set1_ps(0.5f))));
+  }
+  uint8_t* dst = out->rgb.data() + 3 * px0;
+  for (int k = 0; k < cols; ++k) {
+    for (int ch = 0; ch < 3; ++ch) dst[3 * k + ch] = srgb.v[index[ch][k]];
   }
 }
 

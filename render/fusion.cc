@@ -1,5 +1,6 @@
 #include "render/fusion.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -12,71 +13,119 @@ namespace vrg {
 
 void FusePointCloud(const std::vector<Camera>& cameras, const std::vector<ViewImages>& views,
                     const FusionOptions& o, uint64_t frame_key, FusedCloud* out) {
-  using Ref = std::array<uint32_t, 2>;  // view, pixel
-  // The candidates of each view (scanned in parallel), then concatenated in view order.
-  out->per_view.resize(views.size());
-  tbb::parallel_for(size_t{0}, views.size(), [&](size_t v) {
-    std::vector<Ref>& r = out->per_view[v];
-    r.clear();
-    const ViewImages& img = views[v];
-    for (size_t px = 0; px < img.mask.size(); ++px) {
-      const uint8_t m = img.mask[px];
-      const bool keep = m == kMaskGarment || (o.include_table && m == kMaskTable) ||
-                        (o.include_hands && (m == kMaskLeftHand || m == kMaskRightHand));
-      if (keep) r.push_back({static_cast<uint32_t>(v), static_cast<uint32_t>(px)});
+  const size_t V = views.size();
+  uint8_t keep_label[256] = {};
+  keep_label[kMaskGarment] = 1;
+  keep_label[kMaskTable] = o.include_table;
+  keep_label[kMaskLeftHand] = keep_label[kMaskRightHand] = o.include_hands;
+  // The candidates: each view's count (in parallel), then each view's pixel indices written at
+  // its offset (in parallel), so that they are in view, then pixel order.
+  std::vector<int64_t>& offsets = out->view_offsets;
+  offsets.assign(V + 1, 0);
+  tbb::parallel_for(size_t{0}, V, [&](size_t v) {
+    const std::vector<uint8_t>& mask = views[v].mask;
+    int64_t count = 0;
+    for (const uint8_t m : mask) count += keep_label[m];
+    offsets[v + 1] = count;
+  });
+  for (size_t v = 0; v < V; ++v) offsets[v + 1] += offsets[v];
+  const size_t candidates = static_cast<size_t>(offsets[V]);
+  out->candidates = static_cast<int64_t>(candidates);
+  std::vector<uint32_t>& pixels = out->candidate_pixels;
+  pixels.resize(candidates);
+  tbb::parallel_for(size_t{0}, V, [&](size_t v) {
+    const std::vector<uint8_t>& mask = views[v].mask;
+    uint32_t* w = pixels.data() + offsets[v];
+    for (size_t px = 0; px < mask.size(); ++px) {
+      if (keep_label[mask[px]]) *w++ = static_cast<uint32_t>(px);
     }
   });
-  std::vector<Ref>& refs = out->scratch;
-  refs.clear();
-  for (const std::vector<Ref>& r : out->per_view) refs.insert(refs.end(), r.begin(), r.end());
-  out->candidates = static_cast<int64_t>(refs.size());
-  if (o.max_points > 0 && refs.size() > static_cast<size_t>(o.max_points)) {
+  // The kept candidates, ascending.
+  std::vector<uint32_t>& kept = out->kept;
+  if (o.max_points > 0 && candidates > static_cast<size_t>(o.max_points)) {
     // A partial Fisher-Yates over candidate indices with the pinned RNG chooses the subset; the
-    // kept candidates are then gathered in view/pixel order (a mark pass, not a sort).
+    // kept candidates are then listed in view/pixel order (a mark pass, not a sort).
     Rng rng = Rng(o.seed).Fork(frame_key);
     const size_t k = static_cast<size_t>(o.max_points);
     std::vector<uint32_t>& idx = out->index_scratch;
-    idx.resize(refs.size());
-    for (size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<uint32_t>(i);
+    idx.resize(candidates);
+    for (size_t i = 0; i < candidates; ++i) idx[i] = static_cast<uint32_t>(i);
     for (size_t i = 0; i < k; ++i) {
-      const size_t j = i + static_cast<size_t>(rng.UniformInt(idx.size() - i));
+      const size_t j = i + static_cast<size_t>(rng.UniformInt(candidates - i));
       std::swap(idx[i], idx[j]);
     }
     std::vector<uint8_t>& keep = out->keep_scratch;
-    keep.assign(refs.size(), 0);
+    keep.assign(candidates, 0);
     for (size_t i = 0; i < k; ++i) keep[idx[i]] = 1;
-    size_t w = 0;
-    for (size_t i = 0; i < refs.size(); ++i) {
-      if (keep[i]) refs[w++] = refs[i];
+    kept.resize(k + 1);  // the branch-free writer below stores one past the last kept index
+    uint32_t* w = kept.data();
+    for (size_t i = 0; i < candidates; ++i) {
+      *w = static_cast<uint32_t>(i);
+      w += keep[i];
     }
-    refs.resize(w);
+    kept.resize(k);
+  } else {
+    kept.resize(candidates);
+    for (size_t i = 0; i < candidates; ++i) kept[i] = static_cast<uint32_t>(i);
   }
-  const size_t n = refs.size();
+  const size_t n = kept.size();
   out->points.resize(n);
   out->nocs.resize(n);
   out->rgb.resize(n);
   out->cls.resize(n);
   out->view.resize(n);
-  out->view_counts.assign(views.size(), 0);
+  out->view_counts.assign(V, 0);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  tbb::parallel_for(size_t{0}, n, [&](size_t i) {
-    const uint32_t rv = refs[i][0], rp = refs[i][1];
-    const ViewImages& img = views[rv];
-    const Camera& cam = cameras[rv];
-    const int u = static_cast<int>(rp % static_cast<uint32_t>(img.width));
-    const int v = static_cast<int>(rp / static_cast<uint32_t>(img.width));
-    const Vec3d p =
-        cam.CenterInWorld() + cam.RayDirection(u, v) * static_cast<double>(img.depth[rp]);
-    out->points[i] = ToFloat(p);
-    const uint8_t m = img.mask[rp];
-    out->cls[i] = m == kMaskGarment ? static_cast<uint8_t>(kPointGarment) : m;
-    out->nocs[i] = m == kMaskGarment
-                       ? Vec3f(img.nocs[3 * rp], img.nocs[3 * rp + 1], img.nocs[3 * rp + 2])
-                       : Vec3f(nan, nan, nan);
-    out->rgb[i] = {img.rgb[3 * rp], img.rgb[3 * rp + 1], img.rgb[3 * rp + 2]};
-    out->view[i] = static_cast<uint8_t>(rv);
-  });
-  for (size_t i = 0; i < n; ++i) ++out->view_counts[out->view[i]];
+  // Per view: the camera centre and the rotation to the world, and where its kept points end.
+  struct ViewFrame {
+    Vec3d center;
+    Quatd world_from_cam;
+    size_t end;
+  };
+  std::vector<ViewFrame> frames(V);
+  for (size_t v = 0, first = 0; v < V; ++v) {
+    const size_t end = static_cast<size_t>(
+        std::lower_bound(kept.begin() + first, kept.end(), static_cast<uint32_t>(offsets[v + 1])) -
+        kept.begin());
+    out->view_counts[v] = static_cast<int32_t>(end - first);
+    frames[v] = {cameras[v].CenterInWorld(), cameras[v].cam_from_world.rotation.Conjugate(), end};
+    first = end;
+  }
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
+        size_t v = 0;
+        while (frames[v].end <= r.begin()) ++v;
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+          while (frames[v].end <= i) ++v;
+          const ViewImages& img = views[v];
+          const Camera& cam = cameras[v];
+          const uint32_t px = pixels[kept[i]];
+          if (i + 16 < r.end()) {
+            // The kept pixels are sparse in the view buffers: fetch ahead (same view or the next).
+            const size_t ahead = i + 16;
+            const size_t va = frames[v].end <= ahead ? std::min(v + 1, V - 1) : v;
+            const uint32_t pa = pixels[kept[ahead]];
+            __builtin_prefetch(&views[va].depth[pa]);
+            __builtin_prefetch(&views[va].nocs[3 * pa]);
+            __builtin_prefetch(&views[va].rgb[3 * pa]);
+            __builtin_prefetch(&views[va].mask[pa]);
+          }
+          const int u = static_cast<int>(px % static_cast<uint32_t>(img.width));
+          const int row = static_cast<int>(px / static_cast<uint32_t>(img.width));
+          // As Camera::RayDirection, with the rotation hoisted.
+          const Vec3d d = frames[v].world_from_cam.Rotate(
+              {(u - cam.cx) / cam.fx, (row - cam.cy) / cam.fy, 1.0});
+          out->points[i] = ToFloat(frames[v].center + d * static_cast<double>(img.depth[px]));
+          const uint8_t m = img.mask[px];
+          const bool garment = m == kMaskGarment;
+          out->cls[i] = garment ? static_cast<uint8_t>(kPointGarment) : m;
+          out->nocs[i] = garment
+                             ? Vec3f(img.nocs[3 * px], img.nocs[3 * px + 1], img.nocs[3 * px + 2])
+                             : Vec3f(nan, nan, nan);
+          out->rgb[i] = {img.rgb[3 * px], img.rgb[3 * px + 1], img.rgb[3 * px + 2]};
+          out->view[i] = static_cast<uint8_t>(v);
+        }
+      });
 }
 
 }  // namespace vrg

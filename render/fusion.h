@@ -38,10 +38,11 @@ struct FusedCloud {
   std::vector<int32_t> view_counts;  // kept points per view (sums to points.size())
   int64_t candidates = 0;            // points before downsampling
   // Scratch kept between frames (fresh multi-megabyte buffers page-fault on every frame).
-  std::vector<std::array<uint32_t, 2>> scratch;
-  std::vector<std::vector<std::array<uint32_t, 2>>> per_view;
+  std::vector<uint32_t> candidate_pixels;  // every view's candidates, view after view
+  std::vector<int64_t> view_offsets;       // first candidate of each view, then the total
   std::vector<uint32_t> index_scratch;
   std::vector<uint8_t> keep_scratch;
+  std::vector<uint32_t> kept;  // indices of the kept candidates, ascending
 };
 
 // Points are ordered by view, then row-major pixel order; a downsampled cloud keeps that order.
