@@ -1,6 +1,7 @@
 #include "render/embree_renderer.h"
 
 #include <embree3/rtcore.h>
+#include <immintrin.h>
 #include <pmmintrin.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -16,19 +17,38 @@
 #include <thread>
 
 #include "core/options.h"
+#include "render/zarr_writer.h"
 
 namespace vrg {
 
-void ViewImages::Resize(int w, int h) {
+void ViewImages::Resize(int w, int h, bool half_nocs) {
   // Render overwrites every pixel of every channel, so a same-sized image is reused as is.
-  if (w == width && h == height && depth.size() == static_cast<size_t>(w) * h) return;
+  const size_t n = static_cast<size_t>(w) * static_cast<size_t>(h);
+  if (w == width && h == height && depth.size() == n &&
+      (half_nocs ? nocs_half.size() : nocs.size()) == 3 * n) {
+    return;
+  }
   width = w;
   height = h;
-  const size_t n = static_cast<size_t>(w) * static_cast<size_t>(h);
   rgb.assign(3 * n, 0);
   depth.assign(n, 0.f);
   mask.assign(n, kMaskBackground);
-  nocs.assign(3 * n, std::numeric_limits<float>::quiet_NaN());
+  if (half_nocs) {
+    nocs_half.assign(3 * n, FloatToHalf(std::numeric_limits<float>::quiet_NaN()));
+    std::vector<float>().swap(nocs);
+  } else {
+    nocs.assign(3 * n, std::numeric_limits<float>::quiet_NaN());
+    std::vector<uint16_t>().swap(nocs_half);
+  }
+}
+
+Vec3f ViewImages::Nocs(size_t pixel) const {
+  if (!nocs_half.empty()) {
+    const uint16_t* h = &nocs_half[3 * pixel];
+    return {HalfToFloat(h[0]), HalfToFloat(h[1]), HalfToFloat(h[2])};
+  }
+  const float* f = &nocs[3 * pixel];
+  return {f[0], f[1], f[2]};
 }
 
 Status RendererOptions::Check() const {
@@ -76,17 +96,46 @@ inline void StoreRow(float* dst, __m128 v, int cols) {
   std::memcpy(dst, tmp, sizeof(float) * static_cast<size_t>(cols));
 }
 
+// Interleaves three channels of 4 lanes: x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3.
+inline void Interleave3(__m128 x, __m128 y, __m128 z, __m128* a, __m128* b, __m128* c) {
+  const __m128 xy01 = _mm_unpacklo_ps(x, y), xy23 = _mm_unpackhi_ps(x, y);  // x0 y0 x1 y1 ...
+  *a = _mm_shuffle_ps(xy01, _mm_shuffle_ps(z, x, _MM_SHUFFLE(1, 1, 0, 0)), _MM_SHUFFLE(2, 0, 1, 0));
+  *b = _mm_shuffle_ps(_mm_shuffle_ps(y, z, _MM_SHUFFLE(1, 1, 1, 1)), xy23, _MM_SHUFFLE(1, 0, 2, 0));
+  *c = _mm_shuffle_ps(_mm_shuffle_ps(z, x, _MM_SHUFFLE(3, 3, 2, 2)),
+                      _mm_shuffle_ps(y, z, _MM_SHUFFLE(3, 3, 3, 3)), _MM_SHUFFLE(2, 0, 2, 0));
+}
+
+// Stores the first `cols` lanes of three channels interleaved, as half (round to nearest even,
+// as FloatsToHalves): with F16C, or FloatToHalf per value on CPUs without it.
+__attribute__((target("avx,f16c"))) void StoreHalfRow3F16c(uint16_t* dst, __m128 x, __m128 y,
+                                                           __m128 z, int cols) {
+  __m128 a, b, c;
+  Interleave3(x, y, z, &a, &b, &c);
+  constexpr int kRound = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
+  const __m128i ab = _mm256_cvtps_ph(_mm256_insertf128_ps(_mm256_castps128_ps256(a), b, 1), kRound);
+  const __m128i ch = _mm_cvtps_ph(c, kRound);
+  if (cols == 4) {
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(dst), ab);
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(dst + 8), ch);
+    return;
+  }
+  alignas(16) uint16_t tmp[16];
+  _mm_store_si128(reinterpret_cast<__m128i*>(tmp), ab);
+  _mm_storel_epi64(reinterpret_cast<__m128i*>(tmp + 8), ch);
+  std::memcpy(dst, tmp, sizeof(uint16_t) * 3 * static_cast<size_t>(cols));
+}
+void StoreHalfRow3Scalar(uint16_t* dst, __m128 x, __m128 y, __m128 z, int cols) {
+  __m128 v[3];
+  Interleave3(x, y, z, &v[0], &v[1], &v[2]);
+  alignas(16) float tmp[12];
+  for (int i = 0; i < 3; ++i) _mm_store_ps(tmp + 4 * i, v[i]);
+  for (int i = 0; i < 3 * cols; ++i) dst[i] = FloatToHalf(tmp[i]);
+}
+
 // Stores the first `cols` lanes of three channels interleaved (x0 y0 z0 x1 ...).
 inline void StoreRow3(float* dst, __m128 x, __m128 y, __m128 z, int cols) {
-  const __m128 xy01 = _mm_unpacklo_ps(x, y), xy23 = _mm_unpackhi_ps(x, y);  // x0 y0 x1 y1 ...
-  // x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
-  const __m128 a =
-      _mm_shuffle_ps(xy01, _mm_shuffle_ps(z, x, _MM_SHUFFLE(1, 1, 0, 0)), _MM_SHUFFLE(2, 0, 1, 0));
-  const __m128 b =
-      _mm_shuffle_ps(_mm_shuffle_ps(y, z, _MM_SHUFFLE(1, 1, 1, 1)), xy23, _MM_SHUFFLE(1, 0, 2, 0));
-  const __m128 c =
-      _mm_shuffle_ps(_mm_shuffle_ps(z, x, _MM_SHUFFLE(3, 3, 2, 2)),
-                     _mm_shuffle_ps(y, z, _MM_SHUFFLE(3, 3, 3, 3)), _MM_SHUFFLE(2, 0, 2, 0));
+  __m128 a, b, c;
+  Interleave3(x, y, z, &a, &b, &c);
   if (cols == 4) {
     _mm_storeu_ps(dst, a), _mm_storeu_ps(dst + 4, b), _mm_storeu_ps(dst + 8, c);
     return;
@@ -132,6 +181,7 @@ struct EmbreeRenderer::Impl {
   std::vector<Vec3f> pattern;  // per vertex: rest (x, z, 0), the texture coordinates (m)
   std::unique_ptr<tbb::task_arena> arena;
   int threads = 1;
+  bool f16c = false;  // the CPU converts to half in hardware
   std::string error;  // from the device error callback
   std::mutex error_mu;
 
@@ -188,6 +238,7 @@ StatusOr<std::unique_ptr<EmbreeRenderer>> EmbreeRenderer::Create(const GarmentAs
                   ? options.threads
                   : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   m.arena = std::make_unique<tbb::task_arena>(m.threads);
+  m.f16c = __builtin_cpu_supports("f16c") && __builtin_cpu_supports("avx");
   const std::string config = "threads=" + std::to_string(m.threads) + ",start_threads=1";
   m.device = rtcNewDevice(config.c_str());
   if (!m.device) return Status::Internal("Embree: rtcNewDevice failed");
@@ -438,8 +489,14 @@ void EmbreeRenderer::Impl::ShadeRow(const RTCRayHit16& rh, int r, int cols, size
     }
   }
   const __m128 nan = _mm_set1_ps(std::numeric_limits<float>::quiet_NaN());
-  StoreRow3(out->nocs.data() + 3 * px0, Select(garment, attr[0], nan),
-            Select(garment, attr[1], nan), Select(garment, attr[2], nan), cols);
+  const __m128 nocs_x = Select(garment, attr[0], nan), nocs_y = Select(garment, attr[1], nan),
+               nocs_z = Select(garment, attr[2], nan);
+  if (options.half_nocs) {
+    (f16c ? StoreHalfRow3F16c : StoreHalfRow3Scalar)(out->nocs_half.data() + 3 * px0, nocs_x,
+                                                     nocs_y, nocs_z, cols);
+  } else {
+    StoreRow3(out->nocs.data() + 3 * px0, nocs_x, nocs_y, nocs_z, cols);
+  }
   if (!lights) return;
 
   // Albedo by label; the garment's is its front colour times the front weight plus the back
@@ -615,7 +672,7 @@ void EmbreeRenderer::ForEachTile(const Camera& camera,
 
 void EmbreeRenderer::Render(const Camera& camera, const std::vector<Light>& light_list,
                             const Materials& materials, ViewImages* out) const {
-  out->Resize(camera.width, camera.height);
+  out->Resize(camera.width, camera.height, impl_->options.half_nocs);
   const PreparedLights lights = PrepareLights(light_list);
   ForEachTile(camera, [&](int tx, int ty) {
     impl_->TraceTile(camera, tx, ty, &lights, &materials, out, nullptr);

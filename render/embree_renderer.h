@@ -6,7 +6,9 @@
 //
 // Per view: RGB (u8, direct lighting: ambient + Lambert from each light, optional hard shadows),
 // depth (float32 z along the optical axis in metres, 0 where nothing is hit), instance mask and
-// NOCS (float32, barycentric interpolation of the per-vertex NOCS; NaN off the garment).
+// NOCS (barycentric interpolation of the per-vertex NOCS; NaN off the garment), as float32 or, for
+// the render store (`RendererOptions::half_nocs`), as IEEE half rounded to nearest even: the
+// store keeps half, and writing it directly halves the NOCS bytes written per pixel.
 #pragma once
 
 #include <array>
@@ -35,19 +37,23 @@ enum MaskLabel : uint8_t {
 
 struct ViewImages {
   int width = 0, height = 0;
-  std::vector<uint8_t> rgb;   // (H, W, 3) sRGB-encoded
-  std::vector<float> depth;   // (H, W) z-depth (m), 0 = no hit
-  std::vector<uint8_t> mask;  // (H, W) MaskLabel
-  std::vector<float> nocs;    // (H, W, 3), NaN where mask != garment
-  void Resize(int w, int h);  // allocates (and clears) only when the size changes
+  std::vector<uint8_t> rgb;         // (H, W, 3) sRGB-encoded
+  std::vector<float> depth;         // (H, W) z-depth (m), 0 = no hit
+  std::vector<uint8_t> mask;        // (H, W) MaskLabel
+  std::vector<float> nocs;          // (H, W, 3), NaN where mask != garment; empty if half
+  std::vector<uint16_t> nocs_half;  // (H, W, 3), the same as IEEE half; empty unless half
+  // Allocates (and clears) only when the size or the NOCS type changes.
+  void Resize(int w, int h, bool half_nocs = false);
+  Vec3f Nocs(size_t pixel) const;  // from whichever NOCS buffer is in use
 };
 
 struct RendererOptions {
-  int threads = 0;      // tracing threads; 0 = all cores
-  bool shadows = true;  // hard shadows for lights with cast_shadows
-  bool rgb = true;      // false: labels only (depth, mask, NOCS)
-  bool table = true;    // render the table
-  bool hands = true;    // render the hands
+  int threads = 0;         // tracing threads; 0 = all cores
+  bool shadows = true;     // hard shadows for lights with cast_shadows
+  bool rgb = true;         // false: labels only (depth, mask, NOCS)
+  bool table = true;       // render the table
+  bool hands = true;       // render the hands
+  bool half_nocs = false;  // NOCS into ViewImages::nocs_half instead of ::nocs
   Status Check() const;
 };
 

@@ -106,7 +106,9 @@ void FusePointCloud(const std::vector<Camera>& cameras, const std::vector<ViewIm
             const size_t va = frames[v].end <= ahead ? std::min(v + 1, V - 1) : v;
             const uint32_t pa = pixels[kept[ahead]];
             __builtin_prefetch(&views[va].depth[pa]);
-            __builtin_prefetch(&views[va].nocs[3 * pa]);
+            __builtin_prefetch(views[va].nocs_half.empty()
+                                   ? static_cast<const void*>(&views[va].nocs[3 * pa])
+                                   : &views[va].nocs_half[3 * pa]);
             __builtin_prefetch(&views[va].rgb[3 * pa]);
             __builtin_prefetch(&views[va].mask[pa]);
           }
@@ -119,9 +121,7 @@ void FusePointCloud(const std::vector<Camera>& cameras, const std::vector<ViewIm
           const uint8_t m = img.mask[px];
           const bool garment = m == kMaskGarment;
           out->cls[i] = garment ? static_cast<uint8_t>(kPointGarment) : m;
-          out->nocs[i] = garment
-                             ? Vec3f(img.nocs[3 * px], img.nocs[3 * px + 1], img.nocs[3 * px + 2])
-                             : Vec3f(nan, nan, nan);
+          out->nocs[i] = garment ? img.Nocs(px) : Vec3f(nan, nan, nan);
           out->rgb[i] = {img.rgb[3 * px], img.rgb[3 * px + 1], img.rgb[3 * px + 2]};
           out->view[i] = static_cast<uint8_t>(v);
         }

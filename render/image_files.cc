@@ -81,7 +81,11 @@ Status WriteNocsExr(const std::string& path, const ViewImages& v) {
   try {
     const size_t n = static_cast<size_t>(v.width) * v.height;
     std::vector<half> rgb(3 * n);
-    for (size_t i = 0; i < 3 * n; ++i) rgb[i] = half(v.nocs[i]);
+    if (!v.nocs_half.empty()) {
+      for (size_t i = 0; i < 3 * n; ++i) rgb[i].setBits(v.nocs_half[i]);
+    } else {
+      for (size_t i = 0; i < 3 * n; ++i) rgb[i] = half(v.nocs[i]);
+    }
     Imf::Header h(v.width, v.height);
     h.compression() = Imf::ZIP_COMPRESSION;  // lossless (never DWA/B44 for labels)
     for (const char* ch : {"R", "G", "B"}) h.channels().insert(ch, Imf::Channel(Imf::HALF));

@@ -144,8 +144,9 @@ Status WritePreview(const std::string& path, const std::vector<ViewImages>& view
             d > 0 && dmax > dmin ? static_cast<uint8_t>(255 - 200 * (d - dmin) / (dmax - dmin)) : 0;
         out[1][0] = out[1][1] = out[1][2] = g;
         for (int c = 0; c < 3; ++c) out[2][c] = kPalette[std::min<int>(img.mask[src], 4)][c];
+        const Vec3f nocs = img.Nocs(src);
         for (int c = 0; c < 3; ++c) {
-          const float n = img.nocs[3 * src + c];
+          const float n = nocs[c];
           out[3][c] = std::isfinite(n)
                           ? static_cast<uint8_t>(std::lround(std::clamp(n, 0.f, 1.f) * 255))
                           : 0;
@@ -410,11 +411,12 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
         write_static("mesh/rest", {N, 3}, ZarrDtype::kF4, h.garment.rest_positions.data(), N * 12));
   }
 
+  RendererOptions renderer_options = o.renderer;
+  renderer_options.half_nocs = true;  // what the store keeps (and the EXR files)
   VRG_ASSIGN_OR_RETURN(std::unique_ptr<EmbreeRenderer> renderer,
-                       EmbreeRenderer::Create(h.garment, h.sim, o.renderer));
+                       EmbreeRenderer::Create(h.garment, h.sim, renderer_options));
   std::vector<ViewImages> views(static_cast<size_t>(V));
   FusedCloud cloud;
-  std::vector<uint16_t> img_nocs;
   std::vector<Status> image_status;
   ChunkScratch scratch;
   const std::string g = report.group + "/";
@@ -480,7 +482,6 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
     // NOCS buffer is reused across frames: fresh multi-megabyte allocations page-fault on every
     // frame, which cost ~4x the whole write on the test VM.
     const size_t pix = static_cast<size_t>(H * W);
-    img_nocs.resize(static_cast<size_t>(V) * pix * 3);
     image_status.assign(static_cast<size_t>(4 * V), Status::Ok());
     tbb::parallel_for(int64_t{0}, 4 * V, [&](int64_t j) {
       const int64_t v = j / 4;
@@ -489,9 +490,7 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
       Status& st = image_status[j];
       switch (j % 4) {
         case 0: {  // the largest job first
-          uint16_t* half = &img_nocs[v * 3 * pix];
-          FloatsToHalves(img.nocs.data(), 3 * pix, half);
-          st = store.WriteChunk(g + "nocs", a.nocs, i5, half, 3 * pix * 2);
+          st = store.WriteChunk(g + "nocs", a.nocs, i5, img.nocs_half.data(), 3 * pix * 2);
           break;
         }
         case 1:

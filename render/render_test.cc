@@ -6,6 +6,9 @@
 #include "render/camera.h"
 #include "render/embree_renderer.h"
 #include "render/render_config.h"
+#include "render/zarr_writer.h"
+#include "sim/garment_generator.h"
+#include "sim/hand_model.h"
 #include "sim/preview.h"
 
 namespace vrg {
@@ -215,6 +218,54 @@ TEST(EmbreeRenderer, SameBytesForAnyThreadCount) {
   EXPECT_EQ(out[0].mask, out[1].mask);
   EXPECT_EQ(0, std::memcmp(out[0].depth.data(), out[1].depth.data(), out[0].depth.size() * 4));
   EXPECT_EQ(0, std::memcmp(out[0].nocs.data(), out[1].nocs.data(), out[0].nocs.size() * 4));
+}
+
+TEST(EmbreeRenderer, HalfNocsIsTheFloatNocsRoundedToHalf) {
+  // A real garment (seams, thousands of triangles) lying on the table, hands over it.
+  GarmentOptions go;
+  auto garment = MakeProceduralGarment(go);
+  ASSERT_TRUE(garment.ok()) << garment.status().ToString();
+  const ClothSimOptions sim = DefaultClothSimOptions(garment->category);
+  std::vector<Vec3f> world = garment->rest_positions;
+  for (Vec3f& p : world) p.y += static_cast<float>(sim.table_top_m + 0.02);
+  std::array<HandInput, 2> hands;
+  for (int s = 0; s < 2; ++s) {
+    Rigid3d wrist;
+    wrist.translation = {s == 0 ? -0.2 : 0.2, sim.table_top_m + 0.12, 0.0};
+    hands[s] = MakeScriptedHand(static_cast<HandSide>(s), wrist, 0.03, 0);
+  }
+  const Camera c = TestCamera({0.7, 1.6, 1.0}, {0, sim.table_top_m, 0});
+  const std::vector<Light> lights = ResolveLights(*LoadLights("default"), 0);
+  ViewImages full, half;
+  for (bool use_half : {false, true}) {
+    RendererOptions o;
+    o.half_nocs = use_half;
+    auto r = EmbreeRenderer::Create(*garment, sim, o);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    ASSERT_TRUE((*r)->SetFrame(world, hands).ok());
+    (*r)->Render(c, lights, Materials{}, use_half ? &half : &full);
+  }
+  EXPECT_TRUE(half.nocs.empty());
+  EXPECT_TRUE(full.nocs_half.empty());
+  EXPECT_EQ(full.rgb, half.rgb);
+  EXPECT_EQ(full.mask, half.mask);
+  EXPECT_EQ(full.depth, half.depth);
+  std::vector<uint16_t> rounded(full.nocs.size());
+  FloatsToHalves(full.nocs.data(), full.nocs.size(), rounded.data());
+  EXPECT_EQ(rounded, half.nocs_half);
+  int garment_pixels = 0, hand_pixels = 0;
+  for (size_t px = 0; px < full.mask.size(); ++px) {
+    garment_pixels += full.mask[px] == kMaskGarment;
+    hand_pixels += full.mask[px] == kMaskLeftHand || full.mask[px] == kMaskRightHand;
+    const Vec3f f = full.Nocs(px), h = half.Nocs(px);
+    if (full.mask[px] != kMaskGarment) {
+      EXPECT_TRUE(std::isnan(f.x) && std::isnan(h.x) && std::isnan(h.y) && std::isnan(h.z));
+      continue;
+    }
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(h[k], f[k], 1e-3f);  // half: 11-bit mantissa
+  }
+  EXPECT_GT(garment_pixels, 10000);
+  EXPECT_GT(hand_pixels, 50);
 }
 
 TEST(RenderConfig, PresetsAndRingDraws) {
