@@ -417,8 +417,8 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
                        EmbreeRenderer::Create(h.garment, h.sim, renderer_options));
   std::vector<ViewImages> views(static_cast<size_t>(V));
   FusedCloud cloud;
-  std::vector<Status> image_status;
-  ChunkScratch scratch;
+  std::vector<Status> write_status;
+  ChunkScratch cloud_scratch, recording_scratch;
   const std::string g = report.group + "/";
   int64_t render_ns = 0, fusion_ns = 0, write_ns = 0;
   for (int64_t k = 0; k < F; ++k) {
@@ -477,17 +477,27 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
     FusePointCloud(cameras, views, fo, static_cast<uint64_t>(selected[k]), &cloud);
     const int64_t t3 = MonotonicNowNs();
     fusion_ns += t3 - t1;
-    // Images: one chunk per view and channel, compressed and written in parallel straight from
-    // the view buffers (blosc contexts and the compression scratch are per thread). The half
-    // NOCS buffer is reused across frames: fresh multi-megabyte allocations page-fault on every
-    // frame, which cost ~4x the whole write on the test VM.
+    // One job per view and image channel, compressed and written in parallel straight from the
+    // view buffers (blosc contexts and the compression scratch are per thread), then one for the
+    // cloud's chunks and one for the recording's (each with scratch reused across frames: fresh
+    // multi-megabyte allocations page-fault on every frame, which cost ~4x the whole write on the
+    // test VM).
     const size_t pix = static_cast<size_t>(H * W);
-    image_status.assign(static_cast<size_t>(4 * V), Status::Ok());
-    tbb::parallel_for(int64_t{0}, 4 * V, [&](int64_t j) {
+    const int64_t jobs = 4 * V + 2;
+    write_status.assign(static_cast<size_t>(jobs), Status::Ok());
+    tbb::parallel_for(int64_t{0}, jobs, [&](int64_t j) {
+      Status& st = write_status[j];
+      if (j == 4 * V) {
+        st = WriteCloudChunks(store, g, a, k, P, cloud, &cloud_scratch);
+        return;
+      }
+      if (j == 4 * V + 1) {
+        st = WriteRecordingChunks(store, g, a, k, N, frame, &recording_scratch);
+        return;
+      }
       const int64_t v = j / 4;
       const ViewImages& img = views[v];
       const std::vector<int64_t> i4 = {k, v, 0, 0}, i5 = {k, v, 0, 0, 0};
-      Status& st = image_status[j];
       switch (j % 4) {
         case 0: {  // the largest job first
           st = store.WriteChunk(g + "nocs", a.nocs, i5, img.nocs_half.data(), 3 * pix * 2);
@@ -503,9 +513,7 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
           st = store.WriteChunk(g + "mask", a.mask, i4, img.mask.data(), img.mask.size());
       }
     });
-    for (const Status& st : image_status) VRG_RETURN_IF_ERROR(st);
-    VRG_RETURN_IF_ERROR(WriteCloudChunks(store, g, a, k, P, cloud, &scratch));
-    VRG_RETURN_IF_ERROR(WriteRecordingChunks(store, g, a, k, N, frame, &scratch));
+    for (const Status& st : write_status) VRG_RETURN_IF_ERROR(st);
     const int32_t fi = static_cast<int32_t>(selected[k]);
     VRG_RETURN_IF_ERROR(store.WriteChunk(g + "frame_index", a.frame_index, idx1, &fi, 4));  // last
     write_ns += MonotonicNowNs() - t3;

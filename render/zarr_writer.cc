@@ -168,8 +168,11 @@ Status ZarrStore::CreateArray(const std::string& name, const ZarrArraySpec& spec
   if (ec) return Status::IoError(dir + ": cannot create: " + ec.message());
   nlohmann::json compressor = nullptr;
   if (spec.compress) {
-    compressor = {
-        {"id", "blosc"}, {"cname", "lz4"}, {"clevel", 5}, {"shuffle", 1}, {"blocksize", 0}};
+    compressor = {{"id", "blosc"},
+                  {"cname", "lz4"},
+                  {"clevel", kBloscLevel},
+                  {"shuffle", 1},
+                  {"blocksize", 0}};
   }
   const nlohmann::json zarray = {{"zarr_format", 2},
                                  {"shape", spec.shape},
@@ -212,7 +215,7 @@ Status ZarrStore::WriteChunk(const std::string& name, const ZarrArraySpec& spec,
   // Per-thread scratch that keeps its capacity: no fresh pages per chunk.
   thread_local std::string out;
   if (out.size() < bytes + BLOSC_MAX_OVERHEAD) out.resize(bytes + BLOSC_MAX_OVERHEAD);
-  const int n = blosc_compress_ctx(5, BLOSC_SHUFFLE, ZarrDtypeSize(spec.dtype), bytes, data,
+  const int n = blosc_compress_ctx(kBloscLevel, BLOSC_SHUFFLE, ZarrDtypeSize(spec.dtype), bytes, data,
                                    out.data(), out.size(), "lz4", 0, 1);
   if (n <= 0)
     return Status::Internal(key + ": blosc compression failed (" + std::to_string(n) + ")");

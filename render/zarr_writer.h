@@ -14,6 +14,11 @@
 
 namespace vrg {
 
+// The blosc level of every compressed chunk. 1 rather than blosc's usual 5: on the render store
+// (4 views of 640x480 per frame) it writes 0.6 ms per frame faster for 1.6 % more bytes
+// (docs/BENCHMARKS.md).
+constexpr int kBloscLevel = 1;
+
 enum class ZarrDtype { kU1, kI4, kI8, kF2, kF4 };
 const char* ZarrDtypeString(ZarrDtype d);  // "|u1", "<i4", "<i8", "<f2", "<f4"
 size_t ZarrDtypeSize(ZarrDtype d);
@@ -22,7 +27,7 @@ struct ZarrArraySpec {
   std::vector<int64_t> shape, chunks;
   ZarrDtype dtype = ZarrDtype::kF4;
   nlohmann::json fill_value = 0;  // number, "NaN", or null
-  bool compress = true;           // blosc lz4 clevel 5 + byte shuffle; false = raw
+  bool compress = true;           // blosc lz4 (kBloscLevel) + byte shuffle; false = raw
 };
 
 // IEEE 754 binary16 from binary32, round to nearest even (NaN stays NaN, overflow -> inf).
