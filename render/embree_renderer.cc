@@ -171,6 +171,9 @@ struct EmbreeRenderer::Impl {
   std::vector<float> garment_vertices;  // 3 N + 1 padding float (Embree's 16-byte loads)
   std::array<std::vector<float>, 2> hand_vertices;  // 4 per sphere (x, y, z, r)
   std::vector<uint32_t> faces;
+  std::vector<uint8_t> flat_albedo;  // per face: its three corners have the same front weight
+  std::array<Vec3f, 8> table_corners{};
+  std::array<std::array<uint32_t, 3>, 12> table_faces{};
   // Per vertex, what shading interpolates: NOCS x, y, z and the front weight of the colour (1 on
   // the front panel, 0 on the back, 0.5 on a seam), 16 bytes each so that one load fetches all.
   struct alignas(16) VertexAttributes {
@@ -201,26 +204,40 @@ struct EmbreeRenderer::Impl {
   // Material colours as floats (once per tile, not per pixel).
   struct Palette {
     float front[3] = {}, back[3] = {}, table[3] = {}, hand[3] = {}, background[3] = {};
+    uint32_t background_rgb = 0;  // sRGB bytes r | g << 8 | b << 16, bit 24 set
     Palette() = default;
     explicit Palette(const Materials& m) {
+      background_rgb = 1u << 24;
       for (int c = 0; c < 3; ++c) {
         front[c] = static_cast<float>(m.garment_front[c]);
         back[c] = static_cast<float>(m.garment_back[c]);
         table[c] = static_cast<float>(m.table[c]);
         hand[c] = static_cast<float>(m.hand[c]);
         background[c] = static_cast<float>(m.background[c]);
+        const float linear = std::max(std::min(background[c], 1.f), 0.f);
+        background_rgb |= uint32_t{Srgb().v[static_cast<int>(linear * 4096.f + 0.5f)]} << (8 * c);
       }
     }
   };
 
+  // The colour of every pixel of each flat-coloured triangle as seen from `origin` (sRGB bytes
+  // r | g << 8 | b << 16, bit 24 set where valid): garment faces, then the table's 12. Flat
+  // shading makes a triangle's lighting the same at every pixel (ambient and directional lights
+  // do not depend on the position, and the normal faces the camera across the whole triangle),
+  // so a face whose corners have the same front weight has one colour. Empty where that does
+  // not hold for the view (a texture, point lights or shadows): every pixel is then shaded.
+  void FlatColors(const Vec3d& origin, const PreparedLights& lights, const Materials& mat,
+                  const Palette& pal, std::vector<uint32_t>* colors) const;
+
   // Traces one tile; fills the outputs at its pixels.
   void TraceTile(const Camera& cam, int tx, int ty, const PreparedLights* lights,
-                 const Materials* mat, ViewImages* out, std::vector<float>* depth_only) const;
+                 const Materials* mat, const uint32_t* flat_colors, ViewImages* out,
+                 std::vector<float>* depth_only) const;
   // Fills row r (lanes 4r..4r+3, the first `cols` of them inside the image, starting at pixel
   // px0) of a traced packet: depth, mask, NOCS and, with lights, RGB.
   void ShadeRow(const RTCRayHit16& rh, int r, int cols, size_t px0, const PreparedLights* lights,
-                const Materials* mat, const Palette& pal, const Vec3d& origin,
-                ViewImages* out) const;
+                const Materials* mat, const Palette& pal, const uint32_t* flat_colors,
+                const Vec3d& origin, ViewImages* out) const;
 };
 
 EmbreeRenderer::EmbreeRenderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -277,7 +294,10 @@ StatusOr<std::unique_ptr<EmbreeRenderer>> EmbreeRenderer::Create(const GarmentAs
       const unsigned* c = quads[q];
       const unsigned tri[6] = {c[0], c[1], c[2], c[0], c[2], c[3]};
       std::copy(tri, tri + 6, idx + 6 * q);
+      m.table_faces[2 * q] = {c[0], c[1], c[2]};
+      m.table_faces[2 * q + 1] = {c[0], c[2], c[3]};
     }
+    for (int i = 0; i < 8; ++i) m.table_corners[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
     rtcCommitGeometry(t);
     m.table_id = rtcAttachGeometry(m.scene, t);
     rtcReleaseGeometry(t);
@@ -301,6 +321,11 @@ StatusOr<std::unique_ptr<EmbreeRenderer>> EmbreeRenderer::Create(const GarmentAs
                        p == Panel::kFront  ? 1.f
                        : p == Panel::kBack ? 0.f
                                            : 0.5f};
+  }
+  for (size_t f = 0; f < m.faces.size(); f += 3) {
+    const float w = m.attributes[m.faces[f]].front;
+    m.flat_albedo.push_back(w == m.attributes[m.faces[f + 1]].front &&
+                            w == m.attributes[m.faces[f + 2]].front);
   }
   m.garment_geom = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
   rtcSetSharedGeometryBuffer(m.garment_geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
@@ -381,7 +406,8 @@ Status EmbreeRenderer::SetFrame(const std::vector<Vec3f>& garment_world,
 
 void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
                                      const PreparedLights* lights, const Materials* mat,
-                                     ViewImages* out, std::vector<float>* depth_only) const {
+                                     const uint32_t* flat_colors, ViewImages* out,
+                                     std::vector<float>* depth_only) const {
   _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
   _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
   const Vec3d origin = cam.CenterInWorld();
@@ -432,7 +458,8 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
                    cols);
           continue;
         }
-        ShadeRow(rh, r, cols, px0, shade ? lights : nullptr, mat, palette, origin, out);
+        ShadeRow(rh, r, cols, px0, shade ? lights : nullptr, mat, palette, flat_colors, origin,
+                 out);
       }
     }
   }
@@ -440,8 +467,8 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
 
 void EmbreeRenderer::Impl::ShadeRow(const RTCRayHit16& rh, int r, int cols, size_t px0,
                                     const PreparedLights* lights, const Materials* mat,
-                                    const Palette& pal, const Vec3d& origin,
-                                    ViewImages* out) const {
+                                    const Palette& pal, const uint32_t* flat_colors,
+                                    const Vec3d& origin, ViewImages* out) const {
   const int o = 4 * r;  // first lane of the row
   const __m128i all = _mm_set1_epi32(-1);
   const __m128i geom = _mm_load_si128(reinterpret_cast<const __m128i*>(rh.hit.geomID + o));
@@ -498,6 +525,42 @@ void EmbreeRenderer::Impl::ShadeRow(const RTCRayHit16& rh, int r, int cols, size
     StoreRow3(out->nocs.data() + 3 * px0, nocs_x, nocs_y, nocs_z, cols);
   }
   if (!lights) return;
+
+  if (flat_colors) {
+    // Rows whose pixels all lie on flat-coloured triangles or the background take their colour
+    // from the view's table.
+    uint32_t rgb[4];
+    const int background = static_cast<int>(0xFFu ^ static_cast<unsigned>(_mm_movemask_ps(hit)));
+    bool flat = true;
+    for (int k = 0; k < 4 && flat; ++k) {
+      if (background >> k & 1) {
+        rgb[k] = pal.background_rgb;
+        continue;
+      }
+      const unsigned id = rh.hit.geomID[o + k];
+      const size_t prim = rh.hit.primID[o + k];
+      rgb[k] = id == garment_id ? flat_colors[prim]
+               : id == table_id ? flat_colors[flat_albedo.size() + prim]
+                                : 0;
+      flat = rgb[k] >> 24;
+    }
+    if (flat) {
+      const uint64_t lo = uint64_t{rgb[0] & 0xFFFFFFu} | uint64_t{rgb[1] & 0xFFFFFFu} << 24 |
+                          uint64_t{rgb[2] & 0xFFFFu} << 48;
+      const uint32_t hi = (rgb[2] >> 16 & 0xFFu) | (rgb[3] & 0xFFFFFFu) << 8;
+      uint8_t* dst = out->rgb.data() + 3 * px0;
+      if (cols == 4) {
+        std::memcpy(dst, &lo, 8);
+        std::memcpy(dst + 8, &hi, 4);
+      } else {
+        uint8_t bytes[12];
+        std::memcpy(bytes, &lo, 8);
+        std::memcpy(bytes + 8, &hi, 4);
+        std::memcpy(dst, bytes, 3 * static_cast<size_t>(cols));
+      }
+      return;
+    }
+  }
 
   // Albedo by label; the garment's is its front colour times the front weight plus the back
   // colour times the rest (a seam vertex is half each).
@@ -670,19 +733,76 @@ void EmbreeRenderer::ForEachTile(const Camera& camera,
   });
 }
 
+void EmbreeRenderer::Impl::FlatColors(const Vec3d& origin, const PreparedLights& lights,
+                                      const Materials& mat, const Palette& pal,
+                                      std::vector<uint32_t>* colors) const {
+  colors->clear();
+  if (!options.rgb || mat.garment_texture || !lights.shadowed.empty()) return;
+  const SrgbTable& srgb = Srgb();
+  const Vec3f eye = ToFloat(origin);
+  // As ShadeRow per pixel: two-sided Lambert with the normal turned towards the camera, then
+  // the sRGB table at clamp(linear, 0, 1) * 4096 + 0.5.
+  auto color = [&](const Vec3f& a, const Vec3f& b, const Vec3f& c, const float albedo[3]) {
+    const Vec3f e1 = b - a, e2 = c - a;
+    const Vec3f g(e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x);
+    const float len2 = g.x * g.x + g.y * g.y + g.z * g.z;
+    const float inv = len2 > 0 ? 1.f / std::sqrt(len2) : 0.f;
+    const Vec3f to_face = a - eye;
+    const float facing = g.x * to_face.x + g.y * to_face.y + g.z * to_face.z;
+    const float s = facing > 0 ? -inv : inv;
+    const float nx = g.x * s, ny = g.y * s, nz = g.z * s;
+    float light[3] = {lights.ambient[0], lights.ambient[1], lights.ambient[2]};
+    for (const PreparedLights::Directional& l : lights.directional) {
+      float lam = nx * l.to_light[0] + ny * l.to_light[1] + nz * l.to_light[2];
+      lam = lam > 0 ? lam : 0;
+      for (int ch = 0; ch < 3; ++ch) light[ch] += lam * l.color[ch];
+    }
+    uint32_t rgb = 1u << 24;
+    for (int ch = 0; ch < 3; ++ch) {
+      const float linear = std::max(std::min(albedo[ch] * light[ch], 1.f), 0.f);
+      rgb |= uint32_t{srgb.v[static_cast<int>(linear * 4096.f + 0.5f)]} << (8 * ch);
+    }
+    return rgb;
+  };
+  const size_t F = flat_albedo.size();
+  colors->assign(F + table_faces.size(), 0);
+  const float* x = garment_vertices.data();
+  for (size_t f = 0; f < F; ++f) {
+    if (!flat_albedo[f]) continue;
+    const uint32_t* c = &faces[3 * f];
+    const float w = attributes[c[0]].front;
+    float albedo[3];
+    for (int ch = 0; ch < 3; ++ch) albedo[ch] = pal.front[ch] * w + pal.back[ch] * (1.f - w);
+    (*colors)[f] = color(Vec3f(x[3 * c[0]], x[3 * c[0] + 1], x[3 * c[0] + 2]),
+                         Vec3f(x[3 * c[1]], x[3 * c[1] + 1], x[3 * c[1] + 2]),
+                         Vec3f(x[3 * c[2]], x[3 * c[2] + 1], x[3 * c[2] + 2]), albedo);
+  }
+  if (options.table) {
+    for (size_t f = 0; f < table_faces.size(); ++f) {
+      const std::array<uint32_t, 3>& c = table_faces[f];
+      (*colors)[F + f] =
+          color(table_corners[c[0]], table_corners[c[1]], table_corners[c[2]], pal.table);
+    }
+  }
+}
+
 void EmbreeRenderer::Render(const Camera& camera, const std::vector<Light>& light_list,
                             const Materials& materials, ViewImages* out) const {
   out->Resize(camera.width, camera.height, impl_->options.half_nocs);
   const PreparedLights lights = PrepareLights(light_list);
+  std::vector<uint32_t> flat_colors;
+  impl_->FlatColors(camera.CenterInWorld(), lights, materials, Impl::Palette(materials),
+                    &flat_colors);
+  const uint32_t* flat = flat_colors.empty() ? nullptr : flat_colors.data();
   ForEachTile(camera, [&](int tx, int ty) {
-    impl_->TraceTile(camera, tx, ty, &lights, &materials, out, nullptr);
+    impl_->TraceTile(camera, tx, ty, &lights, &materials, flat, out, nullptr);
   });
 }
 
 void EmbreeRenderer::TraceOnly(const Camera& camera, std::vector<float>* depth) const {
   depth->assign(static_cast<size_t>(camera.width) * camera.height, 0.f);
   ForEachTile(camera, [&](int tx, int ty) {
-    impl_->TraceTile(camera, tx, ty, nullptr, nullptr, nullptr, depth);
+    impl_->TraceTile(camera, tx, ty, nullptr, nullptr, nullptr, nullptr, depth);
   });
 }
 

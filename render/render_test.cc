@@ -268,6 +268,51 @@ TEST(EmbreeRenderer, HalfNocsIsTheFloatNocsRoundedToHalf) {
   EXPECT_GT(hand_pixels, 50);
 }
 
+TEST(EmbreeRenderer, FlatColouredTrianglesMatchPerPixelShading) {
+  // With ambient and directional lights only, rows on triangles of one colour take it from a
+  // table computed per view; a point light of zero intensity forces per-pixel shading of the
+  // same scene. The two must agree up to the rounding of the normal (one sRGB level).
+  GarmentOptions go;
+  auto garment = MakeProceduralGarment(go);
+  ASSERT_TRUE(garment.ok()) << garment.status().ToString();
+  const ClothSimOptions sim = DefaultClothSimOptions(garment->category);
+  std::vector<Vec3f> world = garment->rest_positions;
+  for (Vec3f& p : world)
+    p.y += static_cast<float>(sim.table_top_m + 0.02 + 0.05 * std::sin(6 * p.x));
+  std::array<HandInput, 2> hands;
+  for (int s = 0; s < 2; ++s) {
+    Rigid3d wrist;
+    wrist.translation = {s == 0 ? -0.2 : 0.2, sim.table_top_m + 0.15, 0.0};
+    hands[s] = MakeScriptedHand(static_cast<HandSide>(s), wrist, 0.03, 0);
+  }
+  const std::vector<Light> lights = ResolveLights(*LoadLights("default"), 0);
+  std::vector<Light> per_pixel = lights;
+  Light dark;
+  dark.type = LightType::kPoint;
+  dark.position = {0, 2, 0};
+  dark.intensity = 0;
+  per_pixel.push_back(dark);
+  auto r = EmbreeRenderer::Create(*garment, sim, RendererOptions{});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_TRUE((*r)->SetFrame(world, hands).ok());
+  for (const Vec3d& eye : {Vec3d(0.7, 1.6, 1.0), Vec3d(-0.4, 0.62, -0.9)}) {  // above, and low
+    const Camera c = TestCamera(eye, {0, sim.table_top_m, 0});
+    ViewImages flat, shaded;
+    (*r)->Render(c, lights, Materials{}, &flat);
+    (*r)->Render(c, per_pixel, Materials{}, &shaded);
+    EXPECT_EQ(flat.mask, shaded.mask);
+    EXPECT_EQ(flat.depth, shaded.depth);
+    int differ = 0, garment_pixels = 0;
+    for (size_t i = 0; i < flat.rgb.size(); ++i) {
+      EXPECT_LE(std::abs(flat.rgb[i] - shaded.rgb[i]), 1) << "value " << i;
+      differ += flat.rgb[i] != shaded.rgb[i];
+    }
+    for (const uint8_t m : flat.mask) garment_pixels += m == kMaskGarment;
+    EXPECT_GT(garment_pixels, 3000);
+    EXPECT_LT(differ, static_cast<int>(flat.rgb.size() / 1000));
+  }
+}
+
 TEST(RenderConfig, PresetsAndRingDraws) {
   StatusOr<RigConfig> rig = LoadRig("vrfolding");
   ASSERT_TRUE(rig.ok()) << rig.status().ToString();
