@@ -43,27 +43,32 @@ void FusePointCloud(const std::vector<Camera>& cameras, const std::vector<ViewIm
   // The kept candidates, ascending.
   std::vector<uint32_t>& kept = out->kept;
   if (o.max_points > 0 && candidates > static_cast<size_t>(o.max_points)) {
-    // A partial Fisher-Yates over candidate indices with the pinned RNG chooses the subset; the
-    // kept candidates are then listed in view/pixel order (a mark pass, not a sort).
+    // A uniform subset of k candidates: indices drawn with the pinned RNG into a bit set, repeats
+    // drawn again (when k > n / 2, the n - k dropped ones are drawn instead, so that at most half
+    // the draws repeat), then read out in view/pixel order. The set is 1 bit per candidate, so it
+    // stays in cache where a permutation of the candidates would not.
     Rng rng = Rng(o.seed).Fork(frame_key);
     const size_t k = static_cast<size_t>(o.max_points);
-    std::vector<uint32_t>& idx = out->index_scratch;
-    idx.resize(candidates);
-    for (size_t i = 0; i < candidates; ++i) idx[i] = static_cast<uint32_t>(i);
-    for (size_t i = 0; i < k; ++i) {
-      const size_t j = i + static_cast<size_t>(rng.UniformInt(candidates - i));
-      std::swap(idx[i], idx[j]);
+    const bool draw_dropped = k > candidates / 2;
+    const size_t draws = draw_dropped ? candidates - k : k;
+    std::vector<uint64_t>& bits = out->drawn;
+    bits.assign((candidates + 63) / 64, 0);
+    for (size_t got = 0; got < draws;) {
+      const uint64_t j = rng.UniformInt(candidates);
+      uint64_t& word = bits[j >> 6];
+      const uint64_t bit = uint64_t{1} << (j & 63);
+      got += (word & bit) == 0;
+      word |= bit;
     }
-    std::vector<uint8_t>& keep = out->keep_scratch;
-    keep.assign(candidates, 0);
-    for (size_t i = 0; i < k; ++i) keep[idx[i]] = 1;
-    kept.resize(k + 1);  // the branch-free writer below stores one past the last kept index
-    uint32_t* w = kept.data();
-    for (size_t i = 0; i < candidates; ++i) {
-      *w = static_cast<uint32_t>(i);
-      w += keep[i];
+    kept.clear();
+    kept.reserve(k);
+    for (size_t w = 0; w < bits.size(); ++w) {
+      uint64_t x = draw_dropped ? ~bits[w] : bits[w];
+      if (draw_dropped && w + 1 == bits.size() && candidates % 64)
+        x &= (uint64_t{1} << (candidates % 64)) - 1;
+      for (; x; x &= x - 1)
+        kept.push_back(static_cast<uint32_t>(64 * w + static_cast<size_t>(__builtin_ctzll(x))));
     }
-    kept.resize(k);
   } else {
     kept.resize(candidates);
     for (size_t i = 0; i < candidates; ++i) kept[i] = static_cast<uint32_t>(i);

@@ -1,7 +1,8 @@
 // Fusion of the views of one frame into one labelled point cloud in the world frame (what the
 // VR-Folding point_cloud group holds): every hit pixel of the chosen classes back-projected with
 // its camera (point = camera centre + z-depth * RayDirection(u, v)), with its NOCS, RGB, class and
-// view, then deterministically downsampled to at most max_points.
+// view, then deterministically downsampled to at most max_points (a uniformly random subset drawn
+// with the pinned RNG, kept in view/pixel order).
 #pragma once
 
 #include <array>
@@ -40,9 +41,8 @@ struct FusedCloud {
   // Scratch kept between frames (fresh multi-megabyte buffers page-fault on every frame).
   std::vector<uint32_t> candidate_pixels;  // every view's candidates, view after view
   std::vector<int64_t> view_offsets;       // first candidate of each view, then the total
-  std::vector<uint32_t> index_scratch;
-  std::vector<uint8_t> keep_scratch;
-  std::vector<uint32_t> kept;  // indices of the kept candidates, ascending
+  std::vector<uint64_t> drawn;  // one bit per candidate: drawn for the subset (or to drop)
+  std::vector<uint32_t> kept;   // indices of the kept candidates, ascending
 };
 
 // Points are ordered by view, then row-major pixel order; a downsampled cloud keeps that order.

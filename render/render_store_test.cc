@@ -103,6 +103,48 @@ TEST(Fusion, PointsLieOnTheMeshWithTheirNocs) {
   EXPECT_NE(again.points, cloud.points);
 }
 
+TEST(Fusion, KeepsADistinctUniformSubsetInViewAndPixelOrder) {
+  const Scene s = MakeScene();
+  auto r = EmbreeRenderer::Create(s.garment, s.sim, RendererOptions{});
+  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE((*r)->SetFrame(s.world, {}).ok());
+  Box3d box;
+  for (const Vec3f& p : s.world) box.Extend(ToDouble(p));
+  const std::vector<Camera> cams = ResolveCameras(*LoadRig("vrfolding"), 1, box.Center());
+  std::vector<ViewImages> views(cams.size());
+  const std::vector<Light> lights = ResolveLights(*LoadLights("default"), 1);
+  for (size_t v = 0; v < cams.size(); ++v) (*r)->Render(cams[v], lights, Materials{}, &views[v]);
+  FusionOptions all;
+  all.max_points = 0;
+  FusedCloud every;
+  FusePointCloud(cams, views, all, 5, &every);
+  const size_t n = every.points.size();
+  ASSERT_GT(n, 20000u);
+  // A tenth (drawn), three quarters (the dropped quarter drawn), and all but one.
+  for (const size_t k : {n / 10, 3 * n / 4, n - 1}) {
+    FusionOptions o;
+    o.max_points = static_cast<int>(k);
+    FusedCloud c;
+    FusePointCloud(cams, views, o, 5, &c);
+    ASSERT_EQ(c.points.size(), k);
+    // Every kept point is one of all the candidates, in the same order, none twice: a
+    // subsequence of the full cloud.
+    size_t j = 0;
+    for (size_t i = 0; i < k; ++i) {
+      while (j < n && !(every.points[j] == c.points[i] && every.view[j] == c.view[i])) ++j;
+      ASSERT_LT(j, n) << "point " << i << " is not a candidate after the previous one";
+      ++j;
+    }
+    // Uniform: each view keeps its share of the candidates (hypergeometric, within 5 sigma).
+    const double f = static_cast<double>(k) / static_cast<double>(n);
+    for (size_t v = 0; v < cams.size(); ++v) {
+      const double m = every.view_counts[v];
+      const double sigma = std::sqrt(m * f * (1 - f)) + 1;
+      EXPECT_NEAR(c.view_counts[v], m * f, 5 * sigma) << "view " << v << ", k " << k;
+    }
+  }
+}
+
 TEST(Zarr, HalfConversionRoundsToNearestEven) {
   // Every finite half round-trips exactly.
   for (uint32_t h = 0; h < 65536; ++h) {
