@@ -421,29 +421,34 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
   const int W = cam.width, H = cam.height;
   const bool shade = options.rgb && lights && mat;
   const Palette palette = shade ? Palette(*mat) : Palette();
+  // The packet's fields that Embree does not write are set once per tile; per packet only the
+  // directions, tfar and the hit's geometry id (left alone on a miss) are.
+  alignas(64) RTCRayHit16 rh;
+  alignas(64) int valid[16];
+  for (int k = 0; k < 16; ++k) {
+    rh.ray.org_x[k] = static_cast<float>(origin.x);
+    rh.ray.org_y[k] = static_cast<float>(origin.y);
+    rh.ray.org_z[k] = static_cast<float>(origin.z);
+    rh.ray.tnear[k] = static_cast<float>(cam.near_m);
+    rh.ray.time[k] = 0;
+    rh.ray.mask[k] = 0xFFFFFFFFu;
+    rh.ray.id[k] = static_cast<unsigned>(k);
+    rh.ray.flags[k] = 0;
+    rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+  }
+  const float far = static_cast<float>(cam.far_m);
   for (int by = ty; by < std::min(ty + kTile, H); by += kBlock) {
     for (int bx = tx; bx < std::min(tx + kTile, W); bx += kBlock) {
-      alignas(64) RTCRayHit16 rh;
-      alignas(64) int valid[16];
       for (int k = 0; k < 16; ++k) {
         const int u = bx + (k & 3), v = by + (k >> 2);
         valid[k] = (u < W && v < H) ? -1 : 0;
         const Vec3d d = ex * u + ey * v + ez;  // camera-frame z = 1: t is z-depth
-        rh.ray.org_x[k] = static_cast<float>(origin.x);
-        rh.ray.org_y[k] = static_cast<float>(origin.y);
-        rh.ray.org_z[k] = static_cast<float>(origin.z);
         rh.ray.dir_x[k] = static_cast<float>(d.x);
         rh.ray.dir_y[k] = static_cast<float>(d.y);
         rh.ray.dir_z[k] = static_cast<float>(d.z);
-        rh.ray.tnear[k] = static_cast<float>(cam.near_m);
-        rh.ray.tfar[k] = static_cast<float>(cam.far_m);
-        rh.ray.time[k] = 0;
-        rh.ray.mask[k] = 0xFFFFFFFFu;
-        rh.ray.id[k] = static_cast<unsigned>(k);
-        rh.ray.flags[k] = 0;
+        rh.ray.tfar[k] = far;
         rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
       }
       rtcIntersect16(valid, scene, &ctx, &rh);
       // The packet's 4 rows are 4 consecutive pixels each: 4 SSE lanes, one row at a time.
