@@ -7,7 +7,11 @@
 namespace vrg {
 namespace {
 
-constexpr int kMaxCellsPerTriangle = 64;
+// A triangle whose box covers more cells is left out of the hash (and counted): an exploded one.
+// 6 x 6 x 6: a triangle at twice its rest size, turned diagonally to the grid, covers up to ~100
+// cells with the skin (measured: 72-98 on a Skirt flung a fifth time, max strain 1.95), and
+// leaving such a triangle out would miss its collisions.
+constexpr int kMaxCellsPerTriangle = 216;
 constexpr uint32_t kChunk = 128;  // bucket entries box-tested per batch
 constexpr int kProbePasses = 8;   // a list with a skin must last this many passes to pay off
 

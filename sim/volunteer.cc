@@ -373,7 +373,10 @@ int32_t NearestInPattern(const SimModel& m, const Vec2d& goal,
 }
 
 constexpr double kFlatCoverage = 0.9;
-constexpr int kMaxFlings = 3;
+// Flings before the garment is tidied; a garment still short of kFlatCoverage after that gets up to
+// kMaxFlings in all, each followed by a tidy.
+constexpr int kFirstFlings = 3;
+constexpr int kMaxFlings = 5;
 constexpr int kMaxTidies = 4;
 // A vertex this far (m, horizontally) from where the spread garment would have it is worth a move.
 constexpr double kTidyMinError = 0.04;
@@ -460,7 +463,8 @@ Status Tidy(const SimModel& m, ClothState* s, Episode* e, EpisodeResult* r, int*
 // hanging garment the first time), stretch, fling forward and lay it down backwards; later attempts
 // grasp the vertices nearest two corners of the pattern's box (10 % in from each side; the first
 // hand a top-exposed one), at the top edge or the hem by category; repeat until the coverage
-// target (0.9) or the attempt limit (3 flings).
+// target (0.9) or the attempt limit: 3 flings, then a tidy, then up to 2 more flings each followed
+// by a tidy.
 Status Flatten(const SimModel& m, double lay_speed_mps, ClothState* s, Episode* e, Rng* rng,
                EpisodeResult* r) {
   Box3d pattern;
@@ -477,6 +481,9 @@ Status Flatten(const SimModel& m, double lay_speed_mps, ClothState* s, Episode* 
   const double corner_z =
       category == Category::kTop || category == Category::kSkirt ? pattern.min.z : pattern.max.z;
   for (int attempt = 0; attempt < kMaxFlings; ++attempt) {
+    // After the first flings, each fling is followed by a tidy (a garment left nearly flat is
+    // smoothed out before it is flung again).
+    if (attempt >= kFirstFlings) VRG_RETURN_IF_ERROR(Tidy(m, s, e, r, &tidies));
     if (Coverage(m, s->positions()) >= kFlatCoverage) break;  // already flat: nothing to do
     e->Phase("fling " + std::to_string(attempt + 1));
     // First grasp point.

@@ -257,5 +257,37 @@ TEST(VolunteerTest, FlatteningTidiesAGarmentThatLandedNearlyFlatInsteadOfFlingin
   }
 }
 
+TEST(VolunteerTest, FlatteningFlingsAgainAfterTheTidyUpToFiveTimes) {
+  // A Top that three flings and a tidy leave short of flat (900 vertices, measured 2026-12-20):
+  // it is flung a fourth and a fifth time, each fling followed by a tidy, and stops once flat.
+  VolunteerOptions o = Folding(Category::kTop, 7);
+  o.task = Task::kFlattening;
+  auto r = RunEpisode(o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->key_frame_names.size(), r->key_frame_coverage.size());
+  int flings = 0;
+  bool tidied_since_fling = false;
+  for (size_t k = 0; k < r->key_frame_names.size(); ++k) {
+    const std::string& name = r->key_frame_names[k];
+    if (name.rfind("after fling", 0) == 0) {
+      ++flings;
+      ASSERT_GT(k, 0u);
+      EXPECT_LT(r->key_frame_coverage[k - 1], 0.9) << "flung although flat, before " << name;
+      if (flings > 3 && r->key_frame_coverage[k - 1] >= 0.7) {  // a tidy acts from 0.7
+        EXPECT_TRUE(tidied_since_fling) << "no tidy before " << name;
+      }
+      tidied_since_fling = false;
+    } else if (name.rfind("after tidy", 0) == 0) {
+      tidied_since_fling = true;
+    }
+  }
+  ASSERT_GE(flings, 4) << "pick another seed: this one is flat within three flings";
+  EXPECT_LE(flings, 5);
+  if (flings < 5) {
+    EXPECT_GE(r->coverage_final, 0.9) << "stopped flinging short of flat";
+  }
+  EXPECT_TRUE(r->sanity_ok);
+}
+
 }  // namespace
 }  // namespace vrg
