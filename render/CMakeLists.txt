@@ -6,6 +6,7 @@ add_library(vrg_render
   embree_renderer.cc
   fusion.cc
   image_files.cc
+  pixel_rows.cc
   render_benchmark.cc
   render_config.cc
   render_store.cc

@@ -1,7 +1,6 @@
 #include "render/embree_renderer.h"
 
 #include <embree3/rtcore.h>
-#include <immintrin.h>
 #include <pmmintrin.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -17,6 +16,7 @@
 #include <thread>
 
 #include "core/options.h"
+#include "render/pixel_rows.h"
 #include "render/zarr_writer.h"
 
 namespace vrg {
@@ -78,80 +78,6 @@ struct SrgbTable {
 const SrgbTable& Srgb() {
   static const SrgbTable t;
   return t;
-}
-
-// a where mask is set, b elsewhere (SSE2 has no blendv).
-inline __m128 Select(__m128 mask, __m128 a, __m128 b) {
-  return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b));
-}
-
-// Stores the first `cols` lanes of a row.
-inline void StoreRow(float* dst, __m128 v, int cols) {
-  if (cols == 4) {
-    _mm_storeu_ps(dst, v);
-    return;
-  }
-  alignas(16) float tmp[4];
-  _mm_store_ps(tmp, v);
-  std::memcpy(dst, tmp, sizeof(float) * static_cast<size_t>(cols));
-}
-
-// Interleaves three channels of 4 lanes: x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3.
-inline void Interleave3(__m128 x, __m128 y, __m128 z, __m128* a, __m128* b, __m128* c) {
-  const __m128 xy01 = _mm_unpacklo_ps(x, y), xy23 = _mm_unpackhi_ps(x, y);  // x0 y0 x1 y1 ...
-  *a = _mm_shuffle_ps(xy01, _mm_shuffle_ps(z, x, _MM_SHUFFLE(1, 1, 0, 0)), _MM_SHUFFLE(2, 0, 1, 0));
-  *b = _mm_shuffle_ps(_mm_shuffle_ps(y, z, _MM_SHUFFLE(1, 1, 1, 1)), xy23, _MM_SHUFFLE(1, 0, 2, 0));
-  *c = _mm_shuffle_ps(_mm_shuffle_ps(z, x, _MM_SHUFFLE(3, 3, 2, 2)),
-                      _mm_shuffle_ps(y, z, _MM_SHUFFLE(3, 3, 3, 3)), _MM_SHUFFLE(2, 0, 2, 0));
-}
-
-// Stores the first `cols` lanes of three channels interleaved, as half (round to nearest even,
-// as FloatsToHalves): with F16C, or FloatToHalf per value on CPUs without it.
-__attribute__((target("avx,f16c"))) void StoreHalfRow3F16c(uint16_t* dst, __m128 x, __m128 y,
-                                                           __m128 z, int cols) {
-  __m128 a, b, c;
-  Interleave3(x, y, z, &a, &b, &c);
-  constexpr int kRound = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
-  const __m128i ab = _mm256_cvtps_ph(_mm256_insertf128_ps(_mm256_castps128_ps256(a), b, 1), kRound);
-  const __m128i ch = _mm_cvtps_ph(c, kRound);
-  if (cols == 4) {
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(dst), ab);
-    _mm_storel_epi64(reinterpret_cast<__m128i*>(dst + 8), ch);
-    return;
-  }
-  alignas(16) uint16_t tmp[16];
-  _mm_store_si128(reinterpret_cast<__m128i*>(tmp), ab);
-  _mm_storel_epi64(reinterpret_cast<__m128i*>(tmp + 8), ch);
-  std::memcpy(dst, tmp, sizeof(uint16_t) * 3 * static_cast<size_t>(cols));
-}
-void StoreHalfRow3Scalar(uint16_t* dst, __m128 x, __m128 y, __m128 z, int cols) {
-  __m128 v[3];
-  Interleave3(x, y, z, &v[0], &v[1], &v[2]);
-  alignas(16) float tmp[12];
-  for (int i = 0; i < 3; ++i) _mm_store_ps(tmp + 4 * i, v[i]);
-  for (int i = 0; i < 3 * cols; ++i) dst[i] = FloatToHalf(tmp[i]);
-}
-
-// Stores the first `cols` lanes of three channels interleaved (x0 y0 z0 x1 ...).
-inline void StoreRow3(float* dst, __m128 x, __m128 y, __m128 z, int cols) {
-  __m128 a, b, c;
-  Interleave3(x, y, z, &a, &b, &c);
-  if (cols == 4) {
-    _mm_storeu_ps(dst, a), _mm_storeu_ps(dst + 4, b), _mm_storeu_ps(dst + 8, c);
-    return;
-  }
-  alignas(16) float tmp[12];
-  _mm_store_ps(tmp, a), _mm_store_ps(tmp + 4, b), _mm_store_ps(tmp + 8, c);
-  std::memcpy(dst, tmp, sizeof(float) * 3 * static_cast<size_t>(cols));
-}
-
-// Stores the first `cols` of 4 pixels' `bytes_per_pixel` bytes.
-inline void StoreBytes(uint8_t* dst, const uint8_t* src, int bytes_per_pixel, int cols) {
-  if (cols == 4) {
-    std::memcpy(dst, src, 4 * static_cast<size_t>(bytes_per_pixel));  // constant size: inlined
-    return;
-  }
-  std::memcpy(dst, src, static_cast<size_t>(bytes_per_pixel * cols));
 }
 
 // The hand's spheres: every joint (radius from the input, at least 6 mm so fingers stay visible).
@@ -524,8 +450,7 @@ void EmbreeRenderer::Impl::ShadeRow(const RTCRayHit16& rh, int r, int cols, size
   const __m128 nocs_x = Select(garment, attr[0], nan), nocs_y = Select(garment, attr[1], nan),
                nocs_z = Select(garment, attr[2], nan);
   if (options.half_nocs) {
-    (f16c ? StoreHalfRow3F16c : StoreHalfRow3Scalar)(out->nocs_half.data() + 3 * px0, nocs_x,
-                                                     nocs_y, nocs_z, cols);
+    StoreHalfRow3(out->nocs_half.data() + 3 * px0, nocs_x, nocs_y, nocs_z, cols, f16c);
   } else {
     StoreRow3(out->nocs.data() + 3 * px0, nocs_x, nocs_y, nocs_z, cols);
   }
@@ -550,19 +475,7 @@ void EmbreeRenderer::Impl::ShadeRow(const RTCRayHit16& rh, int r, int cols, size
       flat = rgb[k] >> 24;
     }
     if (flat) {
-      const uint64_t lo = uint64_t{rgb[0] & 0xFFFFFFu} | uint64_t{rgb[1] & 0xFFFFFFu} << 24 |
-                          uint64_t{rgb[2] & 0xFFFFu} << 48;
-      const uint32_t hi = (rgb[2] >> 16 & 0xFFu) | (rgb[3] & 0xFFFFFFu) << 8;
-      uint8_t* dst = out->rgb.data() + 3 * px0;
-      if (cols == 4) {
-        std::memcpy(dst, &lo, 8);
-        std::memcpy(dst + 8, &hi, 4);
-      } else {
-        uint8_t bytes[12];
-        std::memcpy(bytes, &lo, 8);
-        std::memcpy(bytes + 8, &hi, 4);
-        std::memcpy(dst, bytes, 3 * static_cast<size_t>(cols));
-      }
+      StorePackedRgbRow(out->rgb.data() + 3 * px0, rgb, cols);
       return;
     }
   }

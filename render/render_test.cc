@@ -313,6 +313,58 @@ TEST(EmbreeRenderer, FlatColouredTrianglesMatchPerPixelShading) {
   }
 }
 
+TEST(EmbreeRenderer, ImagesWhoseWidthIsNoMultipleOfFourAreFilledToTheLastColumn) {
+  // Rays depend only on the pixel and the intrinsics, so images 641-643 pixels wide must equal the
+  // first columns of a 644-wide one with the same intrinsics, up to their last column (the last
+  // packet of each row sticks out of them).
+  GarmentOptions go;
+  auto garment = MakeProceduralGarment(go);
+  ASSERT_TRUE(garment.ok()) << garment.status().ToString();
+  const ClothSimOptions sim = DefaultClothSimOptions(garment->category);
+  std::vector<Vec3f> world = garment->rest_positions;
+  for (Vec3f& p : world) p.y += static_cast<float>(sim.table_top_m + 0.02);
+  const std::vector<Light> lights = ResolveLights(*LoadLights("default"), 0);
+  for (bool half : {false, true}) {
+    RendererOptions o;
+    o.half_nocs = half;
+    auto r = EmbreeRenderer::Create(*garment, sim, o);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    ASSERT_TRUE((*r)->SetFrame(world, {}).ok());
+    // The last columns look at the garment.
+    Camera c = TestCamera({-0.25, 1.3, 0.4}, {-0.25, sim.table_top_m, 0});
+    c.width = 644;
+    c.height = 21;
+    c.cy = 10.3;  // the rows around the optical axis
+    ViewImages wide;
+    (*r)->Render(c, lights, Materials{}, &wide);
+    int garment_in_last = 0;
+    for (int width : {641, 642, 643}) {
+      SCOPED_TRACE("width " + std::to_string(width) + (half ? ", half NOCS" : ""));
+      c.width = width;
+      ViewImages img;
+      (*r)->Render(c, lights, Materials{}, &img);
+      for (int v = 0; v < c.height; ++v) {
+        for (int u = 0; u < width; ++u) {
+          const size_t a = static_cast<size_t>(v) * width + u, b = static_cast<size_t>(v) * 644 + u;
+          ASSERT_EQ(img.depth[a], wide.depth[b]) << u << ", " << v;
+          ASSERT_EQ(img.mask[a], wide.mask[b]) << u << ", " << v;
+          for (int k = 0; k < 3; ++k) {
+            ASSERT_EQ(img.rgb[3 * a + k], wide.rgb[3 * b + k]) << u << ", " << v;
+            if (half) {
+              ASSERT_EQ(img.nocs_half[3 * a + k], wide.nocs_half[3 * b + k]) << u << ", " << v;
+            } else {
+              const float x = img.nocs[3 * a + k], y = wide.nocs[3 * b + k];
+              ASSERT_TRUE(x == y || (std::isnan(x) && std::isnan(y))) << u << ", " << v;
+            }
+          }
+          garment_in_last += u == width - 1 && img.mask[a] == kMaskGarment;
+        }
+      }
+    }
+    EXPECT_GT(garment_in_last, 5) << "the last columns should see the garment";
+  }
+}
+
 TEST(RenderConfig, PresetsAndRingDraws) {
   StatusOr<RigConfig> rig = LoadRig("vrfolding");
   ASSERT_TRUE(rig.ok()) << rig.status().ToString();
