@@ -45,19 +45,25 @@ Scene MakeScene() {
   return s;
 }
 
-TEST(Fusion, PointsLieOnTheMeshWithTheirNocs) {
-  const Scene s = MakeScene();
-  RendererOptions ro;
-  auto r = EmbreeRenderer::Create(s.garment, s.sim, ro);
-  ASSERT_TRUE(r.ok());
+// The scene seen by the vrfolding ring (video key 1, default lights).
+void RenderRing(const Scene& s, std::vector<Camera>* cams, std::vector<ViewImages>* views) {
+  auto r = EmbreeRenderer::Create(s.garment, s.sim, RendererOptions{});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
   ASSERT_TRUE((*r)->SetFrame(s.world, {}).ok());
-  const RigConfig rig = *LoadRig("vrfolding");
   Box3d box;
   for (const Vec3f& p : s.world) box.Extend(ToDouble(p));
-  const std::vector<Camera> cams = ResolveCameras(rig, 1, box.Center());
-  std::vector<ViewImages> views(cams.size());
+  *cams = ResolveCameras(*LoadRig("vrfolding"), 1, box.Center());
+  views->assign(cams->size(), ViewImages());
   const std::vector<Light> lights = ResolveLights(*LoadLights("default"), 1);
-  for (size_t v = 0; v < cams.size(); ++v) (*r)->Render(cams[v], lights, Materials{}, &views[v]);
+  for (size_t v = 0; v < cams->size(); ++v)
+    (*r)->Render((*cams)[v], lights, Materials{}, &(*views)[v]);
+}
+
+TEST(Fusion, PointsLieOnTheMeshWithTheirNocs) {
+  const Scene s = MakeScene();
+  std::vector<Camera> cams;
+  std::vector<ViewImages> views;
+  ASSERT_NO_FATAL_FAILURE(RenderRing(s, &cams, &views));
   FusionOptions fo;
   fo.max_points = 3000;
   FusedCloud cloud;
@@ -105,15 +111,9 @@ TEST(Fusion, PointsLieOnTheMeshWithTheirNocs) {
 
 TEST(Fusion, KeepsADistinctUniformSubsetInViewAndPixelOrder) {
   const Scene s = MakeScene();
-  auto r = EmbreeRenderer::Create(s.garment, s.sim, RendererOptions{});
-  ASSERT_TRUE(r.ok());
-  ASSERT_TRUE((*r)->SetFrame(s.world, {}).ok());
-  Box3d box;
-  for (const Vec3f& p : s.world) box.Extend(ToDouble(p));
-  const std::vector<Camera> cams = ResolveCameras(*LoadRig("vrfolding"), 1, box.Center());
-  std::vector<ViewImages> views(cams.size());
-  const std::vector<Light> lights = ResolveLights(*LoadLights("default"), 1);
-  for (size_t v = 0; v < cams.size(); ++v) (*r)->Render(cams[v], lights, Materials{}, &views[v]);
+  std::vector<Camera> cams;
+  std::vector<ViewImages> views;
+  ASSERT_NO_FATAL_FAILURE(RenderRing(s, &cams, &views));
   FusionOptions all;
   all.max_points = 0;
   FusedCloud every;

@@ -49,6 +49,29 @@ RendererOptions NoTable() {
   return o;
 }
 
+// The default procedural Tshirt (seed 0, 2,000 vertices: seams, thousands of triangles) lying
+// 2 cm above the table, its height waved by `wave_m` * sin(6 x), and both hands 15 cm above it.
+struct GarmentScene {
+  GarmentAsset garment;
+  ClothSimOptions sim;
+  std::vector<Vec3f> world;
+  std::array<HandInput, 2> hands;
+};
+GarmentScene GarmentOnTable(double wave_m) {
+  GarmentScene s;
+  s.garment = *MakeProceduralGarment(GarmentOptions{});
+  s.sim = DefaultClothSimOptions(s.garment.category);
+  s.world = s.garment.rest_positions;
+  for (Vec3f& p : s.world)
+    p.y += static_cast<float>(s.sim.table_top_m + 0.02 + wave_m * std::sin(6 * p.x));
+  for (int side = 0; side < 2; ++side) {
+    Rigid3d wrist;
+    wrist.translation = {side == 0 ? -0.2 : 0.2, s.sim.table_top_m + 0.15, 0.0};
+    s.hands[side] = MakeScriptedHand(static_cast<HandSide>(side), wrist, 0.03, 0);
+  }
+  return s;
+}
+
 TEST(Camera, OpenCvPixelConvention) {
   const Camera c = TestCamera({0.3, 1.5, 1.2}, {0, 0.6, 0});
   // The look-at target lands on the principal point; image y points down (world up = -v).
@@ -221,28 +244,16 @@ TEST(EmbreeRenderer, SameBytesForAnyThreadCount) {
 }
 
 TEST(EmbreeRenderer, HalfNocsIsTheFloatNocsRoundedToHalf) {
-  // A real garment (seams, thousands of triangles) lying on the table, hands over it.
-  GarmentOptions go;
-  auto garment = MakeProceduralGarment(go);
-  ASSERT_TRUE(garment.ok()) << garment.status().ToString();
-  const ClothSimOptions sim = DefaultClothSimOptions(garment->category);
-  std::vector<Vec3f> world = garment->rest_positions;
-  for (Vec3f& p : world) p.y += static_cast<float>(sim.table_top_m + 0.02);
-  std::array<HandInput, 2> hands;
-  for (int s = 0; s < 2; ++s) {
-    Rigid3d wrist;
-    wrist.translation = {s == 0 ? -0.2 : 0.2, sim.table_top_m + 0.12, 0.0};
-    hands[s] = MakeScriptedHand(static_cast<HandSide>(s), wrist, 0.03, 0);
-  }
-  const Camera c = TestCamera({0.7, 1.6, 1.0}, {0, sim.table_top_m, 0});
+  const GarmentScene scene = GarmentOnTable(0);
+  const Camera c = TestCamera({0.7, 1.6, 1.0}, {0, scene.sim.table_top_m, 0});
   const std::vector<Light> lights = ResolveLights(*LoadLights("default"), 0);
   ViewImages full, half;
   for (bool use_half : {false, true}) {
     RendererOptions o;
     o.half_nocs = use_half;
-    auto r = EmbreeRenderer::Create(*garment, sim, o);
+    auto r = EmbreeRenderer::Create(scene.garment, scene.sim, o);
     ASSERT_TRUE(r.ok()) << r.status().ToString();
-    ASSERT_TRUE((*r)->SetFrame(world, hands).ok());
+    ASSERT_TRUE((*r)->SetFrame(scene.world, scene.hands).ok());
     (*r)->Render(c, lights, Materials{}, use_half ? &half : &full);
   }
   EXPECT_TRUE(half.nocs.empty());
@@ -272,19 +283,7 @@ TEST(EmbreeRenderer, FlatColouredTrianglesMatchPerPixelShading) {
   // With ambient and directional lights only, rows on triangles of one colour take it from a
   // table computed per view; a point light of zero intensity forces per-pixel shading of the
   // same scene. The two must agree up to the rounding of the normal (one sRGB level).
-  GarmentOptions go;
-  auto garment = MakeProceduralGarment(go);
-  ASSERT_TRUE(garment.ok()) << garment.status().ToString();
-  const ClothSimOptions sim = DefaultClothSimOptions(garment->category);
-  std::vector<Vec3f> world = garment->rest_positions;
-  for (Vec3f& p : world)
-    p.y += static_cast<float>(sim.table_top_m + 0.02 + 0.05 * std::sin(6 * p.x));
-  std::array<HandInput, 2> hands;
-  for (int s = 0; s < 2; ++s) {
-    Rigid3d wrist;
-    wrist.translation = {s == 0 ? -0.2 : 0.2, sim.table_top_m + 0.15, 0.0};
-    hands[s] = MakeScriptedHand(static_cast<HandSide>(s), wrist, 0.03, 0);
-  }
+  const GarmentScene scene = GarmentOnTable(0.05);
   const std::vector<Light> lights = ResolveLights(*LoadLights("default"), 0);
   std::vector<Light> per_pixel = lights;
   Light dark;
@@ -292,11 +291,11 @@ TEST(EmbreeRenderer, FlatColouredTrianglesMatchPerPixelShading) {
   dark.position = {0, 2, 0};
   dark.intensity = 0;
   per_pixel.push_back(dark);
-  auto r = EmbreeRenderer::Create(*garment, sim, RendererOptions{});
+  auto r = EmbreeRenderer::Create(scene.garment, scene.sim, RendererOptions{});
   ASSERT_TRUE(r.ok()) << r.status().ToString();
-  ASSERT_TRUE((*r)->SetFrame(world, hands).ok());
+  ASSERT_TRUE((*r)->SetFrame(scene.world, scene.hands).ok());
   for (const Vec3d& eye : {Vec3d(0.7, 1.6, 1.0), Vec3d(-0.4, 0.62, -0.9)}) {  // above, and low
-    const Camera c = TestCamera(eye, {0, sim.table_top_m, 0});
+    const Camera c = TestCamera(eye, {0, scene.sim.table_top_m, 0});
     ViewImages flat, shaded;
     (*r)->Render(c, lights, Materials{}, &flat);
     (*r)->Render(c, per_pixel, Materials{}, &shaded);
@@ -317,21 +316,16 @@ TEST(EmbreeRenderer, ImagesWhoseWidthIsNoMultipleOfFourAreFilledToTheLastColumn)
   // Rays depend only on the pixel and the intrinsics, so images 641-643 pixels wide must equal the
   // first columns of a 644-wide one with the same intrinsics, up to their last column (the last
   // packet of each row sticks out of them).
-  GarmentOptions go;
-  auto garment = MakeProceduralGarment(go);
-  ASSERT_TRUE(garment.ok()) << garment.status().ToString();
-  const ClothSimOptions sim = DefaultClothSimOptions(garment->category);
-  std::vector<Vec3f> world = garment->rest_positions;
-  for (Vec3f& p : world) p.y += static_cast<float>(sim.table_top_m + 0.02);
+  const GarmentScene scene = GarmentOnTable(0);
   const std::vector<Light> lights = ResolveLights(*LoadLights("default"), 0);
   for (bool half : {false, true}) {
     RendererOptions o;
     o.half_nocs = half;
-    auto r = EmbreeRenderer::Create(*garment, sim, o);
+    auto r = EmbreeRenderer::Create(scene.garment, scene.sim, o);
     ASSERT_TRUE(r.ok()) << r.status().ToString();
-    ASSERT_TRUE((*r)->SetFrame(world, {}).ok());
+    ASSERT_TRUE((*r)->SetFrame(scene.world, scene.hands).ok());
     // The last columns look at the garment.
-    Camera c = TestCamera({-0.25, 1.3, 0.4}, {-0.25, sim.table_top_m, 0});
+    Camera c = TestCamera({-0.25, 1.3, 0.4}, {-0.25, scene.sim.table_top_m, 0});
     c.width = 644;
     c.height = 21;
     c.cy = 10.3;  // the rows around the optical axis
