@@ -460,7 +460,7 @@ void EmbreeRenderer::Impl::ShadeRow(const RTCRayHit16& rh, int r, int cols, size
     // Rows whose pixels all lie on flat-coloured triangles or the background take their colour
     // from the view's table.
     uint32_t rgb[4];
-    const int background = static_cast<int>(0xFFu ^ static_cast<unsigned>(_mm_movemask_ps(hit)));
+    const int background = 0xF ^ _mm_movemask_ps(hit);  // lanes that hit nothing
     bool flat = true;
     for (int k = 0; k < 4 && flat; ++k) {
       if (background >> k & 1) {
