@@ -155,14 +155,21 @@ struct EmbreeRenderer::Impl {
   void FlatColors(const Vec3d& origin, const PreparedLights& lights, const Materials& mat,
                   const Palette& pal, std::vector<uint32_t>* colors) const;
 
-  // Traces one tile; fills the outputs at its pixels.
-  void TraceTile(const Camera& cam, int tx, int ty, const PreparedLights* lights,
-                 const Materials* mat, const uint32_t* flat_colors, ViewImages* out,
+  // What a view's RGB is shaded with, prepared once per view.
+  struct ViewShading {
+    const PreparedLights* lights = nullptr;
+    const Materials* mat = nullptr;
+    Palette palette;
+    const uint32_t* flat_colors = nullptr;  // FlatColors, or null: every pixel shaded
+  };
+
+  // Traces one tile; fills the outputs at its pixels (RGB only with `shading`; only depth_only
+  // when that is given: the tracing ceiling).
+  void TraceTile(const Camera& cam, int tx, int ty, const ViewShading* shading, ViewImages* out,
                  std::vector<float>* depth_only) const;
   // Fills row r (lanes 4r..4r+3, the first `cols` of them inside the image, starting at pixel
-  // px0) of a traced packet: depth, mask, NOCS and, with lights, RGB.
-  void ShadeRow(const RTCRayHit16& rh, int r, int cols, size_t px0, const PreparedLights* lights,
-                const Materials* mat, const Palette& pal, const uint32_t* flat_colors,
+  // px0) of a traced packet: depth, mask, NOCS and, with `shading`, RGB.
+  void ShadeRow(const RTCRayHit16& rh, int r, int cols, size_t px0, const ViewShading* shading,
                 const Vec3d& origin, ViewImages* out) const;
 };
 
@@ -330,10 +337,8 @@ Status EmbreeRenderer::SetFrame(const std::vector<Vec3f>& garment_world,
   return Status::Ok();
 }
 
-void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
-                                     const PreparedLights* lights, const Materials* mat,
-                                     const uint32_t* flat_colors, ViewImages* out,
-                                     std::vector<float>* depth_only) const {
+void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty, const ViewShading* shading,
+                                     ViewImages* out, std::vector<float>* depth_only) const {
   _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
   _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
   const Vec3d origin = cam.CenterInWorld();
@@ -345,8 +350,6 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
   rtcInitIntersectContext(&ctx);
   ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   const int W = cam.width, H = cam.height;
-  const bool shade = options.rgb && lights && mat;
-  const Palette palette = shade ? Palette(*mat) : Palette();
   // The packet's fields that Embree does not write are set once per tile; per packet only the
   // directions, tfar and the hit's geometry id (left alone on a miss) are.
   alignas(64) RTCRayHit16 rh;
@@ -389,17 +392,15 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty,
                    cols);
           continue;
         }
-        ShadeRow(rh, r, cols, px0, shade ? lights : nullptr, mat, palette, flat_colors, origin,
-                 out);
+        ShadeRow(rh, r, cols, px0, shading, origin, out);
       }
     }
   }
 }
 
 void EmbreeRenderer::Impl::ShadeRow(const RTCRayHit16& rh, int r, int cols, size_t px0,
-                                    const PreparedLights* lights, const Materials* mat,
-                                    const Palette& pal, const uint32_t* flat_colors,
-                                    const Vec3d& origin, ViewImages* out) const {
+                                    const ViewShading* shading, const Vec3d& origin,
+                                    ViewImages* out) const {
   const int o = 4 * r;  // first lane of the row
   const __m128i all = _mm_set1_epi32(-1);
   const __m128i geom = _mm_load_si128(reinterpret_cast<const __m128i*>(rh.hit.geomID + o));
@@ -454,7 +455,11 @@ void EmbreeRenderer::Impl::ShadeRow(const RTCRayHit16& rh, int r, int cols, size
   } else {
     StoreRow3(out->nocs.data() + 3 * px0, nocs_x, nocs_y, nocs_z, cols);
   }
-  if (!lights) return;
+  if (!shading) return;
+  const PreparedLights* lights = shading->lights;
+  const Materials* mat = shading->mat;
+  const Palette& pal = shading->palette;
+  const uint32_t* flat_colors = shading->flat_colors;
 
   if (flat_colors) {
     // Rows whose pixels all lie on flat-coloured triangles or the background take their colour
@@ -708,20 +713,22 @@ void EmbreeRenderer::Render(const Camera& camera, const std::vector<Light>& ligh
                             const Materials& materials, ViewImages* out) const {
   out->Resize(camera.width, camera.height, impl_->options.half_nocs);
   const PreparedLights lights = PrepareLights(light_list);
+  Impl::ViewShading shading;
+  shading.lights = &lights;
+  shading.mat = &materials;
+  shading.palette = Impl::Palette(materials);
   std::vector<uint32_t> flat_colors;
-  impl_->FlatColors(camera.CenterInWorld(), lights, materials, Impl::Palette(materials),
-                    &flat_colors);
-  const uint32_t* flat = flat_colors.empty() ? nullptr : flat_colors.data();
-  ForEachTile(camera, [&](int tx, int ty) {
-    impl_->TraceTile(camera, tx, ty, &lights, &materials, flat, out, nullptr);
-  });
+  impl_->FlatColors(camera.CenterInWorld(), lights, materials, shading.palette, &flat_colors);
+  if (!flat_colors.empty()) shading.flat_colors = flat_colors.data();
+  const Impl::ViewShading* shade = impl_->options.rgb ? &shading : nullptr;
+  ForEachTile(camera,
+              [&](int tx, int ty) { impl_->TraceTile(camera, tx, ty, shade, out, nullptr); });
 }
 
 void EmbreeRenderer::TraceOnly(const Camera& camera, std::vector<float>* depth) const {
   depth->assign(static_cast<size_t>(camera.width) * camera.height, 0.f);
-  ForEachTile(camera, [&](int tx, int ty) {
-    impl_->TraceTile(camera, tx, ty, nullptr, nullptr, nullptr, nullptr, depth);
-  });
+  ForEachTile(camera,
+              [&](int tx, int ty) { impl_->TraceTile(camera, tx, ty, nullptr, nullptr, depth); });
 }
 
 }  // namespace vrg
