@@ -58,6 +58,27 @@ struct Arrays {
       pc_view_counts, verts, grip, hands, hand_flags, time_ns, frame_index;
 };
 
+// Each per-frame array with its name in the group.
+std::vector<std::pair<const char*, ZarrArraySpec*>> Named(Arrays* a) {
+  return {{"rgb", &a->rgb},
+          {"depth", &a->depth},
+          {"mask", &a->mask},
+          {"nocs", &a->nocs},
+          {"point_cloud/points", &a->points},
+          {"point_cloud/nocs", &a->pc_nocs},
+          {"point_cloud/rgb", &a->pc_rgb},
+          {"point_cloud/cls", &a->pc_cls},
+          {"point_cloud/view", &a->pc_view},
+          {"point_cloud/count", &a->pc_count},
+          {"point_cloud/view_counts", &a->pc_view_counts},
+          {"mesh/verts", &a->verts},
+          {"grip_vertex_id", &a->grip},
+          {"hand_pose", &a->hands},
+          {"hand_flags", &a->hand_flags},
+          {"time_ns", &a->time_ns},
+          {"frame_index", &a->frame_index}};
+}
+
 Arrays MakeSpecs(int64_t f, int64_t v, int64_t h, int64_t w, int64_t p, int64_t n) {
   auto spec = [](std::vector<int64_t> shape, ZarrDtype dt, nlohmann::json fill) {
     ZarrArraySpec s;
@@ -249,6 +270,7 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
   RenderReport report;
   report.episode_id = h.episode_id;
   report.group = h.episode_id;  // validated by the header parser: [A-Za-z0-9_-]
+  const std::string g = report.group + "/";
 
   // Frame times -> selection.
   std::vector<int64_t> times;
@@ -276,7 +298,7 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
   const int64_t H = cameras[0].height, W = cameras[0].width;
   const int64_t N = h.garment.vertex_count();
   const int64_t P = o.fusion.max_points > 0 ? o.fusion.max_points : V * H * W;
-  const Arrays a = MakeSpecs(F, V, H, W, P, N);
+  Arrays a = MakeSpecs(F, V, H, W, P, N);
 
   // The group: new, or the same settings (resume), or an error.
   nlohmann::json settings = {{"rig", rig.source},
@@ -309,6 +331,13 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
       return Status::InvalidArgument(store.path() + "/" + report.group +
                                      ": already rendered with other settings (rig, lights, fps, "
                                      "points or recording); use another --out");
+    }
+    // Resumed: chunk keys as the arrays have them (stores before 2026-12-21 nest them with "/").
+    if (!files) {
+      for (auto& [name, spec] : Named(&a)) {
+        VRG_ASSIGN_OR_RETURN(const ZarrArraySpec on_disk, store.ReadArraySpec(g + name));
+        spec->separator = on_disk.separator;
+      }
     }
   }
   const BuildInfo& b = GetBuildInfo();
@@ -348,28 +377,9 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
     VRG_RETURN_IF_ERROR(WriteFileAtomic(group_dir + "/render.json", attrs.dump(2)));
   } else if (existing.is_null()) {
     VRG_RETURN_IF_ERROR(store.CreateGroup(report.group, attrs));
-    for (const char* g : {"point_cloud", "cameras", "mesh"})
-      VRG_RETURN_IF_ERROR(store.CreateGroup(report.group + "/" + g, nullptr));
-    auto create = [&](const std::string& name, const ZarrArraySpec& s) {
-      return store.CreateArray(report.group + "/" + name, s);
-    };
-    VRG_RETURN_IF_ERROR(create("rgb", a.rgb));
-    VRG_RETURN_IF_ERROR(create("depth", a.depth));
-    VRG_RETURN_IF_ERROR(create("mask", a.mask));
-    VRG_RETURN_IF_ERROR(create("nocs", a.nocs));
-    VRG_RETURN_IF_ERROR(create("point_cloud/points", a.points));
-    VRG_RETURN_IF_ERROR(create("point_cloud/nocs", a.pc_nocs));
-    VRG_RETURN_IF_ERROR(create("point_cloud/rgb", a.pc_rgb));
-    VRG_RETURN_IF_ERROR(create("point_cloud/cls", a.pc_cls));
-    VRG_RETURN_IF_ERROR(create("point_cloud/view", a.pc_view));
-    VRG_RETURN_IF_ERROR(create("point_cloud/count", a.pc_count));
-    VRG_RETURN_IF_ERROR(create("point_cloud/view_counts", a.pc_view_counts));
-    VRG_RETURN_IF_ERROR(create("mesh/verts", a.verts));
-    VRG_RETURN_IF_ERROR(create("grip_vertex_id", a.grip));
-    VRG_RETURN_IF_ERROR(create("hand_pose", a.hands));
-    VRG_RETURN_IF_ERROR(create("hand_flags", a.hand_flags));
-    VRG_RETURN_IF_ERROR(create("time_ns", a.time_ns));
-    VRG_RETURN_IF_ERROR(create("frame_index", a.frame_index));
+    for (const char* sub : {"point_cloud", "cameras", "mesh"})
+      VRG_RETURN_IF_ERROR(store.CreateGroup(g + sub, nullptr));
+    for (auto& [name, spec] : Named(&a)) VRG_RETURN_IF_ERROR(store.CreateArray(g + name, *spec));
     // Static arrays, one chunk each.
     auto write_static = [&](const std::string& name, std::vector<int64_t> shape, ZarrDtype dt,
                             const void* data, size_t bytes) -> Status {
@@ -377,9 +387,8 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
       s.shape = shape;
       s.chunks = shape;
       s.dtype = dt;
-      VRG_RETURN_IF_ERROR(store.CreateArray(report.group + "/" + name, s));
-      return store.WriteChunk(report.group + "/" + name, s, std::vector<int64_t>(shape.size(), 0),
-                              data, bytes);
+      VRG_RETURN_IF_ERROR(store.CreateArray(g + name, s));
+      return store.WriteChunk(g + name, s, std::vector<int64_t>(shape.size(), 0), data, bytes);
     };
     std::vector<float> K, T;
     for (const Camera& c : cameras) {
@@ -419,7 +428,6 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
   FusedCloud cloud;
   std::vector<Status> write_status;
   ChunkScratch cloud_scratch, recording_scratch;
-  const std::string g = report.group + "/";
   int64_t render_ns = 0, fusion_ns = 0, write_ns = 0;
   for (int64_t k = 0; k < F; ++k) {
     const std::vector<int64_t> idx1 = {k};
@@ -427,7 +435,7 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
     std::snprintf(frame_dir_name, sizeof(frame_dir_name), "%06lld", static_cast<long long>(k));
     const std::string frame_dir = group_dir + "/" + frame_dir_name;
     const bool done = files ? ReadFileToString(frame_dir + "/meta.json").ok()
-                            : store.ChunkExists(g + "frame_index", idx1);
+                            : store.ChunkExists(g + "frame_index", a.frame_index, idx1);
     if (done) {
       ++report.frames_skipped;
       if (progress) progress->Advance();

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <limits>
 
 #include "core/file_util.h"
@@ -265,6 +267,99 @@ TEST(RenderStore, RendersResumesAndRefusesOtherSettings) {
   r = RenderRecording(rec, rig, lights, other, *store, nullptr);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("other settings"), std::string::npos) << r.status().message();
+}
+
+TEST(Zarr, ChunkKeysFlatOrNestedAndABadSeparatorNamed) {
+  const std::string dir = testing::ScratchDir("zarr_keys");
+  StatusOr<ZarrStore> store = ZarrStore::Open(dir + "/s.zarr");
+  ASSERT_TRUE(store.ok());
+  ZarrArraySpec spec;
+  spec.shape = {3, 2, 4};
+  spec.chunks = {1, 1, 4};
+  spec.dtype = ZarrDtype::kI4;
+  const int32_t values[4] = {1, -2, 3, 4};
+  for (char sep : {'.', '/'}) {
+    spec.separator = sep;
+    const std::string name = sep == '.' ? "flat" : "nested";
+    ASSERT_TRUE(store->CreateArray(name, spec).ok());
+    ASSERT_TRUE(store->WriteChunk(name, spec, {2, 1, 0}, values, sizeof(values)).ok());
+    const std::string key = dir + "/s.zarr/" + name + (sep == '.' ? "/2.1.0" : "/2/1/0");
+    EXPECT_TRUE(ReadFileToString(key).ok()) << key;
+    StatusOr<ZarrArraySpec> back = store->ReadArraySpec(name);
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    EXPECT_EQ(back->separator, sep);
+    EXPECT_TRUE(store->ChunkExists(name, *back, {2, 1, 0}));
+    EXPECT_FALSE(store->ChunkExists(name, *back, {1, 1, 0}));
+    StatusOr<std::string> chunk = store->ReadChunk(name, *back, {2, 1, 0});
+    ASSERT_TRUE(chunk.ok());
+    EXPECT_EQ(*chunk, std::string(reinterpret_cast<const char*>(values), sizeof(values)));
+  }
+  // zarr v2 knows only "." and "/".
+  const std::string zarray = dir + "/s.zarr/flat/.zarray";
+  nlohmann::json j = nlohmann::json::parse(*ReadFileToString(zarray));
+  j["dimension_separator"] = "_";
+  ASSERT_TRUE(WriteFileAtomic(zarray, j.dump()).ok());
+  StatusOr<ZarrArraySpec> bad = store->ReadArraySpec("flat");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("flat/.zarray"), std::string::npos);
+  EXPECT_NE(bad.status().message().find("dimension_separator"), std::string::npos);
+}
+
+// A store from before flat chunk keys (every array nested with "/") resumes with nested keys.
+TEST(RenderStore, ResumesAStoreWithNestedChunkKeys) {
+  const std::string dir = testing::ScratchDir("render_store_nested");
+  const std::string rec = WriteRecording(dir, MakeScene(), 13);
+  RenderJobOptions o;
+  o.fusion.max_points = 5000;
+  StatusOr<ZarrStore> store = ZarrStore::Open(dir + "/store.zarr");
+  ASSERT_TRUE(store.ok());
+  const RigConfig rig = *LoadRig("vrfolding");
+  const LightsConfig lights = *LoadLights("default");
+  ASSERT_TRUE(RenderRecording(rec, rig, lights, o, *store, nullptr).ok());
+  // Rewrite the group as the old writer laid it out: "/" in every .zarray, chunk files nested.
+  namespace fs = std::filesystem;
+  const std::string group = dir + "/store.zarr/folding_Top_000009";
+  const std::string g = "folding_Top_000009/";
+  int arrays = 0;
+  for (const fs::directory_entry& e : fs::recursive_directory_iterator(group)) {
+    if (e.path().filename() != ".zarray") continue;
+    const fs::path array_dir = e.path().parent_path();
+    const std::string name = g + fs::relative(array_dir, group).string();
+    StatusOr<ZarrArraySpec> spec = store->ReadArraySpec(name);
+    ASSERT_TRUE(spec.ok()) << spec.status().ToString();
+    ASSERT_EQ(spec->separator, '.') << name;
+    spec->separator = '/';
+    ASSERT_TRUE(store->CreateArray(name, *spec).ok());
+    std::vector<fs::path> chunks;
+    for (const fs::directory_entry& c : fs::directory_iterator(array_dir)) {
+      if (c.is_regular_file() && c.path().filename().string()[0] != '.') chunks.push_back(c.path());
+    }
+    for (const fs::path& c : chunks) {
+      std::string nested = c.filename().string();
+      std::replace(nested.begin(), nested.end(), '.', '/');
+      fs::create_directories((array_dir / nested).parent_path());
+      fs::rename(c, array_dir / nested);
+    }
+    ++arrays;
+  }
+  EXPECT_EQ(arrays, 22);  // 17 per-frame arrays, 5 static ones
+  const std::string rgb2 = group + "/rgb/2/3/0/0/0";
+  StatusOr<std::string> before = ReadFileToString(rgb2);
+  ASSERT_TRUE(before.ok());
+  ASSERT_EQ(std::remove((group + "/frame_index/2").c_str()), 0);
+  ASSERT_EQ(std::remove(rgb2.c_str()), 0);
+  StatusOr<RenderReport> r = RenderRecording(rec, rig, lights, o, *store, nullptr);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->frames_rendered, 1);
+  EXPECT_EQ(r->frames_skipped, 4);
+  // Frame 2 went back to the nested keys, the same bytes; no flat key appeared beside them.
+  StatusOr<std::string> after = ReadFileToString(rgb2);
+  ASSERT_TRUE(after.ok());
+  EXPECT_EQ(*after, *before);
+  EXPECT_TRUE(ReadFileToString(group + "/frame_index/2").ok());
+  EXPECT_FALSE(fs::exists(group + "/rgb/2.3.0.0.0"));
+  EXPECT_FALSE(fs::exists(group + "/point_cloud/points/2.0.0"));
+  EXPECT_TRUE(fs::exists(group + "/point_cloud/points/2/0/0"));
 }
 
 TEST(RenderStore, PerViewFilesMatchTheRenderAndResume) {

@@ -116,6 +116,17 @@ namespace {
 
 std::string Join(const std::string& a, const std::string& b) { return b.empty() ? a : a + "/" + b; }
 
+// The file of a chunk: the array's folder, then the chunk's indices joined by the separator.
+std::string ChunkPath(const std::string& store, const std::string& array, char separator,
+                      const std::vector<int64_t>& index) {
+  std::string p = Join(store, array);
+  for (size_t d = 0; d < index.size(); ++d) {
+    p += d == 0 ? '/' : separator;
+    p += std::to_string(index[d]);
+  }
+  return p;
+}
+
 Status WriteJson(const std::string& path, const nlohmann::json& j) {
   return WriteFileAtomic(path, j.dump(2));
 }
@@ -182,15 +193,14 @@ Status ZarrStore::CreateArray(const std::string& name, const ZarrArraySpec& spec
                                  {"fill_value", spec.fill_value},
                                  {"order", "C"},
                                  {"filters", nullptr},
-                                 {"dimension_separator", "/"}};
+                                 {"dimension_separator", std::string(1, spec.separator)}};
   return WriteJson(dir + "/.zarray", zarray);
 }
 
-bool ZarrStore::ChunkExists(const std::string& name, const std::vector<int64_t>& index) const {
-  std::string p = Join(path_, name);
-  for (int64_t i : index) p += "/" + std::to_string(i);
+bool ZarrStore::ChunkExists(const std::string& name, const ZarrArraySpec& spec,
+                            const std::vector<int64_t>& index) const {
   struct stat st;
-  return ::stat(p.c_str(), &st) == 0;
+  return ::stat(ChunkPath(path_, name, spec.separator, index).c_str(), &st) == 0;
 }
 
 Status ZarrStore::WriteChunk(const std::string& name, const ZarrArraySpec& spec,
@@ -202,21 +212,22 @@ Status ZarrStore::WriteChunk(const std::string& name, const ZarrArraySpec& spec,
     return Status::InvalidArgument(name + ": chunk of " + std::to_string(bytes) +
                                    " bytes, expected " + std::to_string(expected));
   }
-  std::string key = Join(path_, name);
-  for (size_t d = 0; d + 1 < index.size(); ++d) key += "/" + std::to_string(index[d]);
-  // Parent directories of nested keys ("0/1/2" -> dirs 0/1).
-  std::error_code ec;
-  std::filesystem::create_directories(key, ec);
-  if (ec) return Status::IoError(key + ": cannot create: " + ec.message());
-  key += "/" + std::to_string(index.back());
+  const std::string key = ChunkPath(path_, name, spec.separator, index);
+  if (spec.separator == '/') {
+    // Parent folders of nested keys ("0/1/2" -> folders 0/1); flat keys live in the array's.
+    std::error_code ec;
+    const std::string parent = key.substr(0, key.rfind('/'));
+    std::filesystem::create_directories(parent, ec);
+    if (ec) return Status::IoError(parent + ": cannot create: " + ec.message());
+  }
   if (!spec.compress) {
     return WriteFileAtomic(key, std::string_view(static_cast<const char*>(data), bytes), false);
   }
   // Per-thread scratch that keeps its capacity: no fresh pages per chunk.
   thread_local std::string out;
   if (out.size() < bytes + BLOSC_MAX_OVERHEAD) out.resize(bytes + BLOSC_MAX_OVERHEAD);
-  const int n = blosc_compress_ctx(kBloscLevel, BLOSC_SHUFFLE, ZarrDtypeSize(spec.dtype), bytes, data,
-                                   out.data(), out.size(), "lz4", 0, 1);
+  const int n = blosc_compress_ctx(kBloscLevel, BLOSC_SHUFFLE, ZarrDtypeSize(spec.dtype), bytes,
+                                   data, out.data(), out.size(), "lz4", 0, 1);
   if (n <= 0)
     return Status::Internal(key + ": blosc compression failed (" + std::to_string(n) + ")");
   return WriteFileAtomic(key, std::string_view(out.data(), static_cast<size_t>(n)), /*sync=*/false);
@@ -260,6 +271,10 @@ StatusOr<ZarrArraySpec> ZarrStore::ReadArraySpec(const std::string& name) const 
     if (!found) return Status::DataLoss(p + ": field 'dtype': unsupported \"" + dt + "\"");
     s.fill_value = j.at("fill_value");
     s.compress = !j.at("compressor").is_null();
+    const std::string sep = j.value("dimension_separator", ".");  // zarr v2: "." when absent
+    if (sep != "." && sep != "/")
+      return Status::DataLoss(p + ": field 'dimension_separator': unsupported \"" + sep + "\"");
+    s.separator = sep[0];
     if (j.value("order", "C") != "C" || !j.at("filters").is_null())
       return Status::DataLoss(p + ": only C order without filters is supported");
   } catch (const std::exception& e) {
@@ -274,8 +289,7 @@ StatusOr<std::string> ZarrStore::ReadChunk(const std::string& name, const ZarrAr
                                            const std::vector<int64_t>& index) const {
   size_t bytes = ZarrDtypeSize(spec.dtype);
   for (int64_t c : spec.chunks) bytes *= static_cast<size_t>(c);
-  std::string key = Join(path_, name);
-  for (int64_t i : index) key += "/" + std::to_string(i);
+  const std::string key = ChunkPath(path_, name, spec.separator, index);
   struct stat st;
   if (::stat(key.c_str(), &st) != 0) return std::string(bytes, '\0');
   VRG_ASSIGN_OR_RETURN(std::string data, ReadFileToString(key));

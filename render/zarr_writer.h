@@ -1,7 +1,9 @@
 // A minimal zarr v2 writer (zarr-specs v2.0; rendering.md §6): a directory store with groups
 // (.zgroup/.zattrs) and arrays (.zarray) whose chunks are C-order bytes compressed with blosc
-// (lz4, byte shuffle) or stored raw, keys joined with "/" (dimension_separator). Every file is
-// written to a temporary name and renamed, so a killed writer never leaves a half chunk. Verified
+// (lz4, byte shuffle) or stored raw, chunk keys joined with "." (zarr's default: one folder of
+// chunk files per array) or "/" (nested folders; what stores before 2026-12-21 used, still read and
+// resumed). Every file is written to a temporary name and renamed, so a killed writer never leaves
+// a half chunk. Verified
 // against Debian's zarr-python (tests/interop/check_render_store.py).
 #pragma once
 
@@ -28,6 +30,10 @@ struct ZarrArraySpec {
   ZarrDtype dtype = ZarrDtype::kF4;
   nlohmann::json fill_value = 0;  // number, "NaN", or null
   bool compress = true;           // blosc lz4 (kBloscLevel) + byte shuffle; false = raw
+  // Between a chunk key's indices ("dimension_separator"): '.' (flat: "rgb/3.1.0.0.0") or '/'
+  // (nested: "rgb/3/1/0/0/0"). Flat is the default: nested keys cost 4 new folders per image chunk,
+  // and those mkdirs were a third of the render store's write time (docs/BENCHMARKS.md).
+  char separator = '.';
 };
 
 // IEEE 754 binary16 from binary32, round to nearest even (NaN stays NaN, overflow -> inf).
@@ -52,7 +58,8 @@ class ZarrStore {
   // One full chunk (C order, little-endian, exactly the chunk shape's bytes).
   Status WriteChunk(const std::string& name, const ZarrArraySpec& spec,
                     const std::vector<int64_t>& chunk_index, const void* data, size_t bytes) const;
-  bool ChunkExists(const std::string& name, const std::vector<int64_t>& chunk_index) const;
+  bool ChunkExists(const std::string& name, const ZarrArraySpec& spec,
+                   const std::vector<int64_t>& chunk_index) const;
   // A whole array as one chunk (chunks = shape; empty dimensions padded to 1). `bytes` may be
   // shorter than the chunk (the rest is zeros), e.g. for empty arrays.
   Status WriteArray(const std::string& name, const std::vector<int64_t>& shape, ZarrDtype dtype,
