@@ -58,7 +58,9 @@ Status RendererOptions::Check() const {
 
 namespace {
 
-constexpr int kTile = 16;  // pixels per tile side
+// Tiles of 64 x 8 pixels: a tile's row of any output is a whole number of 64-byte cache lines
+// (depth 256 bytes, NOCS 384 or 768, RGB 192, mask 64), so the staged rows stream out whole.
+constexpr int kTileW = 64, kTileH = 8;
 constexpr int kBlock = 4;  // 4x4 rays per packet
 
 // Linear [0, 1] -> sRGB u8 through a 4096-entry table (exact and fast).
@@ -367,8 +369,11 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty, const Vi
     rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
   }
   const float far = static_cast<float>(cam.far_m);
-  for (int by = ty; by < std::min(ty + kTile, H); by += kBlock) {
-    for (int bx = tx; bx < std::min(tx + kTile, W); bx += kBlock) {
+  // The outputs are shaded into a per-thread tile buffer, then streamed to the images.
+  thread_local ViewImages stage;
+  if (out) stage.Resize(kTileW, kTileH, options.half_nocs);
+  for (int by = ty; by < std::min(ty + kTileH, H); by += kBlock) {
+    for (int bx = tx; bx < std::min(tx + kTileW, W); bx += kBlock) {
       for (int k = 0; k < 16; ++k) {
         const int u = bx + (k & 3), v = by + (k >> 2);
         valid[k] = (u < W && v < H) ? -1 : 0;
@@ -392,10 +397,26 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty, const Vi
                    cols);
           continue;
         }
-        ShadeRow(rh, r, cols, px0, shading, origin, out);
+        ShadeRow(rh, r, cols, static_cast<size_t>(by - ty + r) * kTileW + (bx - tx), shading,
+                 origin, &stage);
       }
     }
   }
+  if (!out) return;
+  const size_t n = static_cast<size_t>(std::min(kTileW, W - tx));
+  const bool half = options.half_nocs;
+  for (int y = ty; y < std::min(ty + kTileH, H); ++y) {
+    const size_t src = static_cast<size_t>(y - ty) * kTileW, dst = static_cast<size_t>(y) * W + tx;
+    StreamBytes(&out->depth[dst], &stage.depth[src], 4 * n);
+    StreamBytes(&out->mask[dst], &stage.mask[src], n);
+    if (half) {
+      StreamBytes(&out->nocs_half[3 * dst], &stage.nocs_half[3 * src], 6 * n);
+    } else {
+      StreamBytes(&out->nocs[3 * dst], &stage.nocs[3 * src], 12 * n);
+    }
+    if (shading) StreamBytes(&out->rgb[3 * dst], &stage.rgb[3 * src], 3 * n);
+  }
+  _mm_sfence();  // the streamed lines are visible before the tile counts as done
 }
 
 void EmbreeRenderer::Impl::ShadeRow(const RTCRayHit16& rh, int r, int cols, size_t px0,
@@ -644,13 +665,13 @@ EmbreeRenderer::PreparedLights EmbreeRenderer::PrepareLights(const std::vector<L
 
 void EmbreeRenderer::ForEachTile(const Camera& camera,
                                  const std::function<void(int, int)>& fn) const {
-  const int tiles_x = (camera.width + kTile - 1) / kTile;
-  const int tiles_y = (camera.height + kTile - 1) / kTile;
+  const int tiles_x = (camera.width + kTileW - 1) / kTileW;
+  const int tiles_y = (camera.height + kTileH - 1) / kTileH;
   impl_->arena->execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y),
                       [&](const tbb::blocked_range<int>& r) {
                         for (int t = r.begin(); t != r.end(); ++t) {
-                          fn((t % tiles_x) * kTile, (t / tiles_x) * kTile);
+                          fn((t % tiles_x) * kTileW, (t / tiles_x) * kTileH);
                         }
                       });
   });
@@ -726,7 +747,9 @@ void EmbreeRenderer::Render(const Camera& camera, const std::vector<Light>& ligh
 }
 
 void EmbreeRenderer::TraceOnly(const Camera& camera, std::vector<float>* depth) const {
-  depth->assign(static_cast<size_t>(camera.width) * camera.height, 0.f);
+  // Every pixel is written, so a reused buffer is not cleared first (the ceiling pays for no
+  // more than the full path's ViewImages::Resize does).
+  depth->resize(static_cast<size_t>(camera.width) * camera.height);
   ForEachTile(camera,
               [&](int tx, int ty) { impl_->TraceTile(camera, tx, ty, nullptr, nullptr, depth); });
 }

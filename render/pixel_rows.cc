@@ -2,6 +2,9 @@
 
 #include <immintrin.h>
 
+#include <algorithm>
+#include <cstring>
+
 #include "render/zarr_writer.h"
 
 namespace vrg {
@@ -30,6 +33,21 @@ void StoreHalfRow3Scalar(uint16_t* dst, __m128 x, __m128 y, __m128 z, int cols) 
   alignas(16) float tmp[12];
   for (int i = 0; i < 3; ++i) _mm_store_ps(tmp + 4 * i, v[i]);
   for (int i = 0; i < 3 * cols; ++i) dst[i] = FloatToHalf(tmp[i]);
+}
+
+void StreamBytes(void* dst_v, const void* src_v, size_t bytes) {
+  auto* dst = static_cast<uint8_t*>(dst_v);
+  const auto* src = static_cast<const uint8_t*>(src_v);
+  const size_t head = std::min(bytes, (64 - (reinterpret_cast<uintptr_t>(dst) & 63)) & 63);
+  std::memcpy(dst, src, head);
+  dst += head, src += head, bytes -= head;
+  for (; bytes >= 64; bytes -= 64, dst += 64, src += 64) {
+    for (int k = 0; k < 4; ++k) {
+      _mm_stream_si128(reinterpret_cast<__m128i*>(dst) + k,
+                       _mm_loadu_si128(reinterpret_cast<const __m128i*>(src) + k));
+    }
+  }
+  std::memcpy(dst, src, bytes);
 }
 
 }  // namespace vrg

@@ -82,4 +82,10 @@ inline void StorePackedRgbRow(uint8_t* dst, const uint32_t rgb[4], int cols) {
   std::memcpy(dst, bytes, 3 * static_cast<size_t>(cols));
 }
 
+// Copies `bytes` from src to dst, with non-temporal (streaming) stores for the 64-byte lines of dst
+// it covers whole and ordinary ones for a partial line at either end: for images that are written
+// once and read only after the frame, so that they neither evict the tracer's working set nor
+// read each line in before writing it. Call _mm_sfence() before another thread reads dst.
+void StreamBytes(void* dst, const void* src, size_t bytes);
+
 }  // namespace vrg

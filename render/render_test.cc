@@ -2,9 +2,12 @@
 
 #include <cmath>
 #include <fstream>
+#include <numeric>
+#include <vector>
 
 #include "render/camera.h"
 #include "render/embree_renderer.h"
+#include "render/pixel_rows.h"
 #include "render/render_config.h"
 #include "render/zarr_writer.h"
 #include "sim/garment_generator.h"
@@ -356,6 +359,26 @@ TEST(EmbreeRenderer, ImagesWhoseWidthIsNoMultipleOfFourAreFilledToTheLastColumn)
       }
     }
     EXPECT_GT(garment_in_last, 5) << "the last columns should see the garment";
+  }
+}
+
+TEST(PixelRows, StreamBytesCopiesExactlyAtEveryAlignmentAndLength) {
+  // Whole 64-byte lines go through streaming stores, a partial line at either end through
+  // ordinary ones: every byte of the range arrives, none beside it is touched.
+  std::vector<uint8_t> src(512);
+  std::iota(src.begin(), src.end(), uint8_t{7});
+  alignas(64) uint8_t dst[768];
+  for (size_t offset = 0; offset < 64; ++offset) {
+    for (size_t bytes : {0, 1, 15, 16, 63, 64, 65, 127, 128, 191, 256, 383, 384, 449}) {
+      std::fill(std::begin(dst), std::end(dst), uint8_t{0xAB});
+      StreamBytes(dst + offset, src.data() + (offset * 5) % 48, bytes);
+      _mm_sfence();
+      for (size_t i = 0; i < sizeof(dst); ++i) {
+        const bool inside = i >= offset && i < offset + bytes;
+        const uint8_t want = inside ? src[(offset * 5) % 48 + i - offset] : uint8_t{0xAB};
+        ASSERT_EQ(dst[i], want) << "offset " << offset << ", " << bytes << " bytes, byte " << i;
+      }
+    }
   }
 }
 
