@@ -35,10 +35,10 @@ void ViewImages::Resize(int w, int h, bool half_nocs) {
   mask.assign(n, kMaskBackground);
   if (half_nocs) {
     nocs_half.assign(3 * n, FloatToHalf(std::numeric_limits<float>::quiet_NaN()));
-    std::vector<float>().swap(nocs);
+    ImageBuffer<float>().swap(nocs);
   } else {
     nocs.assign(3 * n, std::numeric_limits<float>::quiet_NaN());
-    std::vector<uint16_t>().swap(nocs_half);
+    ImageBuffer<uint16_t>().swap(nocs_half);
   }
 }
 
@@ -711,16 +711,24 @@ void EmbreeRenderer::Impl::FlatColors(const Vec3d& origin, const PreparedLights&
   const size_t F = flat_albedo.size();
   colors->assign(F + table_faces.size(), 0);
   const float* x = garment_vertices.data();
-  for (size_t f = 0; f < F; ++f) {
-    if (!flat_albedo[f]) continue;
-    const uint32_t* c = &faces[3 * f];
-    const float w = attributes[c[0]].front;
-    float albedo[3];
-    for (int ch = 0; ch < 3; ++ch) albedo[ch] = pal.front[ch] * w + pal.back[ch] * (1.f - w);
-    (*colors)[f] = color(Vec3f(x[3 * c[0]], x[3 * c[0] + 1], x[3 * c[0] + 2]),
-                         Vec3f(x[3 * c[1]], x[3 * c[1] + 1], x[3 * c[1] + 2]),
-                         Vec3f(x[3 * c[2]], x[3 * c[2] + 1], x[3 * c[2] + 2]), albedo);
-  }
+  // Faces in parallel (each colour depends on its face alone): on one core this table held the
+  // other one idle for ~0.07 ms per view.
+  arena->execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, F, 512), [&](const tbb::blocked_range<size_t>& r) {
+          for (size_t f = r.begin(); f != r.end(); ++f) {
+            if (!flat_albedo[f]) continue;
+            const uint32_t* c = &faces[3 * f];
+            const float w = attributes[c[0]].front;
+            float albedo[3];
+            for (int ch = 0; ch < 3; ++ch)
+              albedo[ch] = pal.front[ch] * w + pal.back[ch] * (1.f - w);
+            (*colors)[f] = color(Vec3f(x[3 * c[0]], x[3 * c[0] + 1], x[3 * c[0] + 2]),
+                                 Vec3f(x[3 * c[1]], x[3 * c[1] + 1], x[3 * c[1] + 2]),
+                                 Vec3f(x[3 * c[2]], x[3 * c[2] + 1], x[3 * c[2] + 2]), albedo);
+          }
+        });
+  });
   if (options.table) {
     for (size_t f = 0; f < table_faces.size(); ++f) {
       const std::array<uint32_t, 3>& c = table_faces[f];

@@ -1,8 +1,9 @@
 // The Embree ray-tracing backend (Embree 3, rendering.md §2 and §8.3): one top-level scene (build
 // quality LOW, DYNAMIC | ROBUST) holding the table (static box), the garment (triangles on a
 // shared vertex buffer, refit every frame) and each hand's joints (spheres); primary rays in
-// 4x4 packets (rtcIntersect16, COHERENT) over 16x16-pixel tiles spread over a TBB arena. Tiles
-// write disjoint pixels, so the output does not depend on the thread count.
+// 4x4 packets (rtcIntersect16, COHERENT) over 64x8-pixel tiles spread over a TBB arena, each
+// shaded into a per-thread tile buffer and streamed to the images (whole cache lines, non-temporal
+// stores). Tiles write disjoint pixels, so the output does not depend on the thread count.
 //
 // Per view: RGB (u8, direct lighting: ambient + Lambert from each light, optional hard shadows),
 // depth (float32 z along the optical axis in metres, 0 where nothing is hit), instance mask and
@@ -15,6 +16,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <new>
 #include <vector>
 
 #include "core/hand_pose.h"
@@ -35,13 +37,37 @@ enum MaskLabel : uint8_t {
   kMaskRightHand = 4,
 };
 
+// Storage that starts on a 64-byte cache line, so that image rows of whole lines can be streamed
+// to without a partial line at their start.
+template <class T>
+struct CacheLineAllocator {
+  using value_type = T;
+  CacheLineAllocator() = default;
+  template <class U>
+  CacheLineAllocator(const CacheLineAllocator<U>&) {}  // NOLINT: rebinding, as std::allocator
+  T* allocate(size_t n) {
+    return static_cast<T*>(::operator new (n * sizeof(T), std::align_val_t{64}));
+  }
+  void deallocate(T* p, size_t) { ::operator delete (p, std::align_val_t{64}); }
+  template <class U>
+  bool operator==(const CacheLineAllocator<U>&) const {
+    return true;
+  }
+  template <class U>
+  bool operator!=(const CacheLineAllocator<U>&) const {
+    return false;
+  }
+};
+template <class T>
+using ImageBuffer = std::vector<T, CacheLineAllocator<T>>;
+
 struct ViewImages {
   int width = 0, height = 0;
-  std::vector<uint8_t> rgb;         // (H, W, 3) sRGB-encoded
-  std::vector<float> depth;         // (H, W) z-depth (m), 0 = no hit
-  std::vector<uint8_t> mask;        // (H, W) MaskLabel
-  std::vector<float> nocs;          // (H, W, 3), NaN where mask != garment; empty if half
-  std::vector<uint16_t> nocs_half;  // (H, W, 3), the same as IEEE half; empty unless half
+  ImageBuffer<uint8_t> rgb;         // (H, W, 3) sRGB-encoded
+  ImageBuffer<float> depth;         // (H, W) z-depth (m), 0 = no hit
+  ImageBuffer<uint8_t> mask;        // (H, W) MaskLabel
+  ImageBuffer<float> nocs;          // (H, W, 3), NaN where mask != garment; empty if half
+  ImageBuffer<uint16_t> nocs_half;  // (H, W, 3), the same as IEEE half; empty unless half
   // Allocates (and clears) only when the size or the NOCS type changes.
   void Resize(int w, int h, bool half_nocs = false);
   Vec3f Nocs(size_t pixel) const;  // from whichever NOCS buffer is in use

@@ -1,5 +1,6 @@
 #include "render/fusion.h"
 
+#include <emmintrin.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -10,22 +11,49 @@
 #include "core/random.h"
 
 namespace vrg {
+namespace {
+
+// The mask labels a cloud keeps, compared 16 pixels at a time (SSE2).
+struct KeptLabels {
+  uint8_t table[256] = {};
+  __m128i labels[4];
+  int count = 0;
+
+  explicit KeptLabels(const FusionOptions& o) {
+    auto keep = [&](uint8_t label) {
+      table[label] = 1;
+      labels[count++] = _mm_set1_epi8(static_cast<char>(label));
+    };
+    keep(kMaskGarment);
+    if (o.include_table) keep(kMaskTable);
+    if (o.include_hands) keep(kMaskLeftHand), keep(kMaskRightHand);
+  }
+  // Bit i set: pixel i of the 16 at p is kept.
+  int Bits(const uint8_t* p) const {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+    __m128i m = _mm_cmpeq_epi8(v, labels[0]);
+    for (int k = 1; k < count; ++k) m = _mm_or_si128(m, _mm_cmpeq_epi8(v, labels[k]));
+    return _mm_movemask_epi8(m);
+  }
+};
+
+}  // namespace
 
 void FusePointCloud(const std::vector<Camera>& cameras, const std::vector<ViewImages>& views,
                     const FusionOptions& o, uint64_t frame_key, FusedCloud* out) {
   const size_t V = views.size();
-  uint8_t keep_label[256] = {};
-  keep_label[kMaskGarment] = 1;
-  keep_label[kMaskTable] = o.include_table;
-  keep_label[kMaskLeftHand] = keep_label[kMaskRightHand] = o.include_hands;
+  const KeptLabels keep(o);
   // The candidates: each view's count (in parallel), then each view's pixel indices written at
   // its offset (in parallel), so that they are in view, then pixel order.
   std::vector<int64_t>& offsets = out->view_offsets;
   offsets.assign(V + 1, 0);
   tbb::parallel_for(size_t{0}, V, [&](size_t v) {
-    const std::vector<uint8_t>& mask = views[v].mask;
+    const ImageBuffer<uint8_t>& mask = views[v].mask;
+    const size_t n = mask.size();
     int64_t count = 0;
-    for (const uint8_t m : mask) count += keep_label[m];
+    size_t px = 0;
+    for (; px + 16 <= n; px += 16) count += __builtin_popcount(keep.Bits(&mask[px]));
+    for (; px < n; ++px) count += keep.table[mask[px]];
     offsets[v + 1] = count;
   });
   for (size_t v = 0; v < V; ++v) offsets[v + 1] += offsets[v];
@@ -34,10 +62,16 @@ void FusePointCloud(const std::vector<Camera>& cameras, const std::vector<ViewIm
   std::vector<uint32_t>& pixels = out->candidate_pixels;
   pixels.resize(candidates);
   tbb::parallel_for(size_t{0}, V, [&](size_t v) {
-    const std::vector<uint8_t>& mask = views[v].mask;
+    const ImageBuffer<uint8_t>& mask = views[v].mask;
+    const size_t n = mask.size();
     uint32_t* w = pixels.data() + offsets[v];
-    for (size_t px = 0; px < mask.size(); ++px) {
-      if (keep_label[mask[px]]) *w++ = static_cast<uint32_t>(px);
+    size_t px = 0;
+    for (; px + 16 <= n; px += 16) {
+      for (int bits = keep.Bits(&mask[px]); bits; bits &= bits - 1)
+        *w++ = static_cast<uint32_t>(px + static_cast<size_t>(__builtin_ctz(bits)));
+    }
+    for (; px < n; ++px) {
+      if (keep.table[mask[px]]) *w++ = static_cast<uint32_t>(px);
     }
   });
   // The kept candidates, ascending.

@@ -38,14 +38,25 @@ void StoreHalfRow3Scalar(uint16_t* dst, __m128 x, __m128 y, __m128 z, int cols) 
 void StreamBytes(void* dst_v, const void* src_v, size_t bytes) {
   auto* dst = static_cast<uint8_t*>(dst_v);
   const auto* src = static_cast<const uint8_t*>(src_v);
-  const size_t head = std::min(bytes, (64 - (reinterpret_cast<uintptr_t>(dst) & 63)) & 63);
+  size_t head = std::min(bytes, (64 - (reinterpret_cast<uintptr_t>(dst) & 63)) & 63);
+  bytes -= head;
+  // The partial lines in 16-byte pieces where they can be (image rows are 16-byte aligned): a
+  // memcpy call per piece cost more than the copy.
+  for (; head >= 16; head -= 16, dst += 16, src += 16) {
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(dst),
+                     _mm_loadu_si128(reinterpret_cast<const __m128i*>(src)));
+  }
   std::memcpy(dst, src, head);
-  dst += head, src += head, bytes -= head;
+  dst += head, src += head;
   for (; bytes >= 64; bytes -= 64, dst += 64, src += 64) {
     for (int k = 0; k < 4; ++k) {
       _mm_stream_si128(reinterpret_cast<__m128i*>(dst) + k,
                        _mm_loadu_si128(reinterpret_cast<const __m128i*>(src) + k));
     }
+  }
+  for (; bytes >= 16; bytes -= 16, dst += 16, src += 16) {
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(dst),
+                     _mm_loadu_si128(reinterpret_cast<const __m128i*>(src)));
   }
   std::memcpy(dst, src, bytes);
 }

@@ -1,6 +1,7 @@
 #include "render/render_store.h"
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <cmath>
@@ -454,8 +455,8 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
       nlohmann::json views_meta = nlohmann::json::array();
       for (int64_t v = 0; v < V; ++v) {
         const std::string vd = frame_dir + "/" + cameras[v].name;
-        VRG_RETURN_IF_ERROR(
-            WritePngRgb(vd + "/rgb.png", static_cast<int>(W), static_cast<int>(H), views[v].rgb));
+        VRG_RETURN_IF_ERROR(WritePng(vd + "/rgb.png", static_cast<int>(W), static_cast<int>(H), 3,
+                                     views[v].rgb.data()));
         VRG_RETURN_IF_ERROR(WriteMaskPng(vd + "/mask.png", views[v]));
         VRG_RETURN_IF_ERROR(WriteDepthExr(vd + "/depth.exr", views[v], cameras[v]));
         VRG_RETURN_IF_ERROR(WriteNocsExr(vd + "/nocs.exr", views[v]));
@@ -482,23 +483,26 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
     }
     FusionOptions fo = o.fusion;
     fo.seed ^= key;
-    FusePointCloud(cameras, views, fo, static_cast<uint64_t>(selected[k]), &cloud);
-    const int64_t t3 = MonotonicNowNs();
-    fusion_ns += t3 - t1;
-    // One job per view and image channel, compressed and written in parallel straight from the
-    // view buffers (blosc contexts and the compression scratch are per thread), then one for the
-    // cloud's chunks and one for the recording's (each with scratch reused across frames: fresh
-    // multi-megabyte allocations page-fault on every frame, which cost ~4x the whole write on the
-    // test VM).
+    // Fusion, then the cloud's chunks, as one task beside the other writes (fusion's serial steps
+    // would otherwise hold the second core idle). One job per view and image channel, compressed
+    // and written in parallel straight from the view buffers (blosc contexts and the compression
+    // scratch are per thread), and one for the recording's chunks (each with scratch reused across
+    // frames: fresh multi-megabyte allocations page-fault on every frame, which cost ~4x the whole
+    // write on the test VM).
     const size_t pix = static_cast<size_t>(H * W);
     const int64_t jobs = 4 * V + 2;
     write_status.assign(static_cast<size_t>(jobs), Status::Ok());
+    int64_t fusion_frame_ns = 0;
+    tbb::task_group cloud_task;
+    cloud_task.run([&] {
+      const int64_t f0 = MonotonicNowNs();
+      FusePointCloud(cameras, views, fo, static_cast<uint64_t>(selected[k]), &cloud);
+      fusion_frame_ns = MonotonicNowNs() - f0;
+      write_status[4 * V] = WriteCloudChunks(store, g, a, k, P, cloud, &cloud_scratch);
+    });
     tbb::parallel_for(int64_t{0}, jobs, [&](int64_t j) {
       Status& st = write_status[j];
-      if (j == 4 * V) {
-        st = WriteCloudChunks(store, g, a, k, P, cloud, &cloud_scratch);
-        return;
-      }
+      if (j == 4 * V) return;  // the cloud task's
       if (j == 4 * V + 1) {
         st = WriteRecordingChunks(store, g, a, k, N, frame, &recording_scratch);
         return;
@@ -521,10 +525,14 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
           st = store.WriteChunk(g + "mask", a.mask, i4, img.mask.data(), img.mask.size());
       }
     });
+    cloud_task.wait();
     for (const Status& st : write_status) VRG_RETURN_IF_ERROR(st);
     const int32_t fi = static_cast<int32_t>(selected[k]);
     VRG_RETURN_IF_ERROR(store.WriteChunk(g + "frame_index", a.frame_index, idx1, &fi, 4));  // last
-    write_ns += MonotonicNowNs() - t3;
+    // The stage's wall time, split so that render + fusion + write is the frame's: fusion's own
+    // time, and the rest of the stage.
+    fusion_ns += fusion_frame_ns;
+    write_ns += MonotonicNowNs() - t1 - fusion_frame_ns;
     ++report.frames_rendered;
     if (progress) progress->Advance();
   }

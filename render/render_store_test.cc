@@ -399,7 +399,7 @@ TEST(RenderStore, PerViewFilesMatchTheRenderAndResume) {
   ASSERT_TRUE(depth.ok()) << depth.status().ToString();
   ASSERT_EQ(w, 640);
   ASSERT_EQ(h, 480);
-  EXPECT_EQ(*depth, view.depth);
+  EXPECT_EQ(*depth, std::vector<float>(view.depth.begin(), view.depth.end()));
   for (const char* f : {"/cam0/rgb.png", "/cam0/mask.png", "/cam3/nocs.exr"}) {
     EXPECT_TRUE(ReadFileToString(f1 + f).ok()) << f;
   }

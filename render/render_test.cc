@@ -264,7 +264,7 @@ TEST(EmbreeRenderer, HalfNocsIsTheFloatNocsRoundedToHalf) {
   EXPECT_EQ(full.rgb, half.rgb);
   EXPECT_EQ(full.mask, half.mask);
   EXPECT_EQ(full.depth, half.depth);
-  std::vector<uint16_t> rounded(full.nocs.size());
+  ImageBuffer<uint16_t> rounded(full.nocs.size());
   FloatsToHalves(full.nocs.data(), full.nocs.size(), rounded.data());
   EXPECT_EQ(rounded, half.nocs_half);
   int garment_pixels = 0, hand_pixels = 0;

@@ -127,8 +127,12 @@ std::string ChunkPath(const std::string& store, const std::string& array, char s
   return p;
 }
 
-Status WriteJson(const std::string& path, const nlohmann::json& j) {
-  return WriteFileAtomic(path, j.dump(2));
+// Attributes (.zattrs: a render's settings and its "complete" flag) are fsynced; the structure
+// files (.zgroup, .zarray) are not, as chunks are not: they are rewritten the same on every
+// creation, and a killed writer loses nothing either way (the page cache outlives the process).
+// Syncing the 22 .zarray files of a render group took ~13 ms per recording.
+Status WriteJson(const std::string& path, const nlohmann::json& j, bool sync) {
+  return WriteFileAtomic(path, j.dump(2), sync);
 }
 
 }  // namespace
@@ -141,7 +145,7 @@ StatusOr<ZarrStore> ZarrStore::Open(const std::string& path, bool zarr_root) {
   s.path_ = path;
   struct stat st;
   if (zarr_root && ::stat((path + "/.zgroup").c_str(), &st) != 0) {
-    VRG_RETURN_IF_ERROR(WriteJson(path + "/.zgroup", {{"zarr_format", 2}}));
+    VRG_RETURN_IF_ERROR(WriteJson(path + "/.zgroup", {{"zarr_format", 2}}, false));
   }
   return s;
 }
@@ -151,13 +155,13 @@ Status ZarrStore::CreateGroup(const std::string& name, const nlohmann::json& att
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) return Status::IoError(dir + ": cannot create: " + ec.message());
-  VRG_RETURN_IF_ERROR(WriteJson(dir + "/.zgroup", {{"zarr_format", 2}}));
-  if (!attrs.is_null()) VRG_RETURN_IF_ERROR(WriteJson(dir + "/.zattrs", attrs));
+  VRG_RETURN_IF_ERROR(WriteJson(dir + "/.zgroup", {{"zarr_format", 2}}, false));
+  if (!attrs.is_null()) VRG_RETURN_IF_ERROR(WriteJson(dir + "/.zattrs", attrs, true));
   return Status::Ok();
 }
 
 Status ZarrStore::WriteAttributes(const std::string& name, const nlohmann::json& attrs) const {
-  return WriteJson(Join(path_, name) + "/.zattrs", attrs);
+  return WriteJson(Join(path_, name) + "/.zattrs", attrs, true);
 }
 
 StatusOr<nlohmann::json> ZarrStore::ReadAttributes(const std::string& name) const {
@@ -194,7 +198,7 @@ Status ZarrStore::CreateArray(const std::string& name, const ZarrArraySpec& spec
                                  {"order", "C"},
                                  {"filters", nullptr},
                                  {"dimension_separator", std::string(1, spec.separator)}};
-  return WriteJson(dir + "/.zarray", zarray);
+  return WriteJson(dir + "/.zarray", zarray, false);
 }
 
 bool ZarrStore::ChunkExists(const std::string& name, const ZarrArraySpec& spec,
