@@ -60,15 +60,10 @@ StatusOr<RenderBenchmarkResult> RunRenderBenchmark(int frames, int threads) {
   RenderJobOptions o;
   o.fps = 25;
   o.renderer.threads = threads;
-  VRG_ASSIGN_OR_RETURN(const ZarrStore store, ZarrStore::Open(dir + "/store.zarr"));
-  const int64_t t0 = MonotonicNowNs();
-  VRG_ASSIGN_OR_RETURN(const RenderReport report,
-                       RenderRecording(rec, rig, lights, o, store, nullptr));
-  const double full_s = NsToSeconds(MonotonicNowNs() - t0);
-
-  // The ceiling on the same frames: refit + primary rays only.
+  // The ceiling on the same frames: refit + primary rays only, traced once before and once after
+  // the full pipeline, so that the machine's drift during the run (shared, noisy VMs) biases the
+  // ratio less.
   VRG_ASSIGN_OR_RETURN(auto reader, RecordingReader::Open(rec));
-  VRG_ASSIGN_OR_RETURN(auto renderer, EmbreeRenderer::Create(garment, sim, o.renderer));
   VRG_ASSIGN_OR_RETURN(const FrameRecord first, reader->ReadFrame(0));
   Box3d box;
   for (const Vec3f& p : first.positions) box.Extend(ToDouble(p));
@@ -79,19 +74,34 @@ StatusOr<RenderBenchmarkResult> RunRenderBenchmark(int frames, int threads) {
     loaded.push_back(std::move(f));
   }
   std::vector<float> depth;
-  const int64_t t1 = MonotonicNowNs();
-  for (const FrameRecord& f : loaded) {
-    VRG_RETURN_IF_ERROR(renderer->SetFrame(f.positions, f.hands));
-    for (const Camera& c : cams) renderer->TraceOnly(c, &depth);
-  }
-  const double trace_s = NsToSeconds(MonotonicNowNs() - t1);
+  int renderer_threads = 0;
+  // A renderer of its own each time, gone before the full pipeline runs (its device's threads
+  // must not compete with it).
+  auto trace = [&]() -> StatusOr<double> {
+    VRG_ASSIGN_OR_RETURN(auto renderer, EmbreeRenderer::Create(garment, sim, o.renderer));
+    renderer_threads = renderer->threads();
+    const int64_t t1 = MonotonicNowNs();
+    for (const FrameRecord& f : loaded) {
+      VRG_RETURN_IF_ERROR(renderer->SetFrame(f.positions, f.hands));
+      for (const Camera& c : cams) renderer->TraceOnly(c, &depth);
+    }
+    return NsToSeconds(MonotonicNowNs() - t1);
+  };
+  VRG_ASSIGN_OR_RETURN(const double trace_before_s, trace());
+  VRG_ASSIGN_OR_RETURN(const ZarrStore store, ZarrStore::Open(dir + "/store.zarr"));
+  const int64_t t0 = MonotonicNowNs();
+  VRG_ASSIGN_OR_RETURN(const RenderReport report,
+                       RenderRecording(rec, rig, lights, o, store, nullptr));
+  const double full_s = NsToSeconds(MonotonicNowNs() - t0);
+  VRG_ASSIGN_OR_RETURN(const double trace_after_s, trace());
+  const double trace_s = 0.5 * (trace_before_s + trace_after_s);
   std::filesystem::remove_all(dir);
 
   RenderBenchmarkResult r;
   r.width = cams[0].width;
   r.height = cams[0].height;
   r.views = static_cast<int>(cams.size());
-  r.threads = renderer->threads();
+  r.threads = renderer_threads;
   r.frames = frames;
   r.fps = frames / full_s;
   r.ceiling_fps = frames / trace_s;

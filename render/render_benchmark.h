@@ -2,7 +2,8 @@
 // crumpled on the table with both hands over it, 4 views of 640x480 from the vrfolding ring, for
 // `frames` frames through the whole pipeline (refit, RGB + depth + mask + NOCS, fusion to 30,000
 // points, zarr write to a temporary store); in the same run the trace-only ceiling (refit + primary
-// rays, no shading, no labels, no I/O). Reports frames/s of both and their ratio.
+// rays, no shading, no labels, no I/O), timed once before and once after the full pipeline and
+// averaged. Reports frames/s of both and their ratio.
 #pragma once
 
 #include "core/status.h"
