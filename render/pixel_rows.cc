@@ -40,8 +40,9 @@ void StreamBytes(void* dst_v, const void* src_v, size_t bytes) {
   const auto* src = static_cast<const uint8_t*>(src_v);
   size_t head = std::min(bytes, (64 - (reinterpret_cast<uintptr_t>(dst) & 63)) & 63);
   bytes -= head;
-  // The partial lines in 16-byte pieces where they can be (image rows are 16-byte aligned): a
-  // memcpy call per piece cost more than the copy.
+  // A partial line at either end (rows of images whose width is no multiple of 64 pixels, or a
+  // tile's last, narrower row) in 16-byte pieces as far as they go: a memcpy call per piece cost
+  // more than the copy.
   for (; head >= 16; head -= 16, dst += 16, src += 16) {
     _mm_storeu_si128(reinterpret_cast<__m128i*>(dst),
                      _mm_loadu_si128(reinterpret_cast<const __m128i*>(src)));

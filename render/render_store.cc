@@ -490,20 +490,19 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
     // frames: fresh multi-megabyte allocations page-fault on every frame, which cost ~4x the whole
     // write on the test VM).
     const size_t pix = static_cast<size_t>(H * W);
-    const int64_t jobs = 4 * V + 2;
-    write_status.assign(static_cast<size_t>(jobs), Status::Ok());
+    const int64_t jobs = 4 * V + 1;  // the last: the recording's chunks
+    write_status.assign(static_cast<size_t>(jobs) + 1, Status::Ok());  // + the cloud task's
     int64_t fusion_frame_ns = 0;
     tbb::task_group cloud_task;
     cloud_task.run([&] {
       const int64_t f0 = MonotonicNowNs();
       FusePointCloud(cameras, views, fo, static_cast<uint64_t>(selected[k]), &cloud);
       fusion_frame_ns = MonotonicNowNs() - f0;
-      write_status[4 * V] = WriteCloudChunks(store, g, a, k, P, cloud, &cloud_scratch);
+      write_status[jobs] = WriteCloudChunks(store, g, a, k, P, cloud, &cloud_scratch);
     });
     tbb::parallel_for(int64_t{0}, jobs, [&](int64_t j) {
       Status& st = write_status[j];
-      if (j == 4 * V) return;  // the cloud task's
-      if (j == 4 * V + 1) {
+      if (j == 4 * V) {
         st = WriteRecordingChunks(store, g, a, k, N, frame, &recording_scratch);
         return;
       }
