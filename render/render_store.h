@@ -42,6 +42,8 @@ struct RenderReport {
   int64_t frames_skipped = 0;  // already in the store
   double wall_s = 0;
   double render_ms_per_frame = 0;  // tracing + shading, all views
+  // Fusion runs beside the image chunks' compression: its own wall time (longer than alone, as
+  // it shares the cores), and the rest of that stage; the three sum to the frame's time.
   double fusion_ms_per_frame = 0;
   double write_ms_per_frame = 0;  // encoding + zarr writes
 };
