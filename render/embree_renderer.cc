@@ -169,8 +169,9 @@ struct EmbreeRenderer::Impl {
   // when that is given: the tracing ceiling).
   void TraceTile(const Camera& cam, int tx, int ty, const ViewShading* shading, ViewImages* out,
                  std::vector<float>* depth_only) const;
-  // Fills row r (lanes 4r..4r+3, the first `cols` of them inside the image, starting at pixel
-  // px0) of a traced packet: depth, mask, NOCS and, with `shading`, RGB.
+  // Fills row r (lanes 4r..4r+3, the first `cols` of them inside the image) of a traced packet
+  // into `out` from its pixel px0: depth, mask, NOCS and, with `shading`, RGB. TraceTile passes
+  // its per-thread tile buffer, which it then streams to the view's images.
   void ShadeRow(const RTCRayHit16& rh, int r, int cols, size_t px0, const ViewShading* shading,
                 const Vec3d& origin, ViewImages* out) const;
 };
