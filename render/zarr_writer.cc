@@ -130,7 +130,7 @@ std::string ChunkPath(const std::string& store, const std::string& array, char s
 // Attributes (.zattrs: a render's settings and its "complete" flag) are fsynced; the structure
 // files (.zgroup, .zarray) are not, as chunks are not: they are rewritten the same on every
 // creation, and a killed writer loses nothing either way (the page cache outlives the process).
-// Syncing the 22 .zarray files of a render group took ~13 ms per recording.
+// Writing 22 small files took ~7.4 ms with an fsync each and ~2.3 ms without (this VM's disk).
 Status WriteJson(const std::string& path, const nlohmann::json& j, bool sync) {
   return WriteFileAtomic(path, j.dump(2), sync);
 }
