@@ -465,8 +465,14 @@ Status Tidy(const SimModel& m, ClothState* s, Episode* e, EpisodeResult* r, int*
 // hand a top-exposed one), at the top edge or the hem by category; repeat until the coverage
 // target (0.9) or the attempt limit: 3 flings, then a tidy, then up to 2 more flings each followed
 // by a tidy.
-Status Flatten(const SimModel& m, double lay_speed_mps, ClothState* s, Episode* e, Rng* rng,
-               EpisodeResult* r) {
+// The fraction of their rest distance that a fling stretches its two points to.
+double FlingStretch(const VolunteerOptions& o) {
+  if (o.fling_stretch > 0) return o.fling_stretch;
+  return o.garment.category == Category::kTshirt ? 1.0 : 0.9;
+}
+
+Status Flatten(const SimModel& m, double lay_speed_mps, double stretch, ClothState* s, Episode* e,
+               Rng* rng, EpisodeResult* r) {
   Box3d pattern;
   for (const Vec3d& p : m.rest) pattern.Extend(p);
   const double top_y = m.options.table_top_m;
@@ -588,7 +594,7 @@ Status Flatten(const SimModel& m, double lay_speed_mps, ClothState* s, Episode* 
     }
     // Stretch the two points apart at shoulder height, then fling: forward and up, then back and
     // down onto the table, and let go.
-    const double span = 0.9 * Norm(m.rest[a] - m.rest[b]);
+    const double span = stretch * Norm(m.rest[a] - m.rest[b]);
     const Vec3d sl(-span / 2, top_y + stretch_h, 0.15), sr(span / 2, top_y + stretch_h, 0.15);
     const Vec3d left_from = pb, right_from = lifted;
     VRG_RETURN_IF_ERROR(e->Drive(1.0, [&](double t) {
@@ -677,6 +683,9 @@ Status VolunteerOptions::Check() const {
       CheckOptionRange("VolunteerOptions.fold_grasp_spread", fold_grasp_spread, 0.2, 0.8));
   VRG_RETURN_IF_ERROR(
       CheckOptionRange("VolunteerOptions.fling_lay_speed_mps", fling_lay_speed_mps, 0.3, 3));
+  VRG_RETURN_IF_ERROR(
+      CheckOption(fling_stretch == 0 || (fling_stretch >= 0.5 && fling_stretch <= 1.1),
+                  "VolunteerOptions.fling_stretch", "must be 0 or in [0.5, 1.1]"));
   VRG_RETURN_IF_ERROR(garment.Check());
   if (asset && asset->category != garment.category) {
     return Status::InvalidArgument(
@@ -695,6 +704,7 @@ Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* optio
       : name == "fold_swing"          ? &VolunteerOptions::fold_swing
       : name == "fold_grasp_spread"   ? &VolunteerOptions::fold_grasp_spread
       : name == "fling_lay_speed_mps" ? &VolunteerOptions::fling_lay_speed_mps
+      : name == "fling_stretch"       ? &VolunteerOptions::fling_stretch
                                       : nullptr;
   if (!field) return SetClothSimOption(assignment, &options->sim);
   VRG_ASSIGN_OR_RETURN(const double value, ParseOptionNumber(text, "volunteer option", name));
@@ -732,8 +742,8 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
   r.key_frame_names.push_back("start");
   r.key_frames.push_back(state->positions());
   if (options.task == Task::kFlattening) {
-    VRG_RETURN_IF_ERROR(
-        Flatten(model, options.fling_lay_speed_mps, state.get(), &episode, &rng, &r));
+    VRG_RETURN_IF_ERROR(Flatten(model, options.fling_lay_speed_mps, FlingStretch(options),
+                                state.get(), &episode, &rng, &r));
     episode.Phase("done");
     EpisodeResult result = FinishEpisode(model, *state, wall_start_ns, &r);
     VRG_RETURN_IF_ERROR(runner->End(model, *state, result));

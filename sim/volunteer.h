@@ -48,6 +48,11 @@ struct VolunteerOptions {
   // Flattening: the mean speed of the hands while they lay a flung garment down, backwards and
   // down onto the table (m/s); long garments take longer, instead of being dragged; [0.3, 3].
   double fling_lay_speed_mps = 1.2;
+  // Flattening: the fling stretches its two points to this fraction of their rest distance; 0
+  // (default) takes the category's: 1.0 for Tshirts, held by the sleeves, whose neckline and
+  // shoulders sag between the hands and fold over at 0.9 (docs/EPISODES.md), 0.9 otherwise; 0 or
+  // [0.5, 1.1].
+  double fling_stretch = 0;
   Status Check() const;
 };
 
@@ -116,8 +121,8 @@ EpisodeResult FinishEpisode(const SimModel& model, const ClothState& state, int6
                             EpisodeResult* r);
 
 // Applies "NAME=VALUE" to the volunteer's own options (hand_speed_mps, place_undershoot_m,
-// fold_swing) or else to `sim` (SetClothSimOption); checks the result, leaves `options` unchanged
-// on error.
+// fold_swing, fold_grasp_spread, fling_lay_speed_mps, fling_stretch) or else to `sim`
+// (SetClothSimOption); checks the result, leaves `options` unchanged on error.
 Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* options);
 
 // Runs one episode. `runner` may be null (plain stepping).

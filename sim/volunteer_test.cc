@@ -233,6 +233,61 @@ TEST(VolunteerTest, LaterFlingsTakeTheWaistOfTrousersAndTheHemOfTops) {
   }
 }
 
+// Watches the first fling: the distance between the two hands' held vertices, over their rest
+// distance, on the last substep both hold the garment (stretched, laid down, not yet let go).
+// Stops the episode once the fling is over (a garment flat after it ends the episode anyway).
+class FirstFlingStretch : public SubstepRunner {
+ public:
+  Status Substep(const SimModel& model, const std::array<HandInput, 2>& hands,
+                 ClothState* state) override {
+    if (phase_ == "fling 1") {
+      const HandGrasp& l = state->grasp(HandSide::kLeft);
+      const HandGrasp& r = state->grasp(HandSide::kRight);
+      if (l.count > 0 && r.count > 0) {
+        const int32_t a = l.nodes[0], b = r.nodes[0];
+        ratio = Norm(state->positions()[a] - state->positions()[b]) /
+                Norm(model.rest[a] - model.rest[b]);
+      }
+    } else if (ratio > 0) {
+      return Status::Internal("first fling done");
+    }
+    return Step(model, hands, state);
+  }
+  void Phase(const std::string& name, int64_t) override { phase_ = name; }
+  double ratio = 0;
+
+ private:
+  std::string phase_;
+};
+
+double FirstFlingStretchOf(const VolunteerOptions& o) {
+  FirstFlingStretch runner;
+  (void)RunEpisode(o, &runner);  // stopped after the first fling, or done by then
+  EXPECT_GT(runner.ratio, 0) << "no fling";
+  return runner.ratio;
+}
+
+TEST(VolunteerTest, FlingStretchesItsTwoPointsToTheCategorysFraction) {
+  VolunteerOptions tshirt = Folding(Category::kTshirt, 0);
+  tshirt.task = Task::kFlattening;
+  VolunteerOptions slack = tshirt, taut = tshirt;
+  ASSERT_TRUE(SetVolunteerOption("fling_stretch=0.7", &slack).ok());
+  ASSERT_TRUE(SetVolunteerOption("fling_stretch=1.0", &taut).ok());
+  EXPECT_FALSE(SetVolunteerOption("fling_stretch=1.5", &taut).ok());
+  // The held vertices sit within a few centimetres of the points the hands were aimed at.
+  const double at_slack = FirstFlingStretchOf(slack), at_taut = FirstFlingStretchOf(taut);
+  EXPECT_NEAR(at_slack, 0.7, 0.04);
+  EXPECT_NEAR(at_taut, 1.0, 0.04);
+  EXPECT_EQ(FirstFlingStretchOf(tshirt), at_taut) << "a Tshirt is stretched taut by default";
+  VolunteerOptions top = Folding(Category::kTop, 0);
+  top.task = Task::kFlattening;
+  VolunteerOptions top_09 = top;
+  ASSERT_TRUE(SetVolunteerOption("fling_stretch=0.9", &top_09).ok());
+  const double top_default = FirstFlingStretchOf(top);
+  EXPECT_NEAR(top_default, 0.9, 0.04);
+  EXPECT_EQ(top_default, FirstFlingStretchOf(top_09)) << "other garments to 0.9";
+}
+
 TEST(VolunteerTest, FlatteningTidiesAGarmentThatLandedNearlyFlatInsteadOfFlingingIt) {
   // Two drops that land nearly flat (coverage 0.7-0.9 at 900 vertices, measured 2026-12-14). With
   // the batched link solve (2026-12-20) Skirt seed 4 lands flat and no Skirt seed in 0-40 lands in
