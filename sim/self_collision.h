@@ -9,13 +9,13 @@
 // the thickness now was closer than thickness + skin then, so it is in the list. A resting or
 // slowly moving garment therefore pays for the narrow phase alone; while the list would not last
 // kProbePasses passes (a fling) it is built without a skin every pass instead. Narrow phase: a
-// plane-distance reject, then the exact point-triangle distance. Neighbour filters: (1) a vertex
-// and a triangle on the same panel side (front or back; seams count as both) whose rest positions
-// are within two mean edges never collide: bending keeps such pattern neighbours apart, and
-// skipping them cheaply removes most candidates; (2) any pair whose closest points were closer than
-// `thickness * rest_exclusion` in the rest pose never collides (1-rings, seams, the layer gap next
-// to seams), so the rest state is collision-free by construction. Meshes without panel labels use
-// (2) alone.
+// plane-distance reject, a box reject, then the exact point-triangle distance. Neighbour filters:
+// (1) a vertex and a triangle on the same panel side (front or back; seams count as both) whose
+// rest positions are within two mean edges never collide: bending keeps such pattern neighbours
+// apart, and skipping them cheaply removes most candidates; (2) any pair whose closest points were
+// closer than `thickness * rest_exclusion` in the rest pose never collides (1-rings, seams, the
+// layer gap next to seams), so the rest state is collision-free by construction. Meshes without
+// panel labels use (2) alone.
 #pragma once
 
 #include <array>
