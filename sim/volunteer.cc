@@ -468,7 +468,8 @@ Status Tidy(const SimModel& m, ClothState* s, Episode* e, EpisodeResult* r, int*
 // The fraction of their rest distance that a fling stretches its two points to.
 double FlingStretch(const VolunteerOptions& o) {
   if (o.fling_stretch > 0) return o.fling_stretch;
-  return o.garment.category == Category::kTshirt ? 1.0 : 0.9;
+  const Category c = o.garment.category;
+  return c == Category::kTop || c == Category::kSkirt ? 0.9 : 1.0;
 }
 
 Status Flatten(const SimModel& m, double lay_speed_mps, double stretch, ClothState* s, Episode* e,

@@ -49,9 +49,9 @@ struct VolunteerOptions {
   // down onto the table (m/s); long garments take longer, instead of being dragged; [0.3, 3].
   double fling_lay_speed_mps = 1.2;
   // Flattening: the fling stretches its two points to this fraction of their rest distance; 0
-  // (default) takes the category's: 1.0 for Tshirts, held by the sleeves, whose neckline and
-  // shoulders sag between the hands and fold over at 0.9 (docs/EPISODES.md), 0.9 otherwise; 0 or
-  // [0.5, 1.1].
+  // (default) takes the category's: 1.0 for Tshirts and Trousers, held by their top edge (a
+  // Tshirt's neckline and shoulders sag between the hands at 0.9 and fold over), 0.9 for Tops and
+  // Skirts, held by the hem (docs/EPISODES.md); 0 or [0.5, 1.1].
   double fling_stretch = 0;
   Status Check() const;
 };

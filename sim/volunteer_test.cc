@@ -121,7 +121,8 @@ TEST(VolunteerTest, EpisodesAreDeterministic) {
 TEST(VolunteerTest, FlatteningLiftsFlingsAndSpreadsTheGarment) {
   // The first four dropped Tshirts and Trousers (seed 1 lands flat and needs no fling). A fling is
   // chaotic: not every one helps (measured 2026-12-20 at 900 vertices, normalised improvement
-  // 0.74, -0.30, -0.02, 0.78 for the Tshirts and 0.77, 0.87, 0.89, 0.19 for the Trousers), but
+  // 0.74, -0.30, -0.02, 0.78 for the Tshirts and 0.77, 0.87, 0.89, 0.19 for the Trousers; since
+  // both are stretched taut, 2026-12-21: 0.86, 0.85, 0.72, 0.92 and 0.16, 0.83, 0.86, 0.82), but
   // most spread the garment out.
   int improved = 0;
   std::vector<double> ni;
@@ -279,13 +280,17 @@ TEST(VolunteerTest, FlingStretchesItsTwoPointsToTheCategorysFraction) {
   EXPECT_NEAR(at_slack, 0.7, 0.04);
   EXPECT_NEAR(at_taut, 1.0, 0.04);
   EXPECT_EQ(FirstFlingStretchOf(tshirt), at_taut) << "a Tshirt is stretched taut by default";
+  VolunteerOptions trousers = Folding(Category::kTrousers, 0);
+  trousers.task = Task::kFlattening;
+  EXPECT_NEAR(FirstFlingStretchOf(trousers), 1.0, 0.04) << "so are Trousers, by the waist";
   VolunteerOptions top = Folding(Category::kTop, 0);
   top.task = Task::kFlattening;
   VolunteerOptions top_09 = top;
   ASSERT_TRUE(SetVolunteerOption("fling_stretch=0.9", &top_09).ok());
   const double top_default = FirstFlingStretchOf(top);
   EXPECT_NEAR(top_default, 0.9, 0.04);
-  EXPECT_EQ(top_default, FirstFlingStretchOf(top_09)) << "other garments to 0.9";
+  EXPECT_EQ(top_default, FirstFlingStretchOf(top_09))
+      << "Tops (and Skirts), held by the hem, to 0.9";
 }
 
 TEST(VolunteerTest, FlatteningTidiesAGarmentThatLandedNearlyFlatInsteadOfFlingingIt) {
