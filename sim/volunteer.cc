@@ -699,15 +699,30 @@ Status VolunteerOptions::Check() const {
 Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* options) {
   std::string name, text;
   VRG_RETURN_IF_ERROR(SplitAssignment(assignment, "option", &name, &text));
-  double VolunteerOptions::*field =
-      name == "hand_speed_mps"        ? &VolunteerOptions::hand_speed_mps
-      : name == "place_undershoot_m"  ? &VolunteerOptions::place_undershoot_m
-      : name == "fold_swing"          ? &VolunteerOptions::fold_swing
-      : name == "fold_grasp_spread"   ? &VolunteerOptions::fold_grasp_spread
-      : name == "fling_lay_speed_mps" ? &VolunteerOptions::fling_lay_speed_mps
-      : name == "fling_stretch"       ? &VolunteerOptions::fling_stretch
-                                      : nullptr;
-  if (!field) return SetClothSimOption(assignment, &options->sim);
+  struct Field {
+    const char* name;
+    double VolunteerOptions::*field;
+  };
+  static constexpr Field kFields[] = {
+      {"hand_speed_mps", &VolunteerOptions::hand_speed_mps},
+      {"place_undershoot_m", &VolunteerOptions::place_undershoot_m},
+      {"fold_swing", &VolunteerOptions::fold_swing},
+      {"fold_grasp_spread", &VolunteerOptions::fold_grasp_spread},
+      {"fling_lay_speed_mps", &VolunteerOptions::fling_lay_speed_mps},
+      {"fling_stretch", &VolunteerOptions::fling_stretch},
+  };
+  double VolunteerOptions::*field = nullptr;
+  for (const Field& f : kFields) {
+    if (name == f.name) field = f.field;
+  }
+  if (!field) {
+    Status st = SetClothSimOption(assignment, &options->sim);
+    if (st.ok() || st.message().rfind("unknown sim option", 0) != 0) return st;
+    // A misspelt volunteer option: name those too.
+    std::string names;
+    for (const Field& f : kFields) names += std::string(" ") + f.name;
+    return Status::InvalidArgument(st.message() + "; volunteer options:" + names);
+  }
   VRG_ASSIGN_OR_RETURN(const double value, ParseOptionNumber(text, "volunteer option", name));
   VolunteerOptions o = *options;
   o.*field = value;
