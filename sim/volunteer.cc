@@ -216,6 +216,9 @@ struct FoldRule {
 
 // The category's fold sequence in the pattern plane (canonical x, z). `flip_*` choose which side
 // moves. The moving side of a line is to the left of its direction.
+// Long-sleeved Tshirts: the sleeves' fold lines, as a multiple of the body's half width.
+constexpr double kSleeveFoldLine = 1.1;
+
 std::vector<FoldRule> FoldRules(const SimModel& m, Rng* rng) {
   Box3d b;
   for (const Vec3d& p : m.rest) b.Extend(p);
@@ -229,8 +232,11 @@ std::vector<FoldRule> FoldRules(const SimModel& m, Rng* rng) {
   const bool long_sleeves = m.garment.category == Category::kTshirt &&
                             params.count("long_sleeve") && params.at("long_sleeve") == 1;
   if (!long_sleeves) return {lr, ud};
+  // Each sleeve folds about a line just outside the body's side (docs/EPISODES.md: at 0.85 of the
+  // half width the sleeve, longer than the body is wide, was carried across the chest by its cuff
+  // and landed 7 cm off).
   const double hw = params.at("half_width");
-  const double line_x = 0.85 * hw;
+  const double line_x = kSleeveFoldLine * hw;
   std::vector<FoldRule> rules = {
       {"left sleeve", {{line_x, 0}, {0, -1}}},
       {"right sleeve", {{-line_x, 0}, {0, 1}}},

@@ -73,6 +73,15 @@ TEST(VolunteerTest, LongSleevedTshirtFoldsSleevesThenTrunk) {
   ASSERT_EQ(r->folds.size(), 3u);
   EXPECT_EQ(r->folds[2].name, "trunk");
   EXPECT_LT(r->coverage_final, 0.6);
+  // Each sleeve folds about a line just outside the body's side, the sleeve moving inwards.
+  const double hw = ModelOf(o).garment.params.at("half_width");
+  for (int k = 0; k < 2; ++k) {
+    SCOPED_TRACE(r->folds[k].name);
+    const FoldLine& line = r->folds[k].line;
+    EXPECT_NEAR(std::abs(line.point.x), 1.1 * hw, 1e-12);
+    EXPECT_GT(line.Side({2 * line.point.x, 0}), 0) << "the sleeve's side moves";
+  }
+  EXPECT_LT(r->folds[0].line.point.x * r->folds[1].line.point.x, 0) << "one sleeve each";
 }
 
 // The second fold carries a folded stack. Carried low along a parabola, the stiff stack pushes
