@@ -471,6 +471,12 @@ Status Tidy(const SimModel& m, ClothState* s, Episode* e, EpisodeResult* r, int*
 // hand a top-exposed one), at the top edge or the hem by category; repeat until the coverage
 // target (0.9) or the attempt limit: 3 flings, then a tidy, then up to 2 more flings each followed
 // by a tidy.
+// How far apart along the far edge a fold's two grasp points lie (VolunteerOptions).
+double FoldGraspSpread(const VolunteerOptions& o) {
+  if (o.fold_grasp_spread > 0) return o.fold_grasp_spread;
+  return o.garment.category == Category::kTrousers ? 0.8 : 0.5;
+}
+
 // The fraction of their rest distance that a fling stretches its two points to.
 double FlingStretch(const VolunteerOptions& o) {
   if (o.fling_stretch > 0) return o.fling_stretch;
@@ -687,7 +693,8 @@ Status VolunteerOptions::Check() const {
       CheckOptionRange("VolunteerOptions.place_undershoot_m", place_undershoot_m, 0, 0.2));
   VRG_RETURN_IF_ERROR(CheckOptionRange("VolunteerOptions.fold_swing", fold_swing, 0, 1.5));
   VRG_RETURN_IF_ERROR(
-      CheckOptionRange("VolunteerOptions.fold_grasp_spread", fold_grasp_spread, 0.2, 0.8));
+      CheckOption(fold_grasp_spread == 0 || (fold_grasp_spread >= 0.2 && fold_grasp_spread <= 0.8),
+                  "VolunteerOptions.fold_grasp_spread", "must be 0 or in [0.2, 0.8]"));
   VRG_RETURN_IF_ERROR(
       CheckOptionRange("VolunteerOptions.fling_lay_speed_mps", fling_lay_speed_mps, 0.3, 3));
   VRG_RETURN_IF_ERROR(
@@ -796,7 +803,7 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
     for (size_t i = 0; i < folded.size(); ++i)
       stack |= folded[i] && SideOf(model, rule.line, i) > 0;
     const PickPlace action =
-        PlanFold(model, *state, rule.line, stack, options.fold_grasp_spread, &rng);
+        PlanFold(model, *state, rule.line, stack, FoldGraspSpread(options), &rng);
     VRG_ASSIGN_OR_RETURN(step.grasped, episode.Execute(action, options.hand_speed_mps,
                                                        stack ? options.fold_swing : 0));
     VRG_RETURN_IF_ERROR(episode.Settle(0.6));

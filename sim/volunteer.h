@@ -43,8 +43,10 @@ struct VolunteerOptions {
   // of the turn but at most 30 cm above where they were picked up; [0, 1.5].
   double fold_swing = 1.0;
   // Folding: the two grasp points lie this fraction of the moving side's far edge apart, centred
-  // (0.5: at 25 % and 75 % of it), each jittered by up to 10 % of the edge; [0.2, 0.8].
-  double fold_grasp_spread = 0.5;
+  // (0.5: at 25 % and 75 % of it), each jittered by up to 10 % of the edge; 0 (default) takes the
+  // category's: 0.8 for Trousers, whose first fold lays a 1 m leg whose ends hang beyond closer
+  // grasps, 0.5 otherwise (docs/EPISODES.md); 0 or [0.2, 0.8].
+  double fold_grasp_spread = 0;
   // Flattening: the mean speed of the hands while they lay a flung garment down, backwards and
   // down onto the table (m/s); long garments take longer, instead of being dragged; [0.3, 3].
   double fling_lay_speed_mps = 1.2;

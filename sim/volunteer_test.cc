@@ -166,23 +166,37 @@ TEST(VolunteerTest, FlatteningLiftsFlingsAndSpreadsTheGarment) {
   EXPECT_GT(mean, 0.3) << "mean normalised improvement";
 }
 
-TEST(VolunteerTest, FoldGraspSpreadSetsHowFarApartTheHandsTakeTheEdge) {
-  // The first fold's two grasps (the first two grasp events), spread 0.3 vs 0.8 of the far edge.
-  auto grasp_gap = [](double spread) {
-    VolunteerOptions o = Folding(Category::kTrousers, 0);
-    EXPECT_TRUE(SetVolunteerOption("fold_grasp_spread=" + std::to_string(spread), &o).ok());
-    auto r = RunEpisode(o);
-    EXPECT_TRUE(r.ok()) << r.status().ToString();
-    std::vector<int32_t> v;
-    for (const SimEvent& e : r->events) {
-      if (e.type == SimEventType::kGrasp && v.size() < 2) v.push_back(e.vertex);
+// Stops an episode at its second grasp event (both hands have taken the first fold's edge).
+class FirstTwoGrasps : public SubstepRunner {
+ public:
+  Status Substep(const SimModel& model, const std::array<HandInput, 2>& hands,
+                 ClothState* state) override {
+    VRG_RETURN_IF_ERROR(Step(model, hands, state));
+    for (const SimEvent& e : state->events()) {
+      if (e.type == SimEventType::kGrasp) vertices.push_back(e.vertex);
     }
+    return vertices.size() >= 2 ? Status::Internal("both grasped") : Status::Ok();
+  }
+  std::vector<int32_t> vertices;
+};
+
+TEST(VolunteerTest, FoldGraspSpreadSetsHowFarApartTheHandsTakeTheEdge) {
+  // The first fold's two grasps, spread 0.3 vs 0.8 of the far edge; 0 is the category's default.
+  auto grasp_gap = [](Category c, double spread) {
+    VolunteerOptions o = Folding(c, 0);
+    EXPECT_TRUE(SetVolunteerOption("fold_grasp_spread=" + std::to_string(spread), &o).ok());
+    FirstTwoGrasps runner;
+    (void)RunEpisode(o, &runner);  // stopped once both hands hold the edge
+    const std::vector<int32_t>& v = runner.vertices;
     EXPECT_EQ(v.size(), 2u);
     const SimModel m = ModelOf(o);
     return v.size() < 2 ? 0.0 : Norm(m.rest[v[0]] - m.rest[v[1]]);
   };
-  const double narrow = grasp_gap(0.3), wide = grasp_gap(0.8);
+  const double narrow = grasp_gap(Category::kTrousers, 0.3);
+  const double wide = grasp_gap(Category::kTrousers, 0.8);
   EXPECT_GT(wide, narrow + 0.2) << "Trousers' far edge is a 1 m leg";
+  EXPECT_EQ(grasp_gap(Category::kTrousers, 0), wide) << "Trousers are taken near the leg's ends";
+  EXPECT_EQ(grasp_gap(Category::kTop, 0), grasp_gap(Category::kTop, 0.5)) << "others at 0.5";
   VolunteerOptions o;
   const Status bad = SetVolunteerOption("fold_grasp_spread=0.9", &o);
   EXPECT_FALSE(bad.ok());
