@@ -214,11 +214,11 @@ struct FoldRule {
   FoldLine line;
 };
 
-// The category's fold sequence in the pattern plane (canonical x, z). `flip_*` choose which side
-// moves. The moving side of a line is to the left of its direction.
 // Long-sleeved Tshirts: the sleeves' fold lines, as a multiple of the body's half width.
 constexpr double kSleeveFoldLine = 1.1;
 
+// The category's fold sequence in the pattern plane (canonical x, z). `flip_*` choose which side
+// moves. The moving side of a line is to the left of its direction.
 std::vector<FoldRule> FoldRules(const SimModel& m, Rng* rng) {
   Box3d b;
   for (const Vec3d& p : m.rest) b.Extend(p);
@@ -464,13 +464,6 @@ Status Tidy(const SimModel& m, ClothState* s, Episode* e, EpisodeResult* r, int*
   return Status::Ok();
 }
 
-// Flattening (paper Sec. 3.2): grasp a point (random the first time, recorded in the events), lift
-// the garment into the air, grasp a second point with the other hand (the lowest point of the
-// hanging garment the first time), stretch, fling forward and lay it down backwards; later attempts
-// grasp the vertices nearest two corners of the pattern's box (10 % in from each side; the first
-// hand a top-exposed one), at the top edge or the hem by category; repeat until the coverage
-// target (0.9) or the attempt limit: 3 flings, then a tidy, then up to 2 more flings each followed
-// by a tidy.
 // How far apart along the far edge a fold's two grasp points lie (VolunteerOptions).
 double FoldGraspSpread(const VolunteerOptions& o) {
   if (o.fold_grasp_spread > 0) return o.fold_grasp_spread;
@@ -484,6 +477,13 @@ double FlingStretch(const VolunteerOptions& o) {
   return c == Category::kTop || c == Category::kSkirt ? 0.9 : 1.0;
 }
 
+// Flattening (paper Sec. 3.2): grasp a point (random the first time, recorded in the events), lift
+// the garment into the air, grasp a second point with the other hand (the lowest point of the
+// hanging garment the first time), stretch, fling forward and lay it down backwards; later attempts
+// grasp the vertices nearest two corners of the pattern's box (10 % in from each side; the first
+// hand a top-exposed one), at the top edge or the hem by category; repeat until the coverage
+// target (0.9) or the attempt limit: 3 flings, then a tidy, then up to 2 more flings each followed
+// by a tidy.
 Status Flatten(const SimModel& m, double lay_speed_mps, double stretch, ClothState* s, Episode* e,
                Rng* rng, EpisodeResult* r) {
   Box3d pattern;
