@@ -7,10 +7,12 @@ target_compile_definitions(cli_test PRIVATE VRG_BINARY="$<TARGET_FILE:vrgarment>
 add_dependencies(cli_test vrgarment)
 # The live recordings stream devices in real time: two side by side on the 2-core CI machine made
 # each other fall behind the clock (a folded Skirt at coverage 0.87, a headset 7 degrees off its
-# replay), so they take turns.
+# replay), so they take turns. Beside any other busy test they fell behind too (2026-12-21: the
+# Skirt at 0.86 beside the volunteer tests), so each takes two of ctest's slots: on 2 cores it runs
+# alone.
 gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60 TEST_FILTER "-CliTest.LiveRecording*")
 gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60 TEST_FILTER "CliTest.LiveRecording*"
-                     PROPERTIES RESOURCE_LOCK live_clock)
+                     PROPERTIES RESOURCE_LOCK live_clock PROCESSORS 2)
 
 # The garment .glb read by an independent reader: Debian's Python (numpy + jsonschema, checking
 # schemas/garment.schema.json) and Assimp's importer.
