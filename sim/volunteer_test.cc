@@ -291,6 +291,16 @@ double FirstFlingStretchOf(const VolunteerOptions& o) {
   return runner.ratio;
 }
 
+TEST(VolunteerTest, AMisspeltOptionNameListsTheVolunteerOptionsToo) {
+  VolunteerOptions o;
+  const Status misspelt = SetVolunteerOption("fling_strech=1.0", &o);
+  EXPECT_NE(misspelt.message().find("unknown sim option 'fling_strech'"), std::string::npos)
+      << misspelt.message();
+  EXPECT_NE(misspelt.message().find("volunteer options: hand_speed_mps"), std::string::npos)
+      << misspelt.message();
+  EXPECT_NE(misspelt.message().find("fling_stretch"), std::string::npos) << misspelt.message();
+}
+
 TEST(VolunteerTest, FlingStretchesItsTwoPointsToTheCategorysFraction) {
   VolunteerOptions tshirt = Folding(Category::kTshirt, 0);
   tshirt.task = Task::kFlattening;
@@ -298,12 +308,6 @@ TEST(VolunteerTest, FlingStretchesItsTwoPointsToTheCategorysFraction) {
   ASSERT_TRUE(SetVolunteerOption("fling_stretch=0.7", &slack).ok());
   ASSERT_TRUE(SetVolunteerOption("fling_stretch=1.0", &taut).ok());
   EXPECT_FALSE(SetVolunteerOption("fling_stretch=1.5", &taut).ok());
-  const Status misspelt = SetVolunteerOption("fling_strech=1.0", &taut);
-  EXPECT_NE(misspelt.message().find("unknown sim option 'fling_strech'"), std::string::npos)
-      << misspelt.message();
-  EXPECT_NE(misspelt.message().find("volunteer options: hand_speed_mps"), std::string::npos)
-      << misspelt.message();
-  EXPECT_NE(misspelt.message().find("fling_stretch"), std::string::npos) << misspelt.message();
   // The held vertices sit within a few centimetres of the points the hands were aimed at.
   const double at_slack = FirstFlingStretchOf(slack), at_taut = FirstFlingStretchOf(taut);
   EXPECT_NEAR(at_slack, 0.7, 0.04);
