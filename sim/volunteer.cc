@@ -18,6 +18,10 @@ constexpr double kMaxFollow = 0.15;
 // (the legs of folded trousers) swung higher landed worse (docs/EPISODES.md).
 constexpr double kMaxSwingLift = 0.3;
 
+// The share of a lift-and-lay carry (VolunteerOptions::fold_lift) spent lifting the grasp points
+// over the crease; the rest lays them down.
+constexpr double kLiftShare = 0.4;
+
 double MinJerk(double u) {
   u = std::clamp(u, 0.0, 1.0);
   return u * u * u * (10 - 15 * u + 6 * u * u);
@@ -66,9 +70,11 @@ class Episode {
     });
   }
 
-  // Executes the action; returns whether both hands held cloth through the carry.
-  // `swing` 0 carries along a parabola; > 0 swings about the crease (VolunteerOptions::fold_swing).
-  StatusOr<bool> Execute(const PickPlace& a, double speed_mps, double swing) {
+  // Executes the action; returns whether both hands held cloth through the carry. `swing` > 0
+  // swings the grasp points about the crease (VolunteerOptions::fold_swing); else `lift` > 0 lifts
+  // them over the crease and lays them down (VolunteerOptions::fold_lift); else they are carried
+  // along a low parabola.
+  StatusOr<bool> Execute(const PickPlace& a, double speed_mps, double swing, double lift) {
     std::array<Vec3d, 2> start;
     for (int h = 0; h < 2; ++h) start[h] = s_->positions()[a.grasp[h]] + Vec3d(0, 0.006, 0);
     // Where hand h lowers the grasp point: 2 cm above the partner's current position, stopped
@@ -152,14 +158,13 @@ class Episode {
       std::array<Vec3d, 2> p;
       for (int h = 0; h < 2; ++h) {
         const Vec3d end = target(h);
-        if (swing == 0) {
+        if (swing == 0 && lift == 0) {
           p[h] = start[h] + (end - start[h]) * u + Vec3d(0, apex * 4 * u * (1 - u), 0);
           continue;
         }
-        // Half a turn about the crease (half-way between the grasp point and its partner, at the
-        // grasp point's height) from the grasp point's distance to the target's, `swing` times
-        // that distance at the top (at most kMaxSwingLift high); sideways offsets and the height
-        // difference are blended in.
+        // The crease: half-way between the grasp point and its partner, at the grasp point's
+        // height. The grasp point lies r0 out along `dir`, the target r1 across; `sideways` is the
+        // target's offset along the crease.
         Vec3d crease = (start[h] + s_->positions()[a.partner[h]]) * 0.5;
         crease.y = start[h].y;
         Vec3d out = start[h] - crease, in = end - crease;
@@ -169,6 +174,28 @@ class Episode {
         const Vec3d dir = r0 > 1e-9 ? out / r0 : Vec3d(1, 0, 0);
         const double r1 = -Dot(in, dir);  // the target lies across the crease
         const Vec3d sideways = in + dir * r1;
+        if (swing == 0) {
+          // Lift and lay: a quarter turn (the first kLiftShare of the carry) to lift * r0 above
+          // the crease, the radius shrinking with the height so that the layer hangs slack from
+          // the hands, then a straight line down onto the target, along which the hanging layer
+          // unrolls onto the other half where it lands instead of sliding across it.
+          const double tu = t / t_carry;
+          if (tu < kLiftShare) {
+            const double v = MinJerk(tu / kLiftShare), th = 0.5 * M_PI * v;
+            const double r = r0 * (1 - (1 - lift) * std::sin(th));
+            p[h] = crease + dir * (r * std::cos(th)) + Vec3d(0, r * std::sin(th), 0) +
+                   sideways * (kLiftShare * v);
+          } else {
+            const double v = MinJerk((tu - kLiftShare) / (1 - kLiftShare));
+            const Vec3d top = crease + Vec3d(0, lift * r0, 0) + sideways * kLiftShare;
+            const Vec3d down = crease - dir * r1 + sideways + Vec3d(0, end.y - crease.y, 0);
+            p[h] = top + (down - top) * v;
+          }
+          continue;
+        }
+        // Half a turn about the crease from the grasp point's distance to the target's, `swing`
+        // times that distance at the top (at most kMaxSwingLift high); sideways offsets and the
+        // height difference are blended in.
         const double th = M_PI * u;
         const double r = (r0 + (r1 - r0) * u) * (1 - (1 - swing) * std::sin(th));
         p[h] = crease + dir * (r * std::cos(th)) + sideways * u +
@@ -692,6 +719,7 @@ Status VolunteerOptions::Check() const {
   VRG_RETURN_IF_ERROR(
       CheckOptionRange("VolunteerOptions.place_undershoot_m", place_undershoot_m, 0, 0.2));
   VRG_RETURN_IF_ERROR(CheckOptionRange("VolunteerOptions.fold_swing", fold_swing, 0, 1.5));
+  VRG_RETURN_IF_ERROR(CheckOptionRange("VolunteerOptions.fold_lift", fold_lift, 0, 1));
   VRG_RETURN_IF_ERROR(
       CheckOption(fold_grasp_spread == 0 || (fold_grasp_spread >= 0.2 && fold_grasp_spread <= 0.8),
                   "VolunteerOptions.fold_grasp_spread", "must be 0 or in [0.2, 0.8]"));
@@ -720,6 +748,7 @@ Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* optio
       {"hand_speed_mps", &VolunteerOptions::hand_speed_mps},
       {"place_undershoot_m", &VolunteerOptions::place_undershoot_m},
       {"fold_swing", &VolunteerOptions::fold_swing},
+      {"fold_lift", &VolunteerOptions::fold_lift},
       {"fold_grasp_spread", &VolunteerOptions::fold_grasp_spread},
       {"fling_lay_speed_mps", &VolunteerOptions::fling_lay_speed_mps},
       {"fling_stretch", &VolunteerOptions::fling_stretch},
@@ -804,8 +833,9 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
       stack |= folded[i] && SideOf(model, rule.line, i) > 0;
     const PickPlace action =
         PlanFold(model, *state, rule.line, stack, FoldGraspSpread(options), &rng);
-    VRG_ASSIGN_OR_RETURN(step.grasped, episode.Execute(action, options.hand_speed_mps,
-                                                       stack ? options.fold_swing : 0));
+    VRG_ASSIGN_OR_RETURN(step.grasped,
+                         episode.Execute(action, options.hand_speed_mps,
+                                         stack ? options.fold_swing : 0, options.fold_lift));
     VRG_RETURN_IF_ERROR(episode.Settle(0.6));
     for (size_t i = 0; i < folded.size(); ++i)
       folded[i] = folded[i] || SideOf(model, rule.line, i) > 0;

@@ -38,10 +38,16 @@ struct VolunteerOptions {
   double hand_speed_mps = 0.4;  // mean carrying speed; (0, 3]
   // Folding: hands stop this far short of the mirror image of their grasp points (m); [0, 0.2].
   double place_undershoot_m = 0.05;
-  // Folding a folded stack: 0 carries the grasp points along a low parabola (as the first fold);
+  // Folding a folded stack: 0 carries the grasp points as a single layer's fold is (fold_lift);
   // f > 0 swings them half a turn about the crease, at f times their distance from it at the top
   // of the turn but at most 30 cm above where they were picked up; [0, 1.5].
   double fold_swing = 1.0;
+  // Folding a single layer (not a stack): f > 0 lifts the grasp points on a quarter turn about the
+  // crease to f times their distance from it, above the crease, then lays them down along a
+  // straight line onto their targets, so that the layer hangs from the hands and unrolls onto the
+  // other half instead of being dragged across it; 0 carries them along the low parabola
+  // (docs/EPISODES.md); [0, 1].
+  double fold_lift = 0.35;
   // Folding: the two grasp points lie this fraction of the moving side's far edge apart, centred
   // (0.5: at 25 % and 75 % of it), each jittered by up to 10 % of the edge; 0 (default) takes the
   // category's: 0.8 for Trousers, whose first fold lays a 1 m leg whose ends hang beyond closer
@@ -123,7 +129,7 @@ EpisodeResult FinishEpisode(const SimModel& model, const ClothState& state, int6
                             EpisodeResult* r);
 
 // Applies "NAME=VALUE" to the volunteer's own options (hand_speed_mps, place_undershoot_m,
-// fold_swing, fold_grasp_spread, fling_lay_speed_mps, fling_stretch) or else to `sim`
+// fold_swing, fold_lift, fold_grasp_spread, fling_lay_speed_mps, fling_stretch) or else to `sim`
 // (SetClothSimOption); checks the result, leaves `options` unchanged on error.
 Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* options);
 

@@ -107,11 +107,77 @@ TEST(VolunteerTest, AFoldedStackIsSwungOverItsCreaseNotDraggedAcrossTheTable) {
     }
   }
   EXPECT_LT(drift[1], 0.7 * drift[0])
-      << "mean drift of the stationary half, parabola " << drift[0] / episodes << " m, swing "
-      << drift[1] / episodes << " m";
-  EXPECT_LT(pairs[1], pairs[0]) << "mean second-fold pair distance, parabola "
+      << "mean drift of the stationary half, lifted and laid " << drift[0] / episodes
+      << " m, swing " << drift[1] / episodes << " m";
+  EXPECT_LT(pairs[1], pairs[0]) << "mean second-fold pair distance, lifted and laid "
                                 << pairs[0] / episodes << " m, swing " << pairs[1] / episodes
                                 << " m";
+}
+
+// Watches the first fold ("fold left-right"): how far the left hand's held vertex rises above
+// where it was picked up, and that vertex's distance from the fold line (x = 0) in the pattern.
+class FirstFoldLift : public SubstepRunner {
+ public:
+  Status Substep(const SimModel& model, const std::array<HandInput, 2>& hands,
+                 ClothState* state) override {
+    VRG_RETURN_IF_ERROR(Step(model, hands, state));
+    const HandGrasp& g = state->grasp(HandSide::kLeft);
+    if (phase_ == "fold left-right" && g.count > 0) {
+      const double y = state->positions()[g.nodes[0]].y;
+      if (from_crease_m == 0) {
+        from_crease_m = std::abs(model.rest[g.nodes[0]].x);
+        picked_up_y = y;
+      }
+      rise_m = std::max(rise_m, y - picked_up_y);
+    }
+    return Status::Ok();
+  }
+  void Phase(const std::string& name, int64_t) override { phase_ = name; }
+  double rise_m = 0, from_crease_m = 0, picked_up_y = 0;
+
+ private:
+  std::string phase_;
+};
+
+TEST(VolunteerTest, AFirstFoldIsLiftedOverTheCreaseAndLaidDownNotDraggedAcrossTheOtherHalf) {
+  // fold_lift 0.35 (the default) against 0, the low parabola: the layer is lifted to 0.35 of its
+  // grasp points' distance from the crease and lands closer to its partners (measured at 900
+  // vertices: a mean first-fold pair distance of 3.7 cm against 4.9).
+  double pairs[2] = {0, 0}, drift[2] = {0, 0};
+  int episodes = 0;
+  for (Category c : {Category::kTop, Category::kSkirt}) {
+    for (uint64_t seed : {0, 1, 2}) {
+      SCOPED_TRACE(std::string(CategoryName(c)) + " seed " + std::to_string(seed));
+      for (int lift = 0; lift < 2; ++lift) {
+        VolunteerOptions o = Folding(c, seed);
+        if (!lift) {
+          ASSERT_TRUE(SetVolunteerOption("fold_lift=0", &o).ok());
+        }
+        FirstFoldLift runner;
+        auto r = RunEpisode(o, &runner);
+        ASSERT_TRUE(r.ok()) << r.status().ToString();
+        ASSERT_EQ(r->folds.size(), 2u);
+        pairs[lift] += r->folds[0].pair_distance_m;
+        drift[lift] += r->folds[0].stationary_drift_m;
+        if (lift) {
+          // On the quarter turn the height is r0 s (1 - (1 - lift) s), s = sin(angle): highest,
+          // r0 / (4 (1 - lift)), at s = 0.77 for lift 0.35, then lift * r0 over the crease.
+          const double r0 = runner.from_crease_m;
+          EXPECT_NEAR(runner.rise_m, r0 / (4 * (1 - o.fold_lift)), 0.01)
+              << "grasp point " << r0 << " m from the crease";
+        }
+      }
+      ++episodes;
+    }
+  }
+  EXPECT_LT(pairs[1], 0.9 * pairs[0])
+      << "mean first-fold pair distance, parabola " << pairs[0] / episodes << " m, lifted "
+      << pairs[1] / episodes << " m (stationary drift " << drift[0] / episodes << " / "
+      << drift[1] / episodes << " m)";
+  VolunteerOptions o;
+  const Status bad = SetVolunteerOption("fold_lift=1.5", &o);
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("fold_lift"), std::string::npos) << bad.message();
 }
 
 TEST(VolunteerTest, EpisodesAreDeterministic) {
