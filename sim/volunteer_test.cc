@@ -84,10 +84,11 @@ TEST(VolunteerTest, LongSleevedTshirtFoldsSleevesThenTrunk) {
   EXPECT_LT(r->folds[0].line.point.x * r->folds[1].line.point.x, 0) << "one sleeve each";
 }
 
-// The second fold carries a folded stack. Carried low along a parabola, the stiff stack pushes
-// its crease ahead and drags the stationary half across the table; swung about the crease, it is
-// laid over. Both ways on the same episodes: the swing must drag the other half less and lay the
-// stack closer to where the fold rule says.
+// The second fold carries a folded stack. Lifted and laid down as a single layer is (fold_swing 0:
+// fold_lift's path; before it, the low parabola), the stiff stack pushes its crease ahead and drags
+// the stationary half across the table; swung about the crease, it is laid over. Both ways on the
+// same episodes: the swing must drag the other half less and lay the stack closer to where the
+// fold rule says.
 TEST(VolunteerTest, AFoldedStackIsSwungOverItsCreaseNotDraggedAcrossTheTable) {
   double drift[2] = {0, 0}, pairs[2] = {0, 0};
   int episodes = 0;
