@@ -5,6 +5,8 @@
 // has moved (a resting garment), "jitter" the same with every vertex moved by up to a quarter of
 // the skin (still within the list's validity), "rebuild" a pass that builds the list with the
 // default skin (what a slowly moving garment pays every few passes; a fast one gets the baseline).
+// Each runs with the bucket scan testing one box at a time (scalar) and 8 per instruction (AVX2,
+// the default where the CPU has it; skipped where it does not).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -46,15 +48,21 @@ enum Mode { kBaseline = 0, kReused = 1, kJitter = 2, kRebuild = 3 };
 void BM_SelfCollisionPass(benchmark::State& state) {
   const Scenario scenario = state.range(0) == 0 ? Scenario::kDrop : Scenario::kPile;
   const Mode mode = static_cast<Mode>(state.range(1));
+  const auto scan = static_cast<SelfCollision::Scan>(state.range(2));
   const Fixture& f = GetFixture(scenario);
   const SimModel& m = f.model;
   const ClothSimOptions& o = m.options;
   const double skin = mode == kBaseline ? 0.0 : o.self_collision_skin_m;
   auto make = [&] {
-    return std::make_unique<SelfCollision>(m.rest, m.garment.faces, m.vertex_side, m.mean_edge_m,
-                                           o.self_collision_thickness_m, skin);
+    auto sc = std::make_unique<SelfCollision>(m.rest, m.garment.faces, m.vertex_side, m.mean_edge_m,
+                                              o.self_collision_thickness_m, skin);
+    return sc->UseScan(scan) ? std::move(sc) : nullptr;
   };
   std::unique_ptr<SelfCollision> pass = make();
+  if (!pass) {
+    state.SkipWithError("this CPU lacks that scan");
+    return;
+  }
   const std::vector<double> inv_mass(m.rest.size(), 1.0);
   std::vector<Vec3d> jittered = f.positions;
   std::mt19937 rng(7);
@@ -81,10 +89,12 @@ void BM_SelfCollisionPass(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(rebuilt), benchmark::Counter::kAvgIterations);
   static const char* kModes[] = {"baseline (rebuild every pass, skin 0)", "reused", "jitter",
                                  "rebuild (default skin)"};
-  state.SetLabel(std::string(scenario == Scenario::kDrop ? "flat " : "pile ") + kModes[mode]);
+  static const char* kScans[] = {"scalar scan", "AVX2 scan"};
+  state.SetLabel(std::string(scenario == Scenario::kDrop ? "flat " : "pile ") + kModes[mode] +
+                 ", " + kScans[static_cast<int>(pass->scan())]);
 }
 BENCHMARK(BM_SelfCollisionPass)
-    ->ArgsProduct({{0, 1}, {kBaseline, kReused, kJitter, kRebuild}})
+    ->ArgsProduct({{0, 1}, {kBaseline, kReused, kJitter, kRebuild}, {0, 1}})
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -485,6 +485,55 @@ TEST(SelfCollisionTest, FastMotionRebuildsWithoutASkinEveryPassAndStillCatches) 
   EXPECT_FALSE(fast.rebuilt_after_rest);
 }
 
+TEST(SelfCollisionTest, EveryBucketScanGivesTheSameCandidatesAndCorrections) {
+  // A 1 s heap of the 2,000-vertex Tshirt, one pass (list built without a skin) per scan, and
+  // then 30 passes with the skin, the heap jittered between them so that lists are rebuilt and
+  // reused: positions, velocities and counts must be bit-identical whatever the CPU offers.
+  auto heap = RunScenario(TshirtScenario(Scenario::kPile, 1.0));
+  ASSERT_TRUE(heap.ok()) << heap.status().ToString();
+  GarmentOptions g;
+  g.category = Category::kTshirt;
+  const SimModel m =
+      *CompileSimModel(*MakeProceduralGarment(g), DefaultClothSimOptions(Category::kTshirt));
+  const ClothSimOptions& o = m.options;
+  const std::vector<double> im(m.rest.size(), 1.0);
+  struct Run {
+    std::vector<Vec3d> x, v;
+    int64_t listed = 0, corrections = 0;
+  };
+  auto run = [&](SelfCollision::Scan scan, double skin, Run* r) {
+    SelfCollision sc(m.rest, m.garment.faces, m.vertex_side, m.mean_edge_m,
+                     o.self_collision_thickness_m, skin);
+    if (!sc.UseScan(scan)) return false;
+    EXPECT_EQ(sc.scan(), scan);
+    r->x = heap->final_positions;
+    r->v.assign(m.rest.size(), Vec3d(0, 0.01, 0));
+    for (int pass = 0; pass < (skin > 0 ? 30 : 1); ++pass) {
+      const SelfCollisionStats st =
+          sc.Resolve(o.self_collision_thickness_m, o.self_collision_rest_exclusion,
+                     o.self_collision_friction, im.data(), r->x.data(), r->v.data());
+      r->listed += st.listed_pairs;
+      r->corrections += st.corrections;
+      // Every vertex sinks 0.3 mm, every tenth also moves 3 mm sideways now and then.
+      for (size_t i = 0; i < r->x.size(); ++i) {
+        r->x[i].y -= 0.0003;
+        if (i % 10 == static_cast<size_t>(pass % 10)) r->x[i].x += 0.003;
+      }
+    }
+    return true;
+  };
+  for (double skin : {0.0, o.self_collision_skin_m}) {
+    Run scalar;
+    ASSERT_TRUE(run(SelfCollision::Scan::kScalar, skin, &scalar));
+    EXPECT_GT(scalar.corrections, 100) << "a heap has many contacts";
+    Run simd;
+    if (!run(SelfCollision::Scan::kAvx2, skin, &simd)) GTEST_SKIP() << "this CPU lacks AVX2";
+    EXPECT_EQ(simd.listed, scalar.listed) << "skin " << skin;
+    EXPECT_EQ(simd.corrections, scalar.corrections) << "skin " << skin;
+    EXPECT_TRUE(simd.x == scalar.x && simd.v == scalar.v) << "skin " << skin;
+  }
+}
+
 TEST(SelfCollisionTest, ClosestPointBarycentrics) {
   const Vec3d a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
   Vec3d w = ClosestPointBarycentric({0.2, 0.2, 5}, a, b, c);

@@ -1,7 +1,10 @@
 #include "sim/self_collision.h"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <unordered_map>
 
 namespace vrg {
@@ -23,6 +26,67 @@ bool MovedMoreThan(const std::vector<Vec3d>& ref, const Vec3d* x, double limit2)
     if (!(Dot(d, d) <= limit2)) return true;
   }
   return false;
+}
+
+// The entries in [begin, end) whose box holds (px, py, pz), in order, into `hits`; returns how
+// many. `hits` must have room for end - begin + 16 values.
+using BoxArrays = std::array<std::vector<float>, 6>;
+
+int ScanScalar(const BoxArrays& box, const int32_t* face, uint32_t begin, uint32_t end, float px,
+               float py, float pz, int32_t* hits) {
+  const float *x0 = box[0].data(), *y0 = box[1].data(), *z0 = box[2].data();
+  const float *x1 = box[3].data(), *y1 = box[4].data(), *z1 = box[5].data();
+  int count = 0;
+  for (uint32_t e = begin; e < end; ++e) {
+    const bool inside = (px >= x0[e]) & (py >= y0[e]) & (pz >= z0[e]) & (px <= x1[e]) &
+                        (py <= y1[e]) & (pz <= z1[e]);
+    hits[count] = face[e];
+    count += inside;
+  }
+  return count;
+}
+
+// The same, 8 entries per step with AVX2: the survivors' faces are moved to the front by a
+// permutation looked up from the 8-bit mask.
+struct CompressTable {
+  alignas(8) uint8_t index[256][8];
+  CompressTable() {
+    for (int m = 0; m < 256; ++m) {
+      int k = 0;
+      for (int i = 0; i < 8; ++i)
+        if (m & (1 << i)) index[m][k++] = static_cast<uint8_t>(i);
+      while (k < 8) index[m][k++] = 0;
+    }
+  }
+};
+const CompressTable kCompress;
+
+__attribute__((target("avx2"))) int ScanAvx2(const BoxArrays& box, const int32_t* face,
+                                             uint32_t begin, uint32_t end, float px, float py,
+                                             float pz, int32_t* hits) {
+  const __m256 vx = _mm256_set1_ps(px), vy = _mm256_set1_ps(py), vz = _mm256_set1_ps(pz);
+  const float *x0 = box[0].data(), *y0 = box[1].data(), *z0 = box[2].data();
+  const float *x1 = box[3].data(), *y1 = box[4].data(), *z1 = box[5].data();
+  int count = 0;
+  for (uint32_t e = begin; e < end; e += 8) {
+    __m256 in = _mm256_and_ps(_mm256_cmp_ps(_mm256_loadu_ps(x0 + e), vx, _CMP_LE_OQ),
+                              _mm256_cmp_ps(_mm256_loadu_ps(y0 + e), vy, _CMP_LE_OQ));
+    in = _mm256_and_ps(in, _mm256_cmp_ps(_mm256_loadu_ps(z0 + e), vz, _CMP_LE_OQ));
+    in = _mm256_and_ps(in, _mm256_cmp_ps(_mm256_loadu_ps(x1 + e), vx, _CMP_GE_OQ));
+    in = _mm256_and_ps(in, _mm256_cmp_ps(_mm256_loadu_ps(y1 + e), vy, _CMP_GE_OQ));
+    in = _mm256_and_ps(in, _mm256_cmp_ps(_mm256_loadu_ps(z1 + e), vz, _CMP_GE_OQ));
+    const uint32_t left = end - e;
+    int m = _mm256_movemask_ps(in);
+    if (left < 8) m &= (1 << left) - 1;
+    uint64_t packed;
+    std::memcpy(&packed, kCompress.index[m], 8);
+    const __m256i perm = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<int64_t>(packed)));
+    const __m256i f = _mm256_permutevar8x32_epi32(
+        _mm256_loadu_si256(reinterpret_cast<const __m256i*>(face + e)), perm);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(hits + count), f);
+    count += __builtin_popcount(m);
+  }
+  return count;
 }
 
 int64_t CellOf(double x, double cell) { return static_cast<int64_t>(std::floor(x / cell)); }
@@ -95,7 +159,10 @@ SelfCollision::SelfCollision(const std::vector<Vec3d>& rest,
   mask_ = table_size_ - 1;
   bucket_start_.assign(table_size_ + 1, 0);
   bucket_fill_.assign(table_size_, 0);
-  entries_.assign(16 * faces.size() + 64, Entry{});
+  if (!UseScan(Scan::kAvx2)) UseScan(Scan::kScalar);
+  capacity_ = 16 * faces.size() + 64;
+  for (std::vector<float>& b : box_) b.assign(capacity_ + kPad, 0.0f);
+  face_.assign(capacity_ + kPad, 0);
   tri_cells_.assign(faces.size(), {0, 0, 0, 0, 0, 0});
   tri_box_.assign(faces.size(), {0, 0, 0, 0, 0, 0});
   // Within thickness + skin a vertex of a four-layer fold has ~56 triangles (a 2,000-vertex Top
@@ -104,6 +171,20 @@ SelfCollision::SelfCollision(const std::vector<Vec3d>& rest,
   candidates_.assign(96 * rest.size() + 64, Candidate{});
   x_built_.assign(rest.size(), Vec3d(0, 0, 0));
   x_probe_.assign(rest.size(), Vec3d(0, 0, 0));
+}
+
+bool SelfCollision::UseScan(Scan scan) {
+  switch (scan) {
+    case Scan::kAvx2:
+      if (!__builtin_cpu_supports("avx2")) return false;
+      scan_fn_ = ScanAvx2;
+      break;
+    case Scan::kScalar:
+      scan_fn_ = ScanScalar;
+      break;
+  }
+  scan_ = scan;
+  return true;
 }
 
 bool SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stats) {
@@ -153,10 +234,9 @@ bool SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stat
       for (int32_t iy = r[1]; iy <= r[4]; ++iy) {
         for (int32_t iz = r[2]; iz <= r[5]; ++iz) {
           const uint32_t slot = bucket_fill_[Hash(ix, iy, iz)]++;
-          if (slot < entries_.size()) {
-            Entry& entry = entries_[slot];
-            std::copy(tri_box_[f].begin(), tri_box_[f].end(), entry.box);
-            entry.face = static_cast<int32_t>(f);
+          if (slot < capacity_) {
+            for (int k = 0; k < 6; ++k) box_[k][slot] = tri_box_[f][k];
+            face_[slot] = static_cast<int32_t>(f);
           } else {
             ++stats->overflow;
             full = true;
@@ -178,7 +258,7 @@ bool SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stat
     const uint32_t bucket =
         Hash(Cell(xp.x, inv_cell_), Cell(xp.y, inv_cell_), Cell(xp.z, inv_cell_));
     const uint32_t end =
-        std::min<uint32_t>(bucket_start_[bucket + 1], static_cast<uint32_t>(entries_.size()));
+        std::min<uint32_t>(bucket_start_[bucket + 1], static_cast<uint32_t>(capacity_));
     const float px = static_cast<float>(xp.x), py = static_cast<float>(xp.y),
                 pz = static_cast<float>(xp.z);
     const float rx = static_cast<float>(rest_[p].x), ry = static_cast<float>(rest_[p].y),
@@ -186,18 +266,10 @@ bool SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stat
     const uint8_t side = vertex_side_[p];
     for (uint32_t chunk = bucket_start_[bucket]; chunk < end; chunk += kChunk) {
       // Cheap reject: outside the triangle's box expanded by the reach. Most entries fail, so the
-      // test is branchless and the survivors are compacted first (no mispredicted branches).
-      int32_t hits[kChunk];
-      int count = 0;
+      // survivors are compacted first, in order (no mispredicted branches).
+      int32_t hits[kChunk + kPad];
       const uint32_t chunk_end = std::min(end, chunk + kChunk);
-      for (uint32_t e = chunk; e < chunk_end; ++e) {
-        const Entry& entry = entries_[e];
-        const float* box = entry.box;
-        const bool inside = (px >= box[0]) & (py >= box[1]) & (pz >= box[2]) & (px <= box[3]) &
-                            (py <= box[4]) & (pz <= box[5]);
-        hits[count] = entry.face;
-        count += inside;
-      }
+      const int count = scan_fn_(box_, face_.data(), chunk, chunk_end, px, py, pz, hits);
       for (int h = 0; h < count; ++h) {
         const int32_t f = hits[h];
         // Same panel side and close in the pattern: a neighbour that bending keeps apart.

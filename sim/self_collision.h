@@ -3,8 +3,9 @@
 // neighbour, with position and velocity corrections split by inverse mass.
 //
 // Broad phase: a spatial hash (Teschner et al. 2003) of triangle boxes expanded by the thickness
-// plus a skin, built by counting sort into preallocated arrays (no allocation per pass), and from
-// it a list of candidate vertex-triangle pairs. As in molecular dynamics' Verlet lists, the list is
+// plus a skin, built by counting sort into preallocated arrays (no allocation per pass; the boxes
+// as a structure of arrays, tested 8 per instruction with AVX2 where the CPU has it), and from it
+// a list of candidate vertex-triangle pairs. As in molecular dynamics' Verlet lists, the list is
 // reused while no vertex has moved more than half the skin since it was built: a pair closer than
 // the thickness now was closer than thickness + skin then, so it is in the list. A resting or
 // slowly moving garment therefore pays for the narrow phase alone; while the list would not last
@@ -46,6 +47,14 @@ class SelfCollision {
                 const std::vector<uint8_t>& vertex_side, double mean_edge_m, double thickness_m,
                 double skin_m);
 
+  // How the list build tests a bucket's boxes: one at a time, or 8 per instruction with AVX2 (the
+  // default where the CPU has it; AVX-512's 16 measured no faster). Both give the same candidates
+  // in the same order, so results do not depend on the CPU.
+  enum class Scan { kScalar, kAvx2 };
+  Scan scan() const { return scan_; }
+  // Uses `scan` if the CPU has it and returns whether it does (for tests and benchmarks).
+  bool UseScan(Scan scan);
+
   // One pass over positions `x` and velocities `v` (both modified). `inv_mass` 0 = immovable.
   SelfCollisionStats Resolve(double thickness_m, double rest_exclusion, double friction,
                              const double* inv_mass, Vec3d* x, Vec3d* v);
@@ -74,11 +83,19 @@ class SelfCollision {
   uint32_t mask_;
   std::vector<uint32_t> bucket_start_;  // table_size_ + 1
   std::vector<uint32_t> bucket_fill_;   // table_size_
-  struct Entry {
-    float box[6];  // the triangle's box expanded by the reach (min xyz, max xyz)
-    int32_t face;
-  };
-  std::vector<Entry> entries_;  // grouped by bucket; boxes inline so a bucket scan reads linearly
+  // The hash entries, grouped by bucket, as a structure of arrays so that a bucket scan tests 8
+  // boxes per instruction where the CPU has AVX2: entry e is the box of triangle face_[e]
+  // expanded by the reach, box_[k][e] for k = min x, y, z, max x, y, z. Padded by kPad entries, so
+  // that a scan may read a whole vector past a bucket's end.
+  static constexpr size_t kPad = 16;
+  size_t capacity_ = 0;  // entries that fit
+  std::array<std::vector<float>, 6> box_;
+  std::vector<int32_t> face_;
+  // The bucket scan: entries [begin, end) whose box holds (px, py, pz), in order, into `hits`.
+  using ScanFn = int (*)(const std::array<std::vector<float>, 6>& box, const int32_t* face,
+                         uint32_t begin, uint32_t end, float px, float py, float pz, int32_t* hits);
+  ScanFn scan_fn_ = nullptr;
+  Scan scan_ = Scan::kScalar;
   std::vector<std::array<int32_t, 6>> tri_cells_;  // per triangle: cell range min/max (x,y,z)
   std::vector<std::array<float, 6>> tri_box_;      // per triangle: box expanded by the reach
   struct Candidate {
