@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "sim/coverage.h"
 #include "sim/garment_generator.h"
@@ -485,10 +486,10 @@ TEST(SelfCollisionTest, FastMotionRebuildsWithoutASkinEveryPassAndStillCatches) 
   EXPECT_FALSE(fast.rebuilt_after_rest);
 }
 
-TEST(SelfCollisionTest, EveryBucketScanGivesTheSameCandidatesAndCorrections) {
-  // A 1 s heap of the 2,000-vertex Tshirt, one pass (list built without a skin) per scan, and
-  // then 30 passes with the skin, the heap jittered between them so that lists are rebuilt and
-  // reused: positions, velocities and counts must be bit-identical whatever the CPU offers.
+TEST(SelfCollisionTest, TheAvx2ListBuildGivesTheSameCandidatesAndCorrectionsAsTheScalarOne) {
+  // A 1 s heap of the 2,000-vertex Tshirt: one pass with a list built without a skin, then 30
+  // passes with the skin, the heap jittered between them so that lists are rebuilt and reused.
+  // Positions, velocities and counts must be bit-identical whatever the CPU offers.
   auto heap = RunScenario(TshirtScenario(Scenario::kPile, 1.0));
   ASSERT_TRUE(heap.ok()) << heap.status().ToString();
   GarmentOptions g;
@@ -501,9 +502,12 @@ TEST(SelfCollisionTest, EveryBucketScanGivesTheSameCandidatesAndCorrections) {
     std::vector<Vec3d> x, v;
     int64_t listed = 0, corrections = 0;
   };
-  auto run = [&](SelfCollision::Scan scan, double skin, Run* r) {
-    SelfCollision sc(m.rest, m.garment.faces, m.vertex_side, m.mean_edge_m,
-                     o.self_collision_thickness_m, skin);
+  // Also without panel labels (as an imported mesh), where only the rest distance and the
+  // triangles around a vertex filter the list.
+  const std::vector<uint8_t> unlabelled(m.rest.size(), SelfCollision::kSideUnknown);
+  auto run = [&](SelfCollision::Scan scan, const std::vector<uint8_t>& sides, double skin, Run* r) {
+    SelfCollision sc(m.rest, m.garment.faces, sides, m.mean_edge_m, o.self_collision_thickness_m,
+                     skin);
     if (!sc.UseScan(scan)) return false;
     EXPECT_EQ(sc.scan(), scan);
     r->x = heap->final_positions;
@@ -522,15 +526,19 @@ TEST(SelfCollisionTest, EveryBucketScanGivesTheSameCandidatesAndCorrections) {
     }
     return true;
   };
-  for (double skin : {0.0, o.self_collision_skin_m}) {
-    Run scalar;
-    ASSERT_TRUE(run(SelfCollision::Scan::kScalar, skin, &scalar));
-    EXPECT_GT(scalar.corrections, 100) << "a heap has many contacts";
-    Run simd;
-    if (!run(SelfCollision::Scan::kAvx2, skin, &simd)) GTEST_SKIP() << "this CPU lacks AVX2";
-    EXPECT_EQ(simd.listed, scalar.listed) << "skin " << skin;
-    EXPECT_EQ(simd.corrections, scalar.corrections) << "skin " << skin;
-    EXPECT_TRUE(simd.x == scalar.x && simd.v == scalar.v) << "skin " << skin;
+  for (const std::vector<uint8_t>* sides : {&m.vertex_side, &unlabelled}) {
+    for (double skin : {0.0, o.self_collision_skin_m}) {
+      const std::string what = std::string(sides == &unlabelled ? "unlabelled" : "labelled") +
+                               ", skin " + std::to_string(skin);
+      Run scalar;
+      ASSERT_TRUE(run(SelfCollision::Scan::kScalar, *sides, skin, &scalar));
+      EXPECT_GT(scalar.corrections, 100) << "a heap has many contacts; " << what;
+      Run simd;
+      if (!run(SelfCollision::Scan::kAvx2, *sides, skin, &simd)) GTEST_SKIP() << "no AVX2 here";
+      EXPECT_EQ(simd.listed, scalar.listed) << what;
+      EXPECT_EQ(simd.corrections, scalar.corrections) << what;
+      EXPECT_TRUE(simd.x == scalar.x && simd.v == scalar.v) << what;
+    }
   }
 }
 
