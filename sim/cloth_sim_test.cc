@@ -488,8 +488,8 @@ TEST(SelfCollisionTest, FastMotionRebuildsWithoutASkinEveryPassAndStillCatches) 
 
 TEST(SelfCollisionTest, TheAvx2ListBuildGivesTheSameCandidatesAndCorrectionsAsTheScalarOne) {
   // A 1 s heap of the 2,000-vertex Tshirt: one pass with a list built without a skin, then 30
-  // passes with the skin, the heap jittered between them so that lists are rebuilt and reused.
-  // Positions, velocities and counts must be bit-identical whatever the CPU offers.
+  // passes with the skin, the heap jittered between them so that the list is built again along
+  // the way. Positions, velocities and counts must be bit-identical whatever the CPU offers.
   auto heap = RunScenario(TshirtScenario(Scenario::kPile, 1.0));
   ASSERT_TRUE(heap.ok()) << heap.status().ToString();
   GarmentOptions g;
