@@ -117,6 +117,10 @@ int RunTask(const SimulateArgs& a) {
   j["seed"] = a.seed;
   j["events"] = SimEventsJson(r->events);
   j["wall_s"] = r->wall_s;
+  j["substep_ms_p50"] = r->timing.total_ms_p50;
+  j["substep_ms_p95"] = r->timing.total_ms_p95;
+  j["bullet_ms_p50"] = r->timing.bullet_ms_p50;
+  j["self_collision_ms_p50"] = r->timing.self_collision_ms_p50;
   if (a.json) {
     std::cout << j.dump(2) << "\n";
     return 0;
@@ -125,6 +129,9 @@ int RunTask(const SimulateArgs& a) {
               TaskName(o.task), a.category.c_str(), static_cast<unsigned long long>(a.seed),
               static_cast<long long>(r->vertices), r->sim_s, r->wall_s,
               r->wall_s > 0 ? r->sim_s / r->wall_s : 0);
+  std::printf("  substep          p50 %.2f ms (Bullet %.2f, self-collision %.2f), p95 %.2f ms\n",
+              r->timing.total_ms_p50, r->timing.bullet_ms_p50, r->timing.self_collision_ms_p50,
+              r->timing.total_ms_p95);
   std::printf("  coverage         %.3f -> %.3f\n", r->coverage_start, r->coverage_final);
   for (const FoldStepResult& f : r->folds) {
     std::printf(

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/options.h"
+#include "core/stats.h"
 #include "core/time.h"
 #include "sim/bullet_cloth.h"
 #include "sim/mesh_topology.h"
@@ -129,10 +130,9 @@ StatusOr<std::unique_ptr<ClothState>> ClothState::Create(const SimModel& model,
   for (size_t i = 0; i < n; ++i) s->inv_mass_[i] = s->mass_[i] > 0 ? 1.0 / s->mass_[i] : 0.0;
   s->held_by_.assign(n, -1);
   s->events_.reserve(kEventCapacity);
-  s->self_collision_ =
-      std::make_unique<SelfCollision>(model.rest, model.garment.faces, model.vertex_side,
-                                      model.mean_edge_m, model.options.self_collision_thickness_m,
-                                      model.options.self_collision_skin_m);
+  s->self_collision_ = std::make_unique<SelfCollision>(
+      model.rest, model.garment.faces, model.vertex_side, model.mean_edge_m,
+      model.options.self_collision_thickness_m, model.options.self_collision_skin_m);
   return s;
 }
 
@@ -419,6 +419,23 @@ Status Step(const SimModel& model, const std::array<HandInput, 2>& hands, ClothS
   ++s->substeps_;
   s->timer_ = {MonotonicNowNs() - start_ns, bullet_end_ns - bullet_start_ns, self_ns};
   return Status::Ok();
+}
+
+void StepTimings::Reserve(size_t substeps) {
+  total_ms_.reserve(substeps);
+  bullet_ms_.reserve(substeps);
+  self_collision_ms_.reserve(substeps);
+}
+
+void StepTimings::Add(const StepTimer& t) {
+  total_ms_.push_back(static_cast<double>(t.total_ns) * 1e-6);
+  bullet_ms_.push_back(static_cast<double>(t.bullet_ns) * 1e-6);
+  self_collision_ms_.push_back(static_cast<double>(t.self_collision_ns) * 1e-6);
+}
+
+SubstepTiming StepTimings::Summary() const {
+  return {Percentile(total_ms_, 0.5), Percentile(total_ms_, 0.95), Percentile(bullet_ms_, 0.5),
+          Percentile(self_collision_ms_, 0.5)};
 }
 
 ClothStats ComputeClothStats(const SimModel& m, const ClothState& s) {

@@ -72,6 +72,24 @@ struct StepTimer {
   int64_t self_collision_ns = 0;
 };
 
+// Substep costs over a run (ms): percentiles of the whole substep and medians of its parts.
+struct SubstepTiming {
+  double total_ms_p50 = 0, total_ms_p95 = 0;
+  double bullet_ms_p50 = 0;          // Bullet's own step within the substep
+  double self_collision_ms_p50 = 0;  // our pass
+};
+
+// Collects the StepTimer of every substep of a run (not in the step loop: a run's caller).
+class StepTimings {
+ public:
+  void Reserve(size_t substeps);
+  void Add(const StepTimer& t);
+  SubstepTiming Summary() const;
+
+ private:
+  std::vector<double> total_ms_, bullet_ms_, self_collision_ms_;
+};
+
 struct HandGrasp {
   bool pinching = false;
   int64_t pinch_start_ns = 0;

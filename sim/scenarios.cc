@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/options.h"
+#include "core/stats.h"
 #include "core/time.h"
 #include "sim/episode_metrics.h"
 #include "sim/hand_model.h"
@@ -20,13 +21,6 @@ double MinJerk(double t, double t0, double t1) {
 }
 
 Vec3d Lerp(const Vec3d& a, const Vec3d& b, double s) { return a + (b - a) * s; }
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  const size_t k = static_cast<size_t>(q * (v.size() - 1) + 0.5);
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
 
 // The front (top, when flat) vertex nearest to a point of the pattern given as fractions of the
 // garment's half extents from its centre.
@@ -128,10 +122,8 @@ StatusOr<ScenarioResult> RunScenario(const ScenarioOptions& options) {
   ScenarioResult result;
   result.vertices = static_cast<int64_t>(model.rest.size());
   const int64_t n_substeps = static_cast<int64_t>(std::llround(options.seconds / o.substep_s));
-  std::vector<double> total_ms, bullet_ms, self_ms;
-  total_ms.reserve(n_substeps);
-  bullet_ms.reserve(n_substeps);
-  self_ms.reserve(n_substeps);
+  StepTimings timings;
+  timings.Reserve(n_substeps);
   const int64_t wall_start_ns = MonotonicNowNs();
   std::array<HandInput, 2> hands{};
   const int64_t window = std::max<int64_t>(1, std::llround(0.1 / o.substep_s));
@@ -168,9 +160,7 @@ StatusOr<ScenarioResult> RunScenario(const ScenarioOptions& options) {
       hands[1] = MakeScriptedHand(HandSide::kRight, world_from_wrist, aperture, SecondsToNs(t));
     }
     VRG_RETURN_IF_ERROR(Step(model, hands, state.get()));
-    total_ms.push_back(state->last_timer().total_ns * 1e-6);
-    bullet_ms.push_back(state->last_timer().bullet_ns * 1e-6);
-    self_ms.push_back(state->last_timer().self_collision_ns * 1e-6);
+    timings.Add(state->last_timer());
     for (const SimEvent& e : state->events()) result.events.push_back(e);
     state->ClearEvents();
     if (state->grasp(HandSide::kRight).count) {
@@ -185,8 +175,7 @@ StatusOr<ScenarioResult> RunScenario(const ScenarioOptions& options) {
   result.wall_s = NsToSeconds(MonotonicNowNs() - wall_start_ns);
   result.substeps = state->substeps();
   result.realtime_factor = result.wall_s > 0 ? options.seconds / result.wall_s : 0;
-  result.timing = {Percentile(total_ms, 0.5), Percentile(total_ms, 0.95),
-                   Percentile(bullet_ms, 0.5), Percentile(self_ms, 0.5)};
+  result.timing = timings.Summary();
   result.stats = ComputeClothStats(model, *state);
   result.coverage = Coverage(model, state->positions());
   if (!window_start.empty()) {

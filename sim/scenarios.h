@@ -30,12 +30,6 @@ struct ScenarioOptions {
   Status Check() const;
 };
 
-struct SubstepTiming {
-  double total_ms_p50 = 0, total_ms_p95 = 0;
-  double bullet_ms_p50 = 0;          // Bullet's own step within the substep
-  double self_collision_ms_p50 = 0;  // our pass
-};
-
 struct ScenarioResult {
   ClothStats stats;  // at the end
   // Node speeds from displacement over the last 0.1 s (contact jitter cancels out, real motion

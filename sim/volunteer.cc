@@ -42,6 +42,8 @@ class Episode {
       : m_(model), s_(state), r_(result), undershoot_m_(undershoot_m), runner_(runner) {}
 
   void Phase(const std::string& name) { runner_->Phase(name, s_->time_ns()); }
+  // What the episode's substeps have cost so far.
+  SubstepTiming Timing() const { return timings_.Summary(); }
 
   Status Settle(double seconds) {
     std::array<HandInput, 2> none{};
@@ -222,6 +224,7 @@ class Episode {
     for (int64_t k = 0; k < n; ++k) {
       const std::array<HandInput, 2> hands = hands_at_time((k + 1) * m_.options.substep_s);
       VRG_RETURN_IF_ERROR(runner_->Substep(m_, hands, s_));
+      timings_.Add(s_->last_timer());
       for (const SimEvent& e : s_->events()) r_->events.push_back(e);
       s_->ClearEvents();
     }
@@ -234,6 +237,7 @@ class Episode {
   EpisodeResult* r_;
   double undershoot_m_;
   SubstepRunner* runner_;
+  StepTimings timings_;
 };
 
 struct FoldRule {
@@ -803,6 +807,7 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
     VRG_RETURN_IF_ERROR(Flatten(model, options.fling_lay_speed_mps, FlingStretch(options),
                                 state.get(), &episode, &rng, &r));
     episode.Phase("done");
+    r.timing = episode.Timing();
     EpisodeResult result = FinishEpisode(model, *state, wall_start_ns, &r);
     VRG_RETURN_IF_ERROR(runner->End(model, *state, result));
     return result;
@@ -848,6 +853,7 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
     r.key_frames.push_back(state->positions());
   }
   episode.Phase("done");
+  r.timing = episode.Timing();
   EpisodeResult result = FinishEpisode(model, *state, wall_start_ns, &r);
   VRG_RETURN_IF_ERROR(runner->End(model, *state, result));
   return result;

@@ -88,6 +88,8 @@ struct EpisodeResult {
   bool sanity_ok = true;
   std::vector<std::string> sanity_flags;  // e.g. "nan", "below_table", "strain", "not_settled"
   double sim_s = 0, wall_s = 0;
+  // What the substeps cost (wall time, so not deterministic: kept out of recordings).
+  SubstepTiming timing;
   // Live episodes: the most the simulator fell behind the clock (a hitch); -1 otherwise.
   double max_lag_s = -1;
   int64_t vertices = 0;

@@ -203,11 +203,21 @@ TEST(CliTest, FoldingEpisodeReportsMetricsAndPreview) {
   CliRun r = Vrg("simulate --task folding -c Skirt -s 1 -n 600 --json --preview '" + png + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* key : {"coverage_final", "normalized_improvement", "fold_pair_distance_cm",
-                          "coverage_after_folds", "sanity_ok", "sanity_flags", "wall_s", "sim_s"}) {
+  for (const char* key :
+       {"coverage_final", "normalized_improvement", "fold_pair_distance_cm", "coverage_after_folds",
+        "sanity_ok", "sanity_flags", "wall_s", "sim_s", "substep_ms_p50", "substep_ms_p95",
+        "bullet_ms_p50", "self_collision_ms_p50"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_EQ(j["fold_pair_distance_cm"].size(), 2u);
+  // Timings are measured, not asserted; but every substep contains its parts, so each part's
+  // median is at most the substep's (order statistics of pointwise smaller values).
+  const double p50 = j["substep_ms_p50"].get<double>();
+  EXPECT_GT(j["bullet_ms_p50"].get<double>(), 0.0);
+  EXPECT_GT(j["self_collision_ms_p50"].get<double>(), 0.0);
+  EXPECT_LE(j["bullet_ms_p50"].get<double>(), p50);
+  EXPECT_LE(j["self_collision_ms_p50"].get<double>(), p50);
+  EXPECT_LE(p50, j["substep_ms_p95"].get<double>());
   // Key frames: the start, then one after each fold, whose coverage is that fold's.
   ASSERT_EQ(j["key_frames"].size(), 3u);
   EXPECT_EQ(j["key_frames"][0]["name"], "start");
