@@ -28,10 +28,10 @@ bool MovedMoreThan(const std::vector<Vec3d>& ref, const Vec3d* x, double limit2)
   return false;
 }
 
-// The entries in [begin, end) whose box holds (px, py, pz), in order, into `hits`; returns how
-// many. `hits` must have room for end - begin + 16 values.
 using BoxArrays = std::array<std::vector<float>, 6>;
 
+// The entries in [begin, end) whose box holds (px, py, pz), in order, into `hits`; returns how
+// many. `hits` must have room for end - begin + 8 values.
 int ScanScalar(const BoxArrays& box, const int32_t* face, uint32_t begin, uint32_t end, float px,
                float py, float pz, int32_t* hits) {
   const float *x0 = box[0].data(), *y0 = box[1].data(), *z0 = box[2].data();
@@ -174,15 +174,7 @@ SelfCollision::SelfCollision(const std::vector<Vec3d>& rest,
 }
 
 bool SelfCollision::UseScan(Scan scan) {
-  switch (scan) {
-    case Scan::kAvx2:
-      if (!__builtin_cpu_supports("avx2")) return false;
-      scan_fn_ = ScanAvx2;
-      break;
-    case Scan::kScalar:
-      scan_fn_ = ScanScalar;
-      break;
-  }
+  if (scan == Scan::kAvx2 && !__builtin_cpu_supports("avx2")) return false;
   scan_ = scan;
   return true;
 }
@@ -269,7 +261,9 @@ bool SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stat
       // survivors are compacted first, in order (no mispredicted branches).
       int32_t hits[kChunk + kPad];
       const uint32_t chunk_end = std::min(end, chunk + kChunk);
-      const int count = scan_fn_(box_, face_.data(), chunk, chunk_end, px, py, pz, hits);
+      const int count = scan_ == Scan::kAvx2
+                            ? ScanAvx2(box_, face_.data(), chunk, chunk_end, px, py, pz, hits)
+                            : ScanScalar(box_, face_.data(), chunk, chunk_end, px, py, pz, hits);
       for (int h = 0; h < count; ++h) {
         const int32_t f = hits[h];
         // Same panel side and close in the pattern: a neighbour that bending keeps apart.

@@ -91,10 +91,6 @@ class SelfCollision {
   size_t capacity_ = 0;  // entries that fit
   std::array<std::vector<float>, 6> box_;
   std::vector<int32_t> face_;
-  // The bucket scan: entries [begin, end) whose box holds (px, py, pz), in order, into `hits`.
-  using ScanFn = int (*)(const std::array<std::vector<float>, 6>& box, const int32_t* face,
-                         uint32_t begin, uint32_t end, float px, float py, float pz, int32_t* hits);
-  ScanFn scan_fn_ = nullptr;
   Scan scan_ = Scan::kScalar;
   std::vector<std::array<int32_t, 6>> tri_cells_;  // per triangle: cell range min/max (x,y,z)
   std::vector<std::array<float, 6>> tri_box_;      // per triangle: box expanded by the reach
