@@ -122,6 +122,26 @@ TEST(RecordingHeader, HeadersFromBeforeTheCandidateListReadAsRebuiltEveryPass) {
   EXPECT_EQ(back->sim.self_collision_skin_m, 0);
 }
 
+TEST(RecordingHeader, TheTableContactChoiceRoundTripsAndOldHeadersReadAsBullets) {
+  RecordingHeader h = TestHeader();
+  h.sim.exact_table_contacts = true;
+  nlohmann::json j = RecordingHeaderToJson(h);
+  EXPECT_EQ(j["sim"]["exact_table_contacts"], true);
+  StatusOr<RecordingHeader> back = RecordingHeaderFromJson(j, "new.vrgrec");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_TRUE(back->sim.exact_table_contacts);
+  j["sim"].erase("exact_table_contacts");
+  back = RecordingHeaderFromJson(j, "old.vrgrec");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_FALSE(back->sim.exact_table_contacts)
+      << "Bullet's detection, as the simulator that wrote it";
+  j["sim"]["exact_table_contacts"] = "yes";  // not a boolean
+  back = RecordingHeaderFromJson(j, "old.vrgrec");
+  ASSERT_FALSE(back.ok());
+  EXPECT_NE(back.status().message().find("exact_table_contacts"), std::string::npos)
+      << back.status().ToString();
+}
+
 TEST(RecordingHeader, HeadersFromBeforeTheBatchedLinkSolveReadAsStockBullet) {
   nlohmann::json j = RecordingHeaderToJson(TestHeader());
   EXPECT_EQ(j["sim"]["batched_links"], true);

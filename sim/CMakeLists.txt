@@ -35,7 +35,7 @@ set_source_files_properties(bullet_cloth.cc PROPERTIES COMPILE_OPTIONS "-isystem
 
 if(VRG_BUILD_TESTS)
   vrg_add_test(sim_test
-    SOURCES cloth_sim_test.cc episode_metrics_test.cc garment_batch_test.cc volunteer_test.cc garment_generator_test.cc garment_gltf_test.cc garment_import_test.cc
+    SOURCES bullet_cloth_test.cc cloth_sim_test.cc episode_metrics_test.cc garment_batch_test.cc volunteer_test.cc garment_generator_test.cc garment_gltf_test.cc garment_import_test.cc
             garment_params_test.cc link_batches_test.cc mesh_topology_test.cc
     LIBS vrg_sim)
 endif()

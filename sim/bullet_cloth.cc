@@ -19,16 +19,33 @@ std::string BulletVersion() {
 
 namespace {
 
-// Bullet's default soft-body solver with the position solve of one cloth replaced: the same
-// sequence as btSoftBody::solveConstraints() (Bullet 3.24) for a body without clusters, anchors,
-// velocity or drift iterations, but the links (ePSolver::Linear) are solved in node-disjoint
-// batches of 8 (link_batches.h) instead of one at a time by PSolve_Links. Everything else (rigid
-// contacts, the velocity update) is Bullet's own code or the same arithmetic.
-class BatchedLinkSolver : public btDefaultSoftBodySolver {
+// Bullet's default soft-body solver with parts of one cloth's step replaced; everything else (the
+// aerodynamic forces, the integration, the velocity update) is Bullet 3.24's own code or the same
+// arithmetic in the same order.
+// - Batched links (`batched_links`): the links (ePSolver::Linear) are solved in node-disjoint
+//   batches of 8 (link_batches.h) instead of one at a time by PSolve_Links.
+// - Exact table contacts (`exact_table_contacts`): the table is not in Bullet's world. Each
+//   substep, after the prediction, a node within the cloth's collision margin of the table box
+//   (its exact signed distance) gets a contact, and the position iterations solve the contacts
+//   with Bullet's rule (PSolve_RContacts against a static body, whose impulse matrix times
+//   ima * dt is the identity). Bullet's own detection samples the box's distance into a sparse
+//   field of 0.25 m voxels by GJK and keeps a tree of node boxes for it, ~20 % of its step.
+//   The prediction is then btSoftBody::predictMotion less that tree.
+class ClothSolver : public btDefaultSoftBodySolver {
  public:
+  // The table box for exact contacts: centre and half extents (m), rigid friction.
+  void SetTable(const btVector3& center, const btVector3& half_extents, btScalar friction) {
+    exact_table_ = true;
+    table_center_ = center;
+    table_half_ = half_extents;
+    table_friction_ = friction;
+  }
+
   // Call once the cloth's links exist (after bending constraints and randomizeConstraints).
-  void Attach(btSoftBody* cloth) {
+  void Attach(btSoftBody* cloth, bool batched_links) {
     cloth_ = cloth;
+    batched_ = batched_links;
+    contacts_.assign(static_cast<size_t>(cloth->m_nodes.size()), TableContact{});
     std::vector<std::array<int32_t, 2>> links(static_cast<size_t>(cloth->m_links.size()));
     const btSoftBody::Node* base = &cloth->m_nodes[0];
     for (int i = 0; i < cloth->m_links.size(); ++i) {
@@ -48,6 +65,18 @@ class BatchedLinkSolver : public btDefaultSoftBodySolver {
   // Node masses changed: Bullet recomputes the links' m_c0 in its next predictMotion, and the
   // lanes copy them at the next solve.
   void MassesChanged() { constants_stale_ = true; }
+
+  void predictMotion(btScalar dt) override {
+    for (int i = 0; i < m_softBodySet.size(); ++i) {
+      btSoftBody* sb = m_softBodySet[i];
+      if (!sb->isActive()) continue;
+      if (sb == cloth_ && exact_table_) {
+        PredictMotion(sb, dt);
+      } else {
+        sb->predictMotion(dt);
+      }
+    }
+  }
 
   void solveConstraints(btScalar /*solverdt*/) override {
     for (int i = 0; i < m_softBodySet.size(); ++i) {
@@ -76,14 +105,18 @@ class BatchedLinkSolver : public btDefaultSoftBodySolver {
     }
     // Bullet also prepares m_c2 and m_c3 of every link here; only its velocity solve reads them,
     // and viterations is 0.
+    if (exact_table_) DetectTableContacts(sb);
     const btSoftBody::Config& cfg = sb->m_cfg;
     for (int it = 0; it < cfg.piterations; ++it) {
       const btScalar ti = it / static_cast<btScalar>(cfg.piterations);
       for (int s = 0; s < cfg.m_psequence.size(); ++s) {
-        if (cfg.m_psequence[s] == btSoftBody::ePSolver::Linear) {
+        const btSoftBody::ePSolver::_ step = cfg.m_psequence[s];
+        if (step == btSoftBody::ePSolver::Linear && batched_) {
           SolveLinkLanes(lanes_);
+        } else if (step == btSoftBody::ePSolver::RContacts && exact_table_) {
+          SolveTableContacts(sb);
         } else {
-          btSoftBody::getSolver(cfg.m_psequence[s])(sb, 1, ti);
+          btSoftBody::getSolver(step)(sb, 1, ti);
         }
       }
     }
@@ -95,7 +128,111 @@ class BatchedLinkSolver : public btDefaultSoftBodySolver {
     }
   }
 
+  // btSoftBody::predictMotion (Bullet 3.24) for this cloth: no clusters, pose or face tree.
+  static void PredictMotion(btSoftBody* sb, btScalar dt) {
+    if (sb->m_bUpdateRtCst) {
+      sb->m_bUpdateRtCst = false;
+      sb->updateConstants();
+      sb->m_fdbvt.clear();
+    }
+    btSoftBody::SolverState& st = sb->m_sst;
+    st.sdt = dt * sb->m_cfg.timescale;
+    st.isdt = 1 / st.sdt;
+    st.velmrg = st.sdt * 3;
+    st.radmrg = sb->getCollisionShape()->getMargin();
+    st.updmrg = st.radmrg * static_cast<btScalar>(0.25);
+    sb->addVelocity(sb->m_worldInfo->m_gravity * st.sdt);
+    sb->applyForces();
+    const btScalar clamp = sb->m_worldInfo->m_maxDisplacement / st.sdt;
+    for (int i = 0; i < sb->m_nodes.size(); ++i) {
+      btSoftBody::Node& n = sb->m_nodes[i];
+      n.m_q = n.m_x;
+      btVector3 dv = n.m_f * n.m_im * st.sdt;
+      for (int c = 0; c < 3; ++c) {
+        if (dv[c] > clamp) dv[c] = clamp;
+        if (dv[c] < -clamp) dv[c] = -clamp;
+      }
+      n.m_v += dv;
+      n.m_x += n.m_v * st.sdt;
+      n.m_f = btVector3(0, 0, 0);
+    }
+    // No table in the world: no bounds, node tree or Bullet contacts to update.
+  }
+
+  // The cloth's nodes within its collision margin of the table box (btSoftColliders::
+  // CollideSDF_RS::DoNode's contact, with the box's exact signed distance): the outward normal,
+  // the plane offset and the friction factor of the contact (static: 0, else 1 - friction).
+  void DetectTableContacts(btSoftBody* sb) {
+    num_contacts_ = 0;
+    const btScalar margin = sb->getCollisionShape()->getMargin();
+    const btScalar fc = sb->m_cfg.kDF * table_friction_;
+    for (int i = 0; i < sb->m_nodes.size(); ++i) {
+      const btSoftBody::Node& n = sb->m_nodes[i];
+      if (n.m_battach || !(n.m_im > 0)) continue;  // a pinned node takes no contact
+      const btVector3 p = n.m_x - table_center_;
+      btScalar q[3];
+      for (int k = 0; k < 3; ++k) q[k] = btFabs(p[k]) - table_half_[k];
+      btVector3 nrm(0, 0, 0);
+      btScalar d;
+      if (q[0] > 0 || q[1] > 0 || q[2] > 0) {  // outside: towards the closest point
+        btVector3 out(0, 0, 0);
+        for (int k = 0; k < 3; ++k) {
+          if (q[k] > 0) out[k] = p[k] >= 0 ? q[k] : -q[k];
+        }
+        d = out.length();
+        nrm = out / d;
+      } else {  // inside (or NaN, which no test below passes): the nearest face
+        const int k = q[0] >= q[1] ? (q[0] >= q[2] ? 0 : 2) : (q[1] >= q[2] ? 1 : 2);
+        d = q[k];
+        nrm[k] = p[k] >= 0 ? 1 : -1;
+      }
+      const btScalar dst = d - margin;
+      if (!(dst < 0)) continue;
+      const btVector3 vb = n.m_x - n.m_q;
+      const btScalar dn = btDot(vb, nrm);
+      const btVector3 fv = vb - nrm * dn;
+      TableContact& c = contacts_[num_contacts_++];
+      c.node = i;
+      c.normal = nrm;
+      c.offset = -btDot(nrm, n.m_x - nrm * dst);
+      c.friction = fv.length2() < (dn * fc * dn * fc) ? 0 : 1 - fc;
+    }
+  }
+
+  // One position iteration over the table contacts: PSolve_RContacts (kst 1) against a static
+  // body. A node moving into the table loses its normal motion and the friction's share of its
+  // tangential motion since the prediction, and is pushed out by its penetration (times kKHR).
+  void SolveTableContacts(btSoftBody* sb) const {
+    const btScalar mrg = sb->getCollisionShape()->getMargin();
+    const btScalar hardness = sb->m_cfg.kKHR;
+    for (size_t k = 0; k < num_contacts_; ++k) {
+      const TableContact& c = contacts_[k];
+      btSoftBody::Node& n = sb->m_nodes[c.node];
+      const btVector3 vb = n.m_x - n.m_q;
+      const btScalar dn = btDot(vb, c.normal);
+      if (dn <= SIMD_EPSILON) {
+        const btScalar dp = btMin(btDot(n.m_x, c.normal) + c.offset, mrg);
+        const btVector3 fv = vb - c.normal * dn;
+        n.m_x -= vb - fv * c.friction + c.normal * (dp * hardness);
+      }
+    }
+  }
+
+  struct TableContact {
+    int node = 0;
+    btVector3 normal{0, 0, 0};
+    btScalar offset = 0;
+    btScalar friction = 0;
+  };
+
   btSoftBody* cloth_ = nullptr;
+  bool batched_ = false;
+  bool exact_table_ = false;
+  btVector3 table_center_{0, 0, 0};
+  btVector3 table_half_{0, 0, 0};
+  btScalar table_friction_ = 0;
+  std::vector<TableContact> contacts_;  // preallocated: one per node at most
+  size_t num_contacts_ = 0;
   std::vector<int32_t> lane_link_;
   LinkLanes lanes_;
   bool constants_stale_ = true;
@@ -104,7 +241,7 @@ class BatchedLinkSolver : public btDefaultSoftBodySolver {
 }  // namespace
 
 struct BulletCloth::Impl {
-  BatchedLinkSolver link_solver;  // outlives `world`, which points at it
+  ClothSolver solver_override;  // outlives `world`, which points at it
   btSoftBodyRigidBodyCollisionConfiguration config;
   btCollisionDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
@@ -119,7 +256,7 @@ struct BulletCloth::Impl {
 
   ~Impl() {
     if (world && cloth) world->removeSoftBody(cloth);
-    if (world && table) world->removeRigidBody(table.get());
+    if (world && table && table->isInWorld()) world->removeRigidBody(table.get());
   }
 };
 
@@ -132,7 +269,7 @@ std::unique_ptr<BulletCloth> BulletCloth::Create(const std::vector<Vec3d>& posit
   auto m = std::make_unique<Impl>();
   m->world = std::make_unique<btSoftRigidDynamicsWorld>(
       &m->dispatcher, &m->broadphase, &m->solver, &m->config,
-      o.batched_links ? &m->link_solver : nullptr);
+      o.batched_links || o.exact_table_contacts ? &m->solver_override : nullptr);
   const btVector3 gravity(0, static_cast<btScalar>(-o.gravity_mps2), 0);
   m->world->setGravity(gravity);
   btSoftBodyWorldInfo& info = m->world->getWorldInfo();
@@ -153,7 +290,12 @@ std::unique_ptr<BulletCloth> BulletCloth::Create(const std::vector<Vec3d>& posit
   btRigidBody::btRigidBodyConstructionInfo ci(0, m->table_motion.get(), m->table_shape.get());
   ci.m_friction = static_cast<btScalar>(o.table_friction);
   m->table = std::make_unique<btRigidBody>(ci);
-  m->world->addRigidBody(m->table.get());
+  if (o.exact_table_contacts) {
+    m->solver_override.SetTable(t.getOrigin(), m->table_shape->getHalfExtentsWithMargin(),
+                                ci.m_friction);
+  } else {
+    m->world->addRigidBody(m->table.get());
+  }
 
   // Garment: one node per vertex, one link per edge, one face per triangle.
   std::vector<btScalar> xyz;
@@ -194,7 +336,7 @@ std::unique_ptr<BulletCloth> BulletCloth::Create(const std::vector<Vec3d>& posit
   // The batched solve leaves out the parts of Bullet's solveConstraints() that this cloth does not
   // use: clusters and anchors (none are made), velocity and drift iterations (both 0).
   m->world->addSoftBody(cloth);
-  if (o.batched_links) m->link_solver.Attach(cloth);
+  if (o.batched_links || o.exact_table_contacts) m->solver_override.Attach(cloth, o.batched_links);
   return std::unique_ptr<BulletCloth>(new BulletCloth(std::move(m)));
 }
 
@@ -228,7 +370,7 @@ void BulletCloth::SetState(const Vec3d* x, const Vec3d* v) {
 
 void BulletCloth::SetNodeMass(int node, double mass_kg) {
   impl_->cloth->setMass(node, static_cast<btScalar>(mass_kg));
-  impl_->link_solver.MassesChanged();
+  impl_->solver_override.MassesChanged();
 }
 
 void BulletCloth::Step(double dt) {

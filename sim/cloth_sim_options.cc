@@ -46,9 +46,13 @@ const std::vector<ClothSimDoubleField>& ClothSimDoubleFields() { return kDoubleF
 Status SetClothSimOption(const std::string& assignment, ClothSimOptions* options) {
   std::string name, text;
   VRG_RETURN_IF_ERROR(SplitAssignment(assignment, "sim option", &name, &text));
-  if ((name == "self_collision" || name == "batched_links") &&
-      (text == "true" || text == "false")) {
-    (name == "self_collision" ? options->self_collision : options->batched_links) = text == "true";
+  bool ClothSimOptions::*const flag = name == "self_collision"  ? &ClothSimOptions::self_collision
+                                      : name == "batched_links" ? &ClothSimOptions::batched_links
+                                      : name == "exact_table_contacts"
+                                          ? &ClothSimOptions::exact_table_contacts
+                                          : nullptr;
+  if (flag != nullptr && (text == "true" || text == "false")) {
+    options->*flag = text == "true";
     return Status::Ok();
   }
   VRG_ASSIGN_OR_RETURN(const double value, ParseOptionNumber(text, "sim option", name));
@@ -75,13 +79,9 @@ Status SetClothSimOption(const std::string& assignment, ClothSimOptions* options
   if (name == "strain_limit_sweeps" && !integer(&o.strain_limit_sweeps)) {
     return Status::InvalidArgument("sim option strain_limit_sweeps: must be an integer");
   }
-  if (name == "self_collision") {
+  if (flag != nullptr) {
     found = true;
-    o.self_collision = value != 0;
-  }
-  if (name == "batched_links") {
-    found = true;
-    o.batched_links = value != 0;
+    o.*flag = value != 0;
   }
   if (!found) {
     std::string names;
@@ -89,7 +89,7 @@ Status SetClothSimOption(const std::string& assignment, ClothSimOptions* options
     return Status::InvalidArgument(
         "unknown sim option '" + name +
         "'; known: position_iterations max_grasp_nodes strain_limit_sweeps self_collision "
-        "batched_links" +
+        "batched_links exact_table_contacts" +
         names);
   }
   VRG_RETURN_IF_ERROR(o.Check());

@@ -19,6 +19,11 @@ struct ClothSimOptions {
   // one in Bullet's random order by its PSolve_Links; false is stock Bullet (the benchmark's
   // baseline, and what recordings made before the option existed ran).
   bool batched_links = true;
+  // Cloth-table contacts from the table box's exact signed distance, made and solved by our solver
+  // with Bullet's contact rule: Bullet's step 0.62 -> 0.42 ms. Off by default: Skirt folds end with
+  // more overstretched links with it, for a reason not yet found (docs/SIMULATION.md). false is
+  // Bullet's own detection through its sampled distance field (and what older recordings ran).
+  bool exact_table_contacts = false;
 
   // ---- garment material
   double total_mass_kg = 0.25;        // whole garment, distributed by triangle area; (0, 5]
@@ -76,14 +81,14 @@ ClothSimOptions DefaultClothSimOptions(Category category);
 
 // The floating-point fields by name (the names used in recording headers and by --set); the
 // integer and boolean fields are position_iterations, max_grasp_nodes, strain_limit_sweeps,
-// self_collision and batched_links.
+// self_collision, batched_links and exact_table_contacts.
 struct ClothSimDoubleField {
   const char* name;
   double ClothSimOptions::*member;
 };
 const std::vector<ClothSimDoubleField>& ClothSimDoubleFields();
 
-// Applies "NAME=VALUE" (any field above; self_collision takes true/false or 1/0) and checks the
+// Applies "NAME=VALUE" (any field above; the booleans take true/false or 1/0) and checks the
 // result; on error `options` is unchanged and the message names the field.
 Status SetClothSimOption(const std::string& assignment, ClothSimOptions* options);
 

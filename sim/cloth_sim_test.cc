@@ -266,6 +266,15 @@ TEST(ClothSimOptionsTest, SetByNameChecksNameValueAndRange) {
   EXPECT_FALSE(o.self_collision);
   ASSERT_TRUE(SetClothSimOption("self_collision=1", &o).ok());
   EXPECT_TRUE(o.self_collision);
+  for (const char* flag : {"batched_links", "exact_table_contacts"}) {
+    SCOPED_TRACE(flag);
+    ClothSimOptions b;
+    ASSERT_TRUE(SetClothSimOption(std::string(flag) + "=true", &b).ok());
+    ASSERT_TRUE(SetClothSimOption(std::string(flag) + "=0", &b).ok());
+    EXPECT_FALSE(std::string(flag) == "batched_links" ? b.batched_links : b.exact_table_contacts);
+    ASSERT_TRUE(SetClothSimOption(std::string(flag) + "=true", &b).ok());
+    EXPECT_TRUE(std::string(flag) == "batched_links" ? b.batched_links : b.exact_table_contacts);
+  }
   ASSERT_TRUE(SetClothSimOption("strain_limit=0", &o).ok());
   EXPECT_EQ(o.strain_limit, 0);
   const ClothSimOptions before = o;
