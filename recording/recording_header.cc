@@ -89,6 +89,7 @@ json ClothSimOptionsToJson(const ClothSimOptions& o) {
   j["strain_limit_sweeps"] = o.strain_limit_sweeps;
   j["self_collision"] = o.self_collision;
   j["batched_links"] = o.batched_links;
+  j["own_table_contacts"] = o.own_table_contacts;
   j["exact_table_contacts"] = o.exact_table_contacts;
   return j;
 }
@@ -114,7 +115,8 @@ Status ClothSimOptionsFromJson(const json& j, const std::string& file, const std
   o->self_collision = f.Bool(j, "self_collision", field);
   // Recordings made before the batched link solve existed ran Bullet's own.
   o->batched_links = f.Has(j, "batched_links") && f.Bool(j, "batched_links", field);
-  // ... and before exact table contacts, Bullet's detection.
+  // ... and before our table contacts, Bullet's collision pipeline (the same contacts).
+  o->own_table_contacts = f.Has(j, "own_table_contacts") && f.Bool(j, "own_table_contacts", field);
   o->exact_table_contacts =
       f.Has(j, "exact_table_contacts") && f.Bool(j, "exact_table_contacts", field);
   VRG_RETURN_IF_ERROR(f.status());

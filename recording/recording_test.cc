@@ -123,23 +123,29 @@ TEST(RecordingHeader, HeadersFromBeforeTheCandidateListReadAsRebuiltEveryPass) {
 }
 
 TEST(RecordingHeader, TheTableContactChoiceRoundTripsAndOldHeadersReadAsBullets) {
-  RecordingHeader h = TestHeader();
-  h.sim.exact_table_contacts = true;
-  nlohmann::json j = RecordingHeaderToJson(h);
-  EXPECT_EQ(j["sim"]["exact_table_contacts"], true);
-  StatusOr<RecordingHeader> back = RecordingHeaderFromJson(j, "new.vrgrec");
-  ASSERT_TRUE(back.ok()) << back.status().ToString();
-  EXPECT_TRUE(back->sim.exact_table_contacts);
-  j["sim"].erase("exact_table_contacts");
-  back = RecordingHeaderFromJson(j, "old.vrgrec");
-  ASSERT_TRUE(back.ok()) << back.status().ToString();
-  EXPECT_FALSE(back->sim.exact_table_contacts)
-      << "Bullet's detection, as the simulator that wrote it";
-  j["sim"]["exact_table_contacts"] = "yes";  // not a boolean
-  back = RecordingHeaderFromJson(j, "old.vrgrec");
-  ASSERT_FALSE(back.ok());
-  EXPECT_NE(back.status().message().find("exact_table_contacts"), std::string::npos)
-      << back.status().ToString();
+  for (const char* name : {"own_table_contacts", "exact_table_contacts"}) {
+    SCOPED_TRACE(name);
+    RecordingHeader h = TestHeader();
+    h.sim.own_table_contacts = true;
+    h.sim.exact_table_contacts = std::string(name) == "exact_table_contacts";
+    nlohmann::json j = RecordingHeaderToJson(h);
+    EXPECT_EQ(j["sim"][name], true);
+    StatusOr<RecordingHeader> back = RecordingHeaderFromJson(j, "new.vrgrec");
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    EXPECT_TRUE(back->sim.own_table_contacts);
+    EXPECT_EQ(back->sim.exact_table_contacts, h.sim.exact_table_contacts);
+    j["sim"].erase("exact_table_contacts");
+    if (std::string(name) == "own_table_contacts") j["sim"].erase("own_table_contacts");
+    back = RecordingHeaderFromJson(j, "old.vrgrec");
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    EXPECT_FALSE(back->sim.exact_table_contacts)
+        << "Bullet's field, as the simulator that wrote it";
+    EXPECT_EQ(back->sim.own_table_contacts, std::string(name) == "exact_table_contacts");
+    j["sim"][name] = "yes";  // not a boolean
+    back = RecordingHeaderFromJson(j, "old.vrgrec");
+    ASSERT_FALSE(back.ok());
+    EXPECT_NE(back.status().message().find(name), std::string::npos) << back.status().ToString();
+  }
 }
 
 TEST(RecordingHeader, HeadersFromBeforeTheBatchedLinkSolveReadAsStockBullet) {

@@ -2,6 +2,7 @@
 
 #include <BulletSoftBody/btDefaultSoftBodySolver.h>
 #include <BulletSoftBody/btSoftBodyHelpers.h>
+#include <BulletSoftBody/btSoftBodyInternals.h>
 #include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
 #include <BulletSoftBody/btSoftRigidDynamicsWorld.h>
 #include <btBulletDynamicsCommon.h>
@@ -24,21 +25,27 @@ namespace {
 // arithmetic in the same order.
 // - Batched links (`batched_links`): the links (ePSolver::Linear) are solved in node-disjoint
 //   batches of 8 (link_batches.h) instead of one at a time by PSolve_Links.
-// - Exact table contacts (`exact_table_contacts`): the table is not in Bullet's world. Each
-//   substep, after the prediction, a node within the cloth's collision margin of the table box
-//   (its exact signed distance) gets a contact, and the position iterations solve the contacts
-//   with Bullet's rule (PSolve_RContacts against a static body, whose impulse matrix times
-//   ima * dt is the identity). Bullet's own detection samples the box's distance into a sparse
-//   field of 0.25 m voxels by GJK and keeps a tree of node boxes for it, ~20 % of its step.
-//   The prediction is then btSoftBody::predictMotion less that tree.
+// - Our table contacts (`own_table_contacts`): the table is not in Bullet's world. Each substep,
+//   after the prediction, every node gets the contact that Bullet's CollideSDF_RS::DoNode would
+//   give it (Bullet's own sampled distance field of the box, evaluated by the same inline code),
+//   and the position iterations solve them with PSolve_RContacts' arithmetic. Bullet finds those
+//   nodes through a tree of node boxes that it refits every substep and builds an RContact (three
+//   multibody Jacobian records) per contact; without both the results are the same bit for bit,
+//   since each contact moves only its own node (order does not matter) and a node the tree query
+//   would skip lies farther than the margin from the box. The prediction is
+//   btSoftBody::predictMotion less that tree.
+// - Exact table contacts (`exact_table_contacts`, with our contacts): the box's exact signed
+//   distance instead of the sampled field.
 class ClothSolver : public btDefaultSoftBodySolver {
  public:
-  // The table box for exact contacts: centre and half extents (m), rigid friction.
-  void SetTable(const btVector3& center, const btVector3& half_extents, btScalar friction) {
-    exact_table_ = true;
-    table_center_ = center;
-    table_half_ = half_extents;
-    table_friction_ = friction;
+  // Our table contacts against `table` (a static box, not in the world), exact or from Bullet's
+  // sampled distance field.
+  void SetTable(const btRigidBody* table, bool exact) {
+    own_table_ = true;
+    exact_table_ = exact;
+    table_ = table;
+    const btBoxShape* box = static_cast<const btBoxShape*>(table->getCollisionShape());
+    table_half_ = box->getHalfExtentsWithMargin();
   }
 
   // Call once the cloth's links exist (after bending constraints and randomizeConstraints).
@@ -70,7 +77,7 @@ class ClothSolver : public btDefaultSoftBodySolver {
     for (int i = 0; i < m_softBodySet.size(); ++i) {
       btSoftBody* sb = m_softBodySet[i];
       if (!sb->isActive()) continue;
-      if (sb == cloth_ && exact_table_) {
+      if (sb == cloth_ && own_table_) {
         PredictMotion(sb, dt);
       } else {
         sb->predictMotion(dt);
@@ -105,7 +112,7 @@ class ClothSolver : public btDefaultSoftBodySolver {
     }
     // Bullet also prepares m_c2 and m_c3 of every link here; only its velocity solve reads them,
     // and viterations is 0.
-    if (exact_table_) DetectTableContacts(sb);
+    if (own_table_) DetectTableContacts(sb);
     const btSoftBody::Config& cfg = sb->m_cfg;
     for (int it = 0; it < cfg.piterations; ++it) {
       const btScalar ti = it / static_cast<btScalar>(cfg.piterations);
@@ -113,7 +120,7 @@ class ClothSolver : public btDefaultSoftBodySolver {
         const btSoftBody::ePSolver::_ step = cfg.m_psequence[s];
         if (step == btSoftBody::ePSolver::Linear && batched_) {
           SolveLinkLanes(lanes_);
-        } else if (step == btSoftBody::ePSolver::RContacts && exact_table_) {
+        } else if (step == btSoftBody::ePSolver::RContacts && own_table_) {
           SolveTableContacts(sb);
         } else {
           btSoftBody::getSolver(step)(sb, 1, ti);
@@ -159,61 +166,85 @@ class ClothSolver : public btDefaultSoftBodySolver {
     // No table in the world: no bounds, node tree or Bullet contacts to update.
   }
 
-  // The cloth's nodes within its collision margin of the table box (btSoftColliders::
-  // CollideSDF_RS::DoNode's contact, with the box's exact signed distance): the outward normal,
-  // the plane offset and the friction factor of the contact (static: 0, else 1 - friction).
+  // Each node's contact with the table, as btSoftColliders::CollideSDF_RS::DoNode makes it: a node
+  // with mass within the cloth's collision margin of the box (by Bullet's sampled field, or
+  // exactly) gets the box's outward normal, the plane offset, the impulse matrix (c0), ima * dt
+  // (c2) and the friction factor (c3: 0 inside the static cone, else 1 - friction).
   void DetectTableContacts(btSoftBody* sb) {
     num_contacts_ = 0;
     const btScalar margin = sb->getCollisionShape()->getMargin();
-    const btScalar fc = sb->m_cfg.kDF * table_friction_;
+    const btCollisionShape* shape = table_->getCollisionShape();
+    const btTransform& wtr = table_->getWorldTransform();
+    const btScalar fc = sb->m_cfg.kDF * table_->getFriction();
+    const btScalar imb = table_->getInvMass();
+    const btMatrix3x3& iwi = table_->getInvInertiaTensorWorld();
     for (int i = 0; i < sb->m_nodes.size(); ++i) {
       const btSoftBody::Node& n = sb->m_nodes[i];
-      if (n.m_battach || !(n.m_im > 0)) continue;  // a pinned node takes no contact
-      const btVector3 p = n.m_x - table_center_;
-      btScalar q[3];
-      for (int k = 0; k < 3; ++k) q[k] = btFabs(p[k]) - table_half_[k];
-      btVector3 nrm(0, 0, 0);
-      btScalar d;
-      if (q[0] > 0 || q[1] > 0 || q[2] > 0) {  // outside: towards the closest point
-        btVector3 out(0, 0, 0);
-        for (int k = 0; k < 3; ++k) {
-          if (q[k] > 0) out[k] = p[k] >= 0 ? q[k] : -q[k];
-        }
-        d = out.length();
-        nrm = out / d;
-      } else {  // inside (or NaN, which no test below passes): the nearest face
-        const int k = q[0] >= q[1] ? (q[0] >= q[2] ? 0 : 2) : (q[1] >= q[2] ? 1 : 2);
-        d = q[k];
-        nrm[k] = p[k] >= 0 ? 1 : -1;
+      // A pinned node takes no contact; a non-finite one is not in Bullet's tree query either.
+      if (n.m_battach || !(n.m_im + imb > 0) || !std::isfinite(n.m_x.x() + n.m_x.y() + n.m_x.z())) {
+        continue;
       }
-      const btScalar dst = d - margin;
+      btVector3 nrm;
+      btScalar dst;
+      if (exact_table_) {
+        dst = ExactDistance(wtr.invXform(n.m_x), &nrm) - margin;
+      } else {
+        dst = sb->m_worldInfo->m_sparsesdf.Evaluate(wtr.invXform(n.m_x), shape, nrm, margin);
+      }
       if (!(dst < 0)) continue;
-      const btVector3 vb = n.m_x - n.m_q;
-      const btScalar dn = btDot(vb, nrm);
-      const btVector3 fv = vb - nrm * dn;
       TableContact& c = contacts_[num_contacts_++];
       c.node = i;
-      c.normal = nrm;
-      c.offset = -btDot(nrm, n.m_x - nrm * dst);
-      c.friction = fv.length2() < (dn * fc * dn * fc) ? 0 : 1 - fc;
+      c.normal = wtr.getBasis() * nrm;
+      c.offset = -btDot(c.normal, n.m_x - c.normal * dst);
+      const btVector3 ra = n.m_x - wtr.getOrigin();
+      const btVector3 va = table_->getVelocityInLocalPoint(ra) * sb->m_sst.sdt;
+      const btVector3 vr = (n.m_x - n.m_q) - va;
+      const btScalar dn = btDot(vr, c.normal);
+      const btVector3 fv = vr - c.normal * dn;
+      c.c0 = ImpulseMatrix(sb->m_sst.sdt, n.m_im, imb, iwi, ra);
+      c.c1 = ra;
+      c.c2 = n.m_im * sb->m_sst.sdt;
+      c.c3 = fv.length2() < (dn * fc * dn * fc) ? 0 : 1 - fc;
     }
   }
 
-  // One position iteration over the table contacts: PSolve_RContacts (kst 1) against a static
-  // body. A node moving into the table loses its normal motion and the friction's share of its
-  // tangential motion since the prediction, and is pushed out by its penetration (times kKHR).
+  // The signed distance from `p` (table frame) to the box and its outward normal.
+  btScalar ExactDistance(const btVector3& p, btVector3* nrm) const {
+    btScalar q[3];
+    for (int k = 0; k < 3; ++k) q[k] = btFabs(p[k]) - table_half_[k];
+    *nrm = btVector3(0, 0, 0);
+    if (q[0] > 0 || q[1] > 0 || q[2] > 0) {  // outside: towards the closest point
+      btVector3 out(0, 0, 0);
+      for (int k = 0; k < 3; ++k) {
+        if (q[k] > 0) out[k] = p[k] >= 0 ? q[k] : -q[k];
+      }
+      const btScalar d = out.length();
+      *nrm = out / d;
+      return d;
+    }
+    const int k = q[0] >= q[1] ? (q[0] >= q[2] ? 0 : 2) : (q[1] >= q[2] ? 1 : 2);  // nearest face
+    (*nrm)[k] = p[k] >= 0 ? 1 : -1;
+    return q[k];
+  }
+
+  // One position iteration over the table contacts: PSolve_RContacts (kst 1). A node moving into
+  // the table loses its normal motion and the friction's share of its tangential motion since the
+  // prediction, and is pushed out by its penetration (times kKHR).
   void SolveTableContacts(btSoftBody* sb) const {
+    const btScalar dt = sb->m_sst.sdt;
     const btScalar mrg = sb->getCollisionShape()->getMargin();
     const btScalar hardness = sb->m_cfg.kKHR;
     for (size_t k = 0; k < num_contacts_; ++k) {
       const TableContact& c = contacts_[k];
       btSoftBody::Node& n = sb->m_nodes[c.node];
-      const btVector3 vb = n.m_x - n.m_q;
-      const btScalar dn = btDot(vb, c.normal);
+      const btVector3 va = table_->getVelocityInLocalPoint(c.c1) * dt;
+      const btVector3 vr = (n.m_x - n.m_q) - va;
+      const btScalar dn = btDot(vr, c.normal);
       if (dn <= SIMD_EPSILON) {
         const btScalar dp = btMin(btDot(n.m_x, c.normal) + c.offset, mrg);
-        const btVector3 fv = vb - c.normal * dn;
-        n.m_x -= vb - fv * c.friction + c.normal * (dp * hardness);
+        const btVector3 fv = vr - c.normal * dn;
+        const btVector3 impulse = c.c0 * (vr - fv * c.c3 + c.normal * (dp * hardness));
+        n.m_x -= impulse * c.c2;
       }
     }
   }
@@ -222,15 +253,18 @@ class ClothSolver : public btDefaultSoftBodySolver {
     int node = 0;
     btVector3 normal{0, 0, 0};
     btScalar offset = 0;
-    btScalar friction = 0;
+    btMatrix3x3 c0;
+    btVector3 c1{0, 0, 0};
+    btScalar c2 = 0;
+    btScalar c3 = 0;
   };
 
   btSoftBody* cloth_ = nullptr;
   bool batched_ = false;
+  bool own_table_ = false;
   bool exact_table_ = false;
-  btVector3 table_center_{0, 0, 0};
+  const btRigidBody* table_ = nullptr;
   btVector3 table_half_{0, 0, 0};
-  btScalar table_friction_ = 0;
   std::vector<TableContact> contacts_;  // preallocated: one per node at most
   size_t num_contacts_ = 0;
   std::vector<int32_t> lane_link_;
@@ -269,7 +303,7 @@ std::unique_ptr<BulletCloth> BulletCloth::Create(const std::vector<Vec3d>& posit
   auto m = std::make_unique<Impl>();
   m->world = std::make_unique<btSoftRigidDynamicsWorld>(
       &m->dispatcher, &m->broadphase, &m->solver, &m->config,
-      o.batched_links || o.exact_table_contacts ? &m->solver_override : nullptr);
+      o.batched_links || o.own_table_contacts ? &m->solver_override : nullptr);
   const btVector3 gravity(0, static_cast<btScalar>(-o.gravity_mps2), 0);
   m->world->setGravity(gravity);
   btSoftBodyWorldInfo& info = m->world->getWorldInfo();
@@ -290,9 +324,8 @@ std::unique_ptr<BulletCloth> BulletCloth::Create(const std::vector<Vec3d>& posit
   btRigidBody::btRigidBodyConstructionInfo ci(0, m->table_motion.get(), m->table_shape.get());
   ci.m_friction = static_cast<btScalar>(o.table_friction);
   m->table = std::make_unique<btRigidBody>(ci);
-  if (o.exact_table_contacts) {
-    m->solver_override.SetTable(t.getOrigin(), m->table_shape->getHalfExtentsWithMargin(),
-                                ci.m_friction);
+  if (o.own_table_contacts) {
+    m->solver_override.SetTable(m->table.get(), o.exact_table_contacts);
   } else {
     m->world->addRigidBody(m->table.get());
   }
@@ -336,7 +369,7 @@ std::unique_ptr<BulletCloth> BulletCloth::Create(const std::vector<Vec3d>& posit
   // The batched solve leaves out the parts of Bullet's solveConstraints() that this cloth does not
   // use: clusters and anchors (none are made), velocity and drift iterations (both 0).
   m->world->addSoftBody(cloth);
-  if (o.batched_links || o.exact_table_contacts) m->solver_override.Attach(cloth, o.batched_links);
+  if (o.batched_links || o.own_table_contacts) m->solver_override.Attach(cloth, o.batched_links);
   return std::unique_ptr<BulletCloth>(new BulletCloth(std::move(m)));
 }
 

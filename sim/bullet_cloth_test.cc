@@ -1,6 +1,6 @@
-// The Bullet world with the exact table contacts against Bullet's own detection: where Bullet's
-// sampled distance field is exact (above the table, away from its edges) both must move a sheet
-// alike; at the edge only the exact contacts keep the sheet out of the box.
+// The Bullet world's table contacts: ours from Bullet's sampled distance field must be Bullet's bit
+// for bit; the exact ones must move a sheet as Bullet's do where its field is exact (above the
+// table, away from its edges), and at the edge keep the sheet out of the box.
 #include "sim/bullet_cloth.h"
 
 #include <gtest/gtest.h>
@@ -34,11 +34,13 @@ Sheet MakeSheet(int n, double size, double cx, double y) {
   return s;
 }
 
-// Runs `seconds` from `sheet` with every node starting at velocity `v0`; returns the positions.
+// Runs `seconds` from `sheet` with every node starting at velocity `v0` and the `pinned` nodes
+// held (inverse mass 0); returns the positions.
 std::vector<Vec3d> Simulate(const Sheet& sheet, const ClothSimOptions& o, const Vec3d& v0,
-                            double seconds) {
+                            double seconds, const std::vector<int>& pinned = {}) {
   auto cloth = BulletCloth::Create(sheet.x, sheet.faces, o);
   std::vector<Vec3d> x = sheet.x, v(x.size(), v0);
+  for (int i : pinned) cloth->SetNodeMass(i, 0);
   cloth->SetState(x.data(), v.data());
   const int steps = static_cast<int>(std::lround(seconds / o.substep_s));
   for (int i = 0; i < steps; ++i) cloth->Step(o.substep_s);
@@ -53,6 +55,31 @@ ClothSimOptions Options(bool exact) {
   return o;
 }
 
+TEST(BulletClothTest, OurTableContactsFromBulletsFieldAreBulletsBitForBit) {
+  // A sheet dropped from 3 cm across the table's +x edge while sliding towards it, one corner
+  // pinned: nodes land, slide, drape over the edge and one never touches.
+  const ClothSimOptions o = Options(false);
+  const Sheet sheet = MakeSheet(14, 0.4, o.table_size_x_m / 2 - 0.1, o.table_top_m + 0.03);
+  ClothSimOptions bullet = o;
+  bullet.own_table_contacts = false;
+  for (bool batched : {true, false}) {
+    SCOPED_TRACE(batched);
+    ClothSimOptions ours = o, theirs = bullet;
+    ours.batched_links = theirs.batched_links = batched;
+    const std::vector<Vec3d> a = Simulate(sheet, ours, {0.3, 0, 0.1}, 1.0, {0});
+    const std::vector<Vec3d> b = Simulate(sheet, theirs, {0.3, 0, 0.1}, 1.0, {0});
+    ASSERT_EQ(a.size(), b.size());
+    double min_y = INFINITY;
+    for (size_t i = 0; i < a.size(); ++i) {
+      ASSERT_EQ(a[i].x, b[i].x) << i;
+      ASSERT_EQ(a[i].y, b[i].y) << i;
+      ASSERT_EQ(a[i].z, b[i].z) << i;
+      min_y = std::min(min_y, a[i].y);
+    }
+    EXPECT_LT(min_y, o.table_top_m - 0.05) << "part of the sheet hangs over the edge";
+  }
+}
+
 TEST(BulletClothTest, ExactTableContactsSlideAndStopASheetAsBulletsOwnDo) {
   // A sheet 1 mm above the contact shell (the table top plus the collision margin), sliding at
   // 0.6 m/s: it lands, slides and stops by friction, with either contact detection.
@@ -60,7 +87,7 @@ TEST(BulletClothTest, ExactTableContactsSlideAndStopASheetAsBulletsOwnDo) {
   const double shell = o.table_top_m + o.collision_margin_m;
   const Sheet sheet = MakeSheet(12, 0.3, -0.2, shell + 0.001);
   const Vec3d v0(0.6, 0, 0);
-  // In the air the two are the same code (Bullet's prediction less its node tree): bit for bit.
+  // In the air the two are the same code: bit for bit.
   const std::vector<Vec3d> air_a = Simulate(sheet, Options(true), v0, 2 * o.substep_s);
   const std::vector<Vec3d> air_b = Simulate(sheet, Options(false), v0, 2 * o.substep_s);
   ASSERT_EQ(air_a.size(), air_b.size());

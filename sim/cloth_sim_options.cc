@@ -1,6 +1,7 @@
 #include "sim/cloth_sim_options.h"
 
 #include <cmath>
+#include <utility>
 
 #include "core/options.h"
 
@@ -39,6 +40,13 @@ const std::vector<ClothSimDoubleField> kDoubleFields = {
     {"overstretch_ratio", &ClothSimOptions::overstretch_ratio},
 };
 
+const std::pair<const char*, bool ClothSimOptions::*> kBoolFields[] = {
+    {"self_collision", &ClothSimOptions::self_collision},
+    {"batched_links", &ClothSimOptions::batched_links},
+    {"own_table_contacts", &ClothSimOptions::own_table_contacts},
+    {"exact_table_contacts", &ClothSimOptions::exact_table_contacts},
+};
+
 }  // namespace
 
 const std::vector<ClothSimDoubleField>& ClothSimDoubleFields() { return kDoubleFields; }
@@ -46,11 +54,10 @@ const std::vector<ClothSimDoubleField>& ClothSimDoubleFields() { return kDoubleF
 Status SetClothSimOption(const std::string& assignment, ClothSimOptions* options) {
   std::string name, text;
   VRG_RETURN_IF_ERROR(SplitAssignment(assignment, "sim option", &name, &text));
-  bool ClothSimOptions::*const flag = name == "self_collision"  ? &ClothSimOptions::self_collision
-                                      : name == "batched_links" ? &ClothSimOptions::batched_links
-                                      : name == "exact_table_contacts"
-                                          ? &ClothSimOptions::exact_table_contacts
-                                          : nullptr;
+  bool ClothSimOptions::*flag = nullptr;
+  for (const auto& [flag_name, member] : kBoolFields) {
+    if (name == flag_name) flag = member;
+  }
   if (flag != nullptr && (text == "true" || text == "false")) {
     options->*flag = text == "true";
     return Status::Ok();
@@ -89,7 +96,7 @@ Status SetClothSimOption(const std::string& assignment, ClothSimOptions* options
     return Status::InvalidArgument(
         "unknown sim option '" + name +
         "'; known: position_iterations max_grasp_nodes strain_limit_sweeps self_collision "
-        "batched_links exact_table_contacts" +
+        "batched_links own_table_contacts exact_table_contacts" +
         names);
   }
   VRG_RETURN_IF_ERROR(o.Check());
@@ -121,6 +128,8 @@ Status ClothSimOptions::Check() const {
   VRG_RETURN_IF_ERROR(CheckOption(table_thickness_m > 0 && table_thickness_m <= 1,
                                   p + "table_thickness_m", "must be in (0, 1]"));
   VRG_RETURN_IF_ERROR(CheckOptionRange(p + "table_friction", table_friction, 0, 5));
+  VRG_RETURN_IF_ERROR(CheckOption(own_table_contacts || !exact_table_contacts,
+                                  p + "exact_table_contacts", "needs own_table_contacts"));
   VRG_RETURN_IF_ERROR(
       CheckOption(self_collision_thickness_m > 0 && self_collision_thickness_m <= 0.05,
                   p + "self_collision_thickness_m", "must be in (0, 0.05]"));

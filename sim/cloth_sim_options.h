@@ -19,10 +19,14 @@ struct ClothSimOptions {
   // one in Bullet's random order by its PSolve_Links; false is stock Bullet (the benchmark's
   // baseline, and what recordings made before the option existed ran).
   bool batched_links = true;
-  // Cloth-table contacts from the table box's exact signed distance, made and solved by our solver
-  // with Bullet's contact rule: Bullet's step 0.62 -> 0.42 ms. Off by default: Skirt folds end with
-  // more overstretched links with it, for a reason not yet found (docs/SIMULATION.md). false is
-  // Bullet's own detection through its sampled distance field (and what older recordings ran).
+  // The cloth-table contacts are made and solved by our solver (sim/bullet_cloth.cc) from Bullet's
+  // own sampled distance field, bit for bit as Bullet's collision pipeline makes them, but without
+  // the tree of node boxes that it refits every substep; false is that pipeline (stock Bullet, and
+  // what recordings made before the option existed ran).
+  bool own_table_contacts = true;
+  // With own_table_contacts: the table box's exact signed distance instead of the sampled field.
+  // Off by default: Skirt folds then end with more overstretched links, for a reason not yet found
+  // (docs/SIMULATION.md).
   bool exact_table_contacts = false;
 
   // ---- garment material
@@ -81,7 +85,7 @@ ClothSimOptions DefaultClothSimOptions(Category category);
 
 // The floating-point fields by name (the names used in recording headers and by --set); the
 // integer and boolean fields are position_iterations, max_grasp_nodes, strain_limit_sweeps,
-// self_collision, batched_links and exact_table_contacts.
+// self_collision, batched_links, own_table_contacts and exact_table_contacts.
 struct ClothSimDoubleField {
   const char* name;
   double ClothSimOptions::*member;

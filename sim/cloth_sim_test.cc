@@ -266,15 +266,24 @@ TEST(ClothSimOptionsTest, SetByNameChecksNameValueAndRange) {
   EXPECT_FALSE(o.self_collision);
   ASSERT_TRUE(SetClothSimOption("self_collision=1", &o).ok());
   EXPECT_TRUE(o.self_collision);
-  for (const char* flag : {"batched_links", "exact_table_contacts"}) {
+  for (auto member : {&ClothSimOptions::batched_links, &ClothSimOptions::own_table_contacts,
+                      &ClothSimOptions::exact_table_contacts}) {
+    const std::string flag = member == &ClothSimOptions::batched_links ? "batched_links"
+                             : member == &ClothSimOptions::own_table_contacts
+                                 ? "own_table_contacts"
+                                 : "exact_table_contacts";
     SCOPED_TRACE(flag);
     ClothSimOptions b;
-    ASSERT_TRUE(SetClothSimOption(std::string(flag) + "=true", &b).ok());
-    ASSERT_TRUE(SetClothSimOption(std::string(flag) + "=0", &b).ok());
-    EXPECT_FALSE(std::string(flag) == "batched_links" ? b.batched_links : b.exact_table_contacts);
-    ASSERT_TRUE(SetClothSimOption(std::string(flag) + "=true", &b).ok());
-    EXPECT_TRUE(std::string(flag) == "batched_links" ? b.batched_links : b.exact_table_contacts);
+    ASSERT_TRUE(SetClothSimOption(flag + "=true", &b).ok());
+    EXPECT_TRUE(b.*member);
+    ASSERT_TRUE(SetClothSimOption(flag + "=0", &b).ok());
+    EXPECT_FALSE(b.*member);
   }
+  // Exact contacts are a kind of our own contacts.
+  ClothSimOptions b;
+  b.own_table_contacts = false;
+  b.exact_table_contacts = true;
+  EXPECT_NE(b.Check().message().find("exact_table_contacts"), std::string::npos);
   ASSERT_TRUE(SetClothSimOption("strain_limit=0", &o).ok());
   EXPECT_EQ(o.strain_limit, 0);
   const ClothSimOptions before = o;

@@ -18,6 +18,7 @@ StatusOr<SimBenchmarkResult> RunSimBenchmark(int target_vertices,
   o.sim.self_collision = false;
   VRG_ASSIGN_OR_RETURN(const ScenarioResult without, RunScenario(o));
   o.sim.batched_links = false;
+  o.sim.own_table_contacts = false;
   o.sim.exact_table_contacts = false;
   VRG_ASSIGN_OR_RETURN(const ScenarioResult stock, RunScenario(o));
   SimBenchmarkResult r;
