@@ -184,12 +184,16 @@ class ClothSolver : public btDefaultSoftBodySolver {
       if (n.m_battach || !(n.m_im + imb > 0) || !std::isfinite(n.m_x.x() + n.m_x.y() + n.m_x.z())) {
         continue;
       }
+      const btVector3 local = wtr.invXform(n.m_x);
       btVector3 nrm;
-      btScalar dst;
-      if (exact_table_) {
-        dst = ExactDistance(wtr.invXform(n.m_x), &nrm) - margin;
-      } else {
-        dst = sb->m_worldInfo->m_sparsesdf.Evaluate(wtr.invXform(n.m_x), shape, nrm, margin);
+      btScalar dst = ExactDistance(local, &nrm) - margin;
+      if (!exact_table_) {
+        // Between its samples Bullet's field is at least the distance of the (convex) box, and
+        // its samples were within 3 um of it where we compared (folding Skirts): a node farther
+        // than the margin + 1 mm gets no contact from it. Only the rest are looked up: about half
+        // of a garment lying flat (its top layer lies 8 mm higher), none of one held in the air.
+        if (dst > static_cast<btScalar>(1e-3)) continue;
+        dst = sb->m_worldInfo->m_sparsesdf.Evaluate(local, shape, nrm, margin);
       }
       if (!(dst < 0)) continue;
       TableContact& c = contacts_[num_contacts_++];
