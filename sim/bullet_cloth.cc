@@ -61,11 +61,18 @@ class ClothSolver : public btDefaultSoftBodySolver {
     }
     lane_link_ = BuildLinkBatchOrder(links, cloth->m_nodes.size()).link;
     lanes_.Reset(lane_link_.size());
+    // With our table contacts every position update of the solve is ours, so it can run on the
+    // positions packed 16 bytes apart instead of in Bullet's 256-byte nodes (a sweep ~17 % faster,
+    // docs/BENCHMARKS.md); the cloth has no anchors or soft contacts for Bullet's steps to move.
+    packed_ = batched_ && own_table_;
+    x_.assign(packed_ ? static_cast<size_t>(cloth->m_nodes.size()) : 0, btVector3(0, 0, 0));
     for (size_t i = 0; i < lane_link_.size(); ++i) {
       if (lane_link_[i] < 0) continue;
       btSoftBody::Link& l = cloth->m_links[lane_link_[i]];
-      lanes_.a[i] = &l.m_n[0]->m_x[0];
-      lanes_.b[i] = &l.m_n[1]->m_x[0];
+      btVector3& a = packed_ ? x_[l.m_n[0] - base] : l.m_n[0]->m_x;
+      btVector3& b = packed_ ? x_[l.m_n[1] - base] : l.m_n[1]->m_x;
+      lanes_.a[i] = &a[0];
+      lanes_.b[i] = &b[0];
     }
     constants_stale_ = true;
   }
@@ -113,6 +120,10 @@ class ClothSolver : public btDefaultSoftBodySolver {
     // Bullet also prepares m_c2 and m_c3 of every link here; only its velocity solve reads them,
     // and viterations is 0.
     if (own_table_) DetectTableContacts(sb);
+    btSoftBody::tNodeArray& nodes = sb->m_nodes;
+    if (packed_) {
+      for (int i = 0; i < nodes.size(); ++i) x_[i] = nodes[i].m_x;
+    }
     const btSoftBody::Config& cfg = sb->m_cfg;
     for (int it = 0; it < cfg.piterations; ++it) {
       const btScalar ti = it / static_cast<btScalar>(cfg.piterations);
@@ -122,10 +133,13 @@ class ClothSolver : public btDefaultSoftBodySolver {
           SolveLinkLanes(lanes_);
         } else if (step == btSoftBody::ePSolver::RContacts && own_table_) {
           SolveTableContacts(sb);
-        } else {
+        } else if (!packed_) {
           btSoftBody::getSolver(step)(sb, 1, ti);
         }
       }
+    }
+    if (packed_) {
+      for (int i = 0; i < nodes.size(); ++i) nodes[i].m_x = x_[i];
     }
     const btScalar vc = sb->m_sst.isdt * (1 - cfg.kDP);
     for (int i = 0; i < sb->m_nodes.size(); ++i) {
@@ -234,21 +248,22 @@ class ClothSolver : public btDefaultSoftBodySolver {
   // One position iteration over the table contacts: PSolve_RContacts (kst 1). A node moving into
   // the table loses its normal motion and the friction's share of its tangential motion since the
   // prediction, and is pushed out by its penetration (times kKHR).
-  void SolveTableContacts(btSoftBody* sb) const {
+  void SolveTableContacts(btSoftBody* sb) {
     const btScalar dt = sb->m_sst.sdt;
     const btScalar mrg = sb->getCollisionShape()->getMargin();
     const btScalar hardness = sb->m_cfg.kKHR;
     for (size_t k = 0; k < num_contacts_; ++k) {
       const TableContact& c = contacts_[k];
       btSoftBody::Node& n = sb->m_nodes[c.node];
+      btVector3& x = packed_ ? x_[c.node] : n.m_x;
       const btVector3 va = table_->getVelocityInLocalPoint(c.c1) * dt;
-      const btVector3 vr = (n.m_x - n.m_q) - va;
+      const btVector3 vr = (x - n.m_q) - va;
       const btScalar dn = btDot(vr, c.normal);
       if (dn <= SIMD_EPSILON) {
-        const btScalar dp = btMin(btDot(n.m_x, c.normal) + c.offset, mrg);
+        const btScalar dp = btMin(btDot(x, c.normal) + c.offset, mrg);
         const btVector3 fv = vr - c.normal * dn;
         const btVector3 impulse = c.c0 * (vr - fv * c.c3 + c.normal * (dp * hardness));
-        n.m_x -= impulse * c.c2;
+        x -= impulse * c.c2;
       }
     }
   }
@@ -273,6 +288,8 @@ class ClothSolver : public btDefaultSoftBodySolver {
   size_t num_contacts_ = 0;
   std::vector<int32_t> lane_link_;
   LinkLanes lanes_;
+  bool packed_ = false;
+  std::vector<btVector3> x_;  // the positions during a packed solve
   bool constants_stale_ = true;
 };
 
