@@ -24,7 +24,7 @@ namespace {
 // aerodynamic forces, the integration, the velocity update) is Bullet 3.24's own code or the same
 // arithmetic in the same order.
 // - Batched links (`batched_links`): the links (ePSolver::Linear) are solved in node-disjoint
-//   batches of 8 (link_batches.h) instead of one at a time by PSolve_Links.
+//   batches of 16 (link_batches.h) instead of one at a time by PSolve_Links.
 // - Our table contacts (`own_table_contacts`): the table is not in Bullet's world. Each substep,
 //   after the prediction, every node gets the contact that Bullet's CollideSDF_RS::DoNode would
 //   give it (Bullet's own sampled distance field of the box, evaluated by the same inline code),

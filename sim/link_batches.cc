@@ -156,6 +156,60 @@ __attribute__((target("avx"))) void SolveAvx(const LinkLanes& lanes) {
            _mm256_add_ps(b3, _mm256_mul_ps(d3, _mm256_shuffle_ps(kb, kb, 0xff))));
   }
 }
+
+// The same arithmetic on 16 lanes: register j holds lanes j, j + 4, j + 8 and j + 12 in its four
+// 128-bit quarters, each computing what SolveSse computes for its 4 lanes.
+__attribute__((target("avx512f"))) inline __m512 Load4(float* const* p) {
+  __m512 v = _mm512_castps128_ps512(_mm_loadu_ps(p[0]));
+  v = _mm512_insertf32x4(v, _mm_loadu_ps(p[4]), 1);
+  v = _mm512_insertf32x4(v, _mm_loadu_ps(p[8]), 2);
+  return _mm512_insertf32x4(v, _mm_loadu_ps(p[12]), 3);
+}
+__attribute__((target("avx512f"))) inline void Store4(float* const* p, __m512 v) {
+  _mm_storeu_ps(p[0], _mm512_castps512_ps128(v));
+  _mm_storeu_ps(p[4], _mm512_extractf32x4_ps(v, 1));
+  _mm_storeu_ps(p[8], _mm512_extractf32x4_ps(v, 2));
+  _mm_storeu_ps(p[12], _mm512_extractf32x4_ps(v, 3));
+}
+// No fused multiply-adds (AVX-512 implies FMA, and GCC would contract the products and sums).
+__attribute__((target("avx512f"), optimize("fp-contract=off"))) void SolveAvx512(const LinkLanes& lanes) {
+  const size_t n = lanes.c0.size();
+  const __m512 zero = _mm512_setzero_ps();
+  const __m512 eps = _mm512_set1_ps(FLT_EPSILON);
+  const __m512i xyz = _mm512_set4_epi32(0, -1, -1, -1);  // w of d masked to 0
+  float* const* pa = lanes.a.data();
+  float* const* pb = lanes.b.data();
+  for (size_t i = 0; i < n; i += 16) {
+    __m512 a[4], b[4], d[4], s[4];
+    for (int j = 0; j < 4; ++j) {
+      a[j] = Load4(pa + i + j);
+      b[j] = Load4(pb + i + j);
+      d[j] = _mm512_castsi512_ps(
+          _mm512_and_si512(_mm512_castps_si512(_mm512_sub_ps(b[j], a[j])), xyz));
+      s[j] = _mm512_mul_ps(d[j], d[j]);
+    }
+    const __m512 t0 = _mm512_unpacklo_ps(s[0], s[1]), t1 = _mm512_unpacklo_ps(s[2], s[3]);
+    const __m512 t2 = _mm512_unpackhi_ps(s[0], s[1]), t3 = _mm512_unpackhi_ps(s[2], s[3]);
+    const __m512 x2 = _mm512_shuffle_ps(t0, t1, 0x44), y2 = _mm512_shuffle_ps(t0, t1, 0xee);
+    const __m512 z2 = _mm512_shuffle_ps(t2, t3, 0x44);
+    const __m512 len2 = _mm512_add_ps(_mm512_add_ps(x2, y2), z2);
+    const __m512 c0 = _mm512_loadu_ps(&lanes.c0[i]), c1 = _mm512_loadu_ps(&lanes.c1[i]);
+    const __m512 sum = _mm512_add_ps(c1, len2);
+    const __mmask16 valid =
+        _mm512_cmp_ps_mask(c0, zero, _CMP_GT_OQ) & _mm512_cmp_ps_mask(sum, eps, _CMP_GT_OQ);
+    const __m512 k = _mm512_maskz_div_ps(valid, _mm512_sub_ps(c1, len2), _mm512_mul_ps(c0, sum));
+    const __m512 ka = _mm512_mul_ps(k, _mm512_loadu_ps(&lanes.ima[i]));
+    const __m512 kb = _mm512_mul_ps(k, _mm512_loadu_ps(&lanes.imb[i]));
+    const __m512 kas[4] = {_mm512_shuffle_ps(ka, ka, 0x00), _mm512_shuffle_ps(ka, ka, 0x55),
+                           _mm512_shuffle_ps(ka, ka, 0xaa), _mm512_shuffle_ps(ka, ka, 0xff)};
+    const __m512 kbs[4] = {_mm512_shuffle_ps(kb, kb, 0x00), _mm512_shuffle_ps(kb, kb, 0x55),
+                           _mm512_shuffle_ps(kb, kb, 0xaa), _mm512_shuffle_ps(kb, kb, 0xff)};
+    for (int j = 0; j < 4; ++j) {
+      Store4(pa + i + j, _mm512_sub_ps(a[j], _mm512_mul_ps(d[j], kas[j])));
+      Store4(pb + i + j, _mm512_add_ps(b[j], _mm512_mul_ps(d[j], kbs[j])));
+    }
+  }
+}
 #endif
 
 }  // namespace
@@ -173,9 +227,15 @@ void SolveLinkLanes(const LinkLanes& lanes, LinkSimd simd) {
   const size_t n = lanes.c0.size();
 #if defined(__SSE2__)
   static const bool has_avx = __builtin_cpu_supports("avx");
+  static const bool has_avx512 = __builtin_cpu_supports("avx512f");
+  if (simd == LinkSimd::kAvx512 && !has_avx512) simd = LinkSimd::kAvx;
   if (simd == LinkSimd::kAvx && !has_avx) simd = LinkSimd::kSse;
-  if (simd == LinkSimd::kAuto) simd = has_avx ? LinkSimd::kAvx : LinkSimd::kSse;
-  if (simd == LinkSimd::kAvx) {
+  if (simd == LinkSimd::kAuto) {
+    simd = has_avx512 ? LinkSimd::kAvx512 : has_avx ? LinkSimd::kAvx : LinkSimd::kSse;
+  }
+  if (simd == LinkSimd::kAvx512) {
+    SolveAvx512(lanes);
+  } else if (simd == LinkSimd::kAvx) {
     SolveAvx(lanes);
   } else if (simd == LinkSimd::kSse) {
     SolveSse(lanes);

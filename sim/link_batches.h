@@ -1,9 +1,9 @@
 // Distance links laid out for a SIMD Gauss-Seidel sweep (the position solve that Bullet's
 // btSoftBody::PSolve_Links does one link at a time). Links are greedily edge-coloured so that no
-// two links of a colour share a node; each colour is cut into batches of 8 lanes, so the 8 links
-// of a batch can be solved at once (AVX) or as two halves of 4 (SSE) and their results stored in
-// any order: both give the same bits. Bullet-free: the sweep works on pointers to (x, y, z, w)
-// floats, which may be Bullet's own node positions.
+// two links of a colour share a node; each colour is cut into batches of 16 lanes, so the 16
+// links of a batch can be solved at once (AVX-512), as two halves of 8 (AVX) or as four quarters
+// of 4 (SSE) and their results stored in any order: all give the same bits. Bullet-free: the sweep
+// works on pointers to (x, y, z, w) floats, which may be Bullet's own node positions.
 #pragma once
 
 #include <array>
@@ -13,7 +13,7 @@
 
 namespace vrg {
 
-constexpr int kLinkLanes = 8;
+constexpr int kLinkLanes = 16;
 
 // Lane l of batch k is entry kLinkLanes * k + l; an entry of -1 is padding (no link).
 struct LinkBatchOrder {
@@ -46,8 +46,9 @@ struct LinkLanes {
 //   d = b - a, k = (c1 - |d|^2) / (c0 (c1 + |d|^2)), a -= d k ima, b += d k imb,
 // skipped where c0 <= 0 or c1 + |d|^2 <= FLT_EPSILON, with |d|^2 summed as (x^2 + y^2) + z^2 and
 // no fused multiply-adds.
-// kAuto takes AVX where the CPU has it, else SSE; every choice gives bit-identical positions.
-enum class LinkSimd { kAuto, kAvx, kSse, kScalar };
+// kAuto takes AVX-512 where the CPU has it, else AVX, else SSE; every choice gives bit-identical
+// positions.
+enum class LinkSimd { kAuto, kAvx512, kAvx, kSse, kScalar };
 void SolveLinkLanes(const LinkLanes& lanes, LinkSimd simd = LinkSimd::kAuto);
 
 }  // namespace vrg

@@ -165,7 +165,8 @@ TEST(LinkBatchesTest, BatchedSweepEqualsOneLinkAtATimeInTheSameOrder) {
   }
   const Cloth start = JitteredGrid(n, 3);
   ASSERT_NE(std::memcmp(start.x.data(), sequential.x.data(), start.x.size() * 16), 0);
-  for (LinkSimd simd : {LinkSimd::kAuto, LinkSimd::kAvx, LinkSimd::kSse, LinkSimd::kScalar}) {
+  for (LinkSimd simd :
+       {LinkSimd::kAuto, LinkSimd::kAvx512, LinkSimd::kAvx, LinkSimd::kSse, LinkSimd::kScalar}) {
     SCOPED_TRACE(static_cast<int>(simd));
     Cloth batched = start;
     LinkLanes lanes;
