@@ -172,7 +172,8 @@ __attribute__((target("avx512f"))) inline void Store4(float* const* p, __m512 v)
   _mm_storeu_ps(p[12], _mm512_extractf32x4_ps(v, 3));
 }
 // No fused multiply-adds (AVX-512 implies FMA, and GCC would contract the products and sums).
-__attribute__((target("avx512f"), optimize("fp-contract=off"))) void SolveAvx512(const LinkLanes& lanes) {
+__attribute__((target("avx512f"), optimize("fp-contract=off"))) void SolveAvx512(
+    const LinkLanes& lanes) {
   const size_t n = lanes.c0.size();
   const __m512 zero = _mm512_setzero_ps();
   const __m512 eps = _mm512_set1_ps(FLT_EPSILON);
