@@ -59,7 +59,10 @@ Status SetClothSimOption(const std::string& assignment, ClothSimOptions* options
     if (name == flag_name) flag = member;
   }
   if (flag != nullptr && (text == "true" || text == "false")) {
-    options->*flag = text == "true";
+    ClothSimOptions o = *options;
+    o.*flag = text == "true";
+    VRG_RETURN_IF_ERROR(o.Check());  // exact_table_contacts needs own_table_contacts
+    *options = o;
     return Status::Ok();
   }
   VRG_ASSIGN_OR_RETURN(const double value, ParseOptionNumber(text, "sim option", name));

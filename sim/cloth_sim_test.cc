@@ -284,6 +284,11 @@ TEST(ClothSimOptionsTest, SetByNameChecksNameValueAndRange) {
   b.own_table_contacts = false;
   b.exact_table_contacts = true;
   EXPECT_NE(b.Check().message().find("exact_table_contacts"), std::string::npos);
+  ClothSimOptions exact;
+  ASSERT_TRUE(SetClothSimOption("exact_table_contacts=true", &exact).ok());
+  const Status s = SetClothSimOption("own_table_contacts=false", &exact);
+  EXPECT_NE(s.message().find("exact_table_contacts"), std::string::npos) << s.ToString();
+  EXPECT_TRUE(exact.own_table_contacts) << "unchanged on error";
   ASSERT_TRUE(SetClothSimOption("strain_limit=0", &o).ok());
   EXPECT_EQ(o.strain_limit, 0);
   const ClothSimOptions before = o;
