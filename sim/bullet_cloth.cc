@@ -48,11 +48,13 @@ class ClothSolver : public btDefaultSoftBodySolver {
     table_half_ = box->getHalfExtentsWithMargin();
   }
 
-  // Call once the cloth's links exist (after bending constraints and randomizeConstraints).
+  // Call once the cloth's links exist (after bending constraints and randomizeConstraints), and
+  // after SetTable if the table contacts are ours.
   void Attach(btSoftBody* cloth, bool batched_links) {
     cloth_ = cloth;
     batched_ = batched_links;
-    contacts_.assign(static_cast<size_t>(cloth->m_nodes.size()), TableContact{});
+    contacts_.assign(static_cast<size_t>(own_table_ ? cloth->m_nodes.size() : 0), TableContact{});
+    if (!batched_) return;  // Bullet's PSolve_Links: no lanes
     std::vector<std::array<int32_t, 2>> links(static_cast<size_t>(cloth->m_links.size()));
     const btSoftBody::Node* base = &cloth->m_nodes[0];
     for (int i = 0; i < cloth->m_links.size(); ++i) {
