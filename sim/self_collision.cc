@@ -227,7 +227,6 @@ bool SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stat
         for (int32_t iz = r[2]; iz <= r[5]; ++iz) {
           const uint32_t slot = bucket_fill_[Hash(ix, iy, iz)]++;
           if (slot < capacity_) {
-            for (int k = 0; k < 6; ++k) box_[k][slot] = tri_box_[f][k];
             face_[slot] = static_cast<int32_t>(f);
           } else {
             ++stats->overflow;
@@ -236,6 +235,13 @@ bool SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stat
         }
       }
     }
+  }
+
+  // The boxes beside their faces, in slot order: one store per entry above rather than seven.
+  const size_t filled = std::min<size_t>(bucket_start_[table_size_], capacity_);
+  for (size_t slot = 0; slot < filled; ++slot) {
+    const std::array<float, 6>& box = tri_box_[face_[slot]];
+    for (int k = 0; k < 6; ++k) box_[k][slot] = box[k];
   }
 
   // Candidates: each vertex against the triangles hashed to its cell (boxes were expanded by the
@@ -279,7 +285,7 @@ bool SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stat
           full = true;
           continue;
         }
-        candidates_[num_candidates_++] = {p, f};
+        candidates_[num_candidates_++] = {p, tri[0], tri[1], tri[2]};
       }
     }
   }
@@ -335,51 +341,66 @@ SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, doubl
   stats.fast_motion = fast_;
   stats.listed_pairs = static_cast<int64_t>(num_candidates_);
 
-  // Narrow phase, in list order (vertex by vertex, as built): deterministic.
+  // Narrow phase, in list order (vertex by vertex, as built): deterministic. Most listed pairs
+  // fail the cheap rejects, and a branch on each would be mispredicted often, so the rejects are
+  // evaluated without branches for a batch of pairs at a time, and only the survivors go on to the
+  // exact test. A correction moves vertices that later pairs of the batch may share, so the batch
+  // starts again after every correction: each pair is tested on the positions it would see if the
+  // pairs were taken one at a time.
   const double exclusion = t * rest_exclusion;
   const double t2 = t * t;
-  for (size_t k = 0; k < num_candidates_; ++k) {
-    const int32_t p = candidates_[k].vertex;
-    const auto& tri = faces_[candidates_[k].face];
-    const Vec3d& a = x[tri[0]];
-    const Vec3d& b = x[tri[1]];
-    const Vec3d& c = x[tri[2]];
-    // Plane reject: a point farther than t from the triangle's plane is farther from the triangle.
+  const double r = t + 1e-9;
+  // Whether pair k survives the rejects (1) or is certainly farther than t apart (0).
+  auto near = [&](size_t k) -> uint32_t {
+    const Candidate& cand = candidates_[k];
+    const Vec3d& a = x[cand.a];
+    const Vec3d& b = x[cand.b];
+    const Vec3d& c = x[cand.c];
+    const Vec3d& xp = x[cand.vertex];
+    // Plane reject: a point farther than t from the triangle's plane is farther from the triangle
+    // (a zero-area triangle goes on to its edges).
     const Vec3d nrm_raw = Cross(b - a, c - a);
-    const double plane = Dot(x[p] - a, nrm_raw);
+    const double plane = Dot(xp - a, nrm_raw);
     const double n2 = Dot(nrm_raw, nrm_raw);
-    if (n2 > 0 && plane * plane >= t2 * n2) continue;  // a zero-area triangle goes on to its edges
+    const bool off_plane = (n2 > 0) & (plane * plane >= t2 * n2);
     // Box reject: a point more than t outside the triangle's box along an axis is farther than t
     // from the triangle. Of the pairs near the plane, ~40 % lie beside the triangle (two layers
     // lying on each other); the margin keeps rounding from rejecting a pair the exact test keeps.
-    const Vec3d& xp = x[p];
-    const double r = t + 1e-9;
-    if ((xp.x < std::min({a.x, b.x, c.x}) - r) | (xp.x > std::max({a.x, b.x, c.x}) + r) |
+    const bool off_box =
+        (xp.x < std::min({a.x, b.x, c.x}) - r) | (xp.x > std::max({a.x, b.x, c.x}) + r) |
         (xp.y < std::min({a.y, b.y, c.y}) - r) | (xp.y > std::max({a.y, b.y, c.y}) + r) |
-        (xp.z < std::min({a.z, b.z, c.z}) - r) | (xp.z > std::max({a.z, b.z, c.z}) + r)) {
-      continue;
-    }
+        (xp.z < std::min({a.z, b.z, c.z}) - r) | (xp.z > std::max({a.z, b.z, c.z}) + r);
+    return static_cast<uint32_t>(!(off_plane | off_box));
+  };
+  // The exact test and, when the pair is closer than t, the correction; true if it corrected.
+  auto resolve = [&](size_t k) -> bool {
+    const Candidate& cand = candidates_[k];
+    const int32_t p = cand.vertex;
+    const std::array<int32_t, 3> tri = {cand.a, cand.b, cand.c};
+    const Vec3d& a = x[tri[0]];
+    const Vec3d& b = x[tri[1]];
+    const Vec3d& c = x[tri[2]];
     ++stats.candidate_pairs;
     const Vec3d w = ClosestPointBarycentric(x[p], a, b, c);
     const Vec3d q = a * w.x + b * w.y + c * w.z;
     const Vec3d d = x[p] - q;
     const double dist2 = Dot(d, d);
-    if (!(dist2 < t2)) continue;  // also skips NaN
+    if (!(dist2 < t2)) return false;  // also skips NaN
     // Neighbours in the rest pose never collide.
     const Vec3d q_rest = rest_[tri[0]] * w.x + rest_[tri[1]] * w.y + rest_[tri[2]] * w.z;
-    if (Norm(rest_[p] - q_rest) < exclusion) continue;
+    if (Norm(rest_[p] - q_rest) < exclusion) return false;
     const double dist = std::sqrt(dist2);
     Vec3d nrm;
     if (dist > 1e-9) {
       nrm = d / dist;
     } else {
-      nrm = Normalized(nrm_raw);
+      nrm = Normalized(Cross(b - a, c - a));
     }
     const double im_p = inv_mass[p];
     const double im_t =
         w.x * w.x * inv_mass[tri[0]] + w.y * w.y * inv_mass[tri[1]] + w.z * w.z * inv_mass[tri[2]];
     const double im_sum = im_p + im_t;
-    if (im_sum <= 0) continue;
+    if (im_sum <= 0) return false;
     // Position: move both sides apart along the normal, by inverse mass.
     const double s = (t - dist) / im_sum;
     x[p] += nrm * (s * im_p);
@@ -400,6 +421,24 @@ SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, doubl
     v[tri[1]] += kk * (-w.y * inv_mass[tri[1]]);
     v[tri[2]] += kk * (-w.z * inv_mass[tri[2]]);
     ++stats.corrections;
+    return true;
+  };
+  constexpr size_t kBatch = 4;
+  size_t k = 0;
+  while (k < num_candidates_) {
+    const size_t end = std::min(num_candidates_, k + kBatch);
+    uint32_t survivors = 0;
+    for (size_t i = k; i < end; ++i) survivors |= near(i) << (i - k);
+    size_t next = end;
+    while (survivors != 0) {
+      const size_t i = k + static_cast<size_t>(__builtin_ctz(survivors));
+      survivors &= survivors - 1;
+      if (resolve(i)) {
+        next = i + 1;  // the batch again from the next pair, on the corrected positions
+        break;
+      }
+    }
+    k = next;
   }
   return stats;
 }

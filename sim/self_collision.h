@@ -10,7 +10,8 @@
 // the thickness now was closer than thickness + skin then, so it is in the list. A resting or
 // slowly moving garment therefore pays for the narrow phase alone; while the list would not last
 // kProbePasses passes (a fling) it is built without a skin every pass instead. Narrow phase: a
-// plane-distance reject, a box reject, then the exact point-triangle distance. Neighbour filters:
+// plane-distance reject and a box reject, evaluated without branches a few pairs at a time (most
+// pairs fail them), then the exact point-triangle distance for the survivors. Neighbour filters:
 // (1) a vertex and a triangle on the same panel side (front or back; seams count as both) whose
 // rest positions are within two mean edges never collide: bending keeps such pattern neighbours
 // apart, and skipping them cheaply removes most candidates; (2) any pair whose closest points were
@@ -96,7 +97,7 @@ class SelfCollision {
   std::vector<std::array<float, 6>> tri_box_;      // per triangle: box expanded by the reach
   struct Candidate {
     int32_t vertex;
-    int32_t face;
+    int32_t a, b, c;  // the triangle's vertices
   };
   std::vector<Candidate> candidates_;  // preallocated; the first `num_candidates_` are valid
   size_t num_candidates_ = 0;
