@@ -565,6 +565,43 @@ TEST(SelfCollisionTest, TheAvx2ListBuildGivesTheSameCandidatesAndCorrectionsAsTh
   }
 }
 
+TEST(SelfCollisionTest, AHashThatOverflowsCountsItAndStaysDeterministic) {
+  // Two 10 cm triangles 4 mm apart, hashed in 1.8 cm cells: each covers ~50-100 cells, more than
+  // the 96 entries that two triangles get, as when cloth explodes. The pass must count what it
+  // dropped and give the same result every time and with either scan; with cells of a sane size
+  // (nothing dropped) it pushes the layers to the thickness.
+  const std::vector<Vec3d> rest = {{0, 0, 0}, {0.1, 0, 0}, {0, 0, 0.1},
+                                   {0, 1, 0}, {0.1, 1, 0}, {0, 1, 0.1}};
+  const std::vector<std::array<int32_t, 3>> faces = {{0, 1, 2}, {3, 4, 5}};
+  const std::vector<uint8_t> side(rest.size(), SelfCollision::kSideUnknown);
+  std::vector<Vec3d> start = rest;
+  for (int i = 3; i < 6; ++i) start[i].y = 0.004;
+  const std::vector<double> im(rest.size(), 1.0);
+  auto run = [&](double mean_edge_m, SelfCollision::Scan scan, SelfCollisionStats* st) {
+    SelfCollision sc(rest, faces, side, mean_edge_m, 0.008, 0.0);
+    std::vector<Vec3d> x = start, v(rest.size(), Vec3d(0, 0, 0));
+    if (!sc.UseScan(scan)) return std::vector<Vec3d>();
+    *st = sc.Resolve(0.008, 1.0, 0.0, im.data(), x.data(), v.data());
+    return x;
+  };
+  SelfCollisionStats st, again, simd;
+  const std::vector<Vec3d> x = run(0.01, SelfCollision::Scan::kScalar, &st);
+  EXPECT_GT(st.overflow, 0);
+  for (const Vec3d& p : x) EXPECT_TRUE(std::isfinite(p.x + p.y + p.z));
+  EXPECT_EQ(run(0.01, SelfCollision::Scan::kScalar, &again), x);
+  EXPECT_EQ(again.overflow, st.overflow);
+  const std::vector<Vec3d> x_simd = run(0.01, SelfCollision::Scan::kAvx2, &simd);
+  if (!x_simd.empty()) {
+    EXPECT_EQ(x_simd, x);
+    EXPECT_EQ(simd.overflow, st.overflow);
+  }
+  SelfCollisionStats sane;
+  const std::vector<Vec3d> pushed = run(0.1, SelfCollision::Scan::kScalar, &sane);
+  EXPECT_EQ(sane.overflow, 0);
+  EXPECT_GT(sane.corrections, 0);
+  EXPECT_GE(pushed[3].y - pushed[0].y, 0.008 - 1e-9);
+}
+
 TEST(SelfCollisionTest, ClosestPointBarycentrics) {
   const Vec3d a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
   Vec3d w = ClosestPointBarycentric({0.2, 0.2, 5}, a, b, c);

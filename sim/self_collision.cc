@@ -163,6 +163,8 @@ SelfCollision::SelfCollision(const std::vector<Vec3d>& rest,
   capacity_ = 16 * faces.size() + 64;
   for (std::vector<float>& b : box_) b.assign(capacity_ + kPad, 0.0f);
   face_.assign(capacity_ + kPad, 0);
+  entry_bucket_.assign(capacity_ + 8, 0);
+  entry_face_.assign(capacity_ + 8, 0);
   tri_cells_.assign(faces.size(), {0, 0, 0, 0, 0, 0});
   tri_box_.assign(faces.size(), {0, 0, 0, 0, 0, 0});
   // Within thickness + skin a vertex of a four-layer fold has ~56 triangles (a 2,000-vertex Top
@@ -184,8 +186,20 @@ bool SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stat
   const size_t nf = faces_.size();
   std::fill(bucket_start_.begin(), bucket_start_.end(), 0);
 
-  // Pass 1: cell ranges and bucket counts.
-  for (size_t f = 0; f < nf; ++f) {
+  // Pass 1: cell ranges, bucket counts, and the entries (bucket, face) in fill order: by face,
+  // then cell (x, y, z) lexicographically.
+  size_t entries = 0;  // entries found; those past entry_bucket_'s end are not kept
+  const size_t entry_room = entry_bucket_.size() - 8;
+  // Counts and keeps a cell's entry; `valid` 0 leaves it out without a branch (its count goes to
+  // bucket_start_[0], cleared below).
+  auto add = [&](uint32_t bucket, int32_t f, uint32_t valid) {
+    ++bucket_start_[(bucket + 1) & (0u - valid)];
+    entry_bucket_[entries] = bucket;
+    entry_face_[entries] = f;
+    entries += valid;
+  };
+  for (size_t fi = 0; fi < nf; ++fi) {
+    const int32_t f = static_cast<int32_t>(fi);
     const auto& tri = faces_[f];
     const Vec3d& a = x[tri[0]];
     const Vec3d& b = x[tri[1]];
@@ -211,27 +225,68 @@ bool SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stat
       ++stats->overflow;
       continue;
     }
-    for (int32_t ix = r[0]; ix <= r[3]; ++ix) {
-      for (int32_t iy = r[1]; iy <= r[4]; ++iy) {
-        for (int32_t iz = r[2]; iz <= r[5]; ++iz) ++bucket_start_[Hash(ix, iy, iz) + 1];
+    if (entries >= entry_room) {  // entry_bucket_ is full: count only (pass 2 recomputes)
+      for (int32_t ix = r[0]; ix <= r[3]; ++ix) {
+        for (int32_t iy = r[1]; iy <= r[4]; ++iy) {
+          for (int32_t iz = r[2]; iz <= r[5]; ++iz) ++bucket_start_[Hash(ix, iy, iz) + 1];
+        }
+      }
+      entries += static_cast<size_t>(cells);
+      continue;
+    }
+    const uint32_t nx = static_cast<uint32_t>(r[3] - r[0]), ny = static_cast<uint32_t>(r[4] - r[1]),
+                   nz = static_cast<uint32_t>(r[5] - r[2]);
+    if ((nx | ny | nz) <= 1) {
+      // At most 2 cells along each axis (nearly every triangle): all 8 without a branch.
+      const uint32_t hx[2] = {static_cast<uint32_t>(r[0]) * 73856093u,
+                              static_cast<uint32_t>(r[0] + 1) * 73856093u};
+      const uint32_t hy[2] = {static_cast<uint32_t>(r[1]) * 19349663u,
+                              static_cast<uint32_t>(r[1] + 1) * 19349663u};
+      const uint32_t hz[2] = {static_cast<uint32_t>(r[2]) * 83492791u,
+                              static_cast<uint32_t>(r[2] + 1) * 83492791u};
+      for (uint32_t i = 0; i < 2; ++i) {
+        for (uint32_t j = 0; j < 2; ++j) {
+          for (uint32_t k = 0; k < 2; ++k) {
+            add((hx[i] ^ hy[j] ^ hz[k]) & mask_, f, (i <= nx) & (j <= ny) & (k <= nz));
+          }
+        }
+      }
+    } else {
+      for (int32_t ix = r[0]; ix <= r[3]; ++ix) {
+        for (int32_t iy = r[1]; iy <= r[4]; ++iy) {
+          for (int32_t iz = r[2]; iz <= r[5]; ++iz) {
+            if (entries < entry_room) {
+              add(Hash(ix, iy, iz), f, 1);
+            } else {
+              ++bucket_start_[Hash(ix, iy, iz) + 1];
+              ++entries;
+            }
+          }
+        }
       }
     }
   }
+  bucket_start_[0] = 0;
   for (uint32_t i = 0; i < table_size_; ++i) bucket_start_[i + 1] += bucket_start_[i];
   // Pass 2: fill (entries beyond capacity are dropped and counted).
   std::copy(bucket_start_.begin(), bucket_start_.end() - 1, bucket_fill_.begin());
-  for (size_t f = 0; f < nf; ++f) {
-    const std::array<int32_t, 6>& r = tri_cells_[f];
-    for (int32_t ix = r[0]; ix <= r[3]; ++ix) {
-      for (int32_t iy = r[1]; iy <= r[4]; ++iy) {
-        for (int32_t iz = r[2]; iz <= r[5]; ++iz) {
-          const uint32_t slot = bucket_fill_[Hash(ix, iy, iz)]++;
-          if (slot < capacity_) {
-            face_[slot] = static_cast<int32_t>(f);
-          } else {
-            ++stats->overflow;
-            full = true;
-          }
+  auto fill = [&](uint32_t bucket, int32_t f) {
+    const uint32_t slot = bucket_fill_[bucket]++;
+    if (slot < capacity_) {
+      face_[slot] = f;
+    } else {
+      ++stats->overflow;
+      full = true;
+    }
+  };
+  if (entries <= entry_room) {
+    for (size_t e = 0; e < entries; ++e) fill(entry_bucket_[e], entry_face_[e]);
+  } else {  // not all were kept: the cells again, in the same order
+    for (size_t f = 0; f < nf; ++f) {
+      const std::array<int32_t, 6>& r = tri_cells_[f];
+      for (int32_t ix = r[0]; ix <= r[3]; ++ix) {
+        for (int32_t iy = r[1]; iy <= r[4]; ++iy) {
+          for (int32_t iz = r[2]; iz <= r[5]; ++iz) fill(Hash(ix, iy, iz), static_cast<int32_t>(f));
         }
       }
     }

@@ -92,6 +92,9 @@ class SelfCollision {
   size_t capacity_ = 0;  // entries that fit
   std::array<std::vector<float>, 6> box_;
   std::vector<int32_t> face_;
+  // The entries as pass 1 finds them (bucket, face), in fill order, for pass 2.
+  std::vector<uint32_t> entry_bucket_;
+  std::vector<int32_t> entry_face_;
   Scan scan_ = Scan::kScalar;
   std::vector<std::array<int32_t, 6>> tri_cells_;  // per triangle: cell range min/max (x,y,z)
   std::vector<std::array<float, 6>> tri_box_;      // per triangle: box expanded by the reach
