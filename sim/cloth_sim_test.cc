@@ -280,10 +280,10 @@ TEST(ClothSimOptionsTest, SetByNameChecksNameValueAndRange) {
     EXPECT_FALSE(b.*member);
   }
   // Exact contacts are a kind of our own contacts.
-  ClothSimOptions b;
-  b.own_table_contacts = false;
-  b.exact_table_contacts = true;
-  EXPECT_NE(b.Check().message().find("exact_table_contacts"), std::string::npos);
+  ClothSimOptions mixed;
+  mixed.own_table_contacts = false;
+  mixed.exact_table_contacts = true;
+  EXPECT_NE(mixed.Check().message().find("exact_table_contacts"), std::string::npos);
   ClothSimOptions exact;
   ASSERT_TRUE(SetClothSimOption("exact_table_contacts=true", &exact).ok());
   const Status s = SetClothSimOption("own_table_contacts=false", &exact);
@@ -562,6 +562,48 @@ TEST(SelfCollisionTest, TheAvx2ListBuildGivesTheSameCandidatesAndCorrectionsAsTh
       EXPECT_EQ(simd.corrections, scalar.corrections) << what;
       EXPECT_TRUE(simd.x == scalar.x && simd.v == scalar.v) << what;
     }
+  }
+}
+
+TEST(SelfCollisionTest, TheBatchedRejectsGiveTheSameCorrectionsAsOnePairAtATime) {
+  // A 1 s heap of the 2,000-vertex Tshirt (~190 corrections per pass, measured: 5,600 in 30),
+  // 30 passes with the list built without and with the skin and the heap pressed and shifted
+  // between them: the batch must start again after every correction, or later pairs of the same
+  // vertex would be tested on stale positions.
+  auto heap = RunScenario(TshirtScenario(Scenario::kPile, 1.0));
+  ASSERT_TRUE(heap.ok()) << heap.status().ToString();
+  GarmentOptions g;
+  g.category = Category::kTshirt;
+  const SimModel m =
+      *CompileSimModel(*MakeProceduralGarment(g), DefaultClothSimOptions(Category::kTshirt));
+  const ClothSimOptions& o = m.options;
+  std::vector<double> im(m.rest.size(), 1.0);
+  for (size_t i = 0; i < im.size(); i += 7) im[i] = 0;  // some immovable, as grasped nodes are
+  for (double skin : {0.0, o.self_collision_skin_m}) {
+    std::vector<Vec3d> x[2], v[2];
+    int64_t corrections[2] = {0, 0}, tested[2] = {0, 0};
+    for (int batched = 0; batched < 2; ++batched) {
+      SelfCollision sc(m.rest, m.garment.faces, m.vertex_side, m.mean_edge_m,
+                       o.self_collision_thickness_m, skin);
+      sc.BatchRejects(batched == 1);
+      x[batched] = heap->final_positions;
+      v[batched].assign(m.rest.size(), Vec3d(0, -0.05, 0));
+      for (int pass = 0; pass < 30; ++pass) {
+        const SelfCollisionStats st =
+            sc.Resolve(o.self_collision_thickness_m, o.self_collision_rest_exclusion,
+                       o.self_collision_friction, im.data(), x[batched].data(), v[batched].data());
+        corrections[batched] += st.corrections;
+        tested[batched] += st.candidate_pairs;
+        for (size_t i = 0; i < x[batched].size(); ++i) {
+          x[batched][i].y -= 0.0005;
+          if (i % 10 == static_cast<size_t>(pass % 10)) x[batched][i].z += 0.002;
+        }
+      }
+    }
+    EXPECT_GT(corrections[0], 3000) << "a pressed heap has many contacts; skin " << skin;
+    EXPECT_EQ(corrections[1], corrections[0]) << "skin " << skin;
+    EXPECT_EQ(tested[1], tested[0]) << "skin " << skin;
+    EXPECT_TRUE(x[1] == x[0] && v[1] == v[0]) << "skin " << skin;
   }
 }
 

@@ -478,6 +478,12 @@ SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, doubl
     ++stats.corrections;
     return true;
   };
+  if (!batched_rejects_) {  // the reference: one pair at a time
+    for (size_t k = 0; k < num_candidates_; ++k) {
+      if (near(k)) resolve(k);
+    }
+    return stats;
+  }
   constexpr size_t kBatch = 4;
   size_t k = 0;
   while (k < num_candidates_) {

@@ -56,6 +56,11 @@ class SelfCollision {
   // Uses `scan` if the CPU has it and returns whether it does (for tests and benchmarks).
   bool UseScan(Scan scan);
 
+  // Whether the narrow phase evaluates its rejects for a few pairs at a time, without branches
+  // (the default), or for one pair at a time. Both give bit-identical results; one at a time is
+  // the reference for tests and benchmarks.
+  void BatchRejects(bool batched) { batched_rejects_ = batched; }
+
   // One pass over positions `x` and velocities `v` (both modified). `inv_mass` 0 = immovable.
   SelfCollisionStats Resolve(double thickness_m, double rest_exclusion, double friction,
                              const double* inv_mass, Vec3d* x, Vec3d* v);
@@ -96,6 +101,7 @@ class SelfCollision {
   std::vector<uint32_t> entry_bucket_;
   std::vector<int32_t> entry_face_;
   Scan scan_ = Scan::kScalar;
+  bool batched_rejects_ = true;
   std::vector<std::array<int32_t, 6>> tri_cells_;  // per triangle: cell range min/max (x,y,z)
   std::vector<std::array<float, 6>> tri_box_;      // per triangle: box expanded by the reach
   struct Candidate {
