@@ -6,7 +6,9 @@
 // the skin (still within the list's validity), "rebuild" a pass that builds the list with the
 // default skin (what a slowly moving garment pays every few passes; a fast one gets the baseline).
 // Each runs with the bucket scan testing one box at a time (scalar) and 8 per instruction (AVX2,
-// the default where the CPU has it; skipped where it does not).
+// the default where the CPU has it; skipped where it does not), and, with the AVX2 scan, also with
+// the narrow phase's rejects one pair at a time instead of batched (the default). Passes here run
+// back to back on warm caches; in the simulator Bullet's step runs between two passes.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -49,6 +51,7 @@ void BM_SelfCollisionPass(benchmark::State& state) {
   const Scenario scenario = state.range(0) == 0 ? Scenario::kDrop : Scenario::kPile;
   const Mode mode = static_cast<Mode>(state.range(1));
   const auto scan = static_cast<SelfCollision::Scan>(state.range(2));
+  const bool batched = state.range(3) != 0;
   const Fixture& f = GetFixture(scenario);
   const SimModel& m = f.model;
   const ClothSimOptions& o = m.options;
@@ -56,6 +59,7 @@ void BM_SelfCollisionPass(benchmark::State& state) {
   auto make = [&] {
     auto sc = std::make_unique<SelfCollision>(m.rest, m.garment.faces, m.vertex_side, m.mean_edge_m,
                                               o.self_collision_thickness_m, skin);
+    sc->BatchRejects(batched);
     return sc->UseScan(scan) ? std::move(sc) : nullptr;
   };
   std::unique_ptr<SelfCollision> pass = make();
@@ -91,10 +95,14 @@ void BM_SelfCollisionPass(benchmark::State& state) {
                                  "rebuild (default skin)"};
   static const char* kScans[] = {"scalar scan", "AVX2 scan"};
   state.SetLabel(std::string(scenario == Scenario::kDrop ? "flat " : "pile ") + kModes[mode] +
-                 ", " + kScans[static_cast<int>(pass->scan())]);
+                 ", " + kScans[static_cast<int>(pass->scan())] +
+                 (batched ? "" : ", rejects one pair at a time"));
 }
 BENCHMARK(BM_SelfCollisionPass)
-    ->ArgsProduct({{0, 1}, {kBaseline, kReused, kJitter, kRebuild}, {0, 1}})
+    ->ArgsProduct({{0, 1}, {kBaseline, kReused, kJitter, kRebuild}, {0, 1}, {1}})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SelfCollisionPass)
+    ->ArgsProduct({{0, 1}, {kBaseline, kReused, kJitter, kRebuild}, {1}, {0}})
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
