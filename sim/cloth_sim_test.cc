@@ -509,16 +509,28 @@ TEST(SelfCollisionTest, FastMotionRebuildsWithoutASkinEveryPassAndStillCatches) 
   EXPECT_FALSE(fast.rebuilt_after_rest);
 }
 
+// The 2,000-vertex Tshirt's model and its positions after a 1 s heap (the pile scenario); no
+// positions if the scenario failed.
+struct Heap {
+  SimModel model;
+  std::vector<Vec3d> positions;
+};
+Heap TshirtHeap() {
+  StatusOr<ScenarioResult> heap = RunScenario(TshirtScenario(Scenario::kPile, 1.0));
+  EXPECT_TRUE(heap.ok()) << heap.status().ToString();
+  GarmentOptions g;
+  g.category = Category::kTshirt;
+  return {*CompileSimModel(*MakeProceduralGarment(g), DefaultClothSimOptions(Category::kTshirt)),
+          heap.ok() ? heap->final_positions : std::vector<Vec3d>()};
+}
+
 TEST(SelfCollisionTest, TheAvx2ListBuildGivesTheSameCandidatesAndCorrectionsAsTheScalarOne) {
   // A 1 s heap of the 2,000-vertex Tshirt: one pass with a list built without a skin, then 30
   // passes with the skin, the heap jittered between them so that the list is built again along
   // the way. Positions, velocities and counts must be bit-identical whatever the CPU offers.
-  auto heap = RunScenario(TshirtScenario(Scenario::kPile, 1.0));
-  ASSERT_TRUE(heap.ok()) << heap.status().ToString();
-  GarmentOptions g;
-  g.category = Category::kTshirt;
-  const SimModel m =
-      *CompileSimModel(*MakeProceduralGarment(g), DefaultClothSimOptions(Category::kTshirt));
+  const Heap heap = TshirtHeap();
+  ASSERT_FALSE(heap.positions.empty());
+  const SimModel& m = heap.model;
   const ClothSimOptions& o = m.options;
   const std::vector<double> im(m.rest.size(), 1.0);
   struct Run {
@@ -533,7 +545,7 @@ TEST(SelfCollisionTest, TheAvx2ListBuildGivesTheSameCandidatesAndCorrectionsAsTh
                      skin);
     if (!sc.UseScan(scan)) return false;
     EXPECT_EQ(sc.scan(), scan);
-    r->x = heap->final_positions;
+    r->x = heap.positions;
     r->v.assign(m.rest.size(), Vec3d(0, 0.01, 0));
     for (int pass = 0; pass < (skin > 0 ? 30 : 1); ++pass) {
       const SelfCollisionStats st =
@@ -570,12 +582,9 @@ TEST(SelfCollisionTest, TheBatchedRejectsGiveTheSameCorrectionsAsOnePairAtATime)
   // 30 passes with the list built without and with the skin and the heap pressed and shifted
   // between them: the batch must start again after every correction, or later pairs of the same
   // vertex would be tested on stale positions.
-  auto heap = RunScenario(TshirtScenario(Scenario::kPile, 1.0));
-  ASSERT_TRUE(heap.ok()) << heap.status().ToString();
-  GarmentOptions g;
-  g.category = Category::kTshirt;
-  const SimModel m =
-      *CompileSimModel(*MakeProceduralGarment(g), DefaultClothSimOptions(Category::kTshirt));
+  const Heap heap = TshirtHeap();
+  ASSERT_FALSE(heap.positions.empty());
+  const SimModel& m = heap.model;
   const ClothSimOptions& o = m.options;
   std::vector<double> im(m.rest.size(), 1.0);
   for (size_t i = 0; i < im.size(); i += 7) im[i] = 0;  // some immovable, as grasped nodes are
@@ -586,7 +595,7 @@ TEST(SelfCollisionTest, TheBatchedRejectsGiveTheSameCorrectionsAsOnePairAtATime)
       SelfCollision sc(m.rest, m.garment.faces, m.vertex_side, m.mean_edge_m,
                        o.self_collision_thickness_m, skin);
       sc.BatchRejects(batched == 1);
-      x[batched] = heap->final_positions;
+      x[batched] = heap.positions;
       v[batched].assign(m.rest.size(), Vec3d(0, -0.05, 0));
       for (int pass = 0; pass < 30; ++pass) {
         const SelfCollisionStats st =
