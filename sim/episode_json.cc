@@ -26,6 +26,9 @@ nlohmann::json EpisodeMetricsJson(const EpisodeResult& r) {
   for (const FoldStepResult& f : r.folds) {
     folds.push_back(
         {{"name", f.name},
+         {"line",
+          {{"point", {f.line.point.x, f.line.point.y}},
+           {"direction", {f.line.direction.x, f.line.direction.y}}}},
          {"pairs", f.pairs},
          {"grasped", f.grasped},
          {"pair_distance_cm", 100 * f.pair_distance_m},

@@ -282,15 +282,20 @@ double SideOf(const SimModel& m, const FoldLine& line, size_t i) {
   return line.Side(Vec2d(m.rest[i].x, m.rest[i].z));
 }
 
-// Grasp vertices for a fold: top-exposed vertices on the moving side, far from the fold line, at
-// about 25 % and 75 % of the moving side's extent along the line (jittered by the seed); partners:
-// the top-exposed stationary vertices nearest to their mirror images. Planned in the pattern plane,
-// or, for a folded stack (`in_world`), in the world, about where the fold line lies now (the
-// current positions of the vertices on the pattern's fold line): once the garment is folded, the
-// mirror image of a point in the pattern may lie under another layer, and a hand aiming at the
-// nearest top-exposed vertex there would carry its point to the wrong place.
+// A folded stack's far edge is looked for this close to a hand's point along the fold line (in
+// mean edge lengths).
+constexpr double kEdgeBand = 2;
+
+// Grasp vertices for a fold: top-exposed vertices on the moving side near its far edge (a single
+// layer 4-12 % of its depth in from it, jittered by the seed; a stack `stack_inset` in, by default
+// on the edge), at about 25 % and 75 % of the moving side's extent along the line (jittered too,
+// `spread` apart); partners: the top-exposed stationary vertices nearest to their mirror images.
+// Planned in the pattern plane, or, for a folded stack (`in_world`), in the world, about where the
+// fold line lies now (the current positions of the vertices on the pattern's fold line): once the
+// garment is folded, the mirror image of a point in the pattern may lie under another layer, and a
+// hand aiming at the nearest top-exposed vertex there would carry its point to the wrong place.
 PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line, bool in_world,
-                   double spread, Rng* rng) {
+                   double stack_inset, double spread, Rng* rng) {
   const std::vector<Vec3d>& x = s.positions();
   const std::vector<bool> top = TopExposedVertices(x);
   auto moves = [&](size_t i) { return SideOf(m, line, i) > 0; };
@@ -343,7 +348,19 @@ PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line,
   for (int h = 0; h < 2; ++h) {
     const double frac = (h == 0 ? 0.5 - spread / 2 : 0.5 + spread / 2) + rng->Uniform(-0.1, 0.1);
     const double u_goal = umin + frac * (umax - umin);
-    const double side_goal = far * rng->Uniform(0.88, 0.96);
+    // Drawn for a stack too, so that the draws after it are those of a single layer's fold.
+    const double side_jitter = rng->Uniform(0.88, 0.96);
+    // A stack is taken by its far edge where the hand reaches down (within kEdgeBand of u_goal),
+    // not at its farthest point, which may lie elsewhere along the line (a Top's straps).
+    double edge = 0;
+    for (size_t i = 0; in_world && i < x.size(); ++i) {
+      if (!top[i] || !moves(i)) continue;
+      const Vec2d q = at[i] - c;
+      if (std::abs(Dot(q, dw) - u_goal) < kEdgeBand * m.mean_edge_m)
+        edge = std::max(edge, Dot(q, nw));
+    }
+    if (edge == 0) edge = far;
+    const double side_goal = in_world ? edge * (1 - stack_inset) : far * side_jitter;
     int32_t best = -1;
     double best_d = INFINITY;
     for (size_t i = 0; i < x.size(); ++i) {
@@ -723,6 +740,8 @@ Status VolunteerOptions::Check() const {
   VRG_RETURN_IF_ERROR(
       CheckOptionRange("VolunteerOptions.place_undershoot_m", place_undershoot_m, 0, 0.2));
   VRG_RETURN_IF_ERROR(CheckOptionRange("VolunteerOptions.fold_swing", fold_swing, 0, 1.5));
+  VRG_RETURN_IF_ERROR(
+      CheckOptionRange("VolunteerOptions.fold_stack_grasp_inset", fold_stack_grasp_inset, 0, 0.2));
   VRG_RETURN_IF_ERROR(CheckOptionRange("VolunteerOptions.fold_lift", fold_lift, 0, 1));
   VRG_RETURN_IF_ERROR(
       CheckOption(fold_grasp_spread == 0 || (fold_grasp_spread >= 0.2 && fold_grasp_spread <= 0.8),
@@ -752,6 +771,7 @@ Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* optio
       {"hand_speed_mps", &VolunteerOptions::hand_speed_mps},
       {"place_undershoot_m", &VolunteerOptions::place_undershoot_m},
       {"fold_swing", &VolunteerOptions::fold_swing},
+      {"fold_stack_grasp_inset", &VolunteerOptions::fold_stack_grasp_inset},
       {"fold_lift", &VolunteerOptions::fold_lift},
       {"fold_grasp_spread", &VolunteerOptions::fold_grasp_spread},
       {"fling_lay_speed_mps", &VolunteerOptions::fling_lay_speed_mps},
@@ -837,7 +857,8 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
     for (size_t i = 0; i < folded.size(); ++i)
       stack |= folded[i] && SideOf(model, rule.line, i) > 0;
     const PickPlace action =
-        PlanFold(model, *state, rule.line, stack, FoldGraspSpread(options), &rng);
+        PlanFold(model, *state, rule.line, stack, options.fold_stack_grasp_inset,
+                 FoldGraspSpread(options), &rng);
     VRG_ASSIGN_OR_RETURN(step.grasped,
                          episode.Execute(action, options.hand_speed_mps,
                                          stack ? options.fold_swing : 0, options.fold_lift));

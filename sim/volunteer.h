@@ -42,6 +42,11 @@ struct VolunteerOptions {
   // f > 0 swings them half a turn about the crease, at f times their distance from it at the top
   // of the turn but at most 30 cm above where they were picked up; [0, 1.5].
   double fold_swing = 1.0;
+  // Folding a folded stack: its grasp points lie this fraction of the moving side's depth in from
+  // its far edge, found near where each hand reaches down (0: on the edge, the farthest top-exposed
+  // vertices there); a single layer is taken 4-12 % in (jittered), as stacks were before session 19
+  // (docs/EPISODES.md); [0, 0.2].
+  double fold_stack_grasp_inset = 0;
   // Folding a single layer (not a stack): f > 0 lifts the grasp points on a quarter turn about the
   // crease to f times their distance from it, above the crease, then lays them down along a
   // straight line onto their targets, so that the layer hangs from the hands and unrolls onto the
@@ -131,7 +136,8 @@ EpisodeResult FinishEpisode(const SimModel& model, const ClothState& state, int6
                             EpisodeResult* r);
 
 // Applies "NAME=VALUE" to the volunteer's own options (hand_speed_mps, place_undershoot_m,
-// fold_swing, fold_lift, fold_grasp_spread, fling_lay_speed_mps, fling_stretch) or else to `sim`
+// fold_swing, fold_stack_grasp_inset, fold_lift, fold_grasp_spread, fling_lay_speed_mps,
+// fling_stretch) or else to `sim`
 // (SetClothSimOption); checks the result, leaves `options` unchanged on error.
 Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* options);
 

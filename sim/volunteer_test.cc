@@ -270,6 +270,77 @@ TEST(VolunteerTest, FoldGraspSpreadSetsHowFarApartTheHandsTakeTheEdge) {
   EXPECT_NE(bad.message().find("fold_grasp_spread"), std::string::npos) << bad.message();
 }
 
+// Watches the second fold ("fold up-down"): the positions when a hand first holds cloth, and the
+// vertex it holds nearest its pinch point (the grasp vertex); stops the episode there.
+class SecondFoldGrasp : public SubstepRunner {
+ public:
+  Status Substep(const SimModel& model, const std::array<HandInput, 2>& hands,
+                 ClothState* state) override {
+    VRG_RETURN_IF_ERROR(Step(model, hands, state));
+    const HandGrasp& g = state->grasp(HandSide::kLeft);
+    if (phase_ != "fold up-down" || g.count == 0) return Status::Ok();
+    vertex = g.nodes[0];
+    positions = state->positions();
+    return Status::Internal("grasped");
+  }
+  void Phase(const std::string& name, int64_t) override { phase_ = name; }
+  int32_t vertex = -1;
+  std::vector<Vec3d> positions;
+
+ private:
+  std::string phase_;
+};
+
+TEST(VolunteerTest, AFoldedStackIsTakenByItsFarEdge) {
+  // The second fold's grasp vertex, by default (fold_stack_grasp_inset 0) on the far edge of the
+  // moving half as it lies folded, with an inset of 0.2 a fifth of the half's depth in from it.
+  for (Category c : {Category::kSkirt, Category::kTrousers}) {
+    SCOPED_TRACE(CategoryName(c));
+    double in_from_edge[2] = {0, 0}, depth = 0;
+    for (int inset = 0; inset < 2; ++inset) {
+      VolunteerOptions o = Folding(c, 0);
+      if (inset) {
+        ASSERT_TRUE(SetVolunteerOption("fold_stack_grasp_inset=0.2", &o).ok());
+      }
+      SecondFoldGrasp runner;
+      (void)RunEpisode(o, &runner);  // stopped at the grasp
+      ASSERT_GE(runner.vertex, 0);
+      const SimModel m = ModelOf(o);
+      // The moving half is the rest pose's top or bottom half (up-down about the middle); its
+      // depth is measured in the world, along the line from the other half's centroid to its own.
+      const double zmid = 0.5 * (PatternBox(m).min.z + PatternBox(m).max.z);
+      const bool top_half = m.rest[runner.vertex].z > zmid;
+      Vec3d moving(0, 0, 0), other(0, 0, 0);
+      int n_moving = 0;
+      for (size_t i = 0; i < m.rest.size(); ++i) {
+        const bool moves = (m.rest[i].z > zmid) == top_half;
+        (moves ? moving : other) += runner.positions[i];
+        n_moving += moves;
+      }
+      moving = moving / n_moving;
+      other = other / static_cast<double>(m.rest.size() - n_moving);
+      Vec3d dir = moving - other;
+      dir.y = 0;
+      dir = dir / Norm(dir);
+      double far = -INFINITY, near = INFINITY;
+      for (size_t i = 0; i < m.rest.size(); ++i) {
+        if ((m.rest[i].z > zmid) != top_half) continue;
+        far = std::max(far, Dot(runner.positions[i], dir));
+        near = std::min(near, Dot(runner.positions[i], dir));
+      }
+      in_from_edge[inset] = far - Dot(runner.positions[runner.vertex], dir);
+      depth = far - near;
+    }
+    EXPECT_LT(in_from_edge[0], 0.02) << "on the edge";
+    // (A fifth of the depth along the line that PlanFold estimates, the vertex nearest that point.)
+    EXPECT_GT(in_from_edge[1], 0.15 * depth) << "a fifth in: " << 0.2 * depth;
+  }
+  VolunteerOptions o;
+  const Status bad = SetVolunteerOption("fold_stack_grasp_inset=0.3", &o);
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("fold_stack_grasp_inset"), std::string::npos) << bad.message();
+}
+
 TEST(VolunteerTest, FlingLaySpeedSetsHowLongTheHandsTakeToLayTheGarmentDown) {
   // The same Trousers episode at two lay speeds is identical up to the first lay-down, so the
   // first release comes later by the difference in lay time: the hands' path (back and down from
