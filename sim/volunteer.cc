@@ -350,17 +350,21 @@ PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line,
     const double u_goal = umin + frac * (umax - umin);
     // Drawn for a stack too, so that the draws after it are those of a single layer's fold.
     const double side_jitter = rng->Uniform(0.88, 0.96);
-    // A stack is taken by its far edge where the hand reaches down (within kEdgeBand of u_goal),
-    // not at its farthest point, which may lie elsewhere along the line (a Top's straps).
-    double edge = 0;
-    for (size_t i = 0; in_world && i < x.size(); ++i) {
-      if (!top[i] || !moves(i)) continue;
-      const Vec2d q = at[i] - c;
-      if (std::abs(Dot(q, dw) - u_goal) < kEdgeBand * m.mean_edge_m)
-        edge = std::max(edge, Dot(q, nw));
+    double side_goal = far * side_jitter;
+    if (in_world) {
+      // A stack is taken by its far edge where the hand reaches down (within kEdgeBand of
+      // u_goal), not at its farthest point, which may lie elsewhere along the line (a Top's
+      // straps).
+      double edge = 0;
+      for (size_t i = 0; i < x.size(); ++i) {
+        if (!top[i] || !moves(i)) continue;
+        const Vec2d q = at[i] - c;
+        if (std::abs(Dot(q, dw) - u_goal) < kEdgeBand * m.mean_edge_m) {
+          edge = std::max(edge, Dot(q, nw));
+        }
+      }
+      side_goal = (edge > 0 ? edge : far) * (1 - stack_inset);
     }
-    if (edge == 0) edge = far;
-    const double side_goal = in_world ? edge * (1 - stack_inset) : far * side_jitter;
     int32_t best = -1;
     double best_d = INFINITY;
     for (size_t i = 0; i < x.size(); ++i) {

@@ -137,8 +137,8 @@ EpisodeResult FinishEpisode(const SimModel& model, const ClothState& state, int6
 
 // Applies "NAME=VALUE" to the volunteer's own options (hand_speed_mps, place_undershoot_m,
 // fold_swing, fold_stack_grasp_inset, fold_lift, fold_grasp_spread, fling_lay_speed_mps,
-// fling_stretch) or else to `sim`
-// (SetClothSimOption); checks the result, leaves `options` unchanged on error.
+// fling_stretch) or else to `sim` (SetClothSimOption); checks the result, leaves `options`
+// unchanged on error.
 Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* options);
 
 // Runs one episode. `runner` may be null (plain stepping).
