@@ -91,6 +91,7 @@ json ClothSimOptionsToJson(const ClothSimOptions& o) {
   j["batched_links"] = o.batched_links;
   j["own_table_contacts"] = o.own_table_contacts;
   j["exact_table_contacts"] = o.exact_table_contacts;
+  j["grasp_hinge"] = o.grasp_hinge;
   return j;
 }
 
@@ -119,6 +120,8 @@ Status ClothSimOptionsFromJson(const json& j, const std::string& file, const std
   o->own_table_contacts = f.Has(j, "own_table_contacts") && f.Bool(j, "own_table_contacts", field);
   o->exact_table_contacts =
       f.Has(j, "exact_table_contacts") && f.Bool(j, "exact_table_contacts", field);
+  // ... and before the hinged pinch, a rigid one.
+  o->grasp_hinge = f.Has(j, "grasp_hinge") && f.Bool(j, "grasp_hinge", field);
   VRG_RETURN_IF_ERROR(f.status());
   const Status check = o->Check();
   if (!check.ok()) return Status::AtField(StatusCode::kDataLoss, file, field, check.message());

@@ -122,6 +122,25 @@ TEST(RecordingHeader, HeadersFromBeforeTheCandidateListReadAsRebuiltEveryPass) {
   EXPECT_EQ(back->sim.self_collision_skin_m, 0);
 }
 
+TEST(RecordingHeader, TheGraspHingeRoundTripsAndOldHeadersReadAsARigidPinch) {
+  RecordingHeader h = TestHeader();
+  ASSERT_TRUE(h.sim.grasp_hinge);
+  nlohmann::json j = RecordingHeaderToJson(h);
+  EXPECT_EQ(j["sim"]["grasp_hinge"], true);
+  StatusOr<RecordingHeader> back = RecordingHeaderFromJson(j, "new.vrgrec");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_TRUE(back->sim.grasp_hinge);
+  j["sim"].erase("grasp_hinge");
+  back = RecordingHeaderFromJson(j, "old.vrgrec");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_FALSE(back->sim.grasp_hinge) << "a rigid pinch, as the simulator that wrote it";
+  j["sim"]["grasp_hinge"] = 1;  // not a boolean
+  back = RecordingHeaderFromJson(j, "old.vrgrec");
+  ASSERT_FALSE(back.ok());
+  EXPECT_NE(back.status().message().find("grasp_hinge"), std::string::npos)
+      << back.status().ToString();
+}
+
 TEST(RecordingHeader, TheTableContactChoiceRoundTripsAndOldHeadersReadAsBullets) {
   for (const char* name : {"own_table_contacts", "exact_table_contacts"}) {
     SCOPED_TRACE(name);

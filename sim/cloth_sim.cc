@@ -14,6 +14,9 @@ namespace {
 
 constexpr size_t kEventCapacity = 256;
 constexpr double kBelowTableTolerance = 0.002;
+// The most a hinged patch turns in one substep (rad; 12 rad/s at 240 Hz): the fit follows the
+// cloth, not a jitter of a few nodes.
+constexpr double kMaxHingeTurnRad = 0.05;
 
 bool Finite(const Vec3d& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
@@ -219,6 +222,28 @@ bool ClothState::TryGrasp(const SimModel& m, HandSide side, const HandInput& in)
     centroid += m.rest[i];
   }
   g.rest_centroid = centroid / count;
+  // The hinge: the thumb-index axis through the pinch point, and the free cloth around the patch.
+  g.pivot_in_wrist = wrist_from_world * pinch;
+  Vec3d axis = wrist_from_world.rotation.Rotate(index - thumb);
+  g.axis_in_wrist = Norm(axis) > 1e-9 ? axis / Norm(axis) : Vec3d(1, 0, 0);
+  g.hinge_angle_rad = 0;
+  g.ring_count = 0;
+  for (int k = 0; k < count; ++k) {
+    const int32_t i = g.nodes[k];
+    for (int32_t f = m.vertex_face_start[i]; f < m.vertex_face_start[i + 1]; ++f) {
+      for (const int32_t j : faces[m.vertex_faces[f]]) {
+        if (held_by_[j] >= 0 || g.ring_count == static_cast<int>(g.ring.size())) continue;
+        if (std::find(g.ring.begin(), g.ring.begin() + g.ring_count, j) !=
+            g.ring.begin() + g.ring_count)
+          continue;
+        Vec3d r = wrist_from_world * x_[j] - g.pivot_in_wrist;
+        r = r - g.axis_in_wrist * Dot(r, g.axis_in_wrist);
+        g.ring[g.ring_count] = j;
+        g.ring_in_wrist[g.ring_count] = r;
+        ++g.ring_count;
+      }
+    }
+  }
   AddEvent({time_ns_, SimEventType::kGrasp, side, g.nodes[0], count});
   return true;
 }
@@ -258,14 +283,42 @@ void ClothState::UpdateHand(const SimModel& m, HandSide side, const HandInput& i
   }
 }
 
+void ClothState::UpdateHinge(const Rigid3d& world_from_wrist, HandGrasp* g) const {
+  // The turn about the axis that best maps the ring's offsets at the grasp onto where the ring is
+  // now, both across the axis in the wrist frame (a 2-D Kabsch fit), unwrapped to the turn nearest
+  // the last one and rate-limited.
+  const Rigid3d wrist_from_world = Inverse(world_from_wrist);
+  double sin_sum = 0, cos_sum = 0;
+  for (int k = 0; k < g->ring_count; ++k) {
+    Vec3d r = wrist_from_world * x_[g->ring[k]] - g->pivot_in_wrist;
+    r = r - g->axis_in_wrist * Dot(r, g->axis_in_wrist);
+    sin_sum += Dot(Cross(g->ring_in_wrist[k], r), g->axis_in_wrist);
+    cos_sum += Dot(g->ring_in_wrist[k], r);
+  }
+  if (sin_sum == 0 && cos_sum == 0) return;
+  double angle = std::atan2(sin_sum, cos_sum);
+  angle += 2 * M_PI * std::round((g->hinge_angle_rad - angle) / (2 * M_PI));
+  g->hinge_angle_rad += std::clamp(angle - g->hinge_angle_rad, -kMaxHingeTurnRad, kMaxHingeTurnRad);
+}
+
 void ClothState::DriveGrasped(const SimModel& m, const std::array<HandInput, 2>& hands, double dt) {
   std::array<std::array<Vec3d, 8>, 2> target;
   std::array<Vec3d, 2> centre{};
   for (int h = 0; h < 2; ++h) {
-    const HandGrasp& g = hands_[h];
-    for (int k = 0; k < g.count; ++k) {
-      target[h][k] = hands[h].world_from_wrist * g.offset_in_wrist[k];
-      centre[h] += target[h][k];
+    HandGrasp& g = hands_[h];
+    if (g.count && m.options.grasp_hinge && g.ring_count > 0) {
+      UpdateHinge(hands[h].world_from_wrist, &g);
+      const Quatd turn = Quatd::FromAxisAngle(g.axis_in_wrist, g.hinge_angle_rad);
+      for (int k = 0; k < g.count; ++k) {
+        const Vec3d local = g.pivot_in_wrist + turn.Rotate(g.offset_in_wrist[k] - g.pivot_in_wrist);
+        target[h][k] = hands[h].world_from_wrist * local;
+        centre[h] += target[h][k];
+      }
+    } else {
+      for (int k = 0; k < g.count; ++k) {
+        target[h][k] = hands[h].world_from_wrist * g.offset_in_wrist[k];
+        centre[h] += target[h][k];
+      }
     }
     if (g.count) centre[h] = centre[h] / g.count;
   }

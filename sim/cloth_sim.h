@@ -97,6 +97,13 @@ struct HandGrasp {
   std::array<int32_t, 8> nodes{};  // closest first
   std::array<Vec3d, 8> offset_in_wrist{};
   Vec3d rest_centroid;  // canonical rest centroid of the patch
+  // The pinch as a hinge (ClothSimOptions::grasp_hinge): the patch turns about the thumb-index
+  // axis through the pinch point (both in the wrist frame) as the free cloth around it does.
+  Vec3d pivot_in_wrist, axis_in_wrist;
+  int ring_count = 0;  // free edge neighbours of the patch at the grasp
+  std::array<int32_t, 32> ring{};
+  std::array<Vec3d, 32> ring_in_wrist{};  // at the grasp, from the pivot, across the axis
+  double hinge_angle_rad = 0;             // the patch's turn since the grasp
 };
 
 class ClothState {
@@ -133,6 +140,8 @@ class ClothState {
   bool TryGrasp(const SimModel& m, HandSide side, const HandInput& in);
   void Release(HandSide side);
   void DriveGrasped(const SimModel& m, const std::array<HandInput, 2>& hands, double dt);
+  // Turns a hinged patch (ClothSimOptions::grasp_hinge) as the free cloth around it has turned.
+  void UpdateHinge(const Rigid3d& world_from_wrist, HandGrasp* g) const;
   void PushOutOfHands(const SimModel& m, const std::array<HandInput, 2>& hands);
   void LimitStrain(const SimModel& m);
   void Guard(const SimModel& m);

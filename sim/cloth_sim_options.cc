@@ -45,6 +45,7 @@ const std::pair<const char*, bool ClothSimOptions::*> kBoolFields[] = {
     {"batched_links", &ClothSimOptions::batched_links},
     {"own_table_contacts", &ClothSimOptions::own_table_contacts},
     {"exact_table_contacts", &ClothSimOptions::exact_table_contacts},
+    {"grasp_hinge", &ClothSimOptions::grasp_hinge},
 };
 
 }  // namespace
@@ -99,7 +100,7 @@ Status SetClothSimOption(const std::string& assignment, ClothSimOptions* options
     return Status::InvalidArgument(
         "unknown sim option '" + name +
         "'; known: position_iterations max_grasp_nodes strain_limit_sweeps self_collision "
-        "batched_links own_table_contacts exact_table_contacts" +
+        "batched_links own_table_contacts exact_table_contacts grasp_hinge" +
         names);
   }
   VRG_RETURN_IF_ERROR(o.Check());

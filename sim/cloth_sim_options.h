@@ -76,6 +76,9 @@ struct ClothSimOptions {
   int max_grasp_nodes = 8;           // VR-Garment pins at most 8 ids; [1, 8]
   double grasp_window_s = 0.25;      // a pinch keeps trying to grasp this long after closing
   double overstretch_ratio = 1.2;    // two-hand patch distance limit over its rest distance; > 1
+  // A pinch holds its patch like a hinge: the patch turns about the thumb-index axis with the cloth
+  // around it, instead of keeping its orientation in the hand (false: rigid, as before).
+  bool grasp_hinge = true;
 
   Status Check() const;
 };
@@ -85,7 +88,7 @@ ClothSimOptions DefaultClothSimOptions(Category category);
 
 // The floating-point fields by name (the names used in recording headers and by --set); the
 // integer and boolean fields are position_iterations, max_grasp_nodes, strain_limit_sweeps,
-// self_collision, batched_links, own_table_contacts and exact_table_contacts.
+// self_collision, batched_links, own_table_contacts, exact_table_contacts and grasp_hinge.
 struct ClothSimDoubleField {
   const char* name;
   double ClothSimOptions::*member;

@@ -343,6 +343,76 @@ TEST(ClothSimTest, StrainLimitKeepsAFoldedStackFromHoldingLinksStretched) {
   EXPECT_GT(gain, 0.5) << "mean reduction of the final max strain";
 }
 
+TEST(ClothSimTest, APinchTurnsWithTheClothLikeAHinge) {
+  // One hand folds a flat Skirt in half by the middle of its +z edge: pinch, half a turn about the
+  // crease (z = centre) to the mirror point, let go. The thumb-index axis is the world x axis,
+  // parallel to the crease. A hinged patch turns over with the layer (about -pi about +x, as the
+  // edge goes up and over towards -z); a rigid one keeps its orientation and lands upside down
+  // against the layer around it, whose links then stay stretched.
+  auto fold = [](bool hinge, double* turn_rad, double* max_strain, int* unturned) {
+    SimModel m = SmallModel();
+    m.options.grasp_hinge = hinge;
+    auto s = std::move(ClothState::Create(m, FlatOnTable(m, 0.002)).value());
+    Simulate(m, s.get(), 0.3, NoHands());
+    Box3d b;
+    for (const Vec3d& p : s->positions()) b.Extend(p);
+    int32_t edge = -1;  // the top-layer node nearest the middle of the +z edge, 3 cm in
+    double best = INFINITY;
+    for (size_t i = 0; i < s->positions().size(); ++i) {
+      if (m.garment.vertex_panel[i] != Panel::kFront) continue;
+      const Vec3d& p = s->positions()[i];
+      const double d = std::hypot(p.x - b.Center().x, p.z - (b.max.z - 0.03));
+      if (d < best) best = d, edge = static_cast<int32_t>(i);
+    }
+    const std::vector<Vec3d> flat = s->positions();
+    const Vec3d start = flat[edge] + Vec3d(0, 0.006, 0);
+    const double zc = b.Center().z, r = start.z - zc;
+    std::array<HandInput, 2> hands{};
+    hands[1] = HandAt(HandSide::kRight, start, 0.07);
+    Simulate(m, s.get(), 0.05, hands);
+    hands[1] = HandAt(HandSide::kRight, start, 0.01);
+    Simulate(m, s.get(), 0.1, hands);
+    EXPECT_GT(s->grasp(HandSide::kRight).count, 0);
+    const int n = 360;  // 1.5 s
+    Vec3d p = start;
+    for (int k = 1; k <= n; ++k) {
+      const double th = M_PI * k / n;
+      p = Vec3d(start.x, start.y + 0.8 * r * std::sin(th) + 0.01 * k / n, zc + r * std::cos(th));
+      hands[1] = HandAt(HandSide::kRight, p, 0.01);
+      Simulate(m, s.get(), m.options.substep_s, hands);
+    }
+    *turn_rad = s->grasp(HandSide::kRight).hinge_angle_rad;
+    hands[1] = HandAt(HandSide::kRight, p, 0.07);  // let go
+    Simulate(m, s.get(), 0.05, hands);
+    EXPECT_EQ(s->grasp(HandSide::kRight).count, 0);
+    Simulate(m, s.get(), 0.8, NoHands());
+    *max_strain = ComputeClothStats(m, *s).max_strain;
+    // Front triangles of the folded half (away from the crease) face down now, as their layer
+    // does; those that still face up were carried upside down against it.
+    *unturned = 0;
+    auto normal_y = [&](const std::vector<Vec3d>& x, const std::array<int32_t, 3>& f) {
+      return Cross(x[f[1]] - x[f[0]], x[f[2]] - x[f[0]]).y;
+    };
+    for (const auto& f : m.garment.faces) {
+      bool folded = true;
+      for (const int32_t i : f) {
+        folded &= m.garment.vertex_panel[i] == Panel::kFront && flat[i].z > zc + 0.05;
+      }
+      if (folded && normal_y(flat, f) * normal_y(s->positions(), f) > 0) ++*unturned;
+    }
+  };
+  double turn_hinge, turn_rigid, strain_hinge, strain_rigid;
+  int unturned_hinge, unturned_rigid;
+  fold(true, &turn_hinge, &strain_hinge, &unturned_hinge);
+  fold(false, &turn_rigid, &strain_rigid, &unturned_rigid);
+  EXPECT_NEAR(turn_hinge, -M_PI, 0.5) << "turned over with the layer";
+  EXPECT_EQ(turn_rigid, 0.0);
+  // Measured: 0 of the folded half's front triangles unturned with the hinge, 50 without.
+  EXPECT_LE(unturned_hinge, 2);
+  EXPECT_GT(unturned_rigid, 10) << "the test would not see a rigid patch";
+  EXPECT_LT(strain_hinge, strain_rigid);  // 1.18 and 1.46
+}
+
 TEST(CoverageTest, ProjectedAreaOfKnownShapes) {
   // A 0.5 m x 0.4 m rectangle in the x-z plane, plus a copy 1 cm above (counted once).
   std::vector<Vec3d> x = {{0, 0, 0},    {0.5, 0, 0},    {0.5, 0, 0.4},    {0, 0, 0.4},
@@ -433,6 +503,28 @@ TEST(SelfCollisionTest, PushesANonNeighbourVertexToTheThickness) {
   const double vq = 0.6 * v[0].y + 0.2 * v[1].y + 0.2 * v[2].y;
   EXPECT_GE(v[3].y - vq, -1e-12);
   EXPECT_LT(x[0].y, 0.0) << "the triangle moved too (equal inverse masses)";
+}
+
+TEST(SelfCollisionTest, NoVertexMovesFurtherThanTheOverlap) {
+  // A held vertex (inverse mass 0) 3 mm above a triangle whose only free vertex has barycentric
+  // weight 0.05 at the closest point: exact inverse-mass splitting would move that vertex
+  // (8 - 3) mm / 0.05 = 10 cm. Seen as a 28 cm jump of one node as a hand grasped a folded stack.
+  const std::vector<Vec3d> rest = {{0, 0, 0},      {1, 0, 0}, {0, 0, 1},
+                                   {0.45, 1, 0.5}, {2, 1, 2}, {2, 1, 3}};
+  const std::vector<std::array<int32_t, 3>> faces = {{0, 1, 2}, {3, 4, 5}};
+  const std::vector<uint8_t> side(rest.size(), SelfCollision::kSideUnknown);
+  std::vector<Vec3d> x = rest, v(rest.size(), Vec3d(0, 0, 0));
+  x[3] = {0.45, 0.003, 0.5};  // barycentrics (0.05, 0.45, 0.5)
+  v[3] = {0, -1, 0};
+  std::vector<double> im(rest.size(), 0.0);
+  im[0] = 1.0;  // the only free vertex of triangle 0
+  SelfCollision sc(rest, faces, side, 0.5, 0.008, 0.004);
+  const SelfCollisionStats st = sc.Resolve(0.008, 1.0, 0.0, im.data(), x.data(), v.data());
+  EXPECT_GE(st.corrections, 1);
+  EXPECT_LT(x[0].y, 0.0) << "the free vertex gave way";
+  EXPECT_LE(Norm(x[0] - rest[0]), 0.005 + 1e-12) << "at most the 5 mm overlap";
+  EXPECT_LE(Norm(v[0]), 1.0 + 1e-12) << "nor faster than the approach";
+  EXPECT_EQ(x[3].y, 0.003) << "the held vertex stays";
 }
 
 TEST(SelfCollisionTest, RestNeighboursAreLeftAlone) {

@@ -456,8 +456,12 @@ SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, doubl
         w.x * w.x * inv_mass[tri[0]] + w.y * w.y * inv_mass[tri[1]] + w.z * w.z * inv_mass[tri[2]];
     const double im_sum = im_p + im_t;
     if (im_sum <= 0) return false;
-    // Position: move both sides apart along the normal, by inverse mass.
-    const double s = (t - dist) / im_sum;
+    // Position: move both sides apart along the normal, by inverse mass. No vertex moves further
+    // than the overlap: a triangle whose only free vertex has a small barycentric weight (its
+    // others held by a hand, the vertex too) would otherwise throw that vertex (t - dist) / w away.
+    const double im_eff =
+        std::max({im_sum, w.x * inv_mass[tri[0]], w.y * inv_mass[tri[1]], w.z * inv_mass[tri[2]]});
+    const double s = (t - dist) / im_eff;
     x[p] += nrm * (s * im_p);
     x[tri[0]] += nrm * (-s * w.x * inv_mass[tri[0]]);
     x[tri[1]] += nrm * (-s * w.y * inv_mass[tri[1]]);
@@ -470,7 +474,7 @@ SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, doubl
     if (vn < 0) impulse = nrm * (-vn);
     const Vec3d tangential = rel - nrm * vn;
     impulse += tangential * (-friction);
-    const Vec3d kk = impulse / im_sum;
+    const Vec3d kk = impulse / im_eff;
     v[p] += kk * im_p;
     v[tri[0]] += kk * (-w.x * inv_mass[tri[0]]);
     v[tri[1]] += kk * (-w.y * inv_mass[tri[1]]);

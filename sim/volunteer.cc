@@ -80,8 +80,7 @@ class Episode {
     std::array<Vec3d, 2> start;
     for (int h = 0; h < 2; ++h) start[h] = s_->positions()[a.grasp[h]] + Vec3d(0, 0.006, 0);
     // Where hand h lowers the grasp point: 2 cm above the partner's current position, stopped
-    // short along the carry direction because the carried layer drags the crease a few
-    // centimetres past the fold line (measured 6-12 cm pair offsets when placing exactly).
+    // place_undershoot_m short along the carry direction (none by default: docs/EPISODES.md).
     std::array<Vec3d, 2> partner_start;
     for (int h = 0; h < 2; ++h) partner_start[h] = s_->positions()[a.partner[h]];
     auto target = [&](int h) {

@@ -36,8 +36,10 @@ struct VolunteerOptions {
   std::optional<GarmentAsset> asset;
   ClothSimOptions sim;          // usually DefaultClothSimOptions(garment.category)
   double hand_speed_mps = 0.4;  // mean carrying speed; (0, 3]
-  // Folding: hands stop this far short of the mirror image of their grasp points (m); [0, 0.2].
-  double place_undershoot_m = 0.05;
+  // Folding: hands stop this far short of the mirror image of their grasp points (m). 5 cm made
+  // up for a rigid pinch, whose patch landed upside down and dragged the layer past its place;
+  // a hinged one (ClothSimOptions::grasp_hinge) needs none (docs/EPISODES.md); [0, 0.2].
+  double place_undershoot_m = 0;
   // Folding a folded stack: 0 carries the grasp points as a single layer's fold is (fold_lift);
   // f > 0 swings them half a turn about the crease, at f times their distance from it at the top
   // of the turn but at most 30 cm above where they were picked up; [0, 1.5].

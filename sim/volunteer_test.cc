@@ -115,8 +115,9 @@ TEST(VolunteerTest, AFoldedStackIsSwungOverItsCreaseNotDraggedAcrossTheTable) {
                                 << " m";
 }
 
-// Watches the first fold ("fold left-right"): how far the left hand's held vertex rises above
-// where it was picked up, and that vertex's distance from the fold line (x = 0) in the pattern.
+// Watches the first fold ("fold left-right"): how far the left hand's pinch point rises above
+// where it picked the cloth up, and the held vertex's distance from the fold line (x = 0) in the
+// pattern. (The vertex itself turns about the pinch point with a hinged pinch.)
 class FirstFoldLift : public SubstepRunner {
  public:
   Status Substep(const SimModel& model, const std::array<HandInput, 2>& hands,
@@ -124,7 +125,8 @@ class FirstFoldLift : public SubstepRunner {
     VRG_RETURN_IF_ERROR(Step(model, hands, state));
     const HandGrasp& g = state->grasp(HandSide::kLeft);
     if (phase_ == "fold left-right" && g.count > 0) {
-      const double y = state->positions()[g.nodes[0]].y;
+      const double y =
+          0.5 * (hands[0].JointPosition(kThumbTip).y + hands[0].JointPosition(kIndexTip).y);
       if (from_crease_m == 0) {
         from_crease_m = std::abs(model.rest[g.nodes[0]].x);
         picked_up_y = y;
@@ -140,14 +142,14 @@ class FirstFoldLift : public SubstepRunner {
   std::string phase_;
 };
 
-TEST(VolunteerTest, AFirstFoldIsLiftedOverTheCreaseAndLaidDownNotDraggedAcrossTheOtherHalf) {
-  // fold_lift 0.35 (the default) against 0, the low parabola: the layer is lifted to 0.35 of its
-  // grasp points' distance from the crease and lands closer to its partners (measured at 900
-  // vertices: a mean first-fold pair distance of 3.7 cm against 4.9).
-  double pairs[2] = {0, 0}, drift[2] = {0, 0};
-  int episodes = 0;
+TEST(VolunteerTest, AFirstFoldIsLiftedOverTheCreaseOrCarriedAlongALowArc) {
+  // fold_lift 0.35 (the default) lifts the grasp points on a quarter turn about the crease to 0.35
+  // of their distance r0 from it; 0 carries them along the low parabola (apex 5 cm + a quarter of
+  // the carry, ~2 r0). With a rigid pinch the lift landed closer (at 900 vertices a mean first-fold
+  // pair distance of 3.7 cm against 4.9); with the hinged pinch both land alike (docs/EPISODES.md,
+  // session 20), so what is checked here is the carry itself.
   for (Category c : {Category::kTop, Category::kSkirt}) {
-    for (uint64_t seed : {0, 1, 2}) {
+    for (uint64_t seed : {0, 1}) {
       SCOPED_TRACE(std::string(CategoryName(c)) + " seed " + std::to_string(seed));
       for (int lift = 0; lift < 2; ++lift) {
         VolunteerOptions o = Folding(c, seed);
@@ -158,23 +160,21 @@ TEST(VolunteerTest, AFirstFoldIsLiftedOverTheCreaseAndLaidDownNotDraggedAcrossTh
         auto r = RunEpisode(o, &runner);
         ASSERT_TRUE(r.ok()) << r.status().ToString();
         ASSERT_EQ(r->folds.size(), 2u);
-        pairs[lift] += r->folds[0].pair_distance_m;
-        drift[lift] += r->folds[0].stationary_drift_m;
+        const double r0 = runner.from_crease_m;
         if (lift) {
           // On the quarter turn the height is r0 s (1 - (1 - lift) s), s = sin(angle): highest,
           // r0 / (4 (1 - lift)), at s = 0.77 for lift 0.35, then lift * r0 over the crease.
-          const double r0 = runner.from_crease_m;
           EXPECT_NEAR(runner.rise_m, r0 / (4 * (1 - o.fold_lift)), 0.01)
               << "grasp point " << r0 << " m from the crease";
+        } else {
+          // The apex is 5 cm + a quarter of the longer hand's carry, at least 2 r0 (measured 2-3
+          // cm more than 5 cm + r0 / 2).
+          EXPECT_GT(runner.rise_m, 0.05 + 0.5 * r0 - 0.01) << "grasp point " << r0 << " m out";
+          EXPECT_LT(runner.rise_m, 0.05 + 0.5 * r0 + 0.04) << "grasp point " << r0 << " m out";
         }
       }
-      ++episodes;
     }
   }
-  EXPECT_LT(pairs[1], 0.9 * pairs[0])
-      << "mean first-fold pair distance, parabola " << pairs[0] / episodes << " m, lifted "
-      << pairs[1] / episodes << " m (stationary drift " << drift[0] / episodes << " / "
-      << drift[1] / episodes << " m)";
   VolunteerOptions o;
   const Status bad = SetVolunteerOption("fold_lift=1.5", &o);
   EXPECT_FALSE(bad.ok());

@@ -48,8 +48,10 @@ def main():
     shutil.rmtree(a.work, ignore_errors=True)
     os.makedirs(a.work)
     env = dict(os.environ, SOURCE_DATE_EPOCH="1700000000")
+    # 600 vertices: at 300 (3.5 cm edges) a second fold drags the whole garment 40-80 cm, with a
+    # hinged pinch or a rigid one, and this one over the table's edge (docs/EPISODES.md, session 20).
     subprocess.run([a.vrgarment, "record", "--task", "folding", "--category", "Top", "--seed", "3",
-                    "--vertices", "300", "--out", a.work], check=True, env=env,
+                    "--vertices", "600", "--out", a.work], check=True, env=env,
                    stdout=subprocess.DEVNULL)
     path = os.path.join(a.work, "folding_Top_000003.vrgrec")
     data = open(path, "rb").read()
