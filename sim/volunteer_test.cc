@@ -292,16 +292,16 @@ class SecondFoldGrasp : public SubstepRunner {
 };
 
 TEST(VolunteerTest, AFoldedStackIsTakenByItsFarEdge) {
-  // The second fold's grasp vertex, by default (fold_stack_grasp_inset 0) on the far edge of the
-  // moving half as it lies folded, with an inset of 0.2 a fifth of the half's depth in from it.
+  // The second fold's grasp vertex: with fold_stack_grasp_inset 0 on the far edge of the moving
+  // half as it lies folded, with an inset of 0.2 a fifth of the half's depth in from it.
   for (Category c : {Category::kSkirt, Category::kTrousers}) {
     SCOPED_TRACE(CategoryName(c));
     double in_from_edge[2] = {0, 0}, depth = 0;
     for (int inset = 0; inset < 2; ++inset) {
       VolunteerOptions o = Folding(c, 0);
-      if (inset) {
-        ASSERT_TRUE(SetVolunteerOption("fold_stack_grasp_inset=0.2", &o).ok());
-      }
+      ASSERT_TRUE(
+          SetVolunteerOption(inset ? "fold_stack_grasp_inset=0.2" : "fold_stack_grasp_inset=0", &o)
+              .ok());
       SecondFoldGrasp runner;
       (void)RunEpisode(o, &runner);  // stopped at the grasp
       ASSERT_GE(runner.vertex, 0);
