@@ -283,7 +283,7 @@ void ClothState::UpdateHand(const SimModel& m, HandSide side, const HandInput& i
   }
 }
 
-void ClothState::UpdateHinge(const Rigid3d& world_from_wrist, HandGrasp* g) const {
+void ClothState::UpdateHinge(const Rigid3d& world_from_wrist, HandGrasp* g) {
   // The turn about the axis that best maps the ring's offsets at the grasp onto where the ring is
   // now, both across the axis in the wrist frame (a 2-D Kabsch fit), unwrapped to the turn nearest
   // the last one and rate-limited.

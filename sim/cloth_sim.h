@@ -141,7 +141,7 @@ class ClothState {
   void Release(HandSide side);
   void DriveGrasped(const SimModel& m, const std::array<HandInput, 2>& hands, double dt);
   // Turns a hinged patch (ClothSimOptions::grasp_hinge) as the free cloth around it has turned.
-  void UpdateHinge(const Rigid3d& world_from_wrist, HandGrasp* g) const;
+  void UpdateHinge(const Rigid3d& world_from_wrist, HandGrasp* g);
   void PushOutOfHands(const SimModel& m, const std::array<HandInput, 2>& hands);
   void LimitStrain(const SimModel& m);
   void Guard(const SimModel& m);

@@ -362,7 +362,10 @@ TEST(ClothSimTest, APinchTurnsWithTheClothLikeAHinge) {
       if (m.garment.vertex_panel[i] != Panel::kFront) continue;
       const Vec3d& p = s->positions()[i];
       const double d = std::hypot(p.x - b.Center().x, p.z - (b.max.z - 0.03));
-      if (d < best) best = d, edge = static_cast<int32_t>(i);
+      if (d < best) {
+        best = d;
+        edge = static_cast<int32_t>(i);
+      }
     }
     const std::vector<Vec3d> flat = s->positions();
     const Vec3d start = flat[edge] + Vec3d(0, 0.006, 0);
