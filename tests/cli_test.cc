@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -22,14 +23,26 @@ struct CliRun {
   std::string out, err;
 };
 
+// This process's scratch folder (stdout and stderr of each run, a test's files), removed when the
+// test program ends.
 std::string Dir() {
   static const std::string dir = [] {
     const std::string d = ::testing::TempDir() + "/vrg_cli_test_" + std::to_string(getpid());
-    std::system(("mkdir -p '" + d + "'").c_str());
+    std::filesystem::create_directories(d);
     return d;
   }();
   return dir;
 }
+
+class RemoveScratch : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    std::filesystem::remove_all(Dir(), ec);
+  }
+};
+const ::testing::Environment* const kRemoveScratch =
+    ::testing::AddGlobalTestEnvironment(new RemoveScratch);
 
 // `env`: "NAME=VALUE ..." set for the command.
 CliRun Vrg(const std::string& args, const std::string& env = "") {
@@ -534,18 +547,30 @@ TEST(CliTest, ValidateOracleIsZeroAndNoiseMakesItWorse) {
   const nlohmann::json in_process = nlohmann::json::parse(r.out)["categories"]["Top"];
   EXPECT_TRUE(ReadFileToString(dir + "/pred/Top/config.yaml").ok());
   EXPECT_TRUE(ReadFileToString(dir + "/pred/Top/prediction.zarr/.zattrs").ok());
+  // Without --predictions-out the model writes into a temporary folder, removed afterwards.
   r = Vrg("validate '" + dir + "/ds.zarr' --split all --json --model-cmd 'cp -r \"" + dir +
-          "/pred/Top\" \"$VRG_PREDICTION_DIR/\"'");
+          "/pred/Top\" \"$VRG_PREDICTION_DIR/\" && echo \"$VRG_PREDICTION_DIR\" > \"" + dir +
+          "/model_dir\"'");
   ASSERT_EQ(r.code, 0) << r.err;
+  std::string model_dir = ReadFileToString(dir + "/model_dir").value();
+  model_dir = model_dir.substr(0, model_dir.find('\n'));
+  EXPECT_NE(model_dir.find("vrg_predictions_"), std::string::npos) << model_dir;
+  EXPECT_FALSE(std::filesystem::exists(model_dir)) << model_dir;
   const nlohmann::json external = nlohmann::json::parse(r.out)["categories"]["Top"];
   EXPECT_EQ(external["frames"], in_process["frames"]);
   EXPECT_NEAR(external["D_corr_cm"].get<double>(), in_process["D_corr_cm"].get<double>(), 1e-9);
   EXPECT_NEAR(external["D_chamf_cm"].get<double>(), in_process["D_chamf_cm"].get<double>(), 1e-9);
   EXPECT_NEAR(external["D_nocs"].get<double>(), in_process["D_nocs"].get<double>(), 1e-9);
   EXPECT_EQ(external["A5cm"], in_process["A5cm"]);
-  r = Vrg("validate '" + dir + "/ds.zarr' --split all --model-cmd false");
+  r = Vrg("validate '" + dir +
+          "/ds.zarr' --split all --model-cmd 'echo \"$VRG_PREDICTION_DIR\" > \"" + dir +
+          "/model_dir\"; false'");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("--model-cmd exited"), std::string::npos) << r.err;
+  model_dir = ReadFileToString(dir + "/model_dir").value();
+  model_dir = model_dir.substr(0, model_dir.find('\n'));
+  EXPECT_FALSE(model_dir.empty());
+  EXPECT_FALSE(std::filesystem::exists(model_dir)) << model_dir;
 }
 
 // `got` against `want`, recursively: the same keys and strings, numbers within 1e-9 relative.

@@ -1,7 +1,9 @@
 #include "validation/tracking_eval.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -311,11 +313,24 @@ StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOp
       return Status::InvalidArgument(o.splits_json + ": not a splits.json (no 'categories')");
   }
   if (!o.model_cmd.empty()) {
-    // An external model: run it once, then score what it wrote.
-    const std::string dir = o.predictions_out.empty()
-                                ? std::filesystem::temp_directory_path().string() +
-                                      "/vrg_predictions_" + std::to_string(MonotonicNowNs())
-                                : o.predictions_out;
+    // An external model: run it once, then score what it wrote. Without --predictions-out its
+    // predictions go to a fresh temporary folder, removed however scoring ends.
+    std::string dir = o.predictions_out;
+    struct RemoveOnExit {
+      std::string path;
+      ~RemoveOnExit() {
+        std::error_code ec;
+        if (!path.empty()) std::filesystem::remove_all(path, ec);
+      }
+    } temp;
+    if (dir.empty()) {
+      std::string pattern =
+          std::filesystem::temp_directory_path().string() + "/vrg_predictions_XXXXXX";
+      if (!mkdtemp(pattern.data()))
+        return Status::IoError(pattern + ": cannot create a temporary folder for --model-cmd: " +
+                               std::strerror(errno));
+      dir = temp.path = pattern;
+    }
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
     auto quote = [](const std::string& v) {
