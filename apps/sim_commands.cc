@@ -135,9 +135,11 @@ int RunTask(const SimulateArgs& a) {
   std::printf("  coverage         %.3f -> %.3f\n", r->coverage_start, r->coverage_final);
   for (const FoldStepResult& f : r->folds) {
     std::printf(
-        "  fold %-12s  pairs %4lld  %s  pair distance %.1f cm  drift %.1f cm  coverage %.3f\n",
+        "  fold %-12s  pairs %4lld  %s  pair distance %.1f cm  drift %.1f cm  coverage %.3f "
+        "(exact fold %.3f)\n",
         f.name.c_str(), static_cast<long long>(f.pairs), f.grasped ? "held" : "SLIPPED",
-        100 * f.pair_distance_m, 100 * f.stationary_drift_m, f.coverage_after);
+        100 * f.pair_distance_m, 100 * f.stationary_drift_m, f.coverage_after,
+        f.exact_coverage_after);
   }
   std::string flags;
   for (const std::string& f : r->sanity_flags) flags += " " + f;

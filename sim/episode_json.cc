@@ -22,7 +22,8 @@ nlohmann::json SimEventsJson(const std::vector<SimEvent>& events) {
 
 nlohmann::json EpisodeMetricsJson(const EpisodeResult& r) {
   nlohmann::json folds = nlohmann::json::array(), pair_cm = nlohmann::json::array(),
-                 coverage_after = nlohmann::json::array();
+                 coverage_after = nlohmann::json::array(),
+                 exact_coverage_after = nlohmann::json::array();
   for (const FoldStepResult& f : r.folds) {
     folds.push_back(
         {{"name", f.name},
@@ -36,9 +37,11 @@ nlohmann::json EpisodeMetricsJson(const EpisodeResult& r) {
          {"placement_rotation_deg", f.fit.angle_rad * 180 / M_PI},
          {"rigid_residual_cm", 100 * f.fit.residual_m},
          {"stationary_drift_cm", 100 * f.stationary_drift_m},
-         {"coverage_after", f.coverage_after}});
+         {"coverage_after", f.coverage_after},
+         {"exact_coverage_after", f.exact_coverage_after}});
     pair_cm.push_back(100 * f.pair_distance_m);
     coverage_after.push_back(f.coverage_after);
+    exact_coverage_after.push_back(f.exact_coverage_after);
   }
   nlohmann::json key_frames = nlohmann::json::array();
   for (size_t k = 0; k < r.key_frame_names.size() && k < r.key_frame_coverage.size(); ++k)
@@ -53,6 +56,7 @@ nlohmann::json EpisodeMetricsJson(const EpisodeResult& r) {
                       {"alignment_distance_m", r.alignment.mean_distance_m},
                       {"fold_pair_distance_cm", pair_cm},
                       {"coverage_after_folds", coverage_after},
+                      {"coverage_after_exact_folds", exact_coverage_after},
                       {"folds", folds},
                       {"key_frames", key_frames},
                       {"sanity_ok", r.sanity_ok},

@@ -109,6 +109,22 @@ double FoldLine::Side(const Vec2d& p) const {
   return Dot(p - point, Vec2d(-d.y, d.x));
 }
 
+std::vector<Vec3d> ExactFolds(const SimModel& m, const std::vector<FoldLine>& lines) {
+  std::vector<Vec3d> x = m.rest;
+  for (const FoldLine& line : lines) {
+    const Vec2d d = line.direction / Norm(line.direction);
+    const Vec2d left(-d.y, d.x);
+    for (size_t i = 0; i < x.size(); ++i) {
+      if (line.Side(Vec2d(m.rest[i].x, m.rest[i].z)) <= 0) continue;
+      const Vec2d p(x[i].x, x[i].z);
+      const Vec2d image = p - left * (2 * line.Side(p));
+      x[i].x = image.x;
+      x[i].z = image.y;
+    }
+  }
+  return x;
+}
+
 FoldPairs MakeFoldPairs(const SimModel& m, const FoldLine& line, Panel which,
                         const std::vector<bool>* allowed) {
   FoldPairs out;

@@ -44,6 +44,12 @@ struct FoldLine {
   double Side(const Vec2d& p) const;
 };
 
+// The rest pose folded exactly along `lines` in turn: each fold mirrors the vertices on its moving
+// side (in the pattern) across its line, rigidly, in the table plane (x, z; y is the rest pose's).
+// Its Coverage is what a perfect volunteer would reach with the fold rule: the reference for
+// coverage after a fold (docs/EPISODES.md).
+std::vector<Vec3d> ExactFolds(const SimModel& model, const std::vector<FoldLine>& lines);
+
 struct FoldPairs {
   std::vector<std::array<int32_t, 2>> pairs;  // (moving vertex, stationary vertex that it meets)
   std::vector<int32_t> stationary;            // vertices that should not move

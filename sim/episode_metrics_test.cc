@@ -166,6 +166,37 @@ TEST(EpisodeMetricsTest, FoldPairFitFindsTheSlideThatPutsAMisplacedFoldRight) {
   }
 }
 
+TEST(EpisodeMetricsTest, ExactFoldsMirrorEachMovingSideAndQuarterTheGarment) {
+  for (Category c : AllCategories()) {
+    SCOPED_TRACE(CategoryName(c));
+    const SimModel m = Model(c);
+    Box3d box;
+    for (const Vec3d& p : m.rest) box.Extend(p);
+    const FoldLine lr{{0, 0}, {0, -1}}, ud{{0, 0.5 * (box.min.z + box.max.z)}, {1, 0}};
+    // One fold: as the rigid half fold in the world (another raster grid: within a few cells).
+    const double half = Coverage(m, ExactFolds(m, {lr}));
+    EXPECT_NEAR(half, Coverage(m, ExactHalfFold(m, 0.008)), 0.01);
+    EXPECT_NEAR(Coverage(m, ExactFolds(m, {})), 1.0, 0.01);
+    const std::vector<Vec3d> x = ExactFolds(m, {lr, ud});
+    // Everything ends on the stationary side of both lines, each pair of both folds together.
+    for (const Vec3d& p : x) {
+      EXPECT_LE(lr.Side({p.x, p.z}), 1e-12);
+      EXPECT_LE(ud.Side({p.x, p.z}), 1e-12);
+    }
+    for (const FoldLine& line : {lr, ud}) {
+      for (const auto& pair : MakeFoldPairs(m, line).pairs) {
+        EXPECT_LT(std::hypot(x[pair[0]].x - x[pair[1]].x, x[pair[0]].z - x[pair[1]].z),
+                  m.mean_edge_m);
+      }
+    }
+    // Folded twice: about a quarter (more where the halves do not match, e.g. a Top's wider hem).
+    const double quarter = Coverage(m, x);
+    EXPECT_LT(quarter, half - 0.1);
+    EXPECT_GT(quarter, 0.2);
+    EXPECT_LT(quarter, 0.35);
+  }
+}
+
 TEST(EpisodeMetricsTest, NormalizedImprovement) {
   EXPECT_DOUBLE_EQ(NormalizedImprovement(0.4, 1.0), 1.0);
   EXPECT_DOUBLE_EQ(NormalizedImprovement(0.4, 0.4), 0.0);

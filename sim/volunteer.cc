@@ -285,14 +285,39 @@ double SideOf(const SimModel& m, const FoldLine& line, size_t i) {
 // mean edge lengths).
 constexpr double kEdgeBand = 2;
 
+// The vertex that vertex i meets in the fold: of the stationary vertices on i's panel (or seam
+// vertices; any panel for a seam vertex), the one nearest i's mirror image across the line in the
+// pattern, if one lies within a mean edge of it; else -1 (the image falls off the garment, e.g. a
+// Top's hem corner folded up into its armhole). The partner lies on i's own layer, so it is right
+// whether or not another layer covers it now.
+int32_t PatternPartner(const SimModel& m, const FoldLine& line, size_t i) {
+  const Vec2d d = line.direction / Norm(line.direction);
+  const Vec2d p(m.rest[i].x, m.rest[i].z);
+  const Vec2d image = p - Vec2d(-d.y, d.x) * (2 * line.Side(p));
+  const auto& panel = m.garment.vertex_panel;
+  int32_t best = -1;
+  double best_d = m.mean_edge_m;
+  for (size_t j = 0; j < m.rest.size(); ++j) {
+    if (SideOf(m, line, j) >= 0) continue;
+    if (panel[i] != Panel::kSeam && panel[j] != panel[i] && panel[j] != Panel::kSeam) continue;
+    const double dist = std::hypot(m.rest[j].x - image.x, m.rest[j].z - image.y);
+    if (dist < best_d) {
+      best_d = dist;
+      best = static_cast<int32_t>(j);
+    }
+  }
+  return best;
+}
+
 // Grasp vertices for a fold: top-exposed vertices on the moving side near its far edge (a single
 // layer 4-12 % of its depth in from it, jittered by the seed; a stack `stack_inset` in, by default
 // on the edge), at about 25 % and 75 % of the moving side's extent along the line (jittered too,
-// `spread` apart); partners: the top-exposed stationary vertices nearest to their mirror images.
-// Planned in the pattern plane, or, for a folded stack (`in_world`), in the world, about where the
-// fold line lies now (the current positions of the vertices on the pattern's fold line): once the
-// garment is folded, the mirror image of a point in the pattern may lie under another layer, and a
-// hand aiming at the nearest top-exposed vertex there would carry its point to the wrong place.
+// `spread` apart), of those that have a PatternPartner; partners: those. Planned in the pattern
+// plane, or, for a folded stack (`in_world`), in the world, about where the fold line lies now
+// (the current positions of the vertices on the pattern's fold line). Partners used to be the
+// top-exposed vertices nearest the grasp points' mirror images in the world: on a stack that
+// could be a vertex of another layer, or, where the image fell off the garment, a seam vertex
+// 5-11 cm from where the grasp point belonged (docs/EPISODES.md, session 21).
 PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line, bool in_world,
                    double stack_inset, double spread, Rng* rng) {
   const std::vector<Vec3d>& x = s.positions();
@@ -343,6 +368,12 @@ PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line,
     umin = std::min(umin, Dot(q, dw));
     umax = std::max(umax, Dot(q, dw));
   }
+  // Grasp candidates: top-exposed moving vertices that meet a partner.
+  std::vector<int32_t> partner_of(x.size(), -1);
+  for (size_t i = 0; i < x.size(); ++i) {
+    if (top[i] && moves(i)) partner_of[i] = PatternPartner(m, line, i);
+  }
+  auto candidate = [&](size_t i) { return partner_of[i] >= 0; };
   PickPlace a;
   for (int h = 0; h < 2; ++h) {
     const double frac = (h == 0 ? 0.5 - spread / 2 : 0.5 + spread / 2) + rng->Uniform(-0.1, 0.1);
@@ -367,7 +398,7 @@ PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line,
     int32_t best = -1;
     double best_d = INFINITY;
     for (size_t i = 0; i < x.size(); ++i) {
-      if (!top[i] || !moves(i)) continue;
+      if (!candidate(i)) continue;
       const Vec2d q = at[i] - c;
       const double dist = std::hypot(Dot(q, dw) - u_goal, Dot(q, nw) - side_goal);
       if (dist < best_d) {
@@ -376,20 +407,7 @@ PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line,
       }
     }
     a.grasp[h] = best < 0 ? 0 : best;
-    // Mirror image -> the stationary top-exposed vertex nearest to it.
-    const Vec2d p = at[a.grasp[h]];
-    const Vec2d image = p - nw * (2 * Dot(p - c, nw));
-    int32_t partner = a.grasp[h];
-    double partner_d = INFINITY;
-    for (size_t i = 0; i < x.size(); ++i) {
-      if (moves(i) || !top[i]) continue;
-      const double dist = Norm(at[i] - image);
-      if (dist < partner_d) {
-        partner_d = dist;
-        partner = static_cast<int32_t>(i);
-      }
-    }
-    a.partner[h] = partner;
+    a.partner[h] = best < 0 ? 0 : partner_of[best];
   }
   // The hand with the smaller x takes the left-most point (hands do not cross).
   if (s.positions()[a.grasp[0]].x > s.positions()[a.grasp[1]].x) {
@@ -837,6 +855,7 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
   }
 
   std::vector<bool> folded(model.rest.size(), false);  // on the moving side of an earlier fold
+  std::vector<FoldLine> lines;                         // of this step and those before
   for (const FoldRule& rule : FoldRules(model, &rng)) {
     FoldStepResult step;
     step.name = rule.name;
@@ -872,6 +891,8 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
     step.fit = FitFoldPairs(pairs, state->positions());
     step.stationary_drift_m = StationaryDrift(pairs, before, state->positions());
     step.coverage_after = Coverage(model, state->positions());
+    lines.push_back(rule.line);
+    step.exact_coverage_after = Coverage(model, ExactFolds(model, lines));
     r.folds.push_back(step);
     r.key_frame_names.push_back("after " + rule.name);
     r.key_frames.push_back(state->positions());

@@ -82,6 +82,8 @@ struct FoldStepResult {
   FoldPairFit fit;
   double stationary_drift_m = 0;
   double coverage_after = 0;
+  // Coverage after this step had every step so far been exact (ExactFolds): the reference.
+  double exact_coverage_after = 0;
 };
 
 struct EpisodeResult {

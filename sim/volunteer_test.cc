@@ -2,10 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <tuple>
 
 #include "core/time.h"
+#include "sim/episode_metrics.h"
 #include "sim/garment_generator.h"
 
 namespace vrg {
@@ -82,6 +84,42 @@ TEST(VolunteerTest, LongSleevedTshirtFoldsSleevesThenTrunk) {
     EXPECT_GT(line.Side({2 * line.point.x, 0}), 0) << "the sleeve's side moves";
   }
   EXPECT_LT(r->folds[0].line.point.x * r->folds[1].line.point.x, 0) << "one sleeve each";
+}
+
+// Each hand carries its grasp point to the vertex that the fold rule says it meets: the stationary
+// vertex of its own panel at its mirror image in the pattern. Planned in the world instead, a
+// stack's partner could be a vertex of another layer, and where the image fell off the garment (a
+// Top's hem corners, folded up into its armholes) a seam vertex 5-11 cm away (docs/EPISODES.md).
+TEST(VolunteerTest, EachGraspPointIsLaidOnTheVertexItMeetsInThePattern) {
+  std::vector<double> misses;
+  for (uint64_t seed : {2, 8}) {  // both fold bottom up; at the default resolution
+    const VolunteerOptions o = Folding(Category::kTop, seed, 2000);
+    auto r = RunEpisode(o);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    const SimModel m = ModelOf(o);
+    std::vector<int32_t> grasped;
+    for (const SimEvent& e : r->events)
+      if (e.type == SimEventType::kGrasp) grasped.push_back(e.vertex);
+    ASSERT_EQ(grasped.size(), 2 * r->folds.size()) << "no regrasps on these seeds";
+    for (size_t k = 0; k < r->folds.size(); ++k) {
+      const std::vector<Vec3d>& after = r->key_frames[k + 1];
+      for (int h = 0; h < 2; ++h) {
+        const int32_t g = grasped[2 * k + h];
+        const Panel panel =
+            m.garment.vertex_panel[g] == Panel::kBack ? Panel::kBack : Panel::kFront;
+        int32_t partner = -1;
+        for (const auto& pair : MakeFoldPairs(m, r->folds[k].line, panel).pairs)
+          if (pair[0] == g) partner = pair[1];
+        ASSERT_GE(partner, 0) << "seed " << seed << ", " << r->folds[k].name << ": vertex " << g
+                              << " meets nothing";
+        misses.push_back(std::hypot(after[g].x - after[partner].x, after[g].z - after[partner].z));
+      }
+    }
+  }
+  std::sort(misses.begin(), misses.end());
+  // Horizontal distance after each fold (m): every grasp point lands near its partner.
+  EXPECT_LT(misses[misses.size() / 2], 0.025);
+  EXPECT_LT(misses.back(), 0.035);
 }
 
 // The second fold carries a folded stack. Lifted and laid down as a single layer is (fold_swing 0:

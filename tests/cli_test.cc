@@ -218,8 +218,8 @@ TEST(CliTest, FoldingEpisodeReportsMetricsAndPreview) {
   const auto j = nlohmann::json::parse(r.out);
   for (const char* key :
        {"coverage_final", "normalized_improvement", "fold_pair_distance_cm", "coverage_after_folds",
-        "sanity_ok", "sanity_flags", "wall_s", "sim_s", "substep_ms_p50", "substep_ms_p95",
-        "bullet_ms_p50", "self_collision_ms_p50"}) {
+        "coverage_after_exact_folds", "sanity_ok", "sanity_flags", "wall_s", "sim_s",
+        "substep_ms_p50", "substep_ms_p95", "bullet_ms_p50", "self_collision_ms_p50"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_EQ(j["fold_pair_distance_cm"].size(), 2u);
@@ -742,13 +742,13 @@ TEST(CliTest, BridgeSendReplaysARecordingToBridgeListen) {
 // loopback. The live command's output goes to OUT/live.txt. Returns the live recording's path.
 std::string RecordLiveFromScripted(const std::string& out, const std::string& input,
                                    const std::string& record_flags, const std::string& send_flags) {
-  CliRun r = Vrg("record --task folding --category Skirt --seed 1 --vertices 300 --out '" + out +
+  CliRun r = Vrg("record --task folding --category Skirt --seed 1 --vertices 600 --out '" + out +
                  "/scripted'");
   EXPECT_EQ(r.code, 0) << r.err;
   const std::string port = FreeUdpPort();
   const std::string cmd =
       std::string("'") + VRG_BINARY +
-      "' record --task folding --category Skirt --seed 1 --vertices 300 --wait 20 --out '" + out +
+      "' record --task folding --category Skirt --seed 1 --vertices 600 --wait 20 --out '" + out +
       "/live' --input " + input + port + " " + record_flags + " > '" + out +
       "/live.txt' 2>&1 & sleep 0.5; '" + VRG_BINARY + "' devices bridge-send " + send_flags + " '" +
       out + "/scripted/folding_Skirt_000001.vrgrec' --to udp://127.0.0.1:" + port +
@@ -775,10 +775,13 @@ std::vector<std::string> Grasps(const std::string& recording) {
   return grasps;
 }
 
-// Final coverage below which a live recording of the 300-vertex Skirt's folding episode counts as
+// Final coverage below which a live recording of the 600-vertex Skirt's folding episode counts as
 // folded (flat is 1.0). Open loop, the streamed hands meet a cloth that lies a little off the
-// volunteer's, and on so coarse a mesh that decides how well the folds land: measured 0.39-0.79
-// over the solver changes of 2026-12-20 (the scripted episode itself 0.38-0.68), never above 0.8.
+// volunteer's, and mesh resolution decides how well the folds land then. At 300 vertices
+// (3.5 cm edges) every second fold dragged the stack (pair distances 12-20 cm at seeds 0-7), and
+// since the hands aim at the grasp points' own partners (session 21), which slide with their
+// layer, this seed's scripted second fold spread the garment out again (0.92). At 600 the
+// scripted episode ends at 0.30.
 constexpr double kFoldedCoverage = 0.85;
 
 // A live recording of the scripted episode's hands, streamed open loop: the first fold grasps with
@@ -807,7 +810,7 @@ void ExpectTheFoldsOf(const std::string& scripted, const std::string& live) {
 std::string ReplayTwiceBitIdentically(const std::string& raw, const std::string& out) {
   for (const char* name : {"replay_a", "replay_b"}) {
     const CliRun r = Vrg(
-        "record --task folding --category Skirt --seed 1 --vertices 300 --input 'replay:" + raw +
+        "record --task folding --category Skirt --seed 1 --vertices 600 --input 'replay:" + raw +
             "' --out '" + out + "/" + name + "'",
         "SOURCE_DATE_EPOCH=1700000000");
     EXPECT_EQ(r.code, 0) << r.err;
