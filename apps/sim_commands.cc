@@ -278,7 +278,8 @@ void AddSimCommands(CLI::App* app, int* exit_code) {
                     "Override an option, NAME=VALUE (repeatable): any simulator option (names "
                     "as in docs/SIMULATION.md and recording headers, e.g. --set friction=0.8) "
                     "and, with --task, hand_speed_mps, place_undershoot_m, fold_swing, "
-                    "fold_stack_grasp_inset, fold_lift, fold_grasp_spread, fling_lay_speed_mps "
+                    "fold_stack_grasp_inset, fold_stack_taper, fold_lift, fold_grasp_spread, "
+                    "fling_lay_speed_mps "
                     "and fling_stretch");
     sim->add_flag("--json", a->json,
                   "Machine-readable output: settled_speed_mps, below_table_nodes, "

@@ -284,6 +284,8 @@ double SideOf(const SimModel& m, const FoldLine& line, size_t i) {
 // A folded stack's far edge is looked for this close to a hand's point along the fold line (in
 // mean edge lengths).
 constexpr double kEdgeBand = 2;
+// The most a stack's narrowing moves its grasp points in from its far edge (fraction of its depth).
+constexpr double kMaxTaperInset = 0.16;
 
 // The vertex that vertex i meets in the fold: of the stationary vertices on i's panel (or seam
 // vertices; any panel for a seam vertex), the one nearest i's mirror image across the line in the
@@ -311,15 +313,16 @@ int32_t PatternPartner(const SimModel& m, const FoldLine& line, size_t i) {
 
 // Grasp vertices for a fold: top-exposed vertices on the moving side near its far edge (a single
 // layer 4-12 % of its depth in from it, jittered by the seed; a stack `stack_inset` in, by default
-// on the edge), at about 25 % and 75 % of the moving side's extent along the line (jittered too,
-// `spread` apart), of those that have a PatternPartner; partners: those. Planned in the pattern
-// plane, or, for a folded stack (`in_world`), in the world, about where the fold line lies now
-// (the current positions of the vertices on the pattern's fold line). Partners used to be the
-// top-exposed vertices nearest the grasp points' mirror images in the world: on a stack that
-// could be a vertex of another layer, or, where the image fell off the garment, a seam vertex
-// 5-11 cm from where the grasp point belonged (docs/EPISODES.md, session 21).
+// on the edge, or further in where it narrows away from the crease, by `taper`), at about 25 % and
+// 75 % of the moving side's extent along the line (jittered too, `spread` apart), of those that
+// have a PatternPartner; partners: those. Planned in the pattern plane, or, for a folded stack
+// (`in_world`), in the world, about where the fold line lies now (the current positions of the
+// vertices on the pattern's fold line). Partners used to be the top-exposed vertices nearest the
+// grasp points' mirror images in the world: on a stack that could be a vertex of another layer, or,
+// where the image fell off the garment, a seam vertex 5-11 cm from where the grasp point belonged
+// (docs/EPISODES.md, session 21).
 PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line, bool in_world,
-                   double stack_inset, double spread, Rng* rng) {
+                   double stack_inset, double taper, double spread, Rng* rng) {
   const std::vector<Vec3d>& x = s.positions();
   const std::vector<bool> top = TopExposedVertices(x);
   auto moves = [&](size_t i) { return SideOf(m, line, i) > 0; };
@@ -367,6 +370,27 @@ PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line,
     far = std::max(far, Dot(q, nw));
     umin = std::min(umin, Dot(q, dw));
     umax = std::max(umax, Dot(q, dw));
+  }
+  if (in_world && taper > 0) {
+    // A stack narrowing away from its crease is taken on its wide part: its width along the line
+    // in the far fifth of its depth against that in the near fifth.
+    double near0 = INFINITY, near1 = -INFINITY, far0 = INFINITY, far1 = -INFINITY;
+    for (size_t i = 0; i < x.size(); ++i) {
+      if (!moves(i)) continue;
+      const Vec2d q = at[i] - c;
+      const double depth = Dot(q, nw), u = Dot(q, dw);
+      if (depth < 0.2 * far) {
+        near0 = std::min(near0, u);
+        near1 = std::max(near1, u);
+      } else if (depth > 0.8 * far) {
+        far0 = std::min(far0, u);
+        far1 = std::max(far1, u);
+      }
+    }
+    if (near1 > near0 && far1 >= far0) {
+      const double narrowing = 1 - (far1 - far0) / (near1 - near0);
+      stack_inset = std::max(stack_inset, std::min(kMaxTaperInset, taper * narrowing));
+    }
   }
   // Grasp candidates: top-exposed moving vertices that meet a partner.
   std::vector<int32_t> partner_of(x.size(), -1);
@@ -763,6 +787,8 @@ Status VolunteerOptions::Check() const {
   VRG_RETURN_IF_ERROR(CheckOptionRange("VolunteerOptions.fold_swing", fold_swing, 0, 1.5));
   VRG_RETURN_IF_ERROR(
       CheckOptionRange("VolunteerOptions.fold_stack_grasp_inset", fold_stack_grasp_inset, 0, 0.2));
+  VRG_RETURN_IF_ERROR(
+      CheckOptionRange("VolunteerOptions.fold_stack_taper", fold_stack_taper, 0, 1));
   VRG_RETURN_IF_ERROR(CheckOptionRange("VolunteerOptions.fold_lift", fold_lift, 0, 1));
   VRG_RETURN_IF_ERROR(
       CheckOption(fold_grasp_spread == 0 || (fold_grasp_spread >= 0.2 && fold_grasp_spread <= 0.8),
@@ -793,6 +819,7 @@ Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* optio
       {"place_undershoot_m", &VolunteerOptions::place_undershoot_m},
       {"fold_swing", &VolunteerOptions::fold_swing},
       {"fold_stack_grasp_inset", &VolunteerOptions::fold_stack_grasp_inset},
+      {"fold_stack_taper", &VolunteerOptions::fold_stack_taper},
       {"fold_lift", &VolunteerOptions::fold_lift},
       {"fold_grasp_spread", &VolunteerOptions::fold_grasp_spread},
       {"fling_lay_speed_mps", &VolunteerOptions::fling_lay_speed_mps},
@@ -880,7 +907,7 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
       stack |= folded[i] && SideOf(model, rule.line, i) > 0;
     const PickPlace action =
         PlanFold(model, *state, rule.line, stack, options.fold_stack_grasp_inset,
-                 FoldGraspSpread(options), &rng);
+                 options.fold_stack_taper, FoldGraspSpread(options), &rng);
     VRG_ASSIGN_OR_RETURN(step.grasped,
                          episode.Execute(action, options.hand_speed_mps,
                                          stack ? options.fold_swing : 0, options.fold_lift));

@@ -49,6 +49,12 @@ struct VolunteerOptions {
   // vertices there); a single layer is taken 4-12 % in (jittered), as stacks were before session 19
   // (docs/EPISODES.md); [0, 0.2].
   double fold_stack_grasp_inset = 0;
+  // Folding a folded stack that narrows away from its crease (the far fifth of the moving side is
+  // narrower along the line than the near fifth, e.g. a Top's straps and armholes folded down):
+  // the grasp points lie f * (1 - far width / near width) of the depth in from the far edge (at
+  // most 0.16, at least fold_stack_grasp_inset), on the wide part rather than the narrow end
+  // (docs/EPISODES.md, session 21); 0 turns this off; [0, 1].
+  double fold_stack_taper = 0.3;
   // Folding a single layer (not a stack): f > 0 lifts the grasp points on a quarter turn about the
   // crease to f times their distance from it, above the crease, then lays them down along a
   // straight line onto their targets, so that the layer hangs from the hands and unrolls onto the
@@ -140,9 +146,9 @@ EpisodeResult FinishEpisode(const SimModel& model, const ClothState& state, int6
                             EpisodeResult* r);
 
 // Applies "NAME=VALUE" to the volunteer's own options (hand_speed_mps, place_undershoot_m,
-// fold_swing, fold_stack_grasp_inset, fold_lift, fold_grasp_spread, fling_lay_speed_mps,
-// fling_stretch) or else to `sim` (SetClothSimOption); checks the result, leaves `options`
-// unchanged on error.
+// fold_swing, fold_stack_grasp_inset, fold_stack_taper, fold_lift, fold_grasp_spread,
+// fling_lay_speed_mps, fling_stretch) or else to `sim` (SetClothSimOption); checks the result,
+// leaves `options` unchanged on error.
 Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* options);
 
 // Runs one episode. `runner` may be null (plain stepping).

@@ -329,54 +329,87 @@ class SecondFoldGrasp : public SubstepRunner {
   std::string phase_;
 };
 
+// How far in from the moving half's far edge the left hand takes the second fold, and the half's
+// depth (m). The moving half is the rest pose's top or bottom half (up-down about the middle); both
+// are measured in the world, along the line from the other half's centroid to its own.
+struct GraspDepth {
+  double in_from_edge = 0, depth = 0;
+};
+GraspDepth SecondFoldGraspDepth(const VolunteerOptions& o) {
+  SecondFoldGrasp runner;
+  (void)RunEpisode(o, &runner);  // stopped at the grasp
+  EXPECT_GE(runner.vertex, 0);
+  if (runner.vertex < 0) return {};
+  const SimModel m = ModelOf(o);
+  const double zmid = 0.5 * (PatternBox(m).min.z + PatternBox(m).max.z);
+  const bool top_half = m.rest[runner.vertex].z > zmid;
+  Vec3d moving(0, 0, 0), other(0, 0, 0);
+  int n_moving = 0;
+  for (size_t i = 0; i < m.rest.size(); ++i) {
+    const bool moves = (m.rest[i].z > zmid) == top_half;
+    (moves ? moving : other) += runner.positions[i];
+    n_moving += moves;
+  }
+  moving = moving / n_moving;
+  other = other / static_cast<double>(m.rest.size() - n_moving);
+  Vec3d dir = moving - other;
+  dir.y = 0;
+  dir = dir / Norm(dir);
+  double far = -INFINITY, near = INFINITY;
+  for (size_t i = 0; i < m.rest.size(); ++i) {
+    if ((m.rest[i].z > zmid) != top_half) continue;
+    far = std::max(far, Dot(runner.positions[i], dir));
+    near = std::min(near, Dot(runner.positions[i], dir));
+  }
+  return {far - Dot(runner.positions[runner.vertex], dir), far - near};
+}
+
 TEST(VolunteerTest, AFoldedStackIsTakenByItsFarEdge) {
-  // The second fold's grasp vertex: with fold_stack_grasp_inset 0 on the far edge of the moving
-  // half as it lies folded, with an inset of 0.2 a fifth of the half's depth in from it.
+  // The second fold's grasp vertex: with fold_stack_grasp_inset 0 (and no taper) on the far edge
+  // of the moving half as it lies folded, with an inset of 0.2 a fifth of the half's depth in.
   for (Category c : {Category::kSkirt, Category::kTrousers}) {
     SCOPED_TRACE(CategoryName(c));
-    double in_from_edge[2] = {0, 0}, depth = 0;
+    GraspDepth at[2];
     for (int inset = 0; inset < 2; ++inset) {
       VolunteerOptions o = Folding(c, 0);
+      o.fold_stack_taper = 0;
       ASSERT_TRUE(
           SetVolunteerOption(inset ? "fold_stack_grasp_inset=0.2" : "fold_stack_grasp_inset=0", &o)
               .ok());
-      SecondFoldGrasp runner;
-      (void)RunEpisode(o, &runner);  // stopped at the grasp
-      ASSERT_GE(runner.vertex, 0);
-      const SimModel m = ModelOf(o);
-      // The moving half is the rest pose's top or bottom half (up-down about the middle); its
-      // depth is measured in the world, along the line from the other half's centroid to its own.
-      const double zmid = 0.5 * (PatternBox(m).min.z + PatternBox(m).max.z);
-      const bool top_half = m.rest[runner.vertex].z > zmid;
-      Vec3d moving(0, 0, 0), other(0, 0, 0);
-      int n_moving = 0;
-      for (size_t i = 0; i < m.rest.size(); ++i) {
-        const bool moves = (m.rest[i].z > zmid) == top_half;
-        (moves ? moving : other) += runner.positions[i];
-        n_moving += moves;
-      }
-      moving = moving / n_moving;
-      other = other / static_cast<double>(m.rest.size() - n_moving);
-      Vec3d dir = moving - other;
-      dir.y = 0;
-      dir = dir / Norm(dir);
-      double far = -INFINITY, near = INFINITY;
-      for (size_t i = 0; i < m.rest.size(); ++i) {
-        if ((m.rest[i].z > zmid) != top_half) continue;
-        far = std::max(far, Dot(runner.positions[i], dir));
-        near = std::min(near, Dot(runner.positions[i], dir));
-      }
-      in_from_edge[inset] = far - Dot(runner.positions[runner.vertex], dir);
-      depth = far - near;
+      at[inset] = SecondFoldGraspDepth(o);
     }
-    EXPECT_LT(in_from_edge[0], 0.02) << "on the edge";
+    EXPECT_LT(at[0].in_from_edge, 0.02) << "on the edge";
     // (A fifth of the depth along the line that PlanFold estimates, the vertex nearest that point.)
-    EXPECT_GT(in_from_edge[1], 0.15 * depth) << "a fifth in: " << 0.2 * depth;
+    EXPECT_GT(at[1].in_from_edge, 0.15 * at[1].depth) << "a fifth in: " << 0.2 * at[1].depth;
   }
   VolunteerOptions o;
   const Status bad = SetVolunteerOption("fold_stack_grasp_inset=0.3", &o);
   EXPECT_FALSE(bad.ok());
   EXPECT_NE(bad.message().find("fold_stack_grasp_inset"), std::string::npos) << bad.message();
+}
+
+TEST(VolunteerTest, AStackNarrowingAwayFromItsCreaseIsTakenOnItsWidePart) {
+  // Top seed 0 folds its top down: its far fifth (straps, armholes) is narrower than the rest, so
+  // the hands reach past the straps onto the body. Skirt seed 1 folds its hem up: wider at the far
+  // end, so the taper changes nothing there.
+  GraspDepth top[2], skirt[2];
+  for (int taper = 0; taper < 2; ++taper) {
+    VolunteerOptions o = Folding(Category::kTop, 0);
+    o.fold_stack_taper = taper ? 0.3 : 0;
+    top[taper] = SecondFoldGraspDepth(o);
+    o = Folding(Category::kSkirt, 1);
+    o.fold_stack_taper = taper ? 0.3 : 0;
+    skirt[taper] = SecondFoldGraspDepth(o);
+  }
+  // (Measured from the strap tips, the farthest points: the hands take the edge beside them.)
+  EXPECT_GT(top[1].in_from_edge, top[0].in_from_edge + 0.08 * top[1].depth)
+      << "with the taper, further in on the body: " << top[0].in_from_edge << " -> "
+      << top[1].in_from_edge;
+  EXPECT_EQ(skirt[1].in_from_edge, skirt[0].in_from_edge);
+  VolunteerOptions o;
+  EXPECT_FALSE(SetVolunteerOption("fold_stack_taper=1.5", &o).ok());
+  EXPECT_TRUE(SetVolunteerOption("fold_stack_taper=0", &o).ok());
+  EXPECT_EQ(o.fold_stack_taper, 0);
 }
 
 TEST(VolunteerTest, FlingLaySpeedSetsHowLongTheHandsTakeToLayTheGarmentDown) {
