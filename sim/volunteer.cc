@@ -287,35 +287,14 @@ constexpr double kEdgeBand = 2;
 // The most a stack's narrowing moves its grasp points in from its far edge (fraction of its depth).
 constexpr double kMaxTaperInset = 0.16;
 
-// The vertex that vertex i meets in the fold: of the stationary vertices on i's panel (or seam
-// vertices; any panel for a seam vertex), the one nearest i's mirror image across the line in the
-// pattern, if one lies within a mean edge of it; else -1 (the image falls off the garment, e.g. a
-// Top's hem corner folded up into its armhole). The partner lies on i's own layer, so it is right
-// whether or not another layer covers it now.
-int32_t PatternPartner(const SimModel& m, const FoldLine& line, size_t i) {
-  const Vec2d d = line.direction / Norm(line.direction);
-  const Vec2d p(m.rest[i].x, m.rest[i].z);
-  const Vec2d image = p - Vec2d(-d.y, d.x) * (2 * line.Side(p));
-  const auto& panel = m.garment.vertex_panel;
-  int32_t best = -1;
-  double best_d = m.mean_edge_m;
-  for (size_t j = 0; j < m.rest.size(); ++j) {
-    if (SideOf(m, line, j) >= 0) continue;
-    if (panel[i] != Panel::kSeam && panel[j] != panel[i] && panel[j] != Panel::kSeam) continue;
-    const double dist = std::hypot(m.rest[j].x - image.x, m.rest[j].z - image.y);
-    if (dist < best_d) {
-      best_d = dist;
-      best = static_cast<int32_t>(j);
-    }
-  }
-  return best;
-}
-
 // Grasp vertices for a fold: top-exposed vertices on the moving side near its far edge (a single
 // layer 4-12 % of its depth in from it, jittered by the seed; a stack `stack_inset` in, by default
 // on the edge, or further in where it narrows away from the crease, by `taper`), at about 25 % and
 // 75 % of the moving side's extent along the line (jittered too, `spread` apart), of those that
-// have a PatternPartner; partners: those. Planned in the pattern plane, or, for a folded stack
+// meet a vertex of their own panel by the fold rule (MakeFoldPairs: not a Top's hem corner, whose
+// mirror image falls into the armhole); partners: those vertices, on the grasp point's own layer,
+// right whether or not another layer covers them now. Planned in the pattern plane, or, for a
+// folded stack
 // (`in_world`), in the world, about where the fold line lies now (the current positions of the
 // vertices on the pattern's fold line). Partners used to be the top-exposed vertices nearest the
 // grasp points' mirror images in the world: on a stack that could be a vertex of another layer, or,
@@ -392,12 +371,13 @@ PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line,
       stack_inset = std::max(stack_inset, std::min(kMaxTaperInset, taper * narrowing));
     }
   }
-  // Grasp candidates: top-exposed moving vertices that meet a partner.
+  // Grasp candidates: top-exposed moving vertices that meet a partner (a seam vertex, on both
+  // panels' lists, keeps the front's).
   std::vector<int32_t> partner_of(x.size(), -1);
-  for (size_t i = 0; i < x.size(); ++i) {
-    if (top[i] && moves(i)) partner_of[i] = PatternPartner(m, line, i);
+  for (Panel panel : {Panel::kBack, Panel::kFront}) {
+    for (const auto& pair : MakeFoldPairs(m, line, panel).pairs) partner_of[pair[0]] = pair[1];
   }
-  auto candidate = [&](size_t i) { return partner_of[i] >= 0; };
+  auto candidate = [&](size_t i) { return top[i] && moves(i) && partner_of[i] >= 0; };
   PickPlace a;
   for (int h = 0; h < 2; ++h) {
     const double frac = (h == 0 ? 0.5 - spread / 2 : 0.5 + spread / 2) + rng->Uniform(-0.1, 0.1);
