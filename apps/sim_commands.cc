@@ -85,12 +85,15 @@ nlohmann::json ResultJson(const ScenarioOptions& o, const ScenarioResult& r) {
           {"realtime_factor", r.realtime_factor}};
 }
 
-// The garment and simulator options shared by scenarios and tasks.
-void SetGarmentAndSim(const SimulateArgs& a, GarmentOptions* garment, ClothSimOptions* sim) {
+// The garment and simulator options shared by scenarios and tasks (a task's episode defaults,
+// DefaultEpisodeSimOptions, where `task` is given).
+void SetGarmentAndSim(const SimulateArgs& a, const Task* task, GarmentOptions* garment,
+                      ClothSimOptions* sim) {
   garment->category = *ParseCategory(a.category);
   garment->seed = a.seed;
   garment->target_vertices = a.vertices;
-  *sim = DefaultClothSimOptions(garment->category);
+  *sim = task ? DefaultEpisodeSimOptions(garment->category, *task)
+              : DefaultClothSimOptions(garment->category);
   sim->self_collision = !a.no_self_collision;
   sim->position_iterations = a.iterations;
 }
@@ -98,7 +101,7 @@ void SetGarmentAndSim(const SimulateArgs& a, GarmentOptions* garment, ClothSimOp
 int RunTask(const SimulateArgs& a) {
   VolunteerOptions o;
   o.task = *ParseTask(a.task);
-  SetGarmentAndSim(a, &o.garment, &o.sim);
+  SetGarmentAndSim(a, &o.task, &o.garment, &o.sim);
   for (const std::string& assignment : a.set) {
     if (const Status st = SetVolunteerOption(assignment, &o); !st.ok()) {
       return ReportError(st.message());
@@ -153,7 +156,7 @@ int RunSimulate(const SimulateArgs& a) {
   if (!a.task.empty()) return RunTask(a);
   ScenarioOptions o;
   o.scenario = *ParseScenario(a.scenario);
-  SetGarmentAndSim(a, &o.garment, &o.sim);
+  SetGarmentAndSim(a, nullptr, &o.garment, &o.sim);
   for (const std::string& assignment : a.set) {
     if (const Status st = SetClothSimOption(assignment, &o.sim); !st.ok()) {
       return ReportError(st.message());

@@ -65,7 +65,7 @@ VolunteerOptions SmallGarment() {
   vo.garment.category = Category::kSkirt;
   vo.garment.seed = 1;
   vo.garment.target_vertices = 300;
-  vo.sim = DefaultClothSimOptions(Category::kSkirt);
+  vo.sim = DefaultEpisodeSimOptions(Category::kSkirt, vo.task);
   return vo;
 }
 

@@ -21,7 +21,7 @@ VolunteerOptions SmallFolding() {
   vo.garment.category = Category::kTop;
   vo.garment.seed = 4;
   vo.garment.target_vertices = 400;
-  vo.sim = DefaultClothSimOptions(Category::kTop);
+  vo.sim = DefaultEpisodeSimOptions(Category::kTop, vo.task);
   return vo;
 }
 

@@ -319,7 +319,7 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
     vo.garment.category = item.category;
     vo.garment.seed = item.seed;
     vo.garment.target_vertices = o.target_vertices;
-    vo.sim = DefaultClothSimOptions(item.category);
+    vo.sim = DefaultEpisodeSimOptions(item.category, o.task);
     for (const std::string& assignment : o.overrides) {
       // Checked in SessionOptions::Check(); a category's defaults cannot make one fail.
       (void)SetVolunteerOption(assignment, &vo);

@@ -49,8 +49,8 @@ struct SessionOptions {
   int target_vertices = 2000;  // procedural garments
   double frame_rate_hz = 25;
   // "NAME=VALUE" overrides of the volunteer's and the simulator's options (on top of
-  // DefaultClothSimOptions(category)) for every episode, see SetVolunteerOption; the simulator
-  // values used are stored in each recording's header.
+  // DefaultEpisodeSimOptions(category, task)) for every episode, see SetVolunteerOption; the
+  // simulator values used are stored in each recording's header.
   std::vector<std::string> overrides;
   std::optional<int64_t> wall_clock_unix_ns;  // see EpisodeRecorderOptions
   RecordingWriterOptions writer;

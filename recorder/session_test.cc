@@ -50,6 +50,10 @@ TEST(Session, RecordsTheQueueAndResumes) {
     EXPECT_TRUE(c->ok());
   }
   EXPECT_EQ((*r)[0].episode_id, "folding_Top_000001");
+  // Folding episodes run with the task's layer thickness, stored in the header.
+  StatusOr<std::unique_ptr<RecordingReader>> rec = RecordingReader::Open((*r)[0].path);
+  ASSERT_TRUE(rec.ok()) << rec.status().ToString();
+  EXPECT_EQ((*rec)->header().sim.self_collision_thickness_m, kFoldingLayerThicknessM);
   EXPECT_EQ((*r)[1].path, dir + "/folding_Top_000002.vrgrec");
 
   // Again: both are complete, so both are skipped with their metrics read back.

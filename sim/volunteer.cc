@@ -751,6 +751,12 @@ EpisodeResult FinishEpisode(const SimModel& model, const ClothState& state, int6
   return std::move(*r);
 }
 
+ClothSimOptions DefaultEpisodeSimOptions(Category category, Task task) {
+  ClothSimOptions o = DefaultClothSimOptions(category);
+  if (task == Task::kFolding) o.self_collision_thickness_m = kFoldingLayerThicknessM;
+  return o;
+}
+
 const char* TaskName(Task task) { return task == Task::kFolding ? "folding" : "flattening"; }
 
 std::optional<Task> ParseTask(const std::string& name) {

@@ -151,6 +151,15 @@ EpisodeResult FinishEpisode(const SimModel& model, const ClothState& state, int6
 // leaves `options` unchanged on error.
 Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* options);
 
+// The simulator options an episode of `task` runs with unless told otherwise: the category's
+// (DefaultClothSimOptions), with layers kept kFoldingLayerThicknessM apart when folding. A fold
+// lays layers on each other at hand speed, and the thinner layer lets a folded stack lie flatter;
+// a fling moves layers past each other at metres per second, where 6 mm let vertices tunnel
+// through a layer (strain and below-table flags), so flattening keeps the 8 mm
+// (docs/EPISODES.md, session 22).
+constexpr double kFoldingLayerThicknessM = 0.006;
+ClothSimOptions DefaultEpisodeSimOptions(Category category, Task task);
+
 // Runs one episode. `runner` may be null (plain stepping).
 StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options,
                                    SubstepRunner* runner = nullptr);

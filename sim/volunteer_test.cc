@@ -19,7 +19,14 @@ VolunteerOptions Folding(Category c, uint64_t seed, int vertices = 900) {
   o.garment.category = c;
   o.garment.seed = seed;
   o.garment.target_vertices = vertices;
-  o.sim = DefaultClothSimOptions(c);
+  o.sim = DefaultEpisodeSimOptions(c, Task::kFolding);
+  return o;
+}
+
+VolunteerOptions Flattening(Category c, uint64_t seed, int vertices = 900) {
+  VolunteerOptions o = Folding(c, seed, vertices);
+  o.task = Task::kFlattening;
+  o.sim = DefaultEpisodeSimOptions(c, o.task);
   return o;
 }
 
@@ -31,6 +38,19 @@ Box3d PatternBox(const SimModel& m) {
   Box3d box;
   for (const Vec3d& p : m.rest) box.Extend(p);
   return box;
+}
+
+TEST(VolunteerTest, FoldingKeepsLayersCloserThanFlattening) {
+  // A fold lays layers on each other slowly; a fling would tunnel through layers this thin.
+  for (Category c : {Category::kTshirt, Category::kSkirt}) {
+    const ClothSimOptions base = DefaultClothSimOptions(c);
+    const ClothSimOptions folding = DefaultEpisodeSimOptions(c, Task::kFolding);
+    const ClothSimOptions flattening = DefaultEpisodeSimOptions(c, Task::kFlattening);
+    EXPECT_EQ(folding.self_collision_thickness_m, kFoldingLayerThicknessM);
+    EXPECT_LT(folding.self_collision_thickness_m, base.self_collision_thickness_m);
+    EXPECT_EQ(flattening.self_collision_thickness_m, base.self_collision_thickness_m);
+    EXPECT_EQ(folding.total_mass_kg, base.total_mass_kg) << "only the layer thickness differs";
+  }
 }
 
 TEST(VolunteerTest, FoldingFoldsByTheCategoryRule) {
@@ -249,8 +269,7 @@ TEST(VolunteerTest, FlatteningLiftsFlingsAndSpreadsTheGarment) {
                                        {Category::kTrousers, 3},
                                        {Category::kTrousers, 4}}) {
     SCOPED_TRACE(std::string(CategoryName(category)) + " seed " + std::to_string(seed));
-    VolunteerOptions o = Folding(category, seed);
-    o.task = Task::kFlattening;
+    VolunteerOptions o = Flattening(category, seed);
     auto r = RunEpisode(o);
     ASSERT_TRUE(r.ok()) << r.status().ToString();
     EXPECT_LT(r->coverage_start, 0.8) << "dropped from the air it lands crumpled";
@@ -389,12 +408,12 @@ TEST(VolunteerTest, AFoldedStackIsTakenByItsFarEdge) {
 }
 
 TEST(VolunteerTest, AStackNarrowingAwayFromItsCreaseIsTakenOnItsWidePart) {
-  // Top seed 0 folds its top down: its far fifth (straps, armholes) is narrower than the rest, so
+  // Top seed 5 folds its top down: its far fifth (straps, armholes) is narrower than the rest, so
   // the hands reach past the straps onto the body. Skirt seed 1 folds its hem up: wider at the far
   // end, so the taper changes nothing there.
   GraspDepth top[2], skirt[2];
   for (int taper = 0; taper < 2; ++taper) {
-    VolunteerOptions o = Folding(Category::kTop, 0);
+    VolunteerOptions o = Folding(Category::kTop, 5);
     o.fold_stack_taper = taper ? 0.3 : 0;
     top[taper] = SecondFoldGraspDepth(o);
     o = Folding(Category::kSkirt, 1);
@@ -417,8 +436,7 @@ TEST(VolunteerTest, FlingLaySpeedSetsHowLongTheHandsTakeToLayTheGarmentDown) {
   // first release comes later by the difference in lay time: the hands' path (back and down from
   // the stretch height, which for a 1 m garment is its length) over each speed.
   auto first_release_s = [](double speed) {
-    VolunteerOptions o = Folding(Category::kTrousers, 0);
-    o.task = Task::kFlattening;
+    VolunteerOptions o = Flattening(Category::kTrousers, 0);
     EXPECT_TRUE(SetVolunteerOption("fling_lay_speed_mps=" + std::to_string(speed), &o).ok());
     auto r = RunEpisode(o);
     EXPECT_TRUE(r.ok()) << r.status().ToString();
@@ -446,8 +464,7 @@ TEST(VolunteerTest, LaterFlingsTakeTheWaistOfTrousersAndTheHemOfTops) {
   for (const auto& [category, seed, hem] :
        {std::tuple{Category::kTrousers, 2, false}, {Category::kTop, 4, true}}) {
     SCOPED_TRACE(CategoryName(category));
-    VolunteerOptions o = Folding(category, seed);
-    o.task = Task::kFlattening;
+    VolunteerOptions o = Flattening(category, seed);
     auto r = RunEpisode(o);
     ASSERT_TRUE(r.ok()) << r.status().ToString();
     std::vector<int32_t> v;
@@ -511,8 +528,7 @@ TEST(VolunteerTest, AMisspeltOptionNameListsTheVolunteerOptionsToo) {
 }
 
 TEST(VolunteerTest, FlingStretchesItsTwoPointsToTheCategorysFraction) {
-  VolunteerOptions tshirt = Folding(Category::kTshirt, 0);
-  tshirt.task = Task::kFlattening;
+  VolunteerOptions tshirt = Flattening(Category::kTshirt, 0);
   VolunteerOptions slack = tshirt, taut = tshirt;
   ASSERT_TRUE(SetVolunteerOption("fling_stretch=0.7", &slack).ok());
   ASSERT_TRUE(SetVolunteerOption("fling_stretch=1.0", &taut).ok());
@@ -522,11 +538,9 @@ TEST(VolunteerTest, FlingStretchesItsTwoPointsToTheCategorysFraction) {
   EXPECT_NEAR(at_slack, 0.7, 0.04);
   EXPECT_NEAR(at_taut, 1.0, 0.04);
   EXPECT_EQ(FirstFlingStretchOf(tshirt), at_taut) << "a Tshirt is stretched taut by default";
-  VolunteerOptions trousers = Folding(Category::kTrousers, 0);
-  trousers.task = Task::kFlattening;
+  VolunteerOptions trousers = Flattening(Category::kTrousers, 0);
   EXPECT_NEAR(FirstFlingStretchOf(trousers), 1.0, 0.04) << "so are Trousers, by the waist";
-  VolunteerOptions top = Folding(Category::kTop, 0);
-  top.task = Task::kFlattening;
+  VolunteerOptions top = Flattening(Category::kTop, 0);
   VolunteerOptions top_09 = top;
   ASSERT_TRUE(SetVolunteerOption("fling_stretch=0.9", &top_09).ok());
   const double top_default = FirstFlingStretchOf(top);
@@ -541,8 +555,7 @@ TEST(VolunteerTest, FlatteningTidiesAGarmentThatLandedNearlyFlatInsteadOfFlingin
   // that range, so the second is a Top.
   for (const auto& [category, seed] : {std::pair{Category::kTshirt, 7}, {Category::kTop, 8}}) {
     SCOPED_TRACE(CategoryName(category));
-    VolunteerOptions o = Folding(category, seed);
-    o.task = Task::kFlattening;
+    VolunteerOptions o = Flattening(category, seed);
     auto r = RunEpisode(o);
     ASSERT_TRUE(r.ok()) << r.status().ToString();
     ASSERT_GE(r->coverage_start, 0.7) << "pick another seed: this one no longer lands nearly flat";
@@ -562,8 +575,7 @@ TEST(VolunteerTest, FlatteningTidiesAGarmentThatLandedNearlyFlatInsteadOfFlingin
 TEST(VolunteerTest, FlatteningFlingsAgainAfterTheTidyUpToFiveTimes) {
   // A Top that three flings and a tidy leave short of flat (900 vertices, measured 2026-12-20):
   // it is flung a fourth and a fifth time, each fling followed by a tidy, and stops once flat.
-  VolunteerOptions o = Folding(Category::kTop, 7);
-  o.task = Task::kFlattening;
+  VolunteerOptions o = Flattening(Category::kTop, 7);
   auto r = RunEpisode(o);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   ASSERT_EQ(r->key_frame_names.size(), r->key_frame_coverage.size());
