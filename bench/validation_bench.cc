@@ -28,7 +28,7 @@ int Main() {
   vo.task = Task::kFolding;
   vo.garment.category = Category::kTop;
   vo.garment.seed = 1;
-  vo.sim = DefaultClothSimOptions(Category::kTop);
+  vo.sim = DefaultEpisodeSimOptions(Category::kTop, vo.task);
   EpisodeRecorderOptions ro;
   ro.path = dir + "/folding_Top_000001.vrgrec";
   ro.episode_id = "folding_Top_000001";
