@@ -13,21 +13,21 @@
 namespace vrg {
 namespace {
 
-VolunteerOptions Folding(Category c, uint64_t seed, int vertices = 900) {
+// An episode of `task` with the task's default simulator options.
+VolunteerOptions EpisodeOf(Task task, Category c, uint64_t seed, int vertices) {
   VolunteerOptions o;
-  o.task = Task::kFolding;
+  o.task = task;
   o.garment.category = c;
   o.garment.seed = seed;
   o.garment.target_vertices = vertices;
-  o.sim = DefaultEpisodeSimOptions(c, Task::kFolding);
+  o.sim = DefaultEpisodeSimOptions(c, task);
   return o;
 }
-
+VolunteerOptions Folding(Category c, uint64_t seed, int vertices = 900) {
+  return EpisodeOf(Task::kFolding, c, seed, vertices);
+}
 VolunteerOptions Flattening(Category c, uint64_t seed, int vertices = 900) {
-  VolunteerOptions o = Folding(c, seed, vertices);
-  o.task = Task::kFlattening;
-  o.sim = DefaultEpisodeSimOptions(c, o.task);
-  return o;
+  return EpisodeOf(Task::kFlattening, c, seed, vertices);
 }
 
 // The episode's garment as the simulator compiles it, and the box of its rest pose (the pattern).
