@@ -49,7 +49,7 @@ TEST(VolunteerTest, FoldingKeepsLayersCloserThanFlattening) {
     EXPECT_EQ(folding.self_collision_thickness_m, kFoldingLayerThicknessM);
     EXPECT_LT(folding.self_collision_thickness_m, base.self_collision_thickness_m);
     EXPECT_EQ(flattening.self_collision_thickness_m, base.self_collision_thickness_m);
-    EXPECT_EQ(folding.total_mass_kg, base.total_mass_kg) << "only the layer thickness differs";
+    EXPECT_EQ(folding.total_mass_kg, base.total_mass_kg) << "the category's mass is kept";
   }
 }
 
