@@ -753,7 +753,9 @@ EpisodeResult FinishEpisode(const SimModel& model, const ClothState& state, int6
 
 ClothSimOptions DefaultEpisodeSimOptions(Category category, Task task) {
   ClothSimOptions o = DefaultClothSimOptions(category);
-  if (task == Task::kFolding) o.self_collision_thickness_m = kFoldingLayerThicknessM;
+  if (task != Task::kFolding) return o;
+  o.self_collision_thickness_m = kFoldingLayerThicknessM;
+  if (category == Category::kTshirt) o.bend_stiffness = kFoldingTshirtBendStiffness;
   return o;
 }
 

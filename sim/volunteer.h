@@ -152,12 +152,18 @@ EpisodeResult FinishEpisode(const SimModel& model, const ClothState& state, int6
 Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* options);
 
 // The simulator options an episode of `task` runs with unless told otherwise: the category's
-// (DefaultClothSimOptions), with layers kept kFoldingLayerThicknessM apart when folding. A fold
-// lays layers on each other at hand speed, and the thinner layer lets a folded stack lie flatter;
-// a fling moves layers past each other at metres per second, where 6 mm let vertices tunnel
-// through a layer (strain and below-table flags), so flattening keeps the 8 mm
-// (docs/EPISODES.md, session 22).
+// (DefaultClothSimOptions), with layers kept kFoldingLayerThicknessM apart when folding, and a
+// Tshirt bending as little as kFoldingTshirtBendStiffness when folded.
+// - Layers: a fold lays layers on each other at hand speed, and the thinner layer lets a folded
+//   stack lie flatter; a fling moves layers past each other at metres per second, where 6 mm let
+//   vertices tunnel through a layer (strain and below-table flags), so flattening keeps the 8 mm
+//   (docs/EPISODES.md, session 22).
+// - Bending: a Tshirt's sleeves are tubes; folded at the category's 0.2 their creases stood 3-5 cm
+//   high, and the second sleeve lay on the first one's curled cuff. Softer, they lie flat (long
+//   sleeves within 3 cm in 23 of 38 episodes, not 1). Flung that soft (0.05), a Tshirt lands
+//   crumpled (28 of 40 flattened, not 33), so flattening keeps 0.2 (docs/EPISODES.md, session 23).
 constexpr double kFoldingLayerThicknessM = 0.006;
+constexpr double kFoldingTshirtBendStiffness = 0.03;
 ClothSimOptions DefaultEpisodeSimOptions(Category category, Task task);
 
 // Runs one episode. `runner` may be null (plain stepping).

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <tuple>
+#include <vector>
 
 #include "core/time.h"
 #include "sim/episode_metrics.h"
@@ -50,6 +52,20 @@ TEST(VolunteerTest, FoldingKeepsLayersCloserThanFlattening) {
     EXPECT_LT(folding.self_collision_thickness_m, base.self_collision_thickness_m);
     EXPECT_EQ(flattening.self_collision_thickness_m, base.self_collision_thickness_m);
     EXPECT_EQ(folding.total_mass_kg, base.total_mass_kg) << "the category's mass is kept";
+  }
+}
+
+TEST(VolunteerTest, AFoldedTshirtBendsSofterThanAFlungOne) {
+  const ClothSimOptions base = DefaultClothSimOptions(Category::kTshirt);
+  EXPECT_EQ(DefaultEpisodeSimOptions(Category::kTshirt, Task::kFolding).bend_stiffness,
+            kFoldingTshirtBendStiffness);
+  EXPECT_LT(kFoldingTshirtBendStiffness, base.bend_stiffness);
+  EXPECT_EQ(DefaultEpisodeSimOptions(Category::kTshirt, Task::kFlattening).bend_stiffness,
+            base.bend_stiffness);
+  for (Category c : {Category::kTrousers, Category::kTop, Category::kSkirt}) {
+    EXPECT_EQ(DefaultEpisodeSimOptions(c, Task::kFolding).bend_stiffness,
+              DefaultClothSimOptions(c).bend_stiffness)
+        << CategoryName(c) << " keeps its bending when folded";
   }
 }
 
@@ -104,6 +120,27 @@ TEST(VolunteerTest, LongSleevedTshirtFoldsSleevesThenTrunk) {
     EXPECT_GT(line.Side({2 * line.point.x, 0}), 0) << "the sleeve's side moves";
   }
   EXPECT_LT(r->folds[0].line.point.x * r->folds[1].line.point.x, 0) << "one sleeve each";
+}
+
+// Softer, a folded sleeve lies flatter on the chest: its crease and its cuff stand lower.
+TEST(VolunteerTest, AFoldedSleeveLiesFlatterWithTheFoldingBending) {
+  std::array<double, 2> height{};  // 95th percentile over the table after the first sleeve (m)
+  for (int stiff = 0; stiff < 2; ++stiff) {
+    VolunteerOptions o = Folding(Category::kTshirt, 0);
+    o.garment.overrides = {{"long_sleeve", 1}};
+    if (stiff) o.sim.bend_stiffness = DefaultClothSimOptions(Category::kTshirt).bend_stiffness;
+    auto r = RunEpisode(o);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    ASSERT_GE(r->key_frames.size(), 2u);
+    double table = INFINITY;
+    for (const Vec3d& p : r->key_frames[0]) table = std::min(table, p.y);
+    std::vector<double> up;
+    for (const Vec3d& p : r->key_frames[1]) up.push_back(p.y - table);
+    std::sort(up.begin(), up.end());
+    height[stiff] = up[up.size() * 95 / 100];
+  }
+  EXPECT_LT(height[0], height[1] - 0.005)
+      << "95th percentile height: " << height[0] << " m folding, " << height[1] << " m category";
 }
 
 // Each hand carries its grasp point to the vertex that the fold rule says it meets: the stationary
