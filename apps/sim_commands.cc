@@ -282,8 +282,7 @@ void AddSimCommands(CLI::App* app, int* exit_code) {
                     "as in docs/SIMULATION.md and recording headers, e.g. --set friction=0.8) "
                     "and, with --task, hand_speed_mps, place_undershoot_m, fold_swing, "
                     "fold_stack_grasp_inset, fold_stack_taper, fold_lift, fold_grasp_spread, "
-                    "fling_lay_speed_mps "
-                    "and fling_stretch");
+                    "fold_wide_edge_share, fling_lay_speed_mps and fling_stretch");
     sim->add_flag("--json", a->json,
                   "Machine-readable output: settled_speed_mps, below_table_nodes, "
                   "self_overlap_pairs, max_strain, grasp_events, nan_detected, timings, ...");

@@ -247,17 +247,23 @@ struct FoldRule {
 // Long-sleeved Tshirts: the sleeves' fold lines, as a multiple of the body's half width.
 constexpr double kSleeveFoldLine = 1.1;
 
-// The category's fold sequence in the pattern plane (canonical x, z). `flip_*` choose which side
-// moves. The moving side of a line is to the left of its direction.
-std::vector<FoldRule> FoldRules(const SimModel& m, Rng* rng) {
+// The category's fold sequence in the pattern plane (canonical x, z), each fold's moving side
+// drawn: either side of the left-right line, and for the up-down line the half with the long
+// straight edge in `wide_edge_share` of episodes (VolunteerOptions::fold_wide_edge_share). The
+// moving side of a line is to the left of its direction.
+std::vector<FoldRule> FoldRules(const SimModel& m, double wide_edge_share, Rng* rng) {
   Box3d b;
   for (const Vec3d& p : m.rest) b.Extend(p);
   const double zmid = 0.5 * (b.min.z + b.max.z);
-  const bool lr_flip = rng->Bernoulli(0.5), ud_flip = rng->Bernoulli(0.5);
+  const bool lr_flip = rng->Bernoulli(0.5);
+  // The long straight edge is the bottom one (the hem) but for Trousers (the waistband, on top).
+  // Drawn so that a share of 0.5 folds every garment as before it existed.
+  const bool hem_is_wide = m.garment.category != Category::kTrousers;
+  const bool bottom_up = rng->Bernoulli(hem_is_wide ? wide_edge_share : 1 - wide_edge_share);
   // Left-right about x = 0: direction -z moves x > 0 (wearer's left); +z moves x < 0.
   const FoldRule lr{"left-right", {{0, 0}, {0, lr_flip ? 1.0 : -1.0}}};
   // Up-down about z = zmid: direction +x moves z > zmid (top down); -x moves the bottom up.
-  const FoldRule ud{"up-down", {{0, zmid}, {ud_flip ? -1.0 : 1.0, 0}}};
+  const FoldRule ud{"up-down", {{0, zmid}, {bottom_up ? -1.0 : 1.0, 0}}};
   const auto& params = m.garment.params;
   const bool long_sleeves = m.garment.category == Category::kTshirt &&
                             params.count("long_sleeve") && params.at("long_sleeve") == 1;
@@ -782,6 +788,8 @@ Status VolunteerOptions::Check() const {
       CheckOption(fold_grasp_spread == 0 || (fold_grasp_spread >= 0.2 && fold_grasp_spread <= 0.8),
                   "VolunteerOptions.fold_grasp_spread", "must be 0 or in [0.2, 0.8]"));
   VRG_RETURN_IF_ERROR(
+      CheckOptionRange("VolunteerOptions.fold_wide_edge_share", fold_wide_edge_share, 0, 1));
+  VRG_RETURN_IF_ERROR(
       CheckOptionRange("VolunteerOptions.fling_lay_speed_mps", fling_lay_speed_mps, 0.3, 3));
   VRG_RETURN_IF_ERROR(
       CheckOption(fling_stretch == 0 || (fling_stretch >= 0.5 && fling_stretch <= 1.1),
@@ -810,6 +818,7 @@ Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* optio
       {"fold_stack_taper", &VolunteerOptions::fold_stack_taper},
       {"fold_lift", &VolunteerOptions::fold_lift},
       {"fold_grasp_spread", &VolunteerOptions::fold_grasp_spread},
+      {"fold_wide_edge_share", &VolunteerOptions::fold_wide_edge_share},
       {"fling_lay_speed_mps", &VolunteerOptions::fling_lay_speed_mps},
       {"fling_stretch", &VolunteerOptions::fling_stretch},
   };
@@ -871,7 +880,7 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
 
   std::vector<bool> folded(model.rest.size(), false);  // on the moving side of an earlier fold
   std::vector<FoldLine> lines;                         // of this step and those before
-  for (const FoldRule& rule : FoldRules(model, &rng)) {
+  for (const FoldRule& rule : FoldRules(model, options.fold_wide_edge_share, &rng)) {
     FoldStepResult step;
     step.name = rule.name;
     step.line = rule.line;

@@ -66,6 +66,14 @@ struct VolunteerOptions {
   // category's: 0.8 for Trousers, whose first fold lays a 1 m leg whose ends hang beyond closer
   // grasps, 0.5 otherwise (docs/EPISODES.md); 0 or [0.2, 0.8].
   double fold_grasp_spread = 0;
+  // Folding: the share of up-down folds (a long-sleeved Tshirt's trunk too) that move the half
+  // whose far edge is the garment's long straight edge: the hem of a Tshirt, Top or Skirt, the
+  // waistband of Trousers; the rest move the other half, whose far edge is broken by a neckline,
+  // straps or the legs' split. Seeds 0-59, each half drawn as often (0.5, as before session 23):
+  // every step within 3 cm in 86 % of short-sleeved Tshirts, 92 % of Tops, 97 % of Skirts folded
+  // hem up, 30 %, 67 %, 83 % folded top down; 83 % of Trousers folded waist down, 44 % legs up
+  // (docs/EPISODES.md, session 23); [0, 1].
+  double fold_wide_edge_share = 1.0;
   // Flattening: the mean speed of the hands while they lay a flung garment down, backwards and
   // down onto the table (m/s); long garments take longer, instead of being dragged; [0.3, 3].
   double fling_lay_speed_mps = 1.2;
@@ -147,6 +155,7 @@ EpisodeResult FinishEpisode(const SimModel& model, const ClothState& state, int6
 
 // Applies "NAME=VALUE" to the volunteer's own options (hand_speed_mps, place_undershoot_m,
 // fold_swing, fold_stack_grasp_inset, fold_stack_taper, fold_lift, fold_grasp_spread,
+// fold_wide_edge_share,
 // fling_lay_speed_mps, fling_stretch) or else to `sim` (SetClothSimOption); checks the result,
 // leaves `options` unchanged on error.
 Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* options);

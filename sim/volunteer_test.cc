@@ -103,6 +103,57 @@ TEST(VolunteerTest, FoldingFoldsByTheCategoryRule) {
   }
 }
 
+// The up-down fold moves the half with the long straight edge: the hem, or Trousers' waistband
+// (fold_wide_edge_share 1, the default); with 0 the other half; the other draws stay the same.
+TEST(VolunteerTest, UpDownFoldsMoveTheHalfWithTheLongStraightEdge) {
+  for (Category c : {Category::kTshirt, Category::kTrousers, Category::kTop, Category::kSkirt}) {
+    for (uint64_t seed : {0, 1}) {
+      SCOPED_TRACE(std::string(CategoryName(c)) + " seed " + std::to_string(seed));
+      std::array<FoldLine, 2> first, last;
+      for (int share = 0; share < 2; ++share) {
+        VolunteerOptions o = Folding(c, seed, 300);
+        o.fold_wide_edge_share = share;
+        auto r = RunEpisode(o);
+        ASSERT_TRUE(r.ok()) << r.status().ToString();
+        first[share] = r->folds.front().line;
+        last[share] = r->folds.back().line;
+      }
+      // Direction +x moves the top half down, -x the bottom half up.
+      const bool waist_on_top = c == Category::kTrousers;
+      EXPECT_EQ(last[1].direction.x > 0, waist_on_top) << "share 1: the long edge's half moves";
+      EXPECT_EQ(last[0].direction.x > 0, !waist_on_top) << "share 0: the other half moves";
+      EXPECT_EQ(first[0].point.x, first[1].point.x);
+      EXPECT_EQ(first[0].direction.y, first[1].direction.y) << "the first fold is drawn the same";
+    }
+  }
+  VolunteerOptions o;
+  EXPECT_FALSE(SetVolunteerOption("fold_wide_edge_share=1.5", &o).ok());
+  EXPECT_TRUE(SetVolunteerOption("fold_wide_edge_share=0.5", &o).ok());
+  EXPECT_EQ(o.fold_wide_edge_share, 0.5);
+}
+
+// The folding targets (issue 4: every fold step's pairs within 3 cm, coverage after the last
+// fold at most 0.35, sanity) on a fixed set of seeds at the default resolution: two per category,
+// among the 80-90 % of seeds 0-79 that meet them (docs/EPISODES.md, session 23). A guard against
+// regressions, not a measurement: `scripts/sweep-episodes` measures.
+TEST(VolunteerTest, FoldingMeetsItsTargetsOnAFixedSetOfSeeds) {
+  for (const auto& [category, seed] : {std::pair{Category::kTshirt, 3},
+                                       {Category::kTshirt, 5},
+                                       {Category::kTrousers, 0},
+                                       {Category::kTrousers, 1},
+                                       {Category::kTop, 0},
+                                       {Category::kTop, 1},
+                                       {Category::kSkirt, 0},
+                                       {Category::kSkirt, 2}}) {
+    SCOPED_TRACE(std::string(CategoryName(category)) + " seed " + std::to_string(seed));
+    auto r = RunEpisode(Folding(category, seed, GarmentOptions{}.target_vertices));
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    for (const FoldStepResult& f : r->folds) EXPECT_LE(f.pair_distance_m, 0.03) << f.name;
+    EXPECT_LE(r->coverage_final, 0.35);
+    EXPECT_TRUE(r->sanity_ok);
+  }
+}
+
 TEST(VolunteerTest, LongSleevedTshirtFoldsSleevesThenTrunk) {
   VolunteerOptions o = Folding(Category::kTshirt, 0);
   o.garment.overrides = {{"long_sleeve", 1}};
@@ -423,12 +474,15 @@ GraspDepth SecondFoldGraspDepth(const VolunteerOptions& o) {
 TEST(VolunteerTest, AFoldedStackIsTakenByItsFarEdge) {
   // The second fold's grasp vertex: with fold_stack_grasp_inset 0 (and no taper) on the far edge
   // of the moving half as it lies folded, with an inset of 0.2 a fifth of the half's depth in.
+  // Both fold their waist down, a straight edge (a Skirt's hem is an arc, whose farthest point
+  // lies elsewhere along the line than the hands).
   for (Category c : {Category::kSkirt, Category::kTrousers}) {
     SCOPED_TRACE(CategoryName(c));
     GraspDepth at[2];
     for (int inset = 0; inset < 2; ++inset) {
       VolunteerOptions o = Folding(c, 0);
       o.fold_stack_taper = 0;
+      o.fold_wide_edge_share = c == Category::kTrousers ? 1 : 0;
       ASSERT_TRUE(
           SetVolunteerOption(inset ? "fold_stack_grasp_inset=0.2" : "fold_stack_grasp_inset=0", &o)
               .ok());
@@ -445,12 +499,13 @@ TEST(VolunteerTest, AFoldedStackIsTakenByItsFarEdge) {
 }
 
 TEST(VolunteerTest, AStackNarrowingAwayFromItsCreaseIsTakenOnItsWidePart) {
-  // Top seed 5 folds its top down: its far fifth (straps, armholes) is narrower than the rest, so
-  // the hands reach past the straps onto the body. Skirt seed 1 folds its hem up: wider at the far
-  // end, so the taper changes nothing there.
+  // Top seed 5 folded top down (not its hem up, fold_wide_edge_share 0): its far fifth (straps,
+  // armholes) is narrower than the rest, so the hands reach past the straps onto the body. Skirt
+  // seed 1 folds its hem up: wider at the far end, so the taper changes nothing there.
   GraspDepth top[2], skirt[2];
   for (int taper = 0; taper < 2; ++taper) {
     VolunteerOptions o = Folding(Category::kTop, 5);
+    o.fold_wide_edge_share = 0;
     o.fold_stack_taper = taper ? 0.3 : 0;
     top[taper] = SecondFoldGraspDepth(o);
     o = Folding(Category::kSkirt, 1);
