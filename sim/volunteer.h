@@ -155,14 +155,13 @@ EpisodeResult FinishEpisode(const SimModel& model, const ClothState& state, int6
 
 // Applies "NAME=VALUE" to the volunteer's own options (hand_speed_mps, place_undershoot_m,
 // fold_swing, fold_stack_grasp_inset, fold_stack_taper, fold_lift, fold_grasp_spread,
-// fold_wide_edge_share,
-// fling_lay_speed_mps, fling_stretch) or else to `sim` (SetClothSimOption); checks the result,
-// leaves `options` unchanged on error.
+// fold_wide_edge_share, fling_lay_speed_mps, fling_stretch) or else to `sim` (SetClothSimOption);
+// checks the result, leaves `options` unchanged on error.
 Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* options);
 
 // The simulator options an episode of `task` runs with unless told otherwise: the category's
 // (DefaultClothSimOptions), with layers kept kFoldingLayerThicknessM apart when folding, and a
-// Tshirt bending as little as kFoldingTshirtBendStiffness when folded.
+// folded Tshirt's bend_stiffness lowered to kFoldingTshirtBendStiffness.
 // - Layers: a fold lays layers on each other at hand speed, and the thinner layer lets a folded
 //   stack lie flatter; a fling moves layers past each other at metres per second, where 6 mm let
 //   vertices tunnel through a layer (strain and below-table flags), so flattening keeps the 8 mm
