@@ -239,13 +239,39 @@ class Episode {
   StepTimings timings_;
 };
 
+// Where along the fold line the two hands take the moving side (PlanFold), as fractions of its
+// extent along the line.
+struct GraspAlong {
+  // How far apart the two hands are, centred, each jittered by up to 10 %; 0: the episode's
+  // (FoldGraspSpread).
+  double spread = 0;
+  // > 0: the extent is that of the moving side's far part, its vertices at least this fraction of
+  // its depth from the line (a sleeve's cuff), instead of the whole side's.
+  double far_band = 0;
+  // > 0: the hand nearer the hem (the pattern's lowest z) takes the side this fraction of the
+  // extent up from it, jittered by up to 5 %, instead of where `spread` puts it.
+  double hem = 0;
+};
+
 struct FoldRule {
   std::string name;
   FoldLine line;
+  GraspAlong along;
 };
 
 // Long-sleeved Tshirts: the sleeves' fold lines, as a multiple of the body's half width.
 constexpr double kSleeveFoldLine = 1.1;
+
+// A sleeve is taken by the two corners of its cuff: its far fifth's extent, 0.8 apart. Spread over
+// the whole sleeve's extent along the line (wider at the shoulder than at the cuff, and sloping
+// down), both hands could land on the cuff's lower corner, 3-5 cm apart, and the sleeve turned and
+// overshot by 4-5 cm (docs/EPISODES.md, session 24).
+constexpr GraspAlong kSleeveGrasp{0.8, 0.8, 0};
+
+// A Tshirt folded left-right is taken near the hem's corner (the lower hand 10-20 % of the side's
+// extent up from the hem, not 15-35 %): taken higher, the hem's half lagged and the fold missed by
+// 3-5 cm (docs/EPISODES.md, session 24).
+constexpr double kTshirtHemGrasp = 0.15;
 
 // The category's fold sequence in the pattern plane (canonical x, z), each fold's moving side
 // drawn: either side of the left-right line, and for the up-down line the half with the long
@@ -261,9 +287,10 @@ std::vector<FoldRule> FoldRules(const SimModel& m, double wide_edge_share, Rng* 
   const bool hem_is_wide = m.garment.category != Category::kTrousers;
   const bool bottom_up = rng->Bernoulli(hem_is_wide ? wide_edge_share : 1 - wide_edge_share);
   // Left-right about x = 0: direction -z moves x > 0 (wearer's left); +z moves x < 0.
-  const FoldRule lr{"left-right", {{0, 0}, {0, lr_flip ? 1.0 : -1.0}}};
+  FoldRule lr{"left-right", {{0, 0}, {0, lr_flip ? 1.0 : -1.0}}, {}};
+  if (m.garment.category == Category::kTshirt) lr.along.hem = kTshirtHemGrasp;
   // Up-down about z = zmid: direction +x moves z > zmid (top down); -x moves the bottom up.
-  const FoldRule ud{"up-down", {{0, zmid}, {bottom_up ? -1.0 : 1.0, 0}}};
+  const FoldRule ud{"up-down", {{0, zmid}, {bottom_up ? -1.0 : 1.0, 0}}, {}};
   const auto& params = m.garment.params;
   const bool long_sleeves = m.garment.category == Category::kTshirt &&
                             params.count("long_sleeve") && params.at("long_sleeve") == 1;
@@ -274,11 +301,11 @@ std::vector<FoldRule> FoldRules(const SimModel& m, double wide_edge_share, Rng* 
   const double hw = params.at("half_width");
   const double line_x = kSleeveFoldLine * hw;
   std::vector<FoldRule> rules = {
-      {"left sleeve", {{line_x, 0}, {0, -1}}},
-      {"right sleeve", {{-line_x, 0}, {0, 1}}},
+      {"left sleeve", {{line_x, 0}, {0, -1}}, kSleeveGrasp},
+      {"right sleeve", {{-line_x, 0}, {0, 1}}, kSleeveGrasp},
   };
   if (lr_flip) std::swap(rules[0], rules[1]);
-  rules.push_back({"trunk", ud.line});
+  rules.push_back({"trunk", ud.line, {}});
   return rules;
 }
 
@@ -295,19 +322,18 @@ constexpr double kMaxTaperInset = 0.16;
 
 // Grasp vertices for a fold: top-exposed vertices on the moving side near its far edge (a single
 // layer 4-12 % of its depth in from it, jittered by the seed; a stack `stack_inset` in, by default
-// on the edge, or further in where it narrows away from the crease, by `taper`), at about 25 % and
-// 75 % of the moving side's extent along the line (jittered too, `spread` apart), of those that
-// meet a vertex of their own panel by the fold rule (MakeFoldPairs: not a Top's hem corner, whose
-// mirror image falls into the armhole); partners: those vertices, on the grasp point's own layer,
-// right whether or not another layer covers them now. Planned in the pattern plane, or, for a
-// folded stack
-// (`in_world`), in the world, about where the fold line lies now (the current positions of the
-// vertices on the pattern's fold line). Partners used to be the top-exposed vertices nearest the
-// grasp points' mirror images in the world: on a stack that could be a vertex of another layer, or,
-// where the image fell off the garment, a seam vertex 5-11 cm from where the grasp point belonged
-// (docs/EPISODES.md, session 21).
+// on the edge, or further in where it narrows away from the crease, by `taper`), placed along the
+// line by `along` (by default at about 25 % and 75 % of the moving side's extent, jittered too),
+// of those that meet a vertex of their own panel by the fold rule (MakeFoldPairs: not a Top's hem
+// corner, whose mirror image falls into the armhole); partners: those vertices, on the grasp
+// point's own layer, right whether or not another layer covers them now. Planned in the pattern
+// plane, or, for a folded stack (`in_world`), in the world, about where the fold line lies now
+// (the current positions of the vertices on the pattern's fold line). Partners used to be the
+// top-exposed vertices nearest the grasp points' mirror images in the world: on a stack that could
+// be a vertex of another layer, or, where the image fell off the garment, a seam vertex 5-11 cm
+// from where the grasp point belonged (docs/EPISODES.md, session 21).
 PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line, bool in_world,
-                   double stack_inset, double taper, double spread, Rng* rng) {
+                   double stack_inset, double taper, const GraspAlong& along, Rng* rng) {
   const std::vector<Vec3d>& x = s.positions();
   const std::vector<bool> top = TopExposedVertices(x);
   auto moves = [&](size_t i) { return SideOf(m, line, i) > 0; };
@@ -356,6 +382,20 @@ PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line,
     umin = std::min(umin, Dot(q, dw));
     umax = std::max(umax, Dot(q, dw));
   }
+  if (along.far_band > 0) {
+    double u0 = INFINITY, u1 = -INFINITY;
+    for (size_t i = 0; i < x.size(); ++i) {
+      if (!moves(i)) continue;
+      const Vec2d q = at[i] - c;
+      if (Dot(q, nw) < along.far_band * far) continue;
+      u0 = std::min(u0, Dot(q, dw));
+      u1 = std::max(u1, Dot(q, dw));
+    }
+    if (u1 > u0) {
+      umin = u0;
+      umax = u1;
+    }
+  }
   if (in_world && taper > 0) {
     // A stack narrowing away from its crease is taken on its wide part: its width along the line
     // in the far fifth of its depth against that in the near fifth.
@@ -386,7 +426,13 @@ PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line,
   auto candidate = [&](size_t i) { return top[i] && moves(i) && partner_of[i] >= 0; };
   PickPlace a;
   for (int h = 0; h < 2; ++h) {
-    const double frac = (h == 0 ? 0.5 - spread / 2 : 0.5 + spread / 2) + rng->Uniform(-0.1, 0.1);
+    const double centre = h == 0 ? 0.5 - along.spread / 2 : 0.5 + along.spread / 2;
+    const double jitter = rng->Uniform(-0.1, 0.1);
+    double frac = centre + jitter;
+    // The hand whose end of the extent is the hem's: u runs along dw, +z or -z.
+    if (along.hem > 0 && h == (dw.y > 0 ? 0 : 1)) {
+      frac = (h == 0 ? along.hem : 1 - along.hem) + 0.5 * jitter;
+    }
     const double u_goal = umin + frac * (umax - umin);
     // Drawn for a stack too, so that the draws after it are those of a single layer's fold.
     const double side_jitter = rng->Uniform(0.88, 0.96);
@@ -902,9 +948,11 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
     bool stack = false;
     for (size_t i = 0; i < folded.size(); ++i)
       stack |= folded[i] && SideOf(model, rule.line, i) > 0;
+    GraspAlong along = rule.along;
+    if (options.fold_grasp_spread > 0 || along.spread == 0) along.spread = FoldGraspSpread(options);
     const PickPlace action =
         PlanFold(model, *state, rule.line, stack, options.fold_stack_grasp_inset,
-                 options.fold_stack_taper, FoldGraspSpread(options), &rng);
+                 options.fold_stack_taper, along, &rng);
     VRG_ASSIGN_OR_RETURN(step.grasped,
                          episode.Execute(action, options.hand_speed_mps,
                                          stack ? options.fold_swing : 0, options.fold_lift));

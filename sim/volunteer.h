@@ -64,7 +64,10 @@ struct VolunteerOptions {
   // Folding: the two grasp points lie this fraction of the moving side's far edge apart, centred
   // (0.5: at 25 % and 75 % of it), each jittered by up to 10 % of the edge; 0 (default) takes the
   // category's: 0.8 for Trousers, whose first fold lays a 1 m leg whose ends hang beyond closer
-  // grasps, 0.5 otherwise (docs/EPISODES.md); 0 or [0.2, 0.8].
+  // grasps, 0.5 otherwise, and by the fold rule for a long-sleeved Tshirt's sleeves: the two
+  // corners of the cuff, 0.8 apart along it (session 24). A Tshirt folded left-right has its
+  // lower hand near the hem's corner whatever the spread (docs/EPISODES.md); a value set here
+  // applies to every fold; 0 or [0.2, 0.8].
   double fold_grasp_spread = 0;
   // Folding: the share of up-down folds (a long-sleeved Tshirt's trunk too) that move the half
   // whose far edge is the garment's long straight edge: the hem of a Tshirt, Top or Skirt, the

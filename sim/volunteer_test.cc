@@ -415,6 +415,64 @@ TEST(VolunteerTest, FoldGraspSpreadSetsHowFarApartTheHandsTakeTheEdge) {
   EXPECT_NE(bad.message().find("fold_grasp_spread"), std::string::npos) << bad.message();
 }
 
+// The first fold's two grasp vertices (FirstTwoGrasps), in the rest pose, and the garment.
+struct FirstGrasps {
+  SimModel model;
+  std::array<Vec3d, 2> rest{};
+};
+FirstGrasps FirstFoldGrasps(const VolunteerOptions& o) {
+  FirstTwoGrasps runner;
+  (void)RunEpisode(o, &runner);  // stopped once both hands hold the edge
+  FirstGrasps g{ModelOf(o), {}};
+  EXPECT_EQ(runner.vertices.size(), 2u);
+  for (size_t h = 0; h < 2 && h < runner.vertices.size(); ++h)
+    g.rest[h] = g.model.rest[runner.vertices[h]];
+  return g;
+}
+
+// A long-sleeved Tshirt's sleeve is taken by the two corners of its cuff. Spread over the whole
+// sleeve's extent instead, both hands of these seeds came down on the cuff's lower corner, 3 and 5
+// cm apart, and the sleeve landed 5 cm off (docs/EPISODES.md, session 24).
+TEST(VolunteerTest, ASleeveIsTakenByTheCornersOfItsCuff) {
+  for (uint64_t seed : {66, 77}) {  // long-sleeved; at the default resolution
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const FirstGrasps g = FirstFoldGrasps(Folding(Category::kTshirt, seed, 2000));
+    ASSERT_EQ(g.model.garment.params.at("long_sleeve"), 1);
+    const double line_x = 1.1 * g.model.garment.params.at("half_width");
+    const double side = g.rest[0].x > 0 ? 1 : -1;
+    ASSERT_GT(g.rest[1].x * side, 0) << "both on one sleeve";
+    // The sleeve's far fifth beyond its fold line: its extent along the line (z).
+    double far = 0;
+    for (const Vec3d& p : g.model.rest) far = std::max(far, side * p.x - line_x);
+    double zmin = INFINITY, zmax = -INFINITY;
+    for (const Vec3d& p : g.model.rest) {
+      if (side * p.x - line_x < 0.8 * far) continue;
+      zmin = std::min(zmin, p.z);
+      zmax = std::max(zmax, p.z);
+    }
+    for (int h = 0; h < 2; ++h) EXPECT_GT(side * g.rest[h].x - line_x, 0.75 * far) << "hand " << h;
+    EXPECT_GT(std::abs(g.rest[0].z - g.rest[1].z), 0.6 * (zmax - zmin))
+        << "cuff " << (zmax - zmin) << " m wide along the line";
+  }
+}
+
+// A Tshirt folded left-right is taken near the corner of its hem by the lower hand (10-20 % of the
+// side's height up from the hem), and near its shoulder by the other (65-85 %). These seeds' lower
+// hands were 30 % up, and the folds missed by 4-5 cm (docs/EPISODES.md, session 24).
+TEST(VolunteerTest, ATshirtFoldedLeftRightIsTakenNearItsHemCorner) {
+  for (uint64_t seed : {8, 28}) {  // short-sleeved; at the default resolution
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const FirstGrasps g = FirstFoldGrasps(Folding(Category::kTshirt, seed, 2000));
+    ASSERT_EQ(g.model.garment.params.at("long_sleeve"), 0);
+    const Box3d box = PatternBox(g.model);
+    std::array<double, 2> up{};  // of the pattern's height
+    for (int h = 0; h < 2; ++h) up[h] = (g.rest[h].z - box.min.z) / (box.max.z - box.min.z);
+    std::sort(up.begin(), up.end());
+    EXPECT_LT(up[0], 0.21);
+    EXPECT_GT(up[1], 0.6);
+  }
+}
+
 // Watches the second fold ("fold up-down"): the positions when a hand first holds cloth, and the
 // vertex it holds nearest its pinch point (the grasp vertex); stops the episode there.
 class SecondFoldGrasp : public SubstepRunner {
