@@ -259,8 +259,10 @@ struct FoldRule {
   GraspAlong along;
 };
 
-// Long-sleeved Tshirts: the sleeves' fold lines, as a multiple of the body's half width.
-constexpr double kSleeveFoldLine = 1.1;
+// Long-sleeved Tshirts: the sleeves' fold lines, as a multiple of the body's half width (1.1 until
+// session 24: with the sleeves taken by their cuffs' corners, 1.075 left as many episodes within
+// 3 cm and 5 more of 53 long-sleeved ones at coverage <= 0.35; docs/EPISODES.md).
+constexpr double kSleeveFoldLine = 1.075;
 
 // A sleeve is taken by the two corners of its cuff: its far fifth's extent, 0.8 apart. Spread over
 // the whole sleeve's extent along the line (wider at the shoulder than at the cuff, and sloping
