@@ -249,7 +249,8 @@ struct GraspAlong {
   // its depth from the line (a sleeve's cuff), instead of the whole side's.
   double far_band = 0;
   // > 0: the hand nearer the hem (the pattern's lowest z) takes the side this fraction of the
-  // extent up from it, jittered by up to 5 %, instead of where `spread` puts it.
+  // extent up from it, jittered by up to 5 %, instead of where `spread` puts it. For a fold along
+  // z planned in the pattern plane (a single layer's left-right fold).
   double hem = 0;
 };
 
