@@ -272,8 +272,8 @@ constexpr double kSleeveFoldLine = 1.075;
 constexpr GraspAlong kSleeveGrasp{0.8, 0.8, 0};
 
 // A Tshirt folded left-right is taken near the hem's corner (the lower hand 10-20 % of the side's
-// extent up from the hem, not 15-35 %): taken higher, the hem's half lagged and the fold missed by
-// 3-5 cm (docs/EPISODES.md, session 24).
+// extent up from the hem, not 15-35 %): taken 0.19 m or more up, 6 of 16 such folds missed by 3-5
+// cm, placed 2-4 cm off (docs/EPISODES.md, session 24).
 constexpr double kTshirtHemGrasp = 0.15;
 
 // The category's fold sequence in the pattern plane (canonical x, z), each fold's moving side
