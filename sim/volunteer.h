@@ -58,9 +58,11 @@ struct VolunteerOptions {
   // Folding a single layer (not a stack): f > 0 lifts the grasp points on a quarter turn about the
   // crease to f times their distance from it, above the crease, then lays them down along a
   // straight line onto their targets, so that the layer hangs from the hands and unrolls onto the
-  // other half instead of being dragged across it; 0 carries them along the low parabola
-  // (docs/EPISODES.md); [0, 1].
-  double fold_lift = 0.35;
+  // other half instead of being dragged across it; 0 carries them along the low parabola. 1 (since
+  // session 25; 0.35 before): straight up over the crease, so a layer hangs clear of what it is
+  // laid on; lower, a Tshirt's second sleeve dragged the first 3-8 cm along (docs/EPISODES.md);
+  // [0, 1].
+  double fold_lift = 1.0;
   // Folding: the two grasp points lie this fraction of the moving side's far edge apart, centred
   // (0.5: at 25 % and 75 % of it), each jittered by up to 10 % of the edge; 0 (default) takes the
   // category's: 0.8 for Trousers, whose first fold lays a 1 m leg whose ends hang beyond closer
