@@ -60,7 +60,7 @@ struct VolunteerOptions {
   // straight line onto their targets, so that the layer hangs from the hands and unrolls onto the
   // other half instead of being dragged across it; 0 carries them along the low parabola. 1 (since
   // session 25; 0.35 before): straight up over the crease, so a layer hangs clear of what it is
-  // laid on; lower, a Tshirt's second sleeve dragged the first 3-8 cm along (docs/EPISODES.md);
+  // laid on; lower, a Tshirt's second sleeve dragged the first 3-9 cm along (docs/EPISODES.md);
   // [0, 1].
   double fold_lift = 1.0;
   // Folding: the two grasp points lie this fraction of the moving side's far edge apart, centred

@@ -235,8 +235,9 @@ TEST(VolunteerTest, EachGraspPointIsLaidOnTheVertexItMeetsInThePattern) {
 // was chosen (fold_swing 0: fold_lift's path at 0.35; before it, the low parabola), the stiff stack
 // pushes its crease ahead and drags the stationary half across the table; swung about the crease,
 // it is laid over. Both ways on the same episodes: the swing must drag the other half less and lay
-// the stack closer to where the fold rule says. (Lifted straight up, fold_lift 1, it drags less
-// too, and lands as close as the swing on these episodes: docs/EPISODES.md, session 25.)
+// the stack closer to where the fold rule says. (Lifted straight up, fold_lift 1, the stack lands
+// about as close as swung on these episodes, and still drags the other half more: docs/EPISODES.md,
+// session 25.)
 TEST(VolunteerTest, AFoldedStackIsSwungOverItsCreaseNotDraggedAcrossTheTable) {
   double drift[2] = {0, 0}, pairs[2] = {0, 0};
   int episodes = 0;
