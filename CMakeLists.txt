@@ -24,15 +24,15 @@ find_package(TinyGLTF REQUIRED CONFIG)           # TinyGLTF::TinyGLTF (prebuilt 
 find_package(tinyobjloader REQUIRED CONFIG)      # tinyobjloader::tinyobjloader (float)
 find_package(nlohmann_json 3 REQUIRED)           # nlohmann_json::nlohmann_json
 find_package(CLI11 2 REQUIRED CONFIG)            # CLI11::CLI11, only in apps/
-find_package(CGAL 5 REQUIRED CONFIG)             # CGAL::CGAL, only in sim/pattern_mesher.cc
-find_package(PNG REQUIRED)                       # PNG::PNG, only in sim/preview.cc
+find_package(CGAL 5 REQUIRED CONFIG)             # CGAL::CGAL, only in sim/garment/pattern_mesher.cc
+find_package(PNG REQUIRED)                       # PNG::PNG, only in image/png.cc
 find_package(ZLIB REQUIRED)                      # ZLIB::ZLIB, CRC32 of recording records
 find_package(TBB REQUIRED CONFIG)                # TBB::tbb, the renderer's tiles
 pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)  # PkgConfig::BLOSC, zarr chunks
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)      # PkgConfig::STB, render textures
-# PkgConfig::HIDAPI, only in devices/hid_backend_hidapi.cc; the hidraw backend (one per binary).
+# PkgConfig::HIDAPI, only in devices/hid/hid_backend_hidapi.cc; the hidraw backend (one per binary).
 pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
-# PkgConfig::LIBUSB, only in devices/hotplug_libusb.cc: arrival/removal notifications.
+# PkgConfig::LIBUSB, only in devices/hid/hotplug_libusb.cc: arrival/removal notifications.
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 find_package(Threads REQUIRED)                   # Threads::Threads, the recording writer's I/O thread
 if(VRG_BUILD_TESTS)
@@ -53,19 +53,99 @@ function(vrg_add_test name)
                        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
-# ---- Modules, bottom of the DAG first: core <- sim <- recording <- recorder, render <- apps ----
+# Every library: vrg_add_library(name SOURCES ... PUBLIC ... PRIVATE ...), one per folder. A library
+# may link only project libraries declared before it, so the order of add_subdirectory() below is
+# the module DAG and the build rejects an upward link. Each library's folder and sources are kept
+# (VRG_FOLDER_<name>, VRG_SOURCES_<name>) for the include check and the sanitised fuzz builds.
+function(vrg_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  get_property(declared GLOBAL PROPERTY VRG_LIBRARIES)
+  foreach(dep IN LISTS ARG_PUBLIC ARG_PRIVATE)
+    if(dep MATCHES "^vrg_" AND NOT dep IN_LIST declared)
+      message(FATAL_ERROR "${name} links ${dep}, which is not below it in the module DAG "
+                          "(declared so far: ${declared})")
+    endif()
+  endforeach()
+  add_library(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
+  list(TRANSFORM ARG_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+  file(RELATIVE_PATH folder ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  set_property(GLOBAL PROPERTY VRG_SOURCES_${name} ${ARG_SOURCES})
+  set_property(GLOBAL PROPERTY VRG_FOLDER_${name} ${folder})
+  set_property(GLOBAL PROPERTY VRG_DEPS_${name} ${ARG_PUBLIC} ${ARG_PRIVATE})
+  set_property(GLOBAL APPEND PROPERTY VRG_LIBRARIES ${name})
+endfunction()
+
+# The sources of `libs` and of every project library they link, transitively, in DAG order.
+function(vrg_sources_of out)
+  set(todo ${ARGN})
+  set(seen "")
+  while(todo)
+    list(POP_FRONT todo lib)
+    if(lib IN_LIST seen)
+      continue()
+    endif()
+    list(APPEND seen ${lib})
+    get_property(deps GLOBAL PROPERTY VRG_DEPS_${lib})
+    list(FILTER deps INCLUDE REGEX "^vrg_")
+    list(APPEND todo ${deps})
+  endwhile()
+  set(sources "")
+  foreach(lib IN LISTS seen)
+    get_property(s GLOBAL PROPERTY VRG_SOURCES_${lib})
+    list(APPEND sources ${s})
+  endforeach()
+  set(${out} ${sources} PARENT_SCOPE)
+endfunction()
+
+# build/module_dag.json: each library's folder and the folders it may include from (its own and
+# those of every library it links, transitively); tests/check_module_dag.py checks the #includes.
+function(vrg_write_module_dag)
+  get_property(libs GLOBAL PROPERTY VRG_LIBRARIES)
+  set(entries "")
+  foreach(lib IN LISTS libs)
+    get_property(folder GLOBAL PROPERTY VRG_FOLDER_${lib})
+    set(reach ${lib})
+    set(todo ${lib})
+    while(todo)
+      list(POP_FRONT todo l)
+      get_property(deps GLOBAL PROPERTY VRG_DEPS_${l})
+      list(FILTER deps INCLUDE REGEX "^vrg_")
+      foreach(d IN LISTS deps)
+        if(NOT d IN_LIST reach)
+          list(APPEND reach ${d})
+          list(APPEND todo ${d})
+        endif()
+      endforeach()
+    endwhile()
+    set(folders "")
+    foreach(r IN LISTS reach)
+      get_property(f GLOBAL PROPERTY VRG_FOLDER_${r})
+      list(APPEND folders "\"${f}\"")
+    endforeach()
+    list(JOIN folders ", " folders)
+    list(APPEND entries "  \"${lib}\": {\"folder\": \"${folder}\", \"may_include\": [${folders}]}")
+  endforeach()
+  list(JOIN entries ",\n" body)
+  file(WRITE ${CMAKE_BINARY_DIR}/module_dag.json "{\n${body}\n}\n")
+endfunction()
+
+# ---- Modules, bottom of the DAG first, following the data (docs/ARCHITECTURE.md): core, image
+# and zarr under everything; devices; the simulation (model, garment, cloth, episodes); the
+# recording; the recorder; render; dataset; validation; then the benchmark drivers and the binary.
 add_subdirectory(core)
+add_subdirectory(image)
+add_subdirectory(zarr)
+add_subdirectory(devices)
 add_subdirectory(sim)
 add_subdirectory(recording)
 add_subdirectory(recorder)
 add_subdirectory(render)
 add_subdirectory(dataset)
 add_subdirectory(validation)
-add_subdirectory(devices)
+add_subdirectory(bench)
 add_subdirectory(apps)
+vrg_write_module_dag()
 if(VRG_BUILD_TESTS)
   add_subdirectory(tests)
-endif()
-if(VRG_BUILD_BENCHMARKS)
-  add_subdirectory(bench)
 endif()

@@ -16,14 +16,14 @@
 
 #include "apps/commands.h"
 #include "core/time.h"
-#include "devices/bridge_receiver.h"
-#include "devices/fake_hid.h"
-#include "devices/hid_backend.h"
-#include "devices/raw_log.h"
-#include "devices/usbmon_pcap.h"
-#include "devices/vive_capture.h"
-#include "devices/vive_device.h"
-#include "devices/vive_imu.h"
+#include "devices/bridge/bridge_receiver.h"
+#include "devices/hid/fake_hid.h"
+#include "devices/hid/hid_backend.h"
+#include "devices/hid/usbmon_pcap.h"
+#include "devices/replay/raw_log.h"
+#include "devices/vive/vive_capture.h"
+#include "devices/vive/vive_device.h"
+#include "devices/vive/vive_imu.h"
 #include "recording/recording_reader.h"
 
 namespace vrg {
@@ -619,7 +619,7 @@ int RunBridgeListen(const BridgeListenArgs& a) {
 
 void AddDevicesCommands(CLI::App* app, int* exit_code) {
   CLI::App* d = app->add_subcommand(
-      "devices", "Device input (issue 9): capture import, report decoding, the pose bridge");
+      "devices", "Device input: capture import, report decoding, the pose bridge");
   d->require_subcommand(1);
   auto file = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);

@@ -5,13 +5,13 @@
 #include <sstream>
 
 #include "apps/commands.h"
-#include "sim/canonical_box.h"
-#include "sim/garment_batch.h"
-#include "sim/garment_generator.h"
-#include "sim/garment_gltf.h"
-#include "sim/garment_import.h"
-#include "sim/garment_params.h"
-#include "sim/garment_summary.h"
+#include "sim/garment/canonical_box.h"
+#include "sim/garment/garment_batch.h"
+#include "sim/garment/garment_generator.h"
+#include "sim/garment/garment_gltf.h"
+#include "sim/garment/garment_import.h"
+#include "sim/garment/garment_params.h"
+#include "sim/garment/garment_summary.h"
 
 namespace vrg {
 namespace {

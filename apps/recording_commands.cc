@@ -12,7 +12,7 @@
 #include "recorder/session.h"
 #include "recording/recording_check.h"
 #include "recording/recording_reader.h"
-#include "sim/preview.h"
+#include "sim/episodes/preview.h"
 
 namespace vrg {
 namespace {

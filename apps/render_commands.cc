@@ -7,11 +7,11 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.h"
+#include "bench/render_benchmark.h"
 #include "core/time.h"
 #include "recording/recording_reader.h"
-#include "render/render_benchmark.h"
 #include "render/render_store.h"
-#include "sim/garment_generator.h"
+#include "sim/garment/garment_generator.h"
 
 namespace vrg {
 namespace {

@@ -7,12 +7,12 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.h"
+#include "bench/sim_benchmark.h"
 #include "core/time.h"
-#include "sim/episode_json.h"
-#include "sim/preview.h"
-#include "sim/scenarios.h"
-#include "sim/sim_benchmark.h"
-#include "sim/volunteer.h"
+#include "sim/cloth/scenarios.h"
+#include "sim/episodes/episode_json.h"
+#include "sim/episodes/preview.h"
+#include "sim/episodes/volunteer.h"
 
 namespace vrg {
 namespace {

@@ -6,7 +6,7 @@
 
 #include "apps/commands.h"
 #include "core/build_info.h"
-#include "sim/bullet_cloth.h"
+#include "sim/cloth/bullet_cloth.h"
 
 namespace vrg {
 
@@ -14,7 +14,8 @@ std::string VersionString() {
   const BuildInfo& b = GetBuildInfo();
   std::string s = "vrgarment " + b.version + " (git " + b.git_hash + ", " + b.build_type + ")\n";
   s += "  built with " + b.compiler + ", C++" + std::to_string(b.cxx_standard) + "\n";
-  s += "  Bullet " + BulletVersion() + ", Embree " RTC_VERSION_STRING ", OpenEXR " OPENEXR_VERSION_STRING
+  s += "  Bullet " + BulletVersion() +
+       ", Embree " RTC_VERSION_STRING ", OpenEXR " OPENEXR_VERSION_STRING
        ", CGAL " CGAL_VERSION_STR;
   return s;
 }

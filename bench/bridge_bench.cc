@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "core/time.h"
-#include "devices/bridge_receiver.h"
+#include "devices/bridge/bridge_receiver.h"
 
 namespace vrg {
 namespace {

@@ -3,11 +3,11 @@
 // same run), the irreducible core of the generator.
 #include <benchmark/benchmark.h>
 
-#include "sim/garment_generator.h"
-#include "sim/garment_gltf.h"
-#include "sim/garment_outline.h"
-#include "sim/mesh_topology.h"
-#include "sim/pattern_mesher.h"
+#include "sim/garment/garment_generator.h"
+#include "sim/garment/garment_gltf.h"
+#include "sim/garment/garment_outline.h"
+#include "sim/garment/mesh_topology.h"
+#include "sim/garment/pattern_mesher.h"
 
 namespace vrg {
 namespace {

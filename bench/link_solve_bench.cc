@@ -2,8 +2,9 @@
 // the node pairs at graph distance 2, as Bullet's bending constraints at distance 2), the position
 // solve that takes most of Bullet's substep. Baseline: Bullet's PSolve_Links arithmetic, one link
 // at a time in a shuffled order (as after randomizeConstraints), measured in the same run. Then
-// the batched sweep (sim/link_batches.h) on nodes laid out as Bullet's (256-byte btSoftBody::Node,
-// position at offset 16: what the simulator runs) and on packed 16-byte positions.
+// the batched sweep (sim/cloth/link_batches.h) on nodes laid out as Bullet's (256-byte
+// btSoftBody::Node, position at offset 16: what the simulator runs) and on packed 16-byte
+// positions.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -12,8 +13,8 @@
 #include <random>
 #include <set>
 
-#include "sim/garment_generator.h"
-#include "sim/link_batches.h"
+#include "sim/cloth/link_batches.h"
+#include "sim/garment/garment_generator.h"
 
 namespace vrg {
 namespace {

@@ -14,8 +14,8 @@
 #include "core/random.h"
 #include "core/time.h"
 #include "recording/recording_writer.h"
-#include "sim/garment_generator.h"
-#include "sim/hand_model.h"
+#include "sim/cloth/hand_model.h"
+#include "sim/garment/garment_generator.h"
 
 namespace vrg {
 namespace {

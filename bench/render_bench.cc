@@ -1,11 +1,11 @@
-// The render benchmark (render/render_benchmark.h) as a stand-alone program: medians over
+// The render benchmark (bench/render_benchmark.h) as a stand-alone program: medians over
 // repetitions of full-pipeline and trace-only frames/s. `vrgarment bench render` runs one.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <vector>
 
-#include "render/render_benchmark.h"
+#include "bench/render_benchmark.h"
 
 int main(int argc, char** argv) {
   const int repetitions = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;

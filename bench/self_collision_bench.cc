@@ -1,14 +1,15 @@
-// One self-collision pass (sim/self_collision.h) alone, on two cloth states made by the simulator:
-// "flat" (a Tshirt settled on the table: two layers in resting contact) and "pile" (the same Tshirt
-// collapsed into a heap). Baseline: the pass that rebuilds the hash and candidate list every time
-// (skin 0), measured in the same run; "reused" is the pass with the default skin while no vertex
-// has moved (a resting garment), "jitter" the same with every vertex moved by up to a quarter of
-// the skin (still within the list's validity), "rebuild" a pass that builds the list with the
-// default skin (what a slowly moving garment pays every few passes; a fast one gets the baseline).
-// Each runs with the bucket scan testing one box at a time (scalar) and 8 per instruction (AVX2,
-// the default where the CPU has it; skipped where it does not), and, with the AVX2 scan, also with
-// the narrow phase's rejects one pair at a time instead of batched (the default). Passes here run
-// back to back on warm caches; in the simulator Bullet's step runs between two passes.
+// One self-collision pass (sim/cloth/self_collision.h) alone, on two cloth states made by the
+// simulator: "flat" (a Tshirt settled on the table: two layers in resting contact) and "pile" (the
+// same Tshirt collapsed into a heap). Baseline: the pass that rebuilds the hash and candidate list
+// every time (skin 0), measured in the same run; "reused" is the pass with the default skin while
+// no vertex has moved (a resting garment), "jitter" the same with every vertex moved by up to a
+// quarter of the skin (still within the list's validity), "rebuild" a pass that builds the list
+// with the default skin (what a slowly moving garment pays every few passes; a fast one gets the
+// baseline). Each runs with the bucket scan testing one box at a time (scalar) and 8 per
+// instruction (AVX2, the default where the CPU has it; skipped where it does not), and, with the
+// AVX2 scan, also with the narrow phase's rejects one pair at a time instead of batched (the
+// default). Passes here run back to back on warm caches; in the simulator Bullet's step runs
+// between two passes.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -16,9 +17,9 @@
 #include <memory>
 #include <random>
 
-#include "sim/garment_generator.h"
-#include "sim/scenarios.h"
-#include "sim/self_collision.h"
+#include "sim/cloth/scenarios.h"
+#include "sim/cloth/self_collision.h"
+#include "sim/garment/garment_generator.h"
 
 namespace vrg {
 namespace {

@@ -1,11 +1,11 @@
-// The simulator benchmark (sim/sim_benchmark.h) as a stand-alone program: medians over
+// The simulator benchmark (bench/sim_benchmark.h) as a stand-alone program: medians over
 // repetitions of the per-run p50/p95 substep costs. `vrgarment bench sim` runs one repetition.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <vector>
 
-#include "sim/sim_benchmark.h"
+#include "bench/sim_benchmark.h"
 
 int main(int argc, char** argv) {
   const int repetitions = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;

@@ -2,7 +2,7 @@
 // volunteer, rendered at 10 fps (4 views), exported, then validated with each built-in tracker.
 // Reports the trackers' frames/s (time inside Track() only) and, as the in-run baseline, the oracle
 // run's whole validation time per frame (data loading, input sampling, metrics: everything but
-// the tracking). The goal: >= 15 frames/s on 2 CPU cores.
+// the tracking). The goal: >= 15 frames/s on 2 CPU cores.
 #include <unistd.h>
 
 #include <cstdio>

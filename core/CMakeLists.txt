@@ -8,16 +8,8 @@ add_custom_target(vrg_build_info
   COMMENT "Stamping the git hash"
   VERBATIM)
 
-add_library(vrg_core
-  build_info.cc
-  file_util.cc
-  options.cc
-  progress.cc
-  random.cc
-  rigid3.cc
-  status.cc
-  time.cc
-)
+vrg_add_library(vrg_core
+  SOURCES build_info.cc file_util.cc options.cc progress.cc random.cc rigid3.cc status.cc time.cc)
 target_include_directories(vrg_core PUBLIC ${PROJECT_SOURCE_DIR})
 add_dependencies(vrg_core vrg_build_info)
 set_source_files_properties(build_info.cc PROPERTIES

@@ -64,4 +64,10 @@ struct HandInput {
   const Vec3d& JointPosition(HandJoint j) const { return joints[j].world_from_joint.translation; }
 };
 
+// The headset's pose (the viewer's eye), as sources report it and recordings store it.
+struct HeadsetPose {
+  bool valid = false;
+  Rigid3d world_from_head;  // metres, y-up
+};
+
 }  // namespace vrg

@@ -7,7 +7,7 @@
 #include <set>
 #include <unordered_set>
 
-#include "render/zarr_writer.h"
+#include "zarr/zarr_store.h"
 
 namespace vrg {
 namespace {

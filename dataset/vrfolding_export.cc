@@ -16,7 +16,7 @@
 #include "core/random.h"
 #include "core/time.h"
 #include "dataset/winding_number.h"
-#include "render/zarr_writer.h"
+#include "zarr/zarr_store.h"
 
 namespace vrg {
 

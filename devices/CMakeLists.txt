@@ -1,12 +1,17 @@
-# vrg_devices: device input (issue 9): parsers as pure functions over bytes (usbmon pcap, Vive IMU
+# vrg_devices: device input: parsers as pure functions over bytes (usbmon pcap, Vive IMU
 # and configuration, the pose bridge), the HID layer (hidapi hidraw; a capture-backed fake), the
 # Vive IMU driver, the bridge's UDP receiver and sender, and per-device pose histories.
-add_library(vrg_devices usbmon_pcap.cc vive_imu.cc vive_config.cc vive_capture.cc vive_device.cc
-            orientation_filter.cc raw_log.cc raw_hid_logger.cc hotplug_libusb.cc
-            hid_backend_hidapi.cc fake_hid.cc bridge_protocol.cc glove.cc bridge_receiver.cc pose_history.cc)
-target_link_libraries(vrg_devices PUBLIC vrg_core Threads::Threads
-                      PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json PkgConfig::HIDAPI
-                              PkgConfig::LIBUSB)
+vrg_add_library(vrg_devices
+  SOURCES pose_history.cc open_hand_source.cc
+          bridge/bridge_protocol.cc bridge/bridge_receiver.cc bridge/bridge_source.cc
+          bridge/glove.cc
+          hid/fake_hid.cc hid/hid_backend_hidapi.cc hid/hotplug_libusb.cc hid/raw_hid_logger.cc
+          hid/usbmon_pcap.cc
+          replay/raw_log.cc replay/raw_log_source.cc
+          vive/imu_headset_source.cc vive/orientation_filter.cc vive/vive_capture.cc
+          vive/vive_config.cc vive/vive_device.cc vive/vive_imu.cc
+  PUBLIC vrg_core Threads::Threads
+  PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json PkgConfig::HIDAPI PkgConfig::LIBUSB)
 
 if(VRG_BUILD_TESTS)
   vrg_add_test(devices_test SOURCES devices_test.cc LIBS vrg_devices)

@@ -8,14 +8,14 @@
 #include <thread>
 
 #include "core/random.h"
+#include "core/test_util.h"  // ScratchDir (header-only)
 #include "core/time.h"
-#include "devices/bridge_protocol.h"
-#include "devices/bridge_receiver.h"
-#include "devices/glove.h"
+#include "devices/bridge/bridge_protocol.h"
+#include "devices/bridge/bridge_receiver.h"
+#include "devices/bridge/glove.h"
 #include "devices/pose_history.h"
-#include "devices/raw_log.h"
+#include "devices/replay/raw_log.h"
 #include "devices/spsc_ring.h"
-#include "sim/test_util.h"  // ScratchDir (header-only)
 
 namespace vrg {
 namespace {

@@ -10,10 +10,10 @@
 
 #include "core/random.h"
 #include "core/time.h"
-#include "devices/usbmon_pcap.h"
-#include "devices/vive_capture.h"
-#include "devices/vive_config.h"
-#include "devices/vive_imu.h"
+#include "devices/hid/usbmon_pcap.h"
+#include "devices/vive/vive_capture.h"
+#include "devices/vive/vive_config.h"
+#include "devices/vive/vive_imu.h"
 
 namespace vrg {
 namespace {

@@ -9,12 +9,12 @@
 #include <thread>
 
 #include "core/file_util.h"
-#include "devices/fake_hid.h"
-#include "devices/orientation_filter.h"
-#include "devices/raw_hid_logger.h"
-#include "devices/raw_log.h"
-#include "devices/vive_device.h"
-#include "sim/test_util.h"  // ScratchDir (header-only)
+#include "core/test_util.h"  // ScratchDir (header-only)
+#include "devices/hid/fake_hid.h"
+#include "devices/hid/raw_hid_logger.h"
+#include "devices/replay/raw_log.h"
+#include "devices/vive/orientation_filter.h"
+#include "devices/vive/vive_device.h"
 
 namespace vrg {
 namespace {

@@ -1,10 +1,10 @@
-// libFuzzer target: the pose bridge's packet parser (devices/bridge_protocol.h). Any bytes must
-// parse or be rejected without a crash, an out-of-bounds read or undefined behaviour; a packet
+// libFuzzer target: the pose bridge's packet parser (devices/bridge/bridge_protocol.h). Any bytes
+// must parse or be rejected without a crash, an out-of-bounds read or undefined behaviour; a packet
 // that parses re-encodes to one that parses to the same header fields.
 #include <cstdint>
 #include <cstdlib>
 
-#include "devices/bridge_protocol.h"
+#include "devices/bridge/bridge_protocol.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   vrg::StatusOr<vrg::BridgePacket> p = vrg::ParseBridgePacket(data, size);

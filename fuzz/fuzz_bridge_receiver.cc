@@ -1,11 +1,11 @@
-// libFuzzer target: the pose bridge receiver's logic without the socket (devices/bridge_receiver.h)
-// over a stream of datagrams: the datagram filter (parse, per-stream sequence window: duplicates,
-// late packets, loss, restarts) and the per-stream sender-to-host clock map the recorder stamps
-// samples with. Input: records of [u16 length][u16 arrival step in us][length bytes]; a length with
-// its top bit set means "seal it": the target writes a valid CRC-32 into the last 4 bytes, so that
-// mutations of the header and payload get past the checksum to the sequence and clock logic.
-// Checks that every datagram is counted exactly once, loss never goes negative, and a stamp is
-// never later than its datagram's arrival.
+// libFuzzer target: the pose bridge receiver's logic without the socket
+// (devices/bridge/bridge_receiver.h) over a stream of datagrams: the datagram filter (parse,
+// per-stream sequence window: duplicates, late packets, loss, restarts) and the per-stream
+// sender-to-host clock map the recorder stamps samples with. Input: records of [u16 length][u16
+// arrival step in us][length bytes]; a length with its top bit set means "seal it": the target
+// writes a valid CRC-32 into the last 4 bytes, so that mutations of the header and payload get past
+// the checksum to the sequence and clock logic. Checks that every datagram is counted exactly once,
+// loss never goes negative, and a stamp is never later than its datagram's arrival.
 #include <zlib.h>
 
 #include <algorithm>
@@ -16,7 +16,7 @@
 #include <optional>
 #include <vector>
 
-#include "devices/bridge_receiver.h"
+#include "devices/bridge/bridge_receiver.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   vrg::BridgeDatagramFilter filter;

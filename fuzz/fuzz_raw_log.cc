@@ -1,11 +1,11 @@
-// libFuzzer target: the raw device log reader (devices/raw_log.h) on bytes in memory, then the
-// parsers its records feed on replay: bridge datagrams and Vive IMU input reports.
+// libFuzzer target: the raw device log reader (devices/replay/raw_log.h) on bytes in memory, then
+// the parsers its records feed on replay: bridge datagrams and Vive IMU input reports.
 #include <cstdint>
 #include <string>
 
-#include "devices/bridge_protocol.h"
-#include "devices/raw_log.h"
-#include "devices/vive_imu.h"
+#include "devices/bridge/bridge_protocol.h"
+#include "devices/replay/raw_log.h"
+#include "devices/vive/vive_imu.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);

@@ -1,9 +1,9 @@
-// libFuzzer target: the Vive configuration path (devices/vive_config.h): the input split into
+// libFuzzer target: the Vive configuration path (devices/vive/vive_config.h): the input split into
 // 0x11 chunks by its own length bytes, then inflated and parsed; and the input inflated directly.
 #include <cstdint>
 #include <string>
 
-#include "devices/vive_config.h"
+#include "devices/vive/vive_config.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string all(reinterpret_cast<const char*>(data), size);

@@ -1,10 +1,10 @@
-// libFuzzer target: the Vive IMU report parser and decoder (devices/vive_imu.h), fed the input as
-// one report and as a stream of 52-byte reports.
+// libFuzzer target: the Vive IMU report parser and decoder (devices/vive/vive_imu.h), fed the input
+// as one report and as a stream of 52-byte reports.
 #include <cstdint>
 #include <string_view>
 #include <vector>
 
-#include "devices/vive_imu.h"
+#include "devices/vive/vive_imu.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view all(reinterpret_cast<const char*>(data), size);

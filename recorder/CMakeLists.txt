@@ -1,15 +1,10 @@
 # vrg_recorder: the session loop around the simulator (episode recorder, replay, gestures, the
 # session controller and queue, live episodes from device or bridge hands). Writes recordings
 # through vrg_recording; live hands come from vrg_devices.
-add_library(vrg_recorder
-  episode_recorder.cc
-  gestures.cc
-  live_episode.cc
-  replay.cc
-  session.cc
-  session_controller.cc
-)
-target_link_libraries(vrg_recorder PUBLIC vrg_recording vrg_sim vrg_devices)
+vrg_add_library(vrg_recorder
+  SOURCES episode_recorder.cc gestures.cc live_episode.cc replay.cc session.cc
+          session_controller.cc
+  PUBLIC vrg_recording vrg_episodes vrg_devices)
 
 if(VRG_BUILD_TESTS)
   vrg_add_test(recorder_test

@@ -6,8 +6,8 @@
 
 #include "core/build_info.h"
 #include "core/options.h"
-#include "sim/bullet_cloth.h"
-#include "sim/episode_json.h"
+#include "sim/cloth/bullet_cloth.h"
+#include "sim/episodes/episode_json.h"
 
 namespace vrg {
 

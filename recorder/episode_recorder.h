@@ -14,7 +14,7 @@
 #include "core/time.h"
 #include "recorder/gestures.h"
 #include "recording/recording_writer.h"
-#include "sim/volunteer.h"
+#include "sim/episodes/volunteer.h"
 
 namespace vrg {
 

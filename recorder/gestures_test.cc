@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "recorder/session_controller.h"
-#include "sim/hand_model.h"
+#include "sim/cloth/hand_model.h"
 
 namespace vrg {
 namespace {

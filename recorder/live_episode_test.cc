@@ -11,13 +11,16 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "devices/fake_hid.h"
-#include "devices/glove.h"
-#include "devices/raw_log.h"
+#include "core/test_util.h"
+#include "devices/bridge/bridge_source.h"
+#include "devices/bridge/glove.h"
+#include "devices/hid/fake_hid.h"
+#include "devices/replay/raw_log.h"
+#include "devices/replay/raw_log_source.h"
+#include "devices/vive/imu_headset_source.h"
 #include "recorder/episode_recorder.h"
 #include "recording/recording_reader.h"
-#include "sim/hand_model.h"
-#include "sim/test_util.h"
+#include "sim/cloth/hand_model.h"
 
 namespace vrg {
 namespace {

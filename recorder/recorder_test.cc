@@ -4,11 +4,11 @@
 #include <fstream>
 
 #include "core/file_util.h"
+#include "core/test_util.h"
 #include "recorder/episode_recorder.h"
 #include "recorder/replay.h"
 #include "recording/recording_check.h"
 #include "recording/recording_reader.h"
-#include "sim/test_util.h"
 
 namespace vrg {
 namespace {

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "core/progress.h"
-#include "sim/volunteer.h"
+#include "sim/episodes/volunteer.h"
 
 namespace vrg {
 

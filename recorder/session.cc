@@ -12,14 +12,12 @@
 #include <optional>
 
 #include "core/options.h"
-#include "devices/fake_hid.h"
-#include "devices/hid_backend.h"
-#include "devices/raw_hid_logger.h"
+#include "devices/open_hand_source.h"
 #include "recorder/session_controller.h"
 #include "recording/recording_reader.h"
-#include "sim/episode_json.h"
-#include "sim/garment_generator.h"
-#include "sim/garment_import.h"
+#include "sim/episodes/episode_json.h"
+#include "sim/garment/garment_generator.h"
+#include "sim/garment/garment_import.h"
 
 namespace vrg {
 namespace {
@@ -67,21 +65,10 @@ Status SessionOptions::Check() const {
   VRG_RETURN_IF_ERROR(CheckOption(!queue.empty(), "SessionOptions.queue", "is empty"));
   VRG_RETURN_IF_ERROR(CheckOption(!out_dir.empty(), "SessionOptions.out_dir", "is empty"));
   if (pilot != "scripted") {
-    std::string host;
-    uint16_t port = 0;
-    const size_t colon = pilot.find(':');
-    const std::string scheme = colon == std::string::npos ? pilot : pilot.substr(0, colon);
-    Status address = Status::InvalidArgument("unknown pilot");
-    if (scheme == "bridge" || scheme == "vive+bridge") {
-      address = ParseUdpAddress(pilot.substr(colon + 1), &host, &port);
-    } else if (scheme == "replay") {
-      address = pilot.size() > 7 ? Status::Ok() : Status::InvalidArgument("no file");
-    }
-    if (!address.ok()) {
-      return Status::InvalidArgument("SessionOptions.pilot: '" + pilot +
-                                     "': expected scripted, bridge:udp://HOST:PORT, "
-                                     "vive+bridge:udp://HOST:PORT or replay:FILE.vrgraw (" +
-                                     address.message() + ")");
+    const Status input = CheckHandSourceInput(pilot);
+    if (!input.ok()) {
+      return Status::InvalidArgument("SessionOptions.pilot: '" + pilot + "': expected scripted, " +
+                                     HandSourceUsage() + " (" + input.message() + ")");
     }
     VRG_RETURN_IF_ERROR(live.Check());
   }
@@ -147,26 +134,21 @@ std::string ResumeMismatch(const RecordingHeader& h, const VolunteerOptions& vo,
   return "";
 }
 
-// The headset's IMU among a backend's Vive-family ones: its sensors (28de:2000 Vive, 28de:2300
-// Vive Pro) before a watchman dongle's.
-HidDeviceInfo HeadsetImu(const std::vector<HidDeviceInfo>& imus) {
-  auto rank = [](const HidDeviceInfo& d) {
-    return d.product_id == 0x2000 ? 0 : d.product_id == 0x2300 ? 1 : 2;
-  };
-  return *std::min_element(imus.begin(), imus.end(),
-                           [&](const auto& a, const auto& b) { return rank(a) < rank(b); });
-}
-
-// The headset from `imu` (3-DoF, the scripted pilot's eye, facing the table), hands from `hands`.
-std::unique_ptr<ImuHeadsetSource> ImuHeadset(std::unique_ptr<HandSource> hands,
-                                             std::unique_ptr<ViveImuDevice> imu,
-                                             uint16_t product_id,
-                                             ImuHeadsetSource::Reopen reopen = nullptr,
-                                             HotplugMonitor* hotplug = nullptr) {
+// The session's input as a hand source; a live one logs raw to OUT_DIR/session.vrgraw (or
+// session-2.vrgraw, ... if that exists), and a 3-DoF headset sits at the scripted pilot's eye.
+StatusOr<std::unique_ptr<OpenedHandSource>> OpenSessionInput(const SessionOptions& o) {
+  HandSourceOptions h;
+  h.input = o.pilot;
+  h.glove_scale = o.glove_scale;
+  h.hid_capture = o.hid_capture;
+  h.raw_log_path = o.out_dir + "/session.vrgraw";
+  for (int k = 2; Exists(h.raw_log_path); ++k) {
+    h.raw_log_path = o.out_dir + "/session-" + std::to_string(k) + ".vrgraw";
+  }
   const HeadsetPose eye = ScriptedHeadset(ClothSimOptions());
-  return std::make_unique<ImuHeadsetSource>(
-      std::move(hands), std::move(imu), product_id, eye.world_from_head.translation,
-      eye.world_from_head.rotation.Rotate({0, 0, -1}), std::move(reopen), hotplug);
+  h.eye_m = eye.world_from_head.translation;
+  h.forward = eye.world_from_head.rotation.Rotate({0, 0, -1});
+  return OpenHandSource(h);
 }
 
 }  // namespace
@@ -186,125 +168,27 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
              {"pilot_id", o.pilot_id},
              {"queue", o.queue.size()}});
 
-  // A live pilot's hands arrive through one receiver for the whole session, and every datagram
+  // A live pilot's hands arrive through one source for the whole session, and every datagram
   // goes to the session's raw log; a replayed pilot's come from such a log, on a fake clock.
-  std::unique_ptr<HidBackend> hid;  // declared first: outlives the devices opened on it
-  std::unique_ptr<HotplugMonitor> hotplug;
-  std::unique_ptr<RawLogWriter> raw_log;
-  std::unique_ptr<RawHidLogger> lightcap;  // the headset's lightcap interface, logged raw
-  std::unique_ptr<HandSource> live_source;
+  std::unique_ptr<OpenedHandSource> live;
   MonotonicClock monotonic_clock;
   FakeClock replay_clock(1'000'000'000);
   Clock* clock = &monotonic_clock;
-  const bool vive = o.pilot.rfind("vive+bridge:", 0) == 0;
-  if (vive || o.pilot.rfind("bridge:", 0) == 0) {
-    const std::string address = o.pilot.substr(o.pilot.find(':') + 1);
-    std::string raw_path = o.out_dir + "/session.vrgraw";
-    for (int k = 2; Exists(raw_path); ++k) {
-      raw_path = o.out_dir + "/session-" + std::to_string(k) + ".vrgraw";
+  if (o.pilot != "scripted") {
+    VRG_ASSIGN_OR_RETURN(live, OpenSessionInput(o));
+    for (const std::string& w : live->warnings) {
+      log.Write({{"event", "warning"}, {"message", w}});
     }
-    std::vector<HidDeviceInfo> logged;  // HID streams 1, 2: the IMU and its lightcap interface
-    HidDeviceInfo imu_info;
-    std::optional<HidDeviceInfo> lightcap_info;
-    if (vive) {
-      if (o.hid_capture.empty()) {
-        hid = MakeHidapiBackend();
-      } else {
-        VRG_ASSIGN_OR_RETURN(hid, OpenCaptureHidBackend(o.hid_capture));
-      }
-      VRG_ASSIGN_OR_RETURN(const std::vector<HidDeviceInfo> imus, FindViveImuInterfaces(hid.get()));
-      if (imus.empty()) {
-        return Status::NotFound(hid->name() +
-                                ": no Vive-family IMU interface (see `vrgarment devices list`; "
-                                "without access, install the udev rules: "
-                                "scripts/install-udev-rules)");
-      }
-      imu_info = HeadsetImu(imus);
-      // The same device's lightcap interface (1), logged raw for offline lighthouse solving.
-      VRG_ASSIGN_OR_RETURN(const std::vector<HidDeviceInfo> same,
-                           hid->Enumerate(imu_info.vendor_id, imu_info.product_id));
-      for (const HidDeviceInfo& d : same) {
-        if (d.interface_number == 1 && d.serial == imu_info.serial) {
-          lightcap_info = d;
-          break;
-        }
-      }
-      logged.push_back(imu_info);
-      if (lightcap_info) logged.push_back(*lightcap_info);
-    }
-    VRG_ASSIGN_OR_RETURN(
-        raw_log,
-        RawLogWriter::Create(raw_path, RawLogHeaderJson(logged, 1, address, o.glove_scale)));
-    VRG_ASSIGN_OR_RETURN(std::unique_ptr<BridgeHandSource> bridge,
-                         BridgeHandSource::Start(address, 0.25, raw_log.get(), o.glove_scale));
-    live_source = std::move(bridge);
-    if (vive) {
-      ViveImuDeviceOptions io;
-      io.raw_log = raw_log.get();
-      io.raw_stream = 1;
-      VRG_ASSIGN_OR_RETURN(std::unique_ptr<ViveImuDevice> imu,
-                           ViveImuDevice::Open(hid.get(), imu_info, io));
-      if (lightcap_info) {
-        VRG_ASSIGN_OR_RETURN(lightcap,
-                             RawHidLogger::Open(hid.get(), *lightcap_info, raw_log.get(), 2));
-      }
-      // Reopened by serial when it comes back (hotplug arrival, or a retry every 2 s without it).
-      StatusOr<std::unique_ptr<HotplugMonitor>> monitor = StartLibusbHotplug(0x28de);
-      if (monitor.ok()) {
-        hotplug = std::move(*monitor);
-      } else {
-        log.Write({{"event", "warning"},
-                   {"message", monitor.status().message() + "; reconnects by polling instead"}});
-      }
-      // The lightcap logger comes back with it (live_source, declared after `lightcap`, is
-      // destroyed first: the reopen thread is joined before the logger goes).
-      HidBackend* backend = hid.get();
-      std::unique_ptr<RawHidLogger>* lightcap_slot = lightcap_info ? &lightcap : nullptr;
-      auto reopen = [backend, imu_info, io, lightcap_slot] {
-        return ReopenViveHeadset(backend, imu_info, io, lightcap_slot, 2);
-      };
-      const std::string model = imu->config().model_number;
-      auto headset = ImuHeadset(std::move(live_source), std::move(imu), imu_info.product_id, reopen,
-                                hotplug.get());
-      if (!headset->axes().known) {
-        log.Write({{"event", "warning"},
-                   {"message", "no axis fix-up known for \"" + model + "\" (" +
-                                   std::to_string(imu_info.product_id) +
-                                   "): the headset's orientation uses the IMU's own axes"}});
-      }
-      live_source = std::move(headset);
-    }
-    log.Write(
-        {{"event", "listening"}, {"input", live_source->description()}, {"raw_log", raw_path}});
-  } else if (o.pilot.rfind("replay:", 0) == 0) {
-    const std::string path = o.pilot.substr(7);
-    VRG_ASSIGN_OR_RETURN(std::unique_ptr<RawLogHandSource> replay, RawLogHandSource::Open(path));
-    // A vive+bridge session's headset IMU replays through the same driver, without its reader
-    // thread: each report once the replay has reached the time it was read (deterministic).
-    VRG_ASSIGN_OR_RETURN(std::unique_ptr<RawLogHidBackend> logged_hid,
-                         RawLogHidBackend::Load(path));
-    VRG_ASSIGN_OR_RETURN(const std::vector<HidDeviceInfo> imus,
-                         FindViveImuInterfaces(logged_hid.get()));
-    if (imus.empty()) {
-      live_source = std::move(replay);  // a bridge-only log: the backend goes
+    if (live->replayed) {
+      clock = &replay_clock;
+      log.Write({{"event", "replaying"}, {"input", live->source->description()}});
     } else {
-      const HidDeviceInfo imu_info = HeadsetImu(imus);
-      RawLogHandSource* bridge = replay.get();
-      logged_hid->SetGate([bridge] { return bridge->log_time_ns(); });
-      ViveImuDeviceOptions io;
-      io.reader_thread = false;
-      StatusOr<std::unique_ptr<ViveImuDevice>> imu =
-          ViveImuDevice::Open(logged_hid.get(), imu_info, io);
-      if (!imu.ok()) {
-        return Status::DataLoss(path + ": the logged headset IMU (" + imu_info.path +
-                                ") does not replay: " + imu.status().message());
-      }
-      live_source = ImuHeadset(std::move(replay), std::move(*imu), imu_info.product_id);
-      hid = std::move(logged_hid);
+      log.Write({{"event", "listening"},
+                 {"input", live->source->description()},
+                 {"raw_log", live->raw_log_path}});
     }
-    clock = &replay_clock;
-    log.Write({{"event", "replaying"}, {"input", live_source->description()}});
   }
+  HandSource* live_source = live ? live->source.get() : nullptr;
 
   std::vector<EpisodeOutcome> outcomes;
   SessionController controller(static_cast<int>(o.queue.size()));
@@ -391,7 +275,7 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
       ro.task = TaskName(o.task);
       ro.seed = item.seed;
       ro.frame_rate_hz = o.frame_rate_hz;
-      ro.input_source = !live_source ? o.pilot : !raw_log ? "replay" : vive ? "devices" : "bridge";
+      ro.input_source = live ? live->kind : o.pilot;
       if (live_source) ro.devices = {live_source->description()};
       ro.pilot_id = o.pilot_id;
       ro.wall_clock_unix_ns = o.wall_clock_unix_ns;
@@ -399,9 +283,9 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
       ro.real_time = live_source != nullptr;
       EpisodeRecorder recorder(ro, live_source ? clock : nullptr);
       recorder.on_frame = on_frame;
-      StatusOr<EpisodeResult> r =
-          live_source ? RunLiveEpisode(vo, o.live, live_source.get(), clock, &recorder)
-                      : RunEpisode(vo, &recorder);
+      StatusOr<EpisodeResult> r = live_source
+                                      ? RunLiveEpisode(vo, o.live, live_source, clock, &recorder)
+                                      : RunEpisode(vo, &recorder);
       out.frames = recorder.frames();
       out.bytes = recorder.bytes();
       out.writer_ms_per_frame = out.frames > 0
@@ -437,10 +321,8 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
   }
   // Stop every device and the receiver (they append to the raw log), then close the log: a write
   // error (disk full) is reported, not lost.
-  live_source.reset();
-  lightcap.reset();
-  if (raw_log) {
-    const Status closed = raw_log->Close();
+  if (live) {
+    const Status closed = live->Close();
     if (!closed.ok()) {
       log.Write({{"event", "warning"}, {"message", "raw device log: " + closed.message()}});
     }

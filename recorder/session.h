@@ -15,7 +15,7 @@
 
 #include "recorder/episode_recorder.h"
 #include "recorder/live_episode.h"
-#include "sim/volunteer.h"
+#include "sim/episodes/volunteer.h"
 
 namespace vrg {
 
@@ -43,7 +43,7 @@ struct SessionOptions {
   // path without hardware); "" = hidapi.
   std::string hid_capture;
   // Bridge pilots: the wearer's hand size for data gloves against the default glove skeleton
-  // (devices/glove.h); stored in the raw log, so a replay composes the gloves the same way.
+  // (devices/bridge/glove.h); stored in the raw log, so a replay composes the gloves the same way.
   double glove_scale = 1.0;
   std::string pilot_id = "scripted";
   int target_vertices = 2000;  // procedural garments

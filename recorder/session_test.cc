@@ -11,9 +11,9 @@
 #include <sstream>
 
 #include "core/random.h"
+#include "core/test_util.h"
 #include "recording/recording_check.h"
 #include "recording/recording_reader.h"
-#include "sim/test_util.h"
 
 namespace vrg {
 namespace {

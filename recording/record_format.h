@@ -98,11 +98,6 @@ HandInput UnpackHand(ByteReader* r);
 // The hand as the simulator sees it after a round trip through the file.
 HandInput QuantizeHand(const HandInput& hand);
 
-struct HeadsetPose {
-  bool valid = false;
-  Rigid3d world_from_head;  // metres, y-up
-};
-
 // Input record: the hands fed to the simulator from substep `substep` on (until the next input).
 struct InputRecord {
   int64_t substep = 0;

@@ -10,8 +10,8 @@
 
 #include "core/rigid3.h"
 #include "core/status.h"
-#include "sim/cloth_sim_options.h"
-#include "sim/garment_asset.h"
+#include "sim/model/cloth_sim_options.h"
+#include "sim/model/garment_asset.h"
 
 namespace vrg {
 

@@ -8,9 +8,9 @@
 #include <string>
 
 #include "core/random.h"
+#include "core/test_util.h"
 #include "recording/record_format.h"
 #include "recording/recording_header.h"
-#include "sim/test_util.h"
 
 namespace vrg::testing {
 

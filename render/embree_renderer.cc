@@ -17,7 +17,7 @@
 
 #include "core/options.h"
 #include "render/pixel_rows.h"
-#include "render/zarr_writer.h"
+#include "zarr/zarr_store.h"
 
 namespace vrg {
 

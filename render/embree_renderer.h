@@ -23,8 +23,8 @@
 #include "core/status.h"
 #include "render/camera.h"
 #include "render/render_config.h"
-#include "sim/cloth_sim_options.h"
-#include "sim/garment_asset.h"
+#include "sim/model/cloth_sim_options.h"
+#include "sim/model/garment_asset.h"
 
 namespace vrg {
 

@@ -14,7 +14,7 @@
 #include <exception>
 #include <filesystem>
 
-#include "sim/preview.h"
+#include "image/png.h"
 
 namespace vrg {
 namespace {

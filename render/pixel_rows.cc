@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cstring>
 
-#include "render/zarr_writer.h"
+#include "zarr/zarr_store.h"
 
 namespace vrg {
 

@@ -11,9 +11,9 @@
 #include "core/file_util.h"
 #include "core/options.h"
 #include "core/time.h"
+#include "image/png.h"
 #include "recording/recording_reader.h"
 #include "render/image_files.h"
-#include "sim/preview.h"
 
 namespace vrg {
 
@@ -333,7 +333,7 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
                                      ": already rendered with other settings (rig, lights, fps, "
                                      "points or recording); use another --out");
     }
-    // Resumed: chunk keys as the arrays have them (stores before 2026-12-21 nest them with "/").
+    // Resumed: chunk keys as the arrays have them (older stores nest them with "/").
     if (!files) {
       for (auto& [name, spec] : Named(&a)) {
         VRG_ASSIGN_OR_RETURN(const ZarrArraySpec on_disk, store.ReadArraySpec(g + name));

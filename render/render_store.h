@@ -16,7 +16,7 @@
 #include "render/embree_renderer.h"
 #include "render/fusion.h"
 #include "render/render_config.h"
-#include "render/zarr_writer.h"
+#include "zarr/zarr_store.h"
 
 namespace vrg {
 

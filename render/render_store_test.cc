@@ -10,12 +10,12 @@
 
 #include "core/file_util.h"
 #include "core/random.h"
+#include "core/test_util.h"
 #include "recording/recording_writer.h"
 #include "render/fusion.h"
 #include "render/image_files.h"
-#include "sim/cloth_sim.h"
-#include "sim/garment_generator.h"
-#include "sim/test_util.h"
+#include "sim/cloth/cloth_sim.h"
+#include "sim/garment/garment_generator.h"
 
 namespace vrg {
 namespace {
@@ -316,7 +316,7 @@ TEST(RenderStore, ResumesAStoreWithNestedChunkKeys) {
   const RigConfig rig = *LoadRig("vrfolding");
   const LightsConfig lights = *LoadLights("default");
   ASSERT_TRUE(RenderRecording(rec, rig, lights, o, *store, nullptr).ok());
-  // Rewrite the group as the old writer laid it out: "/" in every .zarray, chunk files nested.
+  // Rewrite the group as older stores lay it out: "/" in every .zarray, chunk files nested.
   namespace fs = std::filesystem;
   const std::string group = dir + "/store.zarr/folding_Top_000009";
   const std::string g = "folding_Top_000009/";

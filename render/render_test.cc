@@ -5,14 +5,14 @@
 #include <numeric>
 #include <vector>
 
+#include "image/png.h"
 #include "render/camera.h"
 #include "render/embree_renderer.h"
 #include "render/pixel_rows.h"
 #include "render/render_config.h"
-#include "render/zarr_writer.h"
-#include "sim/garment_generator.h"
-#include "sim/hand_model.h"
-#include "sim/preview.h"
+#include "sim/cloth/hand_model.h"
+#include "sim/garment/garment_generator.h"
+#include "zarr/zarr_store.h"
 
 namespace vrg {
 namespace {

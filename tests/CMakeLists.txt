@@ -53,3 +53,8 @@ add_test(NAME packaging.udev_rules
 add_test(NAME fuzz.device_parsers COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz 5)
 set_tests_properties(fuzz.device_parsers PROPERTIES
   ENVIRONMENT "VRG_FUZZ_DIR=${CMAKE_BINARY_DIR}/fuzz;VRG_SKIP_SETUP=1" TIMEOUT 600)
+
+# The #includes follow the module DAG that the build states (build/module_dag.json).
+add_test(NAME structure.module_dag
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_module_dag.py ${PROJECT_SOURCE_DIR}
+          ${PROJECT_BINARY_DIR}/module_dag.json)

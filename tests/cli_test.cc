@@ -778,10 +778,10 @@ std::vector<std::string> Grasps(const std::string& recording) {
 // Final coverage below which a live recording of the 600-vertex Skirt's folding episode counts as
 // folded (flat is 1.0). Open loop, the streamed hands meet a cloth that lies a little off the
 // volunteer's, and mesh resolution decides how well the folds land then. At 300 vertices
-// (3.5 cm edges) every second fold dragged the stack (pair distances 12-20 cm at seeds 0-7), and
-// since the hands aim at the grasp points' own partners (session 21), which slide with their
-// layer, this seed's scripted second fold spread the garment out again (0.92). At 600 the
-// scripted episode ends at 0.30.
+// (3.5 cm edges) every second fold drags the stack (pair distances 12-20 cm at seeds 0-7), and,
+// the hands aiming at the grasp points' own partners, which slide with their layer, this seed's
+// scripted second fold spreads the garment out again (0.92). At 600 the scripted episode ends at
+// 0.30.
 constexpr double kFoldedCoverage = 0.85;
 
 // A live recording of the scripted episode's hands, streamed open loop: the first fold grasps with

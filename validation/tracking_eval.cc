@@ -19,10 +19,10 @@
 #include "dataset/numpy_random.h"
 #include "dataset/splits.h"
 #include "dataset/vrfolding_export.h"
-#include "render/zarr_writer.h"
-#include "sim/preview.h"
+#include "image/png.h"
 #include "validation/mesh_tracker.h"
 #include "validation/point_grid.h"
+#include "zarr/zarr_store.h"
 
 namespace vrg {
 namespace {

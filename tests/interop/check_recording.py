@@ -49,7 +49,7 @@ def main():
     os.makedirs(a.work)
     env = dict(os.environ, SOURCE_DATE_EPOCH="1700000000")
     # 600 vertices: at 300 (3.5 cm edges) a second fold drags the whole garment 40-80 cm, with a
-    # hinged pinch or a rigid one, and this one over the table's edge (docs/EPISODES.md, session 20).
+    # hinged pinch or a rigid one, and this one over the table's edge (docs/EPISODES.md).
     subprocess.run([a.vrgarment, "record", "--task", "folding", "--category", "Top", "--seed", "3",
                     "--vertices", "600", "--out", a.work], check=True, env=env,
                    stdout=subprocess.DEVNULL)

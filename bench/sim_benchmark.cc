@@ -1,0 +1,38 @@
+#include "bench/sim_benchmark.h"
+
+#include "sim/cloth/scenarios.h"
+
+namespace vrg {
+
+StatusOr<SimBenchmarkResult> RunSimBenchmark(int target_vertices,
+                                             const std::vector<std::string>& overrides) {
+  ScenarioOptions o;
+  o.scenario = Scenario::kFling;
+  o.garment.category = Category::kTshirt;
+  o.garment.target_vertices = target_vertices;
+  o.sim = DefaultClothSimOptions(Category::kTshirt);
+  for (const std::string& kv : overrides) VRG_RETURN_IF_ERROR(SetClothSimOption(kv, &o.sim));
+  VRG_RETURN_IF_ERROR(o.sim.Check());
+  o.seconds = 5;
+  VRG_ASSIGN_OR_RETURN(const ScenarioResult with, RunScenario(o));
+  o.sim.self_collision = false;
+  VRG_ASSIGN_OR_RETURN(const ScenarioResult without, RunScenario(o));
+  o.sim.batched_links = false;
+  o.sim.own_table_contacts = false;
+  o.sim.exact_table_contacts = false;
+  VRG_ASSIGN_OR_RETURN(const ScenarioResult stock, RunScenario(o));
+  SimBenchmarkResult r;
+  r.vertices = with.vertices;
+  r.substeps = with.substeps;
+  r.substep_ms_p50 = with.timing.total_ms_p50;
+  r.substep_ms_p95 = with.timing.total_ms_p95;
+  r.self_collision_ms_p50 = with.timing.self_collision_ms_p50;
+  r.substep_ms_p50_no_selfcollision = without.timing.total_ms_p50;
+  r.substep_ms_p95_no_selfcollision = without.timing.total_ms_p95;
+  r.bullet_step_ms_p50 = without.timing.bullet_ms_p50;
+  r.bullet_only_ms_p50 = stock.timing.bullet_ms_p50;
+  r.realtime_factor = with.realtime_factor;
+  return r;
+}
+
+}  // namespace vrg

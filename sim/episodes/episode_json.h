@@ -1,0 +1,19 @@
+// JSON forms of the scripted volunteer's episode metrics and of simulator events, shared by
+// `vrgarment simulate --json`, the recording footer and the session log.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "sim/episodes/volunteer.h"
+
+namespace vrg {
+
+// [{"time_s", "type": "grasp"|"release", "hand", "vertex", "nodes"}, ...]
+nlohmann::json SimEventsJson(const std::vector<SimEvent>& events);
+nlohmann::json SimEventJson(const SimEvent& event);
+
+// Coverage, improvement, alignment, per-fold results, sanity; no events, no key frames.
+nlohmann::json EpisodeMetricsJson(const EpisodeResult& result);
+
+}  // namespace vrg

@@ -1,0 +1,79 @@
+// A minimal zarr v2 writer (zarr-specs v2.0; rendering.md §6): a directory store with groups
+// (.zgroup/.zattrs) and arrays (.zarray) whose chunks are C-order bytes compressed with blosc
+// (lz4, byte shuffle) or stored raw, chunk keys joined with "." (zarr's default: one folder of
+// chunk files per array) or "/" (nested folders, as older stores have them; still read and
+// resumed). Every file is written to a temporary name and renamed, so a killed writer never leaves
+// a half chunk. Verified against Debian's zarr-python (tests/interop/check_render_store.py).
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/status.h"
+
+namespace vrg {
+
+// The blosc level of every compressed chunk. 1 rather than blosc's usual 5: on the render store
+// (4 views of 640x480 per frame) it writes 0.6 ms per frame faster for 1.6 % more bytes
+// (docs/RENDERING.md).
+constexpr int kBloscLevel = 1;
+
+enum class ZarrDtype { kU1, kI4, kI8, kF2, kF4 };
+const char* ZarrDtypeString(ZarrDtype d);  // "|u1", "<i4", "<i8", "<f2", "<f4"
+size_t ZarrDtypeSize(ZarrDtype d);
+
+struct ZarrArraySpec {
+  std::vector<int64_t> shape, chunks;
+  ZarrDtype dtype = ZarrDtype::kF4;
+  nlohmann::json fill_value = 0;  // number, "NaN", or null
+  bool compress = true;           // blosc lz4 (kBloscLevel) + byte shuffle; false = raw
+  // Between a chunk key's indices ("dimension_separator"): '.' (flat: "rgb/3.1.0.0.0") or '/'
+  // (nested: "rgb/3/1/0/0/0"). Flat is the default: nested keys cost 4 new folders per image chunk,
+  // and those mkdirs take a third of the render store's write time.
+  char separator = '.';
+};
+
+// IEEE 754 binary16 from binary32, round to nearest even (NaN stays NaN, overflow -> inf).
+uint16_t FloatToHalf(float f);
+float HalfToFloat(uint16_t h);
+// FloatToHalf over an array; uses the CPU's F16C conversion when it has one (same results).
+void FloatsToHalves(const float* src, size_t n, uint16_t* dst);
+
+class ZarrStore {
+ public:
+  // Opens or creates the store directory with its root .zgroup (without it when `zarr_root` is
+  // false: a plain output folder for per-view files).
+  static StatusOr<ZarrStore> Open(const std::string& path, bool zarr_root = true);
+  const std::string& path() const { return path_; }
+
+  // Creates (or keeps) a group; `attrs` (if not null) replaces its .zattrs.
+  Status CreateGroup(const std::string& name, const nlohmann::json& attrs) const;
+  Status WriteAttributes(const std::string& name, const nlohmann::json& attrs) const;
+  // .zattrs of a group or array; null if absent.
+  StatusOr<nlohmann::json> ReadAttributes(const std::string& name) const;
+  Status CreateArray(const std::string& name, const ZarrArraySpec& spec) const;
+  // One full chunk (C order, little-endian, exactly the chunk shape's bytes).
+  Status WriteChunk(const std::string& name, const ZarrArraySpec& spec,
+                    const std::vector<int64_t>& chunk_index, const void* data, size_t bytes) const;
+  bool ChunkExists(const std::string& name, const ZarrArraySpec& spec,
+                   const std::vector<int64_t>& chunk_index) const;
+  // A whole array as one chunk (chunks = shape; empty dimensions padded to 1). `bytes` may be
+  // shorter than the chunk (the rest is zeros), e.g. for empty arrays.
+  Status WriteArray(const std::string& name, const std::vector<int64_t>& shape, ZarrDtype dtype,
+                    const void* data, size_t bytes, const nlohmann::json& fill_value = 0) const;
+
+  // Reading back (our own stores; the exporters read render stores this way). The array's
+  // .zarray must be one this writer makes (C order, no filters, blosc or raw).
+  StatusOr<ZarrArraySpec> ReadArraySpec(const std::string& name) const;
+  // One chunk's bytes, decompressed; a missing chunk is filled with zeros (callers that need the
+  // fill value check ChunkExists).
+  StatusOr<std::string> ReadChunk(const std::string& name, const ZarrArraySpec& spec,
+                                  const std::vector<int64_t>& chunk_index) const;
+
+ private:
+  std::string path_;
+};
+
+}  // namespace vrg
