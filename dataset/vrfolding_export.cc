@@ -16,6 +16,7 @@
 #include "core/random.h"
 #include "core/time.h"
 #include "dataset/winding_number.h"
+#include "render/render_store_layout.h"
 #include "zarr/zarr_store.h"
 
 namespace vrg {
@@ -157,14 +158,16 @@ StatusOr<ExportReport> ExportVrFolding(const std::vector<std::string>& stores,
     ++report.videos_per_category[cat];
     VRG_ASSIGN_OR_RETURN(const ZarrStore src, ZarrStore::Open(ep.store, false));
     const std::string g = ep.group + "/";
-    auto spec = [&](const std::string& name) { return src.ReadArraySpec(g + name); };
-    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec faces_spec, spec("mesh/faces"));
-    VRG_ASSIGN_OR_RETURN(const std::string faces_bytes,
-                         src.ReadChunk(g + "mesh/faces", faces_spec, {0, 0}));
+    auto spec = [&](RenderArray id) { return src.ReadArraySpec(g + RenderArrayName(id)); };
+    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec faces_spec, spec(RenderArray::kFaces));
+    VRG_ASSIGN_OR_RETURN(
+        const std::string faces_bytes,
+        src.ReadChunk(g + RenderArrayName(RenderArray::kFaces), faces_spec, {0, 0}));
     const std::vector<int32_t> faces = AsVector<int32_t>(faces_bytes);
-    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec nocs_spec, spec("mesh/nocs"));
-    VRG_ASSIGN_OR_RETURN(const std::string nocs_bytes,
-                         src.ReadChunk(g + "mesh/nocs", nocs_spec, {0, 0}));
+    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec nocs_spec, spec(RenderArray::kMeshNocs));
+    VRG_ASSIGN_OR_RETURN(
+        const std::string nocs_bytes,
+        src.ReadChunk(g + RenderArrayName(RenderArray::kMeshNocs), nocs_spec, {0, 0}));
     const std::vector<float> mesh_nocs = AsVector<float>(nocs_bytes);
     const int64_t N = nocs_spec.shape[0], T = faces_spec.shape[0];
     // The box the NOCS is normalised by (canonical frame, metres): D_nocs inverts it. Older
@@ -177,9 +180,10 @@ StatusOr<ExportReport> ExportVrFolding(const std::vector<std::string>& stores,
         mn = {cb["min"][0], cb["min"][1], cb["min"][2]};
         mx = {cb["max"][0], cb["max"][1], cb["max"][2]};
       } else {
-        VRG_ASSIGN_OR_RETURN(const ZarrArraySpec rest_spec, spec("mesh/rest"));
-        VRG_ASSIGN_OR_RETURN(const std::string rest_b,
-                             src.ReadChunk(g + "mesh/rest", rest_spec, {0, 0}));
+        VRG_ASSIGN_OR_RETURN(const ZarrArraySpec rest_spec, spec(RenderArray::kMeshRest));
+        VRG_ASSIGN_OR_RETURN(
+            const std::string rest_b,
+            src.ReadChunk(g + RenderArrayName(RenderArray::kMeshRest), rest_spec, {0, 0}));
         const std::vector<float> rest = AsVector<float>(rest_b);
         int64_t far = 0;
         double best = 0;
@@ -230,31 +234,31 @@ StatusOr<ExportReport> ExportVrFolding(const std::vector<std::string>& stores,
                                    {"store", ep.store},
                                    {"recording", ep.attrs.value("recording", "")}};
 
-    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec pts_spec, spec("point_cloud/points"));
-    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec pn_spec, spec("point_cloud/nocs"));
-    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec prgb_spec, spec("point_cloud/rgb"));
-    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec pcls_spec, spec("point_cloud/cls"));
-    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec pview_spec, spec("point_cloud/view"));
-    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec pcount_spec, spec("point_cloud/count"));
-    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec verts_spec, spec("mesh/verts"));
-    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec grip_spec, spec("grip_vertex_id"));
-    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec hand_spec, spec("hand_pose"));
-    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec fi_spec, spec("frame_index"));
+    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec pts_spec, spec(RenderArray::kPoints));
+    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec pn_spec, spec(RenderArray::kPointNocs));
+    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec prgb_spec, spec(RenderArray::kPointRgb));
+    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec pcls_spec, spec(RenderArray::kPointCls));
+    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec pview_spec, spec(RenderArray::kPointView));
+    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec pcount_spec, spec(RenderArray::kPointCount));
+    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec verts_spec, spec(RenderArray::kVerts));
+    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec grip_spec, spec(RenderArray::kGrip));
+    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec hand_spec, spec(RenderArray::kHandPose));
+    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec fi_spec, spec(RenderArray::kFrameIndex));
     const int64_t F = pts_spec.shape[0], V = ep.attrs.value("views", 4);
     const uint64_t video_key = ep.attrs.value("video_key", uint64_t{0});
     for (int64_t k = 0; k < F; ++k) {
-      auto chunk = [&](const std::string& name, const ZarrArraySpec& s) {
+      auto chunk = [&](RenderArray id, const ZarrArraySpec& s) {
         std::vector<int64_t> idx(s.shape.size(), 0);
         idx[0] = k;
-        return src.ReadChunk(g + name, s, idx);
+        return src.ReadChunk(g + RenderArrayName(id), s, idx);
       };
-      VRG_ASSIGN_OR_RETURN(const std::string count_b, chunk("point_cloud/count", pcount_spec));
+      VRG_ASSIGN_OR_RETURN(const std::string count_b, chunk(RenderArray::kPointCount, pcount_spec));
       const int32_t count = AsVector<int32_t>(count_b)[0];
-      VRG_ASSIGN_OR_RETURN(const std::string pts_b, chunk("point_cloud/points", pts_spec));
-      VRG_ASSIGN_OR_RETURN(const std::string pn_b, chunk("point_cloud/nocs", pn_spec));
-      VRG_ASSIGN_OR_RETURN(const std::string prgb_b, chunk("point_cloud/rgb", prgb_spec));
-      VRG_ASSIGN_OR_RETURN(const std::string pcls_b, chunk("point_cloud/cls", pcls_spec));
-      VRG_ASSIGN_OR_RETURN(const std::string pview_b, chunk("point_cloud/view", pview_spec));
+      VRG_ASSIGN_OR_RETURN(const std::string pts_b, chunk(RenderArray::kPoints, pts_spec));
+      VRG_ASSIGN_OR_RETURN(const std::string pn_b, chunk(RenderArray::kPointNocs, pn_spec));
+      VRG_ASSIGN_OR_RETURN(const std::string prgb_b, chunk(RenderArray::kPointRgb, prgb_spec));
+      VRG_ASSIGN_OR_RETURN(const std::string pcls_b, chunk(RenderArray::kPointCls, pcls_spec));
+      VRG_ASSIGN_OR_RETURN(const std::string pview_b, chunk(RenderArray::kPointView, pview_spec));
       const std::vector<float> pts = AsVector<float>(pts_b);
       const std::vector<uint16_t> pn = AsVector<uint16_t>(pn_b);
       const std::vector<uint8_t> prgb = AsVector<uint8_t>(prgb_b), pcls = AsVector<uint8_t>(pcls_b),
@@ -291,7 +295,7 @@ StatusOr<ExportReport> ExportVrFolding(const std::vector<std::string>& stores,
       // The loader's constraints, on the stored (float16) garment points.
       const LoaderCounts counts = CountLoaderPoints(point.data(), cls.data(), n, o.voxel_m);
       const int64_t garment = counts.garment_points, voxel_count = counts.voxels;
-      VRG_ASSIGN_OR_RETURN(const std::string fi_b, chunk("frame_index", fi_spec));
+      VRG_ASSIGN_OR_RETURN(const std::string fi_b, chunk(RenderArray::kFrameIndex, fi_spec));
       const int32_t source_frame = AsVector<int32_t>(fi_b)[0];
       if (garment < o.min_garment_points || voxel_count < o.min_voxels) {
         report.dropped.push_back(ep.episode_id + " frame " + std::to_string(source_frame) + ": " +
@@ -324,7 +328,7 @@ StatusOr<ExportReport> ExportVrFolding(const std::vector<std::string>& stores,
           Put(ds, sg + "/point_cloud/cls", {ni}, ZarrDtype::kU1, cls.data(), cls.size()));
       VRG_RETURN_IF_ERROR(
           Put(ds, sg + "/point_cloud/sizes", {V}, ZarrDtype::kI8, sizes.data(), sizes.size()));
-      VRG_ASSIGN_OR_RETURN(const std::string verts_b, chunk("mesh/verts", verts_spec));
+      VRG_ASSIGN_OR_RETURN(const std::string verts_b, chunk(RenderArray::kVerts, verts_spec));
       const std::vector<float> verts = AsVector<float>(verts_b);
       for (int64_t i = 0; i < N; ++i) {
         auto& bx = task_box[cat];
@@ -338,7 +342,7 @@ StatusOr<ExportReport> ExportVrFolding(const std::vector<std::string>& stores,
                               mesh_nocs.data(), mesh_nocs.size()));
       VRG_RETURN_IF_ERROR(Put(ds, sg + "/mesh/cloth_faces_tri", {T, 3}, ZarrDtype::kI4,
                               faces.data(), faces.size()));
-      VRG_ASSIGN_OR_RETURN(const std::string grip_b, chunk("grip_vertex_id", grip_spec));
+      VRG_ASSIGN_OR_RETURN(const std::string grip_b, chunk(RenderArray::kGrip, grip_spec));
       const std::vector<int32_t> grip = AsVector<int32_t>(grip_b);
       for (int hnd = 0; hnd < 2; ++hnd) {
         std::vector<int32_t> ids;
@@ -350,7 +354,7 @@ StatusOr<ExportReport> ExportVrFolding(const std::vector<std::string>& stores,
             Put(ds, sg + "/grip_vertex_id/" + (hnd == 0 ? "left" : "right") + "_grip_vertex_id",
                 {static_cast<int64_t>(ids.size())}, ZarrDtype::kI4, ids.data(), ids.size()));
       }
-      VRG_ASSIGN_OR_RETURN(const std::string hand_b, chunk("hand_pose", hand_spec));
+      VRG_ASSIGN_OR_RETURN(const std::string hand_b, chunk(RenderArray::kHandPose, hand_spec));
       const std::vector<float> hand = AsVector<float>(hand_b);
       for (int hnd = 0; hnd < 2; ++hnd) {
         std::vector<float> pos, rot;

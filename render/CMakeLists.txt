@@ -3,11 +3,12 @@
 # stay private to embree_renderer.cc, OpenEXR to image_files.cc.
 vrg_add_library(vrg_render
   SOURCES camera.cc embree_renderer.cc fusion.cc image_files.cc pixel_rows.cc render_config.cc
-          render_store.cc
+          render_store.cc render_store_layout.cc
   PUBLIC vrg_recording vrg_zarr
   PRIVATE vrg_image embree TBB::tbb OpenEXR::OpenEXR PkgConfig::STB)
 
 if(VRG_BUILD_TESTS)
   vrg_add_test(render_test SOURCES render_test.cc render_store_test.cc
                LIBS vrg_render vrg_cloth vrg_image)
+  target_compile_definitions(render_test PRIVATE VRG_SCHEMAS="${PROJECT_SOURCE_DIR}/schemas")
 endif()

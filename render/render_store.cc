@@ -14,6 +14,7 @@
 #include "image/png.h"
 #include "recording/recording_reader.h"
 #include "render/image_files.h"
+#include "render/render_store_layout.h"
 
 namespace vrg {
 
@@ -53,65 +54,23 @@ uint64_t VideoKey(const std::string& id) {
 
 namespace {
 
-// Per-frame arrays and their specs.
+// The specs of a group's arrays (render/render_store_layout.h), by RenderArray.
 struct Arrays {
-  ZarrArraySpec rgb, depth, mask, nocs, points, pc_nocs, pc_rgb, pc_cls, pc_view, pc_count,
-      pc_view_counts, verts, grip, hands, hand_flags, time_ns, frame_index;
+  std::vector<ZarrArraySpec> specs;
+  const ZarrArraySpec& operator[](RenderArray id) const { return specs[static_cast<size_t>(id)]; }
 };
 
-// Each per-frame array with its name in the group.
-std::vector<std::pair<const char*, ZarrArraySpec*>> Named(Arrays* a) {
-  return {{"rgb", &a->rgb},
-          {"depth", &a->depth},
-          {"mask", &a->mask},
-          {"nocs", &a->nocs},
-          {"point_cloud/points", &a->points},
-          {"point_cloud/nocs", &a->pc_nocs},
-          {"point_cloud/rgb", &a->pc_rgb},
-          {"point_cloud/cls", &a->pc_cls},
-          {"point_cloud/view", &a->pc_view},
-          {"point_cloud/count", &a->pc_count},
-          {"point_cloud/view_counts", &a->pc_view_counts},
-          {"mesh/verts", &a->verts},
-          {"grip_vertex_id", &a->grip},
-          {"hand_pose", &a->hands},
-          {"hand_flags", &a->hand_flags},
-          {"time_ns", &a->time_ns},
-          {"frame_index", &a->frame_index}};
+Arrays MakeSpecs(const RenderStoreDims& d) {
+  Arrays a;
+  for (const RenderArrayInfo& info : RenderStoreArrays())
+    a.specs.push_back(RenderArraySpec(info.id, d));
+  return a;
 }
 
-Arrays MakeSpecs(int64_t f, int64_t v, int64_t h, int64_t w, int64_t p, int64_t n) {
-  auto spec = [](std::vector<int64_t> shape, ZarrDtype dt, nlohmann::json fill) {
-    ZarrArraySpec s;
-    s.shape = shape;
-    s.chunks = shape;
-    s.chunks[0] = 1;
-    s.dtype = dt;
-    s.fill_value = fill;
-    return s;
-  };
-  Arrays a;
-  // Images: one chunk per frame and view, so each view is compressed straight from its own
-  // buffer (no copy into a frame-sized one) and the 4 V chunks compress in parallel.
-  a.rgb = spec({f, v, h, w, 3}, ZarrDtype::kU1, 0);
-  a.depth = spec({f, v, h, w}, ZarrDtype::kF4, 0.0);
-  a.mask = spec({f, v, h, w}, ZarrDtype::kU1, 0);
-  a.nocs = spec({f, v, h, w, 3}, ZarrDtype::kF2, "NaN");
-  for (ZarrArraySpec* s : {&a.rgb, &a.depth, &a.mask, &a.nocs}) s->chunks[1] = 1;
-  a.points = spec({f, p, 3}, ZarrDtype::kF4, 0.0);
-  a.pc_nocs = spec({f, p, 3}, ZarrDtype::kF2, "NaN");
-  a.pc_rgb = spec({f, p, 3}, ZarrDtype::kU1, 0);
-  a.pc_cls = spec({f, p}, ZarrDtype::kU1, 255);
-  a.pc_view = spec({f, p}, ZarrDtype::kU1, 255);
-  a.pc_count = spec({f}, ZarrDtype::kI4, 0);
-  a.pc_view_counts = spec({f, v}, ZarrDtype::kI4, 0);
-  a.verts = spec({f, n, 3}, ZarrDtype::kF4, 0.0);
-  a.grip = spec({f, 2, 8}, ZarrDtype::kI4, -1);
-  a.hands = spec({f, 2, kNumHandJoints, 8}, ZarrDtype::kF4, 0.0);
-  a.hand_flags = spec({f, 2, kNumHandJoints}, ZarrDtype::kU1, 0);
-  a.time_ns = spec({f}, ZarrDtype::kI8, 0);
-  a.frame_index = spec({f}, ZarrDtype::kI4, -1);
-  return a;
+// One chunk of array `id` in group `g` ("EPISODE/").
+Status Put(const ZarrStore& store, const std::string& g, const Arrays& a, RenderArray id,
+           const std::vector<int64_t>& index, const void* data, size_t bytes) {
+  return store.WriteChunk(g + RenderArrayName(id), a[id], index, data, bytes);
 }
 
 void ToHalf(const float* src, size_t n, std::vector<uint16_t>* dst) {
@@ -196,29 +155,28 @@ Status WriteCloudChunks(const ZarrStore& store, const std::string& g, const Arra
   const size_t np = cloud.points.size();
   sc->f32.assign(static_cast<size_t>(P) * 3, 0.f);
   std::memcpy(sc->f32.data(), cloud.points.data(), np * 12);
-  VRG_RETURN_IF_ERROR(store.WriteChunk(g + "point_cloud/points", a.points, idx3, sc->f32.data(),
-                                       sc->f32.size() * 4));
+  VRG_RETURN_IF_ERROR(
+      Put(store, g, a, RenderArray::kPoints, idx3, sc->f32.data(), sc->f32.size() * 4));
   sc->f32.assign(static_cast<size_t>(P) * 3, std::numeric_limits<float>::quiet_NaN());
   std::memcpy(sc->f32.data(), cloud.nocs.data(), np * 12);
   ToHalf(sc->f32.data(), sc->f32.size(), &sc->half);
-  VRG_RETURN_IF_ERROR(store.WriteChunk(g + "point_cloud/nocs", a.pc_nocs, idx3, sc->half.data(),
-                                       sc->half.size() * 2));
+  VRG_RETURN_IF_ERROR(
+      Put(store, g, a, RenderArray::kPointNocs, idx3, sc->half.data(), sc->half.size() * 2));
   sc->u8.assign(static_cast<size_t>(P) * 3, 0);
   std::memcpy(sc->u8.data(), cloud.rgb.data(), np * 3);
-  VRG_RETURN_IF_ERROR(
-      store.WriteChunk(g + "point_cloud/rgb", a.pc_rgb, idx3, sc->u8.data(), sc->u8.size()));
+  VRG_RETURN_IF_ERROR(Put(store, g, a, RenderArray::kPointRgb, idx3, sc->u8.data(), sc->u8.size()));
   sc->u8.assign(static_cast<size_t>(P), 255);
   std::memcpy(sc->u8.data(), cloud.cls.data(), np);
   VRG_RETURN_IF_ERROR(
-      store.WriteChunk(g + "point_cloud/cls", a.pc_cls, {k, 0}, sc->u8.data(), sc->u8.size()));
+      Put(store, g, a, RenderArray::kPointCls, {k, 0}, sc->u8.data(), sc->u8.size()));
   sc->u8.assign(static_cast<size_t>(P), 255);
   std::memcpy(sc->u8.data(), cloud.view.data(), np);
   VRG_RETURN_IF_ERROR(
-      store.WriteChunk(g + "point_cloud/view", a.pc_view, {k, 0}, sc->u8.data(), sc->u8.size()));
+      Put(store, g, a, RenderArray::kPointView, {k, 0}, sc->u8.data(), sc->u8.size()));
   const int32_t count = static_cast<int32_t>(np);
-  VRG_RETURN_IF_ERROR(store.WriteChunk(g + "point_cloud/count", a.pc_count, idx1, &count, 4));
-  VRG_RETURN_IF_ERROR(store.WriteChunk(g + "point_cloud/view_counts", a.pc_view_counts, {k, 0},
-                                       cloud.view_counts.data(), cloud.view_counts.size() * 4));
+  VRG_RETURN_IF_ERROR(Put(store, g, a, RenderArray::kPointCount, idx1, &count, 4));
+  VRG_RETURN_IF_ERROR(Put(store, g, a, RenderArray::kPointViewCounts, {k, 0},
+                          cloud.view_counts.data(), cloud.view_counts.size() * 4));
 
   return Status::Ok();
 }
@@ -227,14 +185,13 @@ Status WriteCloudChunks(const ZarrStore& store, const std::string& g, const Arra
 Status WriteRecordingChunks(const ZarrStore& store, const std::string& g, const Arrays& a,
                             int64_t k, int64_t N, const FrameRecord& frame, ChunkScratch* sc) {
   const std::vector<int64_t> idx1 = {k}, idx3 = {k, 0, 0};
-  VRG_RETURN_IF_ERROR(
-      store.WriteChunk(g + "mesh/verts", a.verts, idx3, frame.positions.data(), N * 12));
+  VRG_RETURN_IF_ERROR(Put(store, g, a, RenderArray::kVerts, idx3, frame.positions.data(), N * 12));
   sc->i32.assign(16, -1);
   for (int hand = 0; hand < 2; ++hand) {
     const std::vector<int32_t>& ids = frame.grip_vertex_ids[hand];
     for (size_t j = 0; j < ids.size() && j < 8; ++j) sc->i32[hand * 8 + j] = ids[j];
   }
-  VRG_RETURN_IF_ERROR(store.WriteChunk(g + "grip_vertex_id", a.grip, idx3, sc->i32.data(), 64));
+  VRG_RETURN_IF_ERROR(Put(store, g, a, RenderArray::kGrip, idx3, sc->i32.data(), 64));
   sc->f32.assign(2 * kNumHandJoints * 8, 0.f);
   sc->u8.assign(2 * kNumHandJoints, 0);
   for (int hand = 0; hand < 2; ++hand) {
@@ -253,10 +210,10 @@ Status WriteRecordingChunks(const ZarrStore& store, const std::string& g, const 
     }
   }
   VRG_RETURN_IF_ERROR(
-      store.WriteChunk(g + "hand_pose", a.hands, {k, 0, 0, 0}, sc->f32.data(), sc->f32.size() * 4));
+      Put(store, g, a, RenderArray::kHandPose, {k, 0, 0, 0}, sc->f32.data(), sc->f32.size() * 4));
   VRG_RETURN_IF_ERROR(
-      store.WriteChunk(g + "hand_flags", a.hand_flags, idx3, sc->u8.data(), sc->u8.size()));
-  VRG_RETURN_IF_ERROR(store.WriteChunk(g + "time_ns", a.time_ns, idx1, &frame.time_ns, 8));
+      Put(store, g, a, RenderArray::kHandFlags, idx3, sc->u8.data(), sc->u8.size()));
+  VRG_RETURN_IF_ERROR(Put(store, g, a, RenderArray::kTimeNs, idx1, &frame.time_ns, 8));
   return Status::Ok();
 }
 
@@ -299,7 +256,10 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
   const int64_t H = cameras[0].height, W = cameras[0].width;
   const int64_t N = h.garment.vertex_count();
   const int64_t P = o.fusion.max_points > 0 ? o.fusion.max_points : V * H * W;
-  Arrays a = MakeSpecs(F, V, H, W, P, N);
+  RenderStoreDims dims;
+  dims.frames = F, dims.views = V, dims.height = H, dims.width = W, dims.points = P;
+  dims.vertices = N, dims.triangles = static_cast<int64_t>(h.garment.faces.size());
+  Arrays a = MakeSpecs(dims);
 
   // The group: new, or the same settings (resume), or an error.
   nlohmann::json settings = {{"rig", rig.source},
@@ -335,9 +295,10 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
     }
     // Resumed: chunk keys as the arrays have them (older stores nest them with "/").
     if (!files) {
-      for (auto& [name, spec] : Named(&a)) {
-        VRG_ASSIGN_OR_RETURN(const ZarrArraySpec on_disk, store.ReadArraySpec(g + name));
-        spec->separator = on_disk.separator;
+      for (const RenderArrayInfo& info : RenderStoreArrays()) {
+        if (!info.per_frame) continue;
+        VRG_ASSIGN_OR_RETURN(const ZarrArraySpec on_disk, store.ReadArraySpec(g + info.name));
+        a.specs[static_cast<size_t>(info.id)].separator = on_disk.separator;
       }
     }
   }
@@ -380,16 +341,13 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
     VRG_RETURN_IF_ERROR(store.CreateGroup(report.group, attrs));
     for (const char* sub : {"point_cloud", "cameras", "mesh"})
       VRG_RETURN_IF_ERROR(store.CreateGroup(g + sub, nullptr));
-    for (auto& [name, spec] : Named(&a)) VRG_RETURN_IF_ERROR(store.CreateArray(g + name, *spec));
-    // Static arrays, one chunk each.
-    auto write_static = [&](const std::string& name, std::vector<int64_t> shape, ZarrDtype dt,
-                            const void* data, size_t bytes) -> Status {
-      ZarrArraySpec s;
-      s.shape = shape;
-      s.chunks = shape;
-      s.dtype = dt;
-      VRG_RETURN_IF_ERROR(store.CreateArray(g + name, s));
-      return store.WriteChunk(g + name, s, std::vector<int64_t>(shape.size(), 0), data, bytes);
+    for (const RenderArrayInfo& info : RenderStoreArrays()) {
+      if (info.per_frame) VRG_RETURN_IF_ERROR(store.CreateArray(g + info.name, a[info.id]));
+    }
+    // Per-video arrays, one chunk each.
+    auto write_static = [&](RenderArray id, const void* data, size_t bytes) -> Status {
+      VRG_RETURN_IF_ERROR(store.CreateArray(g + RenderArrayName(id), a[id]));
+      return Put(store, g, a, id, std::vector<int64_t>(a[id].shape.size(), 0), data, bytes);
     };
     std::vector<float> K, T;
     for (const Camera& c : cameras) {
@@ -406,19 +364,14 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
       const std::array<float, 16> m = Matrix4(c.cam_from_world);
       T.insert(T.end(), m.begin(), m.end());
     }
-    VRG_RETURN_IF_ERROR(
-        write_static("cameras/K", {V, 3, 3}, ZarrDtype::kF4, K.data(), K.size() * 4));
-    VRG_RETURN_IF_ERROR(
-        write_static("cameras/cam_from_world", {V, 4, 4}, ZarrDtype::kF4, T.data(), T.size() * 4));
+    VRG_RETURN_IF_ERROR(write_static(RenderArray::kCameraK, K.data(), K.size() * 4));
+    VRG_RETURN_IF_ERROR(write_static(RenderArray::kCamFromWorld, T.data(), T.size() * 4));
     std::vector<int32_t> faces;
     for (const auto& f : h.garment.faces) faces.insert(faces.end(), {f[0], f[1], f[2]});
-    VRG_RETURN_IF_ERROR(write_static("mesh/faces",
-                                     {static_cast<int64_t>(h.garment.faces.size()), 3},
-                                     ZarrDtype::kI4, faces.data(), faces.size() * 4));
+    VRG_RETURN_IF_ERROR(write_static(RenderArray::kFaces, faces.data(), faces.size() * 4));
+    VRG_RETURN_IF_ERROR(write_static(RenderArray::kMeshNocs, h.garment.nocs.data(), N * 12));
     VRG_RETURN_IF_ERROR(
-        write_static("mesh/nocs", {N, 3}, ZarrDtype::kF4, h.garment.nocs.data(), N * 12));
-    VRG_RETURN_IF_ERROR(
-        write_static("mesh/rest", {N, 3}, ZarrDtype::kF4, h.garment.rest_positions.data(), N * 12));
+        write_static(RenderArray::kMeshRest, h.garment.rest_positions.data(), N * 12));
   }
 
   RendererOptions renderer_options = o.renderer;
@@ -436,7 +389,8 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
     std::snprintf(frame_dir_name, sizeof(frame_dir_name), "%06lld", static_cast<long long>(k));
     const std::string frame_dir = group_dir + "/" + frame_dir_name;
     const bool done = files ? ReadFileToString(frame_dir + "/meta.json").ok()
-                            : store.ChunkExists(g + "frame_index", a.frame_index, idx1);
+                            : store.ChunkExists(g + RenderArrayName(RenderArray::kFrameIndex),
+                                                a[RenderArray::kFrameIndex], idx1);
     if (done) {
       ++report.frames_skipped;
       if (progress) progress->Advance();
@@ -511,23 +465,23 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
       const std::vector<int64_t> i4 = {k, v, 0, 0}, i5 = {k, v, 0, 0, 0};
       switch (j % 4) {
         case 0: {  // the largest job first
-          st = store.WriteChunk(g + "nocs", a.nocs, i5, img.nocs_half.data(), 3 * pix * 2);
+          st = Put(store, g, a, RenderArray::kNocs, i5, img.nocs_half.data(), 3 * pix * 2);
           break;
         }
         case 1:
-          st = store.WriteChunk(g + "depth", a.depth, i4, img.depth.data(), img.depth.size() * 4);
+          st = Put(store, g, a, RenderArray::kDepth, i4, img.depth.data(), img.depth.size() * 4);
           break;
         case 2:
-          st = store.WriteChunk(g + "rgb", a.rgb, i5, img.rgb.data(), img.rgb.size());
+          st = Put(store, g, a, RenderArray::kRgb, i5, img.rgb.data(), img.rgb.size());
           break;
         default:
-          st = store.WriteChunk(g + "mask", a.mask, i4, img.mask.data(), img.mask.size());
+          st = Put(store, g, a, RenderArray::kMask, i4, img.mask.data(), img.mask.size());
       }
     });
     cloud_task.wait();
     for (const Status& st : write_status) VRG_RETURN_IF_ERROR(st);
     const int32_t fi = static_cast<int32_t>(selected[k]);
-    VRG_RETURN_IF_ERROR(store.WriteChunk(g + "frame_index", a.frame_index, idx1, &fi, 4));  // last
+    VRG_RETURN_IF_ERROR(Put(store, g, a, RenderArray::kFrameIndex, idx1, &fi, 4));  // last
     // The stage's wall time, split so that render + fusion + write is the frame's: fusion's own
     // time, and the rest of the stage.
     fusion_ns += fusion_frame_ns;

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <fstream>
 #include <limits>
 
 #include "core/file_util.h"
@@ -14,6 +16,8 @@
 #include "recording/recording_writer.h"
 #include "render/fusion.h"
 #include "render/image_files.h"
+#include "render/render_store_layout.h"
+#include "render/render_store_layout.h"
 #include "sim/cloth/cloth_sim.h"
 #include "sim/garment/garment_generator.h"
 
@@ -410,4 +414,78 @@ TEST(RenderStore, PerViewFilesMatchTheRenderAndResume) {
 }
 
 }  // namespace
+
+// The layout's table is complete, in enum order, and schemas/RENDER_STORE.md lists exactly its
+// arrays with the same shape, dtype, fill, chunking and content.
+TEST(RenderStoreLayout, SchemaMatchesTheTable) {
+  const std::vector<RenderArrayInfo>& arrays = RenderStoreArrays();
+  for (size_t i = 0; i < arrays.size(); ++i) {
+    EXPECT_EQ(static_cast<size_t>(arrays[i].id), i) << arrays[i].name << " out of enum order";
+  }
+  std::ifstream doc(std::string(VRG_SCHEMAS) + "/RENDER_STORE.md");
+  ASSERT_TRUE(doc.good());
+  std::vector<std::vector<std::string>> rows;
+  bool in_table = false;
+  for (std::string line; std::getline(doc, line);) {
+    if (line.rfind("| array | shape |", 0) == 0) {
+      in_table = true;
+      continue;
+    }
+    if (!in_table || line.rfind("| ---", 0) == 0) continue;
+    if (line.empty() || line[0] != '|') break;
+    std::vector<std::string> cells;
+    for (size_t a = 1, b; (b = line.find(" |", a)) != std::string::npos; a = b + 2) {
+      std::string c = line.substr(a, b - a);
+      c.erase(0, c.find_first_not_of(' '));
+      cells.push_back(c);
+    }
+    rows.push_back(cells);
+  }
+  ASSERT_EQ(rows.size(), arrays.size()) << "arrays in schemas/RENDER_STORE.md";
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const RenderArrayInfo& a = arrays[i];
+    ASSERT_EQ(rows[i].size(), 6u) << "row " << i;
+    std::string shape = a.shape;
+    for (size_t k = 0; (k = shape.find(',', k)) != std::string::npos; k += 2)
+      shape.insert(k + 1, " ");
+    const std::string dtype = std::string(ZarrDtypeString(a.dtype)).substr(1);
+    const std::string fill = a.fill.is_string() ? a.fill.get<std::string>() : a.fill.dump();
+    const std::string chunks = a.chunk_per_view ? "frame, view" : a.per_frame ? "frame" : "one";
+    EXPECT_EQ(rows[i][0], "`" + std::string(a.name) + "`");
+    EXPECT_EQ(rows[i][1], "(" + shape + ")") << a.name;
+    EXPECT_EQ(rows[i][2], dtype) << a.name;
+    EXPECT_EQ(rows[i][3], fill) << a.name;
+    EXPECT_EQ(rows[i][4], chunks) << a.name;
+    EXPECT_EQ(rows[i][5], a.meaning) << a.name;
+  }
+}
+
+// A rendered store holds every array of the table with the shape, chunks and dtype it gives.
+TEST(RenderStoreLayout, AStoreHoldsEveryArrayOfTheTable) {
+  const std::string dir = testing::ScratchDir("render_store_layout");
+  const Scene s = MakeScene();
+  const std::string rec = WriteRecording(dir, s, 6);
+  RenderJobOptions o;
+  o.fusion.max_points = 3000;
+  StatusOr<ZarrStore> store = ZarrStore::Open(dir + "/store.zarr");
+  ASSERT_TRUE(store.ok());
+  StatusOr<RenderReport> r =
+      RenderRecording(rec, *LoadRig("vrfolding"), *LoadLights("default"), o, *store, nullptr);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  RenderStoreDims d;
+  d.frames = r->frames, d.views = 4, d.height = 480, d.width = 640, d.points = 3000;
+  d.vertices = s.garment.vertex_count();
+  d.triangles = static_cast<int64_t>(s.garment.faces.size());
+  for (const RenderArrayInfo& a : RenderStoreArrays()) {
+    StatusOr<ZarrArraySpec> spec =
+        store->ReadArraySpec("folding_Top_000009/" + std::string(a.name));
+    ASSERT_TRUE(spec.ok()) << spec.status().ToString();
+    const ZarrArraySpec want = RenderArraySpec(a.id, d);
+    EXPECT_EQ(spec->shape, want.shape) << a.name;
+    EXPECT_EQ(spec->chunks, want.chunks) << a.name;
+    EXPECT_EQ(spec->dtype, a.dtype) << a.name;
+    EXPECT_EQ(spec->fill_value, a.fill) << a.name;
+  }
+}
+
 }  // namespace vrg
