@@ -6,6 +6,7 @@
 
 #include "apps/commands.h"
 #include "core/file_util.h"
+#include "validation/report.h"
 #include "validation/tracking_eval.h"
 
 namespace vrg {

@@ -16,7 +16,7 @@
 
 #include <memory>
 
-#include "validation/tracking_eval.h"
+#include "validation/tracker.h"
 
 namespace vrg {
 
