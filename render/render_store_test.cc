@@ -7,7 +7,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <fstream>
 #include <limits>
 
 #include "core/file_util.h"
@@ -16,7 +15,6 @@
 #include "recording/recording_writer.h"
 #include "render/fusion.h"
 #include "render/image_files.h"
-#include "render/render_store_layout.h"
 #include "render/render_store_layout.h"
 #include "sim/cloth/cloth_sim.h"
 #include "sim/garment/garment_generator.h"
