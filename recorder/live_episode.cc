@@ -24,16 +24,9 @@ StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpi
                                        EpisodeRecorder* recorder) {
   VRG_RETURN_IF_ERROR(vo.Check());
   VRG_RETURN_IF_ERROR(o.Check());
-  GarmentAsset garment;
-  if (vo.asset) {
-    garment = *vo.asset;
-  } else {
-    VRG_ASSIGN_OR_RETURN(garment, MakeProceduralGarment(vo.garment));
-  }
-  VRG_ASSIGN_OR_RETURN(const SimModel model, CompileSimModel(std::move(garment), vo.sim));
-  Rng rng = VolunteerRng(vo.garment.seed);
-  VRG_ASSIGN_OR_RETURN(std::unique_ptr<ClothState> state,
-                       ClothState::Create(model, EpisodeStartPlacement(model, vo.task, &rng)));
+  VRG_ASSIGN_OR_RETURN(const std::unique_ptr<EpisodeStart> start, StartEpisode(vo));
+  const SimModel& model = start->model;
+  std::unique_ptr<ClothState>& state = start->state;
 
   // Wait for the pilot's hands: data from within the last quiet_end_s (a stream that is still
   // flowing, e.g. into the next episode of a session), or newer.

@@ -151,6 +151,140 @@ StatusOr<std::unique_ptr<OpenedHandSource>> OpenSessionInput(const SessionOption
   return OpenHandSource(h);
 }
 
+// The volunteer's options for a queued garment: the task's defaults for its category, the
+// session's overrides, and an imported asset (an import error is returned in `prepared`).
+VolunteerOptions QueueItemOptions(const SessionOptions& o, const QueueItem& item,
+                                  std::string* asset_hash, Status* prepared) {
+  VolunteerOptions vo;
+  vo.task = o.task;
+  vo.garment.category = item.category;
+  vo.garment.seed = item.seed;
+  vo.garment.target_vertices = o.target_vertices;
+  vo.sim = DefaultEpisodeSimOptions(item.category, o.task);
+  for (const std::string& assignment : o.overrides) {
+    // Checked in SessionOptions::Check(); a category's defaults cannot make one fail.
+    (void)SetVolunteerOption(assignment, &vo);
+  }
+  if (!item.asset_path.empty()) {
+    ImportOptions io;
+    io.category = item.category;
+    StatusOr<GarmentAsset> asset = ImportGarmentMesh(item.asset_path, io);
+    if (asset.ok()) {
+      *asset_hash = GarmentContentHash(*asset);
+      vo.asset = std::move(*asset);
+    } else {
+      *prepared = asset.status();
+    }
+  }
+  return vo;
+}
+
+// Resume: a complete file of the same settings is kept and the episode skipped (true); a complete
+// one of other settings fails the episode (never skipped nor overwritten); an incomplete one is
+// moved aside.
+bool ResumeExisting(const SessionOptions& o, const VolunteerOptions& vo,
+                    const std::string& asset_hash, EpisodeOutcome* out, Status* prepared) {
+  if (!prepared->ok() || !Exists(out->path)) return false;
+  StatusOr<std::unique_ptr<RecordingReader>> existing = RecordingReader::Open(out->path);
+  const bool complete = existing.ok() && (*existing)->complete();
+  const std::string mismatch =
+      complete ? ResumeMismatch((*existing)->header(), vo, o.task, o.frame_rate_hz, asset_hash)
+               : "";
+  if (complete && !mismatch.empty()) {
+    *prepared = Status::InvalidArgument(out->path + ": recorded with other settings (" + mismatch +
+                                        "); use another --out or move the file aside");
+    return false;
+  }
+  if (complete) {
+    out->status = "skipped";
+    out->frames = (*existing)->frames();
+    out->bytes = (*existing)->file_size();
+    out->metrics = (*existing)->episode_metrics();
+    return true;
+  }
+  for (int n = 1;; ++n) {
+    const std::string aside =
+        o.out_dir + "/" + out->episode_id + ".interrupted-" + std::to_string(n) + ".vrgrec";
+    if (Exists(aside)) continue;
+    if (::rename(out->path.c_str(), aside.c_str()) != 0) {
+      *prepared = Status::IoError(
+          out->path + ": cannot move the incomplete recording aside: " + std::strerror(errno));
+    }
+    out->moved_aside = aside;
+    return false;
+  }
+}
+
+// Records one episode into out->path: the scripted volunteer, or the live source's pilot.
+void RecordEpisode(const SessionOptions& o, const QueueItem& item, const VolunteerOptions& vo,
+                   const OpenedHandSource* live, Clock* clock,
+                   const std::function<void(int64_t)>& on_frame, EpisodeOutcome* out) {
+  HandSource* live_source = live ? live->source.get() : nullptr;
+  EpisodeRecorderOptions ro;
+  ro.path = out->path;
+  ro.episode_id = out->episode_id;
+  ro.task = TaskName(o.task);
+  ro.seed = item.seed;
+  ro.frame_rate_hz = o.frame_rate_hz;
+  ro.input_source = live ? live->kind : o.pilot;
+  if (live_source) ro.devices = {live_source->description()};
+  ro.pilot_id = o.pilot_id;
+  ro.wall_clock_unix_ns = o.wall_clock_unix_ns;
+  ro.writer = o.writer;
+  ro.real_time = live_source != nullptr;
+  EpisodeRecorder recorder(ro, live_source ? clock : nullptr);
+  recorder.on_frame = on_frame;
+  StatusOr<EpisodeResult> r = live_source
+                                  ? RunLiveEpisode(vo, o.live, live_source, clock, &recorder)
+                                  : RunEpisode(vo, &recorder);
+  out->frames = recorder.frames();
+  out->bytes = recorder.bytes();
+  out->writer_ms_per_frame =
+      out->frames > 0
+          ? 1e-6 * static_cast<double>(recorder.writer_busy_ns()) / static_cast<double>(out->frames)
+          : 0;
+  if (r.ok()) {
+    out->status = "recorded";
+    out->metrics = EpisodeMetricsJson(*r);
+    out->sim_s = r->sim_s;
+  } else {
+    out->status = "failed";
+    out->error = r.status().message();
+  }
+}
+
+// The session log's line for an episode, with the input's counters so far (bridge datagrams,
+// loss, garbage, ring overflow; IMU samples, lost samples, gaps): cumulative over the session.
+nlohmann::json EpisodeLogLine(const EpisodeOutcome& out, const HandSource* live_source) {
+  nlohmann::json line = {{"event", "episode"},   {"episode_id", out.episode_id},
+                         {"path", out.path},     {"status", out.status},
+                         {"frames", out.frames}, {"bytes", out.bytes},
+                         {"wall_s", out.wall_s}, {"metrics", out.metrics}};
+  if (!out.error.empty()) line["error"] = out.error;
+  if (!out.moved_aside.empty()) line["moved_aside"] = out.moved_aside;
+  if (live_source) {
+    const nlohmann::json stats = live_source->StatsJson();
+    if (!stats.is_null()) line["input_stats"] = stats;
+  }
+  return line;
+}
+
+// Opens the session's live input, if any, and logs it (and its warnings).
+StatusOr<std::unique_ptr<OpenedHandSource>> OpenAndLogInput(const SessionOptions& o,
+                                                            SessionLog* log) {
+  if (o.pilot == "scripted") return std::unique_ptr<OpenedHandSource>();
+  VRG_ASSIGN_OR_RETURN(std::unique_ptr<OpenedHandSource> live, OpenSessionInput(o));
+  for (const std::string& w : live->warnings) log->Write({{"event", "warning"}, {"message", w}});
+  if (live->replayed) {
+    log->Write({{"event", "replaying"}, {"input", live->source->description()}});
+  } else {
+    log->Write({{"event", "listening"},
+                {"input", live->source->description()},
+                {"raw_log", live->raw_log_path}});
+  }
+  return live;
+}
+
 }  // namespace
 
 StatusOr<std::vector<EpisodeOutcome>> RunSession(
@@ -167,28 +301,12 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
              {"pilot", o.pilot},
              {"pilot_id", o.pilot_id},
              {"queue", o.queue.size()}});
-
   // A live pilot's hands arrive through one source for the whole session, and every datagram
   // goes to the session's raw log; a replayed pilot's come from such a log, on a fake clock.
-  std::unique_ptr<OpenedHandSource> live;
+  VRG_ASSIGN_OR_RETURN(const std::unique_ptr<OpenedHandSource> live, OpenAndLogInput(o, &log));
   MonotonicClock monotonic_clock;
   FakeClock replay_clock(1'000'000'000);
-  Clock* clock = &monotonic_clock;
-  if (o.pilot != "scripted") {
-    VRG_ASSIGN_OR_RETURN(live, OpenSessionInput(o));
-    for (const std::string& w : live->warnings) {
-      log.Write({{"event", "warning"}, {"message", w}});
-    }
-    if (live->replayed) {
-      clock = &replay_clock;
-      log.Write({{"event", "replaying"}, {"input", live->source->description()}});
-    } else {
-      log.Write({{"event", "listening"},
-                 {"input", live->source->description()},
-                 {"raw_log", live->raw_log_path}});
-    }
-  }
-  HandSource* live_source = live ? live->source.get() : nullptr;
+  Clock* clock = live && live->replayed ? static_cast<Clock*>(&replay_clock) : &monotonic_clock;
 
   std::vector<EpisodeOutcome> outcomes;
   SessionController controller(static_cast<int>(o.queue.size()));
@@ -198,124 +316,23 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
     const QueueItem& item = o.queue[index];
     const int64_t wall_start = MonotonicNowNs();
     EpisodeOutcome out;
-    VolunteerOptions vo;
-    vo.task = o.task;
-    vo.garment.category = item.category;
-    vo.garment.seed = item.seed;
-    vo.garment.target_vertices = o.target_vertices;
-    vo.sim = DefaultEpisodeSimOptions(item.category, o.task);
-    for (const std::string& assignment : o.overrides) {
-      // Checked in SessionOptions::Check(); a category's defaults cannot make one fail.
-      (void)SetVolunteerOption(assignment, &vo);
-    }
     std::string asset_hash;
     Status prepared;
-    if (!item.asset_path.empty()) {
-      ImportOptions io;
-      io.category = item.category;
-      StatusOr<GarmentAsset> asset = ImportGarmentMesh(item.asset_path, io);
-      if (asset.ok()) {
-        asset_hash = GarmentContentHash(*asset);
-        vo.asset = std::move(*asset);
-      } else {
-        prepared = asset.status();
-      }
-    }
+    const VolunteerOptions vo = QueueItemOptions(o, item, &asset_hash, &prepared);
     out.episode_id = EpisodeId(o.task, item, asset_hash);
     out.path = o.out_dir + "/" + out.episode_id + ".vrgrec";
-
-    // Resume: a complete file is kept and skipped; an incomplete one is moved aside.
-    bool skip = false;
-    if (prepared.ok() && Exists(out.path)) {
-      StatusOr<std::unique_ptr<RecordingReader>> existing = RecordingReader::Open(out.path);
-      const std::string mismatch =
-          existing.ok() && (*existing)->complete()
-              ? ResumeMismatch((*existing)->header(), vo, o.task, o.frame_rate_hz, asset_hash)
-              : "";
-      if (existing.ok() && (*existing)->complete() && !mismatch.empty()) {
-        // Never skip an episode for a file that is not what this run would record, nor
-        // overwrite it: the episode fails, named, and the session goes on.
-        prepared =
-            Status::InvalidArgument(out.path + ": recorded with other settings (" + mismatch +
-                                    "); use another --out or move the file aside");
-      } else if (existing.ok() && (*existing)->complete()) {
-        skip = true;
-        out.status = "skipped";
-        out.frames = (*existing)->frames();
-        out.bytes = (*existing)->file_size();
-        out.metrics = (*existing)->episode_metrics();
-      } else {
-        for (int n = 1;; ++n) {
-          const std::string aside =
-              o.out_dir + "/" + out.episode_id + ".interrupted-" + std::to_string(n) + ".vrgrec";
-          if (Exists(aside)) continue;
-          if (::rename(out.path.c_str(), aside.c_str()) != 0) {
-            prepared = Status::IoError(
-                out.path + ": cannot move the incomplete recording aside: " + std::strerror(errno));
-          }
-          out.moved_aside = aside;
-          break;
-        }
-      }
-    }
-    if (skip) {
-      controller.Apply(SessionCommand::kStartRecording);
-      controller.Apply(SessionCommand::kSaveAndNext);
-    } else if (!prepared.ok()) {
+    const bool skip = ResumeExisting(o, vo, asset_hash, &out, &prepared);
+    // The pilot signs "start recording", performs the task, signs "save and next".
+    controller.Apply(SessionCommand::kStartRecording);
+    if (!skip && !prepared.ok()) {
       out.status = "failed";
       out.error = prepared.message();
-      controller.Apply(SessionCommand::kStartRecording);
-      controller.Apply(SessionCommand::kSaveAndNext);
-    } else {
-      // The scripted pilot signs "start recording", performs the task, signs "save and next".
-      controller.Apply(SessionCommand::kStartRecording);
-      EpisodeRecorderOptions ro;
-      ro.path = out.path;
-      ro.episode_id = out.episode_id;
-      ro.task = TaskName(o.task);
-      ro.seed = item.seed;
-      ro.frame_rate_hz = o.frame_rate_hz;
-      ro.input_source = live ? live->kind : o.pilot;
-      if (live_source) ro.devices = {live_source->description()};
-      ro.pilot_id = o.pilot_id;
-      ro.wall_clock_unix_ns = o.wall_clock_unix_ns;
-      ro.writer = o.writer;
-      ro.real_time = live_source != nullptr;
-      EpisodeRecorder recorder(ro, live_source ? clock : nullptr);
-      recorder.on_frame = on_frame;
-      StatusOr<EpisodeResult> r = live_source
-                                      ? RunLiveEpisode(vo, o.live, live_source, clock, &recorder)
-                                      : RunEpisode(vo, &recorder);
-      out.frames = recorder.frames();
-      out.bytes = recorder.bytes();
-      out.writer_ms_per_frame = out.frames > 0
-                                    ? 1e-6 * static_cast<double>(recorder.writer_busy_ns()) /
-                                          static_cast<double>(out.frames)
-                                    : 0;
-      if (r.ok()) {
-        out.status = "recorded";
-        out.metrics = EpisodeMetricsJson(*r);
-        out.sim_s = r->sim_s;
-      } else {
-        out.status = "failed";
-        out.error = r.status().message();
-      }
-      controller.Apply(SessionCommand::kSaveAndNext);
+    } else if (!skip) {
+      RecordEpisode(o, item, vo, live.get(), clock, on_frame, &out);
     }
+    controller.Apply(SessionCommand::kSaveAndNext);
     out.wall_s = NsToSeconds(MonotonicNowNs() - wall_start);
-    nlohmann::json line = {{"event", "episode"},   {"episode_id", out.episode_id},
-                           {"path", out.path},     {"status", out.status},
-                           {"frames", out.frames}, {"bytes", out.bytes},
-                           {"wall_s", out.wall_s}, {"metrics", out.metrics}};
-    if (!out.error.empty()) line["error"] = out.error;
-    if (!out.moved_aside.empty()) line["moved_aside"] = out.moved_aside;
-    // The input's counters so far (bridge datagrams, loss, garbage, ring overflow; IMU samples,
-    // lost samples, gaps): cumulative over the session.
-    if (live_source) {
-      const nlohmann::json stats = live_source->StatsJson();
-      if (!stats.is_null()) line["input_stats"] = stats;
-    }
-    log.Write(line);
+    log.Write(EpisodeLogLine(out, live ? live->source.get() : nullptr));
     outcomes.push_back(out);
     if (on_episode) on_episode(out, index, total);
   }

@@ -891,21 +891,30 @@ Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* optio
   return Status::Ok();
 }
 
-StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunner* runner) {
-  SubstepRunner plain;
-  if (!runner) runner = &plain;
-  VRG_RETURN_IF_ERROR(options.Check());
-  const int64_t wall_start_ns = MonotonicNowNs();
+StatusOr<std::unique_ptr<EpisodeStart>> StartEpisode(const VolunteerOptions& options) {
   GarmentAsset garment;
   if (options.asset) {
     garment = *options.asset;
   } else {
     VRG_ASSIGN_OR_RETURN(garment, MakeProceduralGarment(options.garment));
   }
-  VRG_ASSIGN_OR_RETURN(const SimModel model, CompileSimModel(std::move(garment), options.sim));
-  Rng rng = VolunteerRng(options.garment.seed);
-  const Rigid3d placement = EpisodeStartPlacement(model, options.task, &rng);
-  VRG_ASSIGN_OR_RETURN(std::unique_ptr<ClothState> state, ClothState::Create(model, placement));
+  VRG_ASSIGN_OR_RETURN(SimModel model, CompileSimModel(std::move(garment), options.sim));
+  std::unique_ptr<EpisodeStart> start(
+      new EpisodeStart{std::move(model), VolunteerRng(options.garment.seed), nullptr});
+  const Rigid3d placement = EpisodeStartPlacement(start->model, options.task, &start->rng);
+  VRG_ASSIGN_OR_RETURN(start->state, ClothState::Create(start->model, placement));
+  return start;
+}
+
+StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunner* runner) {
+  SubstepRunner plain;
+  if (!runner) runner = &plain;
+  VRG_RETURN_IF_ERROR(options.Check());
+  const int64_t wall_start_ns = MonotonicNowNs();
+  VRG_ASSIGN_OR_RETURN(const std::unique_ptr<EpisodeStart> start, StartEpisode(options));
+  const SimModel& model = start->model;
+  Rng& rng = start->rng;
+  std::unique_ptr<ClothState>& state = start->state;
   EpisodeResult r;
   r.task = options.task;
   r.vertices = static_cast<int64_t>(model.rest.size());

@@ -145,6 +145,17 @@ class SubstepRunner {
   }
 };
 
+// What every episode starts from, scripted or live (recorder/live_episode.h): the compiled model
+// (of `options.asset`, or of the procedural garment), the volunteer's random stream after the
+// start placement's draws, and the cloth at that placement. The state points at `model`, so an
+// EpisodeStart stays where it was made.
+struct EpisodeStart {
+  SimModel model;
+  Rng rng;
+  std::unique_ptr<ClothState> state;
+};
+StatusOr<std::unique_ptr<EpisodeStart>> StartEpisode(const VolunteerOptions& options);
+
 // Building blocks shared with live (device-driven) episodes, recorder/live_episode.h:
 // the volunteer's random stream for a garment seed; the garment's initial placement for a task
 // (folding: flat in its T-pose, front up; flattening: hanging at a random orientation 5 cm above
