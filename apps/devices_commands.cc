@@ -21,9 +21,11 @@
 #include "devices/hid/hid_backend.h"
 #include "devices/hid/usbmon_pcap.h"
 #include "devices/replay/raw_log.h"
+#include "devices/vive/imu_driver_run.h"
 #include "devices/vive/vive_capture.h"
 #include "devices/vive/vive_device.h"
 #include "devices/vive/vive_imu.h"
+#include "recorder/bridge_send.h"
 #include "recording/recording_reader.h"
 
 namespace vrg {
@@ -130,69 +132,6 @@ int RunList(const std::string& capture, bool json) {
   return 0;
 }
 
-// Runs the IMU driver on every Vive IMU interface of `backend` until each is lost or the time is
-// up (or, `stop_when_idle`, 1 s after the last data: a replay); with `raw_out`, logs the raw
-// traffic. Returns per device: model, reports, samples, rate,
-// |acc| at rest (median of the quieter half by gyro), lost.
-StatusOr<nlohmann::json> RunImuDrivers(HidBackend* backend, double seconds,
-                                       const std::string& raw_out, bool stop_when_idle) {
-  VRG_ASSIGN_OR_RETURN(const std::vector<HidDeviceInfo> imus, FindViveImuInterfaces(backend));
-  if (imus.empty()) return Status::NotFound(backend->name() + ": no Vive IMU interfaces");
-  std::unique_ptr<RawLogWriter> log;
-  if (!raw_out.empty()) {
-    VRG_ASSIGN_OR_RETURN(log, RawLogWriter::Create(raw_out, RawLogHeaderJson(imus)));
-  }
-  std::vector<std::unique_ptr<ViveImuDevice>> devices;
-  for (size_t i = 0; i < imus.size(); ++i) {
-    ViveImuDeviceOptions o;
-    o.ring_slots = 1 << 16;
-    o.raw_log = log.get();
-    o.raw_stream = static_cast<uint16_t>(i);
-    VRG_ASSIGN_OR_RETURN(std::unique_ptr<ViveImuDevice> d,
-                         ViveImuDevice::Open(backend, imus[i], o));
-    devices.push_back(std::move(d));
-  }
-  std::vector<std::vector<ViveImuReading>> readings(devices.size());
-  const int64_t end = MonotonicNowNs() + static_cast<int64_t>(seconds * 1e9);
-  int64_t idle_since = MonotonicNowNs();
-  while (MonotonicNowNs() < end) {
-    bool any = false, all_lost = true;
-    for (size_t i = 0; i < devices.size(); ++i) {
-      const size_t before = readings[i].size();
-      VRG_RETURN_IF_ERROR(devices[i]->Poll(&readings[i]));
-      any |= readings[i].size() > before;
-      all_lost &= devices[i]->lost();
-    }
-    if (all_lost) break;
-    if (any) idle_since = MonotonicNowNs();
-    // A replayed capture ends: stop after 1 s without data (live devices keep streaming).
-    if (stop_when_idle && MonotonicNowNs() - idle_since > 1'000'000'000) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  nlohmann::json out = nlohmann::json::array();
-  for (size_t i = 0; i < devices.size(); ++i) {
-    VRG_RETURN_IF_ERROR(devices[i]->Poll(&readings[i]));
-    const std::vector<ViveImuReading>& r = readings[i];
-    const ImuStreamStats stats = SummarizeImuReadings(r);
-    out.push_back({{"path", imus[i].path},
-                   {"model_number", devices[i]->config().model_number},
-                   {"serial", devices[i]->config().serial},
-                   {"config_json_bytes", devices[i]->config_json().size()},
-                   {"accel_range_g", devices[i]->accel_range_g()},
-                   {"range_source", devices[i]->range_source()},
-                   {"imu_reports", devices[i]->reports()},
-                   {"imu_samples", r.size()},
-                   {"sample_rate_hz", stats.sample_rate_hz},
-                   {"sequence_gaps", devices[i]->lost_samples()},
-                   {"ring_overflow", devices[i]->ring_overflow()},
-                   {"accel_rest_mps2_median", stats.accel_rest_mps2_median},
-                   {"lost", devices[i]->lost_reason()}});
-  }
-  devices.clear();  // readers joined before the log closes
-  if (log) VRG_RETURN_IF_ERROR(log->Close());
-  return out;
-}
-
 int PrintImuRun(const StatusOr<nlohmann::json>& r, const std::string& what, bool json) {
   if (!r.ok()) return ReportError(r.status().message());
   if (json) {
@@ -227,7 +166,7 @@ int RunCapture(const std::string& out, const std::string& from_pcap, double seco
     if (!ids.ok()) return ReportError(ids.status().message());
     backend = std::make_unique<CaptureHidBackend>(*std::move(c), *ids);
   }
-  return PrintImuRun(RunImuDrivers(backend.get(), seconds, out, !from_pcap.empty()),
+  return PrintImuRun(RunViveImuDrivers(backend.get(), {seconds, out, !from_pcap.empty()}),
                      "capture -> " + out, json);
 }
 
@@ -241,7 +180,7 @@ int RunReplayRaw(const std::string& file, bool json) {
   // A log without HID devices (a bridge session's) has no IMU to run; any other must have one.
   StatusOr<nlohmann::json> imu = nlohmann::json::array();
   if (!(*b)->Enumerate(0, 0).value().empty()) {
-    imu = RunImuDrivers(b->get(), 1e9, "", true);
+    imu = RunViveImuDrivers(b->get(), {1e9, "", true});
   }
   if (!imu.ok()) return ReportError(imu.status().message());
   const BridgeStats& s = bridge.stats;
@@ -370,165 +309,20 @@ int RunReplayPcap(const std::string& file, bool json) {
   return 0;
 }
 
-// The reference sender's streams: the headset and both hands of a recording (26-joint hands, or
-// with --gloves gloves on streams 1 and 2 and their wrist trackers on 3 and 4).
-constexpr uint16_t kHeadsetStream = 0, kLeftStream = 1, kRightStream = 2, kLeftWristStream = 3,
-                   kRightWristStream = 4;
-
-struct BridgeSendArgs {
-  std::string recording;
-  std::string to = "udp://127.0.0.1:7788";
-  double speed = 1;  // 0: as fast as possible
-  bool no_headset = false;
-  bool gloves = false;
-  double hand_rate_hz = 90;  // held hands and headset are repeated this often (wall time)
-  bool json = false;
-};
-
-Status SendStreamInfo(BridgeSender* s, int64_t now_ns, bool gloves) {
-  std::vector<std::pair<uint16_t, BridgeStreamInfo>> streams = {
-      {kHeadsetStream, {BridgeRole::kHeadset, "replay-headset"}},
-      {kLeftStream, {BridgeRole::kLeftHand, gloves ? "replay-left-glove" : "replay-left"}},
-      {kRightStream, {BridgeRole::kRightHand, gloves ? "replay-right-glove" : "replay-right"}}};
-  if (gloves) {
-    streams.push_back({kLeftWristStream, {BridgeRole::kLeftWrist, "replay-left-wrist"}});
-    streams.push_back({kRightWristStream, {BridgeRole::kRightWrist, "replay-right-wrist"}});
-  }
-  for (const auto& [id, info] : streams) {
-    BridgePacket p;
-    p.type = BridgeMessage::kStreamInfo;
-    p.stream = id;
-    p.sender_time_ns = now_ns;
-    p.info = info;
-    VRG_RETURN_IF_ERROR(s->Send(p));
-  }
-  return Status::Ok();
-}
-
-int RunBridgeSend(const BridgeSendArgs& a) {
+int RunBridgeSend(const BridgeSendOptions& a, bool json) {
   std::string host;
   uint16_t port = 0;
   if (const Status st = ParseUdpAddress(a.to, &host, &port); !st.ok()) {
     return ReportError("--to " + st.message());
   }
-  StatusOr<std::unique_ptr<RecordingReader>> r = RecordingReader::Open(a.recording);
+  StatusOr<BridgeSendReport> r = SendRecordingOverBridge(a);
   if (!r.ok()) return ReportError(r.status().message());
-  StatusOr<std::unique_ptr<BridgeSender>> s = BridgeSender::Connect(host, port);
-  if (!s.ok()) return ReportError(s.status().message());
-  const int64_t wall_start = MonotonicNowNs();
-  int64_t first_ns = -1, last_info_ns = -1, hands = 0, poses = 0;
-  // Paces a record at recording time t (ns); returns its stamp on the sender's clock: when it is
-  // due (the sample is "taken" then, so a sender that fell behind sends true times late), or the
-  // send time with --speed 0.
-  auto pace = [&](int64_t t) {
-    if (first_ns < 0) first_ns = t;
-    if (a.speed > 0) {
-      const int64_t due = wall_start + static_cast<int64_t>((t - first_ns) / a.speed);
-      const int64_t wait = due - MonotonicNowNs();
-      if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
-      return due;
-    }
-    return MonotonicNowNs();
-  };
-  // The hands of one input record, stamped `now` (sender clock) at recording time `t`.
-  auto send_hands = [&](const InputRecord& in, int64_t now, int64_t t) -> Status {
-    BridgePacket p;
-    p.sender_time_ns = now;
-    p.source_time = static_cast<uint64_t>(t);
-    for (int h = 0; h < 2; ++h) {
-      if (a.gloves) {
-        // A glove per hand (finger bones fitted to the recorded fingertips) and its wrist tracker.
-        const HandSide side = static_cast<HandSide>(h);
-        p.type = BridgeMessage::kPose;
-        p.stream = h == 0 ? kLeftWristStream : kRightWristStream;
-        p.pose = BridgePose{};
-        p.pose.world_from_device = in.hands[h].world_from_wrist;
-        p.pose.flags = kBridgePositionValid | kBridgeOrientationValid | kBridgePositionTracked |
-                       kBridgeOrientationTracked;
-        VRG_RETURN_IF_ERROR(s->get()->Send(p));
-        p.type = BridgeMessage::kGlove;
-        p.stream = h == 0 ? kLeftStream : kRightStream;
-        p.glove = GloveFromHand(side, in.hands[h]);
-      } else {
-        p.type = BridgeMessage::kHand;
-        p.stream = h == 0 ? kLeftStream : kRightStream;
-        p.hand_side = static_cast<HandSide>(h);
-        p.hand = in.hands[h];
-      }
-      VRG_RETURN_IF_ERROR(s->get()->Send(p));
-      ++hands;
-    }
-    return Status::Ok();
-  };
-  // The headset pose of one frame record, stamped `now` at recording time `t`.
-  auto send_headset = [&](const HeadsetPose& headset, int64_t now, int64_t t) -> Status {
-    BridgePacket p;
-    p.sender_time_ns = now;
-    p.source_time = static_cast<uint64_t>(t);
-    p.type = BridgeMessage::kPose;
-    p.stream = kHeadsetStream;
-    p.pose.world_from_device = headset.world_from_head;
-    p.pose.flags = kBridgePositionValid | kBridgeOrientationValid | kBridgePositionTracked |
-                   kBridgeOrientationTracked;
-    VRG_RETURN_IF_ERROR((*s)->Send(p));
-    ++poses;
-    return Status::Ok();
-  };
-  // A recording logs the hands only when they change and the headset once a frame; a tracking
-  // system streams them at its rate whether they move or not. So held hands and headset go out
-  // again every 1/hand_rate_hz of wall time until the next record (else a receiver would take a
-  // still hand for a lost one). Unpaced (--speed 0) there is no wall rate to keep: no repeats.
-  const int64_t repeat_ns =
-      a.speed > 0 ? std::max<int64_t>(1, static_cast<int64_t>(1e9 / a.hand_rate_hz * a.speed)) : 0;
-  std::optional<InputRecord> held;
-  std::optional<HeadsetPose> held_headset;
-  int64_t held_t = 0, held_headset_t = 0;
-  const Status st = (*r)->ForEach([&](const InputRecord* in, const FrameRecord* f) -> Status {
-    const int64_t t = in ? in->time_ns : f->time_ns;
-    // Repeats due before this record, in time order across the two streams.
-    while (repeat_ns > 0) {
-      const int64_t hand_due = held ? held_t + repeat_ns : std::numeric_limits<int64_t>::max();
-      const int64_t head_due =
-          held_headset ? held_headset_t + repeat_ns : std::numeric_limits<int64_t>::max();
-      const int64_t due = std::min(hand_due, head_due);
-      if (due >= t) break;
-      if (hand_due <= head_due) {
-        held_t = due;
-        VRG_RETURN_IF_ERROR(send_hands(*held, pace(due), due));
-      } else {
-        held_headset_t = due;
-        VRG_RETURN_IF_ERROR(send_headset(*held_headset, pace(due), due));
-      }
-    }
-    const int64_t now = pace(t);
-    if (last_info_ns < 0 || now - last_info_ns > 1'000'000'000) {
-      VRG_RETURN_IF_ERROR(SendStreamInfo(s->get(), now, a.gloves));
-      last_info_ns = now;
-    }
-    if (in) {
-      VRG_RETURN_IF_ERROR(send_hands(*in, now, t));
-      held = *in;
-      held_t = t;
-    } else if (f->headset.valid && !a.no_headset) {
-      VRG_RETURN_IF_ERROR(send_headset(f->headset, now, t));
-      held_headset = f->headset;
-      held_headset_t = t;
-    } else if (!f->headset.valid) {
-      held_headset.reset();  // the recorded headset was lost: so is the stream
-    }
-    return Status::Ok();
-  });
-  if (!st.ok()) return ReportError(st.message());
-  const double wall_s = NsToSeconds(MonotonicNowNs() - wall_start);
-  nlohmann::json j = {{"recording", a.recording}, {"to", host + ":" + std::to_string(port)},
-                      {"hand_packets", hands},    {"pose_packets", poses},
-                      {"wall_s", wall_s},         {"speed", a.speed}};
-  if (a.json) {
-    std::cout << j.dump(2) << "\n";
+  if (json) {
+    std::cout << r->ToJson().dump(2) << "\n";
   } else {
     std::printf("bridge-send: %lld hand and %lld headset packets to %s:%u in %.1f s\n",
-                static_cast<long long>(hands), static_cast<long long>(poses), host.c_str(), port,
-                wall_s);
+                static_cast<long long>(r->hand_packets), static_cast<long long>(r->pose_packets),
+                host.c_str(), port, r->wall_s);
   }
   return 0;
 }
@@ -690,7 +484,8 @@ void AddDevicesCommands(CLI::App* app, int* exit_code) {
     *exit_code = RunCapture(*cap_out, *cap_pcap, *cap_seconds, *cap_json);
   });
 
-  auto send = std::make_shared<BridgeSendArgs>();
+  auto send = std::make_shared<BridgeSendOptions>();
+  auto send_json = std::make_shared<bool>(false);
   CLI::App* bs = d->add_subcommand(
       "bridge-send",
       "Reference pose-bridge sender (schemas/BRIDGE.md): replays a recording's hands (26 joints) "
@@ -714,8 +509,8 @@ void AddDevicesCommands(CLI::App* app, int* exit_code) {
   bs->add_flag("--gloves", send->gloves,
                "Send each hand as a data glove (15 finger bones fitted to the recorded fingertips) "
                "plus a wrist tracker, as a glove + tracker rig's sender would");
-  bs->add_flag("--json", send->json, "Machine-readable summary");
-  bs->callback([send, exit_code] { *exit_code = RunBridgeSend(*send); });
+  bs->add_flag("--json", *send_json, "Machine-readable summary");
+  bs->callback([send, send_json, exit_code] { *exit_code = RunBridgeSend(*send, *send_json); });
 
   auto listen = std::make_shared<BridgeListenArgs>();
   CLI::App* bl = d->add_subcommand(

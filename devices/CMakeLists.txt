@@ -8,7 +8,7 @@ vrg_add_library(vrg_devices
           hid/fake_hid.cc hid/hid_backend_hidapi.cc hid/hotplug_libusb.cc hid/raw_hid_logger.cc
           hid/usbmon_pcap.cc
           replay/raw_log.cc replay/raw_log_source.cc
-          vive/imu_headset_source.cc vive/orientation_filter.cc vive/vive_capture.cc
+          vive/imu_driver_run.cc vive/imu_headset_source.cc vive/orientation_filter.cc vive/vive_capture.cc
           vive/vive_config.cc vive/vive_device.cc vive/vive_imu.cc
   PUBLIC vrg_core Threads::Threads
   PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json PkgConfig::HIDAPI PkgConfig::LIBUSB)

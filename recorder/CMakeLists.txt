@@ -2,7 +2,7 @@
 # session controller and queue, live episodes from device or bridge hands). Writes recordings
 # through vrg_recording; live hands come from vrg_devices.
 vrg_add_library(vrg_recorder
-  SOURCES episode_recorder.cc gestures.cc live_episode.cc replay.cc session.cc
+  SOURCES bridge_send.cc episode_recorder.cc gestures.cc live_episode.cc replay.cc session.cc
           session_controller.cc
   PUBLIC vrg_recording vrg_episodes vrg_devices)
 
