@@ -95,25 +95,14 @@ int RunSplit(const std::string& dataset, const std::string& ratios_text, uint32_
     ReportError(ratios.status().message());
     return 2;
   }
-  StatusOr<std::vector<std::string>> cats = DatasetCategories(dataset);
-  if (!cats.ok()) return ReportError(cats.status().message());
-  if (cats->empty()) return ReportError(dataset + ": no categories (not a VR-Folding dataset)");
-  nlohmann::json j = {{"dataset", dataset},
-                      {"method", method},
-                      {"ratios", *ratios},
-                      {"categories", nlohmann::json::object()}};
-  if (method == "garmenttracking")
-    j["seed"] = seed;
-  else
-    j["salt"] = salt;
-  for (const std::string& cat : *cats) {
-    StatusOr<std::vector<std::string>> ids = DatasetInstanceIds(dataset, cat);
-    if (!ids.ok()) return ReportError(ids.status().message());
-    StatusOr<Splits> s = method == "garmenttracking" ? GarmentTrackingSplit(*ids, *ratios, seed)
-                                                     : HashSplit(*ids, *ratios, salt);
-    if (!s.ok()) return ReportError(s.status().message());
-    j["categories"][cat] = SplitsJson(*s);
-  }
+  DatasetSplitOptions so;
+  so.method = method;
+  so.ratios = *ratios;
+  so.seed = seed;
+  so.salt = salt;
+  StatusOr<nlohmann::json> split = SplitDataset(dataset, so);
+  if (!split.ok()) return ReportError(split.status().message());
+  const nlohmann::json& j = *split;
   const std::string text = j.dump(2) + "\n";
   if (out.empty()) {
     std::cout << text;
@@ -121,8 +110,7 @@ int RunSplit(const std::string& dataset, const std::string& ratios_text, uint32_
   }
   const Status st = WriteFileAtomic(out, text);
   if (!st.ok()) return ReportError(st.message());
-  for (const std::string& cat : *cats) {
-    const auto& c = j["categories"][cat];
+  for (const auto& [cat, c] : j["categories"].items()) {
     std::printf("%s: train %zu, val %zu, test %zu instances\n", cat.c_str(), c["train"].size(),
                 c["val"].size(), c["test"].size());
   }

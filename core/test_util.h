@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <string>
+#include <vector>
 
 namespace vrg::testing {
 
@@ -41,4 +42,35 @@ inline std::string Base64(const std::string& bytes) {
   return out;
 }
 
+// The cells of the Markdown table in `path` whose header line starts with `header` (trimmed,
+// without the outer pipes), one vector per body row; empty when the file or table is missing.
+inline std::vector<std::vector<std::string>> MarkdownTableRows(const std::string& path,
+                                                               const std::string& header) {
+  std::ifstream doc(path);
+  std::vector<std::vector<std::string>> rows;
+  bool in_table = false;
+  for (std::string line; std::getline(doc, line);) {
+    if (line.rfind(header, 0) == 0) {
+      in_table = true;
+      continue;
+    }
+    if (!in_table || line.rfind("| ---", 0) == 0) continue;
+    if (line.empty() || line[0] != '|') break;
+    std::vector<std::string> cells;
+    for (size_t a = 1, b; (b = line.find(" |", a)) != std::string::npos; a = b + 2) {
+      std::string c = line.substr(a, b - a);
+      c.erase(0, c.find_first_not_of(' '));
+      cells.push_back(c);
+    }
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+// "F,V,3" as a Markdown table shows it: "(F, V, 3)".
+inline std::string ShapeAsDocumented(std::string shape) {
+  for (size_t k = 0; (k = shape.find(',', k)) != std::string::npos; k += 2)
+    shape.insert(k + 1, " ");
+  return "(" + shape + ")";
+}
 }  // namespace vrg::testing

@@ -1,10 +1,12 @@
 # vrg_dataset: export to the VR-Folding layout (vrfolding_export), winding-number volumes, splits
 # reproducing GarmentTracking's (numpy's legacy MT19937 permutation), dataset info and check.
 vrg_add_library(vrg_dataset
-  SOURCES dataset_check.cc numpy_random.cc splits.cc vrfolding_export.cc winding_number.cc
+  SOURCES dataset_check.cc numpy_random.cc splits.cc vrfolding_export.cc vrfolding_layout.cc
+          winding_number.cc
   PUBLIC vrg_render
   PRIVATE TBB::tbb)
 
 if(VRG_BUILD_TESTS)
   vrg_add_test(dataset_test SOURCES dataset_test.cc LIBS vrg_dataset)
+  target_compile_definitions(dataset_test PRIVATE VRG_DOCS="${PROJECT_SOURCE_DIR}/docs")
 endif()

@@ -7,6 +7,7 @@
 #include <set>
 #include <unordered_set>
 
+#include "dataset/vrfolding_layout.h"
 #include "zarr/zarr_store.h"
 
 namespace vrg {
@@ -72,7 +73,8 @@ StatusOr<DatasetReport> InspectDataset(const std::string& dataset, bool check,
       last_frame = frame;
       videos.insert(video);
       const std::string sg = cat + "/samples/" + key;
-      StatusOr<ZarrArraySpec> pts = ds.ReadArraySpec(sg + "/point_cloud/point");
+      StatusOr<ZarrArraySpec> pts =
+          ds.ReadArraySpec(sg + "/" + SampleArrayName(SampleArray::kPoint));
       if (!pts.ok()) {
         problem(key, "point_cloud/point: " + pts.status().message());
         continue;
@@ -96,23 +98,9 @@ StatusOr<DatasetReport> InspectDataset(const std::string& dataset, bool check,
       for (const char* k : {"sample_id", "garment_name", "scale"}) {
         if (!at.contains(k)) problem(key, std::string("attribute '") + k + "' missing");
       }
-      struct Rule {
-        const char* name;
-        ZarrDtype dtype;
-        int64_t cols;  // -1: 1-D
-      };
-      const Rule rules[] = {{"point_cloud/point", ZarrDtype::kF2, 3},
-                            {"point_cloud/nocs", ZarrDtype::kF2, 3},
-                            {"point_cloud/rgb", ZarrDtype::kU1, 3},
-                            {"point_cloud/cls", ZarrDtype::kU1, -1},
-                            {"mesh/cloth_verts", ZarrDtype::kF4, 3},
-                            {"mesh/cloth_nocs_verts", ZarrDtype::kF4, 3},
-                            {"mesh/cloth_faces_tri", ZarrDtype::kI4, 3},
-                            {"grip_vertex_id/left_grip_vertex_id", ZarrDtype::kI4, -1},
-                            {"grip_vertex_id/right_grip_vertex_id", ZarrDtype::kI4, -1},
-                            {"point_cloud/sizes", ZarrDtype::kI8, -1}};
       bool shapes_ok = true;
-      for (const Rule& rule : rules) {
+      for (const SampleArrayInfo& rule : VrFoldingSampleArrays()) {
+        const int64_t cols = SampleArrayColumns(rule.id);
         StatusOr<ZarrArraySpec> s = ds.ReadArraySpec(sg + "/" + rule.name);
         if (!s.ok()) {
           problem(key, std::string(rule.name) + ": missing");
@@ -122,8 +110,8 @@ StatusOr<DatasetReport> InspectDataset(const std::string& dataset, bool check,
         if (s->dtype != rule.dtype)
           problem(key, std::string(rule.name) + ": dtype " + ZarrDtypeString(s->dtype) +
                            ", expected " + ZarrDtypeString(rule.dtype));
-        const bool shape_ok = rule.cols < 0 ? s->shape.size() == 1
-                                            : (s->shape.size() == 2 && s->shape[1] == rule.cols);
+        const bool shape_ok =
+            cols < 0 ? s->shape.size() == 1 : (s->shape.size() == 2 && s->shape[1] == cols);
         if (!shape_ok) {
           problem(key, std::string(rule.name) + ": wrong shape");
           shapes_ok = false;
@@ -131,11 +119,16 @@ StatusOr<DatasetReport> InspectDataset(const std::string& dataset, bool check,
       }
       if (!shapes_ok) continue;
       // Values: N points everywhere, sizes sum to N, grip ids, the loader's constraints.
-      StatusOr<ZarrArraySpec> cls_spec = ds.ReadArraySpec(sg + "/point_cloud/cls");
-      StatusOr<ZarrArraySpec> sizes_spec = ds.ReadArraySpec(sg + "/point_cloud/sizes");
-      StatusOr<std::string> cls = ds.ReadChunk(sg + "/point_cloud/cls", *cls_spec, {0});
-      StatusOr<std::string> sizes = ds.ReadChunk(sg + "/point_cloud/sizes", *sizes_spec, {0});
-      StatusOr<std::string> pb = ds.ReadChunk(sg + "/point_cloud/point", *pts, {0, 0});
+      StatusOr<ZarrArraySpec> cls_spec =
+          ds.ReadArraySpec(sg + "/" + SampleArrayName(SampleArray::kCls));
+      StatusOr<ZarrArraySpec> sizes_spec =
+          ds.ReadArraySpec(sg + "/" + SampleArrayName(SampleArray::kSizes));
+      StatusOr<std::string> cls =
+          ds.ReadChunk(sg + "/" + SampleArrayName(SampleArray::kCls), *cls_spec, {0});
+      StatusOr<std::string> sizes =
+          ds.ReadChunk(sg + "/" + SampleArrayName(SampleArray::kSizes), *sizes_spec, {0});
+      StatusOr<std::string> pb =
+          ds.ReadChunk(sg + "/" + SampleArrayName(SampleArray::kPoint), *pts, {0, 0});
       if (!cls.ok() || !sizes.ok() || !pb.ok()) {
         problem(key, "point_cloud: unreadable chunk");
         continue;
@@ -163,8 +156,8 @@ StatusOr<DatasetReport> InspectDataset(const std::string& dataset, bool check,
         problem(key, std::to_string(counts.voxels) + " distinct voxels of " +
                          std::to_string(o.voxel_m * 1000) + " mm; the loader keeps " +
                          std::to_string(o.min_voxels));
-      for (const char* side : {"left", "right"}) {
-        const std::string name = sg + "/grip_vertex_id/" + side + "_grip_vertex_id";
+      for (const SampleArray grip : {SampleArray::kLeftGrip, SampleArray::kRightGrip}) {
+        const std::string name = sg + "/" + SampleArrayName(grip);
         StatusOr<ZarrArraySpec> gs = ds.ReadArraySpec(name);
         StatusOr<std::string> gb = ds.ReadChunk(name, *gs, {0});
         if (!gb.ok()) continue;
@@ -175,7 +168,8 @@ StatusOr<DatasetReport> InspectDataset(const std::string& dataset, bool check,
         const bool held_ok = !ids.empty() && ids.size() <= 8 &&
                              std::all_of(ids.begin(), ids.end(), [](int32_t v) { return v >= 0; });
         if (!free_ok && !held_ok)
-          problem(key, std::string(side) + "_grip_vertex_id: must be [-1] or 1-8 vertex ids");
+          problem(key, std::string(grip == SampleArray::kLeftGrip ? "left" : "right") +
+                           "_grip_vertex_id: must be [-1] or 1-8 vertex ids");
       }
     }
     info.videos = static_cast<int64_t>(videos.size());
@@ -184,18 +178,17 @@ StatusOr<DatasetReport> InspectDataset(const std::string& dataset, bool check,
     if (info.frames == 0) info.min_points = 0;
     if (check) {
       for (const std::string& inst : instances) {
-        const std::string v = cat + "/instances/" + inst + "/volume/nocs_winding_number_field/" +
-                              std::to_string(o.volume_size);
+        const std::string v =
+            cat + "/instances/" + inst + "/" + kVolumeField + "/" + std::to_string(o.volume_size);
         StatusOr<ZarrArraySpec> s = ds.ReadArraySpec(v);
         if (!s.ok() || s->shape != std::vector<int64_t>(3, o.volume_size))
           r.problems.push_back(dataset + "/" + v + ": missing or not " +
                                std::to_string(o.volume_size) + "^3");
       }
-      for (const char* sname : {"cloth_canonical_aabb_union", "cloth_aabb_union"}) {
-        StatusOr<ZarrArraySpec> s = ds.ReadArraySpec(cat + "/summary/" + sname);
+      for (const char* sname : {kCanonicalBoxUnion, kTaskBoxUnion}) {
+        StatusOr<ZarrArraySpec> s = ds.ReadArraySpec(cat + "/" + sname);
         if (!s.ok() || s->shape != std::vector<int64_t>{2, 3})
-          r.problems.push_back(dataset + "/" + cat + "/summary/" + sname +
-                               ": missing or not (2, 3)");
+          r.problems.push_back(dataset + "/" + cat + "/" + sname + ": missing or not (2, 3)");
       }
     }
   }

@@ -6,8 +6,10 @@
 #include <sstream>
 
 #include "core/random.h"
+#include "core/test_util.h"
 #include "dataset/numpy_random.h"
 #include "dataset/splits.h"
+#include "dataset/vrfolding_layout.h"
 #include "dataset/winding_number.h"
 
 namespace vrg {
@@ -137,6 +139,29 @@ TEST(WindingNumber, InsideOneOutsideZeroAndTreeMatchesExact) {
   const std::vector<float> grid = WindingNumberGrid(ws, 17);
   EXPECT_NEAR(grid[(8 * 17 + 8) * 17 + 8], 1.0, 0.05);  // the centre
   EXPECT_NEAR(grid[0], 0.0, 0.05);
+}
+
+// The layout's table is complete, in enum order, and docs/DATASET.md lists exactly its arrays
+// with the same shape, dtype and content.
+TEST(VrFoldingLayout, DocumentMatchesTheTable) {
+  const std::vector<SampleArrayInfo>& arrays = VrFoldingSampleArrays();
+  for (size_t i = 0; i < arrays.size(); ++i) {
+    EXPECT_EQ(static_cast<size_t>(arrays[i].id), i) << arrays[i].name << " out of enum order";
+  }
+  const std::vector<std::vector<std::string>> rows = testing::MarkdownTableRows(
+      std::string(VRG_DOCS) + "/DATASET.md", "| array | shape | dtype | content |");
+  ASSERT_EQ(rows.size(), arrays.size()) << "sample arrays in docs/DATASET.md";
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const SampleArrayInfo& a = arrays[i];
+    ASSERT_EQ(rows[i].size(), 4u) << "row " << i;
+    EXPECT_EQ(rows[i][0], "`" + std::string(a.name) + "`");
+    EXPECT_EQ(rows[i][1], testing::ShapeAsDocumented(a.shape)) << a.name;
+    EXPECT_EQ(rows[i][2], std::string(ZarrDtypeString(a.dtype)).substr(1)) << a.name;
+    EXPECT_EQ(rows[i][3], a.meaning) << a.name;
+  }
+  EXPECT_EQ(SampleArrayColumns(SampleArray::kPoint), 3);
+  EXPECT_EQ(SampleArrayColumns(SampleArray::kCls), -1);
+  EXPECT_EQ(SampleArrayColumns(SampleArray::kLeftHandRot), 4);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "dataset/numpy_random.h"
+#include "dataset/vrfolding_export.h"
 
 namespace vrg {
 namespace {
@@ -75,6 +76,29 @@ StatusOr<Splits> HashSplit(std::vector<std::string> ids, const std::array<double
 
 nlohmann::json SplitsJson(const Splits& s) {
   return {{"train", s.train}, {"val", s.val}, {"test", s.test}};
+}
+
+StatusOr<nlohmann::json> SplitDataset(const std::string& dataset, const DatasetSplitOptions& o) {
+  VRG_ASSIGN_OR_RETURN(const std::vector<std::string> cats, DatasetCategories(dataset));
+  if (cats.empty())
+    return Status::InvalidArgument(dataset + ": no categories (not a VR-Folding dataset)");
+  const bool garmenttracking = o.method == "garmenttracking";
+  nlohmann::json j = {{"dataset", dataset},
+                      {"method", o.method},
+                      {"ratios", o.ratios},
+                      {"categories", nlohmann::json::object()}};
+  if (garmenttracking)
+    j["seed"] = o.seed;
+  else
+    j["salt"] = o.salt;
+  for (const std::string& cat : cats) {
+    VRG_ASSIGN_OR_RETURN(const std::vector<std::string> ids, DatasetInstanceIds(dataset, cat));
+    VRG_ASSIGN_OR_RETURN(const Splits s, garmenttracking
+                                             ? GarmentTrackingSplit(ids, o.ratios, o.seed)
+                                             : HashSplit(ids, o.ratios, o.salt));
+    j["categories"][cat] = SplitsJson(s);
+  }
+  return j;
 }
 
 }  // namespace vrg

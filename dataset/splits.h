@@ -29,4 +29,16 @@ StatusOr<Splits> HashSplit(std::vector<std::string> instance_ids,
 // {"method", "ratios", "seed"/"salt", "train": [...], "val": [...], "test": [...]}.
 nlohmann::json SplitsJson(const Splits& s);
 
+struct DatasetSplitOptions {
+  // "garmenttracking" (GarmentTrackingSplit with `seed`) or "hash" (HashSplit with `salt`).
+  std::string method = "garmenttracking";
+  std::array<double, 3> ratios = {8, 1, 1};  // train : val : test
+  uint32_t seed = 0;
+  std::string salt;
+};
+
+// A whole VR-Folding dataset's splits.json: every category's instances split, with the method
+// and its seed or salt.
+StatusOr<nlohmann::json> SplitDataset(const std::string& dataset, const DatasetSplitOptions& o);
+
 }  // namespace vrg

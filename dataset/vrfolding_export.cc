@@ -15,6 +15,7 @@
 #include "core/options.h"
 #include "core/random.h"
 #include "core/time.h"
+#include "dataset/vrfolding_layout.h"
 #include "dataset/winding_number.h"
 #include "render/render_store_layout.h"
 #include "zarr/zarr_store.h"
@@ -57,6 +58,14 @@ template <typename T>
 Status Put(const ZarrStore& s, const std::string& name, std::vector<int64_t> shape, ZarrDtype dt,
            const T* data, size_t count, nlohmann::json fill = 0) {
   return s.WriteArray(name, shape, dt, data, count * sizeof(T), fill);
+}
+
+// Writes one array of sample group `sg` with the layout's name and dtype.
+template <typename T>
+Status PutSample(const ZarrStore& s, const std::string& sg, SampleArray id,
+                 std::vector<int64_t> shape, const T* data, size_t count) {
+  return Put(s, sg + "/" + SampleArrayName(id), std::move(shape), SampleArrayInfoOf(id).dtype, data,
+             count);
 }
 
 // Swaps `tmp` into `out` (RENAME_EXCHANGE when `out` exists), then removes the old one.
@@ -232,10 +241,10 @@ Status WriteVolume(const ZarrStore& ds, const Source& src, const ExportOptions& 
   const std::string ig = cat + "/instances/" + ep.instance_id;
   VRG_RETURN_IF_ERROR(ds.CreateGroup(ig, nlohmann::json{{"garment_hash", ep.garment_hash}}));
   VRG_RETURN_IF_ERROR(ds.CreateGroup(ig + "/volume", nullptr));
-  VRG_RETURN_IF_ERROR(ds.CreateGroup(ig + "/volume/nocs_winding_number_field", nullptr));
+  VRG_RETURN_IF_ERROR(ds.CreateGroup(ig + "/" + kVolumeField, nullptr));
   const int64_t n = o.volume_size;
-  VRG_RETURN_IF_ERROR(Put(ds, ig + "/volume/nocs_winding_number_field/" + std::to_string(n),
-                          {n, n, n}, ZarrDtype::kF2, half.data(), half.size()));
+  VRG_RETURN_IF_ERROR(Put(ds, ig + "/" + kVolumeField + "/" + std::to_string(n), {n, n, n},
+                          ZarrDtype::kF2, half.data(), half.size()));
   ++st->report.instances_per_category[cat];
   st->instance_map[cat][ep.instance_id] = {{"garment_hash", ep.garment_hash},
                                            {"first_episode", ep.episode_id}};
@@ -328,15 +337,11 @@ Status WriteSample(const ZarrStore& ds, const std::string& sg, const Source& src
   const int64_t ni = static_cast<int64_t>(c.cls.size()), V = static_cast<int64_t>(c.sizes.size());
   const int64_t N = src.N, T = src.T;
   VRG_RETURN_IF_ERROR(
-      Put(ds, sg + "/point_cloud/point", {ni, 3}, ZarrDtype::kF2, c.point.data(), c.point.size()));
-  VRG_RETURN_IF_ERROR(
-      Put(ds, sg + "/point_cloud/nocs", {ni, 3}, ZarrDtype::kF2, c.nocs.data(), c.nocs.size()));
-  VRG_RETURN_IF_ERROR(
-      Put(ds, sg + "/point_cloud/rgb", {ni, 3}, ZarrDtype::kU1, c.rgb.data(), c.rgb.size()));
-  VRG_RETURN_IF_ERROR(
-      Put(ds, sg + "/point_cloud/cls", {ni}, ZarrDtype::kU1, c.cls.data(), c.cls.size()));
-  VRG_RETURN_IF_ERROR(
-      Put(ds, sg + "/point_cloud/sizes", {V}, ZarrDtype::kI8, c.sizes.data(), c.sizes.size()));
+      PutSample(ds, sg, SampleArray::kPoint, {ni, 3}, c.point.data(), c.point.size()));
+  VRG_RETURN_IF_ERROR(PutSample(ds, sg, SampleArray::kNocs, {ni, 3}, c.nocs.data(), c.nocs.size()));
+  VRG_RETURN_IF_ERROR(PutSample(ds, sg, SampleArray::kRgb, {ni, 3}, c.rgb.data(), c.rgb.size()));
+  VRG_RETURN_IF_ERROR(PutSample(ds, sg, SampleArray::kCls, {ni}, c.cls.data(), c.cls.size()));
+  VRG_RETURN_IF_ERROR(PutSample(ds, sg, SampleArray::kSizes, {V}, c.sizes.data(), c.sizes.size()));
   VRG_ASSIGN_OR_RETURN(const std::string verts_b, src.Frame(RenderArray::kVerts, fs.verts, k));
   const std::vector<float> verts = AsVector<float>(verts_b);
   for (int64_t i = 0; i < N; ++i) {
@@ -344,11 +349,11 @@ Status WriteSample(const ZarrStore& ds, const std::string& sg, const Source& src
     Extend(task_box, p, p);
   }
   VRG_RETURN_IF_ERROR(
-      Put(ds, sg + "/mesh/cloth_verts", {N, 3}, ZarrDtype::kF4, verts.data(), verts.size()));
-  VRG_RETURN_IF_ERROR(Put(ds, sg + "/mesh/cloth_nocs_verts", {N, 3}, ZarrDtype::kF4,
-                          src.mesh_nocs.data(), src.mesh_nocs.size()));
-  VRG_RETURN_IF_ERROR(Put(ds, sg + "/mesh/cloth_faces_tri", {T, 3}, ZarrDtype::kI4,
-                          src.faces.data(), src.faces.size()));
+      PutSample(ds, sg, SampleArray::kClothVerts, {N, 3}, verts.data(), verts.size()));
+  VRG_RETURN_IF_ERROR(PutSample(ds, sg, SampleArray::kClothNocsVerts, {N, 3}, src.mesh_nocs.data(),
+                                src.mesh_nocs.size()));
+  VRG_RETURN_IF_ERROR(
+      PutSample(ds, sg, SampleArray::kClothFaces, {T, 3}, src.faces.data(), src.faces.size()));
   VRG_ASSIGN_OR_RETURN(const std::string grip_b, src.Frame(RenderArray::kGrip, fs.grip, k));
   const std::vector<int32_t> grip = AsVector<int32_t>(grip_b);
   for (int hnd = 0; hnd < 2; ++hnd) {
@@ -357,9 +362,9 @@ Status WriteSample(const ZarrStore& ds, const std::string& sg, const Source& src
       if (grip[hnd * 8 + j] >= 0) ids.push_back(grip[hnd * 8 + j]);
     }
     if (ids.empty()) ids.push_back(-1);
-    VRG_RETURN_IF_ERROR(
-        Put(ds, sg + "/grip_vertex_id/" + (hnd == 0 ? "left" : "right") + "_grip_vertex_id",
-            {static_cast<int64_t>(ids.size())}, ZarrDtype::kI4, ids.data(), ids.size()));
+    VRG_RETURN_IF_ERROR(PutSample(ds, sg,
+                                  hnd == 0 ? SampleArray::kLeftGrip : SampleArray::kRightGrip,
+                                  {static_cast<int64_t>(ids.size())}, ids.data(), ids.size()));
   }
   VRG_ASSIGN_OR_RETURN(const std::string hand_b, src.Frame(RenderArray::kHandPose, fs.hand, k));
   const std::vector<float> hand = AsVector<float>(hand_b);
@@ -370,11 +375,12 @@ Status WriteSample(const ZarrStore& ds, const std::string& sg, const Source& src
       pos.insert(pos.end(), q, q + 3);
       rot.insert(rot.end(), q + 3, q + 7);
     }
-    const std::string side = hnd == 0 ? "left" : "right";
-    VRG_RETURN_IF_ERROR(Put(ds, sg + "/hand_pose/" + side + "_hand_pos", {26, 3}, ZarrDtype::kF4,
-                            pos.data(), pos.size()));
-    VRG_RETURN_IF_ERROR(Put(ds, sg + "/hand_pose/" + side + "_hand_rot", {26, 4}, ZarrDtype::kF4,
-                            rot.data(), rot.size()));
+    VRG_RETURN_IF_ERROR(PutSample(ds, sg,
+                                  hnd == 0 ? SampleArray::kLeftHandPos : SampleArray::kRightHandPos,
+                                  {26, 3}, pos.data(), pos.size()));
+    VRG_RETURN_IF_ERROR(PutSample(ds, sg,
+                                  hnd == 0 ? SampleArray::kLeftHandRot : SampleArray::kRightHandRot,
+                                  {26, 4}, rot.data(), rot.size()));
   }
   return Status::Ok();
 }
@@ -457,9 +463,8 @@ Status WriteSummaries(const ZarrStore& ds, const ExportState& st) {
   for (const auto& [cat, bx] : st.canon_box) {
     const std::array<float, 6> c = floats(bx), t = floats(st.task_box.at(cat));
     VRG_RETURN_IF_ERROR(
-        Put(ds, cat + "/summary/cloth_canonical_aabb_union", {2, 3}, ZarrDtype::kF4, c.data(), 6));
-    VRG_RETURN_IF_ERROR(
-        Put(ds, cat + "/summary/cloth_aabb_union", {2, 3}, ZarrDtype::kF4, t.data(), 6));
+        Put(ds, cat + "/" + kCanonicalBoxUnion, {2, 3}, ZarrDtype::kF4, c.data(), 6));
+    VRG_RETURN_IF_ERROR(Put(ds, cat + "/" + kTaskBoxUnion, {2, 3}, ZarrDtype::kF4, t.data(), 6));
   }
   return Status::Ok();
 }

@@ -35,7 +35,7 @@ struct SessionOptions {
   // OUT_DIR/session.vrgraw, or session-2.vrgraw, ... if that exists) or "replay:FILE.vrgraw" (such
   // a log replayed through the same parsers on a fake clock: as fast as the CPU allows, and
   // deterministic), or "vive+bridge:udp://HOST:PORT" (the bridge's hands with the headset's
-  // orientation from a Vive-family IMU over hidapi, recorder/live_episode.h ImuHeadsetSource; its
+  // orientation from a Vive-family IMU over hidapi, devices/vive/imu_headset_source.h; its
   // reports go to the same raw log).
   std::string pilot = "scripted";
   LiveEpisodeOptions live;  // for a live pilot

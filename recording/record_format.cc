@@ -23,45 +23,6 @@ const char* RecordTypeName(uint32_t type) {
   return "unknown";
 }
 
-// ---- ByteReader
-
-void ByteReader::FailAt(uint64_t file_offset, const std::string& message) {
-  if (error_.empty()) error_ = "byte " + std::to_string(file_offset) + ": " + message;
-}
-
-bool ByteReader::Take(size_t n, const char* what, const char** p) {
-  if (!ok()) return false;
-  if (d_.size() - pos_ < n) {
-    Fail(std::string("record ends inside field '") + what + "'");
-    return false;
-  }
-  *p = d_.data() + pos_;
-  pos_ += n;
-  return true;
-}
-
-#define VRG_READ_SCALAR(Name, T)                                  \
-  T ByteReader::Name(const char* what) {                          \
-    const char* p = nullptr;                                      \
-    T v{};                                                        \
-    if (Take(sizeof(T), what, &p)) std::memcpy(&v, p, sizeof(T)); \
-    return v;                                                     \
-  }
-VRG_READ_SCALAR(U8, uint8_t)
-VRG_READ_SCALAR(U32, uint32_t)
-VRG_READ_SCALAR(I32, int32_t)
-VRG_READ_SCALAR(U64, uint64_t)
-VRG_READ_SCALAR(I64, int64_t)
-VRG_READ_SCALAR(F32, float)
-#undef VRG_READ_SCALAR
-
-bool ByteReader::Bytes(size_t n, const char* what, std::string_view* out) {
-  const char* p = nullptr;
-  if (!Take(n, what, &p)) return false;
-  *out = std::string_view(p, n);
-  return true;
-}
-
 // ---- framing
 
 uint32_t RecordCrc(uint32_t type, std::string_view payload) {
@@ -114,7 +75,7 @@ void PackPose(const Rigid3d& pose, ByteWriter* w) {
   for (double v : {t.x, t.y, t.z, q.w, q.x, q.y, q.z}) w->F32(static_cast<float>(v));
 }
 
-Rigid3d UnpackPose(ByteReader* r, const char* what) {
+Rigid3d UnpackPose(ByteCursor* r, const char* what) {
   float v[7];
   for (float& x : v) x = r->F32(what);
   Rigid3d pose;
@@ -136,7 +97,7 @@ void PackHand(const HandInput& hand, ByteWriter* w) {
   }
 }
 
-HandInput UnpackHand(ByteReader* r) {
+HandInput UnpackHand(ByteCursor* r) {
   HandInput hand;
   const uint8_t flags = r->U8("hand.flags");
   if (flags > 1) r->Fail("hand.flags: unknown bits " + std::to_string(flags));
@@ -160,7 +121,7 @@ HandInput QuantizeHand(const HandInput& hand) {
   s.clear();
   ByteWriter w(&s);
   PackHand(hand, &w);
-  ByteReader r(s, 0);
+  ByteCursor r(s, 0, "record");
   return UnpackHand(&r);
 }
 
@@ -177,7 +138,7 @@ std::string EncodeInput(const InputRecord& input) {
 }
 
 StatusOr<InputRecord> DecodeInput(std::string_view payload, uint64_t offset) {
-  ByteReader r(payload, offset);
+  ByteCursor r(payload, offset, "record");
   InputRecord in;
   in.substep = r.I64("substep");
   in.time_ns = r.I64("time_ns");
@@ -217,7 +178,7 @@ std::string EncodeFrame(const FrameRecord& f) {
 StatusOr<FrameRecord> DecodeFrame(std::string_view payload, uint64_t offset,
                                   int64_t expected_vertices) {
   static_assert(sizeof(Vec3f) == 12, "Vec3f must be three packed floats");
-  ByteReader r(payload, offset);
+  ByteCursor r(payload, offset, "record");
   FrameRecord f;
   f.time_ns = r.I64("time_ns");
   f.index = r.U32("index");

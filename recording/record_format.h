@@ -20,6 +20,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/byte_cursor.h"
 #include "core/hand_pose.h"
 #include "core/status.h"
 #include "core/vec.h"
@@ -38,50 +39,6 @@ constexpr uint32_t kMaxRecordPayload = 256u << 20;  // 256 MiB; larger lengths a
 enum class RecordType : uint32_t { kHeader = 1, kInput = 2, kFrame = 3, kFooter = 4 };
 const char* RecordTypeName(uint32_t type);  // "header", ..., "unknown"
 
-// Little-endian append/read helpers over a byte string.
-class ByteWriter {
- public:
-  explicit ByteWriter(std::string* out) : out_(out) {}
-  void U8(uint8_t v) { out_->push_back(static_cast<char>(v)); }
-  void U32(uint32_t v) { Raw(&v, 4); }
-  void I32(int32_t v) { Raw(&v, 4); }
-  void U64(uint64_t v) { Raw(&v, 8); }
-  void I64(int64_t v) { Raw(&v, 8); }
-  void F32(float v) { Raw(&v, 4); }
-  void Raw(const void* p, size_t n) { out_->append(static_cast<const char*>(p), n); }
-
- private:
-  std::string* out_;
-};
-
-// Reads fields in order; the first read past the end sets an error naming `what` and the offset
-// (relative to `base_offset`, i.e. the file offset of the span's first byte).
-class ByteReader {
- public:
-  ByteReader(std::string_view data, uint64_t base_offset) : d_(data), base_(base_offset) {}
-  uint8_t U8(const char* what);
-  uint32_t U32(const char* what);
-  int32_t I32(const char* what);
-  uint64_t U64(const char* what);
-  int64_t I64(const char* what);
-  float F32(const char* what);
-  bool Bytes(size_t n, const char* what, std::string_view* out);
-  uint64_t offset() const { return base_ + pos_; }  // file offset of the next byte
-  size_t remaining() const { return d_.size() - pos_; }
-  bool ok() const { return error_.empty(); }
-  // Sets an error at the current offset (first error wins).
-  void Fail(const std::string& message) { FailAt(offset(), message); }
-  void FailAt(uint64_t file_offset, const std::string& message);
-  const std::string& error() const { return error_; }
-
- private:
-  bool Take(size_t n, const char* what, const char** p);
-  std::string_view d_;
-  uint64_t base_;
-  size_t pos_ = 0;
-  std::string error_;
-};
-
 uint32_t RecordCrc(uint32_t type, std::string_view payload);
 // Appends one framed record to `out`.
 void AppendRecord(RecordType type, std::string_view payload, std::string* out);
@@ -94,7 +51,7 @@ std::string EncodeTrailer(uint64_t footer_offset);
 // bit-identical). 895 bytes.
 constexpr size_t kPackedHandSize = 1 + 8 + 28 + kNumHandJoints * 33;
 void PackHand(const HandInput& hand, ByteWriter* w);
-HandInput UnpackHand(ByteReader* r);
+HandInput UnpackHand(ByteCursor* r);
 // The hand as the simulator sees it after a round trip through the file.
 HandInput QuantizeHand(const HandInput& hand);
 

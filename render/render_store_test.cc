@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 
 #include "core/file_util.h"
@@ -420,37 +419,17 @@ TEST(RenderStoreLayout, SchemaMatchesTheTable) {
   for (size_t i = 0; i < arrays.size(); ++i) {
     EXPECT_EQ(static_cast<size_t>(arrays[i].id), i) << arrays[i].name << " out of enum order";
   }
-  std::ifstream doc(std::string(VRG_SCHEMAS) + "/RENDER_STORE.md");
-  ASSERT_TRUE(doc.good());
-  std::vector<std::vector<std::string>> rows;
-  bool in_table = false;
-  for (std::string line; std::getline(doc, line);) {
-    if (line.rfind("| array | shape |", 0) == 0) {
-      in_table = true;
-      continue;
-    }
-    if (!in_table || line.rfind("| ---", 0) == 0) continue;
-    if (line.empty() || line[0] != '|') break;
-    std::vector<std::string> cells;
-    for (size_t a = 1, b; (b = line.find(" |", a)) != std::string::npos; a = b + 2) {
-      std::string c = line.substr(a, b - a);
-      c.erase(0, c.find_first_not_of(' '));
-      cells.push_back(c);
-    }
-    rows.push_back(cells);
-  }
+  const std::vector<std::vector<std::string>> rows = testing::MarkdownTableRows(
+      std::string(VRG_SCHEMAS) + "/RENDER_STORE.md", "| array | shape |");
   ASSERT_EQ(rows.size(), arrays.size()) << "arrays in schemas/RENDER_STORE.md";
   for (size_t i = 0; i < rows.size(); ++i) {
     const RenderArrayInfo& a = arrays[i];
     ASSERT_EQ(rows[i].size(), 6u) << "row " << i;
-    std::string shape = a.shape;
-    for (size_t k = 0; (k = shape.find(',', k)) != std::string::npos; k += 2)
-      shape.insert(k + 1, " ");
     const std::string dtype = std::string(ZarrDtypeString(a.dtype)).substr(1);
     const std::string fill = a.fill.is_string() ? a.fill.get<std::string>() : a.fill.dump();
     const std::string chunks = a.chunk_per_view ? "frame, view" : a.per_frame ? "frame" : "one";
     EXPECT_EQ(rows[i][0], "`" + std::string(a.name) + "`");
-    EXPECT_EQ(rows[i][1], "(" + shape + ")") << a.name;
+    EXPECT_EQ(rows[i][1], testing::ShapeAsDocumented(a.shape)) << a.name;
     EXPECT_EQ(rows[i][2], dtype) << a.name;
     EXPECT_EQ(rows[i][3], fill) << a.name;
     EXPECT_EQ(rows[i][4], chunks) << a.name;

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "core/file_util.h"
+#include "dataset/vrfolding_layout.h"
 
 namespace vrg {
 
@@ -117,7 +118,7 @@ StatusOr<CategoryMetrics> ScorePredictions(const std::string& prediction_zarr,
   VRG_ASSIGN_OR_RETURN(const ZarrStore ds, ZarrStore::Open(dataset, false));
   int64_t rows = 0;
   VRG_ASSIGN_OR_RETURN(const std::string bb,
-                       ReadWholeArray(ds, category + "/summary/cloth_canonical_aabb_union", &rows));
+                       ReadWholeArray(ds, category + "/" + kCanonicalBoxUnion, &rows));
   const std::vector<float> box = AsVector<float>(bb);
   const double max_edge = std::max({box[3] - box[0], box[4] - box[1], box[5] - box[2]});
   VRG_ASSIGN_OR_RETURN(const ZarrStore pz, ZarrStore::Open(prediction_zarr, false));

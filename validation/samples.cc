@@ -6,6 +6,7 @@
 
 #include "core/random.h"
 #include "dataset/numpy_random.h"
+#include "dataset/vrfolding_layout.h"
 #include "validation/point_grid.h"
 
 namespace vrg {
@@ -31,10 +32,14 @@ std::vector<Vec3f> Halves3(const std::string& b, int64_t rows) {
 StatusOr<Sample> LoadSample(const ZarrStore& ds, const std::string& sg) {
   Sample s;
   int64_t n = 0, nv = 0, nf = 0, k = 0;
-  VRG_ASSIGN_OR_RETURN(const std::string pb, ReadWholeArray(ds, sg + "/point_cloud/point", &n));
-  VRG_ASSIGN_OR_RETURN(const std::string nb, ReadWholeArray(ds, sg + "/point_cloud/nocs", nullptr));
-  VRG_ASSIGN_OR_RETURN(const std::string cb, ReadWholeArray(ds, sg + "/point_cloud/cls", nullptr));
-  VRG_ASSIGN_OR_RETURN(const std::string rb, ReadWholeArray(ds, sg + "/point_cloud/rgb", nullptr));
+  VRG_ASSIGN_OR_RETURN(const std::string pb,
+                       ReadWholeArray(ds, sg + "/" + SampleArrayName(SampleArray::kPoint), &n));
+  VRG_ASSIGN_OR_RETURN(const std::string nb,
+                       ReadWholeArray(ds, sg + "/" + SampleArrayName(SampleArray::kNocs), nullptr));
+  VRG_ASSIGN_OR_RETURN(const std::string cb,
+                       ReadWholeArray(ds, sg + "/" + SampleArrayName(SampleArray::kCls), nullptr));
+  VRG_ASSIGN_OR_RETURN(const std::string rb,
+                       ReadWholeArray(ds, sg + "/" + SampleArrayName(SampleArray::kRgb), nullptr));
   const std::vector<Vec3f> pts = Halves3(pb, n), nocs = Halves3(nb, n);
   for (int64_t i = 0; i < n; ++i) {
     if (static_cast<uint8_t>(cb[i]) != 0) continue;
@@ -43,20 +48,24 @@ StatusOr<Sample> LoadSample(const ZarrStore& ds, const std::string& sg) {
     s.rgb.push_back({static_cast<uint8_t>(rb[3 * i]), static_cast<uint8_t>(rb[3 * i + 1]),
                      static_cast<uint8_t>(rb[3 * i + 2])});
   }
-  VRG_ASSIGN_OR_RETURN(const std::string vb, ReadWholeArray(ds, sg + "/mesh/cloth_verts", &nv));
-  VRG_ASSIGN_OR_RETURN(const std::string mb,
-                       ReadWholeArray(ds, sg + "/mesh/cloth_nocs_verts", nullptr));
-  VRG_ASSIGN_OR_RETURN(const std::string fb, ReadWholeArray(ds, sg + "/mesh/cloth_faces_tri", &nf));
+  VRG_ASSIGN_OR_RETURN(
+      const std::string vb,
+      ReadWholeArray(ds, sg + "/" + SampleArrayName(SampleArray::kClothVerts), &nv));
+  VRG_ASSIGN_OR_RETURN(
+      const std::string mb,
+      ReadWholeArray(ds, sg + "/" + SampleArrayName(SampleArray::kClothNocsVerts), nullptr));
+  VRG_ASSIGN_OR_RETURN(
+      const std::string fb,
+      ReadWholeArray(ds, sg + "/" + SampleArrayName(SampleArray::kClothFaces), &nf));
   s.verts = AsVector<Vec3f>(vb);
   s.verts.resize(nv);
   s.mesh_nocs = AsVector<Vec3f>(mb);
   s.mesh_nocs.resize(nv);
   s.faces = AsVector<int32_t>(fb);
   s.faces.resize(3 * nf);
-  for (const char* side : {"left", "right"}) {
-    VRG_ASSIGN_OR_RETURN(
-        const std::string gb,
-        ReadWholeArray(ds, sg + "/grip_vertex_id/" + side + "_grip_vertex_id", &k));
+  for (const SampleArray grip : {SampleArray::kLeftGrip, SampleArray::kRightGrip}) {
+    VRG_ASSIGN_OR_RETURN(const std::string gb,
+                         ReadWholeArray(ds, sg + "/" + SampleArrayName(grip), &k));
     std::vector<int32_t> ids = AsVector<int32_t>(gb);
     ids.resize(static_cast<size_t>(k));
     if (!ids.empty() && ids[0] != -1) {

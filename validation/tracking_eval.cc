@@ -15,6 +15,7 @@
 #include "core/time.h"
 #include "dataset/splits.h"
 #include "dataset/vrfolding_export.h"
+#include "dataset/vrfolding_layout.h"
 #include "validation/point_grid.h"
 #include "validation/predictions.h"
 #include "validation/samples.h"
@@ -92,7 +93,7 @@ std::map<std::string, std::vector<std::string>> VideoKeys(const std::string& dat
 StatusOr<double> MaxCanonicalEdge(const ZarrStore& ds, const std::string& cat) {
   int64_t rows = 0;
   VRG_ASSIGN_OR_RETURN(const std::string bb,
-                       ReadWholeArray(ds, cat + "/summary/cloth_canonical_aabb_union", &rows));
+                       ReadWholeArray(ds, cat + "/" + kCanonicalBoxUnion, &rows));
   const std::vector<float> box = AsVector<float>(bb);
   return std::max({box[3] - box[0], box[4] - box[1], box[5] - box[2]});
 }

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/byte_cursor.h"
+
 namespace vrg {
 namespace {
 
@@ -17,98 +19,65 @@ constexpr uint8_t kGlove15 = 2;
 constexpr size_t kGloveBytes = 4 + kGloveBones * 16 + 8;
 constexpr size_t kMaxNameBytes = 64;
 
-class Writer {
- public:
-  explicit Writer(std::vector<uint8_t>* out) : out_(out) {}
-  template <typename T>
-  void Put(T v) {
-    uint8_t b[sizeof(T)];
-    std::memcpy(b, &v, sizeof(T));  // little-endian hosts only (checked in CMake)
-    out_->insert(out_->end(), b, b + sizeof(T));
-  }
-  void F32(double v) { Put(static_cast<float>(v)); }
-  void Vec(const Vec3d& v) {
-    F32(v.x);
-    F32(v.y);
-    F32(v.z);
-  }
-  void Quat(const Quatd& q) {  // x, y, z, w as OpenXR and most SDKs order them
-    F32(q.x);
-    F32(q.y);
-    F32(q.z);
-    F32(q.w);
-  }
+// The bridge's float fields: f32 on the wire, double in memory.
+void PutF32(PacketWriter* w, double v) { w->Put(static_cast<float>(v)); }
+void PutVec(PacketWriter* w, const Vec3d& v) {
+  PutF32(w, v.x);
+  PutF32(w, v.y);
+  PutF32(w, v.z);
+}
+void PutQuat(PacketWriter* w, const Quatd& q) {  // x, y, z, w as OpenXR and most SDKs order them
+  PutF32(w, q.x);
+  PutF32(w, q.y);
+  PutF32(w, q.z);
+  PutF32(w, q.w);
+}
 
- private:
-  std::vector<uint8_t>* out_;
-};
+// A finite f32; the first bad one fails the cursor with its offset and field.
+double GetF32(ByteCursor* r, const char* field) {
+  const uint64_t at = r->offset();
+  const float v = r->F32(field);
+  if (!std::isfinite(v)) r->FailField(at, field, "not a finite number");
+  return v;
+}
+Vec3d GetVec(ByteCursor* r, const char* field) {
+  Vec3d v;
+  v.x = GetF32(r, field);
+  v.y = GetF32(r, field);
+  v.z = GetF32(r, field);
+  return v;
+}
+Quatd GetQuat(ByteCursor* r, const char* field, bool must_be_unit) {
+  const uint64_t at = r->offset();
+  Quatd q;
+  q.x = GetF32(r, field);
+  q.y = GetF32(r, field);
+  q.z = GetF32(r, field);
+  q.w = GetF32(r, field);
+  const double norm = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+  if (must_be_unit && std::abs(norm - 1) > 1e-3) {
+    r->FailField(at, field, "not a unit quaternion (norm " + std::to_string(norm) + ")");
+  }
+  return norm > 0 ? q.Normalized() : Quatd();
+}
 
-class Reader {
- public:
-  Reader(const uint8_t* data, size_t size, size_t offset) : d_(data), n_(size), o_(offset) {}
-  template <typename T>
-  T Get() {
-    T v{};
-    if (o_ + sizeof(T) <= n_) std::memcpy(&v, d_ + o_, sizeof(T));
-    o_ += sizeof(T);
-    return v;
-  }
-  size_t offset() const { return o_; }
-  // Reads a finite f32; the first bad one is remembered with its offset and field.
-  double F32(const char* field) {
-    const size_t at = o_;
-    const float v = Get<float>();
-    if (!std::isfinite(v) && error_.empty()) Fail(at, field, "not a finite number");
-    return v;
-  }
-  Vec3d Vec(const char* field) {
-    Vec3d v;
-    v.x = F32(field);
-    v.y = F32(field);
-    v.z = F32(field);
-    return v;
-  }
-  Quatd Quat(const char* field, bool must_be_unit) {
-    const size_t at = o_;
-    Quatd q;
-    q.x = F32(field);
-    q.y = F32(field);
-    q.z = F32(field);
-    q.w = F32(field);
-    const double norm = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
-    if (must_be_unit && std::abs(norm - 1) > 1e-3 && error_.empty()) {
-      Fail(at, field, "not a unit quaternion (norm " + std::to_string(norm) + ")");
-    }
-    return norm > 0 ? q.Normalized() : Quatd();
-  }
-  void Fail(size_t at, const std::string& field, const std::string& what) {
-    if (error_.empty()) error_ = "byte " + std::to_string(at) + " (" + field + "): " + what;
-  }
-  const std::string& error() const { return error_; }
-
- private:
-  const uint8_t* d_;
-  size_t n_, o_;
-  std::string error_;
-};
-
-void EncodePose(const BridgePose& p, Writer* w) {
-  w->Vec(p.world_from_device.translation);
-  w->Quat(p.world_from_device.rotation);
-  w->Vec(p.linear_velocity_mps);
-  w->Vec(p.angular_velocity_radps);
+void EncodePose(const BridgePose& p, PacketWriter* w) {
+  PutVec(w, p.world_from_device.translation);
+  PutQuat(w, p.world_from_device.rotation);
+  PutVec(w, p.linear_velocity_mps);
+  PutVec(w, p.angular_velocity_radps);
   w->Put<uint32_t>(p.flags);
 }
 
-void EncodeHand(HandSide side, const HandInput& h, Writer* w) {
+void EncodeHand(HandSide side, const HandInput& h, PacketWriter* w) {
   w->Put<uint8_t>(static_cast<uint8_t>(side));
   w->Put<uint8_t>(kOpenXr26);
   w->Put<uint8_t>(kNumHandJoints);
   w->Put<uint8_t>(h.active ? 1 : 0);
   for (const HandJointPose& j : h.joints) {
-    w->Vec(j.world_from_joint.translation);
-    w->Quat(j.world_from_joint.rotation);
-    w->F32(j.radius_m);
+    PutVec(w, j.world_from_joint.translation);
+    PutQuat(w, j.world_from_joint.rotation);
+    PutF32(w, j.radius_m);
   }
   for (const HandJointPose& j : h.joints) {
     w->Put<uint8_t>((j.position_valid ? 1 : 0) | (j.orientation_valid ? 2 : 0) |
@@ -117,13 +86,13 @@ void EncodeHand(HandSide side, const HandInput& h, Writer* w) {
   w->Put<uint16_t>(0);
 }
 
-void EncodeGlove(const GloveState& g, Writer* w) {
+void EncodeGlove(const GloveState& g, PacketWriter* w) {
   w->Put<uint8_t>(static_cast<uint8_t>(g.side));
   w->Put<uint8_t>(kGlove15);
   w->Put<uint8_t>(kGloveBones);
   w->Put<uint8_t>(g.active ? 1 : 0);
-  for (const Quatd& q : g.wrist_from_bone) w->Quat(q);
-  w->F32(g.battery);
+  for (const Quatd& q : g.wrist_from_bone) PutQuat(w, q);
+  PutF32(w, g.battery);
   w->Put<int16_t>(g.signal);
   w->Put<uint16_t>(0);
 }
@@ -164,7 +133,7 @@ const char* BridgeRoleName(BridgeRole role) {
 
 void EncodeBridgePacket(const BridgePacket& p, std::vector<uint8_t>* out) {
   const size_t start = out->size();
-  Writer w(out);
+  PacketWriter w(out);
   for (uint8_t b : kMagic) w.Put<uint8_t>(b);
   w.Put<uint16_t>(kBridgeVersion);
   w.Put<uint16_t>(static_cast<uint16_t>(p.type));
@@ -206,18 +175,18 @@ StatusOr<BridgePacket> ParseBridgePacket(const uint8_t* data, size_t size) {
     return fail(std::to_string(size) + " bytes, shorter than a header and CRC (36)");
   }
   if (std::memcmp(data, kMagic, 4) != 0) return fail("byte 0 (magic): not \"VRGB\"");
-  Reader r(data, size, 4);
-  const uint16_t version = r.Get<uint16_t>();
+  ByteCursor r(data + 4, size - 4, 4, "packet");
+  const uint16_t version = r.Get<uint16_t>("version");
   if (version != kBridgeVersion) {
     return fail("byte 4 (version): " + std::to_string(version) + ", this build reads 1");
   }
   BridgePacket p;
-  const uint16_t type = r.Get<uint16_t>();
-  p.sequence = r.Get<uint32_t>();
-  p.stream = r.Get<uint16_t>();
-  const uint16_t payload = r.Get<uint16_t>();
-  p.sender_time_ns = r.Get<int64_t>();
-  p.source_time = r.Get<uint64_t>();
+  const uint16_t type = r.Get<uint16_t>("type");
+  p.sequence = r.Get<uint32_t>("sequence");
+  p.stream = r.Get<uint16_t>("stream");
+  const uint16_t payload = r.Get<uint16_t>("payload_length");
+  p.sender_time_ns = r.Get<int64_t>("sender_time_ns");
+  p.source_time = r.Get<uint64_t>("source_time");
   if (kBridgeHeaderBytes + payload + 4 != size) {
     return fail("byte 14 (payload_length): " + std::to_string(payload) + " does not match the " +
                 std::to_string(size) + "-byte datagram");
@@ -245,25 +214,26 @@ StatusOr<BridgePacket> ParseBridgePacket(const uint8_t* data, size_t size) {
       const size_t flags_at = kBridgeHeaderBytes + kPoseBytes - 4;
       uint32_t flags = 0;
       std::memcpy(&flags, data + flags_at, 4);
-      p.pose.world_from_device.translation = r.Vec("position");
+      p.pose.world_from_device.translation = GetVec(&r, "position");
       p.pose.world_from_device.rotation =
-          r.Quat("orientation", (flags & kBridgeOrientationValid) != 0);
-      p.pose.linear_velocity_mps = r.Vec("linear_velocity");
-      p.pose.angular_velocity_radps = r.Vec("angular_velocity");
-      p.pose.flags = r.Get<uint32_t>();
+          GetQuat(&r, "orientation", (flags & kBridgeOrientationValid) != 0);
+      p.pose.linear_velocity_mps = GetVec(&r, "linear_velocity");
+      p.pose.angular_velocity_radps = GetVec(&r, "angular_velocity");
+      p.pose.flags = r.Get<uint32_t>("flags");
       break;
     }
     case static_cast<uint16_t>(BridgeMessage::kHand): {
       p.type = BridgeMessage::kHand;
       VRG_RETURN_IF_ERROR(expect_payload(kHandBytes));
-      const uint8_t side = r.Get<uint8_t>();
+      const uint8_t side = r.Get<uint8_t>("hand.side");
       if (side > 1) return fail("byte 32 (hand.side): " + std::to_string(side) + ", not 0 or 1");
       p.hand_side = static_cast<HandSide>(side);
-      const uint8_t joint_set = r.Get<uint8_t>(), count = r.Get<uint8_t>();
+      const uint8_t joint_set = r.Get<uint8_t>("hand.joint_set"),
+                    count = r.Get<uint8_t>("hand.count");
       if (joint_set != kOpenXr26 || count != kNumHandJoints) {
         return fail("byte 33 (hand.joint_set): only OpenXR-26 (set 1, 26 joints) is defined");
       }
-      p.hand.active = r.Get<uint8_t>() != 0;
+      p.hand.active = r.Get<uint8_t>("hand.active") != 0;
       const size_t flags_at = kBridgeHeaderBytes + 4 + kNumHandJoints * kJointBytes;
       for (int k = 0; k < kNumHandJoints; ++k) {
         HandJointPose& j = p.hand.joints[k];
@@ -271,9 +241,9 @@ StatusOr<BridgePacket> ParseBridgePacket(const uint8_t* data, size_t size) {
         j.position_valid = f & 1;
         j.orientation_valid = f & 2;
         j.tracked = f & 4;
-        j.world_from_joint.translation = r.Vec("hand.joint.position");
-        j.world_from_joint.rotation = r.Quat("hand.joint.orientation", j.orientation_valid);
-        j.radius_m = r.F32("hand.joint.radius");
+        j.world_from_joint.translation = GetVec(&r, "hand.joint.position");
+        j.world_from_joint.rotation = GetQuat(&r, "hand.joint.orientation", j.orientation_valid);
+        j.radius_m = GetF32(&r, "hand.joint.radius");
       }
       p.hand.world_from_wrist = p.hand.joints[kWrist].world_from_joint;
       break;
@@ -281,7 +251,8 @@ StatusOr<BridgePacket> ParseBridgePacket(const uint8_t* data, size_t size) {
     case static_cast<uint16_t>(BridgeMessage::kStreamInfo): {
       p.type = BridgeMessage::kStreamInfo;
       if (payload < 2) return fail("byte 14 (payload_length): stream_info needs at least 2");
-      const uint8_t role = r.Get<uint8_t>(), length = r.Get<uint8_t>();
+      const uint8_t role = r.Get<uint8_t>("stream_info.role"),
+                    length = r.Get<uint8_t>("stream_info.name_length");
       if (role > static_cast<uint8_t>(BridgeRole::kRightWrist)) {
         return fail("byte 32 (stream_info.role): unknown role " + std::to_string(role));
       }
@@ -296,19 +267,21 @@ StatusOr<BridgePacket> ParseBridgePacket(const uint8_t* data, size_t size) {
     case static_cast<uint16_t>(BridgeMessage::kGlove): {
       p.type = BridgeMessage::kGlove;
       VRG_RETURN_IF_ERROR(expect_payload(kGloveBytes));
-      const uint8_t side = r.Get<uint8_t>();
+      const uint8_t side = r.Get<uint8_t>("glove.side");
       if (side > 1) return fail("byte 32 (glove.side): " + std::to_string(side) + ", not 0 or 1");
       p.glove.side = static_cast<HandSide>(side);
-      const uint8_t bone_set = r.Get<uint8_t>(), count = r.Get<uint8_t>();
+      const uint8_t bone_set = r.Get<uint8_t>("glove.bone_set"),
+                    count = r.Get<uint8_t>("glove.count");
       if (bone_set != kGlove15 || count != kGloveBones) {
         return fail(
             "byte 33 (glove.bone_set): only the 15-bone glove set (set 2, 15 bones) is "
             "defined");
       }
-      p.glove.active = r.Get<uint8_t>() != 0;
-      for (Quatd& q : p.glove.wrist_from_bone) q = r.Quat("glove.bone.orientation", p.glove.active);
-      p.glove.battery = static_cast<float>(r.F32("glove.battery"));
-      p.glove.signal = r.Get<int16_t>();
+      p.glove.active = r.Get<uint8_t>("glove.active") != 0;
+      for (Quatd& q : p.glove.wrist_from_bone)
+        q = GetQuat(&r, "glove.bone.orientation", p.glove.active);
+      p.glove.battery = static_cast<float>(GetF32(&r, "glove.battery"));
+      p.glove.signal = r.Get<int16_t>("glove.signal");
       break;
     }
     default:

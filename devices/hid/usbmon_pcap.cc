@@ -4,7 +4,7 @@
 
 #include <cstring>
 
-#include "core/bytes.h"
+#include "core/byte_cursor.h"
 
 namespace vrg {
 StatusOr<UsbCapture> ParseUsbmonPcap(const std::string& b, const std::string& name) {

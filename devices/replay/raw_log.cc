@@ -4,7 +4,7 @@
 
 #include <cstring>
 
-#include "core/bytes.h"
+#include "core/byte_cursor.h"
 #include "core/file_util.h"
 
 namespace vrg {

@@ -71,4 +71,44 @@ nlohmann::json EpisodeMetricsJson(const EpisodeResult& r) {
   return j;
 }
 
+nlohmann::json ScenarioResultJson(const ScenarioOptions& o, const ScenarioResult& r) {
+  int64_t grasps = 0;
+  for (const SimEvent& e : r.events) grasps += e.type == SimEventType::kGrasp;
+  return {{"scenario", ScenarioName(o.scenario)},
+          {"category", CategoryName(o.garment.category)},
+          {"seed", o.garment.seed},
+          {"vertices", r.vertices},
+          {"seconds", o.seconds},
+          {"substeps", r.substeps},
+          {"substep_s", o.sim.substep_s},
+          {"self_collision", o.sim.self_collision},
+          {"settled_speed_mps", r.settled_speed_mps},
+          {"settled_speed_max_mps", r.settled_speed_max_mps},
+          {"coverage", r.coverage},
+          {"max_speed_mps", r.stats.max_speed_mps},
+          {"mean_speed_mps", r.stats.mean_speed_mps},
+          {"below_table_nodes", r.stats.below_table_nodes},
+          {"min_height_above_table_m", r.stats.min_height_above_table_m},
+          {"max_height_above_table_m", r.stats.max_height_above_table_m},
+          {"self_overlap_pairs", r.stats.self_overlap_pairs},
+          {"max_strain", r.stats.max_strain},
+          {"mean_strain", r.stats.mean_strain},
+          {"nan_detected", r.stats.nan_detected},
+          {"grasp_events", grasps},
+          {"events", SimEventsJson(r.events)},
+          {"lifted_height_m", r.lifted_height_m},
+          {"grasped_ids", r.grasped_ids},
+          {"warnings",
+           {{"nan_nodes", r.warnings.nan_nodes},
+            {"speed_clamps", r.warnings.speed_clamps},
+            {"overstretch_substeps", r.warnings.overstretch_substeps},
+            {"self_collision_overflow", r.warnings.self_collision_overflow}}},
+          {"substep_ms_p50", r.timing.total_ms_p50},
+          {"substep_ms_p95", r.timing.total_ms_p95},
+          {"bullet_ms_p50", r.timing.bullet_ms_p50},
+          {"self_collision_ms_p50", r.timing.self_collision_ms_p50},
+          {"wall_s", r.wall_s},
+          {"realtime_factor", r.realtime_factor}};
+}
+
 }  // namespace vrg

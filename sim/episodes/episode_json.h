@@ -1,10 +1,11 @@
-// JSON forms of the scripted volunteer's episode metrics and of simulator events, shared by
-// `vrgarment simulate --json`, the recording footer and the session log.
+// JSON forms of the scripted volunteer's episode metrics, of scenario results and of simulator
+// events, shared by `vrgarment simulate --json`, the recording footer and the session log.
 #pragma once
 
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "sim/cloth/scenarios.h"
 #include "sim/episodes/volunteer.h"
 
 namespace vrg {
@@ -15,5 +16,8 @@ nlohmann::json SimEventJson(const SimEvent& event);
 
 // Coverage, improvement, alignment, per-fold results, sanity; no events, no key frames.
 nlohmann::json EpisodeMetricsJson(const EpisodeResult& result);
+
+// A scenario's options and result: what ran, the cloth statistics, events, warnings and timing.
+nlohmann::json ScenarioResultJson(const ScenarioOptions& options, const ScenarioResult& result);
 
 }  // namespace vrg
