@@ -35,6 +35,51 @@ struct PickPlace {
   std::array<int32_t, 2> partner{};  // stationary vertex at the mirror image of grasp[h]
 };
 
+// Where a carried grasp point is during the carry: at `tu` of the carry's time (`u` its minimum-
+// jerk progress), from `start` to `end`, with its partner now at `partner`. Along a low parabola
+// with `apex` at the top (no swing, no lift), lifted over the crease and laid down (`lift`), or
+// swung half a turn about it (`swing`).
+Vec3d CarryPoint(const Vec3d& start, const Vec3d& end, const Vec3d& partner, double tu, double u,
+                 double apex, double swing, double lift) {
+  if (swing == 0 && lift == 0)
+    return start + (end - start) * u + Vec3d(0, apex * 4 * u * (1 - u), 0);
+  // The crease: half-way between the grasp point and its partner, at the grasp point's height.
+  // The grasp point lies r0 out along `dir`, the target r1 across; `sideways` is the target's
+  // offset along the crease.
+  Vec3d crease = (start + partner) * 0.5;
+  crease.y = start.y;
+  Vec3d out = start - crease, in = end - crease;
+  out.y = 0;
+  in.y = 0;
+  const double r0 = Norm(out);
+  const Vec3d dir = r0 > 1e-9 ? out / r0 : Vec3d(1, 0, 0);
+  const double r1 = -Dot(in, dir);  // the target lies across the crease
+  const Vec3d sideways = in + dir * r1;
+  if (swing == 0) {
+    // Lift and lay: a quarter turn (the first kLiftShare of the carry) to lift * r0 above the
+    // crease, the radius shrinking with the height so that the layer hangs slack from the hands,
+    // then a straight line down onto the target, along which the hanging layer unrolls onto the
+    // other half where it lands instead of sliding across it.
+    if (tu < kLiftShare) {
+      const double v = MinJerk(tu / kLiftShare), th = 0.5 * M_PI * v;
+      const double r = r0 * (1 - (1 - lift) * std::sin(th));
+      return crease + dir * (r * std::cos(th)) + Vec3d(0, r * std::sin(th), 0) +
+             sideways * (kLiftShare * v);
+    }
+    const double v = MinJerk((tu - kLiftShare) / (1 - kLiftShare));
+    const Vec3d top = crease + Vec3d(0, lift * r0, 0) + sideways * kLiftShare;
+    const Vec3d down = crease - dir * r1 + sideways + Vec3d(0, end.y - crease.y, 0);
+    return top + (down - top) * v;
+  }
+  // Half a turn about the crease from the grasp point's distance to the target's, `swing` times
+  // that distance at the top (at most kMaxSwingLift high); sideways offsets and the height
+  // difference are blended in.
+  const double th = M_PI * u;
+  const double r = (r0 + (r1 - r0) * u) * (1 - (1 - swing) * std::sin(th));
+  return crease + dir * (r * std::cos(th)) + sideways * u +
+         Vec3d(0, std::min(r, kMaxSwingLift) * std::sin(th) + (end.y - start.y) * u, 0);
+}
+
 class Episode {
  public:
   Episode(const SimModel& model, ClothState* state, EpisodeResult* result, double undershoot_m,
@@ -108,14 +153,7 @@ class Episode {
     const double yaw = Norm(axis) > 1e-6 ? std::atan2(-axis.z, axis.x) : 0.0;
     const Quatd turn = Quatd::FromAxisAngle({0, 1, 0}, yaw);
     auto hands_at = [&](const std::array<Vec3d, 2>& pinch, double aperture) {
-      std::array<HandInput, 2> hands;
-      for (int h = 0; h < 2; ++h) {
-        Rigid3d wrist;
-        wrist.rotation = turn;
-        wrist.translation = pinch[h] - turn.Rotate(PinchPointInWrist());
-        hands[h] = MakeScriptedHand(static_cast<HandSide>(h), wrist, aperture, s_->time_ns());
-      }
-      return hands;
+      return TurnedHands(turn, pinch, aperture);
     };
     // Descend onto the grasp points with the pinch open, then close it.
     VRG_RETURN_IF_ERROR(Run(t_descend, [&](double t) {
@@ -126,81 +164,15 @@ class Episode {
     }));
     VRG_RETURN_IF_ERROR(Run(
         t_close, [&](double t) { return hands_at(start, 0.07 - 0.06 * MinJerk(t / t_close)); }));
-    // A hand that came up empty reopens a little narrower, comes down onto where its grasp point
-    // is now, and pinches again (once); the other hand keeps holding.
-    const bool empty[2] = {s_->grasp(HandSide::kLeft).count == 0,
-                           s_->grasp(HandSide::kRight).count == 0};
-    if (empty[0] || empty[1]) {
-      std::array<Vec3d, 2> retry = start;
-      for (int h = 0; h < 2; ++h) {
-        if (empty[h]) retry[h] = s_->positions()[a.grasp[h]] + Vec3d(0, 0.003, 0);
-      }
-      const double t_retry = 0.4;
-      VRG_RETURN_IF_ERROR(Run(t_retry, [&](double t) {
-        const double u = t / t_retry;
-        std::array<Vec3d, 2> p = start;
-        std::array<double, 2> aperture = {0.01, 0.01};
-        for (int h = 0; h < 2; ++h) {
-          if (!empty[h]) continue;
-          p[h] = start[h] + (retry[h] - start[h]) * MinJerk(std::min(1.0, 2 * u));
-          aperture[h] = u < 0.5 ? 0.05 : 0.05 - 0.04 * MinJerk(2 * u - 1);
-        }
-        std::array<HandInput, 2> left = hands_at(p, aperture[0]), right = hands_at(p, aperture[1]);
-        return std::array<HandInput, 2>{left[0], right[1]};
-      }));
-      for (int h = 0; h < 2; ++h) {
-        if (empty[h]) start[h] = retry[h];
-      }
-    }
+    VRG_RETURN_IF_ERROR(RetryEmptyHands(a, turn, &start));
     bool held = s_->grasp(HandSide::kLeft).count > 0 && s_->grasp(HandSide::kRight).count > 0;
     // Carry along an arc, lower onto the targets.
     VRG_RETURN_IF_ERROR(Run(t_carry, [&](double t) {
       const double u = MinJerk(t / t_carry);
       std::array<Vec3d, 2> p;
       for (int h = 0; h < 2; ++h) {
-        const Vec3d end = target(h);
-        if (swing == 0 && lift == 0) {
-          p[h] = start[h] + (end - start[h]) * u + Vec3d(0, apex * 4 * u * (1 - u), 0);
-          continue;
-        }
-        // The crease: half-way between the grasp point and its partner, at the grasp point's
-        // height. The grasp point lies r0 out along `dir`, the target r1 across; `sideways` is the
-        // target's offset along the crease.
-        Vec3d crease = (start[h] + s_->positions()[a.partner[h]]) * 0.5;
-        crease.y = start[h].y;
-        Vec3d out = start[h] - crease, in = end - crease;
-        out.y = 0;
-        in.y = 0;
-        const double r0 = Norm(out);
-        const Vec3d dir = r0 > 1e-9 ? out / r0 : Vec3d(1, 0, 0);
-        const double r1 = -Dot(in, dir);  // the target lies across the crease
-        const Vec3d sideways = in + dir * r1;
-        if (swing == 0) {
-          // Lift and lay: a quarter turn (the first kLiftShare of the carry) to lift * r0 above
-          // the crease, the radius shrinking with the height so that the layer hangs slack from
-          // the hands, then a straight line down onto the target, along which the hanging layer
-          // unrolls onto the other half where it lands instead of sliding across it.
-          const double tu = t / t_carry;
-          if (tu < kLiftShare) {
-            const double v = MinJerk(tu / kLiftShare), th = 0.5 * M_PI * v;
-            const double r = r0 * (1 - (1 - lift) * std::sin(th));
-            p[h] = crease + dir * (r * std::cos(th)) + Vec3d(0, r * std::sin(th), 0) +
-                   sideways * (kLiftShare * v);
-          } else {
-            const double v = MinJerk((tu - kLiftShare) / (1 - kLiftShare));
-            const Vec3d top = crease + Vec3d(0, lift * r0, 0) + sideways * kLiftShare;
-            const Vec3d down = crease - dir * r1 + sideways + Vec3d(0, end.y - crease.y, 0);
-            p[h] = top + (down - top) * v;
-          }
-          continue;
-        }
-        // Half a turn about the crease from the grasp point's distance to the target's, `swing`
-        // times that distance at the top (at most kMaxSwingLift high); sideways offsets and the
-        // height difference are blended in.
-        const double th = M_PI * u;
-        const double r = (r0 + (r1 - r0) * u) * (1 - (1 - swing) * std::sin(th));
-        p[h] = crease + dir * (r * std::cos(th)) + sideways * u +
-               Vec3d(0, std::min(r, kMaxSwingLift) * std::sin(th) + (end.y - start[h].y) * u, 0);
+        p[h] = CarryPoint(start[h], target(h), s_->positions()[a.partner[h]], t / t_carry, u, apex,
+                          swing, lift);
       }
       held &= s_->grasp(HandSide::kLeft).count > 0 && s_->grasp(HandSide::kRight).count > 0;
       return hands_at(p, 0.01);
@@ -214,6 +186,51 @@ class Episode {
       return hands_at(p, 0.07);
     }));
     return held;
+  }
+
+  // Hands at the pinch points, both turned by `turn` about +y.
+  std::array<HandInput, 2> TurnedHands(const Quatd& turn, const std::array<Vec3d, 2>& pinch,
+                                       double aperture) const {
+    std::array<HandInput, 2> hands;
+    for (int h = 0; h < 2; ++h) {
+      Rigid3d wrist;
+      wrist.rotation = turn;
+      wrist.translation = pinch[h] - turn.Rotate(PinchPointInWrist());
+      hands[h] = MakeScriptedHand(static_cast<HandSide>(h), wrist, aperture, s_->time_ns());
+    }
+    return hands;
+  }
+
+  // A hand that came up empty reopens a little narrower, comes down onto where its grasp point is
+  // now, and pinches again (once); the other hand keeps holding. `start` gets the new grasp
+  // points.
+  Status RetryEmptyHands(const PickPlace& a, const Quatd& turn, std::array<Vec3d, 2>* start) {
+    const bool empty[2] = {s_->grasp(HandSide::kLeft).count == 0,
+                           s_->grasp(HandSide::kRight).count == 0};
+    if (empty[0] || empty[1]) {
+      std::array<Vec3d, 2> retry = *start;
+      for (int h = 0; h < 2; ++h) {
+        if (empty[h]) retry[h] = s_->positions()[a.grasp[h]] + Vec3d(0, 0.003, 0);
+      }
+      const double t_retry = 0.4;
+      VRG_RETURN_IF_ERROR(Run(t_retry, [&](double t) {
+        const double u = t / t_retry;
+        std::array<Vec3d, 2> p = *start;
+        std::array<double, 2> aperture = {0.01, 0.01};
+        for (int h = 0; h < 2; ++h) {
+          if (!empty[h]) continue;
+          p[h] = (*start)[h] + (retry[h] - (*start)[h]) * MinJerk(std::min(1.0, 2 * u));
+          aperture[h] = u < 0.5 ? 0.05 : 0.05 - 0.04 * MinJerk(2 * u - 1);
+        }
+        std::array<HandInput, 2> left = TurnedHands(turn, p, aperture[0]),
+                                 right = TurnedHands(turn, p, aperture[1]);
+        return std::array<HandInput, 2>{left[0], right[1]};
+      }));
+      for (int h = 0; h < 2; ++h) {
+        if (empty[h]) (*start)[h] = retry[h];
+      }
+    }
+    return Status::Ok();
   }
 
  private:
@@ -335,131 +352,167 @@ constexpr double kMaxTaperInset = 0.16;
 // nearest the grasp points' mirror images in the world would not do as partners: on a stack that
 // can be a vertex of another layer, or, where the image falls off the garment, a seam vertex 5-11
 // cm from where the grasp point belongs.
+// Whether vertex i is on the line's moving side.
+bool Moves(const SimModel& m, const FoldLine& line, size_t i) { return SideOf(m, line, i) > 0; }
+
+// The fold's frame in the table plane: each vertex's position (now, or in the pattern), and the
+// line as a point `c`, its direction `dw` and its normal `nw` towards the moving side. In the
+// world, the centroid and principal direction of the line's vertices now.
+struct FoldFrame {
+  std::vector<Vec2d> at;
+  Vec2d c, dw, nw;
+};
+
+FoldFrame FoldFrameOf(const SimModel& m, const std::vector<Vec3d>& x, const FoldLine& line,
+                      bool in_world) {
+  FoldFrame f;
+  f.at.resize(x.size());
+  for (size_t i = 0; i < x.size(); ++i) {
+    f.at[i] = in_world ? Vec2d(x[i].x, x[i].z) : Vec2d(m.rest[i].x, m.rest[i].z);
+  }
+  f.c = line.point;
+  f.dw = line.direction / Norm(line.direction);
+  f.nw = Vec2d(-f.dw.y, f.dw.x);
+  if (!in_world) return f;
+  auto on_line = [&](size_t i) { return std::abs(SideOf(m, line, i)) < 0.75 * m.mean_edge_m; };
+  Vec2d sum(0, 0), moving(0, 0);
+  int n_line = 0, n_moving = 0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    if (on_line(i)) {
+      sum = sum + f.at[i];
+      ++n_line;
+    }
+    if (Moves(m, line, i)) {
+      moving = moving + f.at[i];
+      ++n_moving;
+    }
+  }
+  f.c = sum / std::max(n_line, 1);
+  double sxx = 0, sxz = 0, szz = 0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    if (!on_line(i)) continue;
+    const Vec2d q = f.at[i] - f.c;
+    sxx += q.x * q.x;
+    sxz += q.x * q.y;
+    szz += q.y * q.y;
+  }
+  const double angle = 0.5 * std::atan2(2 * sxz, sxx - szz);
+  f.dw = Vec2d(std::cos(angle), std::sin(angle));
+  f.nw = Vec2d(-f.dw.y, f.dw.x);
+  if (Dot(moving / std::max(n_moving, 1) - f.c, f.nw) < 0) f.nw = f.nw * -1.0;
+  return f;
+}
+
+// The moving side's depth from the line (`far`) and its extent along it (`umin`, `umax`; with a
+// far band, the extent of that band only).
+struct MovingExtent {
+  double far = 0, umin = INFINITY, umax = -INFINITY;
+};
+
+MovingExtent MovingExtentOf(const SimModel& m, const FoldLine& line, const FoldFrame& f,
+                            const GraspAlong& along) {
+  MovingExtent e;
+  const size_t n = f.at.size();
+  for (size_t i = 0; i < n; ++i) {
+    if (!Moves(m, line, i)) continue;
+    const Vec2d q = f.at[i] - f.c;
+    e.far = std::max(e.far, Dot(q, f.nw));
+    e.umin = std::min(e.umin, Dot(q, f.dw));
+    e.umax = std::max(e.umax, Dot(q, f.dw));
+  }
+  if (along.far_band <= 0) return e;
+  double u0 = INFINITY, u1 = -INFINITY;
+  for (size_t i = 0; i < n; ++i) {
+    if (!Moves(m, line, i)) continue;
+    const Vec2d q = f.at[i] - f.c;
+    if (Dot(q, f.nw) < along.far_band * e.far) continue;
+    u0 = std::min(u0, Dot(q, f.dw));
+    u1 = std::max(u1, Dot(q, f.dw));
+  }
+  if (u1 > u0) {
+    e.umin = u0;
+    e.umax = u1;
+  }
+  return e;
+}
+
+// A stack narrowing away from its crease is taken on its wide part: its width along the line in
+// the far fifth of its depth against that in the near fifth sets the inset (at least
+// `stack_inset`, at most kMaxTaperInset).
+double TaperedInset(const SimModel& m, const FoldLine& line, const FoldFrame& f, double far,
+                    double stack_inset, double taper) {
+  double near0 = INFINITY, near1 = -INFINITY, far0 = INFINITY, far1 = -INFINITY;
+  for (size_t i = 0; i < f.at.size(); ++i) {
+    if (!Moves(m, line, i)) continue;
+    const Vec2d q = f.at[i] - f.c;
+    const double depth = Dot(q, f.nw), u = Dot(q, f.dw);
+    if (depth < 0.2 * far) {
+      near0 = std::min(near0, u);
+      near1 = std::max(near1, u);
+    } else if (depth > 0.8 * far) {
+      far0 = std::min(far0, u);
+      far1 = std::max(far1, u);
+    }
+  }
+  if (near1 > near0 && far1 >= far0) {
+    const double narrowing = 1 - (far1 - far0) / (near1 - near0);
+    stack_inset = std::max(stack_inset, std::min(kMaxTaperInset, taper * narrowing));
+  }
+  return stack_inset;
+}
+
+// A stack is taken by its far edge where the hand reaches down (within kEdgeBand of `u_goal`),
+// not at its farthest point, which may lie elsewhere along the line (a Top's straps); 0 when no
+// top-exposed moving vertex is there.
+double FarEdgeAt(const SimModel& m, const FoldLine& line, const FoldFrame& f,
+                 const std::vector<bool>& top, double u_goal) {
+  double edge = 0;
+  for (size_t i = 0; i < f.at.size(); ++i) {
+    if (!top[i] || !Moves(m, line, i)) continue;
+    const Vec2d q = f.at[i] - f.c;
+    if (std::abs(Dot(q, f.dw) - u_goal) < kEdgeBand * m.mean_edge_m) {
+      edge = std::max(edge, Dot(q, f.nw));
+    }
+  }
+  return edge;
+}
+
 PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line, bool in_world,
                    double stack_inset, double taper, const GraspAlong& along, Rng* rng) {
   const std::vector<Vec3d>& x = s.positions();
   const std::vector<bool> top = TopExposedVertices(x);
-  auto moves = [&](size_t i) { return SideOf(m, line, i) > 0; };
-  std::vector<Vec2d> at(x.size());
-  for (size_t i = 0; i < x.size(); ++i) {
-    at[i] = in_world ? Vec2d(x[i].x, x[i].z) : Vec2d(m.rest[i].x, m.rest[i].z);
-  }
-  // The line: a point c, its direction dw and its normal nw towards the moving side.
-  Vec2d c = line.point;
-  Vec2d dw = line.direction / Norm(line.direction);
-  Vec2d nw(-dw.y, dw.x);
-  if (in_world) {
-    // Centroid and principal direction of the line's vertices now.
-    auto on_line = [&](size_t i) { return std::abs(SideOf(m, line, i)) < 0.75 * m.mean_edge_m; };
-    Vec2d sum(0, 0), moving(0, 0);
-    int n_line = 0, n_moving = 0;
-    for (size_t i = 0; i < x.size(); ++i) {
-      if (on_line(i)) {
-        sum = sum + at[i];
-        ++n_line;
-      }
-      if (moves(i)) {
-        moving = moving + at[i];
-        ++n_moving;
-      }
-    }
-    c = sum / std::max(n_line, 1);
-    double sxx = 0, sxz = 0, szz = 0;
-    for (size_t i = 0; i < x.size(); ++i) {
-      if (!on_line(i)) continue;
-      const Vec2d q = at[i] - c;
-      sxx += q.x * q.x;
-      sxz += q.x * q.y;
-      szz += q.y * q.y;
-    }
-    const double angle = 0.5 * std::atan2(2 * sxz, sxx - szz);
-    dw = Vec2d(std::cos(angle), std::sin(angle));
-    nw = Vec2d(-dw.y, dw.x);
-    if (Dot(moving / std::max(n_moving, 1) - c, nw) < 0) nw = nw * -1.0;
-  }
-  double far = 0, umin = INFINITY, umax = -INFINITY;
-  for (size_t i = 0; i < x.size(); ++i) {
-    if (!moves(i)) continue;
-    const Vec2d q = at[i] - c;
-    far = std::max(far, Dot(q, nw));
-    umin = std::min(umin, Dot(q, dw));
-    umax = std::max(umax, Dot(q, dw));
-  }
-  if (along.far_band > 0) {
-    double u0 = INFINITY, u1 = -INFINITY;
-    for (size_t i = 0; i < x.size(); ++i) {
-      if (!moves(i)) continue;
-      const Vec2d q = at[i] - c;
-      if (Dot(q, nw) < along.far_band * far) continue;
-      u0 = std::min(u0, Dot(q, dw));
-      u1 = std::max(u1, Dot(q, dw));
-    }
-    if (u1 > u0) {
-      umin = u0;
-      umax = u1;
-    }
-  }
-  if (in_world && taper > 0) {
-    // A stack narrowing away from its crease is taken on its wide part: its width along the line
-    // in the far fifth of its depth against that in the near fifth.
-    double near0 = INFINITY, near1 = -INFINITY, far0 = INFINITY, far1 = -INFINITY;
-    for (size_t i = 0; i < x.size(); ++i) {
-      if (!moves(i)) continue;
-      const Vec2d q = at[i] - c;
-      const double depth = Dot(q, nw), u = Dot(q, dw);
-      if (depth < 0.2 * far) {
-        near0 = std::min(near0, u);
-        near1 = std::max(near1, u);
-      } else if (depth > 0.8 * far) {
-        far0 = std::min(far0, u);
-        far1 = std::max(far1, u);
-      }
-    }
-    if (near1 > near0 && far1 >= far0) {
-      const double narrowing = 1 - (far1 - far0) / (near1 - near0);
-      stack_inset = std::max(stack_inset, std::min(kMaxTaperInset, taper * narrowing));
-    }
-  }
+  const FoldFrame f = FoldFrameOf(m, x, line, in_world);
+  const MovingExtent e = MovingExtentOf(m, line, f, along);
+  if (in_world && taper > 0) stack_inset = TaperedInset(m, line, f, e.far, stack_inset, taper);
   // Grasp candidates: top-exposed moving vertices that meet a partner (a seam vertex, on both
   // panels' lists, keeps the front's).
   std::vector<int32_t> partner_of(x.size(), -1);
   for (Panel panel : {Panel::kBack, Panel::kFront}) {
     for (const auto& pair : MakeFoldPairs(m, line, panel).pairs) partner_of[pair[0]] = pair[1];
   }
-  auto candidate = [&](size_t i) { return top[i] && moves(i) && partner_of[i] >= 0; };
   PickPlace a;
   for (int h = 0; h < 2; ++h) {
     const double centre = h == 0 ? 0.5 - along.spread / 2 : 0.5 + along.spread / 2;
     const double jitter = rng->Uniform(-0.1, 0.1);
     double frac = centre + jitter;
     // The hand whose end of the extent is the hem's: u runs along dw, +z or -z.
-    if (along.hem > 0 && h == (dw.y > 0 ? 0 : 1)) {
+    if (along.hem > 0 && h == (f.dw.y > 0 ? 0 : 1)) {
       frac = (h == 0 ? along.hem : 1 - along.hem) + 0.5 * jitter;
     }
-    const double u_goal = umin + frac * (umax - umin);
+    const double u_goal = e.umin + frac * (e.umax - e.umin);
     // Drawn for a stack too, so that the draws after it are those of a single layer's fold.
     const double side_jitter = rng->Uniform(0.88, 0.96);
-    double side_goal = far * side_jitter;
+    double side_goal = e.far * side_jitter;
     if (in_world) {
-      // A stack is taken by its far edge where the hand reaches down (within kEdgeBand of
-      // u_goal), not at its farthest point, which may lie elsewhere along the line (a Top's
-      // straps).
-      double edge = 0;
-      for (size_t i = 0; i < x.size(); ++i) {
-        if (!top[i] || !moves(i)) continue;
-        const Vec2d q = at[i] - c;
-        if (std::abs(Dot(q, dw) - u_goal) < kEdgeBand * m.mean_edge_m) {
-          edge = std::max(edge, Dot(q, nw));
-        }
-      }
-      side_goal = (edge > 0 ? edge : far) * (1 - stack_inset);
+      const double edge = FarEdgeAt(m, line, f, top, u_goal);
+      side_goal = (edge > 0 ? edge : e.far) * (1 - stack_inset);
     }
     int32_t best = -1;
     double best_d = INFINITY;
     for (size_t i = 0; i < x.size(); ++i) {
-      if (!candidate(i)) continue;
-      const Vec2d q = at[i] - c;
-      const double dist = std::hypot(Dot(q, dw) - u_goal, Dot(q, nw) - side_goal);
+      if (!top[i] || !Moves(m, line, i) || partner_of[i] < 0) continue;
+      const Vec2d q = f.at[i] - f.c;
+      const double dist = std::hypot(Dot(q, f.dw) - u_goal, Dot(q, f.nw) - side_goal);
       if (dist < best_d) {
         best_d = dist;
         best = static_cast<int32_t>(i);
@@ -612,12 +665,155 @@ double FlingStretch(const VolunteerOptions& o) {
 // hand a top-exposed one), at the top edge or the hem by category; repeat until the coverage
 // target (0.9) or the attempt limit: 3 flings, then a tidy, then up to 2 more flings each followed
 // by a tidy.
+// A hand that came up empty reopens over where its vertex is now and pinches again (twice at
+// most): a one-handed or empty fling drags the garment instead of spreading it.
+Status RetryPinch(ClothState* s, Episode* e, int hand, int32_t vertex, Vec3d from,
+                  const Vec3d& other, bool other_active) {
+  using Pose = Episode::Pose;
+  for (int k = 0; k < 2 && s->grasp(static_cast<HandSide>(hand)).count == 0; ++k) {
+    VRG_RETURN_IF_ERROR(e->Drive(0.4, [&](double t) {
+      Pose p;
+      const Vec3d to = s->positions()[vertex] + Vec3d(0, 0.003, 0);
+      const double u = t / 0.4;
+      p.pinch[hand] = from + (to - from) * MinJerk(std::min(1.0, 2 * u));
+      p.pinch[1 - hand] = other;
+      p.aperture[hand] = u < 0.5 ? 0.05 : 0.05 - 0.04 * MinJerk(2 * u - 1);
+      p.aperture[1 - hand] = 0.01;
+      p.active[1 - hand] = other_active;
+      return p;
+    }));
+    from = s->positions()[vertex] + Vec3d(0, 0.003, 0);
+  }
+  return Status::Ok();
+}
+
+// The fling's first grasp point: a random top-exposed vertex at the first attempt; later the hand
+// can only pinch what lies on top (a corner under another layer would give it that layer
+// instead), so it takes the top-exposed vertex nearest the pattern's first corner.
+int32_t FirstFlingVertex(const SimModel& m, const ClothState& s, const Box3d& pattern,
+                         double corner_z, int attempt, Rng* rng) {
+  const std::vector<bool> top = TopExposedVertices(s.positions());
+  if (attempt == 0) {
+    std::vector<int32_t> candidates;
+    for (size_t i = 0; i < top.size(); ++i) {
+      if (top[i]) candidates.push_back(static_cast<int32_t>(i));
+    }
+    return candidates.empty() ? 0 : candidates[rng->UniformInt(candidates.size())];
+  }
+  return NearestInPattern(m, {pattern.min.x + 0.1 * pattern.Size().x, corner_z}, &top);
+}
+
+// The right hand (1) comes down on `a`, pinches (again if it came up empty) and lifts it to
+// `lifted`; the left hand waits at `rest`.
+Status PickUpFirst(ClothState* s, Episode* e, int32_t a, const Vec3d& lifted, const Vec3d& rest) {
+  using Pose = Episode::Pose;
+  const Vec3d pa = s->positions()[a] + Vec3d(0, 0.006, 0);
+  VRG_RETURN_IF_ERROR(e->Drive(0.5, [&](double t) {
+    Pose p;
+    p.pinch = {rest, pa + Vec3d(0, 0.15 * (1 - MinJerk(t / 0.5)), 0)};
+    p.active = {false, true};
+    return p;
+  }));
+  VRG_RETURN_IF_ERROR(e->Drive(0.2, [&](double t) {
+    Pose p;
+    p.pinch = {rest, pa};
+    p.aperture = {0.07, 0.07 - 0.06 * MinJerk(t / 0.2)};
+    p.active = {false, true};
+    return p;
+  }));
+  VRG_RETURN_IF_ERROR(RetryPinch(s, e, 1, a, pa, rest, false));
+  const Vec3d pa_held = s->positions()[a] + Vec3d(0, 0.003, 0);
+  return e->Drive(1.2, [&](double t) {
+    Pose p;
+    p.pinch = {rest, pa_held + (lifted - pa_held) * MinJerk(t / 1.0)};
+    p.aperture = {0.07, 0.01};
+    p.active = {false, true};
+    return p;
+  });
+}
+
+// The second grasp point: the lowest point of the hanging garment (not held) at the first
+// attempt, then the pattern's other corner.
+int32_t SecondFlingVertex(const SimModel& m, const ClothState& s, const Box3d& pattern,
+                          double corner_z, int attempt) {
+  if (attempt != 0) return NearestInPattern(m, {pattern.max.x - 0.1 * pattern.Size().x, corner_z});
+  int32_t b = -1;
+  double low = INFINITY;
+  const HandGrasp& held = s.grasp(HandSide::kRight);
+  for (size_t i = 0; i < s.positions().size(); ++i) {
+    if (s.positions()[i].y < low && std::count(held.nodes.begin(), held.nodes.begin() + held.count,
+                                               static_cast<int32_t>(i)) == 0) {
+      low = s.positions()[i].y;
+      b = static_cast<int32_t>(i);
+    }
+  }
+  return b;
+}
+
+// The left hand reaches `b` (following it while approaching) and pinches (again if it came up
+// empty); returns where it holds it.
+StatusOr<Vec3d> TakeSecond(ClothState* s, Episode* e, int32_t b, const Vec3d& lifted,
+                           double top_y) {
+  using Pose = Episode::Pose;
+  const Vec3d left_start(-0.3, top_y + 0.5, 0.1);
+  VRG_RETURN_IF_ERROR(e->Drive(0.8, [&](double t) {
+    Pose p;
+    const Vec3d goal = s->positions()[b];
+    p.pinch = {left_start + (goal - left_start) * MinJerk(t / 0.8), lifted};
+    p.aperture = {0.07, 0.01};
+    return p;
+  }));
+  Vec3d pb = s->positions()[b];
+  VRG_RETURN_IF_ERROR(e->Drive(0.2, [&](double t) {
+    Pose p;
+    p.pinch = {pb, lifted};
+    p.aperture = {0.07 - 0.06 * MinJerk(t / 0.2), 0.01};
+    return p;
+  }));
+  if (s->grasp(HandSide::kLeft).count == 0) {
+    VRG_RETURN_IF_ERROR(RetryPinch(s, e, 0, b, pb, lifted, true));
+    pb = s->positions()[b] + Vec3d(0, 0.003, 0);
+  }
+  return pb;
+}
+
+// Stretches the two held points apart (`span` m) at `stretch_h` above the table, then flings:
+// forward and up, then back and down onto the table at `lay_speed_mps`, and lets go.
+Status StretchAndFling(Episode* e, const Vec3d& left_from, const Vec3d& right_from, double span,
+                       double top_y, double stretch_h, double lay_speed_mps) {
+  using Pose = Episode::Pose;
+  const Vec3d sl(-span / 2, top_y + stretch_h, 0.15), sr(span / 2, top_y + stretch_h, 0.15);
+  VRG_RETURN_IF_ERROR(e->Drive(1.0, [&](double t) {
+    Pose p;
+    const double u = MinJerk(t / 1.0);
+    p.pinch = {left_from + (sl - left_from) * u, right_from + (sr - right_from) * u};
+    p.aperture = {0.01, 0.01};
+    return p;
+  }));
+  const Vec3d fwd(0, 0.1, 0.25), down(0, -(stretch_h - 0.03), -(stretch_h - 0.05));
+  const double lay_s = Norm(down) / lay_speed_mps;
+  VRG_RETURN_IF_ERROR(e->Drive(0.35 + lay_s, [&](double t) {
+    Pose p;
+    const Vec3d off = fwd * MinJerk(t / 0.35) + down * MinJerk((t - 0.35) / lay_s);
+    p.pinch = {sl + off, sr + off};
+    p.aperture = {0.01, 0.01};
+    return p;
+  }));
+  const Vec3d end_l = sl + fwd + down, end_r = sr + fwd + down;
+  return e->Drive(0.5, [&](double t) {
+    Pose p;
+    const Vec3d up(0, 0.2 * MinJerk((t - 0.2) / 0.3), 0);
+    p.pinch = {end_l + up, end_r + up};
+    p.aperture = {0.01 + 0.06 * MinJerk(t / 0.2), 0.01 + 0.06 * MinJerk(t / 0.2)};
+    return p;
+  });
+}
+
 Status Flatten(const SimModel& m, double lay_speed_mps, double stretch, ClothState* s, Episode* e,
                Rng* rng, EpisodeResult* r) {
   Box3d pattern;
   for (const Vec3d& p : m.rest) pattern.Extend(p);
   const double top_y = m.options.table_top_m;
-  using Pose = Episode::Pose;
   // A garment that landed nearly flat is smoothed out, not flung.
   int tidies = 0;
   VRG_RETURN_IF_ERROR(Tidy(m, s, e, r, &tidies));
@@ -627,141 +823,23 @@ Status Flatten(const SimModel& m, double lay_speed_mps, double stretch, ClothSta
   const Category category = m.garment.category;
   const double corner_z =
       category == Category::kTop || category == Category::kSkirt ? pattern.min.z : pattern.max.z;
+  // Long garments (Trousers ~1 m) are held higher, so that they hang clear of the table before
+  // the fling instead of bunching on it.
+  const double length = pattern.Size().z;
+  const double lift_h = std::max(0.75, length + 0.1), stretch_h = std::max(0.6, length);
+  const Vec3d lifted(0, top_y + lift_h, 0), left_rest(0.3, top_y + lift_h, 0);
   for (int attempt = 0; attempt < kMaxFlings; ++attempt) {
     // After the first flings, each fling is followed by a tidy (a garment left nearly flat is
     // smoothed out before it is flung again).
     if (attempt >= kFirstFlings) VRG_RETURN_IF_ERROR(Tidy(m, s, e, r, &tidies));
     if (Coverage(m, s->positions()) >= kFlatCoverage) break;  // already flat: nothing to do
     e->Phase("fling " + std::to_string(attempt + 1));
-    // First grasp point.
-    const std::vector<bool> top = TopExposedVertices(s->positions());
-    int32_t a = -1;
-    if (attempt == 0) {
-      std::vector<int32_t> candidates;
-      for (size_t i = 0; i < top.size(); ++i) {
-        if (top[i]) candidates.push_back(static_cast<int32_t>(i));
-      }
-      a = candidates.empty() ? 0 : candidates[rng->UniformInt(candidates.size())];
-    } else {
-      // The hand can only pinch what lies on top: a corner under another layer would give it
-      // that layer instead, so it takes the top-exposed vertex nearest the corner.
-      a = NearestInPattern(m, {pattern.min.x + 0.1 * pattern.Size().x, corner_z}, &top);
-    }
-    const Vec3d pa = s->positions()[a] + Vec3d(0, 0.006, 0);
-    // Long garments (Trousers ~1 m) are held higher, so that they hang clear of the table before
-    // the fling instead of bunching on it.
-    const double length = pattern.Size().z;
-    const double lift_h = std::max(0.75, length + 0.1), stretch_h = std::max(0.6, length);
-    const Vec3d lifted(0, top_y + lift_h, 0);
-    Vec3d pb_rest(0.3, top_y + lift_h, 0);
-    // Right hand (1) comes down on A, pinches, lifts; the left hand waits.
-    VRG_RETURN_IF_ERROR(e->Drive(0.5, [&](double t) {
-      Pose p;
-      p.pinch = {pb_rest, pa + Vec3d(0, 0.15 * (1 - MinJerk(t / 0.5)), 0)};
-      p.active = {false, true};
-      return p;
-    }));
-    VRG_RETURN_IF_ERROR(e->Drive(0.2, [&](double t) {
-      Pose p;
-      p.pinch = {pb_rest, pa};
-      p.aperture = {0.07, 0.07 - 0.06 * MinJerk(t / 0.2)};
-      p.active = {false, true};
-      return p;
-    }));
-    // A hand that came up empty reopens over where its vertex is now and pinches again (twice at
-    // most): a one-handed or empty fling drags the garment instead of spreading it.
-    auto retry = [&](int hand, int32_t vertex, Vec3d from, const Vec3d& other,
-                     bool other_active) -> Status {
-      for (int k = 0; k < 2 && s->grasp(static_cast<HandSide>(hand)).count == 0; ++k) {
-        VRG_RETURN_IF_ERROR(e->Drive(0.4, [&](double t) {
-          Pose p;
-          const Vec3d to = s->positions()[vertex] + Vec3d(0, 0.003, 0);
-          const double u = t / 0.4;
-          p.pinch[hand] = from + (to - from) * MinJerk(std::min(1.0, 2 * u));
-          p.pinch[1 - hand] = other;
-          p.aperture[hand] = u < 0.5 ? 0.05 : 0.05 - 0.04 * MinJerk(2 * u - 1);
-          p.aperture[1 - hand] = 0.01;
-          p.active[1 - hand] = other_active;
-          return p;
-        }));
-        from = s->positions()[vertex] + Vec3d(0, 0.003, 0);
-      }
-      return Status::Ok();
-    };
-    VRG_RETURN_IF_ERROR(retry(1, a, pa, pb_rest, false));
-    const Vec3d pa_held = s->positions()[a] + Vec3d(0, 0.003, 0);
-    VRG_RETURN_IF_ERROR(e->Drive(1.2, [&](double t) {
-      Pose p;
-      p.pinch = {pb_rest, pa_held + (lifted - pa_held) * MinJerk(t / 1.0)};
-      p.aperture = {0.07, 0.01};
-      p.active = {false, true};
-      return p;
-    }));
-    // Second point: the lowest point of the hanging garment, then the other top corner.
-    int32_t b = -1;
-    if (attempt == 0) {
-      double low = INFINITY;
-      for (size_t i = 0; i < s->positions().size(); ++i) {
-        if (s->positions()[i].y < low &&
-            std::count(s->grasp(HandSide::kRight).nodes.begin(),
-                       s->grasp(HandSide::kRight).nodes.begin() + s->grasp(HandSide::kRight).count,
-                       static_cast<int32_t>(i)) == 0) {
-          low = s->positions()[i].y;
-          b = static_cast<int32_t>(i);
-        }
-      }
-    } else {
-      b = NearestInPattern(m, {pattern.max.x - 0.1 * pattern.Size().x, corner_z});
-    }
-    // The left hand reaches it (it follows the vertex while approaching) and pinches.
-    const Vec3d left_start(-0.3, top_y + 0.5, 0.1);
-    VRG_RETURN_IF_ERROR(e->Drive(0.8, [&](double t) {
-      Pose p;
-      const Vec3d goal = s->positions()[b];
-      p.pinch = {left_start + (goal - left_start) * MinJerk(t / 0.8), lifted};
-      p.aperture = {0.07, 0.01};
-      return p;
-    }));
-    Vec3d pb = s->positions()[b];
-    VRG_RETURN_IF_ERROR(e->Drive(0.2, [&](double t) {
-      Pose p;
-      p.pinch = {pb, lifted};
-      p.aperture = {0.07 - 0.06 * MinJerk(t / 0.2), 0.01};
-      return p;
-    }));
-    if (s->grasp(HandSide::kLeft).count == 0) {
-      VRG_RETURN_IF_ERROR(retry(0, b, pb, lifted, true));
-      pb = s->positions()[b] + Vec3d(0, 0.003, 0);
-    }
-    // Stretch the two points apart at shoulder height, then fling: forward and up, then back and
-    // down onto the table, and let go.
+    const int32_t a = FirstFlingVertex(m, *s, pattern, corner_z, attempt, rng);
+    VRG_RETURN_IF_ERROR(PickUpFirst(s, e, a, lifted, left_rest));
+    const int32_t b = SecondFlingVertex(m, *s, pattern, corner_z, attempt);
+    VRG_ASSIGN_OR_RETURN(const Vec3d pb, TakeSecond(s, e, b, lifted, top_y));
     const double span = stretch * Norm(m.rest[a] - m.rest[b]);
-    const Vec3d sl(-span / 2, top_y + stretch_h, 0.15), sr(span / 2, top_y + stretch_h, 0.15);
-    const Vec3d left_from = pb, right_from = lifted;
-    VRG_RETURN_IF_ERROR(e->Drive(1.0, [&](double t) {
-      Pose p;
-      const double u = MinJerk(t / 1.0);
-      p.pinch = {left_from + (sl - left_from) * u, right_from + (sr - right_from) * u};
-      p.aperture = {0.01, 0.01};
-      return p;
-    }));
-    const Vec3d fwd(0, 0.1, 0.25), down(0, -(stretch_h - 0.03), -(stretch_h - 0.05));
-    const double lay_s = Norm(down) / lay_speed_mps;
-    VRG_RETURN_IF_ERROR(e->Drive(0.35 + lay_s, [&](double t) {
-      Pose p;
-      const Vec3d off = fwd * MinJerk(t / 0.35) + down * MinJerk((t - 0.35) / lay_s);
-      p.pinch = {sl + off, sr + off};
-      p.aperture = {0.01, 0.01};
-      return p;
-    }));
-    const Vec3d end_l = sl + fwd + down, end_r = sr + fwd + down;
-    VRG_RETURN_IF_ERROR(e->Drive(0.5, [&](double t) {
-      Pose p;
-      const Vec3d up(0, 0.2 * MinJerk((t - 0.2) / 0.3), 0);
-      p.pinch = {end_l + up, end_r + up};
-      p.aperture = {0.01 + 0.06 * MinJerk(t / 0.2), 0.01 + 0.06 * MinJerk(t / 0.2)};
-      return p;
-    }));
+    VRG_RETURN_IF_ERROR(StretchAndFling(e, pb, lifted, span, top_y, stretch_h, lay_speed_mps));
     VRG_RETURN_IF_ERROR(e->Settle(1.0));
     r->key_frame_names.push_back("after fling " + std::to_string(attempt + 1));
     r->key_frames.push_back(s->positions());
@@ -891,6 +969,54 @@ Status SetVolunteerOption(const std::string& assignment, VolunteerOptions* optio
   return Status::Ok();
 }
 
+namespace {
+
+// One fold of the rule: the pairs that must meet, the planned pick and place carried out, a
+// settle, and the step's metrics (all but the exact-fold coverage, which needs the lines before).
+// `folded` marks the vertices on the moving side of this or an earlier fold.
+StatusOr<FoldStepResult> FoldStep(const SimModel& model, const FoldRule& rule,
+                                  const VolunteerOptions& options, ClothState* state,
+                                  Episode* episode, Rng* rng, std::vector<bool>* folded) {
+  FoldStepResult step;
+  step.name = rule.name;
+  step.line = rule.line;
+  episode->Phase("fold " + rule.name);
+  // The pairs that must meet: on the layer that faces up now (the top of the stack).
+  const std::vector<bool> top = TopExposedVertices(state->positions());
+  int64_t front = 0, back = 0;
+  for (size_t i = 0; i < top.size(); ++i) {
+    if (!top[i]) continue;
+    front += model.garment.vertex_panel[i] == Panel::kFront;
+    back += model.garment.vertex_panel[i] == Panel::kBack;
+  }
+  const FoldPairs pairs =
+      MakeFoldPairs(model, rule.line, front >= back ? Panel::kFront : Panel::kBack, &top);
+  step.pairs = static_cast<int64_t>(pairs.pairs.size());
+  const std::vector<Vec3d> before = state->positions();
+  // A fold whose moving side holds layers that an earlier fold laid there carries a folded
+  // stack, which is stiffer and drags the other half along when carried low (docs/EPISODES.md).
+  bool stack = false;
+  for (size_t i = 0; i < folded->size(); ++i)
+    stack |= (*folded)[i] && SideOf(model, rule.line, i) > 0;
+  GraspAlong along = rule.along;
+  if (options.fold_grasp_spread > 0 || along.spread == 0) along.spread = FoldGraspSpread(options);
+  const PickPlace action = PlanFold(model, *state, rule.line, stack, options.fold_stack_grasp_inset,
+                                    options.fold_stack_taper, along, rng);
+  VRG_ASSIGN_OR_RETURN(
+      step.grasped, episode->Execute(action, options.hand_speed_mps, stack ? options.fold_swing : 0,
+                                     options.fold_lift));
+  VRG_RETURN_IF_ERROR(episode->Settle(0.6));
+  for (size_t i = 0; i < folded->size(); ++i)
+    (*folded)[i] = (*folded)[i] || SideOf(model, rule.line, i) > 0;
+  step.pair_distance_m = FoldPairDistance(pairs, state->positions());
+  step.fit = FitFoldPairs(pairs, state->positions());
+  step.stationary_drift_m = StationaryDrift(pairs, before, state->positions());
+  step.coverage_after = Coverage(model, state->positions());
+  return step;
+}
+
+}  // namespace
+
 StatusOr<std::unique_ptr<EpisodeStart>> StartEpisode(const VolunteerOptions& options) {
   GarmentAsset garment;
   if (options.asset) {
@@ -939,42 +1065,8 @@ StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunne
   std::vector<bool> folded(model.rest.size(), false);  // on the moving side of an earlier fold
   std::vector<FoldLine> lines;                         // of this step and those before
   for (const FoldRule& rule : FoldRules(model, options.fold_wide_edge_share, &rng)) {
-    FoldStepResult step;
-    step.name = rule.name;
-    step.line = rule.line;
-    episode.Phase("fold " + rule.name);
-    // The pairs that must meet: on the layer that faces up now (the top of the stack).
-    const std::vector<bool> top = TopExposedVertices(state->positions());
-    int64_t front = 0, back = 0;
-    for (size_t i = 0; i < top.size(); ++i) {
-      if (!top[i]) continue;
-      front += model.garment.vertex_panel[i] == Panel::kFront;
-      back += model.garment.vertex_panel[i] == Panel::kBack;
-    }
-    const FoldPairs pairs =
-        MakeFoldPairs(model, rule.line, front >= back ? Panel::kFront : Panel::kBack, &top);
-    step.pairs = static_cast<int64_t>(pairs.pairs.size());
-    const std::vector<Vec3d> before = state->positions();
-    // A fold whose moving side holds layers that an earlier fold laid there carries a folded
-    // stack, which is stiffer and drags the other half along when carried low (docs/EPISODES.md).
-    bool stack = false;
-    for (size_t i = 0; i < folded.size(); ++i)
-      stack |= folded[i] && SideOf(model, rule.line, i) > 0;
-    GraspAlong along = rule.along;
-    if (options.fold_grasp_spread > 0 || along.spread == 0) along.spread = FoldGraspSpread(options);
-    const PickPlace action =
-        PlanFold(model, *state, rule.line, stack, options.fold_stack_grasp_inset,
-                 options.fold_stack_taper, along, &rng);
-    VRG_ASSIGN_OR_RETURN(step.grasped,
-                         episode.Execute(action, options.hand_speed_mps,
-                                         stack ? options.fold_swing : 0, options.fold_lift));
-    VRG_RETURN_IF_ERROR(episode.Settle(0.6));
-    for (size_t i = 0; i < folded.size(); ++i)
-      folded[i] = folded[i] || SideOf(model, rule.line, i) > 0;
-    step.pair_distance_m = FoldPairDistance(pairs, state->positions());
-    step.fit = FitFoldPairs(pairs, state->positions());
-    step.stationary_drift_m = StationaryDrift(pairs, before, state->positions());
-    step.coverage_after = Coverage(model, state->positions());
+    VRG_ASSIGN_OR_RETURN(FoldStepResult step,
+                         FoldStep(model, rule, options, state.get(), &episode, &rng, &folded));
     lines.push_back(rule.line);
     step.exact_coverage_after = Coverage(model, ExactFolds(model, lines));
     r.folds.push_back(step);
