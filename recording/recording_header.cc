@@ -180,138 +180,140 @@ json RecordingHeaderToJson(const RecordingHeader& h) {
   return j;
 }
 
-StatusOr<RecordingHeader> RecordingHeaderFromJson(const json& j, const std::string& file) {
-  Fields f(file);
-  RecordingHeader h;
-  if (!j.is_object())
-    return Status::AtField(StatusCode::kDataLoss, file, "", "header is not a JSON object");
-  if (f.String(j, "format", "") != kRecordingFormatName && f.ok())
-    f.Fail("format", std::string("expected \"") + kRecordingFormatName + "\"");
-  const uint64_t version = f.UInt(j, "format_version", "");
-  if (f.ok() && version != kRecordingFormatVersion) {
-    f.Fail("format_version", "version " + std::to_string(version) + " is not supported (this " +
-                                 "build reads version " + std::to_string(kRecordingFormatVersion) +
-                                 ")");
+namespace {
+
+// The header's fields other than the garment and the simulator: format, software, episode,
+// input, clocks, placement. `category_name` and `cat` get the header's category.
+void ReadEpisodeFields(const json& j, Fields* f, RecordingHeader* h, std::string* category_name,
+                       std::optional<Category>* cat) {
+  if (f->String(j, "format", "") != kRecordingFormatName && f->ok())
+    f->Fail("format", std::string("expected \"") + kRecordingFormatName + "\"");
+  const uint64_t version = f->UInt(j, "format_version", "");
+  if (f->ok() && version != kRecordingFormatVersion) {
+    f->Fail("format_version", "version " + std::to_string(version) + " is not supported (this " +
+                                  "build reads version " + std::to_string(kRecordingFormatVersion) +
+                                  ")");
   }
-  h.format_version = static_cast<uint32_t>(version);
-  if (const json* s = f.Member(j, "software", "")) {
-    h.software_version = f.String(*s, "version", "software");
-    h.git_hash = f.String(*s, "git_hash", "software");
-    h.build_type = f.String(*s, "build_type", "software");
-    h.compiler = f.String(*s, "compiler", "software");
-    h.bullet_version = f.String(*s, "bullet_version", "software");
+  h->format_version = static_cast<uint32_t>(version);
+  if (const json* s = f->Member(j, "software", "")) {
+    h->software_version = f->String(*s, "version", "software");
+    h->git_hash = f->String(*s, "git_hash", "software");
+    h->build_type = f->String(*s, "build_type", "software");
+    h->compiler = f->String(*s, "compiler", "software");
+    h->bullet_version = f->String(*s, "bullet_version", "software");
   }
-  h.episode_id = f.String(j, "episode_id", "");
-  if (f.ok() && !IsSafeName(h.episode_id))
-    f.Fail("episode_id", "must be 1-96 characters of [A-Za-z0-9_-]");
-  h.task = f.String(j, "task", "");
-  if (f.ok() && h.task != "flattening" && h.task != "folding")
-    f.Fail("task", "expected \"flattening\" or \"folding\", got \"" + h.task + "\"");
-  const std::string category = f.String(j, "category", "");
-  const std::optional<Category> cat = ParseCategory(category);
-  if (f.ok() && !cat) f.Fail("category", "unknown category \"" + category + "\"");
-  h.seed = f.UInt(j, "seed", "");
-  h.frame_rate_hz = f.Number(j, "frame_rate_hz", "");
-  if (f.ok() && !(h.frame_rate_hz > 0 && h.frame_rate_hz <= 1000))
-    f.Fail("frame_rate_hz", "must be in (0, 1000]");
-  if (const json* in = f.Member(j, "input", "")) {
-    h.input_source = f.String(*in, "source", "input");
-    if (const json* d = f.Member(*in, "devices", "input")) {
-      if (!d->is_array()) f.Fail("input.devices", "expected an array of strings");
-      for (size_t i = 0; f.ok() && i < d->size(); ++i) {
+  h->episode_id = f->String(j, "episode_id", "");
+  if (f->ok() && !IsSafeName(h->episode_id))
+    f->Fail("episode_id", "must be 1-96 characters of [A-Za-z0-9_-]");
+  h->task = f->String(j, "task", "");
+  if (f->ok() && h->task != "flattening" && h->task != "folding")
+    f->Fail("task", "expected \"flattening\" or \"folding\", got \"" + h->task + "\"");
+  const std::string category = f->String(j, "category", "");
+  *category_name = category;
+  *cat = ParseCategory(category);
+  if (f->ok() && !*cat) f->Fail("category", "unknown category \"" + category + "\"");
+  h->seed = f->UInt(j, "seed", "");
+  h->frame_rate_hz = f->Number(j, "frame_rate_hz", "");
+  if (f->ok() && !(h->frame_rate_hz > 0 && h->frame_rate_hz <= 1000))
+    f->Fail("frame_rate_hz", "must be in (0, 1000]");
+  if (const json* in = f->Member(j, "input", "")) {
+    h->input_source = f->String(*in, "source", "input");
+    if (const json* d = f->Member(*in, "devices", "input")) {
+      if (!d->is_array()) f->Fail("input.devices", "expected an array of strings");
+      for (size_t i = 0; f->ok() && i < d->size(); ++i) {
         if (!(*d)[i].is_string())
-          f.Fail("input.devices[" + std::to_string(i) + "]", "expected a string");
+          f->Fail("input.devices[" + std::to_string(i) + "]", "expected a string");
         else
-          h.devices.push_back((*d)[i].get<std::string>());
+          h->devices.push_back((*d)[i].get<std::string>());
       }
     }
   }
-  h.pilot_id = f.String(j, "pilot_id", "");
-  h.wall_clock_start = f.String(j, "wall_clock_start", "");
-  h.wall_clock_start_unix_ns = f.Int(j, "wall_clock_start_unix_ns", "");
-  h.monotonic_anchor_ns = f.Int(j, "monotonic_anchor_ns", "");
-  if (const json* w = f.Member(j, "world_from_canonical", ""))
-    h.world_from_canonical = PoseFromJson(*w, "world_from_canonical", &f);
-  VRG_RETURN_IF_ERROR(f.status());
-  if (const json* sim = f.Member(j, "sim", "")) {
-    VRG_RETURN_IF_ERROR(ClothSimOptionsFromJson(*sim, file, "sim", &h.sim));
-  }
-  VRG_RETURN_IF_ERROR(f.status());
+  h->pilot_id = f->String(j, "pilot_id", "");
+  h->wall_clock_start = f->String(j, "wall_clock_start", "");
+  h->wall_clock_start_unix_ns = f->Int(j, "wall_clock_start_unix_ns", "");
+  h->monotonic_anchor_ns = f->Int(j, "monotonic_anchor_ns", "");
+  if (const json* w = f->Member(j, "world_from_canonical", ""))
+    h->world_from_canonical = PoseFromJson(*w, "world_from_canonical", f);
+}
 
-  // The garment.
-  const json* gj = f.Member(j, "garment", "");
-  VRG_RETURN_IF_ERROR(f.status());
-  GarmentAsset& g = h.garment;
-  g.category = *cat;
-  if (f.String(*gj, "category", "garment") != category && f.ok())
-    f.Fail("garment.category", "differs from the header's category \"" + category + "\"");
-  g.source = f.String(*gj, "source", "garment");
-  if (const json* seed = f.Member(*gj, "seed", "garment")) {
+// The garment's metadata: category (as the header's), source, seed, shape parameters, layer gap
+// and canonical box.
+void ReadGarmentMeta(const json& gj_ref, const std::string& category, Fields* f, GarmentAsset* g) {
+  const json* gj = &gj_ref;
+  if (f->String(*gj, "category", "garment") != category && f->ok())
+    f->Fail("garment.category", "differs from the header's category \"" + category + "\"");
+  g->source = f->String(*gj, "source", "garment");
+  if (const json* seed = f->Member(*gj, "seed", "garment")) {
     if (seed->is_number_unsigned())
-      g.seed = seed->get<uint64_t>();
+      g->seed = seed->get<uint64_t>();
     else if (!seed->is_null())
-      f.Fail("garment.seed", "expected a non-negative integer or null");
+      f->Fail("garment.seed", "expected a non-negative integer or null");
   }
-  if (const json* params = f.Member(*gj, "params", "garment")) {
-    if (!params->is_object()) f.Fail("garment.params", "expected an object");
-    for (auto it = params->begin(); f.ok() && it != params->end(); ++it) {
+  if (const json* params = f->Member(*gj, "params", "garment")) {
+    if (!params->is_object()) f->Fail("garment.params", "expected an object");
+    for (auto it = params->begin(); f->ok() && it != params->end(); ++it) {
       if (!it.value().is_number())
-        f.Fail("garment.params." + it.key(), "expected a number");
+        f->Fail("garment.params." + it.key(), "expected a number");
       else
-        g.params[it.key()] = it.value().get<double>();
+        g->params[it.key()] = it.value().get<double>();
     }
   }
-  g.layer_gap_m = f.Number(*gj, "layer_gap_m", "garment");
-  if (const json* box = f.Member(*gj, "canonical_box", "garment")) {
-    const json* mn = f.Array(*box, "min", "garment.canonical_box", 3);
-    const json* mx = f.Array(*box, "max", "garment.canonical_box", 3);
-    if (f.ok() && (mn->size() != 3 || mx->size() != 3 || !(*mn)[0].is_number() ||
-                   !(*mn)[1].is_number() || !(*mn)[2].is_number() || !(*mx)[0].is_number() ||
-                   !(*mx)[1].is_number() || !(*mx)[2].is_number())) {
-      f.Fail("garment.canonical_box", "min and max need 3 numbers each");
+  g->layer_gap_m = f->Number(*gj, "layer_gap_m", "garment");
+  if (const json* box = f->Member(*gj, "canonical_box", "garment")) {
+    const json* mn = f->Array(*box, "min", "garment.canonical_box", 3);
+    const json* mx = f->Array(*box, "max", "garment.canonical_box", 3);
+    if (f->ok() && (mn->size() != 3 || mx->size() != 3 || !(*mn)[0].is_number() ||
+                    !(*mn)[1].is_number() || !(*mn)[2].is_number() || !(*mx)[0].is_number() ||
+                    !(*mx)[1].is_number() || !(*mx)[2].is_number())) {
+      f->Fail("garment.canonical_box", "min and max need 3 numbers each");
     }
-    if (f.ok()) {
-      g.canonical_box.min = {(*mn)[0].get<double>(), (*mn)[1].get<double>(),
-                             (*mn)[2].get<double>()};
-      g.canonical_box.max = {(*mx)[0].get<double>(), (*mx)[1].get<double>(),
-                             (*mx)[2].get<double>()};
+    if (f->ok()) {
+      g->canonical_box.min = {(*mn)[0].get<double>(), (*mn)[1].get<double>(),
+                              (*mn)[2].get<double>()};
+      g->canonical_box.max = {(*mx)[0].get<double>(), (*mx)[1].get<double>(),
+                              (*mx)[2].get<double>()};
     }
   }
-  VRG_RETURN_IF_ERROR(f.status());
+}
+
+// The garment's arrays: rest positions and NOCS (3 per vertex), faces, panel and region labels,
+// twins, each element checked.
+void ReadGarmentArrays(const json& gj_ref, Fields* f, GarmentAsset* g) {
+  const json* gj = &gj_ref;
   auto floats3 = [&](const char* key, std::vector<Vec3f>* out) {
-    const json* a = f.Array(*gj, key, "garment", 3);
+    const json* a = f->Array(*gj, key, "garment", 3);
     if (!a) return;
     out->resize(a->size() / 3);
-    for (size_t i = 0; i < a->size() && f.ok(); ++i) {
+    for (size_t i = 0; i < a->size() && f->ok(); ++i) {
       if (!(*a)[i].is_number()) {
-        f.Fail(GarmentField(key) + "[" + std::to_string(i) + "]", "expected a number");
+        f->Fail(GarmentField(key) + "[" + std::to_string(i) + "]", "expected a number");
         return;
       }
       (&(*out)[i / 3].x)[i % 3] = (*a)[i].get<float>();
     }
   };
-  floats3("rest_positions", &g.rest_positions);
-  floats3("nocs", &g.nocs);
-  const int64_t n = static_cast<int64_t>(g.rest_positions.size());
-  if (f.ok() && n == 0) f.Fail("garment.rest_positions", "no vertices");
-  if (f.ok() && static_cast<int64_t>(g.nocs.size()) != n)
-    f.Fail("garment.nocs", "has " + std::to_string(g.nocs.size()) + " entries for " +
-                               std::to_string(n) + " vertices");
+  floats3("rest_positions", &g->rest_positions);
+  floats3("nocs", &g->nocs);
+  const int64_t n = static_cast<int64_t>(g->rest_positions.size());
+  if (f->ok() && n == 0) f->Fail("garment.rest_positions", "no vertices");
+  if (f->ok() && static_cast<int64_t>(g->nocs.size()) != n)
+    f->Fail("garment.nocs", "has " + std::to_string(g->nocs.size()) + " entries for " +
+                                std::to_string(n) + " vertices");
   auto ints = [&](const char* key, size_t stride, int64_t lo, int64_t hi, size_t count,
                   std::vector<int32_t>* out) {
-    const json* a = f.Array(*gj, key, "garment", stride);
+    const json* a = f->Array(*gj, key, "garment", stride);
     if (!a) return;
     if (count > 0 && a->size() != count) {
-      f.Fail(GarmentField(key),
-             "has " + std::to_string(a->size()) + " entries, expected " + std::to_string(count));
+      f->Fail(GarmentField(key),
+              "has " + std::to_string(a->size()) + " entries, expected " + std::to_string(count));
       return;
     }
     out->resize(a->size());
-    for (size_t i = 0; i < a->size() && f.ok(); ++i) {
+    for (size_t i = 0; i < a->size() && f->ok(); ++i) {
       const json& v = (*a)[i];
       if (!v.is_number_integer() || v.get<int64_t>() < lo || v.get<int64_t>() > hi) {
-        f.Fail(GarmentField(key) + "[" + std::to_string(i) + "]",
-               "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        f->Fail(GarmentField(key) + "[" + std::to_string(i) + "]",
+                "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
         return;
       }
       (*out)[i] = static_cast<int32_t>(v.get<int64_t>());
@@ -321,13 +323,39 @@ StatusOr<RecordingHeader> RecordingHeaderFromJson(const json& j, const std::stri
   ints("faces", 3, 0, n - 1, 0, &faces);
   ints("vertex_panel", 1, 0, kNumPanels - 1, n, &panel);
   ints("vertex_region", 1, 0, kNumRegions - 1, n, &region);
-  ints("twin", 1, -1, n - 1, n, &g.twin);
+  ints("twin", 1, -1, n - 1, n, &g->twin);
+  if (!f->ok()) return;
+  g->faces.resize(faces.size() / 3);
+  for (size_t i = 0; i < g->faces.size(); ++i)
+    g->faces[i] = {faces[3 * i], faces[3 * i + 1], faces[3 * i + 2]};
+  for (int32_t p : panel) g->vertex_panel.push_back(static_cast<Panel>(p));
+  for (int32_t r : region) g->vertex_region.push_back(static_cast<Region>(r));
+}
+
+}  // namespace
+
+StatusOr<RecordingHeader> RecordingHeaderFromJson(const json& j, const std::string& file) {
+  Fields f(file);
+  RecordingHeader h;
+  if (!j.is_object())
+    return Status::AtField(StatusCode::kDataLoss, file, "", "header is not a JSON object");
+  std::string category;
+  std::optional<Category> cat;
+  ReadEpisodeFields(j, &f, &h, &category, &cat);
   VRG_RETURN_IF_ERROR(f.status());
-  g.faces.resize(faces.size() / 3);
-  for (size_t i = 0; i < g.faces.size(); ++i)
-    g.faces[i] = {faces[3 * i], faces[3 * i + 1], faces[3 * i + 2]};
-  for (int32_t p : panel) g.vertex_panel.push_back(static_cast<Panel>(p));
-  for (int32_t r : region) g.vertex_region.push_back(static_cast<Region>(r));
+  if (const json* sim = f.Member(j, "sim", "")) {
+    VRG_RETURN_IF_ERROR(ClothSimOptionsFromJson(*sim, file, "sim", &h.sim));
+  }
+  VRG_RETURN_IF_ERROR(f.status());
+  // The garment.
+  const json* gj = f.Member(j, "garment", "");
+  VRG_RETURN_IF_ERROR(f.status());
+  GarmentAsset& g = h.garment;
+  g.category = *cat;
+  ReadGarmentMeta(*gj, category, &f, &g);
+  VRG_RETURN_IF_ERROR(f.status());
+  ReadGarmentArrays(*gj, &f, &g);
+  VRG_RETURN_IF_ERROR(f.status());
   h.garment_hash = f.String(*gj, "content_hash", "garment");
   VRG_RETURN_IF_ERROR(f.status());
   const std::string actual = GarmentContentHash(g);
