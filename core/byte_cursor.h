@@ -1,6 +1,6 @@
-// The one byte cursor every parser and encoder of a binary format uses (recordings, the pose
-// bridge, raw device logs, usbmon captures): little-endian fields in order, memcpy'd (unaligned
-// offsets are fine; the build targets little-endian hosts only).
+// The byte cursor of the binary formats' sequential parsers and encoders (recordings, the pose
+// bridge), and the little-endian loads of the fixed-offset readers (raw device logs, usbmon
+// captures): memcpy'd, so unaligned offsets are fine; the build targets little-endian hosts only.
 //
 // ByteCursor reads a span whose first byte sits at `base_offset` of the file or packet, so its
 // errors name the file's or packet's byte: the first read past the end fails with "byte N: <unit>

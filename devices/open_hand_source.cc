@@ -34,14 +34,19 @@ std::unique_ptr<ImuHeadsetSource> ImuHeadset(std::unique_ptr<HandSource> hands,
                                             o.forward, std::move(reopen), hotplug);
 }
 
-Status CheckUdp(const std::string& rest) {
+// The address after the scheme's colon (the whole input without one, which then fails to parse
+// with the input named).
+Status CheckUdp(const std::string& input) {
   std::string host;
   uint16_t port = 0;
-  return ParseUdpAddress(rest, &host, &port);
+  return ParseUdpAddress(input.substr(input.find(':') + 1), &host, &port);
 }
 
-Status CheckFile(const std::string& rest) {
-  return rest.empty() ? Status::InvalidArgument("no file") : Status::Ok();
+Status CheckFile(const std::string& input) {
+  const size_t colon = input.find(':');
+  return colon != std::string::npos && colon + 1 < input.size()
+             ? Status::Ok()
+             : Status::InvalidArgument("no file");
 }
 
 // The HID backend of a vive+bridge source, its headset IMU and that device's lightcap interface.
@@ -222,7 +227,7 @@ Status CheckHandSourceInput(const std::string& input) {
   std::string rest;
   const HandSourceScheme* s = FindScheme(input, &rest);
   if (!s) return Status::InvalidArgument("unknown pilot");
-  return s->check(rest);
+  return s->check(input);
 }
 
 Status HandSourceOptions::Check() const {
@@ -238,7 +243,8 @@ StatusOr<std::unique_ptr<OpenedHandSource>> OpenHandSource(const HandSourceOptio
   return s->open(rest, options);
 }
 
-OpenedHandSource::~OpenedHandSource() { Close(); }
+// A close error here has nowhere to go: callers that want it call Close() first.
+OpenedHandSource::~OpenedHandSource() { (void)Close(); }
 
 Status OpenedHandSource::Close() {
   source.reset();

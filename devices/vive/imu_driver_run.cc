@@ -13,14 +13,11 @@
 namespace vrg {
 
 StatusOr<nlohmann::json> RunViveImuDrivers(HidBackend* backend, const ImuDriverRunOptions& run) {
-  const double seconds = run.seconds;
-  const std::string& raw_out = run.raw_out;
-  const bool stop_when_idle = run.stop_when_idle;
   VRG_ASSIGN_OR_RETURN(const std::vector<HidDeviceInfo> imus, FindViveImuInterfaces(backend));
   if (imus.empty()) return Status::NotFound(backend->name() + ": no Vive IMU interfaces");
   std::unique_ptr<RawLogWriter> log;
-  if (!raw_out.empty()) {
-    VRG_ASSIGN_OR_RETURN(log, RawLogWriter::Create(raw_out, RawLogHeaderJson(imus)));
+  if (!run.raw_out.empty()) {
+    VRG_ASSIGN_OR_RETURN(log, RawLogWriter::Create(run.raw_out, RawLogHeaderJson(imus)));
   }
   std::vector<std::unique_ptr<ViveImuDevice>> devices;
   for (size_t i = 0; i < imus.size(); ++i) {
@@ -33,7 +30,7 @@ StatusOr<nlohmann::json> RunViveImuDrivers(HidBackend* backend, const ImuDriverR
     devices.push_back(std::move(d));
   }
   std::vector<std::vector<ViveImuReading>> readings(devices.size());
-  const int64_t end = MonotonicNowNs() + static_cast<int64_t>(seconds * 1e9);
+  const int64_t end = MonotonicNowNs() + static_cast<int64_t>(run.seconds * 1e9);
   int64_t idle_since = MonotonicNowNs();
   while (MonotonicNowNs() < end) {
     bool any = false, all_lost = true;
@@ -46,7 +43,7 @@ StatusOr<nlohmann::json> RunViveImuDrivers(HidBackend* backend, const ImuDriverR
     if (all_lost) break;
     if (any) idle_since = MonotonicNowNs();
     // A replayed capture ends: stop after 1 s without data (live devices keep streaming).
-    if (stop_when_idle && MonotonicNowNs() - idle_since > 1'000'000'000) break;
+    if (run.stop_when_idle && MonotonicNowNs() - idle_since > 1'000'000'000) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   nlohmann::json out = nlohmann::json::array();
