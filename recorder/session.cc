@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <optional>
 
 #include "core/options.h"
 #include "devices/open_hand_source.h"
@@ -217,7 +216,7 @@ bool ResumeExisting(const SessionOptions& o, const VolunteerOptions& vo,
 
 // Records one episode into out->path: the scripted volunteer, or the live source's pilot.
 void RecordEpisode(const SessionOptions& o, const QueueItem& item, const VolunteerOptions& vo,
-                   const OpenedHandSource* live, Clock* clock,
+                   OpenedHandSource* live, Clock* clock,
                    const std::function<void(int64_t)>& on_frame, EpisodeOutcome* out) {
   HandSource* live_source = live ? live->source.get() : nullptr;
   EpisodeRecorderOptions ro;

@@ -2,15 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 #include "core/build_info.h"
-#include "core/file_util.h"
 #include "core/options.h"
 #include "core/time.h"
 #include "image/png.h"
 #include "recording/recording_reader.h"
-#include "render/image_files.h"
 #include "render/render_sink.h"
 
 namespace vrg {
