@@ -200,15 +200,9 @@ const HandSourceScheme* FindScheme(const std::string& input, std::string* rest) 
 
 const std::vector<HandSourceScheme>& HandSourceSchemes() {
   static const std::vector<HandSourceScheme> kSchemes = {
-      {"bridge", "bridge:udp://HOST:PORT",
-       "a person, or a sender, through the pose bridge (schemas/BRIDGE.md), in real time", CheckUdp,
-       OpenBridgeOnly},
-      {"vive+bridge", "vive+bridge:udp://HOST:PORT",
-       "the bridge's hands with the headset's orientation from a Vive-family IMU over hidapi",
-       CheckUdp, OpenViveBridge},
-      {"replay", "replay:FILE.vrgraw",
-       "a session's raw device log replayed through the same parsers on a fake clock", CheckFile,
-       OpenReplay},
+      {"bridge", "bridge:udp://HOST:PORT", CheckUdp, OpenBridgeOnly},
+      {"vive+bridge", "vive+bridge:udp://HOST:PORT", CheckUdp, OpenViveBridge},
+      {"replay", "replay:FILE.vrgraw", CheckFile, OpenReplay},
   };
   return kSchemes;
 }

@@ -57,7 +57,6 @@ struct OpenedHandSource {
 struct HandSourceScheme {
   const char* scheme;                         // before the first ':'
   const char* usage;                          // e.g. "bridge:udp://HOST:PORT"
-  const char* help;                           // one line for --help
   Status (*check)(const std::string& input);  // the whole --input string
   StatusOr<std::unique_ptr<OpenedHandSource>> (*open)(const std::string& rest,
                                                       const HandSourceOptions& options);

@@ -238,8 +238,7 @@ void ReadEpisodeFields(const json& j, Fields* f, RecordingHeader* h, std::string
 
 // The garment's metadata: category (as the header's), source, seed, shape parameters, layer gap
 // and canonical box.
-void ReadGarmentMeta(const json& gj_ref, const std::string& category, Fields* f, GarmentAsset* g) {
-  const json* gj = &gj_ref;
+void ReadGarmentMeta(const json* gj, const std::string& category, Fields* f, GarmentAsset* g) {
   if (f->String(*gj, "category", "garment") != category && f->ok())
     f->Fail("garment.category", "differs from the header's category \"" + category + "\"");
   g->source = f->String(*gj, "source", "garment");
@@ -278,8 +277,7 @@ void ReadGarmentMeta(const json& gj_ref, const std::string& category, Fields* f,
 
 // The garment's arrays: rest positions and NOCS (3 per vertex), faces, panel and region labels,
 // twins, each element checked.
-void ReadGarmentArrays(const json& gj_ref, Fields* f, GarmentAsset* g) {
-  const json* gj = &gj_ref;
+void ReadGarmentArrays(const json* gj, Fields* f, GarmentAsset* g) {
   auto floats3 = [&](const char* key, std::vector<Vec3f>* out) {
     const json* a = f->Array(*gj, key, "garment", 3);
     if (!a) return;
@@ -352,9 +350,9 @@ StatusOr<RecordingHeader> RecordingHeaderFromJson(const json& j, const std::stri
   VRG_RETURN_IF_ERROR(f.status());
   GarmentAsset& g = h.garment;
   g.category = *cat;
-  ReadGarmentMeta(*gj, category, &f, &g);
+  ReadGarmentMeta(gj, category, &f, &g);
   VRG_RETURN_IF_ERROR(f.status());
-  ReadGarmentArrays(*gj, &f, &g);
+  ReadGarmentArrays(gj, &f, &g);
   VRG_RETURN_IF_ERROR(f.status());
   h.garment_hash = f.String(*gj, "content_hash", "garment");
   VRG_RETURN_IF_ERROR(f.status());
