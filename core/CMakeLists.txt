@@ -9,7 +9,8 @@ add_custom_target(vrg_build_info
   VERBATIM)
 
 vrg_add_library(vrg_core
-  SOURCES build_info.cc file_util.cc options.cc progress.cc random.cc rigid3.cc status.cc time.cc)
+  SOURCES build_info.cc file_util.cc options.cc progress.cc random.cc rigid3.cc status.cc time.cc
+  PUBLIC Threads::Threads)  # core/coroutine.h
 target_include_directories(vrg_core PUBLIC ${PROJECT_SOURCE_DIR})
 add_dependencies(vrg_core vrg_build_info)
 set_source_files_properties(build_info.cc PROPERTIES
@@ -18,7 +19,7 @@ set_source_files_properties(build_info.cc PROPERTIES
 
 if(VRG_BUILD_TESTS)
   vrg_add_test(core_test
-    SOURCES file_util_test.cc progress_test.cc random_test.cc rigid3_test.cc status_test.cc
+    SOURCES coroutine_test.cc file_util_test.cc progress_test.cc random_test.cc rigid3_test.cc status_test.cc
             time_test.cc
     LIBS vrg_core)
 endif()

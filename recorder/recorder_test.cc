@@ -110,6 +110,17 @@ TEST(EpisodeRecorder, RecordsAReplayableEpisode) {
   }
   auto r3 = RecordingReader::Open(path3);
   ASSERT_TRUE(r3.ok()) << r3.status().ToString();
+  // The loop ends the re-recording like any episode: closed, with the replay's metrics and the
+  // recording's own start coverage.
+  EXPECT_TRUE((*r3)->complete());
+  // The recording's last frame holds only the "done" phase event, at the substep of the frame
+  // before it; a replay knows no phases, so its re-recording ends with that frame before it.
+  const FrameRecord last = *r.ReadFrame(r.frames() - 1);
+  EXPECT_EQ(last.substep, r.ReadFrame(r.frames() - 2)->substep);
+  EXPECT_NE(last.events_json.find("\"done\""), std::string::npos) << last.events_json;
+  EXPECT_EQ((*r3)->frames(), r.frames() - 1);
+  EXPECT_EQ((*r3)->episode_metrics()["coverage_start"], r.episode_metrics()["coverage_start"]);
+  EXPECT_EQ((*r3)->episode_metrics()["coverage_final"], r.episode_metrics()["coverage_final"]);
   for (int64_t i : {int64_t{0}, r.frames() / 2, r.frames() - 2}) {
     EXPECT_EQ((*r3)->ReadFrame(i)->positions, r.ReadFrame(i)->positions) << i;
   }

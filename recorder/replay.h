@@ -1,14 +1,16 @@
 // Replay: re-simulate a recording from its input records and compare every logged frame with the
 // re-simulated garment. On the build that recorded it the result is bit-identical (the simulator
 // is deterministic and was fed exactly the stored float32 inputs); elsewhere the divergence says
-// how far another build or platform drifts. Replay is also a pose source: given a runner (e.g. an
-// EpisodeRecorder), it drives that instead of plain stepping.
+// how far another build or platform drifts. The replay is a pilot of the episode loop
+// (sim/episodes/episode_loop.h): given a runner (e.g. an EpisodeRecorder), the loop drives that
+// instead of plain stepping and ends it with the replayed episode's metrics, whose start coverage
+// is the recording's own.
 #pragma once
 
 #include <string>
 
 #include "core/progress.h"
-#include "sim/episodes/volunteer.h"
+#include "sim/episodes/episode_loop.h"
 
 namespace vrg {
 

@@ -264,40 +264,46 @@ StatusOr<FrameRecord> RecordingReader::ReadFrame(int64_t i) const {
   return f;
 }
 
-Status RecordingReader::ForEach(
-    const std::function<Status(const InputRecord*, const FrameRecord*)>& fn) const {
-  auto visit = [&](const RecordRef& ref, const std::string& payload) -> Status {
+StatusOr<std::optional<RecordingReader::Record>> RecordingReader::NextRecord(Cursor* cursor) const {
+  for (;;) {
+    RecordRef ref;
+    std::string payload;
+    if (index_rebuilt_) {
+      if (cursor->index >= records_.size()) return std::optional<Record>();
+      VRG_ASSIGN_OR_RETURN(payload, ReadRecordAt(*file_, records_[cursor->index].offset, &ref));
+      ++cursor->index;
+    } else {
+      if (cursor->offset >= file_->size() - kTrailerSize) return std::optional<Record>();
+      VRG_ASSIGN_OR_RETURN(payload, ReadRecordAt(*file_, cursor->offset, &ref));
+      if (ref.type == static_cast<uint32_t>(RecordType::kFooter)) return std::optional<Record>();
+      cursor->offset = ref.end();
+    }
     const uint64_t at = ref.offset + kRecordHeaderSize;
+    Record record;
     if (ref.type == static_cast<uint32_t>(RecordType::kInput)) {
       StatusOr<InputRecord> in = DecodeInput(payload, at);
       if (!in.ok()) return in.status().WithContext(path());
-      return fn(&*in, nullptr);
+      record.input = std::move(*in);
+      return std::optional<Record>(std::move(record));
     }
     if (ref.type == static_cast<uint32_t>(RecordType::kFrame)) {
       StatusOr<FrameRecord> f = DecodeFrame(payload, at, header_.garment.vertex_count());
       if (!f.ok()) return f.status().WithContext(path());
-      return fn(nullptr, &*f);
+      record.frame = std::move(*f);
+      return std::optional<Record>(std::move(record));
     }
-    return Status::Ok();
-  };
-  if (index_rebuilt_) {
-    for (const RecordRef& r : records_) {
-      RecordRef ref;
-      VRG_ASSIGN_OR_RETURN(const std::string payload, ReadRecordAt(*file_, r.offset, &ref));
-      VRG_RETURN_IF_ERROR(visit(ref, payload));
-    }
-    return Status::Ok();
   }
-  uint64_t off = first_record_after_header_;
-  const uint64_t end = file_->size() - kTrailerSize;
-  while (off < end) {
-    RecordRef ref;
-    VRG_ASSIGN_OR_RETURN(const std::string payload, ReadRecordAt(*file_, off, &ref));
-    if (ref.type == static_cast<uint32_t>(RecordType::kFooter)) break;
-    VRG_RETURN_IF_ERROR(visit(ref, payload));
-    off = ref.end();
+}
+
+Status RecordingReader::ForEach(
+    const std::function<Status(const InputRecord*, const FrameRecord*)>& fn) const {
+  Cursor cursor = FirstRecord();
+  for (;;) {
+    VRG_ASSIGN_OR_RETURN(const std::optional<Record> record, NextRecord(&cursor));
+    if (!record) return Status::Ok();
+    VRG_RETURN_IF_ERROR(record->input ? fn(&*record->input, nullptr)
+                                      : fn(nullptr, &*record->frame));
   }
-  return Status::Ok();
 }
 
 }  // namespace vrg

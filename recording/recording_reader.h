@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -84,6 +85,21 @@ class RecordingReader {
   // Calls `fn` for every input and frame record in file order (stops at the first error from
   // `fn` or from a damaged record).
   Status ForEach(const std::function<Status(const InputRecord*, const FrameRecord*)>& fn) const;
+
+  // The same records pulled one at a time: an input or a frame record.
+  struct Record {
+    std::optional<InputRecord> input;
+    std::optional<FrameRecord> frame;
+  };
+  // Where the next record is; from FirstRecord().
+  struct Cursor {
+    size_t index = 0;     // into the scanned index (index_rebuilt())
+    uint64_t offset = 0;  // in the file (otherwise)
+  };
+  Cursor FirstRecord() const { return {0, first_record_after_header_}; }
+  // The record at `cursor`, which moves past it; nullopt after the last (an error for a damaged
+  // record).
+  StatusOr<std::optional<Record>> NextRecord(Cursor* cursor) const;
 
  private:
   RecordingReader() = default;

@@ -42,16 +42,101 @@ int32_t PickFrontVertex(const SimModel& m, double fx, double fz) {
   return best;
 }
 
-// A right-hand script: pinch point and aperture as functions of time. `anchor` is the pinch
-// point's target on the cloth, fixed when the hand arrives.
-struct PinchScript {
-  double arrive_start = 0.3, arrive_end = 0.8;  // descend onto the point
-  double close_end = 0.95;                      // pinch closes
-  double release = 1e9;                         // pinch opens at this time
-};
-
 constexpr double kOpenAperture = 0.07;
 constexpr double kClosedAperture = 0.01;
+
+// Where the garment starts.
+Rigid3d ScenarioPlacement(const SimModel& model, Scenario scenario) {
+  switch (scenario) {
+    case Scenario::kDrop: {
+      // Flat, 15 cm up, tilted 10 degrees about z so that it does not land perfectly flat.
+      Rigid3d placement = FlatOnTable(model, 0.15);
+      placement.rotation = Quatd::FromAxisAngle({0, 0, 1}, 10 * M_PI / 180) * placement.rotation;
+      return placement;
+    }
+    case Scenario::kPile:
+      return HangingUpright(model, model.options.table_top_m + 0.05);
+    case Scenario::kLift:
+    case Scenario::kFling:
+      break;
+  }
+  return FlatOnTable(model, 0.002);
+}
+
+// The right hand of lift and fling: it descends onto a front vertex (arrive_start..arrive_end),
+// pinches (..close_end), lifts it and, for fling, flings it twice along z, lays it down, and lets
+// go at `release`. The pinch point's target on the cloth is fixed when the hand starts to descend.
+class RightHandScript {
+ public:
+  RightHandScript(const SimModel& model, Scenario scenario)
+      : scenario_(scenario),
+        active_(scenario == Scenario::kLift || scenario == Scenario::kFling),
+        target_vertex_(scenario == Scenario::kLift ? PickFrontVertex(model, 0.25, 0.25)
+                                                   : PickFrontVertex(model, -0.45, 0.7)),
+        release_(scenario == Scenario::kLift ? 2.25 : 3.3) {}
+
+  // The hand at simulated time `t` (s), given the cloth before that substep.
+  HandInput At(double t, const ClothState& state) {
+    if (!active_ || t < kArriveStart) return HandInput();
+    if (!anchored_) {
+      anchor_ = state.positions()[target_vertex_] + Vec3d(0, 0.006, 0);
+      anchored_ = true;
+    }
+    const Vec3d above = anchor_ + Vec3d(0, 0.12, 0);
+    Vec3d pinch = Lerp(above, anchor_, MinJerk(t, kArriveStart, kArriveEnd));
+    double aperture = kOpenAperture;
+    aperture += (kClosedAperture - kOpenAperture) * MinJerk(t, kArriveEnd, kCloseEnd);
+    if (t >= release_) aperture = kOpenAperture;
+    if (scenario_ == Scenario::kLift) {
+      pinch += Vec3d(0, 0.40, 0) * MinJerk(t, kCloseEnd, 1.75);
+      pinch += Vec3d(0, 0.30, 0) * MinJerk(t, 2.3, 2.8);  // move away after letting go
+    } else {
+      pinch += Vec3d(0, 0.50, 0) * MinJerk(t, kCloseEnd, 1.6);
+      // Two flings along z (peak hand speed ~1.6 m/s), then lay it down and let go.
+      if (t > 1.6 && t < 2.6) pinch += Vec3d(0, 0, 0.2 * std::sin(2 * M_PI * (t - 1.6) / 0.5));
+      pinch += Vec3d(0, -0.45, -0.2) * MinJerk(t, 2.6, 3.2);
+      pinch += Vec3d(0, 0.30, 0) * MinJerk(t, 3.4, 3.8);
+    }
+    Rigid3d world_from_wrist;
+    world_from_wrist.translation = pinch - PinchPointInWrist();
+    return MakeScriptedHand(HandSide::kRight, world_from_wrist, aperture, SecondsToNs(t));
+  }
+
+ private:
+  static constexpr double kArriveStart = 0.3, kArriveEnd = 0.8;  // descend onto the point
+  static constexpr double kCloseEnd = 0.95;                      // the pinch has closed
+  const Scenario scenario_;
+  const bool active_;
+  const int32_t target_vertex_;
+  const double release_;  // the pinch opens (s)
+  Vec3d anchor_;
+  bool anchored_ = false;
+};
+
+// Node speeds from displacement since `window_start`, `span_s` ago: the 95th percentile and the
+// maximum into `r`.
+void SetSettledSpeeds(const std::vector<Vec3d>& window_start, const std::vector<Vec3d>& now,
+                      double span_s, ScenarioResult* r) {
+  if (window_start.empty()) return;
+  std::vector<double> speeds;
+  speeds.reserve(window_start.size());
+  for (size_t i = 0; i < window_start.size(); ++i) {
+    speeds.push_back(Norm(now[i] - window_start[i]) / span_s);
+  }
+  r->settled_speed_max_mps = *std::max_element(speeds.begin(), speeds.end());
+  r->settled_speed_mps = Percentile(speeds, 0.95);
+}
+
+// While the right hand holds cloth: the garment's highest point, and what is held there.
+void TrackLift(const SimModel& model, const ClothState& state, ScenarioResult* r) {
+  if (!state.grasp(HandSide::kRight).count) return;
+  double top = -INFINITY;
+  for (const Vec3d& p : state.positions()) top = std::max(top, p.y);
+  if (top - model.options.table_top_m > r->lifted_height_m) {
+    r->lifted_height_m = top - model.options.table_top_m;
+    r->grasped_ids = state.GripVertexIds(HandSide::kRight);
+  }
+}
 
 }  // namespace
 
@@ -87,90 +172,28 @@ StatusOr<ScenarioResult> RunScenario(const ScenarioOptions& options) {
   VRG_RETURN_IF_ERROR(options.Check());
   VRG_ASSIGN_OR_RETURN(GarmentAsset garment, MakeProceduralGarment(options.garment));
   VRG_ASSIGN_OR_RETURN(const SimModel model, CompileSimModel(std::move(garment), options.sim));
-  const ClothSimOptions& o = model.options;
-
-  Rigid3d placement;
-  switch (options.scenario) {
-    case Scenario::kDrop: {
-      // Flat, 15 cm up, tilted 10 degrees about z so that it does not land perfectly flat.
-      placement = FlatOnTable(model, 0.15);
-      placement.rotation = Quatd::FromAxisAngle({0, 0, 1}, 10 * M_PI / 180) * placement.rotation;
-      break;
-    }
-    case Scenario::kPile:
-      placement = HangingUpright(model, o.table_top_m + 0.05);
-      break;
-    case Scenario::kLift:
-    case Scenario::kFling:
-      placement = FlatOnTable(model, 0.002);
-      break;
-  }
-  VRG_ASSIGN_OR_RETURN(std::unique_ptr<ClothState> state, ClothState::Create(model, placement));
-
-  // Right-hand script for lift and fling.
-  const bool scripted = options.scenario == Scenario::kLift || options.scenario == Scenario::kFling;
-  const int32_t target_vertex = options.scenario == Scenario::kLift
-                                    ? PickFrontVertex(model, 0.25, 0.25)
-                                    : PickFrontVertex(model, -0.45, 0.7);
-  PinchScript script;
-  if (options.scenario == Scenario::kLift) script.release = 2.25;
-  if (options.scenario == Scenario::kFling) script.release = 3.3;
-  Vec3d anchor;  // where the pinch meets the cloth, fixed at arrive_start
-  bool anchored = false;
-  const Vec3d pinch_in_wrist = PinchPointInWrist();
+  const double dt = model.options.substep_s;
+  VRG_ASSIGN_OR_RETURN(std::unique_ptr<ClothState> state,
+                       ClothState::Create(model, ScenarioPlacement(model, options.scenario)));
+  RightHandScript right_hand(model, options.scenario);
 
   ScenarioResult result;
   result.vertices = static_cast<int64_t>(model.rest.size());
-  const int64_t n_substeps = static_cast<int64_t>(std::llround(options.seconds / o.substep_s));
+  const int64_t n_substeps = static_cast<int64_t>(std::llround(options.seconds / dt));
   StepTimings timings;
   timings.Reserve(n_substeps);
   const int64_t wall_start_ns = MonotonicNowNs();
   std::array<HandInput, 2> hands{};
-  const int64_t window = std::max<int64_t>(1, std::llround(0.1 / o.substep_s));
+  const int64_t window = std::max<int64_t>(1, std::llround(0.1 / dt));
   std::vector<Vec3d> window_start;
   for (int64_t k = 0; k < n_substeps; ++k) {
     if (k == n_substeps - window) window_start = state->positions();
-    const double t = static_cast<double>(k + 1) * o.substep_s;
-    hands[1] = HandInput();
-    if (scripted && t >= script.arrive_start) {
-      if (!anchored) {
-        anchor = state->positions()[target_vertex] + Vec3d(0, 0.006, 0);
-        anchored = true;
-      }
-      const Vec3d above = anchor + Vec3d(0, 0.12, 0);
-      Vec3d pinch = Lerp(above, anchor, MinJerk(t, script.arrive_start, script.arrive_end));
-      double aperture = kOpenAperture;
-      aperture +=
-          (kClosedAperture - kOpenAperture) * MinJerk(t, script.arrive_end, script.close_end);
-      if (t >= script.release) {
-        aperture = kOpenAperture;
-      }
-      if (options.scenario == Scenario::kLift) {
-        pinch += Vec3d(0, 0.40, 0) * MinJerk(t, script.close_end, 1.75);
-        pinch += Vec3d(0, 0.30, 0) * MinJerk(t, 2.3, 2.8);  // move away after letting go
-      } else {
-        pinch += Vec3d(0, 0.50, 0) * MinJerk(t, script.close_end, 1.6);
-        // Two flings along z (peak hand speed ~1.6 m/s), then lay it down and let go.
-        if (t > 1.6 && t < 2.6) pinch += Vec3d(0, 0, 0.2 * std::sin(2 * M_PI * (t - 1.6) / 0.5));
-        pinch += Vec3d(0, -0.45, -0.2) * MinJerk(t, 2.6, 3.2);
-        pinch += Vec3d(0, 0.30, 0) * MinJerk(t, 3.4, 3.8);
-      }
-      Rigid3d world_from_wrist;
-      world_from_wrist.translation = pinch - pinch_in_wrist;
-      hands[1] = MakeScriptedHand(HandSide::kRight, world_from_wrist, aperture, SecondsToNs(t));
-    }
+    hands[1] = right_hand.At(static_cast<double>(k + 1) * dt, *state);
     VRG_RETURN_IF_ERROR(Step(model, hands, state.get()));
     timings.Add(state->last_timer());
     for (const SimEvent& e : state->events()) result.events.push_back(e);
     state->ClearEvents();
-    if (state->grasp(HandSide::kRight).count) {
-      double top = -INFINITY;
-      for (const Vec3d& p : state->positions()) top = std::max(top, p.y);
-      if (top - o.table_top_m > result.lifted_height_m) {
-        result.lifted_height_m = top - o.table_top_m;
-        result.grasped_ids = state->GripVertexIds(HandSide::kRight);
-      }
-    }
+    TrackLift(model, *state, &result);
   }
   result.wall_s = NsToSeconds(MonotonicNowNs() - wall_start_ns);
   result.substeps = state->substeps();
@@ -178,16 +201,7 @@ StatusOr<ScenarioResult> RunScenario(const ScenarioOptions& options) {
   result.timing = timings.Summary();
   result.stats = ComputeClothStats(model, *state);
   result.coverage = Coverage(model, state->positions());
-  if (!window_start.empty()) {
-    std::vector<double> speeds;
-    speeds.reserve(window_start.size());
-    const double span_s = static_cast<double>(window) * o.substep_s;
-    for (size_t i = 0; i < window_start.size(); ++i) {
-      speeds.push_back(Norm(state->positions()[i] - window_start[i]) / span_s);
-    }
-    result.settled_speed_max_mps = *std::max_element(speeds.begin(), speeds.end());
-    result.settled_speed_mps = Percentile(speeds, 0.95);
-  }
+  SetSettledSpeeds(window_start, state->positions(), static_cast<double>(window) * dt, &result);
   result.warnings = state->warnings();
   result.final_positions = state->positions();
   return result;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/coroutine.h"
 #include "core/options.h"
 #include "core/random.h"
 #include "core/time.h"
@@ -80,15 +81,26 @@ Vec3d CarryPoint(const Vec3d& start, const Vec3d& end, const Vec3d& partner, dou
          Vec3d(0, std::min(r, kMaxSwingLift) * std::sin(th) + (end.y - start.y) * u, 0);
 }
 
+using PilotScript = Coroutine<PilotTurn>;
+
+// The volunteer's hands, one move at a time: each substep's hands go to the episode loop (a turn
+// of the coroutine the script runs in), and the script looks at the cloth again when the loop has
+// stepped it. `result` gets the simulated time of the moves.
 class Episode {
  public:
-  Episode(const SimModel& model, ClothState* state, EpisodeResult* result, double undershoot_m,
-          SubstepRunner* runner)
-      : m_(model), s_(state), r_(result), undershoot_m_(undershoot_m), runner_(runner) {}
+  Episode(const SimModel& model, const ClothState& state, EpisodeResult* result,
+          double undershoot_m, const PilotScript::Yield& yield)
+      : m_(model), s_(&state), r_(result), undershoot_m_(undershoot_m), yield_(yield) {}
 
-  void Phase(const std::string& name) { runner_->Phase(name, s_->time_ns()); }
-  // What the episode's substeps have cost so far.
-  SubstepTiming Timing() const { return timings_.Summary(); }
+  // A task phase that begins before the next substep.
+  void Phase(const std::string& name) { phases_.push_back(name); }
+  // Ends the episode (after the phases so far).
+  Status End() {
+    PilotTurn turn;
+    turn.phases = std::move(phases_);
+    turn.end = true;
+    return yield_(std::move(turn));
+  }
 
   Status Settle(double seconds) {
     std::array<HandInput, 2> none{};
@@ -238,22 +250,22 @@ class Episode {
   Status Run(double seconds, F hands_at_time) {
     const int64_t n = std::max<int64_t>(1, std::llround(seconds / m_.options.substep_s));
     for (int64_t k = 0; k < n; ++k) {
-      const std::array<HandInput, 2> hands = hands_at_time((k + 1) * m_.options.substep_s);
-      VRG_RETURN_IF_ERROR(runner_->Substep(m_, hands, s_));
-      timings_.Add(s_->last_timer());
-      for (const SimEvent& e : s_->events()) r_->events.push_back(e);
-      s_->ClearEvents();
+      PilotTurn turn;
+      turn.hands = hands_at_time((k + 1) * m_.options.substep_s);
+      turn.phases = std::move(phases_);
+      phases_.clear();
+      VRG_RETURN_IF_ERROR(yield_(std::move(turn)));
     }
     r_->sim_s += static_cast<double>(n) * m_.options.substep_s;
     return Status::Ok();
   }
 
   const SimModel& m_;
-  ClothState* s_;
+  const ClothState* s_;
   EpisodeResult* r_;
   double undershoot_m_;
-  SubstepRunner* runner_;
-  StepTimings timings_;
+  const PilotScript::Yield& yield_;
+  std::vector<std::string> phases_;
 };
 
 // Where along the fold line the two hands take the moving side (PlanFold), as fractions of its
@@ -529,19 +541,6 @@ PickPlace PlanFold(const SimModel& m, const ClothState& s, const FoldLine& line,
   return a;
 }
 
-constexpr double kMaxStrain = 2.5;
-
-void CheckSanity(const SimModel& m, EpisodeResult* r) {
-  if (r->stats.nan_detected || r->warnings.nan_nodes > 0) r->sanity_flags.push_back("nan");
-  if (r->stats.below_table_nodes > 0) r->sanity_flags.push_back("below_table");
-  if (r->stats.max_strain > kMaxStrain) r->sanity_flags.push_back("strain");
-  if (r->stats.deep_overlap_pairs > static_cast<int64_t>(m.rest.size()) / 100) {
-    r->sanity_flags.push_back("self_overlap");
-  }
-  if (r->warnings.self_collision_overflow > 0) r->sanity_flags.push_back("exploded_triangles");
-  r->sanity_ok = r->sanity_flags.empty();
-}
-
 // The vertex nearest to a point of the pattern plane (canonical x, z), of those in `among` if
 // given.
 int32_t NearestInPattern(const SimModel& m, const Vec2d& goal,
@@ -575,20 +574,20 @@ constexpr double kTidyMinCoverage = 0.7;
 // (FlatGoalInPlace; usually the tip of a flap folded over, e.g. a sleeve or a corner) and lay it
 // there with one hand, along a high arc, as a person smooths out a garment; up to kMaxTidies
 // moves. `moves` counts the moves of the episode (for phase and key frame names).
-Status Tidy(const SimModel& m, ClothState* s, Episode* e, EpisodeResult* r, int* moves) {
+Status Tidy(const SimModel& m, const ClothState& s, Episode* e, EpisodeResult* r, int* moves) {
   using Pose = Episode::Pose;
   const double top_y = m.options.table_top_m;
   std::vector<int32_t> tried;
   for (int k = 0; k < kMaxTidies; ++k) {
-    const double coverage = Coverage(m, s->positions());
+    const double coverage = Coverage(m, s.positions());
     if (coverage >= kFlatCoverage || coverage < kTidyMinCoverage) break;
-    const std::vector<Vec3d> goal = FlatGoalInPlace(m, s->positions());
-    const std::vector<bool> top = TopExposedVertices(s->positions());
+    const std::vector<Vec3d> goal = FlatGoalInPlace(m, s.positions());
+    const std::vector<bool> top = TopExposedVertices(s.positions());
     int32_t pick = -1;
     double worst = kTidyMinError;
     for (size_t i = 0; i < goal.size(); ++i) {
       if (!top[i] || std::count(tried.begin(), tried.end(), static_cast<int32_t>(i))) continue;
-      const Vec3d& p = s->positions()[i];
+      const Vec3d& p = s.positions()[i];
       const double err = std::hypot(p.x - goal[i].x, p.z - goal[i].z);
       if (err > worst) {
         worst = err;
@@ -599,11 +598,11 @@ Status Tidy(const SimModel& m, ClothState* s, Episode* e, EpisodeResult* r, int*
     tried.push_back(pick);
     const std::string name = "tidy " + std::to_string(++*moves);
     e->Phase(name);
-    const Vec3d from = s->positions()[pick] + Vec3d(0, 0.006, 0);
+    const Vec3d from = s.positions()[pick] + Vec3d(0, 0.006, 0);
     const Vec3d to(goal[pick].x, std::max(from.y, top_y + 0.01), goal[pick].z);
     // The hand on the side of the point does it; the other is not tracked meanwhile.
     double centre_x = 0;
-    for (const Vec3d& p : s->positions()) centre_x += p.x / static_cast<double>(goal.size());
+    for (const Vec3d& p : s.positions()) centre_x += p.x / static_cast<double>(goal.size());
     const int h = from.x < centre_x ? 0 : 1;
     auto pose = [&](const Vec3d& pinch, double aperture) {
       Pose p;
@@ -617,14 +616,14 @@ Status Tidy(const SimModel& m, ClothState* s, Episode* e, EpisodeResult* r, int*
     }));
     VRG_RETURN_IF_ERROR(
         e->Drive(0.2, [&](double t) { return pose(from, 0.07 - 0.06 * MinJerk(t / 0.2)); }));
-    if (s->grasp(static_cast<HandSide>(h)).count == 0) {
+    if (s.grasp(static_cast<HandSide>(h)).count == 0) {
       // Nothing held (often a flap standing up, which the fingertips have pressed down): rise,
       // and try the next point.
       VRG_RETURN_IF_ERROR(e->Drive(
           0.3, [&](double t) { return pose(from + Vec3d(0, 0.12 * MinJerk(t / 0.3), 0), 0.07); }));
       VRG_RETURN_IF_ERROR(e->Settle(0.5));
       r->key_frame_names.push_back("after " + name + " (pressed)");
-      r->key_frames.push_back(s->positions());
+      r->key_frames.push_back(s.positions());
       continue;
     }
     const double distance = Norm(to - from);
@@ -640,7 +639,7 @@ Status Tidy(const SimModel& m, ClothState* s, Episode* e, EpisodeResult* r, int*
         0.3, [&](double t) { return pose(to + Vec3d(0, 0.15 * MinJerk(t / 0.3), 0), 0.07); }));
     VRG_RETURN_IF_ERROR(e->Settle(0.5));
     r->key_frame_names.push_back("after " + name);
-    r->key_frames.push_back(s->positions());
+    r->key_frames.push_back(s.positions());
   }
   return Status::Ok();
 }
@@ -667,13 +666,13 @@ double FlingStretch(const VolunteerOptions& o) {
 // by a tidy.
 // A hand that came up empty reopens over where its vertex is now and pinches again (twice at
 // most): a one-handed or empty fling drags the garment instead of spreading it.
-Status RetryPinch(ClothState* s, Episode* e, int hand, int32_t vertex, Vec3d from,
+Status RetryPinch(const ClothState& s, Episode* e, int hand, int32_t vertex, Vec3d from,
                   const Vec3d& other, bool other_active) {
   using Pose = Episode::Pose;
-  for (int k = 0; k < 2 && s->grasp(static_cast<HandSide>(hand)).count == 0; ++k) {
+  for (int k = 0; k < 2 && s.grasp(static_cast<HandSide>(hand)).count == 0; ++k) {
     VRG_RETURN_IF_ERROR(e->Drive(0.4, [&](double t) {
       Pose p;
-      const Vec3d to = s->positions()[vertex] + Vec3d(0, 0.003, 0);
+      const Vec3d to = s.positions()[vertex] + Vec3d(0, 0.003, 0);
       const double u = t / 0.4;
       p.pinch[hand] = from + (to - from) * MinJerk(std::min(1.0, 2 * u));
       p.pinch[1 - hand] = other;
@@ -682,7 +681,7 @@ Status RetryPinch(ClothState* s, Episode* e, int hand, int32_t vertex, Vec3d fro
       p.active[1 - hand] = other_active;
       return p;
     }));
-    from = s->positions()[vertex] + Vec3d(0, 0.003, 0);
+    from = s.positions()[vertex] + Vec3d(0, 0.003, 0);
   }
   return Status::Ok();
 }
@@ -705,9 +704,10 @@ int32_t FirstFlingVertex(const SimModel& m, const ClothState& s, const Box3d& pa
 
 // The right hand (1) comes down on `a`, pinches (again if it came up empty) and lifts it to
 // `lifted`; the left hand waits at `rest`.
-Status PickUpFirst(ClothState* s, Episode* e, int32_t a, const Vec3d& lifted, const Vec3d& rest) {
+Status PickUpFirst(const ClothState& s, Episode* e, int32_t a, const Vec3d& lifted,
+                   const Vec3d& rest) {
   using Pose = Episode::Pose;
-  const Vec3d pa = s->positions()[a] + Vec3d(0, 0.006, 0);
+  const Vec3d pa = s.positions()[a] + Vec3d(0, 0.006, 0);
   VRG_RETURN_IF_ERROR(e->Drive(0.5, [&](double t) {
     Pose p;
     p.pinch = {rest, pa + Vec3d(0, 0.15 * (1 - MinJerk(t / 0.5)), 0)};
@@ -722,7 +722,7 @@ Status PickUpFirst(ClothState* s, Episode* e, int32_t a, const Vec3d& lifted, co
     return p;
   }));
   VRG_RETURN_IF_ERROR(RetryPinch(s, e, 1, a, pa, rest, false));
-  const Vec3d pa_held = s->positions()[a] + Vec3d(0, 0.003, 0);
+  const Vec3d pa_held = s.positions()[a] + Vec3d(0, 0.003, 0);
   return e->Drive(1.2, [&](double t) {
     Pose p;
     p.pinch = {rest, pa_held + (lifted - pa_held) * MinJerk(t / 1.0)};
@@ -752,27 +752,27 @@ int32_t SecondFlingVertex(const SimModel& m, const ClothState& s, const Box3d& p
 
 // The left hand reaches `b` (following it while approaching) and pinches (again if it came up
 // empty); returns where it holds it.
-StatusOr<Vec3d> TakeSecond(ClothState* s, Episode* e, int32_t b, const Vec3d& lifted,
+StatusOr<Vec3d> TakeSecond(const ClothState& s, Episode* e, int32_t b, const Vec3d& lifted,
                            double top_y) {
   using Pose = Episode::Pose;
   const Vec3d left_start(-0.3, top_y + 0.5, 0.1);
   VRG_RETURN_IF_ERROR(e->Drive(0.8, [&](double t) {
     Pose p;
-    const Vec3d goal = s->positions()[b];
+    const Vec3d goal = s.positions()[b];
     p.pinch = {left_start + (goal - left_start) * MinJerk(t / 0.8), lifted};
     p.aperture = {0.07, 0.01};
     return p;
   }));
-  Vec3d pb = s->positions()[b];
+  Vec3d pb = s.positions()[b];
   VRG_RETURN_IF_ERROR(e->Drive(0.2, [&](double t) {
     Pose p;
     p.pinch = {pb, lifted};
     p.aperture = {0.07 - 0.06 * MinJerk(t / 0.2), 0.01};
     return p;
   }));
-  if (s->grasp(HandSide::kLeft).count == 0) {
+  if (s.grasp(HandSide::kLeft).count == 0) {
     VRG_RETURN_IF_ERROR(RetryPinch(s, e, 0, b, pb, lifted, true));
-    pb = s->positions()[b] + Vec3d(0, 0.003, 0);
+    pb = s.positions()[b] + Vec3d(0, 0.003, 0);
   }
   return pb;
 }
@@ -809,8 +809,8 @@ Status StretchAndFling(Episode* e, const Vec3d& left_from, const Vec3d& right_fr
   });
 }
 
-Status Flatten(const SimModel& m, double lay_speed_mps, double stretch, ClothState* s, Episode* e,
-               Rng* rng, EpisodeResult* r) {
+Status Flatten(const SimModel& m, double lay_speed_mps, double stretch, const ClothState& s,
+               Episode* e, Rng* rng, EpisodeResult* r) {
   Box3d pattern;
   for (const Vec3d& p : m.rest) pattern.Extend(p);
   const double top_y = m.options.table_top_m;
@@ -832,17 +832,17 @@ Status Flatten(const SimModel& m, double lay_speed_mps, double stretch, ClothSta
     // After the first flings, each fling is followed by a tidy (a garment left nearly flat is
     // smoothed out before it is flung again).
     if (attempt >= kFirstFlings) VRG_RETURN_IF_ERROR(Tidy(m, s, e, r, &tidies));
-    if (Coverage(m, s->positions()) >= kFlatCoverage) break;  // already flat: nothing to do
+    if (Coverage(m, s.positions()) >= kFlatCoverage) break;  // already flat: nothing to do
     e->Phase("fling " + std::to_string(attempt + 1));
-    const int32_t a = FirstFlingVertex(m, *s, pattern, corner_z, attempt, rng);
+    const int32_t a = FirstFlingVertex(m, s, pattern, corner_z, attempt, rng);
     VRG_RETURN_IF_ERROR(PickUpFirst(s, e, a, lifted, left_rest));
-    const int32_t b = SecondFlingVertex(m, *s, pattern, corner_z, attempt);
+    const int32_t b = SecondFlingVertex(m, s, pattern, corner_z, attempt);
     VRG_ASSIGN_OR_RETURN(const Vec3d pb, TakeSecond(s, e, b, lifted, top_y));
     const double span = stretch * Norm(m.rest[a] - m.rest[b]);
     VRG_RETURN_IF_ERROR(StretchAndFling(e, pb, lifted, span, top_y, stretch_h, lay_speed_mps));
     VRG_RETURN_IF_ERROR(e->Settle(1.0));
     r->key_frame_names.push_back("after fling " + std::to_string(attempt + 1));
-    r->key_frames.push_back(s->positions());
+    r->key_frames.push_back(s.positions());
   }
   return Tidy(m, s, e, r, &tidies);
 }
@@ -869,35 +869,12 @@ Rigid3d EpisodeStartPlacement(const SimModel& model, Task task, Rng* rng) {
   return placement;
 }
 
-EpisodeResult FinishEpisode(const SimModel& model, const ClothState& state, int64_t wall_start_ns,
-                            EpisodeResult* r) {
-  r->coverage_final = Coverage(model, state.positions());
-  r->key_frame_coverage.clear();
-  for (const std::vector<Vec3d>& x : r->key_frames)
-    r->key_frame_coverage.push_back(Coverage(model, x));
-  r->normalized_improvement = NormalizedImprovement(r->coverage_start, r->coverage_final);
-  r->alignment = AlignmentToFlat(model, state.positions());
-  r->stats = ComputeClothStats(model, state);
-  r->warnings = state.warnings();
-  CheckSanity(model, r);
-  r->wall_s = NsToSeconds(MonotonicNowNs() - wall_start_ns);
-  return std::move(*r);
-}
-
 ClothSimOptions DefaultEpisodeSimOptions(Category category, Task task) {
   ClothSimOptions o = DefaultClothSimOptions(category);
   if (task != Task::kFolding) return o;
   o.self_collision_thickness_m = kFoldingLayerThicknessM;
   if (category == Category::kTshirt) o.bend_stiffness = kFoldingTshirtBendStiffness;
   return o;
-}
-
-const char* TaskName(Task task) { return task == Task::kFolding ? "folding" : "flattening"; }
-
-std::optional<Task> ParseTask(const std::string& name) {
-  if (name == "folding") return Task::kFolding;
-  if (name == "flattening") return Task::kFlattening;
-  return std::nullopt;
 }
 
 Status VolunteerOptions::Check() const {
@@ -975,14 +952,14 @@ namespace {
 // settle, and the step's metrics (all but the exact-fold coverage, which needs the lines before).
 // `folded` marks the vertices on the moving side of this or an earlier fold.
 StatusOr<FoldStepResult> FoldStep(const SimModel& model, const FoldRule& rule,
-                                  const VolunteerOptions& options, ClothState* state,
+                                  const VolunteerOptions& options, const ClothState& state,
                                   Episode* episode, Rng* rng, std::vector<bool>* folded) {
   FoldStepResult step;
   step.name = rule.name;
   step.line = rule.line;
   episode->Phase("fold " + rule.name);
   // The pairs that must meet: on the layer that faces up now (the top of the stack).
-  const std::vector<bool> top = TopExposedVertices(state->positions());
+  const std::vector<bool> top = TopExposedVertices(state.positions());
   int64_t front = 0, back = 0;
   for (size_t i = 0; i < top.size(); ++i) {
     if (!top[i]) continue;
@@ -992,7 +969,7 @@ StatusOr<FoldStepResult> FoldStep(const SimModel& model, const FoldRule& rule,
   const FoldPairs pairs =
       MakeFoldPairs(model, rule.line, front >= back ? Panel::kFront : Panel::kBack, &top);
   step.pairs = static_cast<int64_t>(pairs.pairs.size());
-  const std::vector<Vec3d> before = state->positions();
+  const std::vector<Vec3d> before = state.positions();
   // A fold whose moving side holds layers that an earlier fold laid there carries a folded
   // stack, which is stiffer and drags the other half along when carried low (docs/EPISODES.md).
   bool stack = false;
@@ -1000,7 +977,7 @@ StatusOr<FoldStepResult> FoldStep(const SimModel& model, const FoldRule& rule,
     stack |= (*folded)[i] && SideOf(model, rule.line, i) > 0;
   GraspAlong along = rule.along;
   if (options.fold_grasp_spread > 0 || along.spread == 0) along.spread = FoldGraspSpread(options);
-  const PickPlace action = PlanFold(model, *state, rule.line, stack, options.fold_stack_grasp_inset,
+  const PickPlace action = PlanFold(model, state, rule.line, stack, options.fold_stack_grasp_inset,
                                     options.fold_stack_taper, along, rng);
   VRG_ASSIGN_OR_RETURN(
       step.grasped, episode->Execute(action, options.hand_speed_mps, stack ? options.fold_swing : 0,
@@ -1008,10 +985,10 @@ StatusOr<FoldStepResult> FoldStep(const SimModel& model, const FoldRule& rule,
   VRG_RETURN_IF_ERROR(episode->Settle(0.6));
   for (size_t i = 0; i < folded->size(); ++i)
     (*folded)[i] = (*folded)[i] || SideOf(model, rule.line, i) > 0;
-  step.pair_distance_m = FoldPairDistance(pairs, state->positions());
-  step.fit = FitFoldPairs(pairs, state->positions());
-  step.stationary_drift_m = StationaryDrift(pairs, before, state->positions());
-  step.coverage_after = Coverage(model, state->positions());
+  step.pair_distance_m = FoldPairDistance(pairs, state.positions());
+  step.fit = FitFoldPairs(pairs, state.positions());
+  step.stationary_drift_m = StationaryDrift(pairs, before, state.positions());
+  step.coverage_after = Coverage(model, state.positions());
   return step;
 }
 
@@ -1032,52 +1009,99 @@ StatusOr<std::unique_ptr<EpisodeStart>> StartEpisode(const VolunteerOptions& opt
   return start;
 }
 
+namespace {
+
+// The whole script: settle (or the drop), then the task; `r` gets its part of the result.
+Status Volunteer(const VolunteerOptions& options, const SimModel& model, const ClothState& state,
+                 Rng* rng, Episode* episode, EpisodeResult* r) {
+  episode->Phase(options.task == Task::kFlattening ? "drop" : "settle");
+  VRG_RETURN_IF_ERROR(episode->Settle(options.task == Task::kFlattening ? 1.5 : 0.3));
+  r->coverage_start = Coverage(model, state.positions());
+  r->key_frame_names.push_back("start");
+  r->key_frames.push_back(state.positions());
+  if (options.task == Task::kFlattening) {
+    VRG_RETURN_IF_ERROR(
+        Flatten(model, options.fling_lay_speed_mps, FlingStretch(options), state, episode, rng, r));
+    episode->Phase("done");
+    return episode->End();
+  }
+  std::vector<bool> folded(model.rest.size(), false);  // on the moving side of an earlier fold
+  std::vector<FoldLine> lines;                         // of this step and those before
+  for (const FoldRule& rule : FoldRules(model, options.fold_wide_edge_share, rng)) {
+    VRG_ASSIGN_OR_RETURN(FoldStepResult step,
+                         FoldStep(model, rule, options, state, episode, rng, &folded));
+    lines.push_back(rule.line);
+    step.exact_coverage_after = Coverage(model, ExactFolds(model, lines));
+    r->folds.push_back(step);
+    r->key_frame_names.push_back("after " + rule.name);
+    r->key_frames.push_back(state.positions());
+  }
+  episode->Phase("done");
+  return episode->End();
+}
+
+// The script runs in a coroutine whose turns are the loop's substeps; it reads the loop's cloth
+// while the loop waits for its next turn, and writes only its own part of the result.
+class ScriptedVolunteer : public Pilot {
+ public:
+  ScriptedVolunteer(const VolunteerOptions& options, const SimModel& model, Rng rng,
+                    const ClothState& state)
+      : options_(options),
+        model_(model),
+        rng_(std::move(rng)),
+        state_(state),
+        script_([this](const PilotScript::Yield& yield) {
+          Episode episode(model_, state_, &own_, options_.place_undershoot_m, yield);
+          return Volunteer(options_, model_, state_, &rng_, &episode, &own_);
+        }) {}
+
+  StatusOr<PilotTurn> Next(const ClothState& state) override {
+    if (&state != &state_) return Status::Internal("the scripted volunteer drives another cloth");
+    VRG_ASSIGN_OR_RETURN(std::optional<PilotTurn> turn, script_.Next());
+    if (!turn) return Status::Internal("the scripted volunteer ended without saying so");
+    return std::move(*turn);
+  }
+
+  void Finish(const ClothState& state, EpisodeResult* r) override {
+    r->coverage_start = own_.coverage_start;
+    r->key_frame_names = own_.key_frame_names;
+    r->key_frames = own_.key_frames;
+    r->folds = own_.folds;
+    // The simulated time as the sum of the moves' durations (substeps x substep_s per move), not
+    // the clock's rounded nanoseconds: a value that differs from those in the last bits, kept so
+    // that scripted recordings' footers stay bit-identical to those already made.
+    r->sim_s = own_.sim_s;
+  }
+
+ private:
+  const VolunteerOptions options_;
+  const SimModel& model_;
+  Rng rng_;
+  const ClothState& state_;
+  EpisodeResult own_;
+  PilotScript script_;  // last: destroyed (cancelled and joined) first
+};
+
+}  // namespace
+
+std::unique_ptr<Pilot> MakeScriptedVolunteer(const VolunteerOptions& options, const SimModel& model,
+                                             Rng rng, const ClothState& state) {
+  return std::make_unique<ScriptedVolunteer>(options, model, std::move(rng), state);
+}
+
 StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options, SubstepRunner* runner) {
   SubstepRunner plain;
   if (!runner) runner = &plain;
   VRG_RETURN_IF_ERROR(options.Check());
   const int64_t wall_start_ns = MonotonicNowNs();
   VRG_ASSIGN_OR_RETURN(const std::unique_ptr<EpisodeStart> start, StartEpisode(options));
-  const SimModel& model = start->model;
-  Rng& rng = start->rng;
-  std::unique_ptr<ClothState>& state = start->state;
+  const std::unique_ptr<Pilot> volunteer =
+      MakeScriptedVolunteer(options, start->model, start->rng, *start->state);
   EpisodeResult r;
   r.task = options.task;
-  r.vertices = static_cast<int64_t>(model.rest.size());
-  Episode episode(model, state.get(), &r, options.place_undershoot_m, runner);
-  VRG_RETURN_IF_ERROR(runner->Begin(model, *state));
-
-  episode.Phase(options.task == Task::kFlattening ? "drop" : "settle");
-  VRG_RETURN_IF_ERROR(episode.Settle(options.task == Task::kFlattening ? 1.5 : 0.3));
-  r.coverage_start = Coverage(model, state->positions());
-  r.key_frame_names.push_back("start");
-  r.key_frames.push_back(state->positions());
-  if (options.task == Task::kFlattening) {
-    VRG_RETURN_IF_ERROR(Flatten(model, options.fling_lay_speed_mps, FlingStretch(options),
-                                state.get(), &episode, &rng, &r));
-    episode.Phase("done");
-    r.timing = episode.Timing();
-    EpisodeResult result = FinishEpisode(model, *state, wall_start_ns, &r);
-    VRG_RETURN_IF_ERROR(runner->End(model, *state, result));
-    return result;
-  }
-
-  std::vector<bool> folded(model.rest.size(), false);  // on the moving side of an earlier fold
-  std::vector<FoldLine> lines;                         // of this step and those before
-  for (const FoldRule& rule : FoldRules(model, options.fold_wide_edge_share, &rng)) {
-    VRG_ASSIGN_OR_RETURN(FoldStepResult step,
-                         FoldStep(model, rule, options, state.get(), &episode, &rng, &folded));
-    lines.push_back(rule.line);
-    step.exact_coverage_after = Coverage(model, ExactFolds(model, lines));
-    r.folds.push_back(step);
-    r.key_frame_names.push_back("after " + rule.name);
-    r.key_frames.push_back(state->positions());
-  }
-  episode.Phase("done");
-  r.timing = episode.Timing();
-  EpisodeResult result = FinishEpisode(model, *state, wall_start_ns, &r);
-  VRG_RETURN_IF_ERROR(runner->End(model, *state, result));
-  return result;
+  r.vertices = static_cast<int64_t>(start->model.rest.size());
+  return RunEpisodeLoop(start->model, start->state.get(), volunteer.get(), runner, wall_start_ns,
+                        std::move(r));
 }
 
 }  // namespace vrg

@@ -1,6 +1,6 @@
-// The scripted volunteer: drives both hands through the tasks of the paper with the same fingertip
-// grasping a person uses, along minimum-jerk trajectories, and scores the episode
-// (docs/EPISODES.md).
+// The scripted volunteer: a pilot (sim/episodes/episode_loop.h) that drives both hands through the
+// tasks of the paper with the same fingertip grasping a person uses, along minimum-jerk
+// trajectories, planning each move from the cloth it sees (docs/EPISODES.md).
 //
 // Flattening (paper Sec. 3.2): dropped from a random orientation, then lifted by one point, grasped
 // at a second by the other hand, stretched, flung and laid down, up to 3 times or until coverage
@@ -13,20 +13,17 @@
 // up-down (2 actions). The seed varies which side moves and where the hands grasp.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "core/random.h"
 #include "core/status.h"
 #include "sim/cloth/cloth_sim.h"
-#include "sim/episodes/episode_metrics.h"
+#include "sim/episodes/episode_loop.h"
 #include "sim/garment/garment_generator.h"
 
 namespace vrg {
-
-enum class Task { kFlattening, kFolding };
-const char* TaskName(Task task);
-std::optional<Task> ParseTask(const std::string& name);
 
 struct VolunteerOptions {
   Task task = Task::kFolding;
@@ -87,64 +84,6 @@ struct VolunteerOptions {
   Status Check() const;
 };
 
-struct FoldStepResult {
-  std::string name;            // e.g. "left sleeve", "left-right", "up-down"
-  FoldLine line;               // in the pattern plane
-  int64_t pairs = 0;           // vertex pairs that must meet
-  bool grasped = false;        // both hands held the cloth while carrying
-  double pair_distance_m = 0;  // after the step
-  // The best horizontal rigid motion of the folded layer onto its partners after the step: how
-  // much of pair_distance_m is placement (offset, rotation) and what remains (residual).
-  FoldPairFit fit;
-  double stationary_drift_m = 0;
-  double coverage_after = 0;
-  // Coverage after this step had every step so far been exact (ExactFolds): the reference.
-  double exact_coverage_after = 0;
-};
-
-struct EpisodeResult {
-  Task task = Task::kFolding;
-  std::vector<FoldStepResult> folds;
-  double coverage_start = 0, coverage_final = 0, normalized_improvement = 0;
-  AlignmentResult alignment;  // to the flat T-pose, at the end
-  ClothStats stats;           // at the end
-  SimWarnings warnings;
-  std::vector<SimEvent> events;
-  bool sanity_ok = true;
-  std::vector<std::string> sanity_flags;  // e.g. "nan", "below_table", "strain", "not_settled"
-  double sim_s = 0, wall_s = 0;
-  // What the substeps cost (wall time, so not deterministic: kept out of recordings).
-  SubstepTiming timing;
-  // Live episodes: the most the simulator fell behind the clock (a hitch); -1 otherwise.
-  double max_lag_s = -1;
-  int64_t vertices = 0;
-  // Positions at key moments (start, after each action), for previews.
-  std::vector<std::string> key_frame_names;
-  std::vector<std::vector<Vec3d>> key_frames;
-  std::vector<double> key_frame_coverage;  // coverage of each key frame
-};
-
-// What the volunteer drives. By default each substep is a plain Step(); the recorder's session
-// substitutes its own runner, which logs the inputs and frames around the Step (recorder/).
-class SubstepRunner {
- public:
-  virtual ~SubstepRunner() = default;
-  // Once the model and the initial state exist, before the first substep.
-  virtual Status Begin(const SimModel& model, const ClothState& state) { return Status::Ok(); }
-  // Must advance `state` by exactly one Step(model, hands, state). Events stay in the state for
-  // the caller to drain. A failed Status aborts the episode with it.
-  virtual Status Substep(const SimModel& model, const std::array<HandInput, 2>& hands,
-                         ClothState* state) {
-    return Step(model, hands, state);
-  }
-  // The task phase changes, e.g. "settle", "fling 1", "fold left-right", "done".
-  virtual void Phase(const std::string& name, int64_t time_ns) {}
-  // After the last substep, with the episode's metrics (before RunEpisode returns them).
-  virtual Status End(const SimModel& model, const ClothState& state, const EpisodeResult& result) {
-    return Status::Ok();
-  }
-};
-
 // What every episode starts from, scripted or live (recorder/live_episode.h): the compiled model
 // (of `options.asset`, or of the procedural garment), the volunteer's random stream after the
 // start placement's draws, and the cloth at that placement. The state points at `model`, so an
@@ -156,15 +95,10 @@ struct EpisodeStart {
 };
 StatusOr<std::unique_ptr<EpisodeStart>> StartEpisode(const VolunteerOptions& options);
 
-// Building blocks shared with live (device-driven) episodes, recorder/live_episode.h:
-// the volunteer's random stream for a garment seed; the garment's initial placement for a task
-// (folding: flat in its T-pose, front up; flattening: hanging at a random orientation 5 cm above
-// the table, drawn from `rng`); and the end-of-episode metrics (coverage, improvement, alignment,
-// statistics, sanity flags, wall time since `wall_start_ns`) filled into `r`, which is returned.
-Rng VolunteerRng(uint64_t seed);
-Rigid3d EpisodeStartPlacement(const SimModel& model, Task task, Rng* rng);
-EpisodeResult FinishEpisode(const SimModel& model, const ClothState& state, int64_t wall_start_ns,
-                            EpisodeResult* r);
+// The scripted volunteer as the pilot of `state`, the cloth of `model` that the loop steps (from
+// StartEpisode, with its `rng`). Its result part: the start coverage, key frames, fold steps.
+std::unique_ptr<Pilot> MakeScriptedVolunteer(const VolunteerOptions& options, const SimModel& model,
+                                             Rng rng, const ClothState& state);
 
 // Applies "NAME=VALUE" to the volunteer's own options (hand_speed_mps, place_undershoot_m,
 // fold_swing, fold_stack_grasp_inset, fold_stack_taper, fold_lift, fold_grasp_spread,
@@ -187,7 +121,8 @@ constexpr double kFoldingLayerThicknessM = 0.006;
 constexpr double kFoldingTshirtBendStiffness = 0.03;
 ClothSimOptions DefaultEpisodeSimOptions(Category category, Task task);
 
-// Runs one episode. `runner` may be null (plain stepping).
+// Runs one scripted episode: StartEpisode, the scripted volunteer and the episode loop. `runner`
+// may be null (plain stepping).
 StatusOr<EpisodeResult> RunEpisode(const VolunteerOptions& options,
                                    SubstepRunner* runner = nullptr);
 

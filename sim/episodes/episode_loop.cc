@@ -1,0 +1,69 @@
+#include "sim/episodes/episode_loop.h"
+
+#include "core/time.h"
+
+namespace vrg {
+namespace {
+
+// Strain above which an episode's cloth counts as torn (ClothStats::max_strain).
+constexpr double kMaxStrain = 2.5;
+
+void CheckSanity(const SimModel& m, EpisodeResult* r) {
+  if (r->stats.nan_detected || r->warnings.nan_nodes > 0) r->sanity_flags.push_back("nan");
+  if (r->stats.below_table_nodes > 0) r->sanity_flags.push_back("below_table");
+  if (r->stats.max_strain > kMaxStrain) r->sanity_flags.push_back("strain");
+  if (r->stats.deep_overlap_pairs > static_cast<int64_t>(m.rest.size()) / 100) {
+    r->sanity_flags.push_back("self_overlap");
+  }
+  if (r->warnings.self_collision_overflow > 0) r->sanity_flags.push_back("exploded_triangles");
+  r->sanity_ok = r->sanity_flags.empty();
+}
+
+// The end-of-episode metrics, filled into `r`.
+void FinishEpisode(const SimModel& model, const ClothState& state, int64_t wall_start_ns,
+                   EpisodeResult* r) {
+  r->coverage_final = Coverage(model, state.positions());
+  r->key_frame_coverage.clear();
+  for (const std::vector<Vec3d>& x : r->key_frames)
+    r->key_frame_coverage.push_back(Coverage(model, x));
+  r->normalized_improvement = NormalizedImprovement(r->coverage_start, r->coverage_final);
+  r->alignment = AlignmentToFlat(model, state.positions());
+  r->stats = ComputeClothStats(model, state);
+  r->warnings = state.warnings();
+  CheckSanity(model, r);
+  r->wall_s = NsToSeconds(MonotonicNowNs() - wall_start_ns);
+}
+
+}  // namespace
+
+const char* TaskName(Task task) { return task == Task::kFolding ? "folding" : "flattening"; }
+
+std::optional<Task> ParseTask(const std::string& name) {
+  if (name == "folding") return Task::kFolding;
+  if (name == "flattening") return Task::kFlattening;
+  return std::nullopt;
+}
+
+StatusOr<EpisodeResult> RunEpisodeLoop(const SimModel& model, ClothState* state, Pilot* pilot,
+                                       SubstepRunner* runner, int64_t wall_start_ns,
+                                       EpisodeResult r) {
+  VRG_RETURN_IF_ERROR(runner->Begin(model, *state));
+  StepTimings timings;
+  for (;;) {
+    VRG_ASSIGN_OR_RETURN(const PilotTurn turn, pilot->Next(*state));
+    for (const std::string& phase : turn.phases) runner->Phase(phase, state->time_ns());
+    if (turn.end) break;
+    VRG_RETURN_IF_ERROR(runner->Substep(model, turn.hands, state));
+    timings.Add(state->last_timer());
+    for (const SimEvent& e : state->events()) r.events.push_back(e);
+    state->ClearEvents();
+  }
+  r.sim_s = NsToSeconds(state->time_ns());
+  r.timing = timings.Summary();
+  pilot->Finish(*state, &r);
+  FinishEpisode(model, *state, wall_start_ns, &r);
+  VRG_RETURN_IF_ERROR(runner->End(model, *state, r));
+  return r;
+}
+
+}  // namespace vrg
