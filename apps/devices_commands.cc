@@ -409,12 +409,8 @@ int RunBridgeListen(const BridgeListenArgs& a) {
   return 0;
 }
 
-}  // namespace
-
-void AddDevicesCommands(CLI::App* app, int* exit_code) {
-  CLI::App* d = app->add_subcommand(
-      "devices", "Device input: capture import, report decoding, the pose bridge");
-  d->require_subcommand(1);
+// `devices pcap`.
+void AddDevicesPcapCommand(CLI::App* d, int* exit_code) {
   auto file = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
   CLI::App* p = d->add_subcommand(
@@ -424,7 +420,10 @@ void AddDevicesCommands(CLI::App* app, int* exit_code) {
   p->add_option("file", *file, "usbmon capture")->required()->check(CLI::ExistingFile);
   p->add_flag("--json", *json, "Machine-readable output");
   p->callback([file, json, exit_code] { *exit_code = RunPcap(*file, *json); });
+}
 
+// `devices list`.
+void AddDevicesListCommand(CLI::App* d, int* exit_code) {
   auto list_capture = std::make_shared<std::string>();
   auto list_json = std::make_shared<bool>(false);
   CLI::App* ls = d->add_subcommand(
@@ -436,7 +435,10 @@ void AddDevicesCommands(CLI::App* app, int* exit_code) {
   ls->add_flag("--json", *list_json, "Machine-readable output");
   ls->callback(
       [list_capture, list_json, exit_code] { *exit_code = RunList(*list_capture, *list_json); });
+}
 
+// `devices replay`.
+void AddDevicesReplayCommand(CLI::App* d, int* exit_code) {
   auto replay_pcap = std::make_shared<std::string>();
   auto replay_json = std::make_shared<bool>(false);
   CLI::App* rp = d->add_subcommand(
@@ -463,7 +465,10 @@ void AddDevicesCommands(CLI::App* app, int* exit_code) {
     *exit_code = replay_raw->empty() ? RunReplayPcap(*replay_pcap, *replay_json)
                                      : RunReplayRaw(*replay_raw, *replay_json);
   });
+}
 
+// `devices capture`.
+void AddDevicesCaptureCommand(CLI::App* d, int* exit_code) {
   auto cap_out = std::make_shared<std::string>();
   auto cap_pcap = std::make_shared<std::string>();
   auto cap_seconds = std::make_shared<double>(10);
@@ -483,7 +488,10 @@ void AddDevicesCommands(CLI::App* app, int* exit_code) {
   cp->callback([cap_out, cap_pcap, cap_seconds, cap_json, exit_code] {
     *exit_code = RunCapture(*cap_out, *cap_pcap, *cap_seconds, *cap_json);
   });
+}
 
+// `devices bridge-send`.
+void AddDevicesBridgeSendCommand(CLI::App* d, int* exit_code) {
   auto send = std::make_shared<BridgeSendOptions>();
   auto send_json = std::make_shared<bool>(false);
   CLI::App* bs = d->add_subcommand(
@@ -511,7 +519,10 @@ void AddDevicesCommands(CLI::App* app, int* exit_code) {
                "plus a wrist tracker, as a glove + tracker rig's sender would");
   bs->add_flag("--json", *send_json, "Machine-readable summary");
   bs->callback([send, send_json, exit_code] { *exit_code = RunBridgeSend(*send, *send_json); });
+}
 
+// `devices bridge-listen`.
+void AddDevicesBridgeListenCommand(CLI::App* d, int* exit_code) {
   auto listen = std::make_shared<BridgeListenArgs>();
   CLI::App* bl = d->add_subcommand(
       "bridge-listen",
@@ -526,6 +537,20 @@ void AddDevicesCommands(CLI::App* app, int* exit_code) {
                "Machine-readable: datagrams, accepted, garbage, duplicates, reordered, lost, "
                "restarts, ring_overflow, streams");
   bl->callback([listen, exit_code] { *exit_code = RunBridgeListen(*listen); });
+}
+
+}  // namespace
+
+void AddDevicesCommands(CLI::App* app, int* exit_code) {
+  CLI::App* d = app->add_subcommand(
+      "devices", "Device input: capture import, report decoding, the pose bridge");
+  d->require_subcommand(1);
+  AddDevicesPcapCommand(d, exit_code);
+  AddDevicesListCommand(d, exit_code);
+  AddDevicesReplayCommand(d, exit_code);
+  AddDevicesCaptureCommand(d, exit_code);
+  AddDevicesBridgeSendCommand(d, exit_code);
+  AddDevicesBridgeListenCommand(d, exit_code);
 }
 
 }  // namespace vrg

@@ -182,103 +182,117 @@ int RunGarmentParams(const std::string& category, bool json) {
   return 0;
 }
 
+// `garment make`.
+void AddGarmentMakeCommand(CLI::App* garment, int* exit_code) {
+  auto a = std::make_shared<MakeArgs>();
+  CLI::App* make = garment->add_subcommand(
+      "make", "Generate a garment in its flat T-pose from (category, seed) and write it as .glb");
+  make->add_option("--category,-c", a->category, "Tshirt, Trousers, Top or Skirt")
+      ->required()
+      ->check(CLI::IsMember(CategoryNames()));
+  make->add_option("--seed,-s", a->seed, "Seed of the shape parameters (default 0)");
+  make->add_option("--vertices,-n", a->vertices, "Target vertex count, met within a few percent")
+      ->capture_default_str()
+      ->check(CLI::Range(300, 20000));
+  make->add_option("--layer-gap", a->layer_gap, "Front/back gap mid-panel in metres")
+      ->capture_default_str();
+  make->add_option("--set", a->sets,
+                   "Override a shape parameter, NAME=VALUE (repeatable; see `garment params`)");
+  make->add_option("--out,-o", a->out, "Output .glb path")->required();
+  make->add_flag("--json", a->json, "Print the summary as JSON");
+  make->footer("Same category, seed and options give a byte-identical file.");
+  make->callback([a, exit_code] { *exit_code = RunGarmentMake(*a); });
+}
+
+// `garment import`.
+void AddGarmentImportCommand(CLI::App* garment, int* exit_code) {
+  auto a = std::make_shared<ImportArgs>();
+  CLI::App* imp = garment->add_subcommand(
+      "import", "Import an OBJ/glTF/GLB garment mesh, compute its NOCS and write a .glb");
+  imp->add_option("file", a->file, "Input mesh (.obj, .glb, .gltf)")->required();
+  imp->add_option("--category,-c", a->category, "Tshirt, Trousers, Top or Skirt")
+      ->required()
+      ->check(CLI::IsMember(CategoryNames()));
+  imp->add_option("--canonical-box", a->box,
+                  "NOCS box as MINX MINY MINZ MAXX MAXY MAXZ in metres (canonical frame); "
+                  "default: the category's built-in box")
+      ->expected(6)
+      ->delimiter(',');
+  imp->add_option("--up", a->up, "Up axis of the file: z (canonical) or y (y-up, facing +z)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"z", "y"}));
+  imp->add_option("--max-vertices", a->max_vertices, "Reject meshes with more vertices")
+      ->capture_default_str();
+  imp->add_option("--min-angle", a->min_angle,
+                  "Reject triangles with a smaller angle (degrees) as degenerate")
+      ->capture_default_str();
+  imp->add_flag("--no-weld", a->no_weld, "Do not merge vertices with identical positions");
+  imp->add_option("--out,-o", a->out, "Output .glb path")->required();
+  imp->add_flag("--json", a->json, "Print the summary as JSON");
+  imp->callback([a, exit_code] { *exit_code = RunGarmentImport(*a); });
+}
+
+// `garment batch`.
+void AddGarmentBatchCommand(CLI::App* garment, int* exit_code) {
+  auto a = std::make_shared<BatchArgs>();
+  CLI::App* batch = garment->add_subcommand(
+      "batch", "Generate many garments (categories x seeds) into a directory, resumably");
+  batch
+      ->add_option("--category,-c", a->categories,
+                   "Category to make (repeatable; default: all four)")
+      ->check(CLI::IsMember(CategoryNames()));
+  batch->add_option("--seeds,-s", a->seeds, "Seed range FIRST:END (END excluded) or one SEED")
+      ->capture_default_str();
+  batch->add_option("--vertices,-n", a->vertices, "Target vertex count per garment")
+      ->capture_default_str()
+      ->check(CLI::Range(300, 20000));
+  batch->add_option("--out-dir,-o", a->out_dir, "Output directory")->required();
+  batch->add_flag("--json", a->json, "Print the result as JSON");
+  batch->footer(
+      "Writes <Category>_<seed 6 digits>.glb, batch.json (the options) and garments.json (the "
+      "manifest). Re-running with the same options resumes: finished garments are kept.");
+  batch->callback([a, exit_code] { *exit_code = RunGarmentBatchCommand(*a); });
+}
+
+// `garment info`.
+void AddGarmentInfoCommand(CLI::App* garment, int* exit_code) {
+  auto file = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  CLI::App* info = garment->add_subcommand("info", "Summarise a garment .glb");
+  info->add_option("file", *file, "Garment .glb written by `garment make` or `garment import`")
+      ->required();
+  info->add_flag("--json", *json,
+                 "Machine-readable output: category, vertex_count, triangle_count, "
+                 "boundary_loops, min_angle_deg, nocs_min, nocs_max, canonical_box, panels, "
+                 "regions, seed, ...");
+  info->callback([file, json, exit_code] { *exit_code = RunGarmentInfo(*file, *json); });
+}
+
+// `garment params`.
+void AddGarmentParamsCommand(CLI::App* garment, int* exit_code) {
+  auto category = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  CLI::App* params = garment->add_subcommand(
+      "params", "List the shape parameters, their ranges and the canonical box per category");
+  params->add_option("--category,-c", *category, "Only this category")
+      ->check(CLI::IsMember(CategoryNames()));
+  params->add_flag("--json", *json, "Machine-readable output");
+  params->callback(
+      [category, json, exit_code] { *exit_code = RunGarmentParams(*category, *json); });
+}
+
 }  // namespace
 
 void AddGarmentCommands(CLI::App* app, int* exit_code) {
   CLI::App* garment = app->add_subcommand(
       "garment", "Procedural garments with NOCS, mesh import and inspection (glTF binary)");
   garment->require_subcommand(1);
-  const std::vector<std::string> names = CategoryNames();
 
-  {
-    auto a = std::make_shared<MakeArgs>();
-    CLI::App* make = garment->add_subcommand(
-        "make", "Generate a garment in its flat T-pose from (category, seed) and write it as .glb");
-    make->add_option("--category,-c", a->category, "Tshirt, Trousers, Top or Skirt")
-        ->required()
-        ->check(CLI::IsMember(names));
-    make->add_option("--seed,-s", a->seed, "Seed of the shape parameters (default 0)");
-    make->add_option("--vertices,-n", a->vertices, "Target vertex count, met within a few percent")
-        ->capture_default_str()
-        ->check(CLI::Range(300, 20000));
-    make->add_option("--layer-gap", a->layer_gap, "Front/back gap mid-panel in metres")
-        ->capture_default_str();
-    make->add_option("--set", a->sets,
-                     "Override a shape parameter, NAME=VALUE (repeatable; see `garment params`)");
-    make->add_option("--out,-o", a->out, "Output .glb path")->required();
-    make->add_flag("--json", a->json, "Print the summary as JSON");
-    make->footer("Same category, seed and options give a byte-identical file.");
-    make->callback([a, exit_code] { *exit_code = RunGarmentMake(*a); });
-  }
-  {
-    auto a = std::make_shared<ImportArgs>();
-    CLI::App* imp = garment->add_subcommand(
-        "import", "Import an OBJ/glTF/GLB garment mesh, compute its NOCS and write a .glb");
-    imp->add_option("file", a->file, "Input mesh (.obj, .glb, .gltf)")->required();
-    imp->add_option("--category,-c", a->category, "Tshirt, Trousers, Top or Skirt")
-        ->required()
-        ->check(CLI::IsMember(names));
-    imp->add_option("--canonical-box", a->box,
-                    "NOCS box as MINX MINY MINZ MAXX MAXY MAXZ in metres (canonical frame); "
-                    "default: the category's built-in box")
-        ->expected(6)
-        ->delimiter(',');
-    imp->add_option("--up", a->up, "Up axis of the file: z (canonical) or y (y-up, facing +z)")
-        ->capture_default_str()
-        ->check(CLI::IsMember({"z", "y"}));
-    imp->add_option("--max-vertices", a->max_vertices, "Reject meshes with more vertices")
-        ->capture_default_str();
-    imp->add_option("--min-angle", a->min_angle,
-                    "Reject triangles with a smaller angle (degrees) as degenerate")
-        ->capture_default_str();
-    imp->add_flag("--no-weld", a->no_weld, "Do not merge vertices with identical positions");
-    imp->add_option("--out,-o", a->out, "Output .glb path")->required();
-    imp->add_flag("--json", a->json, "Print the summary as JSON");
-    imp->callback([a, exit_code] { *exit_code = RunGarmentImport(*a); });
-  }
-  {
-    auto a = std::make_shared<BatchArgs>();
-    CLI::App* batch = garment->add_subcommand(
-        "batch", "Generate many garments (categories x seeds) into a directory, resumably");
-    batch
-        ->add_option("--category,-c", a->categories,
-                     "Category to make (repeatable; default: all four)")
-        ->check(CLI::IsMember(names));
-    batch->add_option("--seeds,-s", a->seeds, "Seed range FIRST:END (END excluded) or one SEED")
-        ->capture_default_str();
-    batch->add_option("--vertices,-n", a->vertices, "Target vertex count per garment")
-        ->capture_default_str()
-        ->check(CLI::Range(300, 20000));
-    batch->add_option("--out-dir,-o", a->out_dir, "Output directory")->required();
-    batch->add_flag("--json", a->json, "Print the result as JSON");
-    batch->footer(
-        "Writes <Category>_<seed 6 digits>.glb, batch.json (the options) and garments.json (the "
-        "manifest). Re-running with the same options resumes: finished garments are kept.");
-    batch->callback([a, exit_code] { *exit_code = RunGarmentBatchCommand(*a); });
-  }
-  {
-    auto file = std::make_shared<std::string>();
-    auto json = std::make_shared<bool>(false);
-    CLI::App* info = garment->add_subcommand("info", "Summarise a garment .glb");
-    info->add_option("file", *file, "Garment .glb written by `garment make` or `garment import`")
-        ->required();
-    info->add_flag("--json", *json,
-                   "Machine-readable output: category, vertex_count, triangle_count, "
-                   "boundary_loops, min_angle_deg, nocs_min, nocs_max, canonical_box, panels, "
-                   "regions, seed, ...");
-    info->callback([file, json, exit_code] { *exit_code = RunGarmentInfo(*file, *json); });
-  }
-  {
-    auto category = std::make_shared<std::string>();
-    auto json = std::make_shared<bool>(false);
-    CLI::App* params = garment->add_subcommand(
-        "params", "List the shape parameters, their ranges and the canonical box per category");
-    params->add_option("--category,-c", *category, "Only this category")
-        ->check(CLI::IsMember(names));
-    params->add_flag("--json", *json, "Machine-readable output");
-    params->callback(
-        [category, json, exit_code] { *exit_code = RunGarmentParams(*category, *json); });
-  }
+  AddGarmentMakeCommand(garment, exit_code);
+  AddGarmentImportCommand(garment, exit_code);
+  AddGarmentBatchCommand(garment, exit_code);
+  AddGarmentInfoCommand(garment, exit_code);
+  AddGarmentParamsCommand(garment, exit_code);
 }
 
 }  // namespace vrg

@@ -403,154 +403,174 @@ int RunPreview(const std::string& file, const std::string& out) {
   return 0;
 }
 
+// `record`.
+void AddRecordCommand(CLI::App* app, int* exit_code) {
+  auto a = std::make_shared<RecordArgs>();
+  CLI::App* rec = app->add_subcommand(
+      "record",
+      "Record episodes: the pilot performs the task on each queued garment while every frame is "
+      "logged to OUT/<episode_id>.vrgrec (resumable: complete episodes are skipped)");
+  rec->add_option("--task,-t", a->task, "flattening or folding")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"folding", "flattening"}));
+  rec->add_option("--category,-c", a->category, "Garment category")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"Tshirt", "Trousers", "Top", "Skirt"}));
+  rec->add_option("--instances,-i", a->instances,
+                  "Procedural garments to record: seeds SEED, SEED+1, ...")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  rec->add_option("--seed,-s", a->seed, "First garment/volunteer seed")->capture_default_str();
+  rec->add_option("--garment", a->garments,
+                  "Record these garment files (.glb/.gltf/.obj of --category) instead of "
+                  "procedural ones; repeatable")
+      ->check(CLI::ExistingFile);
+  rec->add_option("--input", a->pilot,
+                  "Who drives the hands: scripted (the scripted volunteer, faster than real "
+                  "time), bridge:udp://HOST:PORT (live, in real time: hands from the pose "
+                  "bridge, schemas/BRIDGE.md; an episode ends on the save gesture, after "
+                  "--quiet-end s without data, or after --max-seconds; every datagram is "
+                  "logged to OUT/session.vrgraw), vive+bridge:udp://HOST:PORT (the same, with "
+                  "the headset's orientation from a Vive-family IMU over hidapi, its reports "
+                  "logged too) or replay:FILE.vrgraw (a session's raw log replayed through the "
+                  "same parsers and driver, bridge and headset IMU, faster than real time and "
+                  "deterministically)")
+      ->capture_default_str();
+  rec->add_option("--hid-capture", a->hid_capture,
+                  "With vive+bridge: serve the HID devices from this usbmon capture (and its "
+                  ".usbdevs) instead of hidapi, to try the driver path without hardware")
+      ->check(CLI::ExistingFile);
+  rec->add_option("--glove-scale", a->glove_scale,
+                  "Bridge: the wearer's hand size against the default skeleton that data gloves "
+                  "are composed with (bone lengths and joint offsets x this; kept in the raw log "
+                  "for replays)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.5, 2.0));
+  rec->add_option("--quiet-end", a->quiet_end_s,
+                  "Live: end the episode when no hand data came for this long (s)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.05, 3600.0));
+  rec->add_option("--max-seconds", a->max_seconds, "Live: longest episode (s)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 86400.0));
+  rec->add_option("--wait", a->wait_s, "Live: how long to wait for the first hand data (s)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 86400.0));
+  rec->add_option("--pilot-id", a->pilot_id,
+                  "Volunteer id stored in the header (default: scripted, or volunteer when "
+                  "live)");
+  rec->add_option("--out,-o", a->out, "Output folder")->capture_default_str();
+  rec->add_option("--vertices,-n", a->vertices, "Procedural garment vertex budget")
+      ->capture_default_str()
+      ->check(CLI::Range(300, 20000));
+  rec->add_option("--rate", a->rate, "Logged frames per second")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 240.0));
+  rec->add_option("--set", a->set,
+                  "Override an option for every episode, NAME=VALUE (repeatable, as `simulate "
+                  "--set`; simulator values are stored in each header)");
+  rec->add_flag("--json", a->json, "One JSON line per episode instead of the progress line");
+  rec->footer(
+      "Set SOURCE_DATE_EPOCH (Unix seconds) to fix the wall-clock start stored in headers; two "
+      "runs with the same inputs then give bit-identical files.");
+  rec->callback([a, exit_code] { *exit_code = RunRecord(*a); });
+}
+
+// `replay`.
+void AddReplayCommand(CLI::App* app, int* exit_code) {
+  auto file = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  CLI::App* rep = app->add_subcommand(
+      "replay",
+      "Re-simulate a recording from its hand inputs and report the divergence from its stored "
+      "meshes (bit-identical on the build that recorded it; exit 1 if that fails)");
+  rep->add_option("file", *file, "Recording (.vrgrec)")->required();
+  rep->add_flag("--json", *json, "Machine-readable report");
+  rep->callback([file, json, exit_code] { *exit_code = RunReplay(*file, *json); });
+}
+
+// `recording info`.
+void AddRecordingInfoCommand(CLI::App* recording, int* exit_code) {
+  auto file = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  CLI::App* info = recording->add_subcommand("info", "Summarise a recording");
+  info->add_option("file", *file, "Recording (.vrgrec)")->required();
+  info->add_flag("--json", *json,
+                 "Machine-readable: format_version, task, category, frames, duration_s, "
+                 "vertices, complete, episode_metrics, ...");
+  info->callback([file, json, exit_code] { *exit_code = RunInfo(*file, *json); });
+}
+
+// `recording check`.
+void AddRecordingCheckCommand(CLI::App* recording, int* exit_code) {
+  auto file = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  CLI::App* check = recording->add_subcommand(
+      "check",
+      "Validate every record and the header; name the byte offset of each problem "
+      "(exit 1 if there is any)");
+  check->add_option("file", *file, "Recording (.vrgrec)")->required();
+  check->add_flag("--json", *json, "Machine-readable report");
+  check->callback([file, json, exit_code] { *exit_code = RunCheck(*file, *json); });
+}
+
+// `recording recover`.
+void AddRecordingRecoverCommand(CLI::App* recording, int* exit_code) {
+  auto file = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  CLI::App* rec = recording->add_subcommand(
+      "recover",
+      "Write a NEW recording with every intact frame of a damaged or unfinished one "
+      "(the original is never modified)");
+  rec->add_option("file", *file, "Recording (.vrgrec)")->required();
+  rec->add_option("--out,-o", *out,
+                  "Output file (default: FILE.recovered.vrgrec; never overwritten)");
+  rec->add_flag("--json", *json, "Machine-readable report");
+  rec->callback([file, out, json, exit_code] { *exit_code = RunRecover(*file, *out, *json); });
+}
+
+// `recording dump`.
+void AddRecordingDumpCommand(CLI::App* recording, int* exit_code) {
+  auto file = std::make_shared<std::string>();
+  auto header = std::make_shared<bool>(false);
+  auto inputs = std::make_shared<bool>(false);
+  auto no_vertices = std::make_shared<bool>(false);
+  CLI::App* dump = recording->add_subcommand("dump", "Print frames as JSON lines");
+  dump->add_option("file", *file, "Recording (.vrgrec)")->required();
+  dump->add_flag("--header", *header, "Print the header first");
+  dump->add_flag("--inputs", *inputs, "Also print the input records (hands fed to the simulator)");
+  dump->add_flag("--no-vertices", *no_vertices,
+                 "Omit vertices, hands and headset (ids and events only)");
+  dump->callback([file, header, inputs, no_vertices, exit_code] {
+    *exit_code = RunDump(*file, *header, *inputs, *no_vertices);
+  });
+}
+
+// `recording preview`.
+void AddRecordingPreviewCommand(CLI::App* recording, int* exit_code) {
+  auto file = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  CLI::App* prev = recording->add_subcommand(
+      "preview",
+      "Write a PNG contact sheet of top-down views: each task phase's start and the end");
+  prev->add_option("file", *file, "Recording (.vrgrec)")->required();
+  prev->add_option("--out,-o", *out, "PNG to write")->required();
+  prev->callback([file, out, exit_code] { *exit_code = RunPreview(*file, *out); });
+}
+
 }  // namespace
 
 void AddRecordingCommands(CLI::App* app, int* exit_code) {
-  {
-    auto a = std::make_shared<RecordArgs>();
-    CLI::App* rec = app->add_subcommand(
-        "record",
-        "Record episodes: the pilot performs the task on each queued garment while every frame is "
-        "logged to OUT/<episode_id>.vrgrec (resumable: complete episodes are skipped)");
-    rec->add_option("--task,-t", a->task, "flattening or folding")
-        ->capture_default_str()
-        ->check(CLI::IsMember({"folding", "flattening"}));
-    rec->add_option("--category,-c", a->category, "Garment category")
-        ->capture_default_str()
-        ->check(CLI::IsMember({"Tshirt", "Trousers", "Top", "Skirt"}));
-    rec->add_option("--instances,-i", a->instances,
-                    "Procedural garments to record: seeds SEED, SEED+1, ...")
-        ->capture_default_str()
-        ->check(CLI::Range(1, 100000));
-    rec->add_option("--seed,-s", a->seed, "First garment/volunteer seed")->capture_default_str();
-    rec->add_option("--garment", a->garments,
-                    "Record these garment files (.glb/.gltf/.obj of --category) instead of "
-                    "procedural ones; repeatable")
-        ->check(CLI::ExistingFile);
-    rec->add_option("--input", a->pilot,
-                    "Who drives the hands: scripted (the scripted volunteer, faster than real "
-                    "time), bridge:udp://HOST:PORT (live, in real time: hands from the pose "
-                    "bridge, schemas/BRIDGE.md; an episode ends on the save gesture, after "
-                    "--quiet-end s without data, or after --max-seconds; every datagram is "
-                    "logged to OUT/session.vrgraw), vive+bridge:udp://HOST:PORT (the same, with "
-                    "the headset's orientation from a Vive-family IMU over hidapi, its reports "
-                    "logged too) or replay:FILE.vrgraw (a session's raw log replayed through the "
-                    "same parsers and driver, bridge and headset IMU, faster than real time and "
-                    "deterministically)")
-        ->capture_default_str();
-    rec->add_option("--hid-capture", a->hid_capture,
-                    "With vive+bridge: serve the HID devices from this usbmon capture (and its "
-                    ".usbdevs) instead of hidapi, to try the driver path without hardware")
-        ->check(CLI::ExistingFile);
-    rec->add_option("--glove-scale", a->glove_scale,
-                    "Bridge: the wearer's hand size against the default skeleton that data gloves "
-                    "are composed with (bone lengths and joint offsets x this; kept in the raw log "
-                    "for replays)")
-        ->capture_default_str()
-        ->check(CLI::Range(0.5, 2.0));
-    rec->add_option("--quiet-end", a->quiet_end_s,
-                    "Live: end the episode when no hand data came for this long (s)")
-        ->capture_default_str()
-        ->check(CLI::Range(0.05, 3600.0));
-    rec->add_option("--max-seconds", a->max_seconds, "Live: longest episode (s)")
-        ->capture_default_str()
-        ->check(CLI::Range(0.1, 86400.0));
-    rec->add_option("--wait", a->wait_s, "Live: how long to wait for the first hand data (s)")
-        ->capture_default_str()
-        ->check(CLI::Range(0.1, 86400.0));
-    rec->add_option("--pilot-id", a->pilot_id,
-                    "Volunteer id stored in the header (default: scripted, or volunteer when "
-                    "live)");
-    rec->add_option("--out,-o", a->out, "Output folder")->capture_default_str();
-    rec->add_option("--vertices,-n", a->vertices, "Procedural garment vertex budget")
-        ->capture_default_str()
-        ->check(CLI::Range(300, 20000));
-    rec->add_option("--rate", a->rate, "Logged frames per second")
-        ->capture_default_str()
-        ->check(CLI::Range(1.0, 240.0));
-    rec->add_option("--set", a->set,
-                    "Override an option for every episode, NAME=VALUE (repeatable, as `simulate "
-                    "--set`; simulator values are stored in each header)");
-    rec->add_flag("--json", a->json, "One JSON line per episode instead of the progress line");
-    rec->footer(
-        "Set SOURCE_DATE_EPOCH (Unix seconds) to fix the wall-clock start stored in headers; two "
-        "runs with the same inputs then give bit-identical files.");
-    rec->callback([a, exit_code] { *exit_code = RunRecord(*a); });
-  }
-  {
-    auto file = std::make_shared<std::string>();
-    auto json = std::make_shared<bool>(false);
-    CLI::App* rep = app->add_subcommand(
-        "replay",
-        "Re-simulate a recording from its hand inputs and report the divergence from its stored "
-        "meshes (bit-identical on the build that recorded it; exit 1 if that fails)");
-    rep->add_option("file", *file, "Recording (.vrgrec)")->required();
-    rep->add_flag("--json", *json, "Machine-readable report");
-    rep->callback([file, json, exit_code] { *exit_code = RunReplay(*file, *json); });
-  }
+  AddRecordCommand(app, exit_code);
+  AddReplayCommand(app, exit_code);
   CLI::App* recording = app->add_subcommand("recording", "Inspect, validate and repair recordings");
   recording->require_subcommand(1);
-  {
-    auto file = std::make_shared<std::string>();
-    auto json = std::make_shared<bool>(false);
-    CLI::App* info = recording->add_subcommand("info", "Summarise a recording");
-    info->add_option("file", *file, "Recording (.vrgrec)")->required();
-    info->add_flag("--json", *json,
-                   "Machine-readable: format_version, task, category, frames, duration_s, "
-                   "vertices, complete, episode_metrics, ...");
-    info->callback([file, json, exit_code] { *exit_code = RunInfo(*file, *json); });
-  }
-  {
-    auto file = std::make_shared<std::string>();
-    auto json = std::make_shared<bool>(false);
-    CLI::App* check = recording->add_subcommand(
-        "check",
-        "Validate every record and the header; name the byte offset of each problem "
-        "(exit 1 if there is any)");
-    check->add_option("file", *file, "Recording (.vrgrec)")->required();
-    check->add_flag("--json", *json, "Machine-readable report");
-    check->callback([file, json, exit_code] { *exit_code = RunCheck(*file, *json); });
-  }
-  {
-    auto file = std::make_shared<std::string>();
-    auto out = std::make_shared<std::string>();
-    auto json = std::make_shared<bool>(false);
-    CLI::App* rec = recording->add_subcommand(
-        "recover",
-        "Write a NEW recording with every intact frame of a damaged or unfinished one "
-        "(the original is never modified)");
-    rec->add_option("file", *file, "Recording (.vrgrec)")->required();
-    rec->add_option("--out,-o", *out,
-                    "Output file (default: FILE.recovered.vrgrec; never overwritten)");
-    rec->add_flag("--json", *json, "Machine-readable report");
-    rec->callback([file, out, json, exit_code] { *exit_code = RunRecover(*file, *out, *json); });
-  }
-  {
-    auto file = std::make_shared<std::string>();
-    auto header = std::make_shared<bool>(false);
-    auto inputs = std::make_shared<bool>(false);
-    auto no_vertices = std::make_shared<bool>(false);
-    CLI::App* dump = recording->add_subcommand("dump", "Print frames as JSON lines");
-    dump->add_option("file", *file, "Recording (.vrgrec)")->required();
-    dump->add_flag("--header", *header, "Print the header first");
-    dump->add_flag("--inputs", *inputs,
-                   "Also print the input records (hands fed to the simulator)");
-    dump->add_flag("--no-vertices", *no_vertices,
-                   "Omit vertices, hands and headset (ids and events only)");
-    dump->callback([file, header, inputs, no_vertices, exit_code] {
-      *exit_code = RunDump(*file, *header, *inputs, *no_vertices);
-    });
-  }
-  {
-    auto file = std::make_shared<std::string>();
-    auto out = std::make_shared<std::string>();
-    CLI::App* prev = recording->add_subcommand(
-        "preview",
-        "Write a PNG contact sheet of top-down views: each task phase's start and the end");
-    prev->add_option("file", *file, "Recording (.vrgrec)")->required();
-    prev->add_option("--out,-o", *out, "PNG to write")->required();
-    prev->callback([file, out, exit_code] { *exit_code = RunPreview(*file, *out); });
-  }
+  AddRecordingInfoCommand(recording, exit_code);
+  AddRecordingCheckCommand(recording, exit_code);
+  AddRecordingRecoverCommand(recording, exit_code);
+  AddRecordingDumpCommand(recording, exit_code);
+  AddRecordingPreviewCommand(recording, exit_code);
 }
 
 }  // namespace vrg

@@ -44,102 +44,86 @@ struct Run {
   int64_t rss_growth_kb = 0;
 };
 
-int Main(int argc, char** argv) {
-  const int repetitions = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
-  const double seconds = argc > 2 ? std::atof(argv[2]) : 60;
-  GarmentOptions go;
-  StatusOr<GarmentAsset> garment = MakeProceduralGarment(go);
-  if (!garment.ok()) {
-    std::fprintf(stderr, "recording_bench: %s\n", garment.status().message().c_str());
-    return 1;
-  }
-  RecordingHeader h;
-  h.episode_id = "bench";
-  h.task = "folding";
-  h.garment = *garment;
-  h.sim = DefaultClothSimOptions(Category::kTshirt);
-  const char* tmp = std::getenv("TMPDIR");
-  const std::string dir = tmp ? tmp : "/tmp";
+// One repetition: `seconds` of records written to `path` (removed after), seeded by `rep`.
+StatusOr<Run> RecordOnce(const RecordingHeader& h, const std::string& path, int rep,
+                         double seconds) {
   const int64_t frame_ns = 40'000'000;
-  const int64_t n = garment->vertex_count();
-  std::vector<Run> runs;
-  for (int rep = 0; rep < repetitions; ++rep) {
-    const std::string path = dir + "/vrg_recording_bench_" + std::to_string(getpid()) + ".vrgrec";
-    std::remove(path.c_str());
-    const int64_t rss0 = RssKb();
-    StatusOr<std::unique_ptr<RecordingWriter>> w = RecordingWriter::Create(path, h, {});
-    if (!w.ok()) {
-      std::fprintf(stderr, "recording_bench: %s\n", w.status().message().c_str());
-      return 1;
+  const int64_t n = h.garment.vertex_count();
+  std::remove(path.c_str());
+  const int64_t rss0 = RssKb();
+  VRG_ASSIGN_OR_RETURN(std::unique_ptr<RecordingWriter> writer,
+                       RecordingWriter::Create(path, h, {}));
+  Rng rng(rep);
+  std::vector<double> frame_ms, encode_ms;
+  int inputs_since_frame = 0;
+  FrameRecord f;
+  f.positions.resize(n);
+  size_t sink = 0;  // keeps the baseline's work observable
+  int64_t t = 0, next_frame = 0, substep = 0, frames = 0, inputs = 0;
+  int64_t interval_ns = 0;
+  uint64_t input_bytes = 0, frame_bytes = 0;
+  while (t < SecondsToNs(seconds)) {
+    // One substep's input (the hands move every substep).
+    InputRecord in;
+    in.substep = substep;
+    in.time_ns = t;
+    for (int s = 0; s < 2; ++s) {
+      Rigid3d wrist;
+      wrist.translation = {rng.Uniform(-0.5, 0.5), 0.8, rng.Uniform(-0.3, 0.3)};
+      in.hands[s] = MakeScriptedHand(static_cast<HandSide>(s), wrist, 0.02, t);
     }
-    Rng rng(rep);
-    std::vector<double> frame_ms, encode_ms;
-    int inputs_since_frame = 0;
-    FrameRecord f;
-    f.positions.resize(n);
-    size_t sink = 0;  // keeps the baseline's work observable
-    int64_t t = 0, next_frame = 0, substep = 0, frames = 0, inputs = 0;
-    int64_t interval_ns = 0;
-    uint64_t input_bytes = 0, frame_bytes = 0;
-    while (t < SecondsToNs(seconds)) {
-      // One substep's input (the hands move every substep).
-      InputRecord in;
-      in.substep = substep;
-      in.time_ns = t;
-      for (int s = 0; s < 2; ++s) {
-        Rigid3d wrist;
-        wrist.translation = {rng.Uniform(-0.5, 0.5), 0.8, rng.Uniform(-0.3, 0.3)};
-        in.hands[s] = MakeScriptedHand(static_cast<HandSide>(s), wrist, 0.02, t);
-      }
-      const uint64_t before = (*w)->bytes();
-      int64_t start = MonotonicNowNs();
-      if (!(*w)->AppendInput(in).ok()) return 1;
+    const uint64_t before = writer->bytes();
+    int64_t start = MonotonicNowNs();
+    VRG_RETURN_IF_ERROR(writer->AppendInput(in));
+    interval_ns += MonotonicNowNs() - start;
+    input_bytes += writer->bytes() - before;
+    ++inputs;
+    ++inputs_since_frame;
+    ++substep;
+    t = SecondsToNs(static_cast<double>(substep) * h.sim.substep_s);
+    if (t >= next_frame) {
+      for (int64_t i = 0; i < n; ++i)
+        f.positions[i] = {static_cast<float>(rng.Uniform()), 0.6f, static_cast<float>(i)};
+      f.time_ns = t;
+      f.substep = substep;
+      f.hands = in.hands;
+      f.events_json = "[]";
+      const uint64_t b = writer->bytes();
+      start = MonotonicNowNs();
+      VRG_RETURN_IF_ERROR(writer->AppendFrame(f));
       interval_ns += MonotonicNowNs() - start;
-      input_bytes += (*w)->bytes() - before;
-      ++inputs;
-      ++inputs_since_frame;
-      ++substep;
-      t = SecondsToNs(static_cast<double>(substep) * h.sim.substep_s);
-      if (t >= next_frame) {
-        for (int64_t i = 0; i < n; ++i)
-          f.positions[i] = {static_cast<float>(rng.Uniform()), 0.6f, static_cast<float>(i)};
-        f.time_ns = t;
-        f.substep = substep;
-        f.hands = in.hands;
-        f.events_json = "[]";
-        const uint64_t b = (*w)->bytes();
-        start = MonotonicNowNs();
-        if (!(*w)->AppendFrame(f).ok()) return 1;
-        interval_ns += MonotonicNowNs() - start;
-        frame_bytes += (*w)->bytes() - b;
-        // Baseline: encoding the same records (frame + this frame's inputs) without the writer.
-        start = MonotonicNowNs();
-        size_t encoded = EncodeFrame(f).size();
-        for (int k = 0; k < inputs_since_frame; ++k) encoded += EncodeInput(in).size();
-        encode_ms.push_back(1e-6 * static_cast<double>(MonotonicNowNs() - start));
-        sink += encoded;
-        inputs_since_frame = 0;
-        frame_ms.push_back(1e-6 * static_cast<double>(interval_ns));
-        interval_ns = 0;
-        ++frames;
-        while (next_frame <= t) next_frame += frame_ns;
-      }
+      frame_bytes += writer->bytes() - b;
+      // Baseline: encoding the same records (frame + this frame's inputs) without the writer.
+      start = MonotonicNowNs();
+      size_t encoded = EncodeFrame(f).size();
+      for (int k = 0; k < inputs_since_frame; ++k) encoded += EncodeInput(in).size();
+      encode_ms.push_back(1e-6 * static_cast<double>(MonotonicNowNs() - start));
+      sink += encoded;
+      inputs_since_frame = 0;
+      frame_ms.push_back(1e-6 * static_cast<double>(interval_ns));
+      interval_ns = 0;
+      ++frames;
+      while (next_frame <= t) next_frame += frame_ns;
     }
-    if (!(*w)->Close(nullptr).ok()) return 1;
-    Run r;
-    r.frame_ms_p50 = Median(frame_ms);
-    r.frame_ms_p95 = Percentile(frame_ms, 0.95);
-    r.frame_ms_max = *std::max_element(frame_ms.begin(), frame_ms.end());
-    r.encode_ms_p50 = Median(encode_ms);
-    if (sink == 0) return 1;
-    r.bytes_per_frame_record = static_cast<double>(frame_bytes) / static_cast<double>(frames);
-    r.bytes_per_input_record = static_cast<double>(input_bytes) / static_cast<double>(inputs);
-    r.bytes_per_s = static_cast<double>((*w)->bytes()) / seconds;
-    r.rss_growth_kb = RssKb() - rss0;
-    runs.push_back(r);
-    w->reset();
-    std::remove(path.c_str());
   }
+  VRG_RETURN_IF_ERROR(writer->Close(nullptr));
+  Run r;
+  r.frame_ms_p50 = Median(frame_ms);
+  r.frame_ms_p95 = Percentile(frame_ms, 0.95);
+  r.frame_ms_max = *std::max_element(frame_ms.begin(), frame_ms.end());
+  r.encode_ms_p50 = Median(encode_ms);
+  if (sink == 0) return Status::Internal("nothing encoded");
+  r.bytes_per_frame_record = static_cast<double>(frame_bytes) / static_cast<double>(frames);
+  r.bytes_per_input_record = static_cast<double>(input_bytes) / static_cast<double>(inputs);
+  r.bytes_per_s = static_cast<double>(writer->bytes()) / seconds;
+  r.rss_growth_kb = RssKb() - rss0;
+  writer.reset();
+  std::remove(path.c_str());
+  return r;
+}
+
+void PrintRuns(const std::vector<Run>& runs, int64_t n, double seconds, int repetitions,
+               const std::string& dir) {
   auto med = [&](double Run::*field) {
     std::vector<double> v;
     for (const Run& r : runs) v.push_back(r.*field);
@@ -165,6 +149,35 @@ int Main(int argc, char** argv) {
   std::printf("%-46s %10.2f\n", "MB_per_s", 1e-6 * med(&Run::bytes_per_s));
   std::printf("%-46s %10.2f\n", "GB_per_hour", 3600e-9 * med(&Run::bytes_per_s));
   std::printf("%-46s %10.0f\n", "rss_growth_kB over the run", Median(rss));
+}
+
+int Main(int argc, char** argv) {
+  const int repetitions = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
+  const double seconds = argc > 2 ? std::atof(argv[2]) : 60;
+  GarmentOptions go;
+  StatusOr<GarmentAsset> garment = MakeProceduralGarment(go);
+  if (!garment.ok()) {
+    std::fprintf(stderr, "recording_bench: %s\n", garment.status().message().c_str());
+    return 1;
+  }
+  RecordingHeader h;
+  h.episode_id = "bench";
+  h.task = "folding";
+  h.garment = *garment;
+  h.sim = DefaultClothSimOptions(Category::kTshirt);
+  const char* tmp = std::getenv("TMPDIR");
+  const std::string dir = tmp ? tmp : "/tmp";
+  std::vector<Run> runs;
+  for (int rep = 0; rep < repetitions; ++rep) {
+    const std::string path = dir + "/vrg_recording_bench_" + std::to_string(getpid()) + ".vrgrec";
+    StatusOr<Run> run = RecordOnce(h, path, rep, seconds);
+    if (!run.ok()) {
+      std::fprintf(stderr, "recording_bench: %s\n", run.status().message().c_str());
+      return 1;
+    }
+    runs.push_back(*run);
+  }
+  PrintRuns(runs, garment->vertex_count(), seconds, repetitions, dir);
   return 0;
 }
 

@@ -16,45 +16,70 @@
 
 namespace vrg {
 
+namespace {
+
+// `frames` of the garment lying on the table under a standing wave, the hands above it, at 25 Hz.
+Status WriteBenchRecording(const std::string& rec, const GarmentAsset& garment,
+                           const ClothSimOptions& sim, const Rigid3d& place, int frames) {
+  RecordingHeader h;
+  h.episode_id = "bench";
+  h.task = "folding";
+  h.garment = garment;
+  h.sim = sim;
+  VRG_ASSIGN_OR_RETURN(auto w, RecordingWriter::Create(rec, h, {}));
+  for (int i = 0; i < frames; ++i) {
+    FrameRecord f;
+    f.time_ns = 40'000'000LL * i;
+    const double phase = 0.1 * i;
+    for (const Vec3f& p : garment.rest_positions) {
+      Vec3d x = place * ToDouble(p);
+      x.y += 0.04 * std::sin(5 * x.x + phase) * std::cos(4 * x.z);
+      f.positions.push_back(ToFloat(x));
+    }
+    for (int s = 0; s < 2; ++s) {
+      Rigid3d wrist;
+      wrist.translation = {s == 0 ? -0.25 : 0.25, sim.table_top_m + 0.15, 0.05 * std::sin(phase)};
+      f.hands[s] = MakeScriptedHand(static_cast<HandSide>(s), wrist, 0.03, f.time_ns);
+    }
+    f.grip_vertex_ids = {std::vector<int32_t>{-1}, std::vector<int32_t>{-1}};
+    f.events_json = "[]";
+    VRG_RETURN_IF_ERROR(w->AppendFrame(f));
+  }
+  VRG_RETURN_IF_ERROR(w->Close(nullptr));
+  return Status::Ok();
+}
+
+// The frames' refit and primary rays only, on a renderer of its own each time, gone before the
+// full pipeline runs (its device's threads must not compete with it): seconds, and the
+// renderer's thread count into `threads`.
+StatusOr<double> TraceOnly(const GarmentAsset& garment, const ClothSimOptions& sim,
+                           const RendererOptions& options, const std::vector<FrameRecord>& frames,
+                           const std::vector<Camera>& cams, int* threads) {
+  std::vector<float> depth;
+  VRG_ASSIGN_OR_RETURN(auto renderer, EmbreeRenderer::Create(garment, sim, options));
+  *threads = renderer->threads();
+  const int64_t t1 = MonotonicNowNs();
+  for (const FrameRecord& f : frames) {
+    VRG_RETURN_IF_ERROR(renderer->SetFrame(f.positions, f.hands));
+    for (const Camera& c : cams) renderer->TraceOnly(c, &depth);
+  }
+  return NsToSeconds(MonotonicNowNs() - t1);
+}
+
+}  // namespace
+
 StatusOr<RenderBenchmarkResult> RunRenderBenchmark(int frames, int threads) {
   GarmentOptions go;  // Tshirt, seed 0, 2000 vertices
   VRG_ASSIGN_OR_RETURN(const GarmentAsset garment, MakeProceduralGarment(go));
   const ClothSimOptions sim = DefaultClothSimOptions(garment.category);
   VRG_ASSIGN_OR_RETURN(const SimModel model, CompileSimModel(garment, sim));
-  const Rigid3d place = FlatOnTable(model, 0.01);
   const char* tmp = std::getenv("TMPDIR");
   const std::string dir =
       std::string(tmp ? tmp : "/tmp") + "/vrg_render_bench_" + std::to_string(getpid());
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string rec = dir + "/bench.vrgrec";
-  {
-    RecordingHeader h;
-    h.episode_id = "bench";
-    h.task = "folding";
-    h.garment = garment;
-    h.sim = sim;
-    VRG_ASSIGN_OR_RETURN(auto w, RecordingWriter::Create(rec, h, {}));
-    for (int i = 0; i < frames; ++i) {
-      FrameRecord f;
-      f.time_ns = 40'000'000LL * i;
-      const double phase = 0.1 * i;
-      for (const Vec3f& p : garment.rest_positions) {
-        Vec3d x = place * ToDouble(p);
-        x.y += 0.04 * std::sin(5 * x.x + phase) * std::cos(4 * x.z);
-        f.positions.push_back(ToFloat(x));
-      }
-      for (int s = 0; s < 2; ++s) {
-        Rigid3d wrist;
-        wrist.translation = {s == 0 ? -0.25 : 0.25, sim.table_top_m + 0.15, 0.05 * std::sin(phase)};
-        f.hands[s] = MakeScriptedHand(static_cast<HandSide>(s), wrist, 0.03, f.time_ns);
-      }
-      f.grip_vertex_ids = {std::vector<int32_t>{-1}, std::vector<int32_t>{-1}};
-      f.events_json = "[]";
-      VRG_RETURN_IF_ERROR(w->AppendFrame(f));
-    }
-    VRG_RETURN_IF_ERROR(w->Close(nullptr));
-  }
+  VRG_RETURN_IF_ERROR(WriteBenchRecording(rec, garment, sim, FlatOnTable(model, 0.01), frames));
   VRG_ASSIGN_OR_RETURN(const RigConfig rig, LoadRig("vrfolding"));
   VRG_ASSIGN_OR_RETURN(const LightsConfig lights, LoadLights("default"));
   RenderJobOptions o;
@@ -73,27 +98,16 @@ StatusOr<RenderBenchmarkResult> RunRenderBenchmark(int frames, int threads) {
     VRG_ASSIGN_OR_RETURN(FrameRecord f, reader->ReadFrame(i));
     loaded.push_back(std::move(f));
   }
-  std::vector<float> depth;
   int renderer_threads = 0;
-  // A renderer of its own each time, gone before the full pipeline runs (its device's threads
-  // must not compete with it).
-  auto trace = [&]() -> StatusOr<double> {
-    VRG_ASSIGN_OR_RETURN(auto renderer, EmbreeRenderer::Create(garment, sim, o.renderer));
-    renderer_threads = renderer->threads();
-    const int64_t t1 = MonotonicNowNs();
-    for (const FrameRecord& f : loaded) {
-      VRG_RETURN_IF_ERROR(renderer->SetFrame(f.positions, f.hands));
-      for (const Camera& c : cams) renderer->TraceOnly(c, &depth);
-    }
-    return NsToSeconds(MonotonicNowNs() - t1);
-  };
-  VRG_ASSIGN_OR_RETURN(const double trace_before_s, trace());
+  VRG_ASSIGN_OR_RETURN(const double trace_before_s,
+                       TraceOnly(garment, sim, o.renderer, loaded, cams, &renderer_threads));
   VRG_ASSIGN_OR_RETURN(const ZarrStore store, ZarrStore::Open(dir + "/store.zarr"));
   const int64_t t0 = MonotonicNowNs();
   VRG_ASSIGN_OR_RETURN(const RenderReport report,
                        RenderRecording(rec, rig, lights, o, store, nullptr));
   const double full_s = NsToSeconds(MonotonicNowNs() - t0);
-  VRG_ASSIGN_OR_RETURN(const double trace_after_s, trace());
+  VRG_ASSIGN_OR_RETURN(const double trace_after_s,
+                       TraceOnly(garment, sim, o.renderer, loaded, cams, &renderer_threads));
   const double trace_s = 0.5 * (trace_before_s + trace_after_s);
   std::filesystem::remove_all(dir);
 

@@ -174,19 +174,40 @@ struct EmbreeRenderer::Impl {
   // its per-thread tile buffer, which it then streams to the view's images.
   void ShadeRow(const RTCRayHit16& rh, int r, int cols, size_t px0, const ViewShading* shading,
                 const Vec3d& origin, ViewImages* out) const;
+  // Create's steps: the device and scene, then the table, the garment and the hands.
+  Status CreateDevice();
+  void AddTable(const ClothSimOptions& sim);
+  Status AddGarment(const GarmentAsset& garment);
+  void AddHands();
+  // ShadeRow's steps, in order.
+  struct RowHits;
+  RowHits ClassifyRow(const RTCRayHit16& rh, int r) const;
+  void InterpolateGarment(const RTCRayHit16& rh, RowHits* h) const;
+  void StoreDepthAndMask(const RTCRayHit16& rh, const RowHits& h, int cols, size_t px0,
+                         ViewImages* out) const;
+  void StoreNocs(const RowHits& h, int cols, size_t px0, ViewImages* out) const;
+  bool StoreFlatRow(const RTCRayHit16& rh, const RowHits& h, int cols, size_t px0,
+                    const ViewShading& shading, ViewImages* out) const;
+  void RowAlbedo(const RTCRayHit16& rh, const RowHits& h, const ViewShading& shading,
+                 float (*alb)[4]) const;
+  void DirectLight(const RTCRayHit16& rh, int o, const PreparedLights& lights, float (*normal)[4],
+                   float (*light)[4]) const;
+  void AddShadowedLights(const RTCRayHit16& rh, const RowHits& h, int cols, const Vec3d& origin,
+                         const PreparedLights& lights, const float (*n)[4],
+                         float (*light)[4]) const;
+  bool Occluded(const Vec3d& from, const Vec3d& dir, double dist) const;
+  void StoreSrgbRow(const RowHits& h, const float (*alb)[4], const float (*light)[4], int cols,
+                    size_t px0, ViewImages* out) const;
 };
 
 EmbreeRenderer::EmbreeRenderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 EmbreeRenderer::~EmbreeRenderer() = default;
 int EmbreeRenderer::threads() const { return impl_->threads; }
 
-StatusOr<std::unique_ptr<EmbreeRenderer>> EmbreeRenderer::Create(const GarmentAsset& garment,
-                                                                 const ClothSimOptions& sim,
-                                                                 const RendererOptions& options) {
-  VRG_RETURN_IF_ERROR(options.Check());
-  auto impl = std::make_unique<Impl>();
-  Impl& m = *impl;
-  m.options = options;
+// The Embree device on `m.threads` threads (errors go to m.error) and an empty dynamic scene.
+Status EmbreeRenderer::Impl::CreateDevice() {
+  Impl& m = *this;
+  const RendererOptions& options = m.options;
   m.threads = options.threads > 0
                   ? options.threads
                   : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
@@ -207,39 +228,45 @@ StatusOr<std::unique_ptr<EmbreeRenderer>> EmbreeRenderer::Create(const GarmentAs
   m.scene = rtcNewScene(m.device);
   rtcSetSceneBuildQuality(m.scene, RTC_BUILD_QUALITY_LOW);
   rtcSetSceneFlags(m.scene, RTC_SCENE_FLAG_DYNAMIC | RTC_SCENE_FLAG_ROBUST);
+  return Status::Ok();
+}
 
-  // Table: a box, top at table_top_m, centred on x = z = 0.
-  if (options.table) {
-    RTCGeometry t = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    float* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-        t, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 8));
-    const float hx = static_cast<float>(sim.table_size_x_m / 2),
-                hz = static_cast<float>(sim.table_size_z_m / 2);
-    const float top = static_cast<float>(sim.table_top_m),
-                bottom = static_cast<float>(sim.table_top_m - sim.table_thickness_m);
-    for (int i = 0; i < 8; ++i) {
-      v[3 * i + 0] = (i & 1) ? hx : -hx;
-      v[3 * i + 1] = (i & 2) ? top : bottom;
-      v[3 * i + 2] = (i & 4) ? hz : -hz;
-    }
-    unsigned* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-        t, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), 12));
-    const unsigned quads[6][4] = {{2, 3, 7, 6}, {0, 4, 5, 1}, {0, 1, 3, 2},
-                                  {4, 6, 7, 5}, {0, 2, 6, 4}, {1, 5, 7, 3}};
-    for (int q = 0; q < 6; ++q) {
-      const unsigned* c = quads[q];
-      const unsigned tri[6] = {c[0], c[1], c[2], c[0], c[2], c[3]};
-      std::copy(tri, tri + 6, idx + 6 * q);
-      m.table_faces[2 * q] = {c[0], c[1], c[2]};
-      m.table_faces[2 * q + 1] = {c[0], c[2], c[3]};
-    }
-    for (int i = 0; i < 8; ++i) m.table_corners[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
-    rtcCommitGeometry(t);
-    m.table_id = rtcAttachGeometry(m.scene, t);
-    rtcReleaseGeometry(t);
+// The table: a box, top at table_top_m, centred on x = z = 0.
+void EmbreeRenderer::Impl::AddTable(const ClothSimOptions& sim) {
+  Impl& m = *this;
+  RTCGeometry t = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  float* v = static_cast<float*>(rtcSetNewGeometryBuffer(t, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                         RTC_FORMAT_FLOAT3, 3 * sizeof(float), 8));
+  const float hx = static_cast<float>(sim.table_size_x_m / 2),
+              hz = static_cast<float>(sim.table_size_z_m / 2);
+  const float top = static_cast<float>(sim.table_top_m),
+              bottom = static_cast<float>(sim.table_top_m - sim.table_thickness_m);
+  for (int i = 0; i < 8; ++i) {
+    v[3 * i + 0] = (i & 1) ? hx : -hx;
+    v[3 * i + 1] = (i & 2) ? top : bottom;
+    v[3 * i + 2] = (i & 4) ? hz : -hz;
   }
+  unsigned* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+      t, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), 12));
+  const unsigned quads[6][4] = {{2, 3, 7, 6}, {0, 4, 5, 1}, {0, 1, 3, 2},
+                                {4, 6, 7, 5}, {0, 2, 6, 4}, {1, 5, 7, 3}};
+  for (int q = 0; q < 6; ++q) {
+    const unsigned* c = quads[q];
+    const unsigned tri[6] = {c[0], c[1], c[2], c[0], c[2], c[3]};
+    std::copy(tri, tri + 6, idx + 6 * q);
+    m.table_faces[2 * q] = {c[0], c[1], c[2]};
+    m.table_faces[2 * q + 1] = {c[0], c[2], c[3]};
+  }
+  for (int i = 0; i < 8; ++i) m.table_corners[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+  rtcCommitGeometry(t);
+  m.table_id = rtcAttachGeometry(m.scene, t);
+  rtcReleaseGeometry(t);
+}
 
-  // Garment: shared vertex buffer, refit per frame.
+// The garment: a vertex buffer shared with SetFrame (refit per frame), its faces, the per-vertex
+// attributes that shading interpolates and which faces are flat-coloured.
+Status EmbreeRenderer::Impl::AddGarment(const GarmentAsset& garment) {
+  Impl& m = *this;
   const size_t n = garment.rest_positions.size();
   if (n == 0 || garment.faces.empty())
     return Status::InvalidArgument("renderer: the garment has no triangles");
@@ -272,23 +299,38 @@ StatusOr<std::unique_ptr<EmbreeRenderer>> EmbreeRenderer::Create(const GarmentAs
   rtcCommitGeometry(m.garment_geom);
   m.garment_id = rtcAttachGeometry(m.scene, m.garment_geom);
   rtcReleaseGeometry(m.garment_geom);
+  return Status::Ok();
+}
 
-  if (options.hands) {
-    for (int h = 0; h < 2; ++h) {
-      m.hand_vertices[h].assign(4 * kHandSpheres, 0.f);
-      RTCGeometry s = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
-      rtcSetSharedGeometryBuffer(s, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
-                                 m.hand_vertices[h].data(), 0, 4 * sizeof(float), kHandSpheres);
-      rtcSetGeometryBuildQuality(s, RTC_BUILD_QUALITY_REFIT);
-      rtcCommitGeometry(s);
-      m.hand_geom[h] = s;
-      m.hand_id[h] = rtcAttachGeometry(m.scene, s);
-      rtcReleaseGeometry(s);
-    }
+// Each hand: kHandSpheres spheres whose buffer SetFrame fills.
+void EmbreeRenderer::Impl::AddHands() {
+  Impl& m = *this;
+  for (int h = 0; h < 2; ++h) {
+    m.hand_vertices[h].assign(4 * kHandSpheres, 0.f);
+    RTCGeometry s = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+    rtcSetSharedGeometryBuffer(s, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
+                               m.hand_vertices[h].data(), 0, 4 * sizeof(float), kHandSpheres);
+    rtcSetGeometryBuildQuality(s, RTC_BUILD_QUALITY_REFIT);
+    rtcCommitGeometry(s);
+    m.hand_geom[h] = s;
+    m.hand_id[h] = rtcAttachGeometry(m.scene, s);
+    rtcReleaseGeometry(s);
   }
+}
+
+StatusOr<std::unique_ptr<EmbreeRenderer>> EmbreeRenderer::Create(const GarmentAsset& garment,
+                                                                 const ClothSimOptions& sim,
+                                                                 const RendererOptions& options) {
+  VRG_RETURN_IF_ERROR(options.Check());
+  auto impl = std::make_unique<Impl>();
+  impl->options = options;
+  VRG_RETURN_IF_ERROR(impl->CreateDevice());
+  if (options.table) impl->AddTable(sim);
+  VRG_RETURN_IF_ERROR(impl->AddGarment(garment));
+  if (options.hands) impl->AddHands();
   {
-    std::lock_guard<std::mutex> lock(m.error_mu);
-    if (!m.error.empty()) return Status::Internal(m.error);
+    std::lock_guard<std::mutex> lock(impl->error_mu);
+    if (!impl->error.empty()) return Status::Internal(impl->error);
   }
   return std::unique_ptr<EmbreeRenderer>(new EmbreeRenderer(std::move(impl)));
 }
@@ -420,125 +462,151 @@ void EmbreeRenderer::Impl::TraceTile(const Camera& cam, int tx, int ty, const Vi
   _mm_sfence();  // the streamed lines are visible before the tile counts as done
 }
 
-void EmbreeRenderer::Impl::ShadeRow(const RTCRayHit16& rh, int r, int cols, size_t px0,
-                                    const ViewShading* shading, const Vec3d& origin,
-                                    ViewImages* out) const {
-  const int o = 4 * r;  // first lane of the row
+// Which lanes of a packet row hit what, and the garment lanes' interpolated attributes.
+struct EmbreeRenderer::Impl::RowHits {
+  int o = 0;  // first lane of the row
+  __m128i hit_i, garment_i, table_i, left_i, right_i;
+  __m128 hit, garment;
+  int garment_bits = 0;
+  // NOCS x, y, z and the colour's front weight, interpolated on garment lanes (0 elsewhere).
+  __m128 attr[4];
+};
+
+inline EmbreeRenderer::Impl::RowHits EmbreeRenderer::Impl::ClassifyRow(const RTCRayHit16& rh,
+                                                                       int r) const {
+  RowHits h;
+  h.o = 4 * r;
+  const int o = h.o;
   const __m128i all = _mm_set1_epi32(-1);
   const __m128i geom = _mm_load_si128(reinterpret_cast<const __m128i*>(rh.hit.geomID + o));
-  const __m128i hit_i = _mm_xor_si128(_mm_cmpeq_epi32(geom, all), all);
-  const __m128 hit = _mm_castsi128_ps(hit_i);
+  h.hit_i = _mm_xor_si128(_mm_cmpeq_epi32(geom, all), all);
+  h.hit = _mm_castsi128_ps(h.hit_i);
   auto is = [&](unsigned id) {
-    return _mm_and_si128(hit_i, _mm_cmpeq_epi32(geom, _mm_set1_epi32(static_cast<int>(id))));
+    return _mm_and_si128(h.hit_i, _mm_cmpeq_epi32(geom, _mm_set1_epi32(static_cast<int>(id))));
   };
-  const __m128i garment_i = is(garment_id), table_i = is(table_id);
-  const __m128i left_i = is(hand_id[0]), right_i = is(hand_id[1]);
-  const __m128 garment = _mm_castsi128_ps(garment_i);
+  h.garment_i = is(garment_id), h.table_i = is(table_id);
+  h.left_i = is(hand_id[0]), h.right_i = is(hand_id[1]);
+  h.garment = _mm_castsi128_ps(h.garment_i);
+  h.garment_bits = _mm_movemask_ps(h.garment);
+  InterpolateGarment(rh, &h);
+  return h;
+}
+
+inline void EmbreeRenderer::Impl::StoreDepthAndMask(const RTCRayHit16& rh, const RowHits& h,
+                                                    int cols, size_t px0, ViewImages* out) const {
   // Depth: z-distance where something is hit, 0 elsewhere.
-  StoreRow(out->depth.data() + px0, _mm_and_ps(hit, _mm_load_ps(rh.ray.tfar + o)), cols);
+  StoreRow(out->depth.data() + px0, _mm_and_ps(h.hit, _mm_load_ps(rh.ray.tfar + h.o)), cols);
   // Mask: the labels are 1..4, so the lanes' low bytes packed are the 4 mask bytes.
   const __m128i label =
-      _mm_or_si128(_mm_or_si128(_mm_and_si128(garment_i, _mm_set1_epi32(kMaskGarment)),
-                                _mm_and_si128(table_i, _mm_set1_epi32(kMaskTable))),
-                   _mm_or_si128(_mm_and_si128(left_i, _mm_set1_epi32(kMaskLeftHand)),
-                                _mm_and_si128(right_i, _mm_set1_epi32(kMaskRightHand))));
+      _mm_or_si128(_mm_or_si128(_mm_and_si128(h.garment_i, _mm_set1_epi32(kMaskGarment)),
+                                _mm_and_si128(h.table_i, _mm_set1_epi32(kMaskTable))),
+                   _mm_or_si128(_mm_and_si128(h.left_i, _mm_set1_epi32(kMaskLeftHand)),
+                                _mm_and_si128(h.right_i, _mm_set1_epi32(kMaskRightHand))));
   const __m128i label16 = _mm_packs_epi32(label, label);
   const int32_t label_bytes = _mm_cvtsi128_si32(_mm_packus_epi16(label16, label16));
   StoreBytes(out->mask.data() + px0, reinterpret_cast<const uint8_t*>(&label_bytes), 1, cols);
+}
 
-  // Garment lanes: each corner's attributes are one 16-byte load per lane, transposed to
-  // structure of arrays (lanes off the garment read triangle 0 and are masked), then
-  // interpolated as c0 * w + c1 * u + c2 * v.
-  const int garment_bits = _mm_movemask_ps(garment);
+// Garment lanes: each corner's attributes are one 16-byte load per lane, transposed to structure
+// of arrays (lanes off the garment read triangle 0 and are masked), then interpolated as
+// c0 * w + c1 * u + c2 * v.
+inline void EmbreeRenderer::Impl::InterpolateGarment(const RTCRayHit16& rh, RowHits* h) const {
+  const int o = h->o;
   const __m128 bu = _mm_load_ps(rh.hit.u + o), bv = _mm_load_ps(rh.hit.v + o);
   const __m128 bw = _mm_sub_ps(_mm_sub_ps(_mm_set1_ps(1.f), bu), bv);
-  __m128 attr[4] = {_mm_setzero_ps(), _mm_setzero_ps(), _mm_setzero_ps(), _mm_setzero_ps()};
-  if (garment_bits) {
-    const uint32_t* f[4];
-    for (int k = 0; k < 4; ++k)
-      f[k] = &faces[(garment_bits >> k & 1) ? 3 * static_cast<size_t>(rh.hit.primID[o + k]) : 0];
-    const __m128 weight[3] = {bw, bu, bv};
-    for (int j = 0; j < 3; ++j) {
-      __m128 a0 = _mm_load_ps(attributes[f[0][j]].nocs), a1 = _mm_load_ps(attributes[f[1][j]].nocs),
-             a2 = _mm_load_ps(attributes[f[2][j]].nocs), a3 = _mm_load_ps(attributes[f[3][j]].nocs);
-      _MM_TRANSPOSE4_PS(a0, a1, a2, a3);  // now x, y, z, front over the 4 lanes
-      const __m128 c[4] = {a0, a1, a2, a3};
-      for (int q = 0; q < 4; ++q) {
-        const __m128 t = _mm_mul_ps(c[q], weight[j]);
-        attr[q] = j == 0 ? t : _mm_add_ps(attr[q], t);
-      }
+  for (__m128& a : h->attr) a = _mm_setzero_ps();
+  if (!h->garment_bits) return;
+  const uint32_t* f[4];
+  for (int k = 0; k < 4; ++k)
+    f[k] = &faces[(h->garment_bits >> k & 1) ? 3 * static_cast<size_t>(rh.hit.primID[o + k]) : 0];
+  const __m128 weight[3] = {bw, bu, bv};
+  for (int j = 0; j < 3; ++j) {
+    __m128 a0 = _mm_load_ps(attributes[f[0][j]].nocs), a1 = _mm_load_ps(attributes[f[1][j]].nocs),
+           a2 = _mm_load_ps(attributes[f[2][j]].nocs), a3 = _mm_load_ps(attributes[f[3][j]].nocs);
+    _MM_TRANSPOSE4_PS(a0, a1, a2, a3);  // now x, y, z, front over the 4 lanes
+    const __m128 c[4] = {a0, a1, a2, a3};
+    for (int q = 0; q < 4; ++q) {
+      const __m128 t = _mm_mul_ps(c[q], weight[j]);
+      h->attr[q] = j == 0 ? t : _mm_add_ps(h->attr[q], t);
     }
   }
+}
+
+inline void EmbreeRenderer::Impl::StoreNocs(const RowHits& h, int cols, size_t px0,
+                                            ViewImages* out) const {
   const __m128 nan = _mm_set1_ps(std::numeric_limits<float>::quiet_NaN());
-  const __m128 nocs_x = Select(garment, attr[0], nan), nocs_y = Select(garment, attr[1], nan),
-               nocs_z = Select(garment, attr[2], nan);
+  const __m128 nocs_x = Select(h.garment, h.attr[0], nan),
+               nocs_y = Select(h.garment, h.attr[1], nan),
+               nocs_z = Select(h.garment, h.attr[2], nan);
   if (options.half_nocs) {
     StoreHalfRow3(out->nocs_half.data() + 3 * px0, nocs_x, nocs_y, nocs_z, cols, f16c);
   } else {
     StoreRow3(out->nocs.data() + 3 * px0, nocs_x, nocs_y, nocs_z, cols);
   }
-  if (!shading) return;
-  const PreparedLights* lights = shading->lights;
-  const Materials* mat = shading->mat;
-  const Palette& pal = shading->palette;
-  const uint32_t* flat_colors = shading->flat_colors;
+}
 
-  if (flat_colors) {
-    // Rows whose pixels all lie on flat-coloured triangles or the background take their colour
-    // from the view's table.
-    uint32_t rgb[4];
-    const int background = 0xF ^ _mm_movemask_ps(hit);  // lanes that hit nothing
-    bool flat = true;
-    for (int k = 0; k < 4 && flat; ++k) {
-      if (background >> k & 1) {
-        rgb[k] = pal.background_rgb;
-        continue;
-      }
-      const unsigned id = rh.hit.geomID[o + k];
-      const size_t prim = rh.hit.primID[o + k];
-      rgb[k] = id == garment_id ? flat_colors[prim]
-               : id == table_id ? flat_colors[flat_albedo.size() + prim]
-                                : 0;
-      flat = rgb[k] >> 24;
+// Rows whose pixels all lie on flat-coloured triangles or the background take their colour from
+// the view's table; false (nothing stored) when a pixel must be shaded.
+inline bool EmbreeRenderer::Impl::StoreFlatRow(const RTCRayHit16& rh, const RowHits& h, int cols,
+                                               size_t px0, const ViewShading& shading,
+                                               ViewImages* out) const {
+  uint32_t rgb[4];
+  const int background = 0xF ^ _mm_movemask_ps(h.hit);  // lanes that hit nothing
+  for (int k = 0; k < 4; ++k) {
+    if (background >> k & 1) {
+      rgb[k] = shading.palette.background_rgb;
+      continue;
     }
-    if (flat) {
-      StorePackedRgbRow(out->rgb.data() + 3 * px0, rgb, cols);
-      return;
-    }
+    const unsigned id = rh.hit.geomID[h.o + k];
+    const size_t prim = rh.hit.primID[h.o + k];
+    rgb[k] = id == garment_id ? shading.flat_colors[prim]
+             : id == table_id ? shading.flat_colors[flat_albedo.size() + prim]
+                              : 0;
+    if (!(rgb[k] >> 24)) return false;
   }
+  StorePackedRgbRow(out->rgb.data() + 3 * px0, rgb, cols);
+  return true;
+}
 
-  // Albedo by label; the garment's is its front colour times the front weight plus the back
-  // colour times the rest (a seam vertex is half each).
-  const __m128 wf = attr[3], wb = _mm_sub_ps(_mm_set1_ps(1.f), wf);
-  const __m128 hand_m = _mm_castsi128_ps(_mm_or_si128(left_i, right_i));
-  const __m128 table_m = _mm_castsi128_ps(table_i);
-  alignas(16) float alb[3][4];
+// Albedo by label; the garment's is its front colour times the front weight plus the back colour
+// times the rest (a seam vertex is half each), or its texture.
+inline void EmbreeRenderer::Impl::RowAlbedo(const RTCRayHit16& rh, const RowHits& h,
+                                            const ViewShading& shading, float (*alb)[4]) const {
+  const Palette& pal = shading.palette;
+  const __m128 wf = h.attr[3], wb = _mm_sub_ps(_mm_set1_ps(1.f), wf);
+  const __m128 hand_m = _mm_castsi128_ps(_mm_or_si128(h.left_i, h.right_i));
+  const __m128 table_m = _mm_castsi128_ps(h.table_i);
   for (int ch = 0; ch < 3; ++ch) {
     const __m128 front = _mm_set1_ps(pal.front[ch]), back = _mm_set1_ps(pal.back[ch]);
     __m128 a = _mm_set1_ps(pal.background[ch]);
     a = Select(table_m, _mm_set1_ps(pal.table[ch]), a);
     a = Select(hand_m, _mm_set1_ps(pal.hand[ch]), a);
-    a = Select(garment, _mm_add_ps(_mm_mul_ps(front, wf), _mm_mul_ps(back, wb)), a);
+    a = Select(h.garment, _mm_add_ps(_mm_mul_ps(front, wf), _mm_mul_ps(back, wb)), a);
     _mm_store_ps(alb[ch], a);
   }
-  if (mat->garment_texture && garment_bits) {
-    // Texture lookups per garment lane (pattern-plane coordinates: u along canonical x, v down
-    // from canonical z).
-    for (int k = 0; k < 4; ++k) {
-      if (!(garment_bits >> k & 1)) continue;
-      const uint32_t* f = &faces[3 * rh.hit.primID[o + k]];
-      const float u = rh.hit.u[o + k], v = rh.hit.v[o + k], w = 1.f - u - v;
-      const Vec3f q = pattern[f[0]] * w + pattern[f[1]] * u + pattern[f[2]] * v;
-      const Vec3f tex = ToFloat(
-          mat->garment_texture->Sample(q.x / mat->texture_scale_m, -q.y / mat->texture_scale_m));
-      for (int ch = 0; ch < 3; ++ch) {
-        const float t = ch == 0 ? tex.x : ch == 1 ? tex.y : tex.z;
-        alb[ch][k] = mat->texture_tint ? alb[ch][k] * t : t;
-      }
+  const Materials* mat = shading.mat;
+  if (!mat->garment_texture || !h.garment_bits) return;
+  // Texture lookups per garment lane (pattern-plane coordinates: u along canonical x, v down
+  // from canonical z).
+  for (int k = 0; k < 4; ++k) {
+    if (!(h.garment_bits >> k & 1)) continue;
+    const uint32_t* f = &faces[3 * rh.hit.primID[h.o + k]];
+    const float u = rh.hit.u[h.o + k], v = rh.hit.v[h.o + k], w = 1.f - u - v;
+    const Vec3f q = pattern[f[0]] * w + pattern[f[1]] * u + pattern[f[2]] * v;
+    const Vec3f tex = ToFloat(
+        mat->garment_texture->Sample(q.x / mat->texture_scale_m, -q.y / mat->texture_scale_m));
+    for (int ch = 0; ch < 3; ++ch) {
+      const float t = ch == 0 ? tex.x : ch == 1 ? tex.y : tex.z;
+      alb[ch][k] = mat->texture_tint ? alb[ch][k] * t : t;
     }
   }
+}
 
-  // Two-sided Lambert: the geometric normal turned towards the camera.
+// Two-sided Lambert from the ambient and directional lights: the geometric normal turned towards
+// the camera goes to `normal`, the light per channel and lane to `light`.
+inline void EmbreeRenderer::Impl::DirectLight(const RTCRayHit16& rh, int o,
+                                              const PreparedLights& lights, float (*normal)[4],
+                                              float (*light)[4]) const {
   const __m128 gx = _mm_load_ps(rh.hit.Ng_x + o), gy = _mm_load_ps(rh.hit.Ng_y + o),
                gz = _mm_load_ps(rh.hit.Ng_z + o);
   const __m128 len2 =
@@ -551,9 +619,9 @@ void EmbreeRenderer::Impl::ShadeRow(const RTCRayHit16& rh, int r, int cols, size
   const __m128 s =
       _mm_xor_ps(inv, _mm_and_ps(_mm_cmpgt_ps(facing, _mm_setzero_ps()), _mm_set1_ps(-0.f)));
   const __m128 nx = _mm_mul_ps(gx, s), ny = _mm_mul_ps(gy, s), nz = _mm_mul_ps(gz, s);
-  __m128 lr = _mm_set1_ps(lights->ambient[0]), lg = _mm_set1_ps(lights->ambient[1]),
-         lb = _mm_set1_ps(lights->ambient[2]);
-  for (const PreparedLights::Directional& l : lights->directional) {
+  __m128 lr = _mm_set1_ps(lights.ambient[0]), lg = _mm_set1_ps(lights.ambient[1]),
+         lb = _mm_set1_ps(lights.ambient[2]);
+  for (const PreparedLights::Directional& l : lights.directional) {
     __m128 lam = _mm_add_ps(_mm_add_ps(_mm_mul_ps(nx, _mm_set1_ps(l.to_light[0])),
                                        _mm_mul_ps(ny, _mm_set1_ps(l.to_light[1]))),
                             _mm_mul_ps(nz, _mm_set1_ps(l.to_light[2])));
@@ -562,59 +630,69 @@ void EmbreeRenderer::Impl::ShadeRow(const RTCRayHit16& rh, int r, int cols, size
     lg = _mm_add_ps(lg, _mm_mul_ps(lam, _mm_set1_ps(l.color[1])));
     lb = _mm_add_ps(lb, _mm_mul_ps(lam, _mm_set1_ps(l.color[2])));
   }
-  alignas(16) float light[3][4];
   _mm_store_ps(light[0], lr), _mm_store_ps(light[1], lg), _mm_store_ps(light[2], lb);
-  const int hit_bits = _mm_movemask_ps(hit);
-  if (!lights->shadowed.empty() && hit_bits) {
-    // Point lights and shadow casters, per lane.
-    alignas(16) float n[3][4];
-    _mm_store_ps(n[0], nx), _mm_store_ps(n[1], ny), _mm_store_ps(n[2], nz);
-    for (int k = 0; k < cols; ++k) {
-      if (!(hit_bits >> k & 1)) continue;
-      const Vec3d dir(rh.ray.dir_x[o + k], rh.ray.dir_y[o + k], rh.ray.dir_z[o + k]);
-      const Vec3d nrm(n[0][k], n[1][k], n[2][k]);
-      const Vec3d p = origin + dir * static_cast<double>(rh.ray.tfar[o + k]);
-      for (const PreparedLights::Shadowed& l : lights->shadowed) {
-        Vec3d to_light = l.direction;
-        double dist = std::numeric_limits<double>::infinity(), falloff = 1;
-        if (l.point) {
-          to_light = l.position - p;
-          dist = Norm(to_light);
-          to_light = to_light / std::max(dist, 1e-9);
-          falloff = 1 / std::max(dist * dist, 1e-4);  // intensity is given at 1 m
-        }
-        const double lambert = Dot(nrm, to_light);
-        if (lambert <= 0) continue;
-        if (l.cast_shadows && options.shadows) {
-          RTCRay shadow;
-          const Vec3d so = p + nrm * 1e-4;
-          shadow.org_x = static_cast<float>(so.x);
-          shadow.org_y = static_cast<float>(so.y);
-          shadow.org_z = static_cast<float>(so.z);
-          shadow.dir_x = static_cast<float>(to_light.x);
-          shadow.dir_y = static_cast<float>(to_light.y);
-          shadow.dir_z = static_cast<float>(to_light.z);
-          shadow.tnear = 0;
-          shadow.tfar = std::isfinite(dist) ? static_cast<float>(dist) : 1e30f;
-          shadow.time = 0;
-          shadow.mask = 0xFFFFFFFFu;
-          shadow.id = 0;
-          shadow.flags = 0;
-          RTCIntersectContext sctx;
-          rtcInitIntersectContext(&sctx);
-          rtcOccluded1(scene, &sctx, &shadow);
-          if (shadow.tfar < 0) continue;  // occluded
-        }
-        const double w = lambert * falloff;
-        light[0][k] += static_cast<float>(w * l.color.x);
-        light[1][k] += static_cast<float>(w * l.color.y);
-        light[2][k] += static_cast<float>(w * l.color.z);
+  _mm_store_ps(normal[0], nx), _mm_store_ps(normal[1], ny), _mm_store_ps(normal[2], nz);
+}
+
+// Point lights and shadow casters, per hit lane, added to `light`.
+inline void EmbreeRenderer::Impl::AddShadowedLights(const RTCRayHit16& rh, const RowHits& h,
+                                                    int cols, const Vec3d& origin,
+                                                    const PreparedLights& lights,
+                                                    const float (*n)[4], float (*light)[4]) const {
+  const int hit_bits = _mm_movemask_ps(h.hit);
+  const int o = h.o;
+  for (int k = 0; k < cols; ++k) {
+    if (!(hit_bits >> k & 1)) continue;
+    const Vec3d dir(rh.ray.dir_x[o + k], rh.ray.dir_y[o + k], rh.ray.dir_z[o + k]);
+    const Vec3d nrm(n[0][k], n[1][k], n[2][k]);
+    const Vec3d p = origin + dir * static_cast<double>(rh.ray.tfar[o + k]);
+    for (const PreparedLights::Shadowed& l : lights.shadowed) {
+      Vec3d to_light = l.direction;
+      double dist = std::numeric_limits<double>::infinity(), falloff = 1;
+      if (l.point) {
+        to_light = l.position - p;
+        dist = Norm(to_light);
+        to_light = to_light / std::max(dist, 1e-9);
+        falloff = 1 / std::max(dist * dist, 1e-4);  // intensity is given at 1 m
       }
+      const double lambert = Dot(nrm, to_light);
+      if (lambert <= 0) continue;
+      if (l.cast_shadows && options.shadows && Occluded(p + nrm * 1e-4, to_light, dist)) continue;
+      const double w = lambert * falloff;
+      light[0][k] += static_cast<float>(w * l.color.x);
+      light[1][k] += static_cast<float>(w * l.color.y);
+      light[2][k] += static_cast<float>(w * l.color.z);
     }
   }
-  // Hit pixels get albedo x light; the background keeps its colour.
+}
+
+// Whether anything lies between `from` and `dist` along `dir` (infinite: anything at all).
+bool EmbreeRenderer::Impl::Occluded(const Vec3d& from, const Vec3d& dir, double dist) const {
+  RTCRay shadow;
+  shadow.org_x = static_cast<float>(from.x);
+  shadow.org_y = static_cast<float>(from.y);
+  shadow.org_z = static_cast<float>(from.z);
+  shadow.dir_x = static_cast<float>(dir.x);
+  shadow.dir_y = static_cast<float>(dir.y);
+  shadow.dir_z = static_cast<float>(dir.z);
+  shadow.tnear = 0;
+  shadow.tfar = std::isfinite(dist) ? static_cast<float>(dist) : 1e30f;
+  shadow.time = 0;
+  shadow.mask = 0xFFFFFFFFu;
+  shadow.id = 0;
+  shadow.flags = 0;
+  RTCIntersectContext sctx;
+  rtcInitIntersectContext(&sctx);
+  rtcOccluded1(scene, &sctx, &shadow);
+  return shadow.tfar < 0;
+}
+
+// Hit pixels get albedo x light; the background keeps its colour.
+inline void EmbreeRenderer::Impl::StoreSrgbRow(const RowHits& h, const float (*alb)[4],
+                                               const float (*light)[4], int cols, size_t px0,
+                                               ViewImages* out) const {
   const SrgbTable& srgb = Srgb();
-  const __m128 lit = _mm_and_ps(hit, _mm_set1_ps(1.f));
+  const __m128 lit = _mm_and_ps(h.hit, _mm_set1_ps(1.f));
   const __m128 unlit = _mm_sub_ps(_mm_set1_ps(1.f), lit);
   alignas(16) int32_t index[3][4];  // into the sRGB table: clamp(linear, 0, 1) * 4096, rounded
   for (int ch = 0; ch < 3; ++ch) {
@@ -629,6 +707,23 @@ void EmbreeRenderer::Impl::ShadeRow(const RTCRayHit16& rh, int r, int cols, size
   for (int k = 0; k < cols; ++k) {
     for (int ch = 0; ch < 3; ++ch) dst[3 * k + ch] = srgb.v[index[ch][k]];
   }
+}
+
+void EmbreeRenderer::Impl::ShadeRow(const RTCRayHit16& rh, int r, int cols, size_t px0,
+                                    const ViewShading* shading, const Vec3d& origin,
+                                    ViewImages* out) const {
+  const RowHits h = ClassifyRow(rh, r);
+  StoreDepthAndMask(rh, h, cols, px0, out);
+  StoreNocs(h, cols, px0, out);
+  if (!shading) return;
+  if (shading->flat_colors && StoreFlatRow(rh, h, cols, px0, *shading, out)) return;
+  alignas(16) float alb[3][4], normal[3][4], light[3][4];
+  RowAlbedo(rh, h, *shading, alb);
+  DirectLight(rh, h.o, *shading->lights, normal, light);
+  if (!shading->lights->shadowed.empty() && _mm_movemask_ps(h.hit)) {
+    AddShadowedLights(rh, h, cols, origin, *shading->lights, normal, light);
+  }
+  StoreSrgbRow(h, alb, light, cols, px0, out);
 }
 
 EmbreeRenderer::PreparedLights EmbreeRenderer::PrepareLights(const std::vector<Light>& lights) {

@@ -37,14 +37,11 @@ struct KeptLabels {
   }
 };
 
-}  // namespace
-
-void FusePointCloud(const std::vector<Camera>& cameras, const std::vector<ViewImages>& views,
-                    const FusionOptions& o, uint64_t frame_key, FusedCloud* out) {
+// The candidates: each view's count (in parallel), then each view's pixel indices written at its
+// offset (in parallel), so that they are in view, then pixel order.
+void FindCandidates(const std::vector<ViewImages>& views, const FusionOptions& o, FusedCloud* out) {
   const size_t V = views.size();
   const KeptLabels keep(o);
-  // The candidates: each view's count (in parallel), then each view's pixel indices written at
-  // its offset (in parallel), so that they are in view, then pixel order.
   std::vector<int64_t>& offsets = out->view_offsets;
   offsets.assign(V + 1, 0);
   tbb::parallel_for(size_t{0}, V, [&](size_t v) {
@@ -74,7 +71,11 @@ void FusePointCloud(const std::vector<Camera>& cameras, const std::vector<ViewIm
       if (keep.table[mask[px]]) *w++ = static_cast<uint32_t>(px);
     }
   });
-  // The kept candidates, ascending.
+}
+
+// The kept candidates, ascending: all of them, or a uniform subset of max_points.
+void KeepCandidates(const FusionOptions& o, uint64_t frame_key, FusedCloud* out) {
+  const size_t candidates = out->candidate_pixels.size();
   std::vector<uint32_t>& kept = out->kept;
   if (o.max_points > 0 && candidates > static_cast<size_t>(o.max_points)) {
     // A uniform subset of k candidates: indices drawn with the pinned RNG into a bit set, repeats
@@ -107,6 +108,15 @@ void FusePointCloud(const std::vector<Camera>& cameras, const std::vector<ViewIm
     kept.resize(candidates);
     for (size_t i = 0; i < candidates; ++i) kept[i] = static_cast<uint32_t>(i);
   }
+}
+
+// The kept pixels' points, NOCS, colours, classes and views.
+void WritePoints(const std::vector<Camera>& cameras, const std::vector<ViewImages>& views,
+                 FusedCloud* out) {
+  const size_t V = views.size();
+  const std::vector<int64_t>& offsets = out->view_offsets;
+  const std::vector<uint32_t>& pixels = out->candidate_pixels;
+  const std::vector<uint32_t>& kept = out->kept;
   const size_t n = kept.size();
   out->points.resize(n);
   out->nocs.resize(n);
@@ -165,6 +175,15 @@ void FusePointCloud(const std::vector<Camera>& cameras, const std::vector<ViewIm
           out->view[i] = static_cast<uint8_t>(v);
         }
       });
+}
+
+}  // namespace
+
+void FusePointCloud(const std::vector<Camera>& cameras, const std::vector<ViewImages>& views,
+                    const FusionOptions& o, uint64_t frame_key, FusedCloud* out) {
+  FindCandidates(views, o, out);
+  KeepCandidates(o, frame_key, out);
+  WritePoints(cameras, views, out);
 }
 
 }  // namespace vrg

@@ -153,33 +153,23 @@ void ClothState::AddEvent(const SimEvent& e) {
   }
 }
 
-bool ClothState::TryGrasp(const SimModel& m, HandSide side, const HandInput& in) {
-  const ClothSimOptions& o = m.options;
-  Vec3d thumb, index;
-  if (!PinchTips(in, &thumb, &index)) return false;
-  // Both fingertips must touch the cloth surface (point-triangle distance over the faces around
-  // nearby nodes).
-  const double reach = o.contact_distance_m + m.max_edge_m;
+double ClothState::SurfaceDistance(const SimModel& m, const Vec3d& p) const {
+  const double reach = m.options.contact_distance_m + m.max_edge_m;
   const auto& faces = m.garment.faces;
-  auto surface_distance = [&](const Vec3d& p) {
-    double best = INFINITY;
-    for (size_t i = 0; i < x_.size(); ++i) {
-      if (Norm(x_[i] - p) > reach) continue;
-      for (int32_t k = m.vertex_face_start[i]; k < m.vertex_face_start[i + 1]; ++k) {
-        const auto& f = faces[m.vertex_faces[k]];
-        const Vec3d w = ClosestPointBarycentric(p, x_[f[0]], x_[f[1]], x_[f[2]]);
-        best = std::min(best, Norm(p - (x_[f[0]] * w.x + x_[f[1]] * w.y + x_[f[2]] * w.z)));
-      }
+  double best = INFINITY;
+  for (size_t i = 0; i < x_.size(); ++i) {
+    if (Norm(x_[i] - p) > reach) continue;
+    for (int32_t k = m.vertex_face_start[i]; k < m.vertex_face_start[i + 1]; ++k) {
+      const auto& f = faces[m.vertex_faces[k]];
+      const Vec3d w = ClosestPointBarycentric(p, x_[f[0]], x_[f[1]], x_[f[2]]);
+      best = std::min(best, Norm(p - (x_[f[0]] * w.x + x_[f[1]] * w.y + x_[f[2]] * w.z)));
     }
-    return best;
-  };
-  if (surface_distance(thumb) > o.contact_distance_m) return false;
-  if (surface_distance(index) > o.contact_distance_m) return false;
+  }
+  return best;
+}
 
-  // The patch: free nodes near the pinch point, closest first, at most max_grasp_nodes.
-  const int me = static_cast<int>(side);
-  const Vec3d pinch = (thumb + index) * 0.5;
-  HandGrasp& g = hands_[me];
+int ClothState::SelectPatch(const SimModel& m, const Vec3d& pinch, HandGrasp* g) const {
+  const ClothSimOptions& o = m.options;
   std::array<double, 8> dist{};
   int count = 0;
   int32_t nearest = -1;
@@ -199,17 +189,58 @@ bool ClothState::TryGrasp(const SimModel& m, HandSide side, const HandInput& in)
     const int last = std::min(count, o.max_grasp_nodes - 1);
     for (int k = last; k > pos; --k) {
       dist[k] = dist[k - 1];
-      g.nodes[k] = g.nodes[k - 1];
+      g->nodes[k] = g->nodes[k - 1];
     }
     dist[pos] = d;
-    g.nodes[pos] = static_cast<int32_t>(i);
+    g->nodes[pos] = static_cast<int32_t>(i);
     count = std::min(count + 1, o.max_grasp_nodes);
   }
-  if (count == 0) {
-    if (nearest < 0 || nearest_d > o.contact_distance_m + m.mean_edge_m) return false;
-    g.nodes[0] = nearest;
-    count = 1;
+  if (count > 0) return count;
+  if (nearest < 0 || nearest_d > o.contact_distance_m + m.mean_edge_m) return 0;
+  g->nodes[0] = nearest;
+  return 1;
+}
+
+void ClothState::SetHinge(const SimModel& m, const Rigid3d& wrist_from_world, const Vec3d& pinch,
+                          const Vec3d& thumb_to_index, HandGrasp* g) const {
+  g->pivot_in_wrist = wrist_from_world * pinch;
+  Vec3d axis = wrist_from_world.rotation.Rotate(thumb_to_index);
+  g->axis_in_wrist = Norm(axis) > 1e-9 ? axis / Norm(axis) : Vec3d(1, 0, 0);
+  g->hinge_angle_rad = 0;
+  g->ring_count = 0;
+  for (int k = 0; k < g->count; ++k) {
+    const int32_t i = g->nodes[k];
+    for (int32_t f = m.vertex_face_start[i]; f < m.vertex_face_start[i + 1]; ++f) {
+      for (const int32_t j : m.garment.faces[m.vertex_faces[f]]) {
+        if (held_by_[j] >= 0 || g->ring_count == static_cast<int>(g->ring.size())) continue;
+        if (std::find(g->ring.begin(), g->ring.begin() + g->ring_count, j) !=
+            g->ring.begin() + g->ring_count)
+          continue;
+        Vec3d r = wrist_from_world * x_[j] - g->pivot_in_wrist;
+        r = r - g->axis_in_wrist * Dot(r, g->axis_in_wrist);
+        g->ring[g->ring_count] = j;
+        g->ring_in_wrist[g->ring_count] = r;
+        ++g->ring_count;
+      }
+    }
   }
+}
+
+bool ClothState::TryGrasp(const SimModel& m, HandSide side, const HandInput& in) {
+  const ClothSimOptions& o = m.options;
+  Vec3d thumb, index;
+  if (!PinchTips(in, &thumb, &index)) return false;
+  // Both fingertips must touch the cloth surface (point-triangle distance over the faces around
+  // nearby nodes).
+  if (SurfaceDistance(m, thumb) > o.contact_distance_m) return false;
+  if (SurfaceDistance(m, index) > o.contact_distance_m) return false;
+
+  // The patch: free nodes near the pinch point, closest first, at most max_grasp_nodes.
+  const int me = static_cast<int>(side);
+  const Vec3d pinch = (thumb + index) * 0.5;
+  HandGrasp& g = hands_[me];
+  const int count = SelectPatch(m, pinch, &g);
+  if (count == 0) return false;
   g.count = count;
   const Rigid3d wrist_from_world = Inverse(in.world_from_wrist);
   Vec3d centroid(0, 0, 0);
@@ -223,27 +254,7 @@ bool ClothState::TryGrasp(const SimModel& m, HandSide side, const HandInput& in)
   }
   g.rest_centroid = centroid / count;
   // The hinge: the thumb-index axis through the pinch point, and the free cloth around the patch.
-  g.pivot_in_wrist = wrist_from_world * pinch;
-  Vec3d axis = wrist_from_world.rotation.Rotate(index - thumb);
-  g.axis_in_wrist = Norm(axis) > 1e-9 ? axis / Norm(axis) : Vec3d(1, 0, 0);
-  g.hinge_angle_rad = 0;
-  g.ring_count = 0;
-  for (int k = 0; k < count; ++k) {
-    const int32_t i = g.nodes[k];
-    for (int32_t f = m.vertex_face_start[i]; f < m.vertex_face_start[i + 1]; ++f) {
-      for (const int32_t j : faces[m.vertex_faces[f]]) {
-        if (held_by_[j] >= 0 || g.ring_count == static_cast<int>(g.ring.size())) continue;
-        if (std::find(g.ring.begin(), g.ring.begin() + g.ring_count, j) !=
-            g.ring.begin() + g.ring_count)
-          continue;
-        Vec3d r = wrist_from_world * x_[j] - g.pivot_in_wrist;
-        r = r - g.axis_in_wrist * Dot(r, g.axis_in_wrist);
-        g.ring[g.ring_count] = j;
-        g.ring_in_wrist[g.ring_count] = r;
-        ++g.ring_count;
-      }
-    }
-  }
+  SetHinge(m, wrist_from_world, pinch, index - thumb, &g);
   AddEvent({time_ns_, SimEventType::kGrasp, side, g.nodes[0], count});
   return true;
 }

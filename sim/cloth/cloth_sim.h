@@ -138,6 +138,13 @@ class ClothState {
   void AddEvent(const SimEvent& e);
   void UpdateHand(const SimModel& m, HandSide side, const HandInput& in, double dt);
   bool TryGrasp(const SimModel& m, HandSide side, const HandInput& in);
+  // TryGrasp's steps: the distance from `p` to the cloth's surface (nearby faces only); the free
+  // nodes nearest `pinch` into g->nodes (their count; 0: none in reach); the hinge (pivot, axis
+  // and the free ring around the patch) in the wrist's frame.
+  double SurfaceDistance(const SimModel& m, const Vec3d& p) const;
+  int SelectPatch(const SimModel& m, const Vec3d& pinch, HandGrasp* g) const;
+  void SetHinge(const SimModel& m, const Rigid3d& wrist_from_world, const Vec3d& pinch,
+                const Vec3d& thumb_to_index, HandGrasp* g) const;
   void Release(HandSide side);
   void DriveGrasped(const SimModel& m, const std::array<HandInput, 2>& hands, double dt);
   // Turns a hinged patch (ClothSimOptions::grasp_hinge) as the free cloth around it has turned.

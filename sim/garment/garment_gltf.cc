@@ -376,21 +376,12 @@ Status WriteGarmentGlb(const GarmentAsset& asset, const std::string& path) {
   return WriteFileAtomic(path, bytes);
 }
 
-StatusOr<GarmentAsset> ReadGarmentGlb(const std::string& path) {
-  VRG_ASSIGN_OR_RETURN(const tinygltf::Model model, LoadModel(path));
-  const Reader r{path, model};
-  if (model.meshes.empty()) return r.Error("meshes", "no mesh");
-  const tinygltf::Mesh& mesh = model.meshes[0];
-  const std::string ef = std::string("meshes[0].extras.") + kExtrasKey;
-  if (!mesh.extras.IsObject() || !mesh.extras.Has(kExtrasKey) ||
-      !mesh.extras.Get(kExtrasKey).IsObject()) {
-    return Status::AtField(StatusCode::kInvalidArgument, path, ef,
-                           "missing: not a VR-Garment garment file (use `vrgarment garment "
-                           "import` for other meshes)");
-  }
-  const Value& x = mesh.extras.Get(kExtrasKey);
-  GarmentAsset g;
+namespace {
 
+// The garment's own fields from the mesh's extras object `x` (at field path `ef`).
+Status ReadGarmentExtras(const Reader& r, const Value& x, const std::string& ef,
+                         GarmentAsset* out) {
+  GarmentAsset& g = *out;
   VRG_ASSIGN_OR_RETURN(const double version, GetNumber(r, x, "format_version", ef));
   if (version != kGarmentFormatVersion) {
     return r.Error(ef + ".format_version", "unsupported version " + std::to_string(version) +
@@ -434,10 +425,13 @@ StatusOr<GarmentAsset> ReadGarmentGlb(const std::string& path) {
   if (g.canonical_box.Empty() || !(g.canonical_box.MaxEdge() > 0)) {
     return r.Error(ef + ".canonical_box", "empty box");
   }
+  return Status::Ok();
+}
 
-  if (mesh.primitives.size() != 1) return r.Error("meshes[0].primitives", "expected exactly 1");
-  const tinygltf::Primitive& prim = mesh.primitives[0];
-  const std::string pf = "meshes[0].primitives[0]";
+// The per-vertex attributes: positions, NOCS, labels and twins.
+Status ReadGarmentVertices(const Reader& r, const tinygltf::Primitive& prim, const std::string& pf,
+                           GarmentAsset* out) {
+  GarmentAsset& g = *out;
   auto attribute = [&](const char* name) -> int {
     auto it = prim.attributes.find(name);
     return it == prim.attributes.end() ? -1 : it->second;
@@ -478,6 +472,14 @@ StatusOr<GarmentAsset> ReadGarmentGlb(const std::string& path) {
     }
     g.twin.push_back(static_cast<int32_t>(t));
   }
+  return Status::Ok();
+}
+
+// The triangles, every index below the vertex count.
+Status ReadGarmentFaces(const Reader& r, const tinygltf::Primitive& prim, const std::string& pf,
+                        GarmentAsset* out) {
+  GarmentAsset& g = *out;
+  const size_t n = g.rest_positions.size();
   if (prim.indices < 0) return r.Error(pf + ".indices", "missing");
   VRG_ASSIGN_OR_RETURN(const auto idx, r.Indices(prim.indices, pf + ".indices"));
   if (idx.size() % 3) return r.Error(pf + ".indices", "count is not a multiple of 3");
@@ -491,6 +493,30 @@ StatusOr<GarmentAsset> ReadGarmentGlb(const std::string& path) {
     g.faces.push_back({static_cast<int32_t>(idx[i]), static_cast<int32_t>(idx[i + 1]),
                        static_cast<int32_t>(idx[i + 2])});
   }
+  return Status::Ok();
+}
+
+}  // namespace
+
+StatusOr<GarmentAsset> ReadGarmentGlb(const std::string& path) {
+  VRG_ASSIGN_OR_RETURN(const tinygltf::Model model, LoadModel(path));
+  const Reader r{path, model};
+  if (model.meshes.empty()) return r.Error("meshes", "no mesh");
+  const tinygltf::Mesh& mesh = model.meshes[0];
+  const std::string ef = std::string("meshes[0].extras.") + kExtrasKey;
+  if (!mesh.extras.IsObject() || !mesh.extras.Has(kExtrasKey) ||
+      !mesh.extras.Get(kExtrasKey).IsObject()) {
+    return Status::AtField(StatusCode::kInvalidArgument, path, ef,
+                           "missing: not a VR-Garment garment file (use `vrgarment garment "
+                           "import` for other meshes)");
+  }
+  GarmentAsset g;
+  VRG_RETURN_IF_ERROR(ReadGarmentExtras(r, mesh.extras.Get(kExtrasKey), ef, &g));
+  if (mesh.primitives.size() != 1) return r.Error("meshes[0].primitives", "expected exactly 1");
+  const tinygltf::Primitive& prim = mesh.primitives[0];
+  const std::string pf = "meshes[0].primitives[0]";
+  VRG_RETURN_IF_ERROR(ReadGarmentVertices(r, prim, pf, &g));
+  VRG_RETURN_IF_ERROR(ReadGarmentFaces(r, prim, pf, &g));
   return g;
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <map>
 
 #include "core/file_util.h"
@@ -65,23 +66,22 @@ Status ImportOptions::Check() const {
   return Status::Ok();
 }
 
-StatusOr<GarmentAsset> ImportGarmentMesh(const std::string& path, const ImportOptions& options,
-                                         std::vector<std::string>* warnings) {
-  VRG_RETURN_IF_ERROR(options.Check());
+namespace {
+
+StatusOr<TriangleSoup> LoadTriangles(const std::string& path) {
   const std::string ext = Lower(std::filesystem::path(path).extension().string());
-  TriangleSoup soup;
   if (ext == ".obj") {
-    VRG_ASSIGN_OR_RETURN(soup, LoadObj(path));
+    return LoadObj(path);
   } else if (ext == ".glb" || ext == ".gltf") {
-    VRG_ASSIGN_OR_RETURN(soup, LoadGltfTriangles(path));
+    return LoadGltfTriangles(path);
   } else {
     return Status::InvalidArgument(path + ": unsupported file type '" + ext +
                                    "' (expected .obj, .glb or .gltf)");
   }
-  auto note = [&](const std::string& s) {
-    if (warnings) warnings->push_back(path + ": " + s);
-  };
+}
 
+// Every face index in range, every position finite.
+Status CheckSoup(const std::string& path, const TriangleSoup& soup) {
   const int64_t n_in = static_cast<int64_t>(soup.positions.size());
   for (size_t f = 0; f < soup.faces.size(); ++f) {
     for (int32_t i : soup.faces[f]) {
@@ -98,8 +98,16 @@ StatusOr<GarmentAsset> ImportGarmentMesh(const std::string& path, const ImportOp
       return Status::DataLoss(path + ": vertex " + std::to_string(i) + " is not finite");
     }
   }
+  return Status::Ok();
+}
 
-  // Weld bit-identical positions, then drop vertices no face uses.
+// Welds bit-identical positions (when asked), then drops vertices no face uses: the positions
+// left, with the faces renumbered to them; what was removed goes to `note`.
+std::vector<Vec3f> WeldAndCompact(const ImportOptions& options,
+                                  const std::function<void(const std::string&)>& note,
+                                  TriangleSoup* soup_inout) {
+  TriangleSoup& soup = *soup_inout;
+  const int64_t n_in = static_cast<int64_t>(soup.positions.size());
   std::vector<int32_t> remap(static_cast<size_t>(n_in));
   for (int64_t i = 0; i < n_in; ++i) remap[i] = static_cast<int32_t>(i);
   if (options.weld_duplicates) {
@@ -142,13 +150,12 @@ StatusOr<GarmentAsset> ImportGarmentMesh(const std::string& path, const ImportOp
   for (auto& f : soup.faces) {
     for (int32_t& i : f) i = compact[i];
   }
-  if (static_cast<int64_t>(positions.size()) > options.max_vertices) {
-    return Status::InvalidArgument(
-        path + ": " + std::to_string(positions.size()) + " vertices, more than the limit of " +
-        std::to_string(options.max_vertices) + " (remesh it, or raise --max-vertices)");
-  }
+  return positions;
+}
 
-  const MeshReport report = AnalyzeMesh(positions, soup.faces);
+// What the simulator cannot take: degenerate, non-manifold or inconsistently oriented faces.
+Status CheckTopology(const std::string& path, const ImportOptions& options,
+                     const MeshReport& report) {
   if (report.repeated_index_faces) {
     return Status::InvalidArgument(
         path + ": degenerate triangle: face " + std::to_string(report.first_repeated_index_face) +
@@ -180,10 +187,14 @@ StatusOr<GarmentAsset> ImportGarmentMesh(const std::string& path, const ImportOp
                                    std::to_string(report.first_inconsistent_edge[1]) + ") (" +
                                    std::to_string(report.inconsistent_edges) + " such edges)");
   }
+  return Status::Ok();
+}
 
-  if (options.up == UpAxis::kY) {
-    for (Vec3f& p : positions) p = {p.x, -p.z, p.y};
-  }
+// The asset of `positions` and `faces` in the category's canonical box: NOCS from the box, and
+// no panels, regions or twins (an imported mesh carries none).
+StatusOr<GarmentAsset> ImportedAsset(const std::string& path, const ImportOptions& options,
+                                     std::vector<Vec3f> positions,
+                                     std::vector<std::array<int32_t, 3>> faces) {
   GarmentAsset g;
   g.category = options.category;
   g.source = "imported";
@@ -199,7 +210,7 @@ StatusOr<GarmentAsset> ImportGarmentMesh(const std::string& path, const ImportOp
     }
   }
   g.rest_positions = std::move(positions);
-  g.faces = std::move(soup.faces);
+  g.faces = std::move(faces);
   g.nocs = ComputeNocs(g.rest_positions, g.canonical_box);
   for (Vec3f& q : g.nocs) {  // float rounding at the box faces
     for (int k = 0; k < 3; ++k) q[k] = std::min(1.0f, std::max(0.0f, q[k]));
@@ -208,6 +219,29 @@ StatusOr<GarmentAsset> ImportGarmentMesh(const std::string& path, const ImportOp
   g.vertex_region.assign(g.rest_positions.size(), Region::kUnknown);
   g.twin.assign(g.rest_positions.size(), -1);
   return g;
+}
+
+}  // namespace
+
+StatusOr<GarmentAsset> ImportGarmentMesh(const std::string& path, const ImportOptions& options,
+                                         std::vector<std::string>* warnings) {
+  VRG_RETURN_IF_ERROR(options.Check());
+  VRG_ASSIGN_OR_RETURN(TriangleSoup soup, LoadTriangles(path));
+  auto note = [&](const std::string& s) {
+    if (warnings) warnings->push_back(path + ": " + s);
+  };
+  VRG_RETURN_IF_ERROR(CheckSoup(path, soup));
+  std::vector<Vec3f> positions = WeldAndCompact(options, note, &soup);
+  if (static_cast<int64_t>(positions.size()) > options.max_vertices) {
+    return Status::InvalidArgument(
+        path + ": " + std::to_string(positions.size()) + " vertices, more than the limit of " +
+        std::to_string(options.max_vertices) + " (remesh it, or raise --max-vertices)");
+  }
+  VRG_RETURN_IF_ERROR(CheckTopology(path, options, AnalyzeMesh(positions, soup.faces)));
+  if (options.up == UpAxis::kY) {
+    for (Vec3f& p : positions) p = {p.x, -p.z, p.y};
+  }
+  return ImportedAsset(path, options, std::move(positions), std::move(soup.faces));
 }
 
 }  // namespace vrg

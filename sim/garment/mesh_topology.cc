@@ -41,19 +41,19 @@ std::array<double, 3> TriangleAnglesDeg(const Vec3d& a, const Vec3d& b, const Ve
   return out;
 }
 
-MeshReport AnalyzeMesh(const std::vector<Vec3f>& positions,
-                       const std::vector<std::array<int32_t, 3>>& faces) {
-  MeshReport r;
-  const int64_t nv = static_cast<int64_t>(positions.size());
-  r.vertices = nv;
-  r.faces = static_cast<int64_t>(faces.size());
-  r.min_angle_deg = 180;
-  r.min_area = INFINITY;
+namespace {
 
-  std::vector<bool> valid(faces.size(), true);
-  std::vector<HalfEdge> half;
-  half.reserve(3 * faces.size());
-  std::vector<bool> referenced(static_cast<size_t>(nv), false);
+// Per face: index range, repeated indices, angles and area into `r`; the valid faces' half edges
+// into `half` and the vertices they use into `referenced`.
+void ScanFaces(const std::vector<Vec3f>& positions,
+               const std::vector<std::array<int32_t, 3>>& faces, MeshReport* out,
+               std::vector<bool>* valid_out, std::vector<HalfEdge>* half_out,
+               std::vector<bool>* referenced_out) {
+  MeshReport& r = *out;
+  std::vector<bool>& valid = *valid_out;
+  std::vector<HalfEdge>& half = *half_out;
+  std::vector<bool>& referenced = *referenced_out;
+  const int64_t nv = static_cast<int64_t>(positions.size());
   for (size_t f = 0; f < faces.size(); ++f) {
     const auto& t = faces[f];
     bool in_range = true;
@@ -86,18 +86,16 @@ MeshReport AnalyzeMesh(const std::vector<Vec3f>& positions,
       half.push_back({std::min(u, v), std::max(u, v), static_cast<int32_t>(f), u < v});
     }
   }
-  if (r.min_area == INFINITY) r.min_area = 0;
-  for (int64_t i = 0; i < nv; ++i) {
-    if (!referenced[i]) {
-      if (r.first_unreferenced_vertex < 0) r.first_unreferenced_vertex = i;
-      ++r.unreferenced_vertices;
-    }
-  }
+}
 
-  std::sort(half.begin(), half.end());
-  UnionFind components(faces.size());
-  // Directed boundary edges, keyed by their start vertex, for loop tracing.
-  std::vector<std::pair<int32_t, int32_t>> boundary;
+// Over the sorted half edges: edges, boundary, inconsistent and non-manifold edges, the mean edge
+// length, and the faces joined across edges into `components`; the directed boundary edges into
+// `boundary`.
+void ScanEdges(const std::vector<Vec3f>& positions, const std::vector<HalfEdge>& half,
+               MeshReport* out, UnionFind* components,
+               std::vector<std::pair<int32_t, int32_t>>* boundary_out) {
+  MeshReport& r = *out;
+  std::vector<std::pair<int32_t, int32_t>>& boundary = *boundary_out;
   double edge_length_sum = 0;
   for (size_t i = 0; i < half.size();) {
     size_t j = i;
@@ -118,57 +116,55 @@ MeshReport AnalyzeMesh(const std::vector<Vec3f>& positions,
       if (r.first_nonmanifold_edge[0] < 0) r.first_nonmanifold_edge = {half[i].lo, half[i].hi};
       ++r.nonmanifold_edges;
     }
-    for (size_t k = i + 1; k < j; ++k) components.Join(half[i].face, half[k].face);
+    for (size_t k = i + 1; k < j; ++k) components->Join(half[i].face, half[k].face);
     i = j;
   }
   r.mean_edge = r.edges ? edge_length_sum / r.edges : 0;
+}
 
+// Vertex manifoldness: the faces around a vertex must form one fan (connected through edges that
+// contain the vertex).
+void CheckVertexFans(int64_t nv, const std::vector<std::array<int32_t, 3>>& faces,
+                     const std::vector<bool>& valid, MeshReport* out) {
+  MeshReport& r = *out;
+  std::vector<std::vector<int32_t>> vertex_faces(static_cast<size_t>(nv));
   for (size_t f = 0; f < faces.size(); ++f) {
-    if (valid[f] && components.Find(static_cast<int32_t>(f)) == static_cast<int32_t>(f)) {
-      ++r.components;
+    if (!valid[f]) continue;
+    for (int32_t i : faces[f]) vertex_faces[i].push_back(static_cast<int32_t>(f));
+  }
+  for (int64_t v = 0; v < nv; ++v) {
+    const auto& vf = vertex_faces[v];
+    if (vf.size() <= 1) continue;
+    // Faces around v are linked when they share an edge (v, w).
+    std::vector<std::pair<int32_t, int32_t>> spokes;  // (other vertex, local face index)
+    for (size_t k = 0; k < vf.size(); ++k) {
+      for (int32_t w : faces[vf[k]]) {
+        if (w != v) spokes.push_back({w, static_cast<int32_t>(k)});
+      }
+    }
+    std::sort(spokes.begin(), spokes.end());
+    UnionFind fan(vf.size());
+    for (size_t k = 1; k < spokes.size(); ++k) {
+      if (spokes[k].first == spokes[k - 1].first) fan.Join(spokes[k].second, spokes[k - 1].second);
+    }
+    int fans = 0;
+    for (size_t k = 0; k < vf.size(); ++k)
+      fans += fan.Find(static_cast<int32_t>(k)) == static_cast<int32_t>(k);
+    if (fans > 1) {
+      if (r.first_nonmanifold_vertex < 0) r.first_nonmanifold_vertex = v;
+      ++r.nonmanifold_vertices;
     }
   }
+}
 
-  // Vertex manifoldness: the faces around a vertex must form one fan (connected through edges
-  // that contain the vertex).
-  {
-    std::vector<std::vector<int32_t>> vertex_faces(static_cast<size_t>(nv));
-    for (size_t f = 0; f < faces.size(); ++f) {
-      if (!valid[f]) continue;
-      for (int32_t i : faces[f]) vertex_faces[i].push_back(static_cast<int32_t>(f));
-    }
-    for (int64_t v = 0; v < nv; ++v) {
-      const auto& vf = vertex_faces[v];
-      if (vf.size() <= 1) continue;
-      // Faces around v are linked when they share an edge (v, w).
-      std::vector<std::pair<int32_t, int32_t>> spokes;  // (other vertex, local face index)
-      for (size_t k = 0; k < vf.size(); ++k) {
-        for (int32_t w : faces[vf[k]]) {
-          if (w != v) spokes.push_back({w, static_cast<int32_t>(k)});
-        }
-      }
-      std::sort(spokes.begin(), spokes.end());
-      UnionFind fan(vf.size());
-      for (size_t k = 1; k < spokes.size(); ++k) {
-        if (spokes[k].first == spokes[k - 1].first)
-          fan.Join(spokes[k].second, spokes[k - 1].second);
-      }
-      int fans = 0;
-      for (size_t k = 0; k < vf.size(); ++k)
-        fans += fan.Find(static_cast<int32_t>(k)) == static_cast<int32_t>(k);
-      if (fans > 1) {
-        if (r.first_nonmanifold_vertex < 0) r.first_nonmanifold_vertex = v;
-        ++r.nonmanifold_vertices;
-      }
-    }
-  }
-
-  // Boundary loops: follow each directed boundary edge to the one leaving its end vertex.
+// Boundary loops: follow each directed boundary edge to the one leaving its end vertex.
+int CountBoundaryLoops(std::vector<std::pair<int32_t, int32_t>> boundary) {
+  int loops = 0;
   std::sort(boundary.begin(), boundary.end());
   std::vector<bool> used(boundary.size(), false);
   for (size_t start = 0; start < boundary.size(); ++start) {
     if (used[start]) continue;
-    ++r.boundary_loops;
+    ++loops;
     size_t e = start;
     while (!used[e]) {
       used[e] = true;
@@ -180,7 +176,43 @@ MeshReport AnalyzeMesh(const std::vector<Vec3f>& positions,
       e = static_cast<size_t>(it - boundary.begin());
     }
   }
+  return loops;
+}
 
+}  // namespace
+
+MeshReport AnalyzeMesh(const std::vector<Vec3f>& positions,
+                       const std::vector<std::array<int32_t, 3>>& faces) {
+  MeshReport r;
+  const int64_t nv = static_cast<int64_t>(positions.size());
+  r.vertices = nv;
+  r.faces = static_cast<int64_t>(faces.size());
+  r.min_angle_deg = 180;
+  r.min_area = INFINITY;
+  std::vector<bool> valid(faces.size(), true);
+  std::vector<HalfEdge> half;
+  half.reserve(3 * faces.size());
+  std::vector<bool> referenced(static_cast<size_t>(nv), false);
+  ScanFaces(positions, faces, &r, &valid, &half, &referenced);
+  if (r.min_area == INFINITY) r.min_area = 0;
+  for (int64_t i = 0; i < nv; ++i) {
+    if (!referenced[i]) {
+      if (r.first_unreferenced_vertex < 0) r.first_unreferenced_vertex = i;
+      ++r.unreferenced_vertices;
+    }
+  }
+
+  std::sort(half.begin(), half.end());
+  UnionFind components(faces.size());
+  std::vector<std::pair<int32_t, int32_t>> boundary;  // directed, for loop tracing
+  ScanEdges(positions, half, &r, &components, &boundary);
+  for (size_t f = 0; f < faces.size(); ++f) {
+    if (valid[f] && components.Find(static_cast<int32_t>(f)) == static_cast<int32_t>(f)) {
+      ++r.components;
+    }
+  }
+  CheckVertexFans(nv, faces, valid, &r);
+  r.boundary_loops = CountBoundaryLoops(std::move(boundary));
   const int64_t referenced_count = nv - r.unreferenced_vertices;
   r.euler_characteristic =
       referenced_count - r.edges + (r.faces - r.out_of_range_faces - r.repeated_index_faces);
