@@ -21,18 +21,7 @@ int RunExport(const std::vector<std::string>& stores, const std::string& out, in
   ExportOptions o;
   o.points = points;
   o.seed = seed;
-  // Frames to go, from the render groups' attributes (for the progress line).
-  int64_t total = 0;
-  for (const std::string& store : stores) {
-    std::error_code ec;
-    for (const auto& e : std::filesystem::directory_iterator(store, ec)) {
-      StatusOr<std::string> a = ReadFileToString((e.path() / ".zattrs").string());
-      if (!a.ok()) continue;
-      const nlohmann::json j = nlohmann::json::parse(*a, nullptr, false);
-      if (j.is_object() && j.value("schema", "") == "vrg.render/1")
-        total += j.value("frames", int64_t{0});
-    }
-  }
+  const int64_t total = RenderedFrames(stores);  // for the progress line
   ProgressReporter progress(
       "export", total, "frames",
       {json ? ProgressReporter::Mode::kQuiet : ProgressReporter::Mode::kAuto});
@@ -40,15 +29,9 @@ int RunExport(const std::vector<std::string>& stores, const std::string& out, in
   progress.Finish();
   if (!r.ok()) return ReportError(r.status().message());
   if (json) {
-    std::cout << nlohmann::json({{"out", out},
-                                 {"frames", r->frames},
-                                 {"frames_per_category", r->frames_per_category},
-                                 {"videos_per_category", r->videos_per_category},
-                                 {"instances_per_category", r->instances_per_category},
-                                 {"dropped", r->dropped},
-                                 {"wall_s", r->wall_s}})
-                     .dump(2)
-              << "\n";
+    nlohmann::json j = r->ToJson();
+    j["out"] = out;
+    std::cout << j.dump(2) << "\n";
     return 0;
   }
   std::printf("%s: %lld frames in %.1f s\n", out.c_str(), static_cast<long long>(r->frames),

@@ -2,20 +2,13 @@
 // `vrgarment devices bridge-send|bridge-listen`: the pose bridge's reference sender and a receiver
 // that summarises what arrives.
 #include <CLI/CLI.hpp>
-#include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <iostream>
-#include <limits>
-#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <optional>
-#include <thread>
-#include <tuple>
 
 #include "apps/commands.h"
-#include "core/time.h"
+#include "devices/bridge/bridge_listen.h"
 #include "devices/bridge/bridge_receiver.h"
 #include "devices/hid/fake_hid.h"
 #include "devices/hid/hid_backend.h"
@@ -34,38 +27,12 @@ namespace {
 int RunPcap(const std::string& file, bool json) {
   StatusOr<UsbCapture> c = ReadUsbmonPcap(file);
   if (!c.ok()) return ReportError(c.status().message());
-  // Interrupt-IN completions per (bus, device, endpoint), by report id.
-  std::map<std::tuple<int, int, int>, std::map<int, int64_t>> streams;
-  for (const UsbPacket& p : c->packets) {
-    if (p.event == 'C' && p.transfer == 1 && (p.endpoint & 0x80) && p.status == 0 &&
-        !p.data.empty())
-      ++streams[{p.bus, p.device, p.endpoint}][static_cast<uint8_t>(p.data[0])];
-  }
   nlohmann::json out = {{"file", file},
                         {"link_type", c->link_type},
                         {"packets", c->packets.size()},
                         {"streams", nlohmann::json::array()}};
-  for (const auto& [key, ids] : streams) {
-    const auto [bus, dev, ep] = key;
-    nlohmann::json s = {
-        {"bus", bus}, {"device", dev}, {"endpoint", ep}, {"report_ids", nlohmann::json::object()}};
-    for (const auto& [id, n] : ids) s["report_ids"][std::to_string(id)] = n;
-    if (ids.count(0x20)) {
-      ViveImuDecoder dec;
-      std::vector<ViveImuSample> samples;
-      for (const UsbPacket* p : InterruptIn(*c, bus, dev, ep)) {
-        if (static_cast<uint8_t>(p->data[0]) == 0x20 && p->data.size() == kViveImuReportSize)
-          (void)dec.Add(p->data, &samples);
-      }
-      const double seconds =
-          samples.size() > 1 ? (samples.back().device_ns - samples.front().device_ns) * 1e-9 : 0;
-      s["vive_imu"] = {{"samples", samples.size()},
-                       {"lost_samples", dec.lost_samples()},
-                       {"duplicate_reports", dec.duplicate_reports()},
-                       {"seconds", seconds},
-                       {"rate_hz", seconds > 0 ? (samples.size() - 1) / seconds : 0}};
-    }
-    out["streams"].push_back(s);
+  for (const UsbStreamSummary& stream : SummarizeUsbStreams(*c)) {
+    out["streams"].push_back(stream.ToJson());
   }
   if (json) {
     std::cout << out.dump(2) << "\n";
@@ -184,41 +151,13 @@ int RunReplayRaw(const std::string& file, bool json) {
   }
   if (!imu.ok()) return ReportError(imu.status().message());
   const BridgeStats& s = bridge.stats;
-  const nlohmann::json bridge_json = {{"datagrams", s.datagrams},
-                                      {"accepted", s.accepted},
-                                      {"garbage", s.garbage},
-                                      {"duplicates", s.duplicates},
-                                      {"reordered", s.reordered},
-                                      {"lost", s.lost},
-                                      {"restarts", s.restarts},
-                                      {"pose_messages", bridge.pose_messages},
-                                      {"hand_messages", bridge.hand_messages},
-                                      {"glove_messages", bridge.glove_messages},
-                                      {"info_messages", bridge.info_messages},
-                                      {"duration_s", bridge.duration_s}};
   if (json) {
-    // Records per stream and kind (e.g. a headset's lightcap interface, logged but not parsed).
-    std::map<uint16_t, std::map<std::string, int64_t>> streams;
-    for (const RawRecord& rec : log->records) {
-      const char* kind = rec.kind == RawKind::kInputReport      ? "input_reports"
-                         : rec.kind == RawKind::kFeatureReply   ? "feature_replies"
-                         : rec.kind == RawKind::kDeviceLost     ? "device_lost"
-                         : rec.kind == RawKind::kBridgeDatagram ? "bridge_datagrams"
-                                                                : "other";
-      ++streams[rec.stream][kind];
-    }
-    nlohmann::json per_stream = nlohmann::json::array();
-    for (const auto& [id, counts] : streams) {
-      nlohmann::json j = counts;
-      j["stream"] = id;
-      per_stream.push_back(j);
-    }
     nlohmann::json out = {{"source", file},
                           {"records", log->records.size()},
                           {"truncated", log->truncated},
-                          {"streams", per_stream},
+                          {"streams", log->StreamsJson()},
                           {"devices", *imu}};
-    if (s.datagrams > 0) out["bridge"] = bridge_json;
+    if (s.datagrams > 0) out["bridge"] = bridge.ToJson();
     std::cout << out.dump(2) << "\n";
     return 0;
   }
@@ -244,31 +183,7 @@ int RunReplayPcap(const std::string& file, bool json) {
   StatusOr<UsbCapture> c = ReadUsbmonPcap(file);
   if (!c.ok()) return ReportError(c.status().message());
   nlohmann::json out = {{"file", file}, {"devices", nlohmann::json::array()}};
-  for (const ViveDeviceSummary& d : SummarizeViveCapture(*c)) {
-    nlohmann::json j = {{"bus", d.bus},
-                        {"device", d.device},
-                        {"imu_endpoint", d.imu_endpoint},
-                        {"imu_reports", d.imu_reports},
-                        {"imu_samples", d.imu_samples},
-                        {"sample_rate_hz", d.sample_rate_hz},
-                        {"mean_rate_hz", d.mean_rate_hz},
-                        {"time_gaps", d.time_gaps},
-                        {"time_gap_samples", d.time_gap_samples},
-                        {"sequence_gaps", d.sequence_gaps},
-                        {"duplicate_reports", d.duplicate_reports},
-                        {"accel_range_g", d.accel_range_g},
-                        {"accel_range_source", d.accel_range_source},
-                        {"accel_rest_mps2_median", d.accel_rest_mps2_median},
-                        {"config_chunks", d.config_chunks},
-                        {"config_compressed_bytes", d.config_compressed_bytes},
-                        {"config_json_bytes", d.config_json_bytes},
-                        {"model_number", d.config ? d.config->model_number : ""},
-                        {"serial", d.config ? d.config->serial : ""},
-                        {"device_class", d.config ? d.config->device_class : ""},
-                        {"photodiodes", d.config ? d.config->photodiodes : 0}};
-    if (!d.config_error.empty()) j["config_error"] = d.config_error;
-    out["devices"].push_back(j);
-  }
+  for (const ViveDeviceSummary& d : SummarizeViveCapture(*c)) out["devices"].push_back(d.ToJson());
   if (json) {
     std::cout << out.dump(2) << "\n";
     return 0;
@@ -338,58 +253,14 @@ int RunBridgeListen(const BridgeListenArgs& a) {
   if (const Status st = ParseUdpAddress(a.on, &o.host, &o.port); !st.ok()) {
     return ReportError("--on " + st.message());
   }
-  StatusOr<std::unique_ptr<BridgeReceiver>> r = BridgeReceiver::Start(o);
-  if (!r.ok()) return ReportError(r.status().message());
-  if (!a.json) {
-    std::fprintf(stderr, "bridge-listen: on %s:%u for %.1f s\n", o.host.c_str(), (*r)->port(),
-                 a.seconds);
-  }
-  struct Stream {
-    std::string role, name;
-    std::map<std::string, int64_t> packets;
-    int64_t first_ns = -1, last_ns = -1;
-  };
-  std::map<uint16_t, Stream> streams;
-  const int64_t end = MonotonicNowNs() + static_cast<int64_t>(a.seconds * 1e9);
-  BridgeSample sample;
-  while (MonotonicNowNs() < end) {
-    bool any = false;
-    while ((*r)->Pop(&sample)) {
-      any = true;
-      Stream& s = streams[sample.packet.stream];
-      ++s.packets[BridgeMessageName(sample.packet.type)];
-      if (sample.packet.type == BridgeMessage::kStreamInfo) {
-        s.role = BridgeRoleName(sample.packet.info.role);
-        s.name = sample.packet.info.name;
-        continue;
-      }
-      if (s.first_ns < 0) s.first_ns = sample.host_time_ns;
-      s.last_ns = sample.host_time_ns;
+  StatusOr<BridgeListenReport> r = ListenToBridge(o, a.seconds, [&](uint16_t port) {
+    if (!a.json) {
+      std::fprintf(stderr, "bridge-listen: on %s:%u for %.1f s\n", o.host.c_str(), port, a.seconds);
     }
-    if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  const BridgeStats st = (*r)->stats();
-  nlohmann::json j = {{"port", (*r)->port()},
-                      {"datagrams", st.datagrams},
-                      {"accepted", st.accepted},
-                      {"garbage", st.garbage},
-                      {"duplicates", st.duplicates},
-                      {"reordered", st.reordered},
-                      {"lost", st.lost},
-                      {"restarts", st.restarts},
-                      {"ring_overflow", st.ring_overflow},
-                      {"last_error", (*r)->last_error()},
-                      {"streams", nlohmann::json::array()}};
-  for (const auto& [id, s] : streams) {
-    int64_t samples = 0;
-    for (const auto& [type, n] : s.packets) samples += type == "stream_info" ? 0 : n;
-    const double span = s.last_ns > s.first_ns ? (s.last_ns - s.first_ns) * 1e-9 : 0;
-    j["streams"].push_back({{"stream", id},
-                            {"role", s.role},
-                            {"name", s.name},
-                            {"packets", s.packets},
-                            {"rate_hz", span > 0 ? (samples - 1) / span : 0}});
-  }
+  });
+  if (!r.ok()) return ReportError(r.status().message());
+  const BridgeStats& st = r->stats;
+  const nlohmann::json j = r->ToJson();
   if (a.json) {
     std::cout << j.dump(2) << "\n";
     return 0;

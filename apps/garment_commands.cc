@@ -141,11 +141,7 @@ int RunGarmentBatchCommand(const BatchArgs& a) {
   StatusOr<GarmentBatchResult> r = RunGarmentBatch(options);
   if (!r.ok()) return ReportError(r.status().message());
   if (a.json) {
-    std::cout << nlohmann::json{{"made", r->made},
-                                {"skipped", r->skipped},
-                                {"manifest", r->manifest_path}}
-                     .dump(2)
-              << "\n";
+    std::cout << r->ToJson().dump(2) << "\n";
   } else {
     std::cout << "made " << r->made << ", kept " << r->skipped << " from an earlier run; manifest "
               << r->manifest_path << "\n";
@@ -160,23 +156,16 @@ int RunGarmentParams(const std::string& category, bool json) {
   std::ostringstream text;
   for (Category c : categories) {
     const Box3d box = CanonicalBox(c);
-    nlohmann::json params = nlohmann::json::array();
     text << CategoryName(c) << "  (canonical box [" << box.min.x << " " << box.min.y << " "
          << box.min.z << "] .. [" << box.max.x << " " << box.max.y << " " << box.max.z << "] m, "
          << ExpectedBoundaryLoops(c) << " openings)\n";
     for (const ParamSpec& p : ParamSpecs(c)) {
-      params.push_back(
-          {{"name", p.name}, {"min", p.min}, {"max", p.max}, {"unit", p.unit}, {"doc", p.doc}});
       char line[256];
       std::snprintf(line, sizeof(line), "  %-16s %7.3f .. %-7.3f %-5s  %s\n", p.name.c_str(), p.min,
                     p.max, p.unit.c_str(), p.doc.c_str());
       text << line;
     }
-    j[CategoryName(c)] = {
-        {"params", params},
-        {"canonical_box",
-         {{"min", {box.min.x, box.min.y, box.min.z}}, {"max", {box.max.x, box.max.y, box.max.z}}}},
-        {"boundary_loops", ExpectedBoundaryLoops(c)}};
+    j[CategoryName(c)] = CategoryParamsJson(c);
   }
   std::cout << (json ? j.dump(2) + "\n" : text.str());
   return 0;

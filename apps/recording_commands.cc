@@ -11,6 +11,7 @@
 #include "recorder/replay.h"
 #include "recorder/session.h"
 #include "recording/recording_check.h"
+#include "recording/recording_json.h"
 #include "recording/recording_reader.h"
 #include "sim/episodes/preview.h"
 
@@ -100,17 +101,7 @@ int RunRecord(const RecordArgs& a) {
       RunSession(o, [&](const EpisodeOutcome& e, int index, int total) {
         failed += e.status == "failed";
         if (a.json) {
-          std::cout << nlohmann::json({{"episode_id", e.episode_id},
-                                       {"path", e.path},
-                                       {"status", e.status},
-                                       {"error", e.error},
-                                       {"frames", e.frames},
-                                       {"bytes", e.bytes},
-                                       {"wall_s", e.wall_s},
-                                       {"writer_ms_per_frame", e.writer_ms_per_frame},
-                                       {"episode_metrics", e.metrics}})
-                           .dump()
-                    << std::endl;
+          std::cout << e.ToJson().dump() << std::endl;
           return;
         }
         std::printf("[%d/%d] %s: ", index + 1, total, e.episode_id.c_str());
@@ -146,17 +137,7 @@ int RunReplay(const std::string& file, bool json) {
   if (!r.ok()) return ReportError(r.status().message());
   const bool problem = r->same_build && !r->bit_identical;
   if (json) {
-    std::cout << nlohmann::json({{"frames", r->frames},
-                                 {"inputs", r->inputs},
-                                 {"substeps", r->substeps},
-                                 {"bit_identical", r->bit_identical},
-                                 {"max_divergence_m", r->max_divergence_m},
-                                 {"mean_divergence_m", r->mean_divergence_m},
-                                 {"first_divergent_frame", r->first_divergent_frame},
-                                 {"same_build", r->same_build},
-                                 {"recorded_git_hash", r->recorded_git_hash}})
-                     .dump(2)
-              << "\n";
+    std::cout << r->ToJson().dump(2) << "\n";
   } else {
     std::printf("%s: re-simulated %lld substeps from %lld input records, compared %lld frames\n",
                 file.c_str(), static_cast<long long>(r->substeps),
@@ -176,61 +157,16 @@ int RunReplay(const std::string& file, bool json) {
 
 // ---- recording info|check|recover|dump
 
-nlohmann::json HandJson(const HandInput& h) {
-  nlohmann::json joints = nlohmann::json::array();
-  for (const HandJointPose& j : h.joints) {
-    const Vec3d& t = j.world_from_joint.translation;
-    const Quatd& q = j.world_from_joint.rotation;
-    joints.push_back({{"p", {t.x, t.y, t.z}},
-                      {"q", {q.w, q.x, q.y, q.z}},
-                      {"r", j.radius_m},
-                      {"valid", j.position_valid},
-                      {"orientation_valid", j.orientation_valid},
-                      {"tracked", j.tracked}});
-  }
-  const Vec3d& t = h.world_from_wrist.translation;
-  const Quatd& q = h.world_from_wrist.rotation;
-  return {{"active", h.active},
-          {"time_ns", h.time_ns},
-          {"wrist", {{"p", {t.x, t.y, t.z}}, {"q", {q.w, q.x, q.y, q.z}}}},
-          {"joints", joints}};
-}
-
 int RunInfo(const std::string& file, bool json) {
   StatusOr<std::unique_ptr<RecordingReader>> reader = RecordingReader::Open(file);
   if (!reader.ok()) return ReportError(reader.status().message());
   const RecordingReader& r = **reader;
   const RecordingHeader& h = r.header();
-  double duration_s = 0;
-  if (r.frames() > 1) {
-    StatusOr<FrameRecord> first = r.ReadFrame(0), last = r.ReadFrame(r.frames() - 1);
-    if (!first.ok()) return ReportError(first.status().message());
-    if (!last.ok()) return ReportError(last.status().message());
-    duration_s = NsToSeconds(last->time_ns - first->time_ns);
-  }
-  const nlohmann::json j = {{"path", file},
-                            {"format_version", h.format_version},
-                            {"episode_id", h.episode_id},
-                            {"task", h.task},
-                            {"category", CategoryName(h.garment.category)},
-                            {"seed", h.seed},
-                            {"frames", r.frames()},
-                            {"frame_rate_hz", h.frame_rate_hz},
-                            {"duration_s", duration_s},
-                            {"vertices", h.garment.vertex_count()},
-                            {"triangles", h.garment.triangle_count()},
-                            {"complete", r.complete()},
-                            {"index_rebuilt", r.index_rebuilt()},
-                            {"file_bytes", r.file_size()},
-                            {"input_source", h.input_source},
-                            {"pilot_id", h.pilot_id},
-                            {"wall_clock_start", h.wall_clock_start},
-                            {"software",
-                             {{"version", h.software_version},
-                              {"git_hash", h.git_hash},
-                              {"bullet_version", h.bullet_version},
-                              {"compiler", h.compiler}}},
-                            {"episode_metrics", r.episode_metrics()}};
+  StatusOr<nlohmann::json> info = RecordingInfoJson(r);
+  if (!info.ok()) return ReportError(info.status().message());
+  nlohmann::json& j = *info;
+  j["path"] = file;
+  const double duration_s = j["duration_s"].get<double>();
   if (json) {
     std::cout << j.dump(2) << "\n";
     return 0;
@@ -263,18 +199,9 @@ int RunCheck(const std::string& file, bool json) {
     return ReportError(c.status().message());
   }
   if (json) {
-    nlohmann::json problems = nlohmann::json::array();
-    for (const ScanProblem& p : c->problems)
-      problems.push_back({{"offset", p.offset}, {"message", p.message}});
-    std::cout << nlohmann::json({{"path", file},
-                                 {"ok", c->ok()},
-                                 {"complete", c->complete},
-                                 {"frames", c->frames},
-                                 {"inputs", c->inputs},
-                                 {"damaged_bytes", c->damaged_bytes},
-                                 {"problems", problems}})
-                     .dump(2)
-              << "\n";
+    nlohmann::json j = c->ToJson();
+    j["path"] = file;
+    std::cout << j.dump(2) << "\n";
   } else {
     for (const ScanProblem& p : c->problems) {
       // Decoder messages already start with "byte N:".
@@ -303,15 +230,10 @@ int RunRecover(const std::string& file, std::string out, bool json) {
   StatusOr<RecoverReport> r = RecoverRecording(file, out);
   if (!r.ok()) return ReportError(r.status().message());
   if (json) {
-    std::cout << nlohmann::json({{"path", file},
-                                 {"out", out},
-                                 {"frames", r->frames},
-                                 {"inputs", r->inputs},
-                                 {"skipped_records", r->skipped_records},
-                                 {"damaged_bytes", r->damaged_bytes},
-                                 {"had_footer", r->had_footer}})
-                     .dump(2)
-              << "\n";
+    nlohmann::json j = r->ToJson();
+    j["path"] = file;
+    j["out"] = out;
+    std::cout << j.dump(2) << "\n";
   } else {
     std::printf(
         "%s: recovered %lld frames and %lld input records into %s (%llu damaged bytes skipped)\n",
@@ -329,36 +251,10 @@ int RunDump(const std::string& file, bool header, bool inputs, bool no_vertices)
               << "\n";
   const Status s = (*reader)->ForEach([&](const InputRecord* in, const FrameRecord* f) {
     if (in) {
-      if (inputs) {
-        std::cout << nlohmann::json({{"record", "input"},
-                                     {"substep", in->substep},
-                                     {"time_ns", in->time_ns},
-                                     {"left", HandJson(in->hands[0])},
-                                     {"right", HandJson(in->hands[1])}})
-                         .dump()
-                  << "\n";
-      }
+      if (inputs) std::cout << InputRecordJson(*in).dump() << "\n";
       return Status::Ok();
     }
-    nlohmann::json j = {{"record", "frame"},
-                        {"index", f->index},
-                        {"time_ns", f->time_ns},
-                        {"substep", f->substep},
-                        {"left_grip_vertex_id", f->grip_vertex_ids[0]},
-                        {"right_grip_vertex_id", f->grip_vertex_ids[1]},
-                        {"events", nlohmann::json::parse(f->events_json, nullptr, false)}};
-    if (!no_vertices) {
-      nlohmann::json v = nlohmann::json::array();
-      for (const Vec3f& p : f->positions) v.insert(v.end(), {p.x, p.y, p.z});
-      j["vertices"] = std::move(v);
-      j["left"] = HandJson(f->hands[0]);
-      j["right"] = HandJson(f->hands[1]);
-      const Rigid3d& hp = f->headset.world_from_head;
-      j["headset"] = {{"valid", f->headset.valid},
-                      {"p", {hp.translation.x, hp.translation.y, hp.translation.z}},
-                      {"q", {hp.rotation.w, hp.rotation.x, hp.rotation.y, hp.rotation.z}}};
-    }
-    std::cout << j.dump() << "\n";
+    std::cout << FrameRecordJson(*f, no_vertices).dump() << "\n";
     return Status::Ok();
   });
   if (!s.ok()) return ReportError(s.message());

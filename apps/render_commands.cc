@@ -83,17 +83,10 @@ int RunRender(const RenderArgs& a) {
       continue;
     }
     if (a.json) {
-      std::cout << nlohmann::json({{"recording", file},
-                                   {"group", a.out + "/" + r->group},
-                                   {"frames", r->frames},
-                                   {"frames_rendered", r->frames_rendered},
-                                   {"frames_skipped", r->frames_skipped},
-                                   {"wall_s", r->wall_s},
-                                   {"render_ms_per_frame", r->render_ms_per_frame},
-                                   {"fusion_ms_per_frame", r->fusion_ms_per_frame},
-                                   {"write_ms_per_frame", r->write_ms_per_frame}})
-                       .dump()
-                << std::endl;
+      nlohmann::json j = r->ToJson();
+      j["recording"] = file;
+      j["group"] = a.out + "/" + r->group;
+      std::cout << j.dump() << std::endl;
     } else {
       std::printf(
           "%s -> %s/%s: %lld frames (%lld rendered, %lld already there) in %.1f s; per frame "
@@ -111,19 +104,7 @@ int RunBenchRender(bool json, int frames, int threads) {
   StatusOr<RenderBenchmarkResult> r = RunRenderBenchmark(frames, threads);
   if (!r.ok()) return ReportError(r.status().message());
   if (json) {
-    std::cout << nlohmann::json({{"fps", r->fps},
-                                 {"ceiling_fps", r->ceiling_fps},
-                                 {"ratio", r->ratio},
-                                 {"width", r->width},
-                                 {"height", r->height},
-                                 {"views", r->views},
-                                 {"threads", r->threads},
-                                 {"frames", r->frames},
-                                 {"render_ms", r->render_ms},
-                                 {"fusion_ms", r->fusion_ms},
-                                 {"write_ms", r->write_ms}})
-                     .dump(2)
-              << "\n";
+    std::cout << r->ToJson().dump(2) << "\n";
     return 0;
   }
   std::printf("render benchmark: %d x %dx%d views, %d frames, %d threads\n", r->views, r->width,

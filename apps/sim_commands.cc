@@ -75,15 +75,7 @@ int RunTask(const SimulateArgs& a) {
     const Status st = m.ok() ? WriteTopDownSheet(a.preview, *m, r->key_frames) : m.status();
     if (!st.ok()) return ReportError(st.message());
   }
-  nlohmann::json j = EpisodeMetricsJson(*r);
-  j["category"] = a.category;
-  j["seed"] = a.seed;
-  j["events"] = SimEventsJson(r->events);
-  j["wall_s"] = r->wall_s;
-  j["substep_ms_p50"] = r->timing.total_ms_p50;
-  j["substep_ms_p95"] = r->timing.total_ms_p95;
-  j["bullet_ms_p50"] = r->timing.bullet_ms_p50;
-  j["self_collision_ms_p50"] = r->timing.self_collision_ms_p50;
+  const nlohmann::json j = EpisodeRunJson(o, *r);
   if (a.json) {
     std::cout << j.dump(2) << "\n";
     return 0;
@@ -167,23 +159,7 @@ int RunSimulate(const SimulateArgs& a) {
 int RunBenchSim(bool json, int vertices, const std::vector<std::string>& overrides) {
   StatusOr<SimBenchmarkResult> r = RunSimBenchmark(vertices, overrides);
   if (!r.ok()) return ReportError(r.status().message());
-  const double frame_budget_ms = 1000.0 / 90;
-  const nlohmann::json j = {{"workload", "fling-and-drop, Tshirt seed 0, 5 s at 1/240 s"},
-                            {"vertices", r->vertices},
-                            {"substeps", r->substeps},
-                            {"substep_ms_p50", r->substep_ms_p50},
-                            {"substep_ms_p95", r->substep_ms_p95},
-                            {"self_collision_ms_p50", r->self_collision_ms_p50},
-                            {"substep_ms_p50_no_selfcollision", r->substep_ms_p50_no_selfcollision},
-                            {"substep_ms_p95_no_selfcollision", r->substep_ms_p95_no_selfcollision},
-                            {"bullet_step_ms_p50", r->bullet_step_ms_p50},
-                            {"bullet_only_ms_p50", r->bullet_only_ms_p50},
-                            {"ratio_to_bullet_only", r->substep_ms_p50 / r->bullet_only_ms_p50},
-                            {"realtime_factor", r->realtime_factor},
-                            {"vr_frame_ms_p50_3_substeps", 3 * r->substep_ms_p50},
-                            {"vr_frame_budget_ms", frame_budget_ms},
-                            {"goal_substep_ms_p50", 1.0},
-                            {"overrides", overrides}};
+  const nlohmann::json j = r->ToJson();
   if (json) {
     std::cout << j.dump(2) << "\n";
     return 0;
@@ -202,7 +178,7 @@ int RunBenchSim(bool json, int vertices, const std::vector<std::string>& overrid
   std::printf(
       "  real-time factor %.2fx; 3 substeps per 90 Hz frame = %.2f ms of %.2f ms "
       "(goal: substep p50 <= 1.0 ms)\n",
-      r->realtime_factor, 3 * r->substep_ms_p50, frame_budget_ms);
+      r->realtime_factor, 3 * r->substep_ms_p50, j["vr_frame_budget_ms"].get<double>());
   return 0;
 }
 

@@ -126,4 +126,18 @@ StatusOr<RenderBenchmarkResult> RunRenderBenchmark(int frames, int threads) {
   return r;
 }
 
+nlohmann::json RenderBenchmarkResult::ToJson() const {
+  return {{"fps", fps},
+          {"ceiling_fps", ceiling_fps},
+          {"ratio", ratio},
+          {"width", width},
+          {"height", height},
+          {"views", views},
+          {"threads", threads},
+          {"frames", frames},
+          {"render_ms", render_ms},
+          {"fusion_ms", fusion_ms},
+          {"write_ms", write_ms}};
+}
+
 }  // namespace vrg

@@ -6,6 +6,8 @@
 // averaged. Reports frames/s of both and their ratio.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include "core/status.h"
 
 namespace vrg {
@@ -16,6 +18,7 @@ struct RenderBenchmarkResult {
   double ceiling_fps = 0;                             // trace only
   double ratio = 0;                                   // fps / ceiling_fps
   double render_ms = 0, fusion_ms = 0, write_ms = 0;  // per frame, full pipeline
+  nlohmann::json ToJson() const;                      // every field by its name
 };
 
 // `threads` = 0: all cores.

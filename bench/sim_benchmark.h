@@ -4,6 +4,7 @@
 // baseline. Used by `vrgarment bench sim` and bench/sim_bench.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -19,8 +20,12 @@ struct SimBenchmarkResult {
   double substep_ms_p50_no_selfcollision = 0, substep_ms_p95_no_selfcollision = 0;
   double bullet_step_ms_p50 =
       0;  // Bullet's step with the options given (our link solve by default)
-  double bullet_only_ms_p50 = 0;  // baseline: stock Bullet's step
-  double realtime_factor = 0;     // simulated / wall seconds, self-collision on
+  double bullet_only_ms_p50 = 0;       // baseline: stock Bullet's step
+  double realtime_factor = 0;          // simulated / wall seconds, self-collision on
+  std::vector<std::string> overrides;  // as given
+  // Every figure, the workload, the ratio to the baseline, the VR frame (3 substeps at 90 Hz)
+  // against its budget, and the goal.
+  nlohmann::json ToJson() const;
 };
 
 // `overrides`: simulator options as NAME=VALUE (SetClothSimOption), applied to every run (the runs

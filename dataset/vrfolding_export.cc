@@ -12,6 +12,7 @@
 #include <unordered_set>
 
 #include "core/build_info.h"
+#include "core/file_util.h"
 #include "core/options.h"
 #include "core/random.h"
 #include "core/time.h"
@@ -536,6 +537,30 @@ StatusOr<std::vector<std::string>> DatasetInstanceIds(const std::string& dataset
   if (ec)
     return Status::NotFound(dataset + "/" + category + "/samples: cannot list: " + ec.message());
   return std::vector<std::string>(ids.begin(), ids.end());
+}
+
+nlohmann::json ExportReport::ToJson() const {
+  return {{"frames", frames},
+          {"frames_per_category", frames_per_category},
+          {"videos_per_category", videos_per_category},
+          {"instances_per_category", instances_per_category},
+          {"dropped", dropped},
+          {"wall_s", wall_s}};
+}
+
+int64_t RenderedFrames(const std::vector<std::string>& stores) {
+  int64_t total = 0;
+  for (const std::string& store : stores) {
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(store, ec)) {
+      StatusOr<std::string> a = ReadFileToString((e.path() / ".zattrs").string());
+      if (!a.ok()) continue;
+      const nlohmann::json j = nlohmann::json::parse(*a, nullptr, false);
+      if (j.is_object() && j.value("schema", "") == "vrg.render/1")
+        total += j.value("frames", int64_t{0});
+    }
+  }
+  return total;
 }
 
 }  // namespace vrg

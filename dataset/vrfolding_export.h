@@ -43,7 +43,11 @@ struct ExportReport {
   int64_t frames = 0;
   std::vector<std::string> dropped;  // "<episode> frame <i>: <why>"
   double wall_s = 0;
+  nlohmann::json ToJson() const;  // every field by its name
 };
+
+// The frames the render groups of `stores` hold (their attributes' `frames`), for progress.
+int64_t RenderedFrames(const std::vector<std::string>& stores);
 
 // `stores`: render stores (every complete group in each is exported).
 StatusOr<ExportReport> ExportVrFolding(const std::vector<std::string>& stores,

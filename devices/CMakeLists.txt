@@ -3,7 +3,8 @@
 # Vive IMU driver, the bridge's UDP receiver and sender, and per-device pose histories.
 vrg_add_library(vrg_devices
   SOURCES pose_history.cc open_hand_source.cc
-          bridge/bridge_protocol.cc bridge/bridge_receiver.cc bridge/bridge_source.cc
+          bridge/bridge_listen.cc bridge/bridge_protocol.cc bridge/bridge_receiver.cc
+          bridge/bridge_source.cc
           bridge/glove.cc
           hid/fake_hid.cc hid/hid_backend_hidapi.cc hid/hotplug_libusb.cc hid/raw_hid_logger.cc
           hid/usbmon_pcap.cc

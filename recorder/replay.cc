@@ -86,6 +86,18 @@ class ReplayPilot : public Pilot {
 
 }  // namespace
 
+nlohmann::json ReplayReport::ToJson() const {
+  return {{"frames", frames},
+          {"inputs", inputs},
+          {"substeps", substeps},
+          {"bit_identical", bit_identical},
+          {"max_divergence_m", max_divergence_m},
+          {"mean_divergence_m", mean_divergence_m},
+          {"first_divergent_frame", first_divergent_frame},
+          {"same_build", same_build},
+          {"recorded_git_hash", recorded_git_hash}};
+}
+
 StatusOr<ReplayReport> ReplayRecording(const std::string& path, SubstepRunner* runner,
                                        ProgressReporter* progress) {
   VRG_ASSIGN_OR_RETURN(const std::unique_ptr<RecordingReader> reader, RecordingReader::Open(path));

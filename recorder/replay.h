@@ -7,6 +7,7 @@
 // is the recording's own.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "core/progress.h"
@@ -24,6 +25,7 @@ struct ReplayReport {
   bool bit_identical = true;
   bool same_build = false;  // the header's git hash is this build's
   std::string recorded_git_hash;
+  nlohmann::json ToJson() const;  // every field by its name
 };
 
 // `runner` may be null (plain Step). `progress` may be null.

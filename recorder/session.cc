@@ -349,4 +349,12 @@ StatusOr<std::vector<EpisodeOutcome>> RunSession(
   return outcomes;
 }
 
+nlohmann::json EpisodeOutcome::ToJson() const {
+  return {{"episode_id", episode_id},  {"path", path},
+          {"status", status},          {"error", error},
+          {"frames", frames},          {"bytes", bytes},
+          {"wall_s", wall_s},          {"writer_ms_per_frame", writer_ms_per_frame},
+          {"episode_metrics", metrics}};
+}
+
 }  // namespace vrg

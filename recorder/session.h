@@ -67,6 +67,8 @@ struct EpisodeOutcome {
   double wall_s = 0, sim_s = 0;
   double writer_ms_per_frame = 0;
   nlohmann::json metrics;  // the episode's metrics (recorded or read back when skipped)
+  // episode_id, path, status, error, frames, bytes, wall_s, writer_ms_per_frame, episode_metrics.
+  nlohmann::json ToJson() const;
 };
 
 // The file-name-safe id: "<task>_<Category>_<seed 6 digits>", with "_<hash 8>" of the garment

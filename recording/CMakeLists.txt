@@ -2,8 +2,8 @@
 # reader, check and recover. The contract between the recorder and the renderer; it needs only the
 # simulation model (the garment asset and the simulator's options) that a header stores.
 vrg_add_library(vrg_recording
-  SOURCES record_format.cc recording_check.cc recording_header.cc recording_reader.cc
-          recording_writer.cc
+  SOURCES record_format.cc recording_check.cc recording_header.cc recording_json.cc
+          recording_reader.cc recording_writer.cc
   PUBLIC vrg_sim_model nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE ZLIB::ZLIB)
 

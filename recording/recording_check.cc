@@ -268,4 +268,20 @@ StatusOr<RecoverReport> RecoverRecording(const std::string& in_path, const std::
   return r;
 }
 
+nlohmann::json CheckReport::ToJson() const {
+  nlohmann::json list = nlohmann::json::array();
+  for (const ScanProblem& p : problems)
+    list.push_back({{"offset", p.offset}, {"message", p.message}});
+  return {{"ok", ok()},       {"complete", complete},           {"frames", frames},
+          {"inputs", inputs}, {"damaged_bytes", damaged_bytes}, {"problems", list}};
+}
+
+nlohmann::json RecoverReport::ToJson() const {
+  return {{"frames", frames},
+          {"inputs", inputs},
+          {"skipped_records", skipped_records},
+          {"damaged_bytes", damaged_bytes},
+          {"had_footer", had_footer}};
+}
+
 }  // namespace vrg

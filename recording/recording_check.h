@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,8 @@ struct CheckReport {
   uint64_t damaged_bytes = 0;
   std::vector<ScanProblem> problems;  // empty = the file passes
   bool ok() const { return problems.empty(); }
+  // ok, complete, frames, inputs, damaged_bytes and problems [{offset, message}].
+  nlohmann::json ToJson() const;
 };
 
 // Fails (with the offset) only when the file cannot be read as a recording at all: missing, not a
@@ -30,6 +33,7 @@ struct RecoverReport {
   int64_t skipped_records = 0;  // intact records whose payload did not decode
   uint64_t damaged_bytes = 0;
   bool had_footer = false;
+  nlohmann::json ToJson() const;  // every field by its name
 };
 
 // Writes `out_path` (must not exist; written to a temporary name, then renamed) with the header and

@@ -277,4 +277,15 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
   return report;
 }
 
+nlohmann::json RenderReport::ToJson() const {
+  return {{"group", group},
+          {"frames", frames},
+          {"frames_rendered", frames_rendered},
+          {"frames_skipped", frames_skipped},
+          {"wall_s", wall_s},
+          {"render_ms_per_frame", render_ms_per_frame},
+          {"fusion_ms_per_frame", fusion_ms_per_frame},
+          {"write_ms_per_frame", write_ms_per_frame}};
+}
+
 }  // namespace vrg

@@ -10,6 +10,7 @@
 // a frame is done when its meta.json (written last) exists; settings live in render.json.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "core/progress.h"
@@ -46,6 +47,8 @@ struct RenderReport {
   // it shares the cores), and the rest of that stage; the three sum to the frame's time.
   double fusion_ms_per_frame = 0;
   double write_ms_per_frame = 0;  // encoding + zarr writes
+  // group, frames (selected, rendered, skipped) and the timings; not episode_id.
+  nlohmann::json ToJson() const;
 };
 
 // Frame indices of a recording of `frames` frames at `rate_hz` selected at `fps`: the first frame

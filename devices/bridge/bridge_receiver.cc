@@ -274,4 +274,21 @@ Status ParseUdpAddress(const std::string& text, std::string* host, uint16_t* por
   return Address(*host, *port).status();
 }
 
+nlohmann::json BridgeStats::ToJson() const {
+  return {{"datagrams", datagrams},   {"accepted", accepted},          {"garbage", garbage},
+          {"duplicates", duplicates}, {"reordered", reordered},        {"lost", lost},
+          {"restarts", restarts},     {"ring_overflow", ring_overflow}};
+}
+
+nlohmann::json BridgeLogSummary::ToJson() const {
+  nlohmann::json j = stats.ToJson();
+  j.erase("ring_overflow");
+  j["pose_messages"] = pose_messages;
+  j["hand_messages"] = hand_messages;
+  j["glove_messages"] = glove_messages;
+  j["info_messages"] = info_messages;
+  j["duration_s"] = duration_s;
+  return j;
+}
+
 }  // namespace vrg

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <thread>
@@ -72,10 +73,11 @@ struct BridgeStats {
   int64_t accepted = 0;   // passed to the consumer
   int64_t garbage = 0;    // failed to parse (bad magic, CRC, length, values)
   int64_t duplicates = 0;
-  int64_t reordered = 0;      // arrived after a newer packet of the same stream (dropped)
-  int64_t lost = 0;           // sequence numbers never seen
-  int64_t restarts = 0;       // a stream's sequence jumped far back (sender restarted)
-  int64_t ring_overflow = 0;  // accepted but dropped because the consumer fell behind
+  int64_t reordered = 0;          // arrived after a newer packet of the same stream (dropped)
+  int64_t lost = 0;               // sequence numbers never seen
+  int64_t restarts = 0;           // a stream's sequence jumped far back (sender restarted)
+  int64_t ring_overflow = 0;      // accepted but dropped because the consumer fell behind
+  nlohmann::json ToJson() const;  // every counter by its name
 };
 
 // The receiver's logic for one datagram, without the socket: parse, then per-stream sequence
@@ -100,6 +102,8 @@ struct BridgeLogSummary {
   BridgeStats stats;
   int64_t pose_messages = 0, hand_messages = 0, glove_messages = 0, info_messages = 0;  // by type
   double duration_s = 0;  // first to last datagram (host clock)
+  // The filter's counters (no ring_overflow: no ring), the messages by type and the duration.
+  nlohmann::json ToJson() const;
 };
 BridgeLogSummary SummarizeBridgeLog(const std::vector<RawRecord>& records);
 

@@ -153,14 +153,8 @@ StatusOr<std::unique_ptr<BridgeHandSource>> BridgeHandSource::Start(const std::s
   return s;
 }
 
-nlohmann::json BridgeStatsJson(const BridgeStats& s) {
-  return {{"datagrams", s.datagrams},   {"accepted", s.accepted},          {"garbage", s.garbage},
-          {"duplicates", s.duplicates}, {"reordered", s.reordered},        {"lost", s.lost},
-          {"restarts", s.restarts},     {"ring_overflow", s.ring_overflow}};
-}
-
 nlohmann::json BridgeHandSource::StatsJson() const {
-  return {{"bridge", BridgeStatsJson(stats())}};
+  return {{"bridge", stats().ToJson()}};
 }
 
 void BridgeHandSource::Poll(int64_t as_of_ns) {

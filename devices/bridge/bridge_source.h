@@ -97,9 +97,6 @@ class BridgePilotState {
   std::array<int64_t, 2> wrist_ns_{-1, -1};
 };
 
-// The receiver's counters as the session log's JSON.
-nlohmann::json BridgeStatsJson(const BridgeStats& stats);
-
 // The pilot through a live pose-bridge receiver. With `raw_log` set (it must outlive the source)
 // every datagram is also appended to it as it arrived, for replay (RawLogHandSource).
 class BridgeHandSource : public HandSource {

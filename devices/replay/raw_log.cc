@@ -3,6 +3,7 @@
 #include <zlib.h>
 
 #include <cstring>
+#include <map>
 
 #include "core/byte_cursor.h"
 #include "core/file_util.h"
@@ -120,6 +121,25 @@ StatusOr<RawLog> ParseRawLog(const std::string& s, const std::string& path) {
     at += kRecordHead + n + 4;
   }
   return log;
+}
+
+nlohmann::json RawLog::StreamsJson() const {
+  std::map<uint16_t, std::map<std::string, int64_t>> streams;
+  for (const RawRecord& rec : records) {
+    const char* kind = rec.kind == RawKind::kInputReport      ? "input_reports"
+                       : rec.kind == RawKind::kFeatureReply   ? "feature_replies"
+                       : rec.kind == RawKind::kDeviceLost     ? "device_lost"
+                       : rec.kind == RawKind::kBridgeDatagram ? "bridge_datagrams"
+                                                              : "other";
+    ++streams[rec.stream][kind];
+  }
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& [id, counts] : streams) {
+    nlohmann::json j = counts;
+    j["stream"] = id;
+    out.push_back(j);
+  }
+  return out;
 }
 
 }  // namespace vrg

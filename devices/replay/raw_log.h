@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,10 @@ struct RawLog {
   std::vector<RawRecord> records;
   // Empty when every byte was read; else why reading stopped ("byte N: ...").
   std::string truncated;
+  // Records per stream and kind: [{"stream": id, "input_reports": n, "feature_replies": n,
+  // "device_lost": n, "bridge_datagrams": n, "other": n}, ...], each kind only when present (a
+  // headset's lightcap interface, say, is logged but never parsed).
+  nlohmann::json StreamsJson() const;
 };
 
 StatusOr<RawLog> ReadRawLog(const std::string& path);

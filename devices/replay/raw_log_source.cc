@@ -5,7 +5,7 @@
 namespace vrg {
 
 nlohmann::json RawLogHandSource::StatsJson() const {
-  return {{"bridge", BridgeStatsJson(stats())}};
+  return {{"bridge", stats().ToJson()}};
 }
 
 StatusOr<std::unique_ptr<RawLogHandSource>> RawLogHandSource::Open(const std::string& path,

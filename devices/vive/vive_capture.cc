@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <optional>
+#include <tuple>
 #include <utility>
 
 #include "devices/vive/vive_imu.h"
@@ -180,6 +181,81 @@ std::vector<ViveDeviceSummary> SummarizeViveCapture(const UsbCapture& c) {
   std::vector<ViveDeviceSummary> out;
   for (auto& [key, d] : scan.devices) out.push_back(std::move(d));
   return out;
+}
+
+nlohmann::json ViveDeviceSummary::ToJson() const {
+  nlohmann::json j = {{"bus", bus},
+                      {"device", device},
+                      {"imu_endpoint", imu_endpoint},
+                      {"imu_reports", imu_reports},
+                      {"imu_samples", imu_samples},
+                      {"sample_rate_hz", sample_rate_hz},
+                      {"mean_rate_hz", mean_rate_hz},
+                      {"time_gaps", time_gaps},
+                      {"time_gap_samples", time_gap_samples},
+                      {"sequence_gaps", sequence_gaps},
+                      {"duplicate_reports", duplicate_reports},
+                      {"accel_range_g", accel_range_g},
+                      {"accel_range_source", accel_range_source},
+                      {"accel_rest_mps2_median", accel_rest_mps2_median},
+                      {"config_chunks", config_chunks},
+                      {"config_compressed_bytes", config_compressed_bytes},
+                      {"config_json_bytes", config_json_bytes},
+                      {"model_number", config ? config->model_number : ""},
+                      {"serial", config ? config->serial : ""},
+                      {"device_class", config ? config->device_class : ""},
+                      {"photodiodes", config ? config->photodiodes : 0}};
+  if (!config_error.empty()) j["config_error"] = config_error;
+  return j;
+}
+
+std::vector<UsbStreamSummary> SummarizeUsbStreams(const UsbCapture& c) {
+  std::map<std::tuple<int, int, int>, std::map<int, int64_t>> streams;
+  for (const UsbPacket& p : c.packets) {
+    if (p.event == 'C' && p.transfer == 1 && (p.endpoint & 0x80) && p.status == 0 &&
+        !p.data.empty())
+      ++streams[{p.bus, p.device, p.endpoint}][static_cast<uint8_t>(p.data[0])];
+  }
+  std::vector<UsbStreamSummary> out;
+  for (const auto& [key, ids] : streams) {
+    UsbStreamSummary s;
+    std::tie(s.bus, s.device, s.endpoint) = key;
+    s.report_ids = ids;
+    if (ids.count(0x20)) {
+      ViveImuDecoder dec;
+      std::vector<ViveImuSample> samples;
+      for (const UsbPacket* p : InterruptIn(c, s.bus, s.device, s.endpoint)) {
+        if (static_cast<uint8_t>(p->data[0]) == 0x20 && p->data.size() == kViveImuReportSize)
+          (void)dec.Add(p->data, &samples);
+      }
+      UsbStreamSummary::ViveImu imu;
+      imu.samples = static_cast<int64_t>(samples.size());
+      imu.lost_samples = dec.lost_samples();
+      imu.duplicate_reports = dec.duplicate_reports();
+      imu.seconds =
+          samples.size() > 1 ? (samples.back().device_ns - samples.front().device_ns) * 1e-9 : 0;
+      imu.rate_hz = imu.seconds > 0 ? (samples.size() - 1) / imu.seconds : 0;
+      s.vive_imu = imu;
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+nlohmann::json UsbStreamSummary::ToJson() const {
+  nlohmann::json j = {{"bus", bus},
+                      {"device", device},
+                      {"endpoint", endpoint},
+                      {"report_ids", nlohmann::json::object()}};
+  for (const auto& [id, n] : report_ids) j["report_ids"][std::to_string(id)] = n;
+  if (vive_imu) {
+    j["vive_imu"] = {{"samples", vive_imu->samples},
+                     {"lost_samples", vive_imu->lost_samples},
+                     {"duplicate_reports", vive_imu->duplicate_reports},
+                     {"seconds", vive_imu->seconds},
+                     {"rate_hz", vive_imu->rate_hz}};
+  }
+  return j;
 }
 
 }  // namespace vrg

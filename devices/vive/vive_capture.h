@@ -5,6 +5,8 @@
 // inflated and parsed). `vrgarment devices replay --pcap FILE` prints this.
 #pragma once
 
+#include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,8 +36,25 @@ struct ViveDeviceSummary {
   size_t config_compressed_bytes = 0, config_json_bytes = 0;
   std::optional<ViveConfig> config;
   std::string config_error;  // why the configuration could not be read, if chunks were seen
+  // All of the above; model_number, serial, device_class and photodiodes from the config ("" and
+  // 0 without one); config_error only when set.
+  nlohmann::json ToJson() const;
 };
 
 std::vector<ViveDeviceSummary> SummarizeViveCapture(const UsbCapture& capture);
+
+// A capture's interrupt-IN streams (`vrgarment devices pcap`): completions per (bus, device,
+// endpoint) by report id, and for a stream with Vive IMU reports (0x20) what they decode to.
+struct UsbStreamSummary {
+  int bus = 0, device = 0, endpoint = 0;
+  std::map<int, int64_t> report_ids;  // report id -> completions
+  struct ViveImu {
+    int64_t samples = 0, lost_samples = 0, duplicate_reports = 0;
+    double seconds = 0, rate_hz = 0;  // device-clock span, samples over it
+  };
+  std::optional<ViveImu> vive_imu;
+  nlohmann::json ToJson() const;
+};
+std::vector<UsbStreamSummary> SummarizeUsbStreams(const UsbCapture& capture);
 
 }  // namespace vrg

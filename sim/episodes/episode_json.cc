@@ -111,4 +111,17 @@ nlohmann::json ScenarioResultJson(const ScenarioOptions& o, const ScenarioResult
           {"realtime_factor", r.realtime_factor}};
 }
 
+nlohmann::json EpisodeRunJson(const VolunteerOptions& options, const EpisodeResult& r) {
+  nlohmann::json j = EpisodeMetricsJson(r);
+  j["category"] = CategoryName(options.garment.category);
+  j["seed"] = options.garment.seed;
+  j["events"] = SimEventsJson(r.events);
+  j["wall_s"] = r.wall_s;
+  j["substep_ms_p50"] = r.timing.total_ms_p50;
+  j["substep_ms_p95"] = r.timing.total_ms_p95;
+  j["bullet_ms_p50"] = r.timing.bullet_ms_p50;
+  j["self_collision_ms_p50"] = r.timing.self_collision_ms_p50;
+  return j;
+}
+
 }  // namespace vrg

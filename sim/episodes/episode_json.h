@@ -17,6 +17,10 @@ nlohmann::json SimEventJson(const SimEvent& event);
 // Coverage, improvement, alignment, per-fold results, sanity; no events, no key frames.
 nlohmann::json EpisodeMetricsJson(const EpisodeResult& result);
 
+// A run of one episode (`vrgarment simulate --task`): the metrics, with the category, seed,
+// events, wall time and substep timing.
+nlohmann::json EpisodeRunJson(const VolunteerOptions& options, const EpisodeResult& result);
+
 // A scenario's options and result: what ran, the cloth statistics, events, warnings and timing.
 nlohmann::json ScenarioResultJson(const ScenarioOptions& options, const ScenarioResult& result);
 

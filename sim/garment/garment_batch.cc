@@ -115,4 +115,8 @@ StatusOr<GarmentBatchResult> RunGarmentBatch(const GarmentBatchOptions& options,
   return result;
 }
 
+nlohmann::json GarmentBatchResult::ToJson() const {
+  return {{"made", made}, {"skipped", skipped}, {"manifest", manifest_path}};
+}
+
 }  // namespace vrg

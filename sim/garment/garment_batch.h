@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,7 @@ struct GarmentBatchResult {
   int64_t made = 0;
   int64_t skipped = 0;  // already present from an earlier run
   std::string manifest_path;
+  nlohmann::json ToJson() const;  // made, skipped, manifest
 };
 
 // Writes out_dir/batch.json (the generator options; a re-run with other generator options is

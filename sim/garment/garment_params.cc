@@ -5,6 +5,7 @@
 
 #include "core/options.h"
 #include "core/random.h"
+#include "sim/garment/canonical_box.h"
 
 namespace vrg {
 namespace {
@@ -138,6 +139,20 @@ Status ParseParamAssignment(const std::string& text, GarmentParams* overrides) {
   }
   (*overrides)[name] = value;
   return Status::Ok();
+}
+
+nlohmann::json CategoryParamsJson(Category c) {
+  const Box3d box = CanonicalBox(c);
+  nlohmann::json params = nlohmann::json::array();
+  for (const ParamSpec& p : ParamSpecs(c)) {
+    params.push_back(
+        {{"name", p.name}, {"min", p.min}, {"max", p.max}, {"unit", p.unit}, {"doc", p.doc}});
+  }
+  return {
+      {"params", params},
+      {"canonical_box",
+       {{"min", {box.min.x, box.min.y, box.min.z}}, {"max", {box.max.x, box.max.y, box.max.z}}}},
+      {"boundary_loops", ExpectedBoundaryLoops(c)}};
 }
 
 }  // namespace vrg

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,10 @@ struct ParamSpec {
 
 // The parameters of `category`, in the fixed order in which they are drawn.
 const std::vector<ParamSpec>& ParamSpecs(Category category);
+
+// A category's parameters [{name, min, max, unit, doc}], canonical box {min, max} and expected
+// boundary loops (`vrgarment garment params --json`).
+nlohmann::json CategoryParamsJson(Category category);
 
 using GarmentParams = std::map<std::string, double>;
 

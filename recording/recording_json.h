@@ -1,0 +1,29 @@
+// Recordings as JSON, for `vrgarment recording info` and `recording dump`: the summary of a file,
+// and input and frame records as one object each (positions in metres, quaternions w, x, y, z).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "core/hand_pose.h"
+#include "core/status.h"
+#include "recording/record_format.h"
+#include "recording/recording_reader.h"
+
+namespace vrg {
+
+// active, time_ns, wrist {p, q} and the 26 joints {p, q, r, valid, orientation_valid, tracked}.
+nlohmann::json HandInputJson(const HandInput& h);
+
+// {"record": "input", substep, time_ns, left, right}.
+nlohmann::json InputRecordJson(const InputRecord& in);
+
+// {"record": "frame", index, time_ns, substep, grip vertex ids, events}, and unless `ids_only`
+// the vertices (flat x, y, z), both hands and the headset.
+nlohmann::json FrameRecordJson(const FrameRecord& f, bool ids_only);
+
+// The file's summary: format version, episode, task, category, seed, frames, rate, duration
+// (first to last frame), vertices, triangles, completeness, size, input, pilot, start time,
+// software and the episode metrics. Reads the first and last frame.
+StatusOr<nlohmann::json> RecordingInfoJson(const RecordingReader& r);
+
+}  // namespace vrg
