@@ -182,10 +182,43 @@ bool SelfCollision::UseScan(Scan scan) {
 }
 
 bool SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stats) {
-  bool full = false;
+  const size_t entries = HashTriangles(reach, x, stats);
+  const bool filled = FillBuckets(entries, stats);
+  const bool listed = ListCandidates(x);
+  built_ = true;
+  return filled && listed;
+}
+
+inline int64_t SelfCollision::TriangleCells(int32_t f, double reach, const Vec3d* x) {
+  const auto& tri = faces_[f];
+  const Vec3d& a = x[tri[0]];
+  const Vec3d& b = x[tri[1]];
+  const Vec3d& c = x[tri[2]];
+  std::array<int32_t, 6>& r = tri_cells_[f];
+  std::array<float, 6>& box = tri_box_[f];
+  if (!std::isfinite(a.x + a.y + a.z + b.x + b.y + b.z + c.x + c.y + c.z)) {
+    r = {0, 0, 0, -1, -1, -1};  // empty range: left out
+    return 0;
+  }
+  for (int k = 0; k < 3; ++k) {
+    const double lo = std::min({a[k], b[k], c[k]}) - reach;
+    const double hi = std::max({a[k], b[k], c[k]}) + reach;
+    box[k] = static_cast<float>(lo);
+    box[k + 3] = static_cast<float>(hi);
+    r[k] = Cell(lo, inv_cell_);
+    r[k + 3] = Cell(hi, inv_cell_);
+  }
+  const int64_t cells = int64_t{r[3] - r[0] + 1} * (r[4] - r[1] + 1) * (r[5] - r[2] + 1);
+  if (cells > kMaxCellsPerTriangle) {
+    r[3] = r[0] - 1;  // an exploded triangle: leave it out
+    return 0;
+  }
+  return cells;
+}
+
+size_t SelfCollision::HashTriangles(double reach, const Vec3d* x, SelfCollisionStats* stats) {
   const size_t nf = faces_.size();
   std::fill(bucket_start_.begin(), bucket_start_.end(), 0);
-
   // Pass 1: cell ranges, bucket counts, and the entries (bucket, face) in fill order: by face,
   // then cell (x, y, z) lexicographically.
   size_t entries = 0;  // entries found; those past entry_bucket_'s end are not kept
@@ -200,31 +233,12 @@ bool SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stat
   };
   for (size_t fi = 0; fi < nf; ++fi) {
     const int32_t f = static_cast<int32_t>(fi);
-    const auto& tri = faces_[f];
-    const Vec3d& a = x[tri[0]];
-    const Vec3d& b = x[tri[1]];
-    const Vec3d& c = x[tri[2]];
-    std::array<int32_t, 6>& r = tri_cells_[f];
-    std::array<float, 6>& box = tri_box_[f];
-    if (!std::isfinite(a.x + a.y + a.z + b.x + b.y + b.z + c.x + c.y + c.z)) {
-      r = {0, 0, 0, -1, -1, -1};  // empty range: left out
+    const int64_t cells = TriangleCells(f, reach, x);
+    if (cells == 0) {
       ++stats->overflow;
       continue;
     }
-    for (int k = 0; k < 3; ++k) {
-      const double lo = std::min({a[k], b[k], c[k]}) - reach;
-      const double hi = std::max({a[k], b[k], c[k]}) + reach;
-      box[k] = static_cast<float>(lo);
-      box[k + 3] = static_cast<float>(hi);
-      r[k] = Cell(lo, inv_cell_);
-      r[k + 3] = Cell(hi, inv_cell_);
-    }
-    const int64_t cells = int64_t{r[3] - r[0] + 1} * (r[4] - r[1] + 1) * (r[5] - r[2] + 1);
-    if (cells > kMaxCellsPerTriangle) {
-      r[3] = r[0] - 1;  // an exploded or non-finite triangle: leave it out
-      ++stats->overflow;
-      continue;
-    }
+    const std::array<int32_t, 6>& r = tri_cells_[f];
     if (entries >= entry_room) {  // entry_bucket_ is full: count only (pass 2 recomputes)
       for (int32_t ix = r[0]; ix <= r[3]; ++ix) {
         for (int32_t iy = r[1]; iy <= r[4]; ++iy) {
@@ -266,6 +280,13 @@ bool SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stat
       }
     }
   }
+  return entries;
+}
+
+bool SelfCollision::FillBuckets(size_t entries, SelfCollisionStats* stats) {
+  bool full = false;
+  const size_t nf = faces_.size();
+  const size_t entry_room = entry_bucket_.size() - 8;
   bucket_start_[0] = 0;
   for (uint32_t i = 0; i < table_size_; ++i) bucket_start_[i + 1] += bucket_start_[i];
   // Pass 2: fill (entries beyond capacity are dropped and counted).
@@ -298,7 +319,11 @@ bool SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stat
     const std::array<float, 6>& box = tri_box_[face_[slot]];
     for (int k = 0; k < 6; ++k) box_[k][slot] = box[k];
   }
+  return !full;
+}
 
+bool SelfCollision::ListCandidates(const Vec3d* x) {
+  bool full = false;
   // Candidates: each vertex against the triangles hashed to its cell (boxes were expanded by the
   // reach, so one cell suffices), less pattern neighbours and the triangles around it.
   num_candidates_ = 0;
@@ -344,13 +369,11 @@ bool SelfCollision::Build(double reach, const Vec3d* x, SelfCollisionStats* stat
       }
     }
   }
-  built_ = true;
   return !full;
 }
 
-SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, double friction,
-                                          const double* inv_mass, Vec3d* x, Vec3d* v) {
-  SelfCollisionStats stats;
+void SelfCollision::UpdateList(double t, const Vec3d* x, SelfCollisionStats* out) {
+  SelfCollisionStats& stats = *out;
   // Reuse the list while every vertex stays within half the skin of where it was at the build.
   const double limit2 = 0.25 * skin_ * skin_;
   bool rebuild =
@@ -395,93 +418,103 @@ SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, doubl
   ++passes_since_build_;
   stats.fast_motion = fast_;
   stats.listed_pairs = static_cast<int64_t>(num_candidates_);
+}
 
+// Whether pair k survives the rejects (1) or is certainly farther than t apart (0).
+inline uint32_t SelfCollision::NearPair(size_t k, double t2, double r, const Vec3d* x) const {
+  const Candidate& cand = candidates_[k];
+  const Vec3d& a = x[cand.a];
+  const Vec3d& b = x[cand.b];
+  const Vec3d& c = x[cand.c];
+  const Vec3d& xp = x[cand.vertex];
+  // Plane reject: a point farther than t from the triangle's plane is farther from the triangle
+  // (a zero-area triangle goes on to its edges).
+  const Vec3d nrm_raw = Cross(b - a, c - a);
+  const double plane = Dot(xp - a, nrm_raw);
+  const double n2 = Dot(nrm_raw, nrm_raw);
+  const bool off_plane = (n2 > 0) & (plane * plane >= t2 * n2);
+  // Box reject: a point more than t outside the triangle's box along an axis is farther than t
+  // from the triangle. Of the pairs near the plane, ~40 % lie beside the triangle (two layers
+  // lying on each other); the margin keeps rounding from rejecting a pair the exact test keeps.
+  const bool off_box =
+      (xp.x < std::min({a.x, b.x, c.x}) - r) | (xp.x > std::max({a.x, b.x, c.x}) + r) |
+      (xp.y < std::min({a.y, b.y, c.y}) - r) | (xp.y > std::max({a.y, b.y, c.y}) + r) |
+      (xp.z < std::min({a.z, b.z, c.z}) - r) | (xp.z > std::max({a.z, b.z, c.z}) + r);
+  return static_cast<uint32_t>(!(off_plane | off_box));
+}
+
+// The exact test and, when the pair is closer than t, the correction; true if it corrected.
+inline bool SelfCollision::ResolvePair(size_t k, const PairParams& pp, const double* inv_mass,
+                                       Vec3d* x, Vec3d* v, SelfCollisionStats* stats) const {
+  const double t = pp.t, t2 = pp.t2, exclusion = pp.exclusion, friction = pp.friction;
+  const Candidate& cand = candidates_[k];
+  const int32_t p = cand.vertex;
+  const std::array<int32_t, 3> tri = {cand.a, cand.b, cand.c};
+  const Vec3d& a = x[tri[0]];
+  const Vec3d& b = x[tri[1]];
+  const Vec3d& c = x[tri[2]];
+  ++stats->candidate_pairs;
+  const Vec3d w = ClosestPointBarycentric(x[p], a, b, c);
+  const Vec3d q = a * w.x + b * w.y + c * w.z;
+  const Vec3d d = x[p] - q;
+  const double dist2 = Dot(d, d);
+  if (!(dist2 < t2)) return false;  // also skips NaN
+  // Neighbours in the rest pose never collide.
+  const Vec3d q_rest = rest_[tri[0]] * w.x + rest_[tri[1]] * w.y + rest_[tri[2]] * w.z;
+  if (Norm(rest_[p] - q_rest) < exclusion) return false;
+  const double dist = std::sqrt(dist2);
+  Vec3d nrm;
+  if (dist > 1e-9) {
+    nrm = d / dist;
+  } else {
+    nrm = Normalized(Cross(b - a, c - a));
+  }
+  const double im_p = inv_mass[p];
+  const double im_t =
+      w.x * w.x * inv_mass[tri[0]] + w.y * w.y * inv_mass[tri[1]] + w.z * w.z * inv_mass[tri[2]];
+  const double im_sum = im_p + im_t;
+  if (im_sum <= 0) return false;
+  // Position: move both sides apart along the normal, by inverse mass. No vertex moves further
+  // than the overlap: a triangle whose only free vertex has a small barycentric weight (its
+  // others held by a hand, the vertex too) would otherwise throw that vertex (t - dist) / w away.
+  const double im_eff =
+      std::max({im_sum, w.x * inv_mass[tri[0]], w.y * inv_mass[tri[1]], w.z * inv_mass[tri[2]]});
+  const double s = (t - dist) / im_eff;
+  x[p] += nrm * (s * im_p);
+  x[tri[0]] += nrm * (-s * w.x * inv_mass[tri[0]]);
+  x[tri[1]] += nrm * (-s * w.y * inv_mass[tri[1]]);
+  x[tri[2]] += nrm * (-s * w.z * inv_mass[tri[2]]);
+  // Velocity: remove the approaching normal component, damp the tangential one.
+  const Vec3d vt_tri = v[tri[0]] * w.x + v[tri[1]] * w.y + v[tri[2]] * w.z;
+  const Vec3d rel = v[p] - vt_tri;
+  const double vn = Dot(rel, nrm);
+  Vec3d impulse(0, 0, 0);
+  if (vn < 0) impulse = nrm * (-vn);
+  const Vec3d tangential = rel - nrm * vn;
+  impulse += tangential * (-friction);
+  const Vec3d kk = impulse / im_eff;
+  v[p] += kk * im_p;
+  v[tri[0]] += kk * (-w.x * inv_mass[tri[0]]);
+  v[tri[1]] += kk * (-w.y * inv_mass[tri[1]]);
+  v[tri[2]] += kk * (-w.z * inv_mass[tri[2]]);
+  ++stats->corrections;
+  return true;
+}
+
+SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, double friction,
+                                          const double* inv_mass, Vec3d* x, Vec3d* v) {
+  SelfCollisionStats stats;
+  UpdateList(t, x, &stats);
   // Narrow phase, in list order (vertex by vertex, as built): deterministic. Most listed pairs
   // fail the cheap rejects, and a branch on each would be mispredicted often, so the rejects are
   // evaluated without branches for a batch of pairs at a time, and only the survivors go on to the
   // exact test. A correction moves vertices that later pairs of the batch may share, so the batch
   // starts again after every correction: each pair is tested on the positions it would see if the
   // pairs were taken one at a time.
-  const double exclusion = t * rest_exclusion;
-  const double t2 = t * t;
+  const PairParams pp{t, t * t, t * rest_exclusion, friction};
   const double r = t + 1e-9;
-  // Whether pair k survives the rejects (1) or is certainly farther than t apart (0).
-  auto near = [&](size_t k) -> uint32_t {
-    const Candidate& cand = candidates_[k];
-    const Vec3d& a = x[cand.a];
-    const Vec3d& b = x[cand.b];
-    const Vec3d& c = x[cand.c];
-    const Vec3d& xp = x[cand.vertex];
-    // Plane reject: a point farther than t from the triangle's plane is farther from the triangle
-    // (a zero-area triangle goes on to its edges).
-    const Vec3d nrm_raw = Cross(b - a, c - a);
-    const double plane = Dot(xp - a, nrm_raw);
-    const double n2 = Dot(nrm_raw, nrm_raw);
-    const bool off_plane = (n2 > 0) & (plane * plane >= t2 * n2);
-    // Box reject: a point more than t outside the triangle's box along an axis is farther than t
-    // from the triangle. Of the pairs near the plane, ~40 % lie beside the triangle (two layers
-    // lying on each other); the margin keeps rounding from rejecting a pair the exact test keeps.
-    const bool off_box =
-        (xp.x < std::min({a.x, b.x, c.x}) - r) | (xp.x > std::max({a.x, b.x, c.x}) + r) |
-        (xp.y < std::min({a.y, b.y, c.y}) - r) | (xp.y > std::max({a.y, b.y, c.y}) + r) |
-        (xp.z < std::min({a.z, b.z, c.z}) - r) | (xp.z > std::max({a.z, b.z, c.z}) + r);
-    return static_cast<uint32_t>(!(off_plane | off_box));
-  };
-  // The exact test and, when the pair is closer than t, the correction; true if it corrected.
-  auto resolve = [&](size_t k) -> bool {
-    const Candidate& cand = candidates_[k];
-    const int32_t p = cand.vertex;
-    const std::array<int32_t, 3> tri = {cand.a, cand.b, cand.c};
-    const Vec3d& a = x[tri[0]];
-    const Vec3d& b = x[tri[1]];
-    const Vec3d& c = x[tri[2]];
-    ++stats.candidate_pairs;
-    const Vec3d w = ClosestPointBarycentric(x[p], a, b, c);
-    const Vec3d q = a * w.x + b * w.y + c * w.z;
-    const Vec3d d = x[p] - q;
-    const double dist2 = Dot(d, d);
-    if (!(dist2 < t2)) return false;  // also skips NaN
-    // Neighbours in the rest pose never collide.
-    const Vec3d q_rest = rest_[tri[0]] * w.x + rest_[tri[1]] * w.y + rest_[tri[2]] * w.z;
-    if (Norm(rest_[p] - q_rest) < exclusion) return false;
-    const double dist = std::sqrt(dist2);
-    Vec3d nrm;
-    if (dist > 1e-9) {
-      nrm = d / dist;
-    } else {
-      nrm = Normalized(Cross(b - a, c - a));
-    }
-    const double im_p = inv_mass[p];
-    const double im_t =
-        w.x * w.x * inv_mass[tri[0]] + w.y * w.y * inv_mass[tri[1]] + w.z * w.z * inv_mass[tri[2]];
-    const double im_sum = im_p + im_t;
-    if (im_sum <= 0) return false;
-    // Position: move both sides apart along the normal, by inverse mass. No vertex moves further
-    // than the overlap: a triangle whose only free vertex has a small barycentric weight (its
-    // others held by a hand, the vertex too) would otherwise throw that vertex (t - dist) / w away.
-    const double im_eff =
-        std::max({im_sum, w.x * inv_mass[tri[0]], w.y * inv_mass[tri[1]], w.z * inv_mass[tri[2]]});
-    const double s = (t - dist) / im_eff;
-    x[p] += nrm * (s * im_p);
-    x[tri[0]] += nrm * (-s * w.x * inv_mass[tri[0]]);
-    x[tri[1]] += nrm * (-s * w.y * inv_mass[tri[1]]);
-    x[tri[2]] += nrm * (-s * w.z * inv_mass[tri[2]]);
-    // Velocity: remove the approaching normal component, damp the tangential one.
-    const Vec3d vt_tri = v[tri[0]] * w.x + v[tri[1]] * w.y + v[tri[2]] * w.z;
-    const Vec3d rel = v[p] - vt_tri;
-    const double vn = Dot(rel, nrm);
-    Vec3d impulse(0, 0, 0);
-    if (vn < 0) impulse = nrm * (-vn);
-    const Vec3d tangential = rel - nrm * vn;
-    impulse += tangential * (-friction);
-    const Vec3d kk = impulse / im_eff;
-    v[p] += kk * im_p;
-    v[tri[0]] += kk * (-w.x * inv_mass[tri[0]]);
-    v[tri[1]] += kk * (-w.y * inv_mass[tri[1]]);
-    v[tri[2]] += kk * (-w.z * inv_mass[tri[2]]);
-    ++stats.corrections;
-    return true;
-  };
+  auto near = [&](size_t k) { return NearPair(k, pp.t2, r, x); };
+  auto resolve = [&](size_t k) { return ResolvePair(k, pp, inv_mass, x, v, &stats); };
   if (!batched_rejects_) {  // the reference: one pair at a time
     for (size_t k = 0; k < num_candidates_; ++k) {
       if (near(k)) resolve(k);

@@ -75,6 +75,26 @@ class SelfCollision {
   // Rebuilds the hash and the candidate list for positions `x` with boxes expanded by `reach`.
   // False when the candidate list filled up (pairs were dropped).
   bool Build(double reach, const Vec3d* x, SelfCollisionStats* stats);
+  // Build's steps. Pass 1: each triangle's cell range, bucket counts and the entries (bucket,
+  // face) in fill order; the number of entries found. Pass 2: the buckets filled, and the boxes
+  // beside their faces; false when an entry was dropped. Then the candidate pairs; false when the
+  // list filled up.
+  size_t HashTriangles(double reach, const Vec3d* x, SelfCollisionStats* stats);
+  // Triangle f's box expanded by `reach` and its cell range; the number of cells, 0 (and an
+  // empty range) for a non-finite or exploded triangle.
+  int64_t TriangleCells(int32_t f, double reach, const Vec3d* x);
+  bool FillBuckets(size_t entries, SelfCollisionStats* stats);
+  bool ListCandidates(const Vec3d* x);
+  // Resolve's steps: the list reused or rebuilt (with or without the skin), then per listed pair
+  // the branch-free rejects and, for survivors, the exact test and correction.
+  void UpdateList(double thickness_m, const Vec3d* x, SelfCollisionStats* stats);
+  struct PairParams {
+    double t, t2, exclusion, friction;  // thickness, its square, rest exclusion (m), friction
+  };
+  uint32_t NearPair(size_t k, double t2, double r, const Vec3d* x) const;
+  // Inlined into the narrow-phase loop: a call per surviving pair measured 2 % of the pass.
+  [[gnu::always_inline]] bool ResolvePair(size_t k, const PairParams& pp, const double* inv_mass,
+                                          Vec3d* x, Vec3d* v, SelfCollisionStats* stats) const;
 
   const std::vector<Vec3d>& rest_;
   const std::vector<std::array<int32_t, 3>>& faces_;
