@@ -185,6 +185,13 @@ int RunInfo(const std::string& file, bool json) {
               h.software_version.c_str(), h.git_hash.c_str(), h.bullet_version.c_str());
   const std::string m = MetricsLine(r.episode_metrics());
   if (!m.empty()) std::printf("  %s\n", m.c_str());
+  const nlohmann::json& si = j["self_intersection"];
+  std::printf(
+      "  self-intersection: %lld of %lld frames have intersecting edges (most %lld, last %lld)\n",
+      static_cast<long long>(si["frames_with_any"].get<int64_t>()),
+      static_cast<long long>(si["frames"].get<int64_t>()),
+      static_cast<long long>(si["max_intersecting_edges"].get<int64_t>()),
+      static_cast<long long>(si["final_intersecting_edges"].get<int64_t>()));
   return 0;
 }
 

@@ -58,6 +58,12 @@ void SetGarmentAndSim(const SimulateArgs& a, const Task* task, GarmentOptions* g
   sim->position_iterations = a.iterations;
 }
 
+void PrintIntersections(const SelfIntersectionTrack& t) {
+  std::printf("  intersecting     %lld edges at the end; %lld of %lld counts had any (most %lld)\n",
+              static_cast<long long>(t.final_edges), static_cast<long long>(t.frames_with_any),
+              static_cast<long long>(t.frames), static_cast<long long>(t.max_edges));
+}
+
 int RunTask(const SimulateArgs& a) {
   VolunteerOptions o;
   o.task = *ParseTask(a.task);
@@ -100,6 +106,7 @@ int RunTask(const SimulateArgs& a) {
   for (const std::string& f : r->sanity_flags) flags += " " + f;
   std::printf("  sanity           %s%s (max strain %.2f)\n",
               r->sanity_ok ? "ok" : "FAILED:", flags.c_str(), r->stats.max_strain);
+  PrintIntersections(r->intersections);
   if (!a.preview.empty()) std::printf("  preview          %s\n", a.preview.c_str());
   return 0;
 }
@@ -139,6 +146,7 @@ int RunSimulate(const SimulateArgs& a) {
   std::printf("  self-overlaps    %lld vertex pairs closer than %.1f mm\n",
               static_cast<long long>(r->stats.self_overlap_pairs),
               o.sim.self_collision_thickness_m * 1000);
+  PrintIntersections(r->intersections);
   for (const SimEvent& e : r->events) {
     std::printf("  %-15s  t=%.3f s, %s hand, vertex %d (%d nodes)\n",
                 e.type == SimEventType::kGrasp ? "grasp" : "release", NsToSeconds(e.time_ns),
@@ -221,7 +229,8 @@ void AddSimCommands(CLI::App* app, int* exit_code) {
                     "fold_wide_edge_share, fling_lay_speed_mps and fling_stretch");
     sim->add_flag("--json", a->json,
                   "Machine-readable output: settled_speed_mps, below_table_nodes, "
-                  "self_overlap_pairs, max_strain, grasp_events, nan_detected, timings, ...");
+                  "self_overlap_pairs, intersecting_edges, max_strain, grasp_events, nan_detected, "
+                  "timings, ...");
     sim->callback([a, exit_code] { *exit_code = RunSimulate(*a); });
   }
   {

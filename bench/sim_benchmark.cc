@@ -7,6 +7,7 @@ namespace vrg {
 StatusOr<SimBenchmarkResult> RunSimBenchmark(int target_vertices,
                                              const std::vector<std::string>& overrides) {
   ScenarioOptions o;
+  o.intersection_check_s = 0;  // the benchmark times the simulator alone
   o.scenario = Scenario::kFling;
   o.garment.category = Category::kTshirt;
   o.garment.target_vertices = target_vertices;

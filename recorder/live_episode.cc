@@ -174,8 +174,10 @@ StatusOr<EpisodeResult> RunLiveEpisode(const VolunteerOptions& vo, const LiveEpi
   EpisodeResult r;
   r.task = vo.task;
   r.vertices = static_cast<int64_t>(start->model.rest.size());
+  EpisodeLoopOptions loop;
+  loop.intersection_check_s = 0;  // a count takes milliseconds: not on the VR loop
   return RunEpisodeLoop(start->model, start->state.get(), &pilot, recorder, wall_start_ns,
-                        std::move(r));
+                        std::move(r), loop);
 }
 
 }  // namespace vrg

@@ -118,8 +118,10 @@ StatusOr<ReplayReport> ReplayRecording(const std::string& path, SubstepRunner* r
   EpisodeResult episode;
   episode.task = ParseTask(h.task).value_or(Task::kFolding);
   episode.vertices = static_cast<int64_t>(model.rest.size());
+  EpisodeLoopOptions loop;
+  loop.intersection_check_s = 0;  // the divergence is what a replay measures
   VRG_RETURN_IF_ERROR(
-      RunEpisodeLoop(model, state.get(), &pilot, runner, MonotonicNowNs(), std::move(episode))
+      RunEpisodeLoop(model, state.get(), &pilot, runner, MonotonicNowNs(), std::move(episode), loop)
           .status());
   r.substeps = state->substeps();
   return r;

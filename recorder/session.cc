@@ -261,6 +261,10 @@ nlohmann::json EpisodeLogLine(const EpisodeOutcome& out, const HandSource* live_
                          {"wall_s", out.wall_s}, {"metrics", out.metrics}};
   if (!out.error.empty()) line["error"] = out.error;
   if (!out.moved_aside.empty()) line["moved_aside"] = out.moved_aside;
+  // The cloth passes through itself at the end: the recording is flagged, not dropped.
+  if (out.metrics.is_object() && out.metrics.value("intersecting_edges", int64_t{0}) > 0) {
+    line["self_intersecting"] = true;
+  }
   if (live_source) {
     const nlohmann::json stats = live_source->StatsJson();
     if (!stats.is_null()) line["input_stats"] = stats;

@@ -1,6 +1,7 @@
 #include "recording/recording_json.h"
 
 #include "core/time.h"
+#include "sim/model/self_intersection.h"
 
 namespace vrg {
 
@@ -61,6 +62,13 @@ StatusOr<nlohmann::json> RecordingInfoJson(const RecordingReader& r) {
     VRG_ASSIGN_OR_RETURN(const FrameRecord last, r.ReadFrame(r.frames() - 1));
     duration_s = NsToSeconds(last.time_ns - first.time_ns);
   }
+  // The exact self-intersection statistic over every frame.
+  SelfIntersectionCounter counter(h.garment.faces);
+  SelfIntersectionTrack intersections;
+  VRG_RETURN_IF_ERROR(r.ForEach([&](const InputRecord*, const FrameRecord* f) {
+    if (f) intersections.Add(counter.Count(f->positions).intersecting_edges);
+    return Status::Ok();
+  }));
   return nlohmann::json{{"path", r.path()},
                         {"format_version", h.format_version},
                         {"episode_id", h.episode_id},
@@ -83,6 +91,7 @@ StatusOr<nlohmann::json> RecordingInfoJson(const RecordingReader& r) {
                           {"git_hash", h.git_hash},
                           {"bullet_version", h.bullet_version},
                           {"compiler", h.compiler}}},
+                        {"self_intersection", intersections.ToJson()},
                         {"episode_metrics", r.episode_metrics()}};
 }
 

@@ -23,7 +23,8 @@ nlohmann::json FrameRecordJson(const FrameRecord& f, bool ids_only);
 
 // The file's summary: format version, episode, task, category, seed, frames, rate, duration
 // (first to last frame), vertices, triangles, completeness, size, input, pilot, start time,
-// software and the episode metrics. Reads the first and last frame.
+// software, the exact self-intersection statistic over every frame (SelfIntersectionTrack) and the
+// episode metrics. Reads every frame (~4 ms a frame for a 2,000-vertex garment).
 StatusOr<nlohmann::json> RecordingInfoJson(const RecordingReader& r);
 
 }  // namespace vrg

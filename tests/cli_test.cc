@@ -291,6 +291,16 @@ TEST(CliTest, RecordInfoCheckRecoverDumpReplay) {
   EXPECT_GT(info["frames"].get<int>(), 100);
   EXPECT_NEAR(info["duration_s"].get<double>(), (info["frames"].get<int>() - 1) / 25.0, 0.1);
   EXPECT_TRUE(info["episode_metrics"].contains("coverage_final"));
+  // The exact self-intersection statistic over every frame; its last frame is the episode's end,
+  // which the metrics counted too.
+  const nlohmann::json& si = info["self_intersection"];
+  EXPECT_EQ(si["frames"], info["frames"]);
+  EXPECT_LE(si["frames_with_any"].get<int64_t>(), si["frames"].get<int64_t>());
+  EXPECT_GE(si["max_intersecting_edges"].get<int64_t>(),
+            si["final_intersecting_edges"].get<int64_t>());
+  EXPECT_EQ(si["final_intersecting_edges"], info["episode_metrics"]["intersecting_edges"]);
+  EXPECT_NE(Vrg("recording info '" + file + "'").out.find("self-intersection: "),
+            std::string::npos);
 
   r = Vrg("recording check '" + file + "'");
   EXPECT_EQ(r.code, 0) << r.out << r.err;

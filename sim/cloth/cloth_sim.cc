@@ -8,6 +8,7 @@
 #include "core/time.h"
 #include "sim/cloth/bullet_cloth.h"
 #include "sim/garment/mesh_topology.h"
+#include "sim/model/self_intersection.h"
 
 namespace vrg {
 namespace {
@@ -536,6 +537,7 @@ ClothStats ComputeClothStats(const SimModel& m, const ClothState& s) {
   const double t = o.self_collision_thickness_m;
   st.self_overlap_pairs = CountCloseVertexPairs(m.rest, x, t, 2 * t);
   st.deep_overlap_pairs = CountCloseVertexPairs(m.rest, x, 0.5 * t, 2 * t);
+  st.intersecting_edges = CountSelfIntersections(m.garment.faces, x).intersecting_edges;
   st.nan_detected |= s.warnings().nan_nodes > 0;
   return st;
 }

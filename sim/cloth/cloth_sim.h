@@ -184,6 +184,8 @@ struct ClothStats {
   double mean_strain = 0;
   int64_t self_overlap_pairs = 0;  // vertex pairs closer than the thickness, >= 2x apart at rest
   int64_t deep_overlap_pairs = 0;  // the same pairs closer than half the thickness
+  // Edges that pierce a triangle they do not touch (sim/model/self_intersection.h): exact.
+  int64_t intersecting_edges = 0;
   bool nan_detected = false;
 };
 ClothStats ComputeClothStats(const SimModel& model, const ClothState& state);

@@ -164,6 +164,8 @@ std::optional<Scenario> ParseScenario(const std::string& name) {
 Status ScenarioOptions::Check() const {
   VRG_RETURN_IF_ERROR(CheckOption(seconds > 0 && seconds <= 600, "ScenarioOptions.seconds",
                                   "must be in (0, 600], got " + FormatNumber(seconds)));
+  VRG_RETURN_IF_ERROR(CheckOption(intersection_check_s >= 0 && std::isfinite(intersection_check_s),
+                                  "ScenarioOptions.intersection_check_s", "must be >= 0"));
   VRG_RETURN_IF_ERROR(garment.Check());
   return sim.Check();
 }
@@ -186,6 +188,11 @@ StatusOr<ScenarioResult> RunScenario(const ScenarioOptions& options) {
   std::array<HandInput, 2> hands{};
   const int64_t window = std::max<int64_t>(1, std::llround(0.1 / dt));
   std::vector<Vec3d> window_start;
+  SelfIntersectionCounter intersections(model.garment.faces);
+  const int64_t check_every =
+      options.intersection_check_s > 0
+          ? std::max<int64_t>(1, std::llround(options.intersection_check_s / dt))
+          : 0;
   for (int64_t k = 0; k < n_substeps; ++k) {
     if (k == n_substeps - window) window_start = state->positions();
     hands[1] = right_hand.At(static_cast<double>(k + 1) * dt, *state);
@@ -194,12 +201,18 @@ StatusOr<ScenarioResult> RunScenario(const ScenarioOptions& options) {
     for (const SimEvent& e : state->events()) result.events.push_back(e);
     state->ClearEvents();
     TrackLift(model, *state, &result);
+    if (check_every > 0 && (k + 1) % check_every == 0) {
+      const int64_t n = intersections.Count(state->positions()).intersecting_edges;
+      result.intersecting_edges_per_frame.push_back(n);
+      result.intersections.Add(n);
+    }
   }
   result.wall_s = NsToSeconds(MonotonicNowNs() - wall_start_ns);
   result.substeps = state->substeps();
   result.realtime_factor = result.wall_s > 0 ? options.seconds / result.wall_s : 0;
   result.timing = timings.Summary();
   result.stats = ComputeClothStats(model, *state);
+  result.intersections.Add(result.stats.intersecting_edges);
   result.coverage = Coverage(model, state->positions());
   SetSettledSpeeds(window_start, state->positions(), static_cast<double>(window) * dt, &result);
   result.warnings = state->warnings();

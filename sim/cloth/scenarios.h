@@ -15,6 +15,7 @@
 #include "core/status.h"
 #include "sim/cloth/cloth_sim.h"
 #include "sim/garment/garment_generator.h"
+#include "sim/model/self_intersection.h"
 
 namespace vrg {
 
@@ -27,6 +28,8 @@ struct ScenarioOptions {
   GarmentOptions garment;  // category, seed, vertex budget of the procedural garment
   ClothSimOptions sim;     // usually DefaultClothSimOptions(garment.category)
   double seconds = 3.0;    // simulated time; (0, 600]
+  // How often the cloth's intersecting edges are counted (simulated s; 0: only at the end).
+  double intersection_check_s = 0.04;
   Status Check() const;
 };
 
@@ -48,6 +51,9 @@ struct ScenarioResult {
   double wall_s = 0;
   double realtime_factor = 0;  // simulated seconds per wall second
   std::vector<Vec3d> final_positions;
+  // Intersecting edges every intersection_check_s, and the track over them and the end.
+  std::vector<int64_t> intersecting_edges_per_frame;
+  SelfIntersectionTrack intersections;
 };
 
 StatusOr<ScenarioResult> RunScenario(const ScenarioOptions& options);

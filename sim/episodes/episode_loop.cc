@@ -30,6 +30,7 @@ void FinishEpisode(const SimModel& model, const ClothState& state, int64_t wall_
   r->alignment = AlignmentToFlat(model, state.positions());
   r->stats = ComputeClothStats(model, state);
   r->warnings = state.warnings();
+  r->intersections.Add(r->stats.intersecting_edges);
   CheckSanity(model, r);
   r->wall_s = NsToSeconds(MonotonicNowNs() - wall_start_ns);
 }
@@ -46,9 +47,12 @@ std::optional<Task> ParseTask(const std::string& name) {
 
 StatusOr<EpisodeResult> RunEpisodeLoop(const SimModel& model, ClothState* state, Pilot* pilot,
                                        SubstepRunner* runner, int64_t wall_start_ns,
-                                       EpisodeResult r) {
+                                       EpisodeResult r, const EpisodeLoopOptions& options) {
   VRG_RETURN_IF_ERROR(runner->Begin(model, *state));
   StepTimings timings;
+  SelfIntersectionCounter intersections(model.garment.faces);
+  const int64_t check_ns = SecondsToNs(options.intersection_check_s);
+  int64_t next_check_ns = check_ns;
   for (;;) {
     VRG_ASSIGN_OR_RETURN(const PilotTurn turn, pilot->Next(*state));
     for (const std::string& phase : turn.phases) runner->Phase(phase, state->time_ns());
@@ -57,6 +61,10 @@ StatusOr<EpisodeResult> RunEpisodeLoop(const SimModel& model, ClothState* state,
     timings.Add(state->last_timer());
     for (const SimEvent& e : state->events()) r.events.push_back(e);
     state->ClearEvents();
+    if (check_ns > 0 && state->time_ns() >= next_check_ns) {
+      r.intersections.Add(intersections.Count(state->positions()).intersecting_edges);
+      next_check_ns += check_ns;
+    }
   }
   r.sim_s = NsToSeconds(state->time_ns());
   r.timing = timings.Summary();

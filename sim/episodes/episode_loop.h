@@ -15,6 +15,7 @@
 #include "core/status.h"
 #include "sim/cloth/cloth_sim.h"
 #include "sim/episodes/episode_metrics.h"
+#include "sim/model/self_intersection.h"
 
 namespace vrg {
 
@@ -44,6 +45,9 @@ struct EpisodeResult {
   AlignmentResult alignment;  // to the flat T-pose, at the end
   ClothStats stats;           // at the end
   SimWarnings warnings;
+  // The exact self-intersection statistic, sampled through the episode (EpisodeLoopOptions) and
+  // at its end (final_edges, as stats.intersecting_edges).
+  SelfIntersectionTrack intersections;
   std::vector<SimEvent> events;
   bool sanity_ok = true;
   std::vector<std::string> sanity_flags;  // e.g. "nan", "below_table", "strain", "not_settled"
@@ -100,6 +104,13 @@ class Pilot {
   virtual void Finish(const ClothState& state, EpisodeResult* r) {}
 };
 
+struct EpisodeLoopOptions {
+  // How often the loop counts the cloth's intersecting edges (simulated s; ~4 ms a count for a
+  // 2,000-vertex garment): every recorded frame at 25 Hz by default; 0 only at the end (live
+  // episodes, where a count would stall the VR loop; their recordings are counted afterwards).
+  double intersection_check_s = 0.04;
+};
+
 // Runs an episode from `state` until the pilot ends it: runner->Begin; per substep the pilot's
 // turn, its phases to the runner, runner->Substep, the events and step timing into the result;
 // then r.sim_s (the simulated time), pilot->Finish, the end-of-episode metrics (coverage,
@@ -107,6 +118,6 @@ class Pilot {
 // runner->End. `r` comes in with what the caller knows (task, vertex count).
 StatusOr<EpisodeResult> RunEpisodeLoop(const SimModel& model, ClothState* state, Pilot* pilot,
                                        SubstepRunner* runner, int64_t wall_start_ns,
-                                       EpisodeResult r);
+                                       EpisodeResult r, const EpisodeLoopOptions& options = {});
 
 }  // namespace vrg

@@ -121,6 +121,12 @@ TEST(EpisodeLoop, RunsThePilotTurnByTurnAndScoresTheEpisode) {
   EXPECT_TRUE(state->events().empty());
   EXPECT_EQ(runner.ended_with_events, static_cast<int64_t>(result->events.size()));
   EXPECT_GT(result->timing.total_ms_p50, 0);
+  // The cloth's intersecting edges, counted every 40 ms of simulated time (25 times in 1 s) and
+  // at the end, which the statistics hold too.
+  EXPECT_EQ(result->intersections.frames, 26);
+  EXPECT_EQ(result->intersections.final_edges, result->stats.intersecting_edges);
+  EXPECT_EQ(result->stats.intersecting_edges,
+            CountSelfIntersections(model.garment.faces, state->positions()).intersecting_edges);
 }
 
 TEST(EpisodeLoop, ARunnerErrorEndsTheEpisodeWithIt) {
@@ -162,6 +168,31 @@ TEST(EpisodeLoop, TheScriptedVolunteerStopsCleanlyMidway) {
   EXPECT_EQ(counting.phases.back().first, "done");
   EXPECT_EQ(full->folds.size(), 2u);
   EXPECT_EQ(full->key_frame_names.front(), "start");
+}
+
+// On cloth as the simulator leaves it (a flung and dropped garment, layers on layers), the grid's
+// count equals testing every edge against every triangle.
+TEST(EpisodeLoop, TheIntersectionCountMatchesBruteForceOnSimulatedCloth) {
+  VolunteerOptions o;
+  o.task = Task::kFlattening;
+  o.garment.category = Category::kTshirt;
+  o.garment.target_vertices = 400;
+  o.sim = DefaultEpisodeSimOptions(o.garment.category, o.task);
+  StatusOr<EpisodeResult> r = RunEpisode(o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  const SimModel model = *CompileSimModel(*MakeProceduralGarment(o.garment), o.sim);
+  SelfIntersectionCounter counter(model.garment.faces);
+  int64_t any = 0;
+  for (const std::vector<Vec3d>& x : r->key_frames) {
+    const SelfIntersection fast = counter.Count(x), brute = counter.CountBruteForce(x);
+    EXPECT_EQ(fast.intersecting_edges, brute.intersecting_edges);
+    EXPECT_EQ(fast.pairs, brute.pairs);
+    any += fast.intersecting_edges > 0;
+  }
+  EXPECT_GT(r->key_frames.size(), 1u);
+  EXPECT_GT(r->intersections.frames, 25);
+  EXPECT_LE(r->intersections.frames_with_any, r->intersections.frames);
+  EXPECT_GE(r->intersections.max_edges, r->intersections.final_edges);
 }
 
 }  // namespace

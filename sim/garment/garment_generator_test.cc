@@ -5,6 +5,7 @@
 #include "sim/garment/canonical_box.h"
 #include "sim/garment/garment_gltf.h"
 #include "sim/garment/mesh_topology.h"
+#include "sim/model/self_intersection.h"
 
 namespace vrg {
 
@@ -124,6 +125,19 @@ TEST_P(GeneratorByCategory, MeshLabelsAndNocsHoldForManySeeds) {
   // One shared NOCS space: instances spread over the box, using much of its longest axis.
   const Vec3d extent = nocs_union.Size();
   EXPECT_GT(std::max(extent.x, extent.z), 0.8);
+}
+
+// The rest pose is a valid cloth: no edge pierces a triangle (front and back lie a layer gap
+// apart and meet only at the seams), for every seed tried.
+TEST_P(GeneratorByCategory, TheRestPoseDoesNotIntersectItself) {
+  for (uint64_t seed = 0; seed < 8; ++seed) {
+    GarmentOptions o;
+    o.category = GetParam();
+    o.seed = seed;
+    const GarmentAsset g = *MakeProceduralGarment(o);
+    EXPECT_EQ(CountSelfIntersections(g.faces, g.rest_positions).intersecting_edges, 0)
+        << "seed " << seed;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(AllCategories, GeneratorByCategory,
