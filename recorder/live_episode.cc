@@ -58,7 +58,6 @@ class LivePilot : public Pilot {
   LivePilot(Task task, const LiveEpisodeOptions& o, const SimModel& model, HandSource* source,
             Clock* clock, EpisodeRecorder* recorder)
       : task_(task),
-        o_(o),
         model_(model),
         source_(source),
         clock_(clock),
@@ -146,7 +145,6 @@ class LivePilot : public Pilot {
   }
 
   const Task task_;
-  const LiveEpisodeOptions o_;
   const SimModel& model_;
   HandSource* source_;
   Clock* clock_;

@@ -21,6 +21,16 @@ SimModel SmallTshirt() {
   return *CompileSimModel(*MakeProceduralGarment(g), DefaultClothSimOptions(Category::kTshirt));
 }
 
+// A scripted episode of a 400-vertex garment with the task's simulator defaults.
+VolunteerOptions SmallEpisode(Task task, Category category) {
+  VolunteerOptions o;
+  o.task = task;
+  o.garment.category = category;
+  o.garment.target_vertices = 400;
+  o.sim = DefaultEpisodeSimOptions(category, task);
+  return o;
+}
+
 // Lowers the right hand onto a vertex, pinches and lifts: phases at the start and at the pinch,
 // then ends after `substeps`.
 class PinchPilot : public Pilot {
@@ -147,11 +157,7 @@ TEST(EpisodeLoop, ARunnerErrorEndsTheEpisodeWithIt) {
 // coroutine is cancelled and joined, not left running), and a fresh run of the same options is
 // unaffected.
 TEST(EpisodeLoop, TheScriptedVolunteerStopsCleanlyMidway) {
-  VolunteerOptions o;
-  o.task = Task::kFolding;
-  o.garment.category = Category::kSkirt;
-  o.garment.target_vertices = 400;
-  o.sim = DefaultEpisodeSimOptions(o.garment.category, o.task);
+  const VolunteerOptions o = SmallEpisode(Task::kFolding, Category::kSkirt);
   CountingRunner failing;
   failing.fail_at = 500;
   StatusOr<EpisodeResult> stopped = RunEpisode(o, &failing);
@@ -173,11 +179,7 @@ TEST(EpisodeLoop, TheScriptedVolunteerStopsCleanlyMidway) {
 // On cloth as the simulator leaves it (a flung and dropped garment, layers on layers), the grid's
 // count equals testing every edge against every triangle.
 TEST(EpisodeLoop, TheIntersectionCountMatchesBruteForceOnSimulatedCloth) {
-  VolunteerOptions o;
-  o.task = Task::kFlattening;
-  o.garment.category = Category::kTshirt;
-  o.garment.target_vertices = 400;
-  o.sim = DefaultEpisodeSimOptions(o.garment.category, o.task);
+  const VolunteerOptions o = SmallEpisode(Task::kFlattening, Category::kTshirt);
   StatusOr<EpisodeResult> r = RunEpisode(o);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   const SimModel model = *CompileSimModel(*MakeProceduralGarment(o.garment), o.sim);

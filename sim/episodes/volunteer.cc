@@ -659,7 +659,8 @@ double FlingStretch(const VolunteerOptions& o) {
 
 // Flattening (paper Sec. 3.2): grasp a point (random the first time, recorded in the events), lift
 // the garment into the air, grasp a second point with the other hand (the lowest point of the
-// hanging garment the first time), stretch, fling forward and lay it down backwards; later attempts
+// hanging garment the first time), stretch, fling forward and lay it down backwards (the first
+// time always, however the garment landed: the paper's protocol); later attempts
 // grasp the vertices nearest two corners of the pattern's box (10 % in from each side; the first
 // hand a top-exposed one), at the top edge or the hem by category; repeat until the coverage
 // target (0.9) or the attempt limit: 3 flings, then a tidy, then up to 2 more flings each followed
@@ -814,9 +815,7 @@ Status Flatten(const SimModel& m, double lay_speed_mps, double stretch, const Cl
   Box3d pattern;
   for (const Vec3d& p : m.rest) pattern.Extend(p);
   const double top_y = m.options.table_top_m;
-  // A garment that landed nearly flat is smoothed out, not flung.
   int tidies = 0;
-  VRG_RETURN_IF_ERROR(Tidy(m, s, e, r, &tidies));
   // Later flings take two corners of the pattern's box, 10 % in from each side: the top edge's
   // (shoulders, waist) for Tshirts and Trousers, the hem's for Tops and Skirts, whose hem is
   // their widest straight edge (Tops held by the straps are laid down folded).
@@ -832,7 +831,9 @@ Status Flatten(const SimModel& m, double lay_speed_mps, double stretch, const Cl
     // After the first flings, each fling is followed by a tidy (a garment left nearly flat is
     // smoothed out before it is flung again).
     if (attempt >= kFirstFlings) VRG_RETURN_IF_ERROR(Tidy(m, s, e, r, &tidies));
-    if (Coverage(m, s.positions()) >= kFlatCoverage) break;  // already flat: nothing to do
+    // The protocol lifts and flings the garment at least once, however it landed; later attempts
+    // only while it is short of flat.
+    if (attempt > 0 && Coverage(m, s.positions()) >= kFlatCoverage) break;
     e->Phase("fling " + std::to_string(attempt + 1));
     const int32_t a = FirstFlingVertex(m, s, pattern, corner_z, attempt, rng);
     VRG_RETURN_IF_ERROR(PickUpFirst(s, e, a, lifted, left_rest));

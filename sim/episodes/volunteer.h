@@ -2,11 +2,11 @@
 // tasks of the paper with the same fingertip grasping a person uses, along minimum-jerk
 // trajectories, planning each move from the cloth it sees (docs/EPISODES.md).
 //
-// Flattening (paper Sec. 3.2): dropped from a random orientation, then lifted by one point, grasped
-// at a second by the other hand, stretched, flung and laid down, up to 3 times or until coverage
-// reaches 0.9; a garment that lies nearly flat (coverage 0.7-0.9), before the flings or after
-// them, is smoothed out by one-handed moves of its worst-placed flap instead; one still short of
-// 0.9 then is flung up to twice more, each time tidied after (docs/EPISODES.md).
+// Flattening (paper Sec. 3.2): dropped from a random orientation, then lifted by a random point
+// (always, however it landed), grasped at a second by the other hand, stretched, flung and laid
+// down, up to 3 times or until coverage reaches 0.9; a garment then nearly flat (coverage 0.7-0.9)
+// is smoothed out by one-handed moves of its worst-placed flap; one still short of 0.9 is flung
+// up to twice more, each time tidied after (docs/EPISODES.md).
 // Folding (paper appendix): the garment starts flat in its T-pose, front up; bimanual
 // pick-and-place actions by category rule: a long-sleeved Tshirt folds both sleeves, then the
 // trunk (3 actions); short-sleeved Tshirt, Trousers, Top and Skirt fold in half left-right, then

@@ -737,24 +737,23 @@ TEST(VolunteerTest, FlingStretchesItsTwoPointsToTheCategorysFraction) {
       << "Tops (and Skirts), held by the hem, to 0.9";
 }
 
-TEST(VolunteerTest, FlatteningTidiesAGarmentThatLandedNearlyFlatInsteadOfFlingingIt) {
-  // Two drops that land nearly flat (coverage 0.7-0.9 at 900 vertices). No Skirt seed in 0-40
-  // lands in that range (seed 4 lands flat), so the second is a Top.
-  for (const auto& [category, seed] : {std::pair{Category::kTshirt, 7}, {Category::kTop, 8}}) {
-    SCOPED_TRACE(CategoryName(category));
+TEST(VolunteerTest, FlatteningAlwaysLiftsAndFlingsTheGarmentFirst) {
+  // The paper's protocol, however the garment landed: drops that land nearly flat (coverage
+  // 0.7-0.9 at 900 vertices: Tshirt 7, Top 8) or flat (Tshirt 1) are lifted by a point and flung
+  // before anything else, the right hand grasping first.
+  for (const auto& [category, seed] :
+       {std::pair{Category::kTshirt, 7}, {Category::kTop, 8}, {Category::kTshirt, 1}}) {
+    SCOPED_TRACE(std::string(CategoryName(category)) + " seed " + std::to_string(seed));
     VolunteerOptions o = Flattening(category, seed);
     auto r = RunEpisode(o);
     ASSERT_TRUE(r.ok()) << r.status().ToString();
-    ASSERT_GE(r->coverage_start, 0.7) << "pick another seed: this one no longer lands nearly flat";
-    ASSERT_LT(r->coverage_start, 0.9) << "pick another seed: this one lands flat";
-    int tidies = 0, flings = 0;
-    for (const std::string& name : r->key_frame_names) {
-      tidies += name.rfind("after tidy", 0) == 0;
-      flings += name.rfind("after fling", 0) == 0;
-    }
-    EXPECT_GE(tidies, 1);
-    EXPECT_EQ(flings, 0) << "tidied flat, it needs no fling";
-    EXPECT_GE(r->coverage_final, 0.9);
+    ASSERT_GE(r->coverage_start, 0.7) << "pick another seed: this one lands crumpled";
+    ASSERT_GE(r->key_frame_names.size(), 2u);
+    EXPECT_EQ(r->key_frame_names[0], "start");
+    EXPECT_EQ(r->key_frame_names[1], "after fling 1");
+    ASSERT_FALSE(r->events.empty());
+    EXPECT_EQ(r->events[0].type, SimEventType::kGrasp);
+    EXPECT_EQ(r->events[0].hand, HandSide::kRight);
     EXPECT_TRUE(r->sanity_ok);
   }
 }
