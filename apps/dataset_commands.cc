@@ -1,5 +1,6 @@
 // `vrgarment export vrfolding`, `vrgarment split`, `vrgarment dataset info|check`.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -115,6 +116,15 @@ int RunDatasetInspect(const std::string& dataset, bool check, bool json) {
         cat.c_str(), static_cast<long long>(c.frames), static_cast<long long>(c.videos),
         static_cast<long long>(c.instances), static_cast<long long>(c.min_points),
         static_cast<long long>(c.max_points), c.mean_points);
+    if (c.video_intersections.empty()) continue;
+    int64_t videos_with_any = 0, most = 0;
+    for (const auto& [video, t] : c.video_intersections) {
+      videos_with_any += t.frames_with_any > 0;
+      most = std::max(most, t.max_edges);
+    }
+    std::printf("%-9s self-intersection: %lld of %zu videos have intersecting edges (most %lld)\n",
+                "", static_cast<long long>(videos_with_any), c.video_intersections.size(),
+                static_cast<long long>(most));
   }
   if (check) {
     for (const std::string& p : r->problems) std::printf("%s\n", p.c_str());

@@ -143,6 +143,31 @@ void CheckSampleValues(const ZarrStore& ds, const std::string& sg, const std::st
   }
 }
 
+// The frame's ground-truth mesh (cloth_verts, cloth_faces_tri): its intersecting edges, or -1 when
+// the mesh cannot be read.
+int64_t CountMeshIntersections(const ZarrStore& ds, const std::string& sg) {
+  auto path = [&](SampleArray id) { return sg + "/" + SampleArrayName(id); };
+  StatusOr<ZarrArraySpec> vs = ds.ReadArraySpec(path(SampleArray::kClothVerts));
+  StatusOr<ZarrArraySpec> fs = ds.ReadArraySpec(path(SampleArray::kClothFaces));
+  if (!vs.ok() || !fs.ok() || vs->chunks != vs->shape || fs->chunks != fs->shape) return -1;
+  StatusOr<std::string> vb = ds.ReadChunk(path(SampleArray::kClothVerts), *vs, {0, 0});
+  StatusOr<std::string> fb = ds.ReadChunk(path(SampleArray::kClothFaces), *fs, {0, 0});
+  const int64_t nv = vs->shape[0], nf = fs->shape[0];
+  if (!vb.ok() || !fb.ok() || vb->size() < static_cast<size_t>(12 * nv) ||
+      fb->size() < static_cast<size_t>(12 * nf))
+    return -1;
+  std::vector<Vec3f> x(static_cast<size_t>(nv));
+  std::memcpy(x.data(), vb->data(), x.size() * 12);
+  std::vector<std::array<int32_t, 3>> faces(static_cast<size_t>(nf));
+  std::memcpy(faces.data(), fb->data(), faces.size() * 12);
+  for (const auto& f : faces) {
+    for (int32_t i : f) {
+      if (i < 0 || i >= nv) return -1;
+    }
+  }
+  return CountSelfIntersections(faces, x).intersecting_edges;
+}
+
 // The category's instance volumes and summaries.
 void CheckCategoryArrays(const ZarrStore& ds, const std::string& dataset, const std::string& cat,
                          const std::set<std::string>& instances, const ExportOptions& o,
@@ -210,7 +235,14 @@ void InspectCategory(const ZarrStore& ds, const std::string& dataset, const std:
       continue;
     }
     CheckSampleAttributes(*attrs, key, *k, problem);
-    if (CheckSampleArrays(ds, sg, key, problem)) CheckSampleValues(ds, sg, key, *pts, o, problem);
+    if (!CheckSampleArrays(ds, sg, key, problem)) continue;
+    CheckSampleValues(ds, sg, key, *pts, o, problem);
+    const int64_t intersecting = CountMeshIntersections(ds, sg);
+    if (intersecting < 0) {
+      problem(key, "mesh: unreadable or faces out of range");
+    } else {
+      info.video_intersections[k->video].Add(intersecting);
+    }
   }
   info.videos = static_cast<int64_t>(videos.size());
   info.instances = static_cast<int64_t>(instances.size());
@@ -239,6 +271,11 @@ nlohmann::json DatasetReportJson(const DatasetReport& r) {
     cats[name] = {{"frames", c.frames},         {"videos", c.videos},
                   {"instances", c.instances},   {"min_points", c.min_points},
                   {"max_points", c.max_points}, {"mean_points", c.mean_points}};
+    if (!c.video_intersections.empty()) {
+      nlohmann::json per_video = nlohmann::json::object();
+      for (const auto& [video, t] : c.video_intersections) per_video[video] = t.ToJson();
+      cats[name]["self_intersection"] = per_video;
+    }
   }
   return {{"categories", cats}, {"ok", r.ok()}, {"problems", r.problems}};
 }

@@ -21,6 +21,48 @@ def run(*args, **kw):
     return subprocess.run(list(args), check=True, capture_output=True, text=True, **kw).stdout
 
 
+def piercing_edges(verts, faces):
+    """Edges that cross a triangle they share no vertex with: Moller-Trumbore in float64 over every
+    edge-triangle pair (an independent check of the exact count; generic positions only)."""
+    e = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    e = np.unique(np.sort(e, axis=1), axis=0)
+    x = verts.astype(np.float64)
+    a, b, c = x[faces[:, 0]], x[faces[:, 1]], x[faces[:, 2]]
+    e1, e2 = b - a, c - a
+    count = 0
+    for lo, hi in e:
+        p, d = x[lo], x[hi] - x[lo]
+        h = np.cross(d, e2)
+        det = np.einsum("ij,ij->i", e1, h)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            sv = p - a
+            u = np.einsum("ij,ij->i", sv, h) / det
+            q = np.cross(sv, e1)
+            v = (q @ d) / det
+            t = np.einsum("ij,ij->i", e2, q) / det
+        hit = (np.abs(det) > 1e-15) & (u > 0) & (v > 0) & (u + v < 1) & (t > 0) & (t < 1)
+        hit &= ~np.any(faces == lo, axis=1) & ~np.any(faces == hi, axis=1)
+        count += bool(hit.any())
+    return count
+
+
+def check_self_intersection(vrg, ds_path, root):
+    """`dataset check --json` counts each video's frames and the last frame's piercing edges as
+    an independent float64 test of the same zarr arrays does."""
+    report = json.loads(subprocess.run([vrg, "dataset", "check", ds_path, "--json"],
+                                       capture_output=True, text=True).stdout)
+    for cat in ["Skirt", "Top"]:
+        per_video = report["categories"][cat]["self_intersection"]
+        keys = list(root[cat]["samples"].group_keys())
+        for video, track in per_video.items():
+            vkeys = [k for k in keys if k.split("_")[2] == video]
+            assert track["frames"] == len(vkeys), (cat, video, track, len(vkeys))
+            last = root[cat]["samples"][vkeys[-1]]["mesh"]
+            n = piercing_edges(np.asarray(last["cloth_verts"]), np.asarray(last["cloth_faces_tri"]))
+            assert track["final_intersecting_edges"] == n, (cat, video, track, n)
+            assert track["max_intersecting_edges"] >= n
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--vrgarment", required=True)
@@ -135,6 +177,7 @@ def main():
             assert s["gt_mesh"]["cloth_faces_tri"].dtype == np.int32
     check = run(vrg, "dataset", "check", ds_path)
     assert check.strip().endswith(": ok"), check
+    check_self_intersection(vrg, ds_path, root)
     print(f"ok: {ds_path}: {report['frames']} frames")
 
 
