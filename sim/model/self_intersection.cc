@@ -120,107 +120,120 @@ bool SelfIntersectionCounter::Pierces(const std::array<int32_t, 2>& e,
   return Orient(p, q, b, c) == s1 && Orient(p, q, c, a) == s1;
 }
 
+bool SelfIntersectionCounter::UsableEdge(size_t ei) const {
+  return valid_[edges_[ei][0]] && valid_[edges_[ei][1]];
+}
+
+bool SelfIntersectionCounter::UsableFace(size_t fi) const {
+  const auto& t = faces_[fi];
+  return valid_[t[0]] && valid_[t[1]] && valid_[t[2]];
+}
+
+void SelfIntersectionCounter::TestPair(size_t ei, size_t fi, SelfIntersection* r) {
+  const auto& e = edges_[ei];
+  const auto& t = faces_[fi];
+  if (e[0] == t[0] || e[0] == t[1] || e[0] == t[2] || e[1] == t[0] || e[1] == t[1] || e[1] == t[2])
+    return;  // adjacent: shares a vertex
+  if (!Pierces(e, t)) return;
+  ++r->pairs;
+  piercing_[ei] = 1;
+}
+
+int64_t SelfIntersectionCounter::CellSize() const {
+  double sum = 0;
+  int64_t counted = 0;
+  for (size_t ei = 0; ei < edges_.size(); ++ei) {
+    if (!UsableEdge(ei)) continue;
+    const Point &a = q_[edges_[ei][0]], &b = q_[edges_[ei][1]];
+    sum += std::sqrt(static_cast<double>(a[0] - b[0]) * (a[0] - b[0]) +
+                     static_cast<double>(a[1] - b[1]) * (a[1] - b[1]) +
+                     static_cast<double>(a[2] - b[2]) * (a[2] - b[2]));
+    ++counted;
+  }
+  return std::max<int64_t>(1, counted ? std::llround(sum / counted) : 1);
+}
+
+void SelfIntersectionCounter::BuildGrid(int64_t cell) {
+  const size_t nf = faces_.size();
+  uint32_t table = 1;
+  while (table < 2 * nf + 1) table <<= 1;
+  mask_ = table - 1;
+  big_faces_.clear();
+  face_cells_.resize(nf);
+  face_boxes_.resize(nf);
+  cell_start_.assign(table + 1, 0);
+  for (size_t fi = 0; fi < nf; ++fi) {
+    const auto& t = faces_[fi];
+    std::array<int64_t, 6>& g = face_cells_[fi];
+    g = {0, 0, 0, -1, -1, -1};
+    if (!UsableFace(fi)) continue;
+    const std::array<int64_t, 3>* const pts[3] = {&q_[t[0]], &q_[t[1]], &q_[t[2]]};
+    face_boxes_[fi] = BoxOf(pts);
+    if (CellRange(face_boxes_[fi], cell, &g) < 0) {
+      g = {0, 0, 0, -1, -1, -1};
+      big_faces_.push_back(static_cast<int32_t>(fi));
+      continue;
+    }
+    for (int64_t i = g[0]; i <= g[3]; ++i)
+      for (int64_t j = g[1]; j <= g[4]; ++j)
+        for (int64_t k = g[2]; k <= g[5]; ++k) ++cell_start_[CellHash(i, j, k, mask_) + 1];
+  }
+  for (uint32_t h = 0; h < table; ++h) cell_start_[h + 1] += cell_start_[h];
+  cell_faces_.resize(cell_start_[table]);
+  cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (size_t fi = 0; fi < nf; ++fi) {
+    const auto& g = face_cells_[fi];
+    for (int64_t i = g[0]; i <= g[3]; ++i)
+      for (int64_t j = g[1]; j <= g[4]; ++j)
+        for (int64_t k = g[2]; k <= g[5]; ++k)
+          cell_faces_[cell_fill_[CellHash(i, j, k, mask_)]++] = static_cast<uint32_t>(fi);
+  }
+}
+
+void SelfIntersectionCounter::TestNearPairs(int64_t cell, SelfIntersection* r) {
+  std::fill(last_edge_.begin(), last_edge_.end(), -1);
+  for (size_t ei = 0; ei < edges_.size(); ++ei) {
+    if (!UsableEdge(ei)) continue;
+    const auto& e = edges_[ei];
+    const std::array<int64_t, 3>* const pts[2] = {&q_[e[0]], &q_[e[1]]};
+    const Box eb = BoxOf(pts);
+    auto visit = [&](size_t fi) {
+      if (last_edge_[fi] == static_cast<int32_t>(ei)) return;
+      last_edge_[fi] = static_cast<int32_t>(ei);
+      if (face_boxes_[fi].Overlaps(eb)) TestPair(ei, fi, r);
+    };
+    std::array<int64_t, 6> g;
+    if (CellRange(eb, cell, &g) < 0) {  // an exploded edge: every face
+      for (size_t fi = 0; fi < faces_.size(); ++fi) {
+        if (UsableFace(fi)) visit(fi);
+      }
+      continue;
+    }
+    for (int64_t i = g[0]; i <= g[3]; ++i)
+      for (int64_t j = g[1]; j <= g[4]; ++j)
+        for (int64_t k = g[2]; k <= g[5]; ++k) {
+          const uint32_t h = CellHash(i, j, k, mask_);
+          for (uint32_t s = cell_start_[h]; s < cell_start_[h + 1]; ++s) visit(cell_faces_[s]);
+        }
+    for (const int32_t fi : big_faces_) visit(static_cast<size_t>(fi));
+  }
+}
+
 SelfIntersection SelfIntersectionCounter::CountSnapped(bool brute_force) {
   SelfIntersection r;
   SnapAll(xyz_, &r);
   std::fill(piercing_.begin(), piercing_.end(), 0);
-  auto usable_face = [&](const std::array<int32_t, 3>& t) {
-    return valid_[t[0]] && valid_[t[1]] && valid_[t[2]];
-  };
-  auto test = [&](size_t ei, size_t fi) {
-    const auto& e = edges_[ei];
-    const auto& t = faces_[fi];
-    if (e[0] == t[0] || e[0] == t[1] || e[0] == t[2] || e[1] == t[0] || e[1] == t[1] ||
-        e[1] == t[2])
-      return;  // adjacent: shares a vertex
-    if (!Pierces(e, t)) return;
-    ++r.pairs;
-    piercing_[ei] = 1;
-  };
-  const size_t ne = edges_.size(), nf = faces_.size();
   if (brute_force) {
-    for (size_t ei = 0; ei < ne; ++ei) {
-      if (!valid_[edges_[ei][0]] || !valid_[edges_[ei][1]]) continue;
-      for (size_t fi = 0; fi < nf; ++fi) {
-        if (usable_face(faces_[fi])) test(ei, fi);
+    for (size_t ei = 0; ei < edges_.size(); ++ei) {
+      if (!UsableEdge(ei)) continue;
+      for (size_t fi = 0; fi < faces_.size(); ++fi) {
+        if (UsableFace(fi)) TestPair(ei, fi, &r);
       }
     }
   } else {
-    // Cell size: the mean edge length (grid units).
-    double sum = 0;
-    int64_t counted = 0;
-    for (const auto& e : edges_) {
-      if (!valid_[e[0]] || !valid_[e[1]]) continue;
-      const Point &a = q_[e[0]], &b = q_[e[1]];
-      sum += std::sqrt(static_cast<double>(a[0] - b[0]) * (a[0] - b[0]) +
-                       static_cast<double>(a[1] - b[1]) * (a[1] - b[1]) +
-                       static_cast<double>(a[2] - b[2]) * (a[2] - b[2]));
-      ++counted;
-    }
-    const int64_t cell = std::max<int64_t>(1, counted ? std::llround(sum / counted) : 1);
-    uint32_t table = 1;
-    while (table < 2 * nf + 1) table <<= 1;
-    const uint32_t mask = table - 1;
-    // Faces into cells by counting sort; faces covering too many cells go to `big`.
-    std::vector<int32_t>& big = big_faces_;
-    big.clear();
-    std::vector<std::array<int64_t, 6>>& ranges = face_cells_;
-    ranges.resize(nf);
-    std::vector<Box>& boxes = face_boxes_;
-    boxes.resize(nf);
-    cell_start_.assign(table + 1, 0);
-    for (size_t fi = 0; fi < nf; ++fi) {
-      const auto& t = faces_[fi];
-      ranges[fi] = {0, 0, 0, -1, -1, -1};
-      if (!usable_face(t)) continue;
-      const std::array<int64_t, 3>* const pts[3] = {&q_[t[0]], &q_[t[1]], &q_[t[2]]};
-      boxes[fi] = BoxOf(pts);
-      if (CellRange(boxes[fi], cell, &ranges[fi]) < 0) {
-        ranges[fi] = {0, 0, 0, -1, -1, -1};
-        big.push_back(static_cast<int32_t>(fi));
-        continue;
-      }
-      const auto& g = ranges[fi];
-      for (int64_t i = g[0]; i <= g[3]; ++i)
-        for (int64_t j = g[1]; j <= g[4]; ++j)
-          for (int64_t k = g[2]; k <= g[5]; ++k) ++cell_start_[CellHash(i, j, k, mask) + 1];
-    }
-    for (uint32_t h = 0; h < table; ++h) cell_start_[h + 1] += cell_start_[h];
-    cell_faces_.resize(cell_start_[table]);
-    cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
-    for (size_t fi = 0; fi < nf; ++fi) {
-      const auto& g = ranges[fi];
-      for (int64_t i = g[0]; i <= g[3]; ++i)
-        for (int64_t j = g[1]; j <= g[4]; ++j)
-          for (int64_t k = g[2]; k <= g[5]; ++k)
-            cell_faces_[cell_fill_[CellHash(i, j, k, mask)]++] = static_cast<uint32_t>(fi);
-    }
-    std::fill(last_edge_.begin(), last_edge_.end(), -1);
-    for (size_t ei = 0; ei < ne; ++ei) {
-      const auto& e = edges_[ei];
-      if (!valid_[e[0]] || !valid_[e[1]]) continue;
-      const std::array<int64_t, 3>* const pts[2] = {&q_[e[0]], &q_[e[1]]};
-      const Box eb = BoxOf(pts);
-      auto visit = [&](size_t fi) {
-        if (last_edge_[fi] == static_cast<int32_t>(ei)) return;
-        last_edge_[fi] = static_cast<int32_t>(ei);
-        if (boxes[fi].Overlaps(eb)) test(ei, fi);
-      };
-      std::array<int64_t, 6> g;
-      if (CellRange(eb, cell, &g) < 0) {
-        for (size_t fi = 0; fi < nf; ++fi) {
-          if (usable_face(faces_[fi])) visit(fi);
-        }
-        continue;
-      }
-      for (int64_t i = g[0]; i <= g[3]; ++i)
-        for (int64_t j = g[1]; j <= g[4]; ++j)
-          for (int64_t k = g[2]; k <= g[5]; ++k) {
-            const uint32_t h = CellHash(i, j, k, mask);
-            for (uint32_t s = cell_start_[h]; s < cell_start_[h + 1]; ++s) visit(cell_faces_[s]);
-          }
-      for (const int32_t fi : big) visit(static_cast<size_t>(fi));
-    }
+    const int64_t cell = CellSize();  // the mean edge length (grid units)
+    BuildGrid(cell);
+    TestNearPairs(cell, &r);
   }
   for (uint8_t p : piercing_) r.intersecting_edges += p;
   return r;

@@ -66,7 +66,18 @@ class SelfIntersectionCounter {
   bool Snap(const double* p, Point* q) const;
   void SnapAll(const std::vector<double>& xyz, SelfIntersection* r);
   bool Pierces(const std::array<int32_t, 2>& e, const std::array<int32_t, 3>& t) const;
+  // Count's steps: positions into xyz_; snapped, every pair tested (brute force) or the grid built
+  // (cell = mean edge, grid units) and each edge tested against the faces of the cells its box
+  // covers.
+  template <typename Vec3>
+  void Load(const std::vector<Vec3>& x);
   SelfIntersection CountSnapped(bool brute_force);
+  bool UsableEdge(size_t ei) const;  // both ends snapped
+  bool UsableFace(size_t fi) const;
+  void TestPair(size_t ei, size_t fi, SelfIntersection* r);
+  int64_t CellSize() const;
+  void BuildGrid(int64_t cell);
+  void TestNearPairs(int64_t cell, SelfIntersection* r);
 
   const std::vector<std::array<int32_t, 3>>& faces_;
   std::vector<std::array<int32_t, 2>> edges_;
@@ -75,6 +86,7 @@ class SelfIntersectionCounter {
   std::vector<double> xyz_;
   // The grid: per cell its faces (cell_start_ into cell_faces_), by counting sort.
   std::vector<uint32_t> cell_start_, cell_faces_, cell_fill_;
+  uint32_t mask_ = 0;               // cell hash table size - 1
   std::vector<int32_t> last_edge_;  // per face: the edge that tested it last (dedup)
   std::vector<Box> face_boxes_;
   std::vector<std::array<int64_t, 6>> face_cells_;  // per face: its cell range
@@ -82,20 +94,22 @@ class SelfIntersectionCounter {
 };
 
 template <typename Vec3>
-SelfIntersection SelfIntersectionCounter::Count(const std::vector<Vec3>& x) {
+void SelfIntersectionCounter::Load(const std::vector<Vec3>& x) {
   xyz_.resize(3 * x.size());
   for (size_t i = 0; i < x.size(); ++i) {
     xyz_[3 * i] = x[i].x, xyz_[3 * i + 1] = x[i].y, xyz_[3 * i + 2] = x[i].z;
   }
+}
+
+template <typename Vec3>
+SelfIntersection SelfIntersectionCounter::Count(const std::vector<Vec3>& x) {
+  Load(x);
   return CountSnapped(false);
 }
 
 template <typename Vec3>
 SelfIntersection SelfIntersectionCounter::CountBruteForce(const std::vector<Vec3>& x) {
-  xyz_.resize(3 * x.size());
-  for (size_t i = 0; i < x.size(); ++i) {
-    xyz_[3 * i] = x[i].x, xyz_[3 * i + 1] = x[i].y, xyz_[3 * i + 2] = x[i].z;
-  }
+  Load(x);
   return CountSnapped(true);
 }
 
