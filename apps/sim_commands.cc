@@ -90,9 +90,11 @@ int RunTask(const SimulateArgs& a) {
               TaskName(o.task), a.category.c_str(), static_cast<unsigned long long>(a.seed),
               static_cast<long long>(r->vertices), r->sim_s, r->wall_s,
               r->wall_s > 0 ? r->sim_s / r->wall_s : 0);
-  std::printf("  substep          p50 %.2f ms (Bullet %.2f, self-collision %.2f), p95 %.2f ms\n",
-              r->timing.total_ms_p50, r->timing.bullet_ms_p50, r->timing.self_collision_ms_p50,
-              r->timing.total_ms_p95);
+  std::printf(
+      "  substep          p50 %.2f ms (Bullet %.2f, self-collision %.2f, continuous %.2f), p95 "
+      "%.2f ms\n",
+      r->timing.total_ms_p50, r->timing.bullet_ms_p50, r->timing.self_collision_ms_p50,
+      r->timing.ccd_ms_p50, r->timing.total_ms_p95);
   std::printf("  coverage         %.3f -> %.3f\n", r->coverage_start, r->coverage_final);
   for (const FoldStepResult& f : r->folds) {
     std::printf(
@@ -154,9 +156,10 @@ int RunSimulate(const SimulateArgs& a) {
   }
   if (r->lifted_height_m > 0) std::printf("  lifted           %.3f m\n", r->lifted_height_m);
   std::printf(
-      "  substep          p50 %.3f ms, p95 %.3f ms (Bullet %.3f ms, self-collision %.3f ms)\n",
+      "  substep          p50 %.3f ms, p95 %.3f ms (Bullet %.3f ms, self-collision %.3f ms, "
+      "continuous %.3f ms)\n",
       r->timing.total_ms_p50, r->timing.total_ms_p95, r->timing.bullet_ms_p50,
-      r->timing.self_collision_ms_p50);
+      r->timing.self_collision_ms_p50, r->timing.ccd_ms_p50);
   std::printf("  warnings         nan %lld, speed clamps %lld, overstretch %lld\n",
               static_cast<long long>(r->warnings.nan_nodes),
               static_cast<long long>(r->warnings.speed_clamps),

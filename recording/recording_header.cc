@@ -88,6 +88,7 @@ json ClothSimOptionsToJson(const ClothSimOptions& o) {
   j["max_grasp_nodes"] = o.max_grasp_nodes;
   j["strain_limit_sweeps"] = o.strain_limit_sweeps;
   j["self_collision"] = o.self_collision;
+  j["self_collision_ccd"] = o.self_collision_ccd;
   j["batched_links"] = o.batched_links;
   j["own_table_contacts"] = o.own_table_contacts;
   j["exact_table_contacts"] = o.exact_table_contacts;
@@ -106,6 +107,10 @@ Status ClothSimOptionsFromJson(const json& j, const std::string& file, const std
       o->*(d.member) = 0;
       continue;
     }
+    // ... and before continuous collisions, without them (the separation is then unused).
+    if (d.member == &ClothSimOptions::self_collision_ccd_separation_m && !f.Has(j, d.name)) {
+      continue;
+    }
     o->*(d.member) = f.Number(j, d.name, field);
   }
   if (f.Has(j, "strain_limit_sweeps")) {
@@ -114,6 +119,7 @@ Status ClothSimOptionsFromJson(const json& j, const std::string& file, const std
   o->position_iterations = static_cast<int>(f.Int(j, "position_iterations", field));
   o->max_grasp_nodes = static_cast<int>(f.Int(j, "max_grasp_nodes", field));
   o->self_collision = f.Bool(j, "self_collision", field);
+  o->self_collision_ccd = f.Has(j, "self_collision_ccd") && f.Bool(j, "self_collision_ccd", field);
   // Recordings made before the batched link solve existed ran Bullet's own.
   o->batched_links = f.Has(j, "batched_links") && f.Bool(j, "batched_links", field);
   // ... and before our table contacts, Bullet's collision pipeline (the same contacts).

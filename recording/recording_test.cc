@@ -122,6 +122,23 @@ TEST(RecordingHeader, HeadersFromBeforeTheCandidateListReadAsRebuiltEveryPass) {
   EXPECT_EQ(back->sim.self_collision_skin_m, 0);
 }
 
+TEST(RecordingHeader, ContinuousCollisionsRoundTripAndOldHeadersReadAsWithout) {
+  RecordingHeader h = TestHeader();
+  h.sim.self_collision_ccd = true;
+  h.sim.self_collision_ccd_separation_m = 0.002;
+  nlohmann::json j = RecordingHeaderToJson(h);
+  EXPECT_EQ(j["sim"]["self_collision_ccd"], true);
+  StatusOr<RecordingHeader> back = RecordingHeaderFromJson(j, "new.vrgrec");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_TRUE(back->sim.self_collision_ccd);
+  EXPECT_EQ(back->sim.self_collision_ccd_separation_m, 0.002);
+  j["sim"].erase("self_collision_ccd");
+  j["sim"].erase("self_collision_ccd_separation_m");
+  back = RecordingHeaderFromJson(j, "old.vrgrec");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_FALSE(back->sim.self_collision_ccd) << "the proximity pass alone, as it ran";
+}
+
 TEST(RecordingHeader, TheGraspHingeRoundTripsAndOldHeadersReadAsARigidPinch) {
   RecordingHeader h = TestHeader();
   ASSERT_TRUE(h.sim.grasp_hinge);

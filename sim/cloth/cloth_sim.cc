@@ -137,6 +137,9 @@ StatusOr<std::unique_ptr<ClothState>> ClothState::Create(const SimModel& model,
   s->self_collision_ = std::make_unique<SelfCollision>(
       model.rest, model.garment.faces, model.vertex_side, model.mean_edge_m,
       model.options.self_collision_thickness_m, model.options.self_collision_skin_m);
+  s->ccd_ = std::make_unique<ContinuousCollision>(n, model.garment.faces, model.edges,
+                                                  model.mean_edge_m);
+  s->x_start_ = s->x_;
   return s;
 }
 
@@ -462,6 +465,7 @@ Status Step(const SimModel& model, const std::array<HandInput, 2>& hands, ClothS
   const double dt = o.substep_s;
   const int64_t start_ns = MonotonicNowNs();
   s->time_ns_ = SecondsToNs(static_cast<double>(s->substeps_ + 1) * dt);
+  if (o.self_collision_ccd) std::copy(s->x_.begin(), s->x_.end(), s->x_start_.begin());
   for (int h = 0; h < 2; ++h) s->UpdateHand(model, static_cast<HandSide>(h), hands[h], dt);
   s->DriveGrasped(model, hands, dt);
   s->bullet_->SetState(s->x_.data(), s->v_.data());
@@ -481,8 +485,18 @@ Status Step(const SimModel& model, const std::array<HandInput, 2>& hands, ClothS
     s->warnings_.self_collision_overflow += s->last_self_collision_.overflow;
   }
   s->Guard(model);
+  int64_t ccd_ns = 0;
+  if (o.self_collision_ccd) {
+    const int64_t ccd_start_ns = MonotonicNowNs();
+    ContinuousCollision::Params params;
+    params.separation_m = o.self_collision_ccd_separation_m;
+    s->last_ccd_ = s->ccd_->Resolve(params, s->x_start_.data(), s->inv_mass_.data(),
+                                    s->held_by_.data(), dt, s->x_.data(), s->v_.data());
+    ccd_ns = MonotonicNowNs() - ccd_start_ns;
+    s->warnings_.unresolved_collisions += s->last_ccd_.unresolved;
+  }
   ++s->substeps_;
-  s->timer_ = {MonotonicNowNs() - start_ns, bullet_end_ns - bullet_start_ns, self_ns};
+  s->timer_ = {MonotonicNowNs() - start_ns, bullet_end_ns - bullet_start_ns, self_ns, ccd_ns};
   return Status::Ok();
 }
 
@@ -490,17 +504,19 @@ void StepTimings::Reserve(size_t substeps) {
   total_ms_.reserve(substeps);
   bullet_ms_.reserve(substeps);
   self_collision_ms_.reserve(substeps);
+  ccd_ms_.reserve(substeps);
 }
 
 void StepTimings::Add(const StepTimer& t) {
   total_ms_.push_back(static_cast<double>(t.total_ns) * 1e-6);
   bullet_ms_.push_back(static_cast<double>(t.bullet_ns) * 1e-6);
   self_collision_ms_.push_back(static_cast<double>(t.self_collision_ns) * 1e-6);
+  ccd_ms_.push_back(static_cast<double>(t.ccd_ns) * 1e-6);
 }
 
 SubstepTiming StepTimings::Summary() const {
   return {Percentile(total_ms_, 0.5), Percentile(total_ms_, 0.95), Percentile(bullet_ms_, 0.5),
-          Percentile(self_collision_ms_, 0.5)};
+          Percentile(self_collision_ms_, 0.5), Percentile(ccd_ms_, 0.5)};
 }
 
 ClothStats ComputeClothStats(const SimModel& m, const ClothState& s) {

@@ -4,8 +4,10 @@
 //
 // One substep: hands (pinch detection, fingertip-contact grasp/release, driving the grasped
 // nodes) -> Bullet's classic soft-body step (links, bending, table contact, aerodynamics) -> hand
-// colliders push nodes out of fingertip/palm spheres -> our self-collision pass -> stability
-// guards (NaN, speed clamp). World frame: metres, y-up, the table top at options.table_top_m.
+// colliders push nodes out of fingertip/palm spheres -> strain limit -> our self-collision
+// proximity pass -> stability guards (NaN, speed clamp, table) -> continuous collisions over the
+// whole substep's motion, last, so that nothing moves a node after them. World frame: metres,
+// y-up, the table top at options.table_top_m.
 #pragma once
 
 #include <array>
@@ -15,6 +17,7 @@
 #include "core/hand_pose.h"
 #include "core/rigid3.h"
 #include "core/status.h"
+#include "sim/cloth/continuous_collision.h"
 #include "sim/cloth/self_collision.h"
 #include "sim/model/cloth_sim_options.h"
 #include "sim/model/garment_asset.h"
@@ -62,6 +65,7 @@ struct SimWarnings {
   int64_t speed_clamps = 0;          // node speeds clamped to max_speed_mps
   int64_t overstretch_substeps = 0;  // substeps where the two-hand guard held the patches back
   int64_t self_collision_overflow = 0;
+  int64_t unresolved_collisions = 0;  // continuous-collision pairs left colliding (substep sums)
   int64_t dropped_events = 0;  // events beyond the preallocated capacity (drain them)
 };
 
@@ -69,14 +73,16 @@ struct SimWarnings {
 struct StepTimer {
   int64_t total_ns = 0;
   int64_t bullet_ns = 0;
-  int64_t self_collision_ns = 0;
+  int64_t self_collision_ns = 0;  // the proximity pass
+  int64_t ccd_ns = 0;             // continuous collisions
 };
 
 // Substep costs over a run (ms): percentiles of the whole substep and medians of its parts.
 struct SubstepTiming {
   double total_ms_p50 = 0, total_ms_p95 = 0;
   double bullet_ms_p50 = 0;          // Bullet's own step within the substep
-  double self_collision_ms_p50 = 0;  // our pass
+  double self_collision_ms_p50 = 0;  // our proximity pass
+  double ccd_ms_p50 = 0;             // continuous collisions
 };
 
 // Collects the StepTimer of every substep of a run (not in the step loop: a run's caller).
@@ -87,7 +93,7 @@ class StepTimings {
   SubstepTiming Summary() const;
 
  private:
-  std::vector<double> total_ms_, bullet_ms_, self_collision_ms_;
+  std::vector<double> total_ms_, bullet_ms_, self_collision_ms_, ccd_ms_;
 };
 
 struct HandGrasp {
@@ -119,6 +125,7 @@ class ClothState {
   int64_t substeps() const { return substeps_; }
   const SimWarnings& warnings() const { return warnings_; }
   const SelfCollisionStats& last_self_collision() const { return last_self_collision_; }
+  const ContinuousCollisionStats& last_ccd() const { return last_ccd_; }
   const StepTimer& last_timer() const { return timer_; }
   const Rigid3d& world_from_canonical() const { return world_from_canonical_; }
 
@@ -156,14 +163,17 @@ class ClothState {
   const SimModel* model_ = nullptr;
   std::unique_ptr<BulletCloth> bullet_;
   std::unique_ptr<SelfCollision> self_collision_;
+  std::unique_ptr<ContinuousCollision> ccd_;
   Rigid3d world_from_canonical_;
   std::vector<Vec3d> x_, v_, last_good_x_;
+  std::vector<Vec3d> x_start_;  // positions at the start of the substep (continuous collisions)
   std::vector<double> mass_, inv_mass_;
   std::vector<int8_t> held_by_;  // -1 free, 0 left, 1 right
   std::array<HandGrasp, 2> hands_;
   std::vector<SimEvent> events_;
   SimWarnings warnings_;
   SelfCollisionStats last_self_collision_;
+  ContinuousCollisionStats last_ccd_;
   StepTimer timer_;
   int64_t time_ns_ = 0;
   int64_t substeps_ = 0;

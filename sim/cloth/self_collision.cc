@@ -1,11 +1,11 @@
 #include "sim/cloth/self_collision.h"
 
-#include <immintrin.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <unordered_map>
+
+#include "sim/cloth/box_scan.h"
 
 namespace vrg {
 namespace {
@@ -26,67 +26,6 @@ bool MovedMoreThan(const std::vector<Vec3d>& ref, const Vec3d* x, double limit2)
     if (!(Dot(d, d) <= limit2)) return true;
   }
   return false;
-}
-
-using BoxArrays = std::array<std::vector<float>, 6>;
-
-// The entries in [begin, end) whose box holds (px, py, pz), in order, into `hits`; returns how
-// many. `hits` must have room for end - begin + 8 values.
-int ScanScalar(const BoxArrays& box, const int32_t* face, uint32_t begin, uint32_t end, float px,
-               float py, float pz, int32_t* hits) {
-  const float *x0 = box[0].data(), *y0 = box[1].data(), *z0 = box[2].data();
-  const float *x1 = box[3].data(), *y1 = box[4].data(), *z1 = box[5].data();
-  int count = 0;
-  for (uint32_t e = begin; e < end; ++e) {
-    const bool inside = (px >= x0[e]) & (py >= y0[e]) & (pz >= z0[e]) & (px <= x1[e]) &
-                        (py <= y1[e]) & (pz <= z1[e]);
-    hits[count] = face[e];
-    count += inside;
-  }
-  return count;
-}
-
-// The same, 8 entries per step with AVX2: the survivors' faces are moved to the front by a
-// permutation looked up from the 8-bit mask.
-struct CompressTable {
-  alignas(8) uint8_t index[256][8];
-  CompressTable() {
-    for (int m = 0; m < 256; ++m) {
-      int k = 0;
-      for (int i = 0; i < 8; ++i)
-        if (m & (1 << i)) index[m][k++] = static_cast<uint8_t>(i);
-      while (k < 8) index[m][k++] = 0;
-    }
-  }
-};
-const CompressTable kCompress;
-
-__attribute__((target("avx2"))) int ScanAvx2(const BoxArrays& box, const int32_t* face,
-                                             uint32_t begin, uint32_t end, float px, float py,
-                                             float pz, int32_t* hits) {
-  const __m256 vx = _mm256_set1_ps(px), vy = _mm256_set1_ps(py), vz = _mm256_set1_ps(pz);
-  const float *x0 = box[0].data(), *y0 = box[1].data(), *z0 = box[2].data();
-  const float *x1 = box[3].data(), *y1 = box[4].data(), *z1 = box[5].data();
-  int count = 0;
-  for (uint32_t e = begin; e < end; e += 8) {
-    __m256 in = _mm256_and_ps(_mm256_cmp_ps(_mm256_loadu_ps(x0 + e), vx, _CMP_LE_OQ),
-                              _mm256_cmp_ps(_mm256_loadu_ps(y0 + e), vy, _CMP_LE_OQ));
-    in = _mm256_and_ps(in, _mm256_cmp_ps(_mm256_loadu_ps(z0 + e), vz, _CMP_LE_OQ));
-    in = _mm256_and_ps(in, _mm256_cmp_ps(_mm256_loadu_ps(x1 + e), vx, _CMP_GE_OQ));
-    in = _mm256_and_ps(in, _mm256_cmp_ps(_mm256_loadu_ps(y1 + e), vy, _CMP_GE_OQ));
-    in = _mm256_and_ps(in, _mm256_cmp_ps(_mm256_loadu_ps(z1 + e), vz, _CMP_GE_OQ));
-    const uint32_t left = end - e;
-    int m = _mm256_movemask_ps(in);
-    if (left < 8) m &= (1 << left) - 1;
-    uint64_t packed;
-    std::memcpy(&packed, kCompress.index[m], 8);
-    const __m256i perm = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<int64_t>(packed)));
-    const __m256i f = _mm256_permutevar8x32_epi32(
-        _mm256_loadu_si256(reinterpret_cast<const __m256i*>(face + e)), perm);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(hits + count), f);
-    count += __builtin_popcount(m);
-  }
-  return count;
 }
 
 int64_t CellOf(double x, double cell) { return static_cast<int64_t>(std::floor(x / cell)); }
@@ -176,7 +115,7 @@ SelfCollision::SelfCollision(const std::vector<Vec3d>& rest,
 }
 
 bool SelfCollision::UseScan(Scan scan) {
-  if (scan == Scan::kAvx2 && !__builtin_cpu_supports("avx2")) return false;
+  if (scan == Scan::kAvx2 && !CpuHasAvx2()) return false;
   scan_ = scan;
   return true;
 }
@@ -348,8 +287,8 @@ bool SelfCollision::ListCandidates(const Vec3d* x) {
       int32_t hits[kChunk + kPad];
       const uint32_t chunk_end = std::min(end, chunk + kChunk);
       const int count = scan_ == Scan::kAvx2
-                            ? ScanAvx2(box_, face_.data(), chunk, chunk_end, px, py, pz, hits)
-                            : ScanScalar(box_, face_.data(), chunk, chunk_end, px, py, pz, hits);
+                            ? ScanPointAvx2(box_, face_.data(), chunk, chunk_end, px, py, pz, hits)
+                            : ScanPointScalar(box_, face_.data(), chunk, chunk_end, px, py, pz, hits);
       for (int h = 0; h < count; ++h) {
         const int32_t f = hits[h];
         // Same panel side and close in the pattern: a neighbour that bending keeps apart.

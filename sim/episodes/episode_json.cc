@@ -107,11 +107,13 @@ nlohmann::json ScenarioResultJson(const ScenarioOptions& o, const ScenarioResult
            {{"nan_nodes", r.warnings.nan_nodes},
             {"speed_clamps", r.warnings.speed_clamps},
             {"overstretch_substeps", r.warnings.overstretch_substeps},
-            {"self_collision_overflow", r.warnings.self_collision_overflow}}},
+            {"self_collision_overflow", r.warnings.self_collision_overflow},
+            {"unresolved_collisions", r.warnings.unresolved_collisions}}},
           {"substep_ms_p50", r.timing.total_ms_p50},
           {"substep_ms_p95", r.timing.total_ms_p95},
           {"bullet_ms_p50", r.timing.bullet_ms_p50},
           {"self_collision_ms_p50", r.timing.self_collision_ms_p50},
+          {"ccd_ms_p50", r.timing.ccd_ms_p50},
           {"wall_s", r.wall_s},
           {"realtime_factor", r.realtime_factor}};
 }
@@ -126,6 +128,8 @@ nlohmann::json EpisodeRunJson(const VolunteerOptions& options, const EpisodeResu
   j["substep_ms_p95"] = r.timing.total_ms_p95;
   j["bullet_ms_p50"] = r.timing.bullet_ms_p50;
   j["self_collision_ms_p50"] = r.timing.self_collision_ms_p50;
+  j["ccd_ms_p50"] = r.timing.ccd_ms_p50;
+  j["unresolved_collisions"] = r.warnings.unresolved_collisions;
   return j;
 }
 

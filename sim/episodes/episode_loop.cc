@@ -16,6 +16,12 @@ void CheckSanity(const SimModel& m, EpisodeResult* r) {
     r->sanity_flags.push_back("self_overlap");
   }
   if (r->warnings.self_collision_overflow > 0) r->sanity_flags.push_back("exploded_triangles");
+  // Simulated to stay free of self-intersections, the final frame's cloth still passes through
+  // itself (sim/model/self_intersection.h). Without continuous collisions it nearly always does:
+  // the metrics report it, the flag would say nothing.
+  if (m.options.self_collision_ccd && r->stats.intersecting_edges > 0) {
+    r->sanity_flags.push_back("self_intersection");
+  }
   r->sanity_ok = r->sanity_flags.empty();
 }
 

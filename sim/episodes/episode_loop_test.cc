@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 #include <utility>
 #include <vector>
@@ -195,6 +196,23 @@ TEST(EpisodeLoop, TheIntersectionCountMatchesBruteForceOnSimulatedCloth) {
   EXPECT_GT(r->intersections.frames, 25);
   EXPECT_LE(r->intersections.frames_with_any, r->intersections.frames);
   EXPECT_GE(r->intersections.max_edges, r->intersections.final_edges);
+}
+
+TEST(EpisodeLoop, ContinuousCollisionsKeepEveryFrameFreeOfSelfIntersections) {
+  for (Task task : {Task::kFlattening, Task::kFolding}) {
+    VolunteerOptions o = SmallEpisode(task, Category::kTshirt);
+    StatusOr<EpisodeResult> without = RunEpisode(o);
+    ASSERT_TRUE(without.ok()) << without.status().ToString();
+    EXPECT_GT(without->intersections.frames_with_any, 0) << "the proximity pass alone lets it";
+    o.sim.self_collision_ccd = true;
+    StatusOr<EpisodeResult> with = RunEpisode(o);
+    ASSERT_TRUE(with.ok()) << with.status().ToString();
+    EXPECT_GT(with->intersections.frames, 25);
+    EXPECT_EQ(with->intersections.frames_with_any, 0) << TaskName(task);
+    EXPECT_EQ(with->warnings.unresolved_collisions, 0);
+    const auto& flags = with->sanity_flags;
+    EXPECT_EQ(std::find(flags.begin(), flags.end(), "self_intersection"), flags.end());
+  }
 }
 
 }  // namespace

@@ -28,6 +28,7 @@ const std::vector<ClothSimDoubleField> kDoubleFields = {
     {"self_collision_rest_exclusion", &ClothSimOptions::self_collision_rest_exclusion},
     {"self_collision_friction", &ClothSimOptions::self_collision_friction},
     {"self_collision_skin_m", &ClothSimOptions::self_collision_skin_m},
+    {"self_collision_ccd_separation_m", &ClothSimOptions::self_collision_ccd_separation_m},
     {"strain_limit", &ClothSimOptions::strain_limit},
     {"max_speed_mps", &ClothSimOptions::max_speed_mps},
     {"fingertip_radius_m", &ClothSimOptions::fingertip_radius_m},
@@ -42,6 +43,7 @@ const std::vector<ClothSimDoubleField> kDoubleFields = {
 
 const std::pair<const char*, bool ClothSimOptions::*> kBoolFields[] = {
     {"self_collision", &ClothSimOptions::self_collision},
+    {"self_collision_ccd", &ClothSimOptions::self_collision_ccd},
     {"batched_links", &ClothSimOptions::batched_links},
     {"own_table_contacts", &ClothSimOptions::own_table_contacts},
     {"exact_table_contacts", &ClothSimOptions::exact_table_contacts},
@@ -100,7 +102,7 @@ Status SetClothSimOption(const std::string& assignment, ClothSimOptions* options
     return Status::InvalidArgument(
         "unknown sim option '" + name +
         "'; known: position_iterations max_grasp_nodes strain_limit_sweeps self_collision "
-        "batched_links own_table_contacts exact_table_contacts grasp_hinge" +
+        "self_collision_ccd batched_links own_table_contacts exact_table_contacts grasp_hinge" +
         names);
   }
   VRG_RETURN_IF_ERROR(o.Check());
@@ -143,6 +145,9 @@ Status ClothSimOptions::Check() const {
       CheckOptionRange(p + "self_collision_friction", self_collision_friction, 0, 1));
   VRG_RETURN_IF_ERROR(
       CheckOptionRange(p + "self_collision_skin_m", self_collision_skin_m, 0, 0.02));
+  VRG_RETURN_IF_ERROR(CheckOption(
+      self_collision_ccd_separation_m > 0 && self_collision_ccd_separation_m <= 0.01,
+      p + "self_collision_ccd_separation_m", "must be in (0, 0.01]"));
   VRG_RETURN_IF_ERROR(CheckOption(strain_limit == 0 || (strain_limit > 1 && strain_limit <= 10),
                                   p + "strain_limit", "must be 0 (off) or in (1, 10]"));
   VRG_RETURN_IF_ERROR(CheckOptionRange(p + "strain_limit_sweeps", strain_limit_sweeps, 1, 10));

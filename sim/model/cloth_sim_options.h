@@ -57,6 +57,13 @@ struct ClothSimOptions {
   // Candidate pairs are listed within thickness + skin and the list is reused until a vertex has
   // moved half the skin (m); 0 rebuilds it every pass. [0, 0.02]
   double self_collision_skin_m = 0.008;
+  // Continuous collisions after the proximity pass (sim/cloth/continuous_collision.h): every
+  // vertex-triangle and edge-edge pair that meets along the substep's motion is pushed apart, with
+  // rigid impact zones as the fail-safe, so that no layer passes through another. Off by default
+  // for now: it costs ~2 ms a substep and changes the scripted volunteer's folds
+  // (docs/SIMULATION.md); false is the proximity pass alone.
+  bool self_collision_ccd = false;
+  double self_collision_ccd_separation_m = 0.001;  // a corrected pair ends this far apart; (0, 0.01]
 
   // ---- strain limiting (after Bullet, before self-collision); 0 disables
   double strain_limit = 1.1;    // links are kept at most this times their rest length; 0 or > 1
@@ -88,7 +95,8 @@ ClothSimOptions DefaultClothSimOptions(Category category);
 
 // The floating-point fields by name (the names used in recording headers and by --set); the
 // integer and boolean fields are position_iterations, max_grasp_nodes, strain_limit_sweeps,
-// self_collision, batched_links, own_table_contacts, exact_table_contacts and grasp_hinge.
+// self_collision, self_collision_ccd, batched_links, own_table_contacts, exact_table_contacts and
+// grasp_hinge.
 struct ClothSimDoubleField {
   const char* name;
   double ClothSimOptions::*member;

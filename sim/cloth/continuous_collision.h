@@ -1,0 +1,173 @@
+// Continuous self-collision over one substep (Bridson, Fedkiw & Anderson 2002): every vertex and
+// triangle, and every pair of edges, that meet anywhere along the straight paths from the
+// substep's start positions to its end positions are pushed apart at the end, so that a cloth
+// whose start is free of self-intersections stays free of them.
+//
+// Detection. Broad phase: the triangles' swept boxes in a uniform hash grid (three mean edges a
+// cell), built by counting sort into preallocated arrays and scanned 8 boxes per instruction;
+// each overlapping triangle pair is visited once (in the cell of the overlap's lowest corner) and
+// yields the pairs of the features it represents (Curtis, Tamstorf & Manocha 2008: each vertex
+// and edge belongs to one triangle), less those that share a vertex or whose own boxes do not
+// overlap. Nothing else is skipped: neighbours in the pattern fold through each other too. A pair
+// none of whose vertices moved more than kStill is not tested. Narrow phase: the four points are
+// coplanar at the roots in [0, 1] of a cubic; its Bernstein coefficients on [0, 1] reject most
+// pairs (one sign, no root); the rest have their roots isolated between the derivative's roots and
+// refined by bisection, and the pair collides at the earliest root where its points are closer
+// than kContactTolerance.
+//
+// Response, in the order of the paper: (1) up to `impulse_iterations` Gauss-Seidel sweeps of
+// inelastic corrections, each moving a colliding pair's end positions apart along the normal at
+// contact until they are `separation_m` apart on the side they started on (inverse-mass
+// weighted; grasped nodes, inverse mass 0, do not move) and removing their approaching normal
+// velocity; (2) the fail-safe, rigid impact zones: the vertices of the pairs still colliding are
+// merged into zones (union-find, zones only grow), and each zone moves as one rigid body with the
+// zone's linear and angular momentum over the substep or, if it holds the grasped nodes of one
+// pinch, with the rigid motion that fits theirs best (Horn 1987; exact, as a pinch's patch moves
+// rigidly with the hand). A zone that holds both pinches cannot follow both: its grasped nodes
+// weigh ten nodes each in its momentum and move with it, and each hand drives its nodes back in
+// the next substep. A rigid zone cannot collide with itself, so zones grow until nothing collides;
+// (3) the last resort keeps what still collides at its start positions, grasped nodes too; the
+// start is free of
+// intersections, so this ends when nothing collides, and what still does after
+// `freeze_iterations` is counted as unresolved. Sweeps after the first test only the pairs with a
+// vertex the last response moved.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "core/rigid3.h"
+#include "core/vec.h"
+
+namespace vrg {
+
+struct ContinuousCollisionStats {
+  int64_t candidates = 0;    // vertex-triangle and edge-edge pairs tested exactly (first sweep)
+  int64_t collisions = 0;    // pairs found colliding in the first sweep
+  int64_t sweeps = 0;        // detection sweeps run
+  int64_t zones = 0;         // rigid impact zones at the end (0: the corrections sufficed)
+  int64_t zone_vertices = 0;  // vertices in them
+  int64_t frozen_vertices = 0;  // vertices the last resort kept at their start positions
+  int64_t unresolved = 0;    // pairs still colliding after the last sweep (warning)
+};
+
+class ContinuousCollision {
+ public:
+  // Closer than this (m) at a coplanar instant counts as contact.
+  static constexpr double kContactTolerance = 1e-5;
+  // A pair none of whose vertices moves more than this (m, per coordinate) in a substep is not
+  // tested: its points move less than 2 * kStill relative to each other (5 um at rest: Bullet's
+  // jitter on a settled garment is below it), while the proximity pass and the separation keep
+  // pairs that are not neighbours millimetres apart.
+  static constexpr double kStill = 5e-6;
+
+  // Preallocates for this mesh: its triangles, its unique edges and their mean rest length. The
+  // arrays must outlive this.
+  ContinuousCollision(size_t num_vertices, const std::vector<std::array<int32_t, 3>>& faces,
+                      const std::vector<std::array<int32_t, 2>>& edges, double mean_edge_m);
+
+  struct Params {
+    double separation_m = 0.001;  // how far apart a corrected pair ends, along its normal
+    int impulse_iterations = 4;   // sweeps of corrections before impact zones
+    int zone_iterations = 8;      // sweeps of impact zones before the last resort
+    int freeze_iterations = 8;    // sweeps of the last resort (what collides stays at its start)
+  };
+
+  // Resolves the substep from `x0` (start, assumed free of intersections) to `x1` (end; modified)
+  // over `dt_s`; `v` (modified) gets the corrections' velocity changes. `inv_mass` 0 = kinematic;
+  // `pinch` (may be null: one) says which pinch (0 or 1) holds a kinematic node.
+  ContinuousCollisionStats Resolve(const Params& params, const Vec3d* x0, const double* inv_mass,
+                                   const int8_t* pinch, double dt_s, Vec3d* x1, Vec3d* v);
+
+  // One pair's test, for tests: the earliest time in [0, 1] at which point p meets triangle
+  // (a, b, c), each moving linearly from *0 to *1; -1 if never.
+  static double VertexTriangleTime(const std::array<Vec3d, 4>& x0, const std::array<Vec3d, 4>& x1);
+  // ... at which segment (p, q) meets segment (r, s), points in that order.
+  static double EdgeEdgeTime(const std::array<Vec3d, 4>& x0, const std::array<Vec3d, 4>& x1);
+
+ private:
+  // A contact found by a sweep: four vertices, their weights (the relative position at contact is
+  // sum w_k x_k) and the normal at contact, oriented to the side the pair started on.
+  struct Contact {
+    std::array<int32_t, 4> vertex;
+    std::array<double, 4> weight;
+    Vec3d normal;
+  };
+  using FBox = std::array<float, 6>;  // min x, y, z, max x, y, z (m)
+  // A hash table of element boxes (CSR: bucket b holds slots start[b] .. start[b + 1]), the boxes
+  // as a structure of arrays beside the elements' ids, for the branch-free scans.
+  struct Table {
+    std::vector<uint32_t> start;
+    std::array<std::vector<float>, 6> box;
+    std::vector<int32_t> ids;
+    std::vector<std::array<int32_t, 3>> lo_cell;  // per element: the cell of its box's low corner
+  };
+  // The broad phase over x0 -> x1: the candidate pairs with an active element into vt_/ee_.
+  void ListCandidates(const Vec3d* x0, const Vec3d* x1);
+  void ComputeBoxes(const Vec3d* x0, const Vec3d* x1);
+  // The feature pairs of triangle pair (a, b) that a's features start.
+  void AddFeaturePairs(int32_t a, int32_t b);
+  void HashBoxes(const std::vector<FBox>& boxes, Table* table);
+  // Calls on_pair(id) for each element of `table` whose box overlaps `box` and that
+  // accept(id, active) takes, once.
+  template <typename Accept, typename OnPair>
+  void Visit(const FBox& box, const Table& table, const std::vector<FBox>& boxes,
+             const std::vector<uint8_t>& active, bool only_active, Accept&& accept,
+             OnPair&& on_pair) const;
+  // Which vertices are active in a sweep: the first, those that moved more than kStill; later
+  // ones, those the last response moved. Returns their count.
+  size_t MarkActive(const Vec3d* x0, const Vec3d* x1, bool first);
+  // The narrow phase over the candidates: the contacts into contacts_; their count.
+  size_t Detect(const Vec3d* x0, const Vec3d* x1);
+  bool TestVertexTriangle(int32_t p, int32_t f, const Vec3d* x0, const Vec3d* x1);
+  bool TestEdgeEdge(int32_t e, int32_t g, const Vec3d* x0, const Vec3d* x1);
+  // Resolve's steps: the first sweep and the corrections' sweeps; one sweep after a response
+  // (only pairs with a vertex it moved); both return the contacts found.
+  size_t CorrectionSweeps(const Params& params, const Vec3d* x0, const double* inv_mass, Vec3d* x1,
+                          Vec3d* v, ContinuousCollisionStats* stats);
+  size_t Sweep(const Vec3d* x0, const Vec3d* x1, ContinuousCollisionStats* stats);
+  // Response steps.
+  void ApplyCorrections(const Params& params, const double* inv_mass, Vec3d* x1, Vec3d* v) const;
+  void MergeZones();
+  void MoveZonesRigidly(const Vec3d* x0, const double* inv_mass, double dt_s, Vec3d* x1,
+                        Vec3d* v);
+  // The rigid motion of the zone of vertices ids[0 .. n) over the substep, and the pinch it
+  // follows (-1: none; its grasped nodes move with it).
+  Rigid3d ZoneMotion(const int32_t* ids, size_t n, const Vec3d* x0, const double* inv_mass,
+                     const Vec3d* x1, int* leader);
+  int PinchOf(int32_t i) const { return pinch_ && pinch_[i] > 0 ? 1 : 0; }
+  int32_t Find(int32_t i);
+
+  const std::vector<std::array<int32_t, 3>>& faces_;
+  const std::vector<std::array<int32_t, 2>>& edges_;
+  // The vertices and edges each triangle represents.
+  struct Owned {
+    int8_t num_vertices = 0, num_edges = 0;
+    std::array<int32_t, 3> vertex{}, edge{};
+    std::array<std::array<int32_t, 2>, 3> edge_ends{};
+  };
+  std::vector<Owned> owned_;
+  float inv_cell_;     // 1 / grid cell (1/m); a cell is a mean edge
+  uint32_t mask_ = 0;  // hash table size - 1
+  // Swept boxes (min x, y, z, max x, y, z) of the vertices, triangles and edges, and the two
+  // hash tables (CSR: bucket b holds entries[start[b] .. start[b + 1])).
+  std::vector<FBox> vertex_box_, face_box_, edge_box_;
+  std::vector<uint8_t> vertex_active_, face_active_, edge_active_;
+  std::vector<Vec3d> x_swept_;  // end positions at the last sweep
+  Table face_table_;
+  std::vector<uint32_t> fill_;
+  bool avx2_ = false;
+  std::vector<std::pair<uint32_t, int32_t>> pending_;  // (bucket, element) while hashing
+  std::vector<std::array<int32_t, 2>> vt_, ee_;        // candidates: (vertex, face), (edge, edge)
+  std::vector<Contact> contacts_;
+  std::vector<int32_t> zone_parent_;  // union-find over vertices; -1: in no zone
+  std::vector<int32_t> zone_members_;
+  std::vector<Vec3d> zone_from_, zone_to_;
+  const int8_t* pinch_ = nullptr;  // during Resolve  // a zone's grasped nodes at the start and the end  // vertices in a zone, in the order they joined
+};
+
+// The rigid motion that maps `from` onto `to` best in the least-squares sense (Horn 1987).
+Rigid3d BestRigidMotion(const std::vector<Vec3d>& from, const std::vector<Vec3d>& to);
+
+}  // namespace vrg
