@@ -179,8 +179,9 @@ int RunBenchSim(bool json, int vertices, const std::vector<std::string>& overrid
               j["workload"].get<std::string>().c_str(), static_cast<long long>(r->vertices),
               static_cast<long long>(r->substeps));
   std::printf(
-      "  substep with self-collision     p50 %.3f ms  p95 %.3f ms (self-collision %.3f ms)\n",
-      r->substep_ms_p50, r->substep_ms_p95, r->self_collision_ms_p50);
+      "  substep with self-collision     p50 %.3f ms  p95 %.3f ms (self-collision %.3f ms, "
+      "continuous %.3f ms)\n",
+      r->substep_ms_p50, r->substep_ms_p95, r->self_collision_ms_p50, r->ccd_ms_p50);
   std::printf("  substep without self-collision  p50 %.3f ms  p95 %.3f ms\n",
               r->substep_ms_p50_no_selfcollision, r->substep_ms_p95_no_selfcollision);
   std::printf("  Bullet's step in it              p50 %.3f ms\n", r->bullet_step_ms_p50);

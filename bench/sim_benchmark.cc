@@ -16,7 +16,8 @@ StatusOr<SimBenchmarkResult> RunSimBenchmark(int target_vertices,
   VRG_RETURN_IF_ERROR(o.sim.Check());
   o.seconds = 5;
   VRG_ASSIGN_OR_RETURN(const ScenarioResult with, RunScenario(o));
-  o.sim.self_collision = false;
+  o.sim.self_collision = false;  // neither pass (continuous collisions included)
+  o.sim.self_collision_ccd = false;
   VRG_ASSIGN_OR_RETURN(const ScenarioResult without, RunScenario(o));
   o.sim.batched_links = false;
   o.sim.own_table_contacts = false;
@@ -29,6 +30,7 @@ StatusOr<SimBenchmarkResult> RunSimBenchmark(int target_vertices,
   r.substep_ms_p50 = with.timing.total_ms_p50;
   r.substep_ms_p95 = with.timing.total_ms_p95;
   r.self_collision_ms_p50 = with.timing.self_collision_ms_p50;
+  r.ccd_ms_p50 = with.timing.ccd_ms_p50;
   r.substep_ms_p50_no_selfcollision = without.timing.total_ms_p50;
   r.substep_ms_p95_no_selfcollision = without.timing.total_ms_p95;
   r.bullet_step_ms_p50 = without.timing.bullet_ms_p50;
@@ -45,6 +47,7 @@ nlohmann::json SimBenchmarkResult::ToJson() const {
           {"substep_ms_p50", substep_ms_p50},
           {"substep_ms_p95", substep_ms_p95},
           {"self_collision_ms_p50", self_collision_ms_p50},
+          {"ccd_ms_p50", ccd_ms_p50},
           {"substep_ms_p50_no_selfcollision", substep_ms_p50_no_selfcollision},
           {"substep_ms_p95_no_selfcollision", substep_ms_p95_no_selfcollision},
           {"bullet_step_ms_p50", bullet_step_ms_p50},

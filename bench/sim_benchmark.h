@@ -16,7 +16,8 @@ struct SimBenchmarkResult {
   int64_t vertices = 0;
   int64_t substeps = 0;
   double substep_ms_p50 = 0, substep_ms_p95 = 0;  // full substep, self-collision on
-  double self_collision_ms_p50 = 0;
+  double self_collision_ms_p50 = 0;  // the proximity pass
+  double ccd_ms_p50 = 0;             // continuous collisions (0 unless self_collision_ccd)
   double substep_ms_p50_no_selfcollision = 0, substep_ms_p95_no_selfcollision = 0;
   double bullet_step_ms_p50 =
       0;  // Bullet's step with the options given (our link solve by default)
