@@ -52,8 +52,8 @@ int ScanPointScalar(const BoxArrays& box, const int32_t* ids, uint32_t begin, ui
 }
 
 __attribute__((target("avx2"))) int ScanPointAvx2(const BoxArrays& box, const int32_t* ids,
-                                                  uint32_t begin, uint32_t end, float px,
-                                                  float py, float pz, int32_t* hits) {
+                                                  uint32_t begin, uint32_t end, float px, float py,
+                                                  float pz, int32_t* hits) {
   const __m256 vx = _mm256_set1_ps(px), vy = _mm256_set1_ps(py), vz = _mm256_set1_ps(pz);
   const float *x0 = box[0].data(), *y0 = box[1].data(), *z0 = box[2].data();
   const float *x1 = box[3].data(), *y1 = box[4].data(), *z1 = box[5].data();

@@ -15,8 +15,8 @@ using BoxArrays = std::array<std::vector<float>, 6>;
 
 int ScanPointScalar(const BoxArrays& box, const int32_t* ids, uint32_t begin, uint32_t end,
                     float px, float py, float pz, int32_t* hits);
-int ScanPointAvx2(const BoxArrays& box, const int32_t* ids, uint32_t begin, uint32_t end,
-                  float px, float py, float pz, int32_t* hits);
+int ScanPointAvx2(const BoxArrays& box, const int32_t* ids, uint32_t begin, uint32_t end, float px,
+                  float py, float pz, int32_t* hits);
 
 // Boxes that overlap `q` (closed intervals).
 int ScanBoxScalar(const BoxArrays& box, const int32_t* ids, uint32_t begin, uint32_t end,

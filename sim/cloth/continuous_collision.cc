@@ -90,7 +90,7 @@ CellRange CellsOf(const FBox& b, float inv_cell) {
 
 // The relative vectors r_k(t) = a_k + t b_k of a pair, and the cubic det[r1 r2 r3] in t.
 struct Cubic {
-  double c[4];     // coefficients of 1, t, t^2, t^3
+  double c[4];      // coefficients of 1, t, t^2, t^3
   double rounding;  // a bound on the rounding of its values
   double operator()(double t) const { return ((c[3] * t + c[2]) * t + c[1]) * t + c[0]; }
 };
@@ -211,53 +211,59 @@ struct PairHit {
   Vec3d normal;
 };
 
-PairHit VertexTriangleHit(const std::array<Vec3d, 4>& x0, const std::array<Vec3d, 4>& x1) {
-  // Points: p, a, b, c. r1 = b - a, r2 = c - a, r3 = p - a.
-  const std::array<Vec3d, 3> a = {x0[2] - x0[1], x0[3] - x0[1], x0[0] - x0[1]};
-  const std::array<Vec3d, 3> b = {(x1[2] - x1[1]) - a[0], (x1[3] - x1[1]) - a[1],
-                                  (x1[0] - x1[1]) - a[2]};
-  const Cubic q = Coplanarity(a, b);
+// The earliest root of the pair's coplanarity cubic at which `contact_at(positions, &hit)` finds
+// its points in contact (filling the weights and the normal). `rel0` are the relative vectors
+// r1, r2, r3 at the start, `rel1` at the end.
+template <typename ContactAt>
+PairHit EarliestContact(const std::array<Vec3d, 4>& x0, const std::array<Vec3d, 4>& x1,
+                        const std::array<Vec3d, 3>& rel0, const std::array<Vec3d, 3>& rel1,
+                        ContactAt&& contact_at) {
+  const std::array<Vec3d, 3> change = {rel1[0] - rel0[0], rel1[1] - rel0[1], rel1[2] - rel0[2]};
   double times[5];
-  const int n = CoplanarTimes(q, times);
-  PairHit hit;
+  const int n = CoplanarTimes(Coplanarity(rel0, change), times);
   for (int i = 0; i < n; ++i) {
-    const double t = times[i];
-    const Vec3d p = Lerp(x0[0], x1[0], t), pa = Lerp(x0[1], x1[1], t),
-                pb = Lerp(x0[2], x1[2], t), pc = Lerp(x0[3], x1[3], t);
-    const Vec3d w = ClosestPointBarycentric(p, pa, pb, pc);
-    const Vec3d closest = pa * w.x + pb * w.y + pc * w.z;
-    if (Norm(p - closest) >= ContinuousCollision::kContactTolerance) continue;
-    hit.t = t;
-    hit.weight = {1, -w.x, -w.y, -w.z};
-    hit.normal = Cross(pb - pa, pc - pa);
-    return hit;
+    std::array<Vec3d, 4> y;
+    for (int k = 0; k < 4; ++k) y[k] = Lerp(x0[k], x1[k], times[i]);
+    PairHit hit;
+    if (contact_at(y, &hit)) {
+      hit.t = times[i];
+      return hit;
+    }
   }
-  return hit;
+  return PairHit{};
 }
 
+// Points p, a, b, c: r1 = b - a, r2 = c - a, r3 = p - a.
+PairHit VertexTriangleHit(const std::array<Vec3d, 4>& x0, const std::array<Vec3d, 4>& x1) {
+  const auto rel = [](const std::array<Vec3d, 4>& x) {
+    return std::array<Vec3d, 3>{x[2] - x[1], x[3] - x[1], x[0] - x[1]};
+  };
+  return EarliestContact(x0, x1, rel(x0), rel(x1), [](const std::array<Vec3d, 4>& y, PairHit* h) {
+    const Vec3d w = ClosestPointBarycentric(y[0], y[1], y[2], y[3]);
+    const Vec3d closest = y[1] * w.x + y[2] * w.y + y[3] * w.z;
+    if (Norm(y[0] - closest) >= ContinuousCollision::kContactTolerance) return false;
+    h->weight = {1, -w.x, -w.y, -w.z};
+    h->normal = Cross(y[2] - y[1], y[3] - y[1]);
+    return true;
+  });
+}
+
+// Segments (p, q) and (r, s): r1 = q - p, r2 = s - r, r3 = r - p.
 PairHit EdgeEdgeHit(const std::array<Vec3d, 4>& x0, const std::array<Vec3d, 4>& x1) {
-  // Segments (p, q) and (r, s). r1 = q - p, r2 = s - r, r3 = r - p.
-  const std::array<Vec3d, 3> a = {x0[1] - x0[0], x0[3] - x0[2], x0[2] - x0[0]};
-  const std::array<Vec3d, 3> b = {(x1[1] - x1[0]) - a[0], (x1[3] - x1[2]) - a[1],
-                                  (x1[2] - x1[0]) - a[2]};
-  const Cubic q = Coplanarity(a, b);
-  double times[5];
-  const int n = CoplanarTimes(q, times);
-  PairHit hit;
-  for (int i = 0; i < n; ++i) {
-    const double t = times[i];
-    std::array<Vec3d, 4> y;
-    for (int k = 0; k < 4; ++k) y[k] = Lerp(x0[k], x1[k], t);
+  const auto rel = [](const std::array<Vec3d, 4>& x) {
+    return std::array<Vec3d, 3>{x[1] - x[0], x[3] - x[2], x[2] - x[0]};
+  };
+  return EarliestContact(x0, x1, rel(x0), rel(x1), [](const std::array<Vec3d, 4>& y, PairHit* h) {
     double s1, s2;
     ClosestSegmentParams(y[0], y[1], y[2], y[3], &s1, &s2);
-    const Vec3d c1 = Lerp(y[0], y[1], s1), c2 = Lerp(y[2], y[3], s2);
-    if (Norm(c1 - c2) >= ContinuousCollision::kContactTolerance) continue;
-    hit.t = t;
-    hit.weight = {1 - s1, s1, -(1 - s2), -s2};
-    hit.normal = Cross(y[1] - y[0], y[3] - y[2]);
-    return hit;
-  }
-  return hit;
+    if (Norm(Lerp(y[0], y[1], s1) - Lerp(y[2], y[3], s2)) >=
+        ContinuousCollision::kContactTolerance) {
+      return false;
+    }
+    h->weight = {1 - s1, s1, -(1 - s2), -s2};
+    h->normal = Cross(y[1] - y[0], y[3] - y[2]);
+    return true;
+  });
 }
 
 // The normal of a hit, unit and pointing to the side the pair started on (relative position
@@ -278,7 +284,6 @@ Vec3d OrientedNormal(const PairHit& hit, const std::array<Vec3d, 4>& x0,
   const double side = side0 != 0 ? side0 : -Dot(n, rel1 - rel0);
   return side < 0 ? -n : n;
 }
-
 
 // Solves m x = b for a symmetric positive definite 3x3 m (Cramer's rule).
 Vec3d Solve3(const double m[3][3], const Vec3d& b) {
@@ -525,9 +530,9 @@ void ContinuousCollision::ComputeBoxes(const Vec3d* x0, const Vec3d* x1) {
 }
 
 template <typename Accept, typename OnPair>
-void ContinuousCollision::Visit(const FBox& box, const Table& table,
-                                const std::vector<FBox>& boxes, const std::vector<uint8_t>& active,
-                                bool only_active, Accept&& accept, OnPair&& on_pair) const {
+void ContinuousCollision::Visit(const FBox& box, const Table& table, const std::vector<FBox>& boxes,
+                                const std::vector<uint8_t>& active, bool only_active,
+                                Accept&& accept, OnPair&& on_pair) const {
   // The elements of every cell that `box` covers whose box overlaps it, once per pair: in the
   // cell of the overlap's lowest corner.
   if (!FiniteBox(box)) return;
@@ -549,7 +554,8 @@ void ContinuousCollision::Visit(const FBox& box, const Table& table,
             if (!accept(e, active[e] != 0)) continue;
             // floor is monotone: the overlap's lowest corner is in the larger of the lowest cells.
             const std::array<int32_t, 3>& lo = table.lo_cell[e];
-            if (std::max<int64_t>(r.lo[0], lo[0]) != ix || std::max<int64_t>(r.lo[1], lo[1]) != iy ||
+            if (std::max<int64_t>(r.lo[0], lo[0]) != ix ||
+                std::max<int64_t>(r.lo[1], lo[1]) != iy ||
                 std::max<int64_t>(r.lo[2], lo[2]) != iz) {
               continue;
             }
@@ -609,32 +615,15 @@ void ContinuousCollision::AddFeaturePairs(int32_t a, int32_t b) {
   }
 }
 
-bool ContinuousCollision::TestVertexTriangle(int32_t p, int32_t f, const Vec3d* x0,
-                                             const Vec3d* x1) {
-  const auto& tri = faces_[f];
-  const std::array<int32_t, 4> ids = {p, tri[0], tri[1], tri[2]};
+void ContinuousCollision::TestPair(const std::array<int32_t, 4>& ids, bool edge_edge,
+                                   const Vec3d* x0, const Vec3d* x1) {
   std::array<Vec3d, 4> a, b;
   for (int k = 0; k < 4; ++k) {
     a[k] = x0[ids[k]];
     b[k] = x1[ids[k]];
   }
-  const PairHit hit = VertexTriangleHit(a, b);
-  if (hit.t < 0) return false;
-  contacts_.push_back({ids, hit.weight, OrientedNormal(hit, a, b)});
-  return true;
-}
-
-bool ContinuousCollision::TestEdgeEdge(int32_t e, int32_t g, const Vec3d* x0, const Vec3d* x1) {
-  const std::array<int32_t, 4> ids = {edges_[e][0], edges_[e][1], edges_[g][0], edges_[g][1]};
-  std::array<Vec3d, 4> a, b;
-  for (int k = 0; k < 4; ++k) {
-    a[k] = x0[ids[k]];
-    b[k] = x1[ids[k]];
-  }
-  const PairHit hit = EdgeEdgeHit(a, b);
-  if (hit.t < 0) return false;
-  contacts_.push_back({ids, hit.weight, OrientedNormal(hit, a, b)});
-  return true;
+  const PairHit hit = edge_edge ? EdgeEdgeHit(a, b) : VertexTriangleHit(a, b);
+  if (hit.t >= 0) contacts_.push_back({ids, hit.weight, OrientedNormal(hit, a, b)});
 }
 
 size_t ContinuousCollision::MarkActive(const Vec3d* x0, const Vec3d* x1, bool first) {
@@ -662,13 +651,16 @@ size_t ContinuousCollision::Detect(const Vec3d* x0, const Vec3d* x1) {
     if (!moved) contacts_[kept++] = c;
   }
   contacts_.resize(kept);
-  for (const auto& [p, f] : vt_) TestVertexTriangle(p, f, x0, x1);
-  for (const auto& [e, g] : ee_) TestEdgeEdge(e, g, x0, x1);
+  for (const auto& [p, f] : vt_)
+    TestPair({p, faces_[f][0], faces_[f][1], faces_[f][2]}, false, x0, x1);
+  for (const auto& [e, g] : ee_) {
+    TestPair({edges_[e][0], edges_[e][1], edges_[g][0], edges_[g][1]}, true, x0, x1);
+  }
   return contacts_.size();
 }
 
-void ContinuousCollision::ApplyCorrections(const Params& params, const double* inv_mass,
-                                           Vec3d* x1, Vec3d* v) const {
+void ContinuousCollision::ApplyCorrections(const Params& params, const double* inv_mass, Vec3d* x1,
+                                           Vec3d* v) const {
   for (const Contact& c : contacts_) {
     double gap = 0, denom = 0, approach = 0;
     for (int k = 0; k < 4; ++k) {

@@ -43,13 +43,13 @@
 namespace vrg {
 
 struct ContinuousCollisionStats {
-  int64_t candidates = 0;    // vertex-triangle and edge-edge pairs tested exactly (first sweep)
-  int64_t collisions = 0;    // pairs found colliding in the first sweep
-  int64_t sweeps = 0;        // detection sweeps run
-  int64_t zones = 0;         // rigid impact zones at the end (0: the corrections sufficed)
-  int64_t zone_vertices = 0;  // vertices in them
+  int64_t candidates = 0;       // vertex-triangle and edge-edge pairs tested exactly (first sweep)
+  int64_t collisions = 0;       // pairs found colliding in the first sweep
+  int64_t sweeps = 0;           // detection sweeps run
+  int64_t zones = 0;            // rigid impact zones at the end (0: the corrections sufficed)
+  int64_t zone_vertices = 0;    // vertices in them
   int64_t frozen_vertices = 0;  // vertices the last resort kept at their start positions
-  int64_t unresolved = 0;    // pairs still colliding after the last sweep (warning)
+  int64_t unresolved = 0;       // pairs still colliding after the last sweep (warning)
 };
 
 class ContinuousCollision {
@@ -120,8 +120,10 @@ class ContinuousCollision {
   size_t MarkActive(const Vec3d* x0, const Vec3d* x1, bool first);
   // The narrow phase over the candidates: the contacts into contacts_; their count.
   size_t Detect(const Vec3d* x0, const Vec3d* x1);
-  bool TestVertexTriangle(int32_t p, int32_t f, const Vec3d* x0, const Vec3d* x1);
-  bool TestEdgeEdge(int32_t e, int32_t g, const Vec3d* x0, const Vec3d* x1);
+  // Tests the pair of vertices `ids` (p, a, b, c of a vertex and a triangle, or p, q, r, s of two
+  // edges) and adds its contact.
+  void TestPair(const std::array<int32_t, 4>& ids, bool edge_edge, const Vec3d* x0,
+                const Vec3d* x1);
   // Resolve's steps: the first sweep and the corrections' sweeps; one sweep after a response
   // (only pairs with a vertex it moved); both return the contacts found.
   size_t CorrectionSweeps(const Params& params, const Vec3d* x0, const double* inv_mass, Vec3d* x1,
@@ -130,8 +132,7 @@ class ContinuousCollision {
   // Response steps.
   void ApplyCorrections(const Params& params, const double* inv_mass, Vec3d* x1, Vec3d* v) const;
   void MergeZones();
-  void MoveZonesRigidly(const Vec3d* x0, const double* inv_mass, double dt_s, Vec3d* x1,
-                        Vec3d* v);
+  void MoveZonesRigidly(const Vec3d* x0, const double* inv_mass, double dt_s, Vec3d* x1, Vec3d* v);
   // The rigid motion of the zone of vertices ids[0 .. n) over the substep, and the pinch it
   // follows (-1: none; its grasped nodes move with it).
   Rigid3d ZoneMotion(const int32_t* ids, size_t n, const Vec3d* x0, const double* inv_mass,
@@ -164,7 +165,8 @@ class ContinuousCollision {
   std::vector<int32_t> zone_parent_;  // union-find over vertices; -1: in no zone
   std::vector<int32_t> zone_members_;
   std::vector<Vec3d> zone_from_, zone_to_;
-  const int8_t* pinch_ = nullptr;  // during Resolve  // a zone's grasped nodes at the start and the end  // vertices in a zone, in the order they joined
+  const int8_t* pinch_ = nullptr;  // during Resolve  // a zone's grasped nodes at the start and the
+                                   // end  // vertices in a zone, in the order they joined
 };
 
 // The rigid motion that maps `from` onto `to` best in the least-squares sense (Horn 1987).

@@ -69,8 +69,7 @@ TEST(ContinuousCollisionTest, AVertexThroughATriangleIsFoundAtTheCrossingTime) {
   x1[0].z = 0.01;
   EXPECT_EQ(ContinuousCollision::VertexTriangleTime(x0, x1), -1);
   // A triangle that turns onto a resting point: the cubic's root, not an end point.
-  std::array<Vec3d, 4> t0 = {Vec3d(0.2, 0.2, 0.1), Vec3d(0, 0, 0), Vec3d(1, 0, 0),
-                             Vec3d(0, 1, 1)};
+  std::array<Vec3d, 4> t0 = {Vec3d(0.2, 0.2, 0.1), Vec3d(0, 0, 0), Vec3d(1, 0, 0), Vec3d(0, 1, 1)};
   std::array<Vec3d, 4> t1 = t0;
   t1[3] = {0, 1, -1};
   const double t = ContinuousCollision::VertexTriangleTime(t0, t1);
