@@ -73,8 +73,8 @@ bool Overlap(const std::array<float, 6>& a, const std::array<float, 6>& b) {
          (b[2] <= a[5]);
 }
 
-// The cells a box covers, at most kMaxCells (a wider box, from a node flung far, is clamped to its
-// first cells along each axis: its pairs may be missed and surface as unresolved).
+// The cells a box covers, at most kMaxCellsPerAxis along each axis (a wider box, from a node flung
+// far, is clamped to its first cells: its pairs may be missed).
 constexpr int64_t kMaxCellsPerAxis = 16;
 struct CellRange {
   std::array<int64_t, 3> lo, hi;
@@ -530,9 +530,8 @@ void ContinuousCollision::ComputeBoxes(const Vec3d* x0, const Vec3d* x1) {
 }
 
 template <typename Accept, typename OnPair>
-void ContinuousCollision::Visit(const FBox& box, const Table& table, const std::vector<FBox>& boxes,
-                                const std::vector<uint8_t>& active, bool only_active,
-                                Accept&& accept, OnPair&& on_pair) const {
+void ContinuousCollision::Visit(const FBox& box, const Table& table, Accept&& accept,
+                                OnPair&& on_pair) const {
   // The elements of every cell that `box` covers whose box overlaps it, once per pair: in the
   // cell of the overlap's lowest corner.
   if (!FiniteBox(box)) return;
@@ -550,8 +549,7 @@ void ContinuousCollision::Visit(const FBox& box, const Table& table, const std::
                     : ScanBoxScalar(table.box, table.ids.data(), chunk, chunk_end, box, hits);
           for (int h = 0; h < count; ++h) {
             const int32_t e = hits[h];
-            if (only_active && !active[e]) continue;
-            if (!accept(e, active[e] != 0)) continue;
+            if (!accept(e)) continue;
             // floor is monotone: the overlap's lowest corner is in the larger of the lowest cells.
             const std::array<int32_t, 3>& lo = table.lo_cell[e];
             if (std::max<int64_t>(r.lo[0], lo[0]) != ix ||
@@ -577,8 +575,8 @@ void ContinuousCollision::ListCandidates(const Vec3d* x0, const Vec3d* x1) {
   const int32_t nf = static_cast<int32_t>(faces_.size());
   for (int32_t a = 0; a < nf; ++a) {
     if (!face_active_[a]) continue;
-    const auto accept = [&](int32_t b, bool active) { return b != a && !(active && b > a); };
-    Visit(face_box_[a], face_table_, face_box_, face_active_, false, accept, [&](int32_t b) {
+    const auto accept = [&](int32_t b) { return b != a && !(face_active_[b] && b > a); };
+    Visit(face_box_[a], face_table_, accept, [&](int32_t b) {
       AddFeaturePairs(a, b);
       AddFeaturePairs(b, a);
     });

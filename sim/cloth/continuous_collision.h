@@ -57,9 +57,9 @@ class ContinuousCollision {
   // Closer than this (m) at a coplanar instant counts as contact.
   static constexpr double kContactTolerance = 1e-5;
   // A pair none of whose vertices moves more than this (m, per coordinate) in a substep is not
-  // tested: its points move less than 2 * kStill relative to each other (5 um at rest: Bullet's
-  // jitter on a settled garment is below it), while the proximity pass and the separation keep
-  // pairs that are not neighbours millimetres apart.
+  // tested: its points move less than 2 * kStill relative to each other (5 um: most of a settled
+  // garment jitters less), while the proximity pass and the separation keep pairs that are not
+  // neighbours millimetres apart.
   static constexpr double kStill = 5e-6;
 
   // Preallocates for this mesh: its triangles, its unique edges and their mean rest length. The
@@ -109,12 +109,10 @@ class ContinuousCollision {
   // The feature pairs of triangle pair (a, b) that a's features start.
   void AddFeaturePairs(int32_t a, int32_t b);
   void HashBoxes(const std::vector<FBox>& boxes, Table* table);
-  // Calls on_pair(id) for each element of `table` whose box overlaps `box` and that
-  // accept(id, active) takes, once.
+  // Calls on_pair(id) once for each element of `table` whose box overlaps `box` and that
+  // accept(id) takes.
   template <typename Accept, typename OnPair>
-  void Visit(const FBox& box, const Table& table, const std::vector<FBox>& boxes,
-             const std::vector<uint8_t>& active, bool only_active, Accept&& accept,
-             OnPair&& on_pair) const;
+  void Visit(const FBox& box, const Table& table, Accept&& accept, OnPair&& on_pair) const;
   // Which vertices are active in a sweep: the first, those that moved more than kStill; later
   // ones, those the last response moved. Returns their count.
   size_t MarkActive(const Vec3d* x0, const Vec3d* x1, bool first);
@@ -149,10 +147,10 @@ class ContinuousCollision {
     std::array<std::array<int32_t, 2>, 3> edge_ends{};
   };
   std::vector<Owned> owned_;
-  float inv_cell_;     // 1 / grid cell (1/m); a cell is a mean edge
+  float inv_cell_;     // 1 / grid cell (1/m); a cell is three mean edges
   uint32_t mask_ = 0;  // hash table size - 1
-  // Swept boxes (min x, y, z, max x, y, z) of the vertices, triangles and edges, and the two
-  // hash tables (CSR: bucket b holds entries[start[b] .. start[b + 1])).
+  // Swept boxes of the vertices, triangles and edges, whether each moved in the sweep, and the
+  // triangles' hash table.
   std::vector<FBox> vertex_box_, face_box_, edge_box_;
   std::vector<uint8_t> vertex_active_, face_active_, edge_active_;
   std::vector<Vec3d> x_swept_;  // end positions at the last sweep
@@ -162,11 +160,10 @@ class ContinuousCollision {
   std::vector<std::pair<uint32_t, int32_t>> pending_;  // (bucket, element) while hashing
   std::vector<std::array<int32_t, 2>> vt_, ee_;        // candidates: (vertex, face), (edge, edge)
   std::vector<Contact> contacts_;
-  std::vector<int32_t> zone_parent_;  // union-find over vertices; -1: in no zone
-  std::vector<int32_t> zone_members_;
-  std::vector<Vec3d> zone_from_, zone_to_;
-  const int8_t* pinch_ = nullptr;  // during Resolve  // a zone's grasped nodes at the start and the
-                                   // end  // vertices in a zone, in the order they joined
+  std::vector<int32_t> zone_parent_;        // union-find over vertices; -1: in no zone
+  std::vector<int32_t> zone_members_;       // vertices in a zone, in the order they joined
+  std::vector<Vec3d> zone_from_, zone_to_;  // a zone's grasped nodes at the start and the end
+  const int8_t* pinch_ = nullptr;           // during Resolve
 };
 
 // The rigid motion that maps `from` onto `to` best in the least-squares sense (Horn 1987).
