@@ -25,11 +25,12 @@ find_package(tinyobjloader REQUIRED CONFIG)      # tinyobjloader::tinyobjloader 
 find_package(nlohmann_json 3 REQUIRED)           # nlohmann_json::nlohmann_json
 find_package(CLI11 2 REQUIRED CONFIG)            # CLI11::CLI11, only in apps/
 find_package(CGAL 5 REQUIRED CONFIG)             # CGAL::CGAL, only in sim/garment/pattern_mesher.cc
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)      # Eigen3::Eigen, sparse solves (worn shapes)
 find_package(PNG REQUIRED)                       # PNG::PNG, only in image/png.cc
 find_package(ZLIB REQUIRED)                      # ZLIB::ZLIB, CRC32 of recording records
 find_package(TBB REQUIRED CONFIG)                # TBB::tbb, the renderer's tiles
 pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)  # PkgConfig::BLOSC, zarr chunks
-pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)      # PkgConfig::STB, render textures
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)      # PkgConfig::STB, textures and labels
 # PkgConfig::HIDAPI, only in devices/hid/hid_backend_hidapi.cc; the hidraw backend (one per binary).
 pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
 # PkgConfig::LIBUSB, only in devices/hid/hotplug_libusb.cc: arrival/removal notifications.

@@ -116,6 +116,17 @@ int RunDatasetInspect(const std::string& dataset, bool check, bool json) {
         cat.c_str(), static_cast<long long>(c.frames), static_cast<long long>(c.videos),
         static_cast<long long>(c.instances), static_cast<long long>(c.min_points),
         static_cast<long long>(c.max_points), c.mean_points);
+    std::printf("%-9s NOCS: %s", "", c.nocs_shape.c_str());
+    if (!c.nocs_extent.Empty()) {
+      const Vec3d e = c.nocs_extent.Size();
+      std::printf(", extent %.3f x %.3f x %.3f", e.x, e.y, e.z);
+    }
+    if (!c.volume_inside.empty()) {
+      double lo = 1, hi = 0;
+      for (const auto& [inst, f] : c.volume_inside) lo = std::min(lo, f), hi = std::max(hi, f);
+      std::printf("; volumes %.2f-%.2f %% inside", 100 * lo, 100 * hi);
+    }
+    std::printf("\n");
     if (c.video_intersections.empty()) continue;
     int64_t videos_with_any = 0, most = 0;
     for (const auto& [video, t] : c.video_intersections) {
@@ -127,6 +138,7 @@ int RunDatasetInspect(const std::string& dataset, bool check, bool json) {
                 static_cast<long long>(most));
   }
   if (check) {
+    for (const std::string& w : r->warnings) std::printf("warning: %s\n", w.c_str());
     for (const std::string& p : r->problems) std::printf("%s\n", p.c_str());
     std::printf("%s: %s\n", dataset.c_str(),
                 r->ok() ? "ok" : (std::to_string(r->problems.size()) + " problem(s)").c_str());

@@ -11,6 +11,7 @@
 #include "sim/garment/garment_gltf.h"
 #include "sim/garment/garment_import.h"
 #include "sim/garment/garment_params.h"
+#include "sim/garment/garment_preview.h"
 #include "sim/garment/garment_summary.h"
 
 namespace vrg {
@@ -22,10 +23,20 @@ std::vector<std::string> CategoryNames() {
   return names;
 }
 
+// Writes the preview when asked for; false (with the error reported) when that fails.
+bool WritePreviewIfAsked(const GarmentAsset& g, const std::string& preview) {
+  if (preview.empty()) return true;
+  const Status st = WriteGarmentPreview(preview, g);
+  if (!st.ok()) ReportError(st.message());
+  return st.ok();
+}
+
 void PrintSummary(const GarmentAsset& g, const std::string& path, bool json) {
   const GarmentSummary s = SummarizeGarment(g, path);
   if (json) {
     std::cout << GarmentSummaryJson(s).dump(2) << "\n";
+    for (const std::string& w : s.warnings)
+      std::cerr << "vrgarment: warning: " << path << ": " << w << "\n";
   } else {
     std::cout << GarmentSummaryText(s);
   }
@@ -38,6 +49,7 @@ struct MakeArgs {
   double layer_gap = GarmentOptions().layer_gap_m;
   std::vector<std::string> sets;
   std::string out;
+  std::string preview;
   bool json = false;
 };
 
@@ -56,7 +68,7 @@ int RunGarmentMake(const MakeArgs& a) {
   const Status written = WriteGarmentGlb(*g, a.out);
   if (!written.ok()) return ReportError(written.message());
   PrintSummary(*g, a.out, a.json);
-  return 0;
+  return WritePreviewIfAsked(*g, a.preview) ? 0 : 1;
 }
 
 struct ImportArgs {
@@ -67,7 +79,10 @@ struct ImportArgs {
   int max_vertices = ImportOptions().max_vertices;
   double min_angle = ImportOptions().min_angle_deg;
   bool no_weld = false;
+  std::string shape = "worn";
+  double body_half_depth = 0;
   std::string out;
+  std::string preview;
   bool json = false;
 };
 
@@ -81,6 +96,8 @@ int RunGarmentImport(const ImportArgs& a) {
   options.max_vertices = a.max_vertices;
   options.min_angle_deg = a.min_angle;
   options.weld_duplicates = !a.no_weld;
+  options.shape = a.shape == "flat" ? ImportShape::kFlat : ImportShape::kWorn;
+  options.worn.body_half_depth_m = a.body_half_depth;
   std::vector<std::string> warnings;
   StatusOr<GarmentAsset> g = ImportGarmentMesh(a.file, options, &warnings);
   for (const std::string& w : warnings) std::cerr << "vrgarment: note: " << w << "\n";
@@ -88,14 +105,14 @@ int RunGarmentImport(const ImportArgs& a) {
   const Status written = WriteGarmentGlb(*g, a.out);
   if (!written.ok()) return ReportError(written.message());
   PrintSummary(*g, a.out, a.json);
-  return 0;
+  return WritePreviewIfAsked(*g, a.preview) ? 0 : 1;
 }
 
-int RunGarmentInfo(const std::string& file, bool json) {
+int RunGarmentInfo(const std::string& file, const std::string& preview, bool json) {
   StatusOr<GarmentAsset> g = ReadGarmentGlb(file);
   if (!g.ok()) return ReportError(g.status().message());
   PrintSummary(*g, file, json);
-  return 0;
+  return WritePreviewIfAsked(*g, preview) ? 0 : 1;
 }
 
 struct BatchArgs {
@@ -175,7 +192,9 @@ int RunGarmentParams(const std::string& category, bool json) {
 void AddGarmentMakeCommand(CLI::App* garment, int* exit_code) {
   auto a = std::make_shared<MakeArgs>();
   CLI::App* make = garment->add_subcommand(
-      "make", "Generate a garment in its flat T-pose from (category, seed) and write it as .glb");
+      "make",
+      "Generate a garment from (category, seed): its flat pattern and its worn shape, with NOCS "
+      "of the worn shape, as .glb");
   make->add_option("--category,-c", a->category, "Tshirt, Trousers, Top or Skirt")
       ->required()
       ->check(CLI::IsMember(CategoryNames()));
@@ -188,6 +207,9 @@ void AddGarmentMakeCommand(CLI::App* garment, int* exit_code) {
   make->add_option("--set", a->sets,
                    "Override a shape parameter, NAME=VALUE (repeatable; see `garment params`)");
   make->add_option("--out,-o", a->out, "Output .glb path")->required();
+  make->add_option("--preview", a->preview,
+                   "Also write a PNG: the flat pattern and the worn shape (front, side, top), "
+                   "coloured by NOCS");
   make->add_flag("--json", a->json, "Print the summary as JSON");
   make->footer("Same category, seed and options give a byte-identical file.");
   make->callback([a, exit_code] { *exit_code = RunGarmentMake(*a); });
@@ -216,7 +238,18 @@ void AddGarmentImportCommand(CLI::App* garment, int* exit_code) {
                   "Reject triangles with a smaller angle (degrees) as degenerate")
       ->capture_default_str();
   imp->add_flag("--no-weld", a->no_weld, "Do not merge vertices with identical positions");
+  imp->add_option("--shape", a->shape,
+                  "worn: the mesh is the garment as worn (CLOTH3D-style), its own canonical shape; "
+                  "flat: a flat two-layer pattern, given a worn shape by inflation")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"worn", "flat"}));
+  imp->add_option("--body-half-depth", a->body_half_depth,
+                  "With --shape flat: half the body's depth in metres, which limits how far the "
+                  "layers part (0 = round tubes)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   imp->add_option("--out,-o", a->out, "Output .glb path")->required();
+  imp->add_option("--preview", a->preview, "Also write a PNG preview (see `garment make`)");
   imp->add_flag("--json", a->json, "Print the summary as JSON");
   imp->callback([a, exit_code] { *exit_code = RunGarmentImport(*a); });
 }
@@ -246,15 +279,18 @@ void AddGarmentBatchCommand(CLI::App* garment, int* exit_code) {
 // `garment info`.
 void AddGarmentInfoCommand(CLI::App* garment, int* exit_code) {
   auto file = std::make_shared<std::string>();
+  auto preview = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
   CLI::App* info = garment->add_subcommand("info", "Summarise a garment .glb");
+  info->add_option("--preview", *preview, "Also write a PNG preview (see `garment make`)");
   info->add_option("file", *file, "Garment .glb written by `garment make` or `garment import`")
       ->required();
   info->add_flag("--json", *json,
                  "Machine-readable output: category, vertex_count, triangle_count, "
-                 "boundary_loops, min_angle_deg, nocs_min, nocs_max, canonical_box, panels, "
-                 "regions, seed, ...");
-  info->callback([file, json, exit_code] { *exit_code = RunGarmentInfo(*file, *json); });
+                 "boundary_loops, min_angle_deg, nocs_min, nocs_max, nocs_shape, "
+                 "canonical_extent_m, canonical_box, panels, regions, seed, ...");
+  info->callback(
+      [file, preview, json, exit_code] { *exit_code = RunGarmentInfo(*file, *preview, *json); });
 }
 
 // `garment params`.

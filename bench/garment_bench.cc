@@ -8,6 +8,7 @@
 #include "sim/garment/garment_outline.h"
 #include "sim/garment/mesh_topology.h"
 #include "sim/garment/pattern_mesher.h"
+#include "sim/garment/worn_shape.h"
 
 namespace vrg {
 namespace {
@@ -38,6 +39,16 @@ BENCHMARK(BM_MakeGarment)
     ->ArgsProduct({{0, 1, 2, 3}, {2000}})
     ->Args({0, 8000})
     ->Unit(benchmark::kMillisecond);
+
+void BM_WornShape(benchmark::State& state) {
+  GarmentOptions o;
+  o.target_vertices = static_cast<int>(state.range(0));
+  const GarmentAsset g = *MakeProceduralGarment(o);
+  WornShapeOptions w = o.worn;
+  w.body_half_depth_m = BodyHalfDepth(g.category, g.params);
+  for (auto _ : state) benchmark::DoNotOptimize(MakeWornShape(g.rest_positions, g.faces, w));
+}
+BENCHMARK(BM_WornShape)->Arg(2000)->Arg(8000)->Unit(benchmark::kMillisecond);
 
 void BM_EncodeGlb(benchmark::State& state) {
   const GarmentAsset g = *MakeProceduralGarment(GarmentOptions());

@@ -7,6 +7,6 @@ vrg_add_library(vrg_dataset
   PRIVATE TBB::tbb)
 
 if(VRG_BUILD_TESTS)
-  vrg_add_test(dataset_test SOURCES dataset_test.cc LIBS vrg_dataset)
+  vrg_add_test(dataset_test SOURCES dataset_test.cc LIBS vrg_dataset vrg_garment)
   target_compile_definitions(dataset_test PRIVATE VRG_DOCS="${PROJECT_SOURCE_DIR}/docs")
 endif()

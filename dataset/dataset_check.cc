@@ -10,6 +10,7 @@
 #include <unordered_set>
 
 #include "core/byte_cursor.h"
+#include "core/options.h"
 #include "dataset/vrfolding_layout.h"
 #include "zarr/zarr_store.h"
 
@@ -168,6 +169,58 @@ int64_t CountMeshIntersections(const ZarrStore& ds, const std::string& sg) {
   return CountSelfIntersections(faces, x).intersecting_edges;
 }
 
+// The box of a sample's mesh NOCS (mesh/cloth_nocs_verts); empty when unreadable (reported by
+// the array checks).
+Box3d MeshNocsBox(const ZarrStore& ds, const std::string& sg) {
+  const std::string path = sg + "/" + SampleArrayName(SampleArray::kClothNocsVerts);
+  Box3d box;
+  StatusOr<ZarrArraySpec> s = ds.ReadArraySpec(path);
+  if (!s.ok() || s->shape.size() != 2 || s->shape[1] != 3 || s->chunks != s->shape) return box;
+  StatusOr<std::string> b = ds.ReadChunk(path, *s, {0, 0});
+  if (!b.ok() || b->size() != static_cast<size_t>(12 * s->shape[0])) return box;
+  std::vector<float> v(b->size() / 4);
+  std::memcpy(v.data(), b->data(), b->size());
+  for (size_t i = 0; i + 2 < v.size(); i += 3) box.Extend(Vec3d(v[i], v[i + 1], v[i + 2]));
+  return box;
+}
+
+// The fraction of a winding-number volume's voxels above 0.5 (inside the garment), or -1 when
+// it cannot be read.
+double VolumeInside(const ZarrStore& ds, const std::string& path, const ZarrArraySpec& s) {
+  if (s.dtype != ZarrDtype::kF2 || s.chunks != s.shape) return -1;
+  StatusOr<std::string> b = ds.ReadChunk(path, s, {0, 0, 0});
+  if (!b.ok() || b->size() % 2 || b->empty()) return -1;
+  const size_t n = b->size() / 2;
+  int64_t inside = 0;
+  for (size_t i = 0; i < n; ++i) {
+    uint16_t h;
+    std::memcpy(&h, b->data() + 2 * i, 2);
+    inside += HalfToFloat(h) > 0.5f;
+  }
+  return static_cast<double>(inside) / n;
+}
+
+// Warnings for a category's NOCS axes spanning < 2 % of the largest and for empty volumes.
+void WarnDegenerateNocs(const std::string& dataset, const std::string& cat,
+                        const CategoryInfo& info, DatasetReport* r) {
+  if (!info.nocs_extent.Empty()) {
+    const Vec3d e = info.nocs_extent.Size();
+    const double largest = std::max({e.x, e.y, e.z});
+    for (int k = 0; k < 3; ++k) {
+      if (e[k] < 0.02 * largest)
+        r->warnings.push_back(dataset + "/" + cat + ": NOCS " + "xyz"[k] + " spans only " +
+                              FormatNumber(e[k]) + ", under 2 % of the largest axis (" +
+                              FormatNumber(largest) + "): a collapsed canonical space (" +
+                              info.nocs_shape + " NOCS)");
+    }
+  }
+  for (const auto& [inst, inside] : info.volume_inside) {
+    if (inside == 0)
+      r->warnings.push_back(dataset + "/" + cat + "/instances/" + inst + "/" + kVolumeField +
+                            ": empty (no voxel above 0.5): the canonical shape encloses no volume");
+  }
+}
+
 // The category's instance volumes and summaries.
 void CheckCategoryArrays(const ZarrStore& ds, const std::string& dataset, const std::string& cat,
                          const std::set<std::string>& instances, const ExportOptions& o,
@@ -176,9 +229,16 @@ void CheckCategoryArrays(const ZarrStore& ds, const std::string& dataset, const 
     const std::string v =
         cat + "/instances/" + inst + "/" + kVolumeField + "/" + std::to_string(o.volume_size);
     StatusOr<ZarrArraySpec> s = ds.ReadArraySpec(v);
-    if (!s.ok() || s->shape != std::vector<int64_t>(3, o.volume_size))
+    if (!s.ok() || s->shape != std::vector<int64_t>(3, o.volume_size)) {
       r->problems.push_back(dataset + "/" + v + ": missing or not " +
                             std::to_string(o.volume_size) + "^3");
+      continue;
+    }
+    const double inside = VolumeInside(ds, v, *s);
+    if (inside < 0)
+      r->problems.push_back(dataset + "/" + v + ": unreadable (expected one <f2 chunk)");
+    else
+      r->categories[cat].volume_inside[inst] = inside;
   }
   for (const char* sname : {kCanonicalBoxUnion, kTaskBoxUnion}) {
     StatusOr<ZarrArraySpec> s = ds.ReadArraySpec(cat + "/" + sname);
@@ -192,6 +252,9 @@ void CheckCategoryArrays(const ZarrStore& ds, const std::string& dataset, const 
 void InspectCategory(const ZarrStore& ds, const std::string& dataset, const std::string& cat,
                      bool check, const ExportOptions& o, DatasetReport* r) {
   CategoryInfo& info = r->categories[cat];
+  StatusOr<nlohmann::json> cat_attrs = ds.ReadAttributes(cat);
+  if (cat_attrs.ok() && cat_attrs->is_object())
+    info.nocs_shape = cat_attrs->value("nocs_shape", std::string("flat"));
   const std::vector<std::string> keys = SampleKeys(dataset, cat);
   info.frames = static_cast<int64_t>(keys.size());
   std::set<std::string> videos, instances, closed_videos;
@@ -208,7 +271,7 @@ void InspectCategory(const ZarrStore& ds, const std::string& dataset, const std:
       problem(key, "key is not <instance 5 digits>_" + cat + "_<video 6 digits>_<frame 6 digits>");
       continue;
     }
-    instances.insert(k->instance);
+    const bool new_instance = instances.insert(k->instance).second;
     if (k->video != last_video) {
       if (!last_video.empty()) closed_videos.insert(last_video);
       if (closed_videos.count(k->video))
@@ -237,6 +300,7 @@ void InspectCategory(const ZarrStore& ds, const std::string& dataset, const std:
     CheckSampleAttributes(*attrs, key, *k, problem);
     if (!CheckSampleArrays(ds, sg, key, problem)) continue;
     CheckSampleValues(ds, sg, key, *pts, o, problem);
+    if (new_instance) info.nocs_extent.Extend(MeshNocsBox(ds, sg));
     const int64_t intersecting = CountMeshIntersections(ds, sg);
     if (intersecting < 0) {
       problem(key, "mesh: unreadable or faces out of range");
@@ -248,7 +312,10 @@ void InspectCategory(const ZarrStore& ds, const std::string& dataset, const std:
   info.instances = static_cast<int64_t>(instances.size());
   info.mean_points = info.frames > 0 ? static_cast<double>(total_points) / info.frames : 0;
   if (info.frames == 0) info.min_points = 0;
-  if (check) CheckCategoryArrays(ds, dataset, cat, instances, o, r);
+  if (check) {
+    CheckCategoryArrays(ds, dataset, cat, instances, o, r);
+    WarnDegenerateNocs(dataset, cat, info, r);
+  }
 }
 
 }  // namespace
@@ -271,13 +338,19 @@ nlohmann::json DatasetReportJson(const DatasetReport& r) {
     cats[name] = {{"frames", c.frames},         {"videos", c.videos},
                   {"instances", c.instances},   {"min_points", c.min_points},
                   {"max_points", c.max_points}, {"mean_points", c.mean_points}};
+    cats[name]["nocs_shape"] = c.nocs_shape;
+    if (!c.nocs_extent.Empty()) {
+      const Vec3d e = c.nocs_extent.Size();
+      cats[name]["nocs_extent"] = {e.x, e.y, e.z};
+    }
+    if (!c.volume_inside.empty()) cats[name]["volume_inside"] = c.volume_inside;
     if (!c.video_intersections.empty()) {
       nlohmann::json per_video = nlohmann::json::object();
       for (const auto& [video, t] : c.video_intersections) per_video[video] = t.ToJson();
       cats[name]["self_intersection"] = per_video;
     }
   }
-  return {{"categories", cats}, {"ok", r.ok()}, {"problems", r.problems}};
+  return {{"categories", cats}, {"ok", r.ok()}, {"problems", r.problems}, {"warnings", r.warnings}};
 }
 
 }  // namespace vrg

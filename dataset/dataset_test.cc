@@ -11,6 +11,7 @@
 #include "dataset/splits.h"
 #include "dataset/vrfolding_layout.h"
 #include "dataset/winding_number.h"
+#include "sim/garment/garment_generator.h"
 
 namespace vrg {
 namespace {
@@ -139,6 +140,32 @@ TEST(WindingNumber, InsideOneOutsideZeroAndTreeMatchesExact) {
   const std::vector<float> grid = WindingNumberGrid(ws, 17);
   EXPECT_NEAR(grid[(8 * 17 + 8) * 17 + 8], 1.0, 0.05);  // the centre
   EXPECT_NEAR(grid[0], 0.0, 0.05);
+}
+
+// The fraction of a winding-number grid's voxels inside (> 0.5).
+double InsideFraction(const std::vector<Vec3f>& nocs, const GarmentAsset& g, int n) {
+  std::vector<Vec3d> v;
+  for (const Vec3f& q : nocs) v.push_back(ToDouble(q));
+  const std::vector<float> grid = WindingNumberGrid(WindingNumber(v, g.faces), n);
+  int64_t inside = 0;
+  for (float w : grid) inside += w > 0.5f;
+  return static_cast<double>(inside) / grid.size();
+}
+
+// What the dataset's instances/<id>/volume holds: the worn shape of every category encloses a
+// volume; the flat pattern (NOCS of the rest positions in the same box) does not.
+TEST(WindingNumber, EveryCategorysWornShapeEnclosesAVolumeTheFlatPatternNone) {
+  for (Category c : AllCategories()) {
+    SCOPED_TRACE(CategoryName(c));
+    GarmentOptions o;
+    o.category = c;
+    o.target_vertices = 600;
+    const GarmentAsset g = *MakeProceduralGarment(o);
+    const double worn = InsideFraction(g.nocs, g, 32);
+    const double flat = InsideFraction(ComputeNocs(g.rest_positions, g.canonical_box), g, 32);
+    EXPECT_GT(worn, 0.003) << "worn";  // Tshirt 0.6 %: its NOCS cube spans the arms
+    EXPECT_LT(flat, 0.001) << "flat";
+  }
 }
 
 // The layout's table is complete, in enum order, and docs/DATASET.md lists exactly its arrays

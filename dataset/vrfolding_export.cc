@@ -155,6 +155,8 @@ struct ExportState {
   ExportReport report;
   std::map<std::string, Box> canon_box, task_box;  // per category
   std::set<std::pair<std::string, std::string>> volumes_done;
+  // Per category: its NOCS shape ("worn" or "flat") and the first episode that had it.
+  std::map<std::string, std::pair<std::string, std::string>> nocs_shape;
   nlohmann::json video_map = nlohmann::json::object(), instance_map = nlohmann::json::object();
 };
 
@@ -427,8 +429,17 @@ Status ExportFrame(const ZarrStore& ds, const Source& src, const FrameSpecs& fs,
 Status ExportEpisode(const ZarrStore& ds, const Episode& ep, const ExportOptions& o,
                      ProgressReporter* progress, ExportState* st) {
   const std::string& cat = ep.category;
+  // Stores rendered before worn shapes existed carry flat NOCS and no attribute.
+  const std::string shape = ep.attrs.value("nocs_shape", "flat");
+  const auto it = st->nocs_shape.emplace(cat, std::make_pair(shape, ep.episode_id)).first;
+  if (it->second.first != shape) {
+    return Status(StatusCode::kFailedPrecondition,
+                  "export: " + cat + " mixes NOCS definitions: episode " + it->second.second +
+                      " has " + it->second.first + " NOCS, " + ep.store + "/" + ep.group + " has " +
+                      shape + " NOCS; export them into separate datasets");
+  }
   if (!st->report.videos_per_category.count(cat)) {
-    VRG_RETURN_IF_ERROR(ds.CreateGroup(cat, nullptr));
+    VRG_RETURN_IF_ERROR(ds.CreateGroup(cat, nlohmann::json{{"nocs_shape", shape}}));
     VRG_RETURN_IF_ERROR(ds.CreateGroup(cat + "/samples", nullptr));
     VRG_RETURN_IF_ERROR(ds.CreateGroup(cat + "/instances", nullptr));
     VRG_RETURN_IF_ERROR(ds.CreateGroup(cat + "/summary", nullptr));
@@ -452,6 +463,13 @@ Status ExportEpisode(const ZarrStore& ds, const Episode& ep, const ExportOptions
     if (progress) progress->Advance();
   }
   return Status::Ok();
+}
+
+// Category -> "worn" or "flat": the shape each category's NOCS is defined on.
+nlohmann::json NocsShapes(const ExportState& st) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [cat, shape] : st.nocs_shape) j[cat] = shape.first;
+  return j;
 }
 
 // Each category's canonical and task-space boxes over all its instances and frames.
@@ -492,6 +510,7 @@ StatusOr<ExportReport> ExportVrFolding(const std::vector<std::string>& stores,
                               {"software", {{"version", b.version}, {"git_hash", b.git_hash}}},
                               {"videos", st.video_map},
                               {"instances", st.instance_map},
+                              {"nocs_shape", NocsShapes(st)},
                               {"points", o.points},
                               {"seed", o.seed},
                               {"dropped_frames", st.report.dropped}}));

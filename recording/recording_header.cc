@@ -78,6 +78,8 @@ std::string GarmentContentHash(const GarmentAsset& g) {
   h = Fnv1a(h, g.vertex_panel.data(), g.vertex_panel.size());
   h = Fnv1a(h, g.vertex_region.data(), g.vertex_region.size());
   h = Fnv1a(h, g.twin.data(), g.twin.size() * sizeof(int32_t));
+  // Flat-NOCS garments hash as they did before worn shapes existed.
+  h = Fnv1a(h, g.worn_positions.data(), g.worn_positions.size() * sizeof(Vec3f));
   return "fnv1a64:" + Hex64(h);
 }
 
@@ -150,6 +152,12 @@ json RecordingHeaderToJson(const RecordingHeader& h) {
   for (const Vec3f& p : g.nocs) nocs.insert(nocs.end(), {p.x, p.y, p.z});
   for (const auto& f : g.faces) faces.insert(faces.end(), {f[0], f[1], f[2]});
   garment["rest_positions"] = std::move(rest);
+  garment["nocs_shape"] = NocsShapeName(g.nocs_shape());
+  if (!g.worn_positions.empty()) {
+    json worn = json::array();
+    for (const Vec3f& p : g.worn_positions) worn.insert(worn.end(), {p.x, p.y, p.z});
+    garment["worn_positions"] = std::move(worn);
+  }
   garment["faces"] = std::move(faces);
   garment["nocs"] = std::move(nocs);
   json panel = json::array(), region = json::array();
@@ -303,6 +311,18 @@ void ReadGarmentArrays(const json* gj, Fields* f, GarmentAsset* g) {
   if (f->ok() && static_cast<int64_t>(g->nocs.size()) != n)
     f->Fail("garment.nocs", "has " + std::to_string(g->nocs.size()) + " entries for " +
                                 std::to_string(n) + " vertices");
+  // Headers written before worn shapes existed have none: their NOCS is of the flat pattern.
+  const std::string shape = f->ok() && f->Has(*gj, "nocs_shape")
+                                ? f->String(*gj, "nocs_shape", "garment")
+                                : std::string("flat");
+  if (f->ok() && !ParseNocsShape(shape))
+    f->Fail("garment.nocs_shape", "expected \"worn\" or \"flat\", got \"" + shape + "\"");
+  if (f->ok() && shape == "worn") {
+    floats3("worn_positions", &g->worn_positions);
+    if (f->ok() && static_cast<int64_t>(g->worn_positions.size()) != n)
+      f->Fail("garment.worn_positions", "has " + std::to_string(g->worn_positions.size()) +
+                                            " entries for " + std::to_string(n) + " vertices");
+  }
   auto ints = [&](const char* key, size_t stride, int64_t lo, int64_t hi, size_t count,
                   std::vector<int32_t>* out) {
     const json* a = f->Array(*gj, key, "garment", stride);

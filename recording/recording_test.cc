@@ -98,6 +98,38 @@ TEST(RecordingHeader, JsonRoundTripIsExact) {
   EXPECT_EQ(RecordingHeaderToJson(*back), j);
 }
 
+// A worn-NOCS garment carries its worn shape; headers written before worn shapes existed have no
+// nocs_shape and read as flat NOCS, with the same content hash as before.
+TEST(RecordingHeader, WornShapesRoundTripAndOldHeadersReadAsFlatNocs) {
+  RecordingHeader h = TestHeader();
+  const std::string flat_hash = GarmentContentHash(h.garment);
+  nlohmann::json j = RecordingHeaderToJson(h);
+  EXPECT_EQ(j["garment"]["nocs_shape"], "flat");
+  EXPECT_FALSE(j["garment"].contains("worn_positions"));
+  j["garment"].erase("nocs_shape");
+  StatusOr<RecordingHeader> back = RecordingHeaderFromJson(j, "old.vrgrec");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->garment.nocs_shape(), NocsShape::kFlat);
+  EXPECT_EQ(GarmentContentHash(back->garment), flat_hash);
+
+  for (Vec3f p : h.garment.rest_positions) h.garment.worn_positions.push_back({p.x, 0.1f, p.z});
+  h.garment.nocs = ComputeNocs(h.garment.worn_positions, h.garment.canonical_box);
+  h.garment_hash = GarmentContentHash(h.garment);
+  EXPECT_NE(h.garment_hash, flat_hash);
+  j = RecordingHeaderToJson(h);
+  EXPECT_EQ(j["garment"]["nocs_shape"], "worn");
+  back = RecordingHeaderFromJson(nlohmann::json::parse(j.dump()), "new.vrgrec");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->garment.worn_positions, h.garment.worn_positions);
+  EXPECT_EQ(back->garment.nocs_shape(), NocsShape::kWorn);
+  j["garment"].erase("worn_positions");
+  back = RecordingHeaderFromJson(j, "cut.vrgrec");
+  ASSERT_FALSE(back.ok());
+  EXPECT_NE(back.status().message().find("cut.vrgrec: field 'garment.worn_positions'"),
+            std::string::npos)
+      << back.status().message();
+}
+
 TEST(RecordingHeader, HeadersFromBeforeTheStrainLimitReadAsRunWithoutIt) {
   nlohmann::json j = RecordingHeaderToJson(TestHeader());
   EXPECT_EQ(j["sim"]["strain_limit"], ClothSimOptions().strain_limit);

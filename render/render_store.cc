@@ -166,6 +166,7 @@ nlohmann::json GroupAttributes(const RenderVideo& v, const nlohmann::json& setti
           {"width", v.dims.width},
           {"height", v.dims.height},
           {"source_frame_indices", v.selected},
+          {"nocs_shape", NocsShapeName(h.garment.nocs_shape())},
           {"canonical_box",
            {{"min",
              {h.garment.canonical_box.min.x, h.garment.canonical_box.min.y,

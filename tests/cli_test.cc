@@ -122,6 +122,41 @@ TEST(CliTest, MakeWritesGarmentAndInfoReportsIt) {
   EXPECT_NE(r.out.find("boundary loops  2 (expected 2)"), std::string::npos) << r.out;
 }
 
+// A made garment has a worn, three-dimensional canonical shape and a preview; a flat pattern
+// taken as worn is caught by `garment info`'s collapsed-axis warning; inflating it on import
+// gives it a worn shape.
+TEST(CliTest, WornShapesPreviewsAndTheCollapsedAxisWarning) {
+  const std::string glb = Dir() + "/worn_tee.glb", png = Dir() + "/worn_tee.png";
+  CliRun r = Vrg("garment make -c Tshirt -s 2 -o '" + glb + "' --preview '" + png + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["nocs_shape"], "worn");
+  EXPECT_GE(j["canonical_extent_m"][1].get<double>(), 0.10);
+  EXPECT_TRUE(j["warnings"].empty()) << j["warnings"];
+  EXPECT_EQ(ReadFileToString(png).value().substr(1, 3), "PNG");
+
+  const std::string as_worn = Dir() + "/flat_as_worn.glb";
+  r = Vrg("garment import '" + glb +
+          "' -c Tshirt --shape worn --canonical-box -1,-1,-1,1,1,1 -o '" + as_worn + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["warnings"].size(), 1u) << j["warnings"];
+  EXPECT_NE(j["warnings"][0].get<std::string>().find("along y, under 2 % of its largest"),
+            std::string::npos);
+  EXPECT_NE(r.err.find("vrgarment: warning: "), std::string::npos) << r.err;
+  EXPECT_NE(Vrg("garment info '" + as_worn + "'").out.find("warning         the canonical shape"),
+            std::string::npos);
+
+  const std::string inflated = Dir() + "/inflated.glb";
+  r = Vrg("garment import '" + glb + "' -c Tshirt --shape flat --body-half-depth 0.1 -o '" +
+          inflated + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["nocs_shape"], "worn");
+  EXPECT_GE(j["canonical_extent_m"][1].get<double>(), 0.10);
+  EXPECT_TRUE(j["warnings"].empty()) << j["warnings"];
+}
+
 TEST(CliTest, SameSeedSameBytes) {
   const std::string a = Dir() + "/a.glb", b = Dir() + "/b.glb", c = Dir() + "/c.glb";
   ASSERT_EQ(Vrg("garment make -c Top -s 9 -o '" + a + "'").code, 0);

@@ -7,6 +7,7 @@
 #include "sim/garment/canonical_box.h"
 #include "sim/garment/garment_outline.h"
 #include "sim/garment/pattern_mesher.h"
+#include "sim/garment/worn_shape.h"
 
 namespace vrg {
 namespace {
@@ -25,6 +26,23 @@ int64_t WeldedVertexCount(const PatternMesh& m) {
 
 }  // namespace
 
+double BodyHalfDepth(Category category, const GarmentParams& p) {
+  double half_width = 0;
+  switch (category) {
+    case Category::kTshirt:
+    case Category::kTop:
+      half_width = p.at("half_width");
+      break;
+    case Category::kTrousers:
+      half_width = p.at("waist_half_width") * p.at("hip_ratio");
+      break;
+    case Category::kSkirt:
+      half_width = p.at("waist_half_width");
+      break;
+  }
+  return p.at("body_depth") * 2 * half_width / M_PI;
+}
+
 Status GarmentOptions::Check() const {
   VRG_RETURN_IF_ERROR(
       CheckOptionRange("GarmentOptions.target_vertices", target_vertices, 300, 20000));
@@ -34,7 +52,7 @@ Status GarmentOptions::Check() const {
   VRG_RETURN_IF_ERROR(CheckOptionRange("GarmentOptions.gap_ramp_m", gap_ramp_m, 0.005, 0.2));
   VRG_RETURN_IF_ERROR(
       CheckOptionRange("GarmentOptions.smoothing_iterations", smoothing_iterations, 0, 100));
-  return Status::Ok();
+  return worn.Check();
 }
 
 StatusOr<GarmentAsset> MakeProceduralGarment(const GarmentOptions& options) {
@@ -108,7 +126,10 @@ StatusOr<GarmentAsset> MakeProceduralGarment(const GarmentOptions& options) {
   for (const auto& f : best.faces) g.faces.push_back(f);
   for (const auto& f : best.faces) g.faces.push_back({back[f[0]], back[f[2]], back[f[1]]});
 
-  g.nocs = ComputeNocs(g.rest_positions, g.canonical_box);
+  WornShapeOptions wo = options.worn;
+  wo.body_half_depth_m = BodyHalfDepth(options.category, params);
+  VRG_ASSIGN_OR_RETURN(g.worn_positions, MakeWornShape(g.rest_positions, g.faces, wo));
+  g.nocs = ComputeNocs(g.worn_positions, g.canonical_box);
   return g;
 }
 

@@ -18,6 +18,34 @@ constexpr int kSeedsPerCategory = 60;
 
 class GeneratorByCategory : public ::testing::TestWithParam<Category> {};
 
+// The worn shape is three-dimensional (front and back at least 10 cm apart somewhere, the front
+// layer in front of the back one) and close to isometric with the flat pattern.
+void ExpectAWornShape(const GarmentAsset& g) {
+  Box3d extent;
+  for (const Vec3f& p : g.worn_positions) extent.Extend(ToDouble(p));
+  EXPECT_GE(extent.Size().y, 0.10) << "front and back apart by a body";
+  int64_t in_front = 0, front = 0;
+  for (int64_t i = 0; i < g.vertex_count(); ++i) {
+    if (g.vertex_panel[i] != Panel::kFront) continue;
+    ++front;
+    in_front += g.worn_positions[i].y < g.worn_positions[g.twin[i]].y;
+  }
+  EXPECT_GT(in_front, 0.99 * front) << "the front layer stays in front of its back twin";
+  double max_stretch = 0, sum = 0;
+  int64_t edges = 0;
+  for (const auto& f : g.faces) {
+    for (int k = 0; k < 3; ++k) {
+      const int32_t a = f[k], b = f[(k + 1) % 3];
+      const double ratio = Norm(ToDouble(g.worn_positions[a] - g.worn_positions[b])) /
+                           Norm(ToDouble(g.rest_positions[a] - g.rest_positions[b]));
+      max_stretch = std::max(max_stretch, ratio - 1);
+      sum += std::abs(ratio - 1), ++edges;
+    }
+  }
+  EXPECT_LT(max_stretch, 0.15) << "no edge much longer than in the pattern";
+  EXPECT_LT(sum / edges, 0.01) << "mean edge-length change";
+}
+
 // Every property the generator promises, checked for many seeds of one category.
 TEST_P(GeneratorByCategory, MeshLabelsAndNocsHoldForManySeeds) {
   const Category category = GetParam();
@@ -52,6 +80,8 @@ TEST_P(GeneratorByCategory, MeshLabelsAndNocsHoldForManySeeds) {
 
     // Arrays and labels.
     ASSERT_EQ(static_cast<int64_t>(g.nocs.size()), n);
+    ASSERT_EQ(static_cast<int64_t>(g.worn_positions.size()), n);
+    EXPECT_EQ(g.nocs_shape(), NocsShape::kWorn);
     ASSERT_EQ(static_cast<int64_t>(g.vertex_panel.size()), n);
     ASSERT_EQ(static_cast<int64_t>(g.vertex_region.size()), n);
     ASSERT_EQ(static_cast<int64_t>(g.twin.size()), n);
@@ -92,9 +122,10 @@ TEST_P(GeneratorByCategory, MeshLabelsAndNocsHoldForManySeeds) {
         EXPECT_LT(p.x, 0.0f);
         ++right;
       }
-      // NOCS: inside the unit cube, and exactly the category-box formula.
-      EXPECT_TRUE(box.Contains(ToDouble(p))) << "vertex " << i;
-      const Vec3f expected = ComputeNocs(p, box);
+      // NOCS of the worn shape: inside the unit cube, and exactly the category-box formula.
+      const Vec3f& w = g.worn_positions[i];
+      EXPECT_TRUE(box.Contains(ToDouble(w))) << "vertex " << i;
+      const Vec3f expected = ComputeNocs(w, box);
       for (int k = 0; k < 3; ++k) {
         EXPECT_GE(g.nocs[i][k], 0.0f);
         EXPECT_LE(g.nocs[i][k], 1.0f);
@@ -121,6 +152,7 @@ TEST_P(GeneratorByCategory, MeshLabelsAndNocsHoldForManySeeds) {
       if ((side < 0 && normal.y < 0) || (side > 0 && normal.y > 0)) ++facing_right_way;
     }
     EXPECT_GT(facing_right_way, 0.99 * g.triangle_count());
+    ExpectAWornShape(g);
   }
   // One shared NOCS space: instances spread over the box, using much of its longest axis.
   const Vec3d extent = nocs_union.Size();
@@ -137,6 +169,8 @@ TEST_P(GeneratorByCategory, TheRestPoseDoesNotIntersectItself) {
     const GarmentAsset g = *MakeProceduralGarment(o);
     EXPECT_EQ(CountSelfIntersections(g.faces, g.rest_positions).intersecting_edges, 0)
         << "seed " << seed;
+    EXPECT_EQ(CountSelfIntersections(g.faces, g.worn_positions).intersecting_edges, 0)
+        << "worn, seed " << seed;
   }
 }
 
@@ -147,19 +181,23 @@ INSTANTIATE_TEST_SUITE_P(AllCategories, GeneratorByCategory,
                            return std::string(CategoryName(test_info.param));
                          });
 
-TEST(GeneratorTest, CanonicalBoxesContainTheParameterRangesTightly) {
+TEST(GeneratorTest, CanonicalBoxesContainTheWornShapesOverTheParameterRangesTightly) {
   for (Category c : AllCategories()) {
     SCOPED_TRACE(CategoryName(c));
     const Box3d fixed = CanonicalBox(c);
-    const Box3d ranges = ParamRangeBox(c);
-    EXPECT_TRUE(fixed.Contains(ranges))
-        << "the contract box must contain every garment; parameter-range box: [" << ranges.min.x
-        << " " << ranges.min.y << " " << ranges.min.z << "] .. [" << ranges.max.x << " "
-        << ranges.max.y << " " << ranges.max.z << "]";
+    const StatusOr<Box3d> ranges = WornRangeBox(c, 600);
+    ASSERT_TRUE(ranges.ok()) << ranges.status().ToString();
+    EXPECT_TRUE(fixed.Contains(*ranges))
+        << "the contract box must contain every garment; parameter-range box: [" << ranges->min.x
+        << " " << ranges->min.y << " " << ranges->min.z << "] .. [" << ranges->max.x << " "
+        << ranges->max.y << " " << ranges->max.z << "]";
     for (int k = 0; k < 3; ++k) {
-      EXPECT_LE(ranges.min[k] - fixed.min[k], 0.02) << "axis " << k << " loose: " << ranges.min[k];
-      EXPECT_LE(fixed.max[k] - ranges.max[k], 0.02) << "axis " << k << " loose: " << ranges.max[k];
+      EXPECT_LE(ranges->min[k] - fixed.min[k], 0.02)
+          << "axis " << k << " loose: " << ranges->min[k];
+      EXPECT_LE(fixed.max[k] - ranges->max[k], 0.02)
+          << "axis " << k << " loose: " << ranges->max[k];
     }
+    EXPECT_GE(ranges->Size().y, 0.2) << "a three-dimensional NOCS space";
   }
 }
 

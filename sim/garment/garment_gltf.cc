@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/file_util.h"
+#include "core/options.h"
 #include "sim/garment/garment_generator.h"
 
 namespace vrg {
@@ -67,6 +68,7 @@ Value ExtrasValue(const GarmentAsset& g) {
   for (const auto& [k, v] : g.params) params[k] = Value(v);
   o["params"] = Value(params);
   o["layer_gap_m"] = Value(g.layer_gap_m);
+  o["nocs_shape"] = Value(std::string(NocsShapeName(g.nocs_shape())));
   Value::Object box;
   box["min"] = Vec3Value(g.canonical_box.min);
   box["max"] = Vec3Value(g.canonical_box.max);
@@ -299,7 +301,7 @@ Status AppendNode(const Reader& r, int node, const std::array<double, 16>& paren
 StatusOr<std::string> EncodeGarmentGlb(const GarmentAsset& g) {
   const size_t n = g.rest_positions.size();
   if (g.nocs.size() != n || g.vertex_panel.size() != n || g.vertex_region.size() != n ||
-      g.twin.size() != n) {
+      g.twin.size() != n || (!g.worn_positions.empty() && g.worn_positions.size() != n)) {
     return Status::Internal("garment asset arrays have inconsistent lengths");
   }
   tinygltf::Model m;
@@ -331,6 +333,11 @@ StatusOr<std::string> EncodeGarmentGlb(const GarmentAsset& g) {
   }
   const int nocs = AddAccessor(&m, AddBufferView(&m, g.nocs, TINYGLTF_TARGET_ARRAY_BUFFER),
                                TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
+  const int worn =
+      g.worn_positions.empty()
+          ? -1
+          : AddAccessor(&m, AddBufferView(&m, g.worn_positions, TINYGLTF_TARGET_ARRAY_BUFFER),
+                        TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
   const int lab = AddAccessor(&m, AddBufferView(&m, labels, TINYGLTF_TARGET_ARRAY_BUFFER),
                               TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_TYPE_VEC4, n);
   const int tw = AddAccessor(&m, AddBufferView(&m, twin, TINYGLTF_TARGET_ARRAY_BUFFER),
@@ -345,6 +352,7 @@ StatusOr<std::string> EncodeGarmentGlb(const GarmentAsset& g) {
   prim.indices = idx;
   prim.attributes["POSITION"] = pos;
   prim.attributes["_NOCS"] = nocs;
+  if (worn >= 0) prim.attributes["_WORN"] = worn;
   prim.attributes["_LABELS"] = lab;
   prim.attributes["_TWIN"] = tw;
   tinygltf::Mesh mesh;
@@ -380,13 +388,22 @@ namespace {
 
 // The garment's own fields from the mesh's extras object `x` (at field path `ef`).
 Status ReadGarmentExtras(const Reader& r, const Value& x, const std::string& ef,
-                         GarmentAsset* out) {
+                         int* format_version, NocsShape* nocs_shape, GarmentAsset* out) {
   GarmentAsset& g = *out;
   VRG_ASSIGN_OR_RETURN(const double version, GetNumber(r, x, "format_version", ef));
-  if (version != kGarmentFormatVersion) {
-    return r.Error(ef + ".format_version", "unsupported version " + std::to_string(version) +
-                                               " (this build reads " +
+  if (version != 1 && version != kGarmentFormatVersion) {
+    return r.Error(ef + ".format_version", "unsupported version " + FormatNumber(version) +
+                                               " (this build reads 1 to " +
                                                std::to_string(kGarmentFormatVersion) + ")");
+  }
+  *format_version = static_cast<int>(version);
+  if (version >= 2) {
+    const std::string shape = x.Has("nocs_shape") && x.Get("nocs_shape").IsString()
+                                  ? x.Get("nocs_shape").Get<std::string>()
+                                  : "";
+    if (shape != "worn" && shape != "flat")
+      return r.Error(ef + ".nocs_shape", "expected \"worn\" or \"flat\"");
+    *nocs_shape = *ParseNocsShape(shape);
   }
   if (!x.Has("category") || !x.Get("category").IsString()) {
     return r.Error(ef + ".category", "missing string");
@@ -424,6 +441,30 @@ Status ReadGarmentExtras(const Reader& r, const Value& x, const std::string& ef,
   g.canonical_box = Box3d(lo, hi);
   if (g.canonical_box.Empty() || !(g.canonical_box.MaxEdge() > 0)) {
     return r.Error(ef + ".canonical_box", "empty box");
+  }
+  return Status::Ok();
+}
+
+// The worn positions (`_WORN`), which a worn-NOCS garment must have and a flat one must not.
+Status ReadWornPositions(const Reader& r, const tinygltf::Primitive& prim, const std::string& pf,
+                         NocsShape shape, GarmentAsset* out) {
+  auto it = prim.attributes.find("_WORN");
+  const std::string f = pf + ".attributes._WORN";
+  if (shape == NocsShape::kFlat) {
+    if (it != prim.attributes.end()) return r.Error(f, "present, but nocs_shape is \"flat\"");
+    return Status::Ok();
+  }
+  if (it == prim.attributes.end()) return r.Error(f, "missing (nocs_shape is \"worn\")");
+  VRG_ASSIGN_OR_RETURN(const auto worn,
+                       r.Read<float>(it->second, TINYGLTF_COMPONENT_TYPE_FLOAT, 3, f));
+  if (worn.size() != 3 * out->rest_positions.size())
+    return r.Error(f,
+                   "count differs from POSITION's " + std::to_string(out->rest_positions.size()));
+  for (size_t i = 0; i < worn.size(); i += 3) {
+    const Vec3f p(worn[i], worn[i + 1], worn[i + 2]);
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      return r.Error(f, "vertex " + std::to_string(i / 3) + " is not finite");
+    out->worn_positions.push_back(p);
   }
   return Status::Ok();
 }
@@ -511,11 +552,14 @@ StatusOr<GarmentAsset> ReadGarmentGlb(const std::string& path) {
                            "import` for other meshes)");
   }
   GarmentAsset g;
-  VRG_RETURN_IF_ERROR(ReadGarmentExtras(r, mesh.extras.Get(kExtrasKey), ef, &g));
+  int version = 0;
+  NocsShape shape = NocsShape::kFlat;  // format 1 has no worn shapes
+  VRG_RETURN_IF_ERROR(ReadGarmentExtras(r, mesh.extras.Get(kExtrasKey), ef, &version, &shape, &g));
   if (mesh.primitives.size() != 1) return r.Error("meshes[0].primitives", "expected exactly 1");
   const tinygltf::Primitive& prim = mesh.primitives[0];
   const std::string pf = "meshes[0].primitives[0]";
   VRG_RETURN_IF_ERROR(ReadGarmentVertices(r, prim, pf, &g));
+  VRG_RETURN_IF_ERROR(ReadWornPositions(r, prim, pf, shape, &g));
   VRG_RETURN_IF_ERROR(ReadGarmentFaces(r, prim, pf, &g));
   return g;
 }

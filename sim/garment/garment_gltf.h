@@ -3,6 +3,7 @@
 //   _NOCS    FLOAT VEC3          per-vertex NOCS in [0, 1]^3
 //   _LABELS  UNSIGNED_BYTE VEC4  (panel, region, 0, 0), see garment_types.h
 //   _TWIN    FLOAT SCALAR        front/back twin vertex index, -1 if unknown
+//   _WORN    FLOAT VEC3          the worn shape NOCS is defined on (format 2, nocs_shape "worn")
 //   meshes[0].extras.vrgarment   metadata, schema in schemas/garment.schema.json
 // Encoding is deterministic: the same asset gives the same bytes.
 #pragma once
@@ -17,13 +18,14 @@
 
 namespace vrg {
 
-constexpr int kGarmentFormatVersion = 1;
+// 2 added the worn shape (`_WORN`, extras.nocs_shape). Format 1 files read as flat-NOCS garments.
+constexpr int kGarmentFormatVersion = 2;
 
 // The .glb bytes of `asset`.
 StatusOr<std::string> EncodeGarmentGlb(const GarmentAsset& asset);
 // Encodes and writes atomically (a crash never leaves a partial file at `path`).
 Status WriteGarmentGlb(const GarmentAsset& asset, const std::string& path);
-// Reads a garment written by WriteGarmentGlb; errors name the file and field.
+// Reads a garment written by WriteGarmentGlb (format 1 or 2); errors name the file and field.
 StatusOr<GarmentAsset> ReadGarmentGlb(const std::string& path);
 
 // Any triangle mesh from a .gltf/.glb file (all triangle primitives of the default scene, node

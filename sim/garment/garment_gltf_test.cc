@@ -86,6 +86,35 @@ void Patch(const std::string& path, const std::string& from, const std::string& 
   ASSERT_TRUE(WriteFileAtomic(path, bytes).ok());
 }
 
+// Files written before worn shapes existed (format 1: no _WORN, no nocs_shape) read as garments
+// whose NOCS is of the flat pattern.
+TEST(GarmentGltfTest, FormatOneFilesReadAsFlatNocs) {
+  const std::string dir = testing::ScratchDir("gltf_v1");
+  GarmentAsset flat = Make(Category::kSkirt, 2);
+  flat.worn_positions.clear();
+  ASSERT_TRUE(WriteGarmentGlb(flat, dir + "/v1.glb").ok());
+  Patch(dir + "/v1.glb", "\"format_version\":2", "\"format_version\":1");
+  Patch(dir + "/v1.glb", "\"nocs_shape\":\"flat\"", "\"unused_key\":\"flat\"");
+  auto g = ReadGarmentGlb(dir + "/v1.glb");
+  ASSERT_TRUE(g.ok()) << g.status().ToString();
+  EXPECT_EQ(g->nocs_shape(), NocsShape::kFlat);
+  EXPECT_TRUE(g->worn_positions.empty());
+  EXPECT_EQ(g->nocs, flat.nocs);
+  EXPECT_EQ(&g->canonical_positions(), &g->rest_positions);
+}
+
+TEST(GarmentGltfTest, WornShapeRoundTripsBitForBit) {
+  const std::string dir = testing::ScratchDir("gltf_worn");
+  const GarmentAsset g = Make(Category::kTshirt, 5);
+  ASSERT_EQ(g.nocs_shape(), NocsShape::kWorn);
+  ASSERT_TRUE(WriteGarmentGlb(g, dir + "/t.glb").ok());
+  auto back = ReadGarmentGlb(dir + "/t.glb");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->worn_positions, g.worn_positions);
+  EXPECT_EQ(back->rest_positions, g.rest_positions);
+  EXPECT_EQ(back->nocs, g.nocs);
+}
+
 TEST(GarmentGltfTest, BadFilesGiveErrorsNamingFileAndField) {
   const std::string dir = testing::ScratchDir("gltf_bad");
   const std::string good = dir + "/good.glb";
@@ -121,11 +150,21 @@ TEST(GarmentGltfTest, BadFilesGiveErrorsNamingFileAndField) {
 
   const std::string version = dir + "/version.glb";
   ASSERT_TRUE(WriteFileAtomic(version, bytes).ok());
-  Patch(version, "\"format_version\":1", "\"format_version\":7");
+  Patch(version, "\"format_version\":2", "\"format_version\":7");
   auto v = ReadGarmentGlb(version);
   ASSERT_FALSE(v.ok());
   EXPECT_NE(v.status().message().find("format_version': unsupported version"), std::string::npos)
       << v.status().message();
+
+  const std::string worn = dir + "/worn.glb";
+  ASSERT_TRUE(WriteFileAtomic(worn, bytes).ok());
+  Patch(worn, "\"_WORN\"", "\"_WARN\"");
+  auto w = ReadGarmentGlb(worn);
+  ASSERT_FALSE(w.ok());
+  EXPECT_NE(w.status().message().find("worn.glb: field 'meshes[0].primitives[0].attributes._WORN': "
+                                      "missing (nocs_shape is \"worn\")"),
+            std::string::npos)
+      << w.status().message();
 
   const std::string labels = dir + "/labels.glb";
   ASSERT_TRUE(WriteFileAtomic(labels, bytes).ok());

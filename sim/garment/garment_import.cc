@@ -63,7 +63,7 @@ Status ImportOptions::Check() const {
     VRG_RETURN_IF_ERROR(CheckOption(!canonical_box->Empty() && canonical_box->MaxEdge() > 0,
                                     "ImportOptions.canonical_box", "must have min < max"));
   }
-  return Status::Ok();
+  return worn.Check();
 }
 
 namespace {
@@ -190,8 +190,9 @@ Status CheckTopology(const std::string& path, const ImportOptions& options,
   return Status::Ok();
 }
 
-// The asset of `positions` and `faces` in the category's canonical box: NOCS from the box, and
-// no panels, regions or twins (an imported mesh carries none).
+// The asset of `positions` and `faces` in the category's canonical box: the canonical shape (the
+// mesh, or its inflation for a flat pattern), NOCS from the box, and no panels, regions or twins
+// (an imported mesh carries none).
 StatusOr<GarmentAsset> ImportedAsset(const std::string& path, const ImportOptions& options,
                                      std::vector<Vec3f> positions,
                                      std::vector<std::array<int32_t, 3>> faces) {
@@ -199,19 +200,27 @@ StatusOr<GarmentAsset> ImportedAsset(const std::string& path, const ImportOption
   g.category = options.category;
   g.source = "imported";
   g.canonical_box = options.canonical_box ? *options.canonical_box : CanonicalBox(options.category);
-  for (size_t i = 0; i < positions.size(); ++i) {
-    const Vec3d p = ToDouble(positions[i]);
+  if (options.shape == ImportShape::kFlat) {
+    StatusOr<std::vector<Vec3f>> worn = MakeWornShape(positions, faces, options.worn);
+    if (!worn.ok()) return worn.status().WithContext(path);
+    g.worn_positions = std::move(*worn);
+  } else {
+    g.worn_positions = positions;
+  }
+  for (size_t i = 0; i < g.worn_positions.size(); ++i) {
+    const Vec3d p = ToDouble(g.worn_positions[i]);
     if (!g.canonical_box.Contains(p, 1e-6)) {
       return Status::InvalidArgument(
-          path + ": vertex " + std::to_string(i) + " at " + FormatVec(p) +
+          path + ": vertex " + std::to_string(i) +
+          (options.shape == ImportShape::kFlat ? " worn" : "") + " at " + FormatVec(p) +
           " m lies outside the canonical box " + FormatVec(g.canonical_box.min) + " .. " +
           FormatVec(g.canonical_box.max) +
-          " (wrong --up axis or units? or give a --canonical-box that contains the mesh)");
+          " (wrong --up axis, --shape or units? or give a --canonical-box that contains the mesh)");
     }
   }
   g.rest_positions = std::move(positions);
   g.faces = std::move(faces);
-  g.nocs = ComputeNocs(g.rest_positions, g.canonical_box);
+  g.nocs = ComputeNocs(g.worn_positions, g.canonical_box);
   for (Vec3f& q : g.nocs) {  // float rounding at the box faces
     for (int k = 0; k < 3; ++k) q[k] = std::min(1.0f, std::max(0.0f, q[k]));
   }

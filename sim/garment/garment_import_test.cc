@@ -46,16 +46,25 @@ ImportOptions Options(Category c) {
   return o;
 }
 
+// A flat pattern inflated as the generator does it.
+ImportOptions FlatOptions(const GarmentAsset& g) {
+  ImportOptions o = Options(g.category);
+  o.shape = ImportShape::kFlat;
+  o.worn.body_half_depth_m = BodyHalfDepth(g.category, g.params);
+  return o;
+}
+
 TEST(GarmentImportTest, GlbRoundTripGivesSameVerticesFacesAndNocs) {
   const std::string dir = testing::ScratchDir("import_glb");
   const GarmentAsset g = Shirt();
   ASSERT_TRUE(WriteGarmentGlb(g, dir + "/shirt.glb").ok());
   std::vector<std::string> warnings;
-  auto imported = ImportGarmentMesh(dir + "/shirt.glb", Options(Category::kTshirt), &warnings);
+  auto imported = ImportGarmentMesh(dir + "/shirt.glb", FlatOptions(g), &warnings);
   ASSERT_TRUE(imported.ok()) << imported.status().ToString();
   EXPECT_TRUE(warnings.empty());
   EXPECT_EQ(imported->rest_positions, g.rest_positions);
   EXPECT_EQ(imported->faces, g.faces);
+  EXPECT_EQ(imported->worn_positions, g.worn_positions);
   EXPECT_EQ(imported->nocs, g.nocs);
   EXPECT_EQ(imported->source, "imported");
   EXPECT_FALSE(imported->seed.has_value());
@@ -73,10 +82,10 @@ TEST(GarmentImportTest, ObjImportMatchesAndConvertsYUp) {
   const GarmentAsset g = Shirt();
   testing::WriteText(dir + "/z.obj", ObjText(g.rest_positions, g.faces));
   testing::WriteText(dir + "/y.obj", ObjText(g.rest_positions, g.faces, /*y_up=*/true));
-  ImportOptions y_up = Options(Category::kTshirt);
+  ImportOptions y_up = FlatOptions(g);
   y_up.up = UpAxis::kY;
-  for (const auto& [file, options] : {std::make_pair(dir + "/z.obj", Options(Category::kTshirt)),
-                                      std::make_pair(dir + "/y.obj", y_up)}) {
+  for (const auto& [file, options] :
+       {std::make_pair(dir + "/z.obj", FlatOptions(g)), std::make_pair(dir + "/y.obj", y_up)}) {
     SCOPED_TRACE(file);
     auto imported = ImportGarmentMesh(file, options);
     ASSERT_TRUE(imported.ok()) << imported.status().ToString();
@@ -85,10 +94,35 @@ TEST(GarmentImportTest, ObjImportMatchesAndConvertsYUp) {
     for (int64_t i = 0; i < g.vertex_count(); ++i) {
       for (int k = 0; k < 3; ++k) {
         ASSERT_NEAR(imported->rest_positions[i][k], g.rest_positions[i][k], 1e-6);
-        ASSERT_NEAR(imported->nocs[i][k], g.nocs[i][k], 1e-6);
+        // The OBJ's printed positions differ in the last digits; so does their inflation.
+        ASSERT_NEAR(imported->nocs[i][k], g.nocs[i][k], 1e-4);
       }
     }
   }
+}
+
+// A mesh of a garment as worn (CLOTH3D-style) is its own canonical shape: rest and worn positions
+// are the mesh, NOCS is the mesh in the category box.
+TEST(GarmentImportTest, WornMeshesKeepTheirShapeAsTheCanonicalOne) {
+  const std::string dir = testing::ScratchDir("import_worn");
+  const GarmentAsset g = Shirt();
+  testing::WriteText(dir + "/worn.obj", ObjText(g.worn_positions, g.faces));
+  auto imported = ImportGarmentMesh(dir + "/worn.obj", Options(Category::kTshirt));
+  ASSERT_TRUE(imported.ok()) << imported.status().ToString();
+  EXPECT_EQ(imported->nocs_shape(), NocsShape::kWorn);
+  EXPECT_EQ(imported->worn_positions, imported->rest_positions);
+  for (int64_t i = 0; i < g.vertex_count(); ++i) {
+    for (int k = 0; k < 3; ++k) ASSERT_NEAR(imported->nocs[i][k], g.nocs[i][k], 1e-6);
+  }
+  // The same mesh taken as a flat pattern has no fold between a -y and a +y layer to inflate.
+  ImportOptions flat = Options(Category::kTshirt);
+  flat.shape = ImportShape::kFlat;
+  testing::WriteText(dir + "/sheet.obj", "v 0 0 0\nv 0.1 0 0\nv 0.1 0 0.1\nf 1 2 3\n");
+  auto sheet = ImportGarmentMesh(dir + "/sheet.obj", flat);
+  ASSERT_FALSE(sheet.ok());
+  EXPECT_NE(sheet.status().message().find("sheet.obj: worn shape: no seam joins"),
+            std::string::npos)
+      << sheet.status().message();
 }
 
 TEST(GarmentImportTest, CustomBoxAndRepairs) {

@@ -24,6 +24,8 @@ const std::vector<ParamSpec> kTshirt = {
     {"cuff_ratio", 0.45, 0.92, "ratio",
      "cuff height over armhole_depth (short 0.72-0.92, long 0.45-0.62)"},
     {"sleeve_angle", 0, 15, "deg", "sleeve droop below horizontal in the T-pose"},
+    {"body_depth", 0.60, 0.85, "ratio",
+     "the wearer's depth over the diameter of a round body of the garment's girth (worn shape)"},
 };
 
 const std::vector<ParamSpec> kTrousers = {
@@ -33,6 +35,8 @@ const std::vector<ParamSpec> kTrousers = {
     {"rise", 0.24, 0.32, "m", "waist to crotch"},
     {"hem_ratio", 0.60, 0.85, "ratio", "leg opening width over the hip half width"},
     {"leg_spread", 2, 8, "deg", "angle of each leg from vertical in the T-pose"},
+    {"body_depth", 0.60, 0.85, "ratio",
+     "the wearer's depth over the diameter of a round body of the garment's girth (worn shape)"},
 };
 
 const std::vector<ParamSpec> kTop = {
@@ -43,12 +47,16 @@ const std::vector<ParamSpec> kTop = {
     {"neck_depth", 0.08, 0.16, "m", "depth of the neckline below the neck points"},
     {"strap_width", 0.04, 0.07, "m", "shoulder seam length between neck and armhole"},
     {"armhole_depth", 0.17, 0.24, "m", "shoulder point to armpit height"},
+    {"body_depth", 0.60, 0.85, "ratio",
+     "the wearer's depth over the diameter of a round body of the garment's girth (worn shape)"},
 };
 
 const std::vector<ParamSpec> kSkirt = {
     {"waist_half_width", 0.15, 0.22, "m", "half the waist width (straight-line, corner to corner)"},
     {"length", 0.35, 0.75, "m", "waist to hem along the side seam"},
     {"flare", 4, 22, "deg", "angle of each side seam from vertical"},
+    {"body_depth", 0.60, 0.85, "ratio",
+     "the wearer's depth over the diameter of a round body of the garment's girth (worn shape)"},
 };
 
 const ParamSpec* FindSpec(const std::vector<ParamSpec>& specs, const std::string& name) {

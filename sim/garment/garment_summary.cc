@@ -1,5 +1,6 @@
 #include "sim/garment/garment_summary.h"
 
+#include <algorithm>
 #include <cstdio>
 
 namespace vrg {
@@ -7,10 +8,27 @@ namespace {
 
 nlohmann::json Vec(const Vec3d& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 
-std::string Fmt(const char* fmt, double a, double b, double c) {
-  char buf[128];
+std::string Fmt(const char* fmt, double a, double b = 0, double c = 0) {
+  char buf[256];
   std::snprintf(buf, sizeof(buf), fmt, a, b, c);
   return buf;
+}
+
+// A warning for each axis of the canonical shape that spans less than 2 % of the largest: NOCS
+// along it is (nearly) constant.
+void CheckCanonicalExtent(GarmentSummary* s) {
+  const Box3d& b = s->canonical_extent;
+  const Vec3d e = b.max - b.min;
+  const double largest = std::max({e.x, e.y, e.z});
+  const char* axes = "xyz";
+  for (int k = 0; k < 3; ++k) {
+    if (e[k] < 0.02 * largest) {
+      s->warnings.push_back(Fmt("the canonical shape spans %.4f m along ", e[k]) + axes[k] +
+                            Fmt(", under 2 %% of its largest extent %.3f m: NOCS along that axis "
+                                "carries no shape",
+                                largest));
+    }
+  }
 }
 
 }  // namespace
@@ -26,6 +44,8 @@ GarmentSummary SummarizeGarment(const GarmentAsset& asset, const std::string& pa
     s.nocs_min = nocs.min;
     s.nocs_max = nocs.max;
   }
+  for (const Vec3f& p : asset.canonical_positions()) s.canonical_extent.Extend(ToDouble(p));
+  if (!s.canonical_extent.Empty()) CheckCanonicalExtent(&s);
   for (Panel p : asset.vertex_panel) ++s.panel_counts[static_cast<int>(p)];
   for (Region r : asset.vertex_region) ++s.region_counts[static_cast<int>(r)];
   return s;
@@ -51,8 +71,11 @@ nlohmann::json GarmentSummaryJson(const GarmentSummary& s) {
   j["mean_edge_m"] = s.mesh.mean_edge;
   j["nocs_min"] = Vec(s.nocs_min);
   j["nocs_max"] = Vec(s.nocs_max);
+  j["nocs_shape"] = NocsShapeName(g.nocs_shape());
+  j["canonical_extent_m"] = Vec(s.canonical_extent.max - s.canonical_extent.min);
   j["canonical_box"] = {{"min", Vec(g.canonical_box.min)}, {"max", Vec(g.canonical_box.max)}};
   j["layer_gap_m"] = g.layer_gap_m;
+  j["warnings"] = s.warnings;
   nlohmann::json panels = nlohmann::json::object(), regions = nlohmann::json::object();
   for (int i = 0; i < kNumPanels; ++i) {
     if (s.panel_counts[i]) panels[PanelName(static_cast<Panel>(i))] = s.panel_counts[i];
@@ -81,6 +104,9 @@ std::string GarmentSummaryText(const GarmentSummary& s) {
          ", " + std::to_string(s.mesh.components) + " component(s)\n";
   out += Fmt("  angles          min %.2f deg, max %.2f deg; mean edge %.4f m\n",
              s.mesh.min_angle_deg, s.mesh.max_angle_deg, s.mesh.mean_edge);
+  const Vec3d e = s.canonical_extent.max - s.canonical_extent.min;
+  out += "  canonical shape " + std::string(NocsShapeName(g.nocs_shape())) +
+         Fmt(", extent %.3f x %.3f x %.3f m\n", e.x, e.y, e.z);
   out += "  nocs            " + Fmt("[%.4f %.4f %.4f]", s.nocs_min.x, s.nocs_min.y, s.nocs_min.z) +
          " .. " + Fmt("[%.4f %.4f %.4f]", s.nocs_max.x, s.nocs_max.y, s.nocs_max.z) + "\n";
   out +=
@@ -113,6 +139,7 @@ std::string GarmentSummaryText(const GarmentSummary& s) {
     }
     out += "  params          " + params + "\n";
   }
+  for (const std::string& w : s.warnings) out += "  warning         " + w + "\n";
   return out;
 }
 

@@ -27,6 +27,14 @@ std::vector<Category> AllCategories() {
   return {Category::kTshirt, Category::kTrousers, Category::kTop, Category::kSkirt};
 }
 
+const char* NocsShapeName(NocsShape shape) { return shape == NocsShape::kWorn ? "worn" : "flat"; }
+
+std::optional<NocsShape> ParseNocsShape(std::string_view name) {
+  if (name == "worn") return NocsShape::kWorn;
+  if (name == "flat") return NocsShape::kFlat;
+  return std::nullopt;
+}
+
 const char* PanelName(Panel panel) {
   switch (panel) {
     case Panel::kFront:

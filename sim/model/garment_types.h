@@ -42,6 +42,12 @@ enum class Region : uint8_t {
 constexpr int kNumRegions = 7;
 const char* RegionName(Region region);  // "torso", "left_sleeve", ..., "unknown"
 
+// The shape a garment's NOCS is computed from: the worn, three-dimensional shape (VR-Folding's
+// definition), or the flat pattern (garments, recordings and datasets made before worn shapes).
+enum class NocsShape : uint8_t { kFlat = 0, kWorn = 1 };
+const char* NocsShapeName(NocsShape shape);  // "flat", "worn"
+std::optional<NocsShape> ParseNocsShape(std::string_view name);
+
 // The number of openings (boundary loops) a garment of this category has:
 // Tshirt 4 (neck, hem, 2 cuffs), Top 4 (neck, hem, 2 armholes), Trousers 3 (waist, 2 leg
 // openings), Skirt 2 (waist, hem).

@@ -68,10 +68,18 @@ def check(path, schema, vrgarment):
     scale = 1 / (box_max - box_min).max()
     np.testing.assert_allclose(extras["nocs"]["center"], center, rtol=0, atol=1e-12)
     np.testing.assert_allclose(extras["nocs"]["scale"], scale, rtol=1e-12)
-    expected = (pos.astype(np.float64) - center) * scale + 0.5
+    # NOCS is of the worn shape (_WORN) in format 2 "worn" files, of POSITION in flat ones.
+    shape = extras.get("nocs_shape", "flat")
+    assert ("_WORN" in prim["attributes"]) == (shape == "worn"), shape
+    canon = accessor(prim["attributes"]["_WORN"])[1] if shape == "worn" else pos
+    assert canon.shape == pos.shape
+    if shape == "worn":
+        extent = canon.max(axis=0) - canon.min(axis=0)
+        assert extent[1] >= 0.10, "worn shape only %.3f m deep" % extent[1]
+    expected = (canon.astype(np.float64) - center) * scale + 0.5
     np.testing.assert_allclose(nocs, expected, rtol=0, atol=1e-6)
     assert nocs.min() >= 0 and nocs.max() <= 1, "NOCS outside [0,1]^3"
-    assert np.all((pos >= box_min - 1e-6) & (pos <= box_max + 1e-6)), "vertex outside the box"
+    assert np.all((canon >= box_min - 1e-6) & (canon <= box_max + 1e-6)), "vertex outside the box"
 
     assert labels[:, 0].max() < len(extras["panel_names"])
     assert labels[:, 1].max() < len(extras["region_names"])

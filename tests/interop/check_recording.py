@@ -84,7 +84,9 @@ def main():
                        np.asarray(g["nocs"], "<f4").tobytes(),
                        np.asarray(g["vertex_panel"], "u1").tobytes(),
                        np.asarray(g["vertex_region"], "u1").tobytes(),
-                       np.asarray(g["twin"], "<i4").tobytes()])
+                       np.asarray(g["twin"], "<i4").tobytes(),
+                       np.asarray(g.get("worn_positions", []), "<f4").tobytes()])
+    assert ("worn_positions" in g) == (g.get("nocs_shape", "flat") == "worn")
     assert content == g["content_hash"], (content, g["content_hash"])
     nocs = np.asarray(g["nocs"]).reshape(-1, 3)
     assert nocs.min() >= 0 and nocs.max() <= 1

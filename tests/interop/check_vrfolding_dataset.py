@@ -63,6 +63,45 @@ def check_self_intersection(vrg, ds_path, root):
             assert track["max_intersecting_edges"] >= n
 
 
+def check_worn_nocs(vrg, ds_path, root):
+    """The NOCS is of the worn shapes, and says so: every category's NOCS spans >= 10 cm in y
+    (front to back) and every instance's winding-number volume has voxels inside, as numpy counts
+    them and as `dataset check --json` reports them."""
+    report = json.loads(run(vrg, "dataset", "check", ds_path, "--json"))
+    assert report["warnings"] == [], report["warnings"]
+    for cat in ["Skirt", "Top"]:
+        g = root[cat]
+        assert dict(root.attrs)["nocs_shape"][cat] == "worn" and dict(g.attrs)["nocs_shape"] == "worn"
+        lo, hi = g["summary"]["cloth_canonical_aabb_union"][:]
+        edge = float((hi - lo).max())
+        nocs = np.concatenate([np.asarray(g["samples"][k]["mesh"]["cloth_nocs_verts"])
+                               for k in list(g["samples"].group_keys())[::10]])
+        depth_m = float(nocs[:, 1].max() - nocs[:, 1].min()) * edge
+        assert depth_m >= 0.10, (cat, depth_m)
+        rep = report["categories"][cat]
+        assert rep["nocs_shape"] == "worn" and abs(rep["nocs_extent"][1] * edge - depth_m) < 0.05, rep
+        for inst, inside in rep["volume_inside"].items():
+            vol = g["instances"][inst]["volume"]["nocs_winding_number_field"]["128"][:]
+            frac = float((vol.astype(np.float32) > 0.5).mean())
+            assert frac > 0.01 and abs(frac - inside) < 1e-9, (cat, inst, frac, inside)
+
+
+def check_mixed_nocs_refused(vrg, store, work):
+    """A render group of flat-NOCS (as stores made before worn shapes are) next to worn ones of the
+    same category: the export refuses, naming both, and leaves no dataset behind."""
+    mixed = os.path.join(work, "mixed.zarr")
+    shutil.copytree(store, mixed)
+    groups = sorted(g for g in os.listdir(mixed) if g.startswith("folding_Top"))
+    attrs_path = os.path.join(mixed, groups[-1], ".zattrs")
+    attrs = json.load(open(attrs_path))
+    del attrs["nocs_shape"]
+    json.dump(attrs, open(attrs_path, "w"))
+    out = os.path.join(work, "mixed_dataset.zarr")
+    r = subprocess.run([vrg, "export", "vrfolding", mixed, "--out", out], capture_output=True, text=True)
+    assert r.returncode != 0 and "Top mixes NOCS definitions" in r.stderr, (r.returncode, r.stderr)
+    assert groups[-1] in r.stderr and not os.path.exists(out), r.stderr
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--vrgarment", required=True)
@@ -178,6 +217,8 @@ def main():
     check = run(vrg, "dataset", "check", ds_path)
     assert check.strip().endswith(": ok"), check
     check_self_intersection(vrg, ds_path, root)
+    check_worn_nocs(vrg, ds_path, root)
+    check_mixed_nocs_refused(vrg, store, a.work)
     print(f"ok: {ds_path}: {report['frames']} frames")
 
 
