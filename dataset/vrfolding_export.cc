@@ -18,6 +18,7 @@
 #include "core/time.h"
 #include "dataset/vrfolding_layout.h"
 #include "dataset/winding_number.h"
+#include "recording/recording_header.h"
 #include "render/render_store_layout.h"
 #include "zarr/zarr_store.h"
 
@@ -91,6 +92,49 @@ Status Publish(const std::string& tmp, const std::string& out) {
   return Status::Ok();
 }
 
+// A render group's episode from its attributes, every field that becomes a path or a name checked:
+// the category must be a VR-Folding name, the episode id a safe name ([A-Za-z0-9_-]{1,96}).
+StatusOr<Episode> EpisodeFromAttributes(const std::string& store, const std::string& group,
+                                        const nlohmann::json& attrs) {
+  const std::string file = store + "/" + group + "/.zattrs";
+  auto string_field = [&](const nlohmann::json& o, const char* key, const std::string& fallback,
+                          std::string* out) -> Status {
+    if (!o.contains(key)) {
+      *out = fallback;
+      return Status::Ok();
+    }
+    if (!o[key].is_string())
+      return Status::AtField(StatusCode::kDataLoss, file, key, "expected a string");
+    *out = o[key].get<std::string>();
+    return Status::Ok();
+  };
+  Episode ep;
+  ep.store = store;
+  ep.group = group;
+  ep.attrs = attrs;
+  VRG_RETURN_IF_ERROR(string_field(attrs, "category", "", &ep.category));
+  if (!ParseCategory(ep.category))
+    return Status::AtField(
+        StatusCode::kDataLoss, file, "category",
+        "\"" + ep.category.substr(0, 64) + "\" is not one of Tshirt, Trousers, Top, Skirt");
+  VRG_RETURN_IF_ERROR(string_field(attrs, "episode_id", group, &ep.episode_id));
+  if (!IsSafeName(ep.episode_id))
+    return Status::AtField(StatusCode::kDataLoss, file, "episode_id",
+                           "not a safe name ([A-Za-z0-9_-]{1,96})");
+  std::string shape;
+  VRG_RETURN_IF_ERROR(string_field(attrs, "nocs_shape", "flat", &shape));
+  if (!ParseNocsShape(shape))
+    return Status::AtField(StatusCode::kDataLoss, file, "nocs_shape", "expected worn or flat");
+  const nlohmann::json settings = attrs.value("settings", nlohmann::json::object());
+  if (!settings.is_object())
+    return Status::AtField(StatusCode::kDataLoss, file, "settings", "expected an object");
+  VRG_RETURN_IF_ERROR(string_field(settings, "recording_garment_hash", "", &ep.garment_hash));
+  const nlohmann::json views = attrs.value("views", nlohmann::json(4));
+  if (!views.is_number_integer() || views.get<int64_t>() < 1 || views.get<int64_t>() > 64)
+    return Status::AtField(StatusCode::kDataLoss, file, "views", "expected an integer in [1, 64]");
+  return ep;
+}
+
 // Every complete render group of every store, sorted by category, then episode id.
 StatusOr<std::vector<Episode>> ListEpisodes(const std::vector<std::string>& stores) {
   std::vector<Episode> episodes;
@@ -105,20 +149,15 @@ StatusOr<std::vector<Episode>> ListEpisodes(const std::vector<std::string>& stor
     std::sort(groups.begin(), groups.end());
     for (const std::string& g : groups) {
       VRG_ASSIGN_OR_RETURN(const nlohmann::json attrs, store.ReadAttributes(g));
-      if (!attrs.is_object() || attrs.value("schema", "") != "vrg.render/1") continue;
-      if (!attrs.value("complete", false)) {
+      if (!attrs.is_object() || !attrs.contains("schema") || attrs["schema"] != "vrg.render/1")
+        continue;
+      if (attrs.value("complete", nlohmann::json(false)) != true) {
         return Status(
             StatusCode::kFailedPrecondition,
             store_path + "/" + g +
                 ": the render is not complete; run `vrgarment render` again to finish it");
       }
-      Episode ep;
-      ep.store = store_path;
-      ep.group = g;
-      ep.episode_id = attrs.value("episode_id", g);
-      ep.category = attrs.value("category", "");
-      ep.garment_hash = attrs["settings"].value("recording_garment_hash", "");
-      ep.attrs = attrs;
+      VRG_ASSIGN_OR_RETURN(Episode ep, EpisodeFromAttributes(store_path, g, attrs));
       episodes.push_back(ep);
     }
   }
@@ -430,7 +469,7 @@ Status ExportEpisode(const ZarrStore& ds, const Episode& ep, const ExportOptions
                      ProgressReporter* progress, ExportState* st) {
   const std::string& cat = ep.category;
   // Stores rendered before worn shapes existed carry flat NOCS and no attribute.
-  const std::string shape = ep.attrs.value("nocs_shape", "flat");
+  const std::string shape = ep.attrs.value("nocs_shape", std::string("flat"));
   const auto it = st->nocs_shape.emplace(cat, std::make_pair(shape, ep.episode_id)).first;
   if (it->second.first != shape) {
     return Status(StatusCode::kFailedPrecondition,
@@ -452,12 +491,13 @@ Status ExportEpisode(const ZarrStore& ds, const Episode& ep, const ExportOptions
   VRG_ASSIGN_OR_RETURN(const Box box, CanonicalBox(src));
   Extend(&st->canon_box[cat], box[0], box[1]);
   VRG_RETURN_IF_ERROR(WriteVolume(ds, src, o, st));
-  st->video_map[cat][ep.video_id] = {{"episode_id", ep.episode_id},
-                                     {"instance_id", ep.instance_id},
-                                     {"store", ep.store},
-                                     {"recording", ep.attrs.value("recording", "")}};
+  st->video_map[cat][ep.video_id] = {
+      {"episode_id", ep.episode_id},
+      {"instance_id", ep.instance_id},
+      {"store", ep.store},
+      {"recording", ep.attrs.value("recording", nlohmann::json(""))}};
   VRG_ASSIGN_OR_RETURN(const FrameSpecs fs, ReadFrameSpecs(src));
-  const int64_t F = fs.points.shape[0], V = ep.attrs.value("views", 4);
+  const int64_t F = fs.points.shape[0], V = ep.attrs.value("views", int64_t{4});
   for (int64_t k = 0; k < F; ++k) {
     VRG_RETURN_IF_ERROR(ExportFrame(ds, src, fs, k, V, o, st));
     if (progress) progress->Advance();

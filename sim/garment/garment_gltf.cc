@@ -155,12 +155,50 @@ struct Reader {
   }
 };
 
+// External buffers and images may only come from the glTF file's own folder (or below it): a URI
+// that resolves elsewhere ("../../etc/passwd", an absolute path) is refused without looking at it.
+bool InsideFolder(const std::string& file, const std::string& folder) {
+  std::error_code ec;
+  const std::filesystem::path f = std::filesystem::weakly_canonical(file, ec);
+  if (ec) return false;
+  const std::filesystem::path d =
+      std::filesystem::weakly_canonical(folder.empty() ? "." : folder, ec);
+  if (ec) return false;
+  const auto mismatch = std::mismatch(d.begin(), d.end(), f.begin(), f.end());
+  return mismatch.first == d.end() && mismatch.second != f.end();
+}
+
+bool FsExists(const std::string& file, void* folder) {
+  // Outside the folder: "exists", so that reading it fails with a clear error and nothing about
+  // the file (not even its existence) is revealed.
+  if (!InsideFolder(file, *static_cast<const std::string*>(folder))) return true;
+  return tinygltf::FileExists(file, nullptr);
+}
+
+std::string FsExpand(const std::string& path, void*) { return path; }  // no ~ or $VAR expansion
+
+bool FsRead(std::vector<unsigned char>* out, std::string* err, const std::string& file,
+            void* folder) {
+  if (!InsideFolder(file, *static_cast<const std::string*>(folder))) {
+    if (err) *err += "URI '" + file + "' lies outside the glTF file's folder; refused\n";
+    return false;
+  }
+  return tinygltf::ReadWholeFile(out, err, file, nullptr);
+}
+
+bool FsWrite(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+  if (err) *err += "writing is not allowed while reading a garment\n";
+  return false;
+}
+
 StatusOr<tinygltf::Model> LoadModel(const std::string& path) {
   VRG_ASSIGN_OR_RETURN(const std::string bytes, ReadFileToString(path));
   tinygltf::TinyGLTF loader;
   tinygltf::Model model;
   std::string err, warn;
-  const std::string base_dir = std::filesystem::path(path).parent_path().string();
+  std::string base_dir = std::filesystem::path(path).parent_path().string();
+  if (base_dir.empty()) base_dir = ".";
+  loader.SetFsCallbacks({&FsExists, &FsExpand, &FsRead, &FsWrite, &base_dir});
   bool ok;
   if (bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0) {
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn,
@@ -500,6 +538,13 @@ Status ReadGarmentVertices(const Reader& r, const tinygltf::Primitive& prim, con
   for (size_t i = 0; i < n; ++i) {
     g.rest_positions.push_back({pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]});
     g.nocs.push_back({nocs[3 * i], nocs[3 * i + 1], nocs[3 * i + 2]});
+    for (int k = 0; k < 3; ++k) {
+      if (!std::isfinite(pos[3 * i + k]))
+        return r.Error(pf + ".attributes.POSITION",
+                       "vertex " + std::to_string(i) + " is not finite");
+      if (!std::isfinite(nocs[3 * i + k]))
+        return r.Error(pf + ".attributes._NOCS", "vertex " + std::to_string(i) + " is not finite");
+    }
     if (labels[4 * i] >= kNumPanels || labels[4 * i + 1] >= kNumRegions) {
       return r.Error(pf + ".attributes._LABELS",
                      "vertex " + std::to_string(i) + ": panel or region id out of range");

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <filesystem>
 
 #include "core/file_util.h"
 #include "core/test_util.h"
@@ -166,6 +168,18 @@ TEST(GarmentGltfTest, BadFilesGiveErrorsNamingFileAndField) {
             std::string::npos)
       << w.status().message();
 
+  const std::string nan = dir + "/nan.glb";
+  GarmentAsset with_nan = Make(Category::kTrousers, 1);
+  with_nan.rest_positions[7].x = std::nanf("");
+  ASSERT_TRUE(WriteGarmentGlb(with_nan, nan).ok());
+  auto n = ReadGarmentGlb(nan);
+  ASSERT_FALSE(n.ok());
+  EXPECT_NE(
+      n.status().message().find(
+          "nan.glb: field 'meshes[0].primitives[0].attributes.POSITION': vertex 7 is not finite"),
+      std::string::npos)
+      << n.status().message();
+
   const std::string labels = dir + "/labels.glb";
   ASSERT_TRUE(WriteFileAtomic(labels, bytes).ok());
   Patch(labels, "\"_LABELS\"", "\"_LABELZ\"");
@@ -205,6 +219,41 @@ TEST(GarmentGltfTest, PlainGltfIsNotAGarmentButItsTrianglesLoadWithTransforms) {
   EXPECT_EQ(soup->positions[1], Vec3f(3, 2, 3));
   EXPECT_EQ(soup->positions[2], Vec3f(1, 4, 3));
   EXPECT_EQ(soup->faces.size(), 1u);
+}
+
+// A buffer URI is followed only inside the glTF file's folder: a sibling file loads; one reached
+// by "../" or an absolute path is refused without revealing anything about it.
+TEST(GarmentGltfTest, BufferUrisOutsideTheFilesFolderAreRefused) {
+  const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const std::string buf(reinterpret_cast<const char*>(pos), sizeof(pos));
+  const std::string root = testing::ScratchDir("gltf_uri");
+  const std::string dir = root + "/garments";
+  std::filesystem::create_directories(dir);
+  testing::WriteText(dir + "/tri.bin", buf);
+  testing::WriteText(root + "/secret.bin", buf + "more bytes than the buffer says");
+  auto gltf = [&](const std::string& uri) {
+    return R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
+      "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
+      "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],
+      "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36}],
+      "buffers":[{"byteLength":36,"uri":")" +
+           uri + R"("}]})";
+  };
+  testing::WriteText(dir + "/inside.gltf", gltf("tri.bin"));
+  auto inside = LoadGltfTriangles(dir + "/inside.gltf");
+  ASSERT_TRUE(inside.ok()) << inside.status().ToString();
+  EXPECT_EQ(inside->positions.size(), 3u);
+  for (const std::string& uri : {std::string("../secret.bin"), root + "/secret.bin",
+                                 std::string("../../../../../../etc/passwd")}) {
+    SCOPED_TRACE(uri);
+    testing::WriteText(dir + "/outside.gltf", gltf(uri));
+    auto outside = LoadGltfTriangles(dir + "/outside.gltf");
+    ASSERT_FALSE(outside.ok());
+    const std::string& m = outside.status().message();
+    EXPECT_NE(m.find("outside.gltf: not a readable glTF file"), std::string::npos) << m;
+    EXPECT_NE(m.find("lies outside the glTF file's folder"), std::string::npos) << m;
+    EXPECT_EQ(m.find("requestedBytes"), std::string::npos) << m;
+  }
 }
 
 }  // namespace

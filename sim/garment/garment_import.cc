@@ -2,11 +2,14 @@
 
 #include <tiny_obj_loader.h>
 
+#include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <sstream>
 
 #include "core/file_util.h"
 #include "core/options.h"
@@ -26,12 +29,50 @@ std::string FormatVec(const Vec3d& v) {
   return "(" + FormatNumber(v.x) + ", " + FormatNumber(v.y) + ", " + FormatNumber(v.z) + ")";
 }
 
+// tinyobjloader reads "nan", "abc" and "1e999" as numbers and wraps face indices past 2^31, so
+// the numbers of every `v` and `f` line are checked first: vertex coordinates finite decimals,
+// face indices non-zero integers that fit (negative ones count back from the last vertex).
+Status CheckObjNumbers(const std::string& path, const std::string& text) {
+  std::istringstream in(text);
+  std::string line;
+  for (int64_t n = 1; std::getline(in, line); ++n) {
+    std::istringstream tokens(line);
+    std::string kind, token;
+    tokens >> kind;
+    if (kind != "v" && kind != "f") continue;
+    auto bad = [&](const std::string& what) {
+      return Status::DataLoss(path + ": line " + std::to_string(n) + ": " + what);
+    };
+    for (int k = 0; tokens >> token; ++k) {
+      if (token[0] == '#') break;
+      if (kind == "v") {
+        if (k >= 3) break;  // optional w or colour
+        char* end = nullptr;
+        const double x = std::strtod(token.c_str(), &end);
+        if (end == token.c_str() || *end != '\0' || !std::isfinite(x))
+          return bad("vertex coordinate '" + token.substr(0, 32) + "' is not a finite number");
+      } else {
+        const std::string index = token.substr(0, token.find('/'));
+        char* end = nullptr;
+        errno = 0;
+        const long long i = std::strtoll(index.c_str(), &end, 10);
+        if (end == index.c_str() || *end != '\0' || errno == ERANGE || i == 0 || i > INT32_MAX ||
+            i < -static_cast<long long>(INT32_MAX))
+          return bad("face index '" + token.substr(0, 32) +
+                     "' is not a vertex number (a non-zero integer below 2^31)");
+      }
+    }
+  }
+  return Status::Ok();
+}
+
 StatusOr<TriangleSoup> LoadObj(const std::string& path) {
   VRG_ASSIGN_OR_RETURN(const std::string text, ReadFileToString(path));
   if (text.find('\0') != std::string::npos) {
     return Status::DataLoss(path + ": byte " + std::to_string(text.find('\0')) +
                             ": NUL byte: not a text OBJ file");
   }
+  VRG_RETURN_IF_ERROR(CheckObjNumbers(path, text));
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
   config.vertex_color = false;

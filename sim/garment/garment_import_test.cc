@@ -125,6 +125,33 @@ TEST(GarmentImportTest, WornMeshesKeepTheirShapeAsTheCanonicalOne) {
       << sheet.status().message();
 }
 
+// Numbers tinyobjloader would read as 0 or wrap around are errors naming the line and the token.
+TEST(GarmentImportTest, ObjNumbersThatAreNotNumbersAreRefusedWithTheirLine) {
+  const std::string dir = testing::ScratchDir("import_numbers");
+  const std::string ok_lines = "v 0 0 0\nv 0.1 0 0\n";
+  const struct {
+    std::string text, expected;
+  } cases[] = {
+      {ok_lines + "v nan 0 0.1\nf 1 2 3\n", "line 3: vertex coordinate 'nan' is not a finite"},
+      {ok_lines + "v abc 0 0.1\nf 1 2 3\n", "line 3: vertex coordinate 'abc'"},
+      {ok_lines + "v 1e999 0 0.1\nf 1 2 3\n", "line 3: vertex coordinate '1e999'"},
+      {ok_lines + "v 0 0 0.1\nf 4294967297 2 3\n", "line 4: face index '4294967297' is not"},
+      {ok_lines + "v 0 0 0.1\nf 0 2 3\n", "line 4: face index '0'"},
+      {ok_lines + "v 0 0 0.1\nf 1/x 2 three\n", "line 4: face index 'three'"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.expected);
+    testing::WriteText(dir + "/bad.obj", c.text);
+    auto r = ImportGarmentMesh(dir + "/bad.obj", Options(Category::kTop));
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("bad.obj: " + c.expected), std::string::npos)
+        << r.status().message();
+  }
+  // Negative (relative) indices and texture/normal indices are valid OBJ.
+  testing::WriteText(dir + "/rel.obj", "v 0 0 0\nv 0.1 0 0\nv 0 0 0.1\nvt 0 0\nf -3/1 -2/1 -1/1\n");
+  EXPECT_TRUE(ImportGarmentMesh(dir + "/rel.obj", Options(Category::kTop)).ok());
+}
+
 TEST(GarmentImportTest, CustomBoxAndRepairs) {
   const std::string dir = testing::ScratchDir("import_box");
   // A 1 m square with a duplicated corner (as exporters split vertices) and one orphan vertex.
