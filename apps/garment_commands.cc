@@ -97,6 +97,10 @@ int RunGarmentImport(const ImportArgs& a) {
   options.min_angle_deg = a.min_angle;
   options.weld_duplicates = !a.no_weld;
   options.shape = a.shape == "flat" ? ImportShape::kFlat : ImportShape::kWorn;
+  if (a.body_half_depth > 0 && options.shape != ImportShape::kFlat) {
+    ReportError("--body-half-depth: only with --shape flat (a worn mesh keeps its own shape)");
+    return 2;  // a usage error
+  }
   options.worn.body_half_depth_m = a.body_half_depth;
   std::vector<std::string> warnings;
   StatusOr<GarmentAsset> g = ImportGarmentMesh(a.file, options, &warnings);

@@ -253,8 +253,15 @@ void InspectCategory(const ZarrStore& ds, const std::string& dataset, const std:
                      bool check, const ExportOptions& o, DatasetReport* r) {
   CategoryInfo& info = r->categories[cat];
   StatusOr<nlohmann::json> cat_attrs = ds.ReadAttributes(cat);
-  if (cat_attrs.ok() && cat_attrs->is_object())
-    info.nocs_shape = cat_attrs->value("nocs_shape", std::string("flat"));
+  if (cat_attrs.ok() && cat_attrs->is_object() && cat_attrs->contains("nocs_shape")) {
+    const nlohmann::json& shape = (*cat_attrs)["nocs_shape"];
+    if (shape == "worn" || shape == "flat")
+      info.nocs_shape = shape.get<std::string>();
+    else
+      r->problems.push_back(dataset + "/" + cat +
+                            "/.zattrs: field 'nocs_shape': expected "
+                            "\"worn\" or \"flat\"");
+  }
   const std::vector<std::string> keys = SampleKeys(dataset, cat);
   info.frames = static_cast<int64_t>(keys.size());
   std::set<std::string> videos, instances, closed_videos;

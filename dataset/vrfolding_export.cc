@@ -199,16 +199,21 @@ struct ExportState {
   nlohmann::json video_map = nlohmann::json::object(), instance_map = nlohmann::json::object();
 };
 
-// One render group's source: its store and group, and its constant mesh.
+// One render group's source: its store and group, its dims, and its constant mesh.
 struct Source {
   const Episode* ep = nullptr;
   ZarrStore store;
   std::string g;  // "GROUP/"
+  RenderStoreDims dims;
   std::vector<int32_t> faces;
   std::vector<float> mesh_nocs;
   int64_t N = 0, T = 0;
+  // The array's spec, checked against the render-store table for this group's dims.
   StatusOr<ZarrArraySpec> Spec(RenderArray id) const {
-    return store.ReadArraySpec(g + RenderArrayName(id));
+    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec s, store.ReadArraySpec(g + RenderArrayName(id)));
+    VRG_RETURN_IF_ERROR(
+        CheckRenderArraySpec(id, s, dims, store.path() + "/" + g + RenderArrayName(id)));
+    return s;
   }
   StatusOr<std::string> Whole(RenderArray id, const ZarrArraySpec& s) const {
     return store.ReadChunk(g + RenderArrayName(id), s, std::vector<int64_t>(s.shape.size(), 0));
@@ -220,9 +225,52 @@ struct Source {
   }
 };
 
+// An integer attribute in [lo, hi], or an error naming the group's .zattrs and the field.
+StatusOr<int64_t> IntAttribute(const Episode& ep, const char* key, int64_t lo, int64_t hi) {
+  const nlohmann::json& a = ep.attrs;
+  if (!a.contains(key) || !a[key].is_number_integer() || a[key].get<int64_t>() < lo ||
+      a[key].get<int64_t>() > hi)
+    return Status::AtField(
+        StatusCode::kDataLoss, ep.store + "/" + ep.group + "/.zattrs", key,
+        "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return a[key].get<int64_t>();
+}
+
+// The group's dims: frames, views and image size from its attributes (frames must match the
+// source frame list), points, vertices and triangles from the first extent of the arrays that
+// define them, each bounded before anything is read.
+StatusOr<RenderStoreDims> GroupDims(const Episode& ep, const ZarrStore& store,
+                                    const std::string& g) {
+  RenderStoreDims d;
+  VRG_ASSIGN_OR_RETURN(d.frames, IntAttribute(ep, "frames", 0, 10000000));
+  const nlohmann::json& src = ep.attrs.value("source_frame_indices", nlohmann::json());
+  if (!src.is_array() || static_cast<int64_t>(src.size()) != d.frames)
+    return Status::AtField(StatusCode::kDataLoss, ep.store + "/" + ep.group + "/.zattrs",
+                           "source_frame_indices", "must list one index per frame");
+  VRG_ASSIGN_OR_RETURN(d.views, IntAttribute(ep, "views", 1, 64));
+  VRG_ASSIGN_OR_RETURN(d.width, IntAttribute(ep, "width", 1, 16384));
+  VRG_ASSIGN_OR_RETURN(d.height, IntAttribute(ep, "height", 1, 16384));
+  auto first_extent = [&](RenderArray id, int64_t hi, int64_t* out) -> Status {
+    const std::string name = g + RenderArrayName(id);
+    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec s, store.ReadArraySpec(name));
+    const size_t axis = RenderArrayInfoOf(id).per_frame ? 1 : 0;
+    if (s.shape.size() <= axis || s.shape[axis] > hi)
+      return Status::AtField(
+          StatusCode::kDataLoss, store.path() + "/" + name + "/.zarray", "shape",
+          "extent " + std::to_string(axis) + " missing or above " + std::to_string(hi));
+    *out = s.shape[axis];
+    return Status::Ok();
+  };
+  VRG_RETURN_IF_ERROR(first_extent(RenderArray::kPoints, int64_t{1} << 24, &d.points));
+  VRG_RETURN_IF_ERROR(first_extent(RenderArray::kMeshNocs, 1000000, &d.vertices));
+  VRG_RETURN_IF_ERROR(first_extent(RenderArray::kFaces, 4000000, &d.triangles));
+  return d;
+}
+
 StatusOr<Source> OpenSource(const Episode& ep) {
   VRG_ASSIGN_OR_RETURN(ZarrStore store, ZarrStore::Open(ep.store, false));
-  Source src{&ep, store, ep.group + "/", {}, {}, 0, 0};
+  Source src{&ep, store, ep.group + "/", {}, {}, {}, 0, 0};
+  VRG_ASSIGN_OR_RETURN(src.dims, GroupDims(ep, store, src.g));
   VRG_ASSIGN_OR_RETURN(const ZarrArraySpec faces_spec, src.Spec(RenderArray::kFaces));
   VRG_ASSIGN_OR_RETURN(const std::string faces_bytes, src.Whole(RenderArray::kFaces, faces_spec));
   src.faces = AsVector<int32_t>(faces_bytes);
@@ -230,6 +278,12 @@ StatusOr<Source> OpenSource(const Episode& ep) {
   VRG_ASSIGN_OR_RETURN(const std::string nocs_bytes, src.Whole(RenderArray::kMeshNocs, nocs_spec));
   src.mesh_nocs = AsVector<float>(nocs_bytes);
   src.N = nocs_spec.shape[0], src.T = faces_spec.shape[0];
+  for (size_t i = 0; i < src.faces.size(); ++i) {
+    if (src.faces[i] < 0 || src.faces[i] >= src.N)
+      return Status::DataLoss(store.path() + "/" + src.g + RenderArrayName(RenderArray::kFaces) +
+                              ": triangle " + std::to_string(i / 3) + " refers to vertex " +
+                              std::to_string(src.faces[i]) + " of " + std::to_string(src.N));
+  }
   return src;
 }
 
@@ -342,6 +396,11 @@ StatusOr<SampleCloud> ReadCloud(const Source& src, const FrameSpecs& fs, int64_t
                                 const ExportOptions& o) {
   VRG_ASSIGN_OR_RETURN(const std::string count_b, src.Frame(RenderArray::kPointCount, fs.count, k));
   const int32_t count = AsVector<int32_t>(count_b)[0];
+  if (count < 0 || count > src.dims.points)
+    return Status::DataLoss(src.store.path() + "/" + src.g +
+                            RenderArrayName(RenderArray::kPointCount) + ": frame " +
+                            std::to_string(k) + " has " + std::to_string(count) +
+                            " points, the capacity is " + std::to_string(src.dims.points));
   VRG_ASSIGN_OR_RETURN(const std::string pts_b, src.Frame(RenderArray::kPoints, fs.points, k));
   VRG_ASSIGN_OR_RETURN(const std::string pn_b, src.Frame(RenderArray::kPointNocs, fs.nocs, k));
   VRG_ASSIGN_OR_RETURN(const std::string prgb_b, src.Frame(RenderArray::kPointRgb, fs.rgb, k));

@@ -12,9 +12,14 @@ int TextLineHeight(int scale) { return 12 * scale; }
 
 void DrawText(RgbImage* image, int x, int y, const std::string& text,
               const std::array<uint8_t, 3>& colour, int scale) {
-  // stb_easy_font emits 4 vertices of 16 bytes (x, y, z floats and a colour) per quad.
-  std::vector<char> buffer(std::max<size_t>(1024, text.size() * 300));
+  // stb_easy_font emits 4 vertices of 16 bytes (x, y, z floats and a colour) per quad, at most 11
+  // quads a glyph; it indexes its glyph table without a range check, so anything outside printable
+  // ASCII (text may come from a file) becomes '?'.
+  std::vector<char> buffer(704 * text.size() + 64);
   std::string copy = text;
+  for (char& c : copy) {
+    if (c != '\n' && (c < 32 || c > 126)) c = '?';
+  }
   const int quads = stb_easy_font_print(0, 0, copy.data(), nullptr, buffer.data(),
                                         static_cast<int>(buffer.size()));
   const float* v = reinterpret_cast<const float*>(buffer.data());

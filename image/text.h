@@ -16,8 +16,8 @@ struct RgbImage {
   uint8_t* At(int x, int y) { return &rgb[(static_cast<size_t>(y) * width + x) * 3]; }
 };
 
-// Draws `text` with its top-left corner at pixel (x, y); '\n' starts a new line. Clipped to the
-// image.
+// Draws `text` with its top-left corner at pixel (x, y); '\n' starts a new line, characters
+// outside printable ASCII are drawn as '?'. Clipped to the image.
 void DrawText(RgbImage* image, int x, int y, const std::string& text,
               const std::array<uint8_t, 3>& colour, int scale = 2);
 // The pixel height of one line of text at `scale`.

@@ -8,7 +8,9 @@ vrg_add_library(vrg_recording
   PRIVATE ZLIB::ZLIB)
 
 if(VRG_BUILD_TESTS)
-  vrg_add_test(recording_test SOURCES recording_test.cc LIBS vrg_recording)
+  vrg_add_test(recording_test SOURCES recording_test.cc LIBS vrg_recording vrg_garment)
+  target_compile_definitions(recording_test PRIVATE
+                             VRG_GOLDEN="${PROJECT_SOURCE_DIR}/tests/data/golden")
 
   # The reader under AddressSanitizer + UndefinedBehaviorSanitizer on damaged inputs, compiled
   # with the sources of every library it links so that the sanitizers see all of that code.

@@ -317,6 +317,8 @@ void ReadGarmentArrays(const json* gj, Fields* f, GarmentAsset* g) {
                                 : std::string("flat");
   if (f->ok() && !ParseNocsShape(shape))
     f->Fail("garment.nocs_shape", "expected \"worn\" or \"flat\", got \"" + shape + "\"");
+  if (f->ok() && shape != "worn" && f->Has(*gj, "worn_positions"))
+    f->Fail("garment.worn_positions", "present, but the NOCS is flat (nocs_shape absent or flat)");
   if (f->ok() && shape == "worn") {
     floats3("worn_positions", &g->worn_positions);
     if (f->ok() && static_cast<int64_t>(g->worn_positions.size()) != n)

@@ -8,6 +8,7 @@
 #include "recording/recording_reader.h"
 #include "recording/recording_test_util.h"
 #include "recording/recording_writer.h"
+#include "sim/garment/garment_gltf.h"
 
 namespace vrg {
 namespace {
@@ -98,6 +99,17 @@ TEST(RecordingHeader, JsonRoundTripIsExact) {
   EXPECT_EQ(RecordingHeaderToJson(*back), j);
 }
 
+// A real format-1 file, written by the generator before worn shapes existed (seed 0's Top), reads
+// as flat NOCS, and its content hash is the one the recordings made from it carry.
+TEST(RecordingHeader, AGarmentFileFromBeforeWornShapesHashesAsItsRecordingsSay) {
+  auto g = ReadGarmentGlb(std::string(VRG_GOLDEN) + "/garment_format1_Top_seed0.glb");
+  ASSERT_TRUE(g.ok()) << g.status().ToString();
+  EXPECT_EQ(g->nocs_shape(), NocsShape::kFlat);
+  EXPECT_EQ(g->canonical_box.max.y, 0.01);
+  EXPECT_EQ(g->nocs, ComputeNocs(g->rest_positions, g->canonical_box));
+  EXPECT_EQ(GarmentContentHash(*g), "fnv1a64:1e74ce83ccc1fb06");
+}
+
 // A worn-NOCS garment carries its worn shape; headers written before worn shapes existed have no
 // nocs_shape and read as flat NOCS, with the same content hash as before.
 TEST(RecordingHeader, WornShapesRoundTripAndOldHeadersReadAsFlatNocs) {
@@ -122,6 +134,13 @@ TEST(RecordingHeader, WornShapesRoundTripAndOldHeadersReadAsFlatNocs) {
   ASSERT_TRUE(back.ok()) << back.status().ToString();
   EXPECT_EQ(back->garment.worn_positions, h.garment.worn_positions);
   EXPECT_EQ(back->garment.nocs_shape(), NocsShape::kWorn);
+  nlohmann::json flat_with_worn = j;
+  flat_with_worn["garment"]["nocs_shape"] = "flat";
+  back = RecordingHeaderFromJson(flat_with_worn, "odd.vrgrec");
+  ASSERT_FALSE(back.ok());
+  EXPECT_NE(back.status().message().find("odd.vrgrec: field 'garment.worn_positions': present"),
+            std::string::npos)
+      << back.status().message();
   j["garment"].erase("worn_positions");
   back = RecordingHeaderFromJson(j, "cut.vrgrec");
   ASSERT_FALSE(back.ok());

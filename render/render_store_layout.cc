@@ -106,4 +106,32 @@ ZarrArraySpec RenderArraySpec(RenderArray a, const RenderStoreDims& d) {
   return s;
 }
 
+namespace {
+
+std::string Dims(const std::vector<int64_t>& v) {
+  std::string s = "(";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+  return s + ")";
+}
+
+}  // namespace
+
+Status CheckRenderArraySpec(RenderArray a, const ZarrArraySpec& on_disk, const RenderStoreDims& d,
+                            const std::string& where) {
+  const ZarrArraySpec want = RenderArraySpec(a, d);
+  const std::string file = where + "/.zarray";
+  if (on_disk.dtype != want.dtype)
+    return Status::AtField(
+        StatusCode::kDataLoss, file, "dtype",
+        std::string(ZarrDtypeString(on_disk.dtype)) + ", expected " + ZarrDtypeString(want.dtype));
+  if (on_disk.shape != want.shape)
+    return Status::AtField(StatusCode::kDataLoss, file, "shape",
+                           Dims(on_disk.shape) + ", expected " + Dims(want.shape) + " (" +
+                               RenderArrayInfoOf(a).shape + " from the group's attributes)");
+  if (on_disk.chunks != want.chunks)
+    return Status::AtField(StatusCode::kDataLoss, file, "chunks",
+                           Dims(on_disk.chunks) + ", expected " + Dims(want.chunks));
+  return Status::Ok();
+}
+
 }  // namespace vrg

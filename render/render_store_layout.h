@@ -69,5 +69,10 @@ std::vector<int64_t> RenderArrayShape(RenderArray a, const RenderStoreDims& d);
 // The array's zarr spec: its shape, its chunks (one per frame, or per frame and view, or the whole
 // array), dtype and fill value.
 ZarrArraySpec RenderArraySpec(RenderArray a, const RenderStoreDims& d);
+// An array read from a store against the table: its shape, chunks and dtype must be what
+// RenderArraySpec gives for the group's dims. The error names the array's path (`where`) and the
+// field.
+Status CheckRenderArraySpec(RenderArray a, const ZarrArraySpec& on_disk, const RenderStoreDims& d,
+                            const std::string& where);
 
 }  // namespace vrg

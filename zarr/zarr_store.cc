@@ -254,6 +254,36 @@ Status ZarrStore::WriteArray(const std::string& name, const std::vector<int64_t>
   return WriteChunk(name, spec, std::vector<int64_t>(shape.size(), 0), chunk.data(), chunk.size());
 }
 
+namespace {
+
+// Sizes a reader can trust before it allocates anything: rank 1-32, every extent >= 0, every chunk
+// extent >= 1, and a chunk of at most kMaxChunkBytes.
+StatusOr<ZarrArraySpec> CheckSpecSizes(const std::string& p, const ZarrArraySpec& s) {
+  if (s.shape.empty() || s.shape.size() > 32)
+    return Status::AtField(StatusCode::kDataLoss, p, "shape", "rank must be 1 to 32");
+  uint64_t chunk_bytes = ZarrDtypeSize(s.dtype);
+  for (size_t k = 0; k < s.shape.size(); ++k) {
+    const std::string at = "[" + std::to_string(k) + "]";
+    if (s.shape[k] < 0 || s.shape[k] > (int64_t{1} << 48))
+      return Status::AtField(StatusCode::kDataLoss, p, "shape" + at,
+                             std::to_string(s.shape[k]) + " is not an extent in [0, 2^48]");
+    if (s.chunks[k] < 1)
+      return Status::AtField(StatusCode::kDataLoss, p, "chunks" + at,
+                             std::to_string(s.chunks[k]) + " is not a positive chunk extent");
+    if (static_cast<uint64_t>(s.chunks[k]) > kMaxChunkBytes / chunk_bytes)
+      chunk_bytes = kMaxChunkBytes + 1;
+    else
+      chunk_bytes *= static_cast<uint64_t>(s.chunks[k]);
+    if (chunk_bytes > kMaxChunkBytes)
+      return Status::AtField(StatusCode::kDataLoss, p, "chunks",
+                             "a chunk of more than " + std::to_string(kMaxChunkBytes >> 20) +
+                                 " MiB: larger than any this tool writes or reads");
+  }
+  return s;
+}
+
+}  // namespace
+
 StatusOr<ZarrArraySpec> ZarrStore::ReadArraySpec(const std::string& name) const {
   const std::string p = Join(path_, name) + "/.zarray";
   VRG_ASSIGN_OR_RETURN(const std::string text, ReadFileToString(p));
@@ -274,7 +304,13 @@ StatusOr<ZarrArraySpec> ZarrStore::ReadArraySpec(const std::string& name) const 
     }
     if (!found) return Status::DataLoss(p + ": field 'dtype': unsupported \"" + dt + "\"");
     s.fill_value = j.at("fill_value");
-    s.compress = !j.at("compressor").is_null();
+    const nlohmann::json& compressor = j.at("compressor");
+    if (!compressor.is_null() &&
+        !(compressor.is_object() && compressor.value("id", nlohmann::json()) == "blosc"))
+      return Status::AtField(
+          StatusCode::kDataLoss, p, "compressor",
+          "unsupported " + compressor.dump().substr(0, 80) + " (only blosc or none)");
+    s.compress = !compressor.is_null();
     const std::string sep = j.value("dimension_separator", ".");  // zarr v2: "." when absent
     if (sep != "." && sep != "/")
       return Status::DataLoss(p + ": field 'dimension_separator': unsupported \"" + sep + "\"");
@@ -286,13 +322,24 @@ StatusOr<ZarrArraySpec> ZarrStore::ReadArraySpec(const std::string& name) const 
   }
   if (s.shape.size() != s.chunks.size())
     return Status::DataLoss(p + ": shape and chunks differ in rank");
-  return s;
+  return CheckSpecSizes(p, s);
 }
 
 StatusOr<std::string> ZarrStore::ReadChunk(const std::string& name, const ZarrArraySpec& spec,
                                            const std::vector<int64_t>& index) const {
+  VRG_RETURN_IF_ERROR(CheckSpecSizes(Join(path_, name), spec).status());
+  if (index.size() != spec.shape.size())
+    return Status::InvalidArgument(Join(path_, name) + ": chunk index of the wrong rank");
   size_t bytes = ZarrDtypeSize(spec.dtype);
-  for (int64_t c : spec.chunks) bytes *= static_cast<size_t>(c);
+  for (size_t k = 0; k < spec.chunks.size(); ++k) {
+    bytes *= static_cast<size_t>(spec.chunks[k]);
+    const int64_t grid =
+        (std::max<int64_t>(spec.shape[k], 1) + spec.chunks[k] - 1) / spec.chunks[k];
+    if (index[k] < 0 || index[k] >= grid)
+      return Status::InvalidArgument(Join(path_, name) + ": chunk index " +
+                                     std::to_string(index[k]) + " outside the array (axis " +
+                                     std::to_string(k) + ")");
+  }
   const std::string key = ChunkPath(path_, name, spec.separator, index);
   struct stat st;
   if (::stat(key.c_str(), &st) != 0) return std::string(bytes, '\0');
@@ -303,6 +350,13 @@ StatusOr<std::string> ZarrStore::ReadChunk(const std::string& name, const ZarrAr
                               " bytes, expected " + std::to_string(bytes));
     return data;
   }
+  size_t nbytes = 0, cbytes = 0, block = 0;
+  if (data.size() < 16) return Status::DataLoss(key + ": not a blosc chunk (too short)");
+  blosc_cbuffer_sizes(data.data(), &nbytes, &cbytes, &block);
+  if (nbytes != bytes || cbytes != data.size())
+    return Status::DataLoss(key + ": blosc header says " + std::to_string(nbytes) + " bytes (" +
+                            std::to_string(cbytes) + " compressed), expected " +
+                            std::to_string(bytes) + " (" + std::to_string(data.size()) + ")");
   std::string out(bytes, '\0');
   const int n = blosc_decompress_ctx(data.data(), out.data(), out.size(), 1);
   if (n < 0 || static_cast<size_t>(n) != bytes)

@@ -20,6 +20,10 @@ namespace vrg {
 // (docs/RENDERING.md).
 constexpr int kBloscLevel = 1;
 
+// The largest chunk a reader accepts (bytes): far above any this tool writes (a 16384 x 16384 RGB
+// image is 768 MiB), far below what would exhaust memory.
+constexpr uint64_t kMaxChunkBytes = uint64_t{1} << 30;
+
 enum class ZarrDtype { kU1, kI4, kI8, kF2, kF4 };
 const char* ZarrDtypeString(ZarrDtype d);  // "|u1", "<i4", "<i8", "<f2", "<f4"
 size_t ZarrDtypeSize(ZarrDtype d);
@@ -65,10 +69,13 @@ class ZarrStore {
                     const void* data, size_t bytes, const nlohmann::json& fill_value = 0) const;
 
   // Reading back (our own stores; the exporters read render stores this way). The array's
-  // .zarray must be one this writer makes (C order, no filters, blosc or raw).
+  // .zarray must be one this writer makes (C order, no filters, blosc or raw), of rank 1-32,
+  // extents >= 0, chunk extents >= 1 and chunks of at most kMaxChunkBytes; errors name the file
+  // and field.
   StatusOr<ZarrArraySpec> ReadArraySpec(const std::string& name) const;
   // One chunk's bytes, decompressed; a missing chunk is filled with zeros (callers that need the
-  // fill value check ChunkExists).
+  // fill value check ChunkExists). The index must lie inside the array and a blosc header must
+  // promise exactly the chunk's size before anything is decompressed.
   StatusOr<std::string> ReadChunk(const std::string& name, const ZarrArraySpec& spec,
                                   const std::vector<int64_t>& chunk_index) const;
 

@@ -129,6 +129,16 @@ StatusOr<GarmentAsset> MakeProceduralGarment(const GarmentOptions& options) {
   WornShapeOptions wo = options.worn;
   wo.body_half_depth_m = BodyHalfDepth(options.category, params);
   VRG_ASSIGN_OR_RETURN(g.worn_positions, MakeWornShape(g.rest_positions, g.faces, wo));
+  for (size_t i = 0; i < g.worn_positions.size(); ++i) {
+    const Vec3d p = ToDouble(g.worn_positions[i]);
+    if (!g.canonical_box.Contains(p))
+      return Status::Internal(
+          std::string(CategoryName(options.category)) + " seed " + std::to_string(options.seed) +
+          ": worn vertex " + std::to_string(i) + " at (" + FormatNumber(p.x) + ", " +
+          FormatNumber(p.y) + ", " + FormatNumber(p.z) +
+          ") m lies outside the category's canonical box: the box no longer contains every "
+          "garment (sim/garment/canonical_box.cc)");
+  }
   g.nocs = ComputeNocs(g.worn_positions, g.canonical_box);
   return g;
 }

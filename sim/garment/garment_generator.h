@@ -31,7 +31,8 @@ struct GarmentOptions {
   double gap_ramp_m = 0.04;
   // Smoothing passes over the pattern mesh (see pattern_mesher.h); [0, 100].
   int smoothing_iterations = 10;
-  // How the worn shape is made (its body_half_depth_m is set from the `body_depth` parameter).
+  // How the worn shape is made; its body_half_depth_m is not used (BodyHalfDepth of the
+  // parameters sets it).
   WornShapeOptions worn;
   // Shape parameters to set instead of drawing them (name -> value, see ParamSpecs).
   GarmentParams overrides;

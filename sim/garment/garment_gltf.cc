@@ -452,6 +452,8 @@ Status ReadGarmentExtras(const Reader& r, const Value& x, const std::string& ef,
   g.category = *parsed;
   if (!x.Has("source") || !x.Get("source").IsString()) return r.Error(ef + ".source", "missing");
   g.source = x.Get("source").Get<std::string>();
+  if (g.source != "procedural" && g.source != "imported")
+    return r.Error(ef + ".source", "expected \"procedural\" or \"imported\"");
   if (x.Has("seed")) {
     const Value& s = x.Get("seed");
     const std::string text = s.IsString() ? s.Get<std::string>() : "";
@@ -489,7 +491,8 @@ Status ReadWornPositions(const Reader& r, const tinygltf::Primitive& prim, const
   auto it = prim.attributes.find("_WORN");
   const std::string f = pf + ".attributes._WORN";
   if (shape == NocsShape::kFlat) {
-    if (it != prim.attributes.end()) return r.Error(f, "present, but nocs_shape is \"flat\"");
+    if (it != prim.attributes.end())
+      return r.Error(f, "present in a flat-NOCS garment (format 1, or nocs_shape \"flat\")");
     return Status::Ok();
   }
   if (it == prim.attributes.end()) return r.Error(f, "missing (nocs_shape is \"worn\")");

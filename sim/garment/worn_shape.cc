@@ -47,6 +47,28 @@ std::vector<int> LayerSides(const std::vector<Vec3d>& x,
   return side;
 }
 
+// A vertex of a connected piece of the mesh that has no seam (no fold between its layers), or -1:
+// such a piece cannot be inflated (its Poisson problem has no boundary condition).
+int32_t VertexOfAPieceWithoutASeam(size_t n, const std::vector<Edge>& edges,
+                                   const std::vector<int>& side) {
+  std::vector<int32_t> parent(n);
+  for (size_t i = 0; i < n; ++i) parent[i] = static_cast<int32_t>(i);
+  auto find = [&](int32_t v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  for (const Edge& e : edges) parent[find(e.a)] = find(e.b);
+  std::vector<uint8_t> has_seam(n, 0), used(n, 0);
+  for (const Edge& e : edges) used[e.a] = used[e.b] = 1;
+  for (size_t i = 0; i < n; ++i) {
+    if (side[i] == 0) has_seam[find(static_cast<int32_t>(i))] = 1;
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (used[i] && !has_seam[find(static_cast<int32_t>(i))]) return static_cast<int32_t>(i);
+  }
+  return -1;
+}
+
 // The pressure field h of an inflated membrane: -laplace(h) = 1 over the flat mesh (cotangent
 // weights, lumped areas), h = 0 on the folds, free at the openings. Across a strip of half width w
 // between two folds h = (w^2 - s^2) / 2, so sqrt(2 h) is a half circle of radius w.
@@ -157,8 +179,17 @@ StatusOr<std::vector<Vec3f>> MakeWornShape(const std::vector<Vec3f>& flat,
                                        " out of range");
     }
   }
+  if (x.size() > static_cast<size_t>(kMaxWornShapeVertices))
+    return Status::InvalidArgument("worn shape: " + std::to_string(x.size()) +
+                                   " vertices, more than the " +
+                                   std::to_string(kMaxWornShapeVertices) + " it is made for");
   const std::vector<Edge> edges = UniqueEdges(x, faces);
   const std::vector<int> side = LayerSides(x, faces);
+  const int32_t lone = VertexOfAPieceWithoutASeam(x.size(), edges, side);
+  if (lone >= 0 && std::count(side.begin(), side.end(), 0) > 0)
+    return Status::InvalidArgument("worn shape: the piece of the mesh around vertex " +
+                                   std::to_string(lone) +
+                                   " has no seam joining a front layer to a back one");
   VRG_ASSIGN_OR_RETURN(const std::vector<double> h, PressureField(x, faces, side));
   // Inflate: each layer moves out to the half circle over its pressure field, scaled to a round
   // tube's depth and limited by the body; then the projections make it isometric again.

@@ -30,6 +30,10 @@
 
 namespace vrg {
 
+// The most vertices MakeWornShape takes: its sweeps grow with the count, so the cost grows with
+// its square (~0.15 s at 2,000 vertices, ~15 s at 20,000).
+constexpr int64_t kMaxWornShapeVertices = 20000;
+
 struct WornShapeOptions {
   // The initial depth over the inflated half circle's: 2 / pi is a round tube's; [0.05, 2].
   double depth_scale = 2 / M_PI;
@@ -53,7 +57,7 @@ struct WornShapeReport {
 
 // `flat`: the pattern's rest positions (the two layers a small gap apart, front at y < 0 facing
 // -y); `faces`: consistently oriented, normals outwards. Returns the worn positions, vertex for
-// vertex.
+// vertex. Errors: more than kMaxWornShapeVertices, or a piece with no seam (naming a vertex).
 StatusOr<std::vector<Vec3f>> MakeWornShape(const std::vector<Vec3f>& flat,
                                            const std::vector<std::array<int32_t, 3>>& faces,
                                            const WornShapeOptions& options,
