@@ -77,7 +77,8 @@ bool CheckSampleArrays(const ZarrStore& ds, const std::string& sg, const std::st
     const int64_t cols = SampleArrayColumns(rule.id);
     StatusOr<ZarrArraySpec> s = ds.ReadArraySpec(sg + "/" + rule.name);
     if (!s.ok()) {
-      problem(key, std::string(rule.name) + ": missing");
+      const bool absent = s.status().code() == StatusCode::kNotFound;
+      problem(key, std::string(rule.name) + ": " + (absent ? "missing" : s.status().message()));
       shapes_ok = false;
       continue;
     }
@@ -88,6 +89,9 @@ bool CheckSampleArrays(const ZarrStore& ds, const std::string& sg, const std::st
         cols < 0 ? s->shape.size() == 1 : (s->shape.size() == 2 && s->shape[1] == cols);
     if (!shape_ok) {
       problem(key, std::string(rule.name) + ": wrong shape");
+      shapes_ok = false;
+    } else if (s->chunks[0] != std::max<int64_t>(s->shape[0], 1)) {
+      problem(key, std::string(rule.name) + ": chunks: expected one chunk holding the array");
       shapes_ok = false;
     }
   }
@@ -109,7 +113,12 @@ void CheckSampleValues(const ZarrStore& ds, const std::string& sg, const std::st
     problem(key, "point_cloud: unreadable chunk");
     return;
   }
-  if (cls_spec->shape[0] != n) problem(key, "point_cloud/cls: length differs from point");
+  for (const SampleArray a : {SampleArray::kNocs, SampleArray::kRgb, SampleArray::kCls}) {
+    StatusOr<ZarrArraySpec> s = ds.ReadArraySpec(path(a));
+    if (s.ok() && s->shape[0] != n)
+      problem(key, std::string(SampleArrayName(a)) + ": " + std::to_string(s->shape[0]) +
+                       " rows, point has " + std::to_string(n));
+  }
   int64_t sum = 0;
   for (size_t i = 0; i + 8 <= sizes->size(); i += 8) sum += LoadLittle<int64_t>(sizes->data() + i);
   if (sum != n)

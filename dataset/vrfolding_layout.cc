@@ -1,5 +1,6 @@
 #include "dataset/vrfolding_layout.h"
 
+#include <algorithm>
 #include <string>
 
 namespace vrg {
@@ -43,6 +44,33 @@ int64_t SampleArrayColumns(SampleArray a) {
   const std::string shape = SampleArrayInfoOf(a).shape;
   const size_t comma = shape.find(',');
   return comma == std::string::npos ? -1 : std::stoll(shape.substr(comma + 1));
+}
+
+StatusOr<std::string> ReadSampleArray(const ZarrStore& ds, const std::string& sg, SampleArray a,
+                                      int64_t* rows) {
+  const SampleArrayInfo& info = SampleArrayInfoOf(a);
+  const std::string name = sg + "/" + info.name;
+  const std::string file = ds.path() + "/" + name + "/.zarray";
+  VRG_ASSIGN_OR_RETURN(const ZarrArraySpec s, ds.ReadArraySpec(name));
+  if (s.dtype != info.dtype)
+    return Status::AtField(
+        StatusCode::kDataLoss, file, "dtype",
+        std::string(ZarrDtypeString(s.dtype)) + ", expected " + ZarrDtypeString(info.dtype));
+  const int64_t cols = SampleArrayColumns(a);
+  if (cols < 0 ? s.shape.size() != 1 : (s.shape.size() != 2 || s.shape[1] != cols))
+    return Status::AtField(StatusCode::kDataLoss, file, "shape",
+                           std::string("expected (") + info.shape + ")");
+  for (size_t k = 0; k < s.shape.size(); ++k) {
+    if (s.chunks[k] != std::max<int64_t>(s.shape[k], 1))
+      return Status::AtField(StatusCode::kDataLoss, file, "chunks",
+                             "expected one chunk holding the whole array");
+  }
+  VRG_ASSIGN_OR_RETURN(std::string bytes,
+                       ds.ReadChunk(name, s, std::vector<int64_t>(s.shape.size(), 0)));
+  bytes.resize(static_cast<size_t>(s.shape[0]) * std::max<int64_t>(cols, 1) *
+               ZarrDtypeSize(s.dtype));
+  if (rows) *rows = s.shape[0];
+  return bytes;
 }
 
 }  // namespace vrg

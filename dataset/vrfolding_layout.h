@@ -43,6 +43,11 @@ inline const char* SampleArrayName(SampleArray a) { return SampleArrayInfoOf(a).
 // The second dimension of a 2-D array ("N,3" -> 3), or -1 for a 1-D one.
 int64_t SampleArrayColumns(SampleArray a);
 
+// A sample array read whole and checked against the table first: its dtype, rank and columns,
+// one chunk; `rows` receives its first extent. Errors name the array's path and the field.
+StatusOr<std::string> ReadSampleArray(const ZarrStore& ds, const std::string& sample_group,
+                                      SampleArray a, int64_t* rows);
+
 // Per category, beside samples/: the instances' volumes and the summaries.
 constexpr const char* kVolumeField = "volume/nocs_winding_number_field";  // + "/<grid size>"
 constexpr const char* kCanonicalBoxUnion = "summary/cloth_canonical_aabb_union";

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -487,6 +488,137 @@ TEST(CliTest, DatasetCommandsNameBadInput) {
   r = Vrg("split '" + empty + "' --ratios 8,1");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--ratios"), std::string::npos) << r.err;
+}
+
+// Under `ulimit -f` a write fails with "File too large" where it happens (the binary ignores
+// SIGXFSZ): record reports it and keeps what it wrote recoverable, recover leaves no temporary
+// file.
+TEST(CliTest, AFileSizeLimitIsAnErrorNotADeath) {
+  const std::string dir = Dir() + "/fsize";
+  std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
+  ASSERT_EQ(
+      Vrg("record --task folding --category Top --seed 1 --vertices 300 --out '" + dir + "/rec'")
+          .code,
+      0);
+  auto limited = [&](const std::string& args) {
+    const std::string cmd = "ulimit -f 200; '" + std::string(VRG_BINARY) + "' " + args + " > '" +
+                            dir + "/out' 2> '" + dir + "/err'";
+    const int status = std::system(("sh -c \"" + cmd + "\"").c_str());
+    return std::make_pair(WEXITSTATUS(status), ReadFileToString(dir + "/err").value());
+  };
+  auto [code, err] = limited("recording recover '" + dir +
+                             "/rec/folding_Top_000001.vrgrec' --out '" + dir + "/copy.vrgrec'");
+  EXPECT_EQ(code, 1) << err;
+  EXPECT_NE(err.find("copy.vrgrec.tmp: write failed: File too large"), std::string::npos) << err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/copy.vrgrec.tmp"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/copy.vrgrec"));
+  std::tie(code, err) = limited(
+      "record --task folding --category Top --seed 3 --vertices 300 --out '" + dir + "/big'");
+  EXPECT_EQ(code, 1) << err;
+  EXPECT_NE(ReadFileToString(dir + "/out").value().find("write failed: File too large"),
+            std::string::npos);
+  EXPECT_EQ(Vrg("recording recover '" + dir + "/big/folding_Top_000003.vrgrec' --out '" + dir +
+                "/salvaged.vrgrec'")
+                .code,
+            0);
+}
+
+// Rewrites a JSON file in place.
+void EditJson(const std::string& path, const std::function<void(nlohmann::json*)>& edit) {
+  nlohmann::json j = nlohmann::json::parse(ReadFileToString(path).value());
+  edit(&j);
+  std::ofstream(path) << j.dump();
+}
+
+// Crafted render stores and datasets: names that would escape the output folder, shapes that
+// would exhaust memory or run for hours, negative extents, zero chunks and unknown compressors.
+// Each is refused with the file and the field, nothing is written outside the output, and
+// validate and check agree.
+TEST(CliTest, CraftedStoresAndDatasetsAreRefusedNamingTheFileAndField) {
+  const std::string dir = Dir() + "/crafted";
+  std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
+  ASSERT_EQ(
+      Vrg("record --task folding --category Top --seed 2 --vertices 300 --out '" + dir + "/rec'")
+          .code,
+      0);
+  const std::string store = dir + "/r.zarr", group = store + "/folding_Top_000002";
+  ASSERT_EQ(
+      Vrg("render '" + dir + "/rec/folding_Top_000002.vrgrec' --out '" + store + "' --fps 2").code,
+      0);
+  ASSERT_EQ(Vrg("export vrfolding '" + store + "' --out '" + dir + "/ds.zarr' --points 20000").code,
+            0);
+  auto crafted = [&](const std::string& name) {
+    const std::string copy = dir + "/" + name;
+    std::system(("rm -rf '" + copy + "' && cp -r '" + store + "' '" + copy + "'").c_str());
+    return copy;
+  };
+  struct Case {
+    std::string name, file;
+    std::function<void(nlohmann::json*)> edit;
+    std::string expected;
+  };
+  const std::vector<Case> stores = {
+      {"traversal", ".zattrs",
+       [](nlohmann::json* j) { (*j)["category"] = "../../../../pwn_category"; },
+       ".zattrs: field 'category': \"../../../../pwn_category\" is not one of"},
+      {"huge", "point_cloud/points/.zarray",
+       [](nlohmann::json* j) { (*j)["shape"][0] = int64_t{1} << 40; },
+       "point_cloud/points/.zarray: field 'shape'"},
+      {"negative", "point_cloud/points/.zarray", [](nlohmann::json* j) { (*j)["shape"][0] = -5; },
+       "point_cloud/points/.zarray: field 'shape[0]': -5 is not an extent"},
+  };
+  for (const Case& c : stores) {
+    SCOPED_TRACE(c.name);
+    const std::string copy = crafted(c.name);
+    EditJson(copy + "/folding_Top_000002/" + c.file, c.edit);
+    const CliRun r = Vrg("export vrfolding '" + copy + "' --out '" + dir + "/out_" + c.name + "'");
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/out_" + c.name));
+  }
+  EXPECT_FALSE(std::filesystem::exists(std::filesystem::path(dir).parent_path().parent_path() /
+                                       "pwn_category"));
+
+  // A dataset sample's arrays: validate and check refuse the same crafted metadata.
+  const std::string sample = [&] {
+    for (const auto& e : std::filesystem::directory_iterator(dir + "/ds.zarr/Top/samples"))
+      return e.path().string();
+    return std::string();
+  }();
+  const std::vector<Case> datasets = {
+      {"huge", "point_cloud/point/.zarray",
+       [](nlohmann::json* j) { (*j)["shape"][0] = int64_t{1} << 40; }, "point_cloud/point"},
+      {"negative", "point_cloud/point/.zarray", [](nlohmann::json* j) { (*j)["shape"][0] = -5; },
+       "point_cloud/point"},
+      {"zero_chunks", "point_cloud/nocs/.zarray", [](nlohmann::json* j) { (*j)["chunks"][0] = 0; },
+       "point_cloud/nocs"},
+      {"compressor", "point_cloud/rgb/.zarray",
+       [](nlohmann::json* j) {
+         (*j)["compressor"] = {{"id", "zstd"}};
+       },
+       "point_cloud/rgb"},
+      {"short_nocs", "point_cloud/nocs/.zarray",
+       [](nlohmann::json* j) {
+         (*j)["shape"][0] = (*j)["shape"][0].get<int64_t>() - 1;
+         (*j)["chunks"][0] = (*j)["shape"][0];
+       },
+       "point_cloud"},
+  };
+  for (const Case& c : datasets) {
+    SCOPED_TRACE(c.name);
+    const std::string copy = dir + "/ds_" + c.name + ".zarr";
+    std::system(("rm -rf '" + copy + "' && cp -r '" + dir + "/ds.zarr' '" + copy + "'").c_str());
+    const std::string s =
+        copy + "/Top/samples/" + std::filesystem::path(sample).filename().string();
+    EditJson(s + "/" + c.file, c.edit);
+    CliRun r = Vrg("dataset check '" + copy + "'");
+    EXPECT_EQ(r.code, 1) << r.out;
+    EXPECT_NE(r.out.find(c.expected), std::string::npos) << r.out;
+    r = Vrg("validate '" + copy + "' --split all");
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_NE(r.err.find("vrgarment: error: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
+  }
 }
 
 // The whole chain on a small episode: record -> render -> export -> validate. The oracle scores

@@ -116,11 +116,7 @@ StatusOr<CategoryMetrics> ScorePredictions(const std::string& prediction_zarr,
                                            const std::string& dataset,
                                            const std::string& category) {
   VRG_ASSIGN_OR_RETURN(const ZarrStore ds, ZarrStore::Open(dataset, false));
-  int64_t rows = 0;
-  VRG_ASSIGN_OR_RETURN(const std::string bb,
-                       ReadWholeArray(ds, category + "/" + kCanonicalBoxUnion, &rows));
-  const std::vector<float> box = AsVector<float>(bb);
-  const double max_edge = std::max({box[3] - box[0], box[4] - box[1], box[5] - box[2]});
+  VRG_ASSIGN_OR_RETURN(const double max_edge, CanonicalBoxUnionMaxEdge(ds, category));
   VRG_ASSIGN_OR_RETURN(const ZarrStore pz, ZarrStore::Open(prediction_zarr, false));
   std::vector<std::string> keys;
   std::error_code ec;

@@ -13,10 +13,31 @@ namespace vrg {
 
 StatusOr<std::string> ReadWholeArray(const ZarrStore& ds, const std::string& name, int64_t* rows) {
   VRG_ASSIGN_OR_RETURN(const ZarrArraySpec s, ds.ReadArraySpec(name));
+  size_t bytes = ZarrDtypeSize(s.dtype);
+  for (size_t k = 0; k < s.shape.size(); ++k) {
+    if (s.chunks[k] != std::max<int64_t>(s.shape[k], 1))
+      return Status::AtField(StatusCode::kDataLoss, ds.path() + "/" + name + "/.zarray", "chunks",
+                             "expected one chunk holding the whole array");
+    bytes *= static_cast<size_t>(s.shape[k]);
+  }
   VRG_ASSIGN_OR_RETURN(std::string b,
                        ds.ReadChunk(name, s, std::vector<int64_t>(s.shape.size(), 0)));
+  b.resize(bytes);
   if (rows) *rows = s.shape[0];
   return b;
+}
+
+StatusOr<double> CanonicalBoxUnionMaxEdge(const ZarrStore& ds, const std::string& category) {
+  const std::string name = category + "/" + kCanonicalBoxUnion;
+  VRG_ASSIGN_OR_RETURN(const ZarrArraySpec s, ds.ReadArraySpec(name));
+  if (s.dtype != ZarrDtype::kF4 || s.shape != std::vector<int64_t>{2, 3})
+    return Status::DataLoss(ds.path() + "/" + name + ": expected <f4 (2, 3)");
+  VRG_ASSIGN_OR_RETURN(const std::string b, ReadWholeArray(ds, name, nullptr));
+  const std::vector<float> box = AsVector<float>(b);
+  const double edge = std::max({box[3] - box[0], box[4] - box[1], box[5] - box[2]});
+  if (!(edge > 0) || !std::isfinite(edge))
+    return Status::DataLoss(ds.path() + "/" + name + ": an empty or non-finite box");
+  return edge;
 }
 
 std::vector<Vec3f> Halves3(const std::string& b, int64_t rows) {
@@ -29,17 +50,57 @@ std::vector<Vec3f> Halves3(const std::string& b, int64_t rows) {
   return v;
 }
 
+// Every row count the sample's arrays must share, and every index inside its range.
+Status CheckSampleConsistency(const std::string& where, const Sample& s, int64_t n,
+                              int64_t rows_nocs, int64_t rows_cls, int64_t rows_rgb, int64_t nv,
+                              int64_t rows_mesh_nocs) {
+  if (rows_nocs != n || rows_cls != n || rows_rgb != n)
+    return Status::DataLoss(where + ": point_cloud arrays differ in length (point " +
+                            std::to_string(n) + ", nocs " + std::to_string(rows_nocs) + ", cls " +
+                            std::to_string(rows_cls) + ", rgb " + std::to_string(rows_rgb) + ")");
+  if (rows_mesh_nocs != nv)
+    return Status::DataLoss(where + ": mesh/cloth_nocs_verts has " +
+                            std::to_string(rows_mesh_nocs) + " rows for " + std::to_string(nv) +
+                            " vertices");
+  for (int32_t i : s.faces) {
+    if (i < 0 || i >= nv)
+      return Status::DataLoss(where + ": mesh/cloth_faces_tri refers to vertex " +
+                              std::to_string(i) + " of " + std::to_string(nv));
+  }
+  for (int32_t i : s.grip_ids) {
+    if (i < 0 || i >= nv)
+      return Status::DataLoss(where + ": grip_vertex_id holds vertex " + std::to_string(i) +
+                              " of " + std::to_string(nv));
+  }
+  return Status::Ok();
+}
+
 StatusOr<Sample> LoadSample(const ZarrStore& ds, const std::string& sg) {
   Sample s;
-  int64_t n = 0, nv = 0, nf = 0, k = 0;
-  VRG_ASSIGN_OR_RETURN(const std::string pb,
-                       ReadWholeArray(ds, sg + "/" + SampleArrayName(SampleArray::kPoint), &n));
-  VRG_ASSIGN_OR_RETURN(const std::string nb,
-                       ReadWholeArray(ds, sg + "/" + SampleArrayName(SampleArray::kNocs), nullptr));
-  VRG_ASSIGN_OR_RETURN(const std::string cb,
-                       ReadWholeArray(ds, sg + "/" + SampleArrayName(SampleArray::kCls), nullptr));
-  VRG_ASSIGN_OR_RETURN(const std::string rb,
-                       ReadWholeArray(ds, sg + "/" + SampleArrayName(SampleArray::kRgb), nullptr));
+  int64_t n = 0, n_nocs = 0, n_cls = 0, n_rgb = 0, nv = 0, nv_nocs = 0, nf = 0, k = 0;
+  VRG_ASSIGN_OR_RETURN(const std::string pb, ReadSampleArray(ds, sg, SampleArray::kPoint, &n));
+  VRG_ASSIGN_OR_RETURN(const std::string nb, ReadSampleArray(ds, sg, SampleArray::kNocs, &n_nocs));
+  VRG_ASSIGN_OR_RETURN(const std::string cb, ReadSampleArray(ds, sg, SampleArray::kCls, &n_cls));
+  VRG_ASSIGN_OR_RETURN(const std::string rb, ReadSampleArray(ds, sg, SampleArray::kRgb, &n_rgb));
+  VRG_ASSIGN_OR_RETURN(const std::string vb,
+                       ReadSampleArray(ds, sg, SampleArray::kClothVerts, &nv));
+  VRG_ASSIGN_OR_RETURN(const std::string mb,
+                       ReadSampleArray(ds, sg, SampleArray::kClothNocsVerts, &nv_nocs));
+  VRG_ASSIGN_OR_RETURN(const std::string fb,
+                       ReadSampleArray(ds, sg, SampleArray::kClothFaces, &nf));
+  s.verts = AsVector<Vec3f>(vb);
+  s.mesh_nocs = AsVector<Vec3f>(mb);
+  s.faces = AsVector<int32_t>(fb);
+  for (const SampleArray grip : {SampleArray::kLeftGrip, SampleArray::kRightGrip}) {
+    VRG_ASSIGN_OR_RETURN(const std::string gb, ReadSampleArray(ds, sg, grip, &k));
+    const std::vector<int32_t> ids = AsVector<int32_t>(gb);
+    if (!ids.empty() && ids[0] != -1) {
+      s.grasping = true;
+      s.grip_ids.insert(s.grip_ids.end(), ids.begin(), ids.end());
+    }
+  }
+  VRG_RETURN_IF_ERROR(
+      CheckSampleConsistency(ds.path() + "/" + sg, s, n, n_nocs, n_cls, n_rgb, nv, nv_nocs));
   const std::vector<Vec3f> pts = Halves3(pb, n), nocs = Halves3(nb, n);
   for (int64_t i = 0; i < n; ++i) {
     if (static_cast<uint8_t>(cb[i]) != 0) continue;
@@ -47,31 +108,6 @@ StatusOr<Sample> LoadSample(const ZarrStore& ds, const std::string& sg) {
     s.nocs.push_back(nocs[i]);
     s.rgb.push_back({static_cast<uint8_t>(rb[3 * i]), static_cast<uint8_t>(rb[3 * i + 1]),
                      static_cast<uint8_t>(rb[3 * i + 2])});
-  }
-  VRG_ASSIGN_OR_RETURN(
-      const std::string vb,
-      ReadWholeArray(ds, sg + "/" + SampleArrayName(SampleArray::kClothVerts), &nv));
-  VRG_ASSIGN_OR_RETURN(
-      const std::string mb,
-      ReadWholeArray(ds, sg + "/" + SampleArrayName(SampleArray::kClothNocsVerts), nullptr));
-  VRG_ASSIGN_OR_RETURN(
-      const std::string fb,
-      ReadWholeArray(ds, sg + "/" + SampleArrayName(SampleArray::kClothFaces), &nf));
-  s.verts = AsVector<Vec3f>(vb);
-  s.verts.resize(nv);
-  s.mesh_nocs = AsVector<Vec3f>(mb);
-  s.mesh_nocs.resize(nv);
-  s.faces = AsVector<int32_t>(fb);
-  s.faces.resize(3 * nf);
-  for (const SampleArray grip : {SampleArray::kLeftGrip, SampleArray::kRightGrip}) {
-    VRG_ASSIGN_OR_RETURN(const std::string gb,
-                         ReadWholeArray(ds, sg + "/" + SampleArrayName(grip), &k));
-    std::vector<int32_t> ids = AsVector<int32_t>(gb);
-    ids.resize(static_cast<size_t>(k));
-    if (!ids.empty() && ids[0] != -1) {
-      s.grasping = true;
-      s.grip_ids.insert(s.grip_ids.end(), ids.begin(), ids.end());
-    }
   }
   return s;
 }

@@ -25,6 +25,8 @@ std::vector<T> AsVector(const std::string& bytes) {
 
 // The whole of a one-chunk array; `rows` (may be null) gets its first dimension.
 StatusOr<std::string> ReadWholeArray(const ZarrStore& ds, const std::string& name, int64_t* rows);
+// The longest edge of a category's summary/cloth_canonical_aabb_union (<f4 (2, 3), checked).
+StatusOr<double> CanonicalBoxUnionMaxEdge(const ZarrStore& ds, const std::string& category);
 // `rows` float16 x 3 rows as floats.
 std::vector<Vec3f> Halves3(const std::string& b, int64_t rows);
 

@@ -90,23 +90,19 @@ std::map<std::string, std::vector<std::string>> VideoKeys(const std::string& dat
   return videos;
 }
 
-StatusOr<double> MaxCanonicalEdge(const ZarrStore& ds, const std::string& cat) {
-  int64_t rows = 0;
-  VRG_ASSIGN_OR_RETURN(const std::string bb,
-                       ReadWholeArray(ds, cat + "/" + kCanonicalBoxUnion, &rows));
-  const std::vector<float> box = AsVector<float>(bb);
-  return std::max({box[3] - box[0], box[4] - box[1], box[5] - box[2]});
-}
-
 // The video's task from its episode id in the dataset's attributes; none when they lack the video.
 std::optional<std::string> VideoTask(const nlohmann::json& root_attrs, const std::string& cat,
                                      const std::string& video) {
-  if (root_attrs.contains("videos") && root_attrs["videos"].contains(cat) &&
-      root_attrs["videos"][cat].contains(video)) {
-    const std::string ep = root_attrs["videos"][cat][video].value("episode_id", "");
-    return ep.substr(0, ep.find('_'));
+  // Attributes come from a file: every level is checked for its type before it is read.
+  const nlohmann::json* j = &root_attrs;
+  for (const std::string& key : {std::string("videos"), cat, video}) {
+    if (!j->is_object() || !j->contains(key)) return std::nullopt;
+    j = &(*j)[key];
   }
-  return std::nullopt;
+  if (!j->is_object() || !j->contains("episode_id") || !(*j)["episode_id"].is_string())
+    return std::nullopt;
+  const std::string ep = (*j)["episode_id"].get<std::string>();
+  return ep.substr(0, ep.find('_'));
 }
 
 int NoiseLevel(InitMode m) {
@@ -353,7 +349,7 @@ StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOp
     const std::map<std::string, std::vector<std::string>> videos = VideoKeys(dataset, cat, chosen);
     CategoryRun run;
     run.category = cat;
-    VRG_ASSIGN_OR_RETURN(run.max_edge, MaxCanonicalEdge(ds, cat));
+    VRG_ASSIGN_OR_RETURN(run.max_edge, CanonicalBoxUnionMaxEdge(ds, cat));
     if (!o.predictions_out.empty()) {
       VRG_ASSIGN_OR_RETURN(run.predictions, PredictionWriter::Create(o.predictions_out, dataset,
                                                                      cat, o.split, o.tracker));
