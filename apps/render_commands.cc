@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -44,8 +45,6 @@ int RunRender(const RenderArgs& a) {
     ReportError("render: give recordings and --out (or --print-config); see --help");
     return 2;  // a usage error
   }
-  StatusOr<ZarrStore> store = ZarrStore::Open(a.out, /*zarr_root=*/a.format == "zarr");
-  if (!store.ok()) return ReportError(store.status().message());
   RenderJobOptions o;
   o.format = a.format == "files" ? RenderFormat::kFiles : RenderFormat::kZarr;
   o.fps = a.fps;
@@ -56,6 +55,12 @@ int RunRender(const RenderArgs& a) {
   o.renderer.threads = a.threads;
   o.renderer.shadows = !a.no_shadows;
   o.preview_png = a.preview;
+  const Status memory = CheckRenderMemory(*rig, o);
+  if (!memory.ok()) return ReportError(memory.message());
+  // A store this run creates and renders nothing into (every recording refused) is removed again.
+  const bool existed = std::filesystem::exists(a.out);
+  StatusOr<ZarrStore> store = ZarrStore::Open(a.out, /*zarr_root=*/a.format == "zarr");
+  if (!store.ok()) return ReportError(store.status().message());
   int failed = 0;
   for (size_t i = 0; i < a.recordings.size(); ++i) {
     const std::string& file = a.recordings[i];
@@ -97,6 +102,10 @@ int RunRender(const RenderArgs& a) {
     }
   }
   if (!a.preview.empty() && failed == 0 && !a.json) std::printf("preview: %s\n", a.preview.c_str());
+  if (!existed && failed == static_cast<int>(a.recordings.size())) {
+    std::error_code ec;
+    std::filesystem::remove_all(a.out, ec);
+  }
   return failed > 0 ? 1 : 0;
 }
 

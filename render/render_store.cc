@@ -1,7 +1,10 @@
 #include "render/render_store.h"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 
 #include "core/build_info.h"
 #include "core/options.h"
@@ -287,6 +290,49 @@ nlohmann::json RenderReport::ToJson() const {
           {"render_ms_per_frame", render_ms_per_frame},
           {"fusion_ms_per_frame", fusion_ms_per_frame},
           {"write_ms_per_frame", write_ms_per_frame}};
+}
+
+int64_t EstimateRenderBytes(const RigConfig& rig, const RenderJobOptions& o) {
+  int64_t pixels = 0;
+  if (rig.ring) {
+    pixels = int64_t{rig.ring->views} * rig.ring->intrinsics.width * rig.ring->intrinsics.height;
+  } else {
+    for (const Camera& c : rig.cameras) pixels += int64_t{c.width} * c.height;
+  }
+  return 48 * pixels + 40 * int64_t{o.fusion.max_points} + (int64_t{256} << 20);
+}
+
+namespace {
+
+// MemAvailable from /proc/meminfo (bytes), or -1.
+int64_t AvailableMemoryBytes() {
+  std::ifstream in("/proc/meminfo");
+  std::string key;
+  int64_t kib = 0;
+  std::string unit;
+  while (in >> key >> kib >> unit) {
+    if (key == "MemAvailable:") return kib * 1024;
+  }
+  return -1;
+}
+
+}  // namespace
+
+Status CheckRenderMemory(const RigConfig& rig, const RenderJobOptions& o) {
+  const int64_t need = EstimateRenderBytes(rig, o);
+  int64_t limit = AvailableMemoryBytes();
+  std::string what = "the machine's available memory";
+  struct rlimit rl;
+  if (getrlimit(RLIMIT_AS, &rl) == 0 && rl.rlim_cur != RLIM_INFINITY &&
+      (limit < 0 || static_cast<int64_t>(rl.rlim_cur) < limit)) {
+    limit = static_cast<int64_t>(rl.rlim_cur);
+    what = "the address-space limit (ulimit -v)";
+  }
+  if (limit < 0 || need <= limit) return Status::Ok();
+  auto gib = [](int64_t b) { return FormatNumber(std::round(b / double(1 << 30) * 10) / 10); };
+  return Status::InvalidArgument("render: this rig needs about " + gib(need) + " GiB, more than " +
+                                 what + " (" + gib(limit) +
+                                 " GiB); use smaller images, fewer views or fewer cloud points");
 }
 
 }  // namespace vrg

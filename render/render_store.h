@@ -51,6 +51,14 @@ struct RenderReport {
   nlohmann::json ToJson() const;
 };
 
+// The memory a render of `rig` needs (bytes), estimated from its largest views: per pixel the
+// image rows (RGB, depth, mask, NOCS as float and half), the staged chunks and the hit buffers
+// (~48 bytes), per cloud point ~40 bytes, plus 256 MiB for the scene and the process.
+int64_t EstimateRenderBytes(const RigConfig& rig, const RenderJobOptions& options);
+// OK when the estimate fits in the memory the process may use: the smaller of its address-space
+// limit (ulimit -v) and the machine's available memory; else an error saying what is needed.
+Status CheckRenderMemory(const RigConfig& rig, const RenderJobOptions& options);
+
 // Frame indices of a recording of `frames` frames at `rate_hz` selected at `fps`: the first frame
 // at or after each 1/fps slot.
 std::vector<int64_t> SelectFrames(const std::vector<int64_t>& frame_times_ns, double fps);

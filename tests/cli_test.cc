@@ -523,6 +523,52 @@ TEST(CliTest, AFileSizeLimitIsAnErrorNotADeath) {
             0);
 }
 
+// A rig the schema allows but memory does not (one 16384 x 16384 view under a 6 GB address-space
+// limit) is refused before anything is written; a recording that is refused leaves no store.
+TEST(CliTest, RenderRefusesWhatCannotFitAndLeavesNoStoreBehind) {
+  const std::string dir = Dir() + "/render_limits";
+  std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
+  ASSERT_EQ(
+      Vrg("record --task folding --category Top --seed 1 --vertices 300 --out '" + dir + "/rec'")
+          .code,
+      0);
+  std::ofstream(dir + "/huge.json") << nlohmann::json{{"schema", "vrg.rig/1"},
+                                                      {"seed", 0},
+                                                      {"ring",
+                                                       {{"views", 1},
+                                                        {"distance_m", {1.4, 1.6}},
+                                                        {"pitch_deg", {40, 70}},
+                                                        {"yaw_deg", {0, 360}},
+                                                        {"target", "garment"},
+                                                        {"intrinsics",
+                                                         {{"fx", 9000},
+                                                          {"fy", 9000},
+                                                          {"cx", 8191.5},
+                                                          {"cy", 8191.5},
+                                                          {"width", 16384},
+                                                          {"height", 16384},
+                                                          {"near_m", 0.05},
+                                                          {"far_m", 10.0}}}}}};
+  const std::string cmd = "ulimit -v 6000000; '" + std::string(VRG_BINARY) + "' render '" + dir +
+                          "/rec/folding_Top_000001.vrgrec' --rig '" + dir + "/huge.json' --out '" +
+                          dir + "/huge.zarr' 2> '" + dir + "/err'";
+  const int status = std::system(("sh -c \"" + cmd + "\"").c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  EXPECT_NE(ReadFileToString(dir + "/err")
+                .value()
+                .find("render: this rig needs about 12.3 GiB, more than the address-space limit"),
+            std::string::npos)
+      << ReadFileToString(dir + "/err").value();
+  EXPECT_FALSE(std::filesystem::exists(dir + "/huge.zarr"));
+
+  std::ofstream(dir + "/bad.vrgrec") << "not a recording";
+  const CliRun r = Vrg("render '" + dir + "/bad.vrgrec' --out '" + dir + "/bad.zarr'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("bad.vrgrec: byte 0: not a VR-Garment recording"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/bad.zarr"));
+}
+
 // Rewrites a JSON file in place.
 void EditJson(const std::string& path, const std::function<void(nlohmann::json*)>& edit) {
   nlohmann::json j = nlohmann::json::parse(ReadFileToString(path).value());
