@@ -30,6 +30,7 @@ int RunPcap(const std::string& file, bool json) {
   nlohmann::json out = {{"file", file},
                         {"link_type", c->link_type},
                         {"packets", c->packets.size()},
+                        {"truncated", c->truncated},
                         {"streams", nlohmann::json::array()}};
   for (const UsbStreamSummary& stream : SummarizeUsbStreams(*c)) {
     out["streams"].push_back(stream.ToJson());
@@ -40,6 +41,9 @@ int RunPcap(const std::string& file, bool json) {
   }
   std::printf("%s: usbmon link type %u, %zu packets\n", file.c_str(), c->link_type,
               c->packets.size());
+  if (!c->truncated.empty())
+    std::fprintf(stderr, "vrgarment: warning: %s: %s; the %zu whole packets before it are read\n",
+                 file.c_str(), c->truncated.c_str(), c->packets.size());
   for (const auto& s : out["streams"]) {
     std::printf("  bus %d device %d endpoint 0x%02x:", s["bus"].get<int>(), s["device"].get<int>(),
                 s["endpoint"].get<int>());

@@ -211,12 +211,11 @@ int RunCheck(const std::string& file, bool json) {
     std::cout << j.dump(2) << "\n";
   } else {
     for (const ScanProblem& p : c->problems) {
-      // Decoder messages already start with "byte N:".
-      if (p.message.rfind("byte ", 0) == 0)
-        std::printf("%s: %s\n", file.c_str(), p.message.c_str());
-      else
-        std::printf("%s: byte %llu: %s\n", file.c_str(), static_cast<unsigned long long>(p.offset),
-                    p.message.c_str());
+      // Some messages already name the file, and the decoder's start with "byte N:".
+      std::string m = p.message;
+      if (m.rfind(file + ": ", 0) == 0) m = m.substr(file.size() + 2);
+      if (m.rfind("byte ", 0) != 0) m = "byte " + std::to_string(p.offset) + ": " + m;
+      std::fprintf(stderr, "%s: %s\n", file.c_str(), m.c_str());
     }
     std::printf("%s: %s, %lld intact frames, %lld input records\n", file.c_str(),
                 c->ok() ? "ok" : (std::to_string(c->problems.size()) + " problem(s)").c_str(),

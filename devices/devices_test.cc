@@ -173,6 +173,24 @@ TEST(UsbmonPcap, DamagedInputIsNamedNeverCrashes) {
   ASSERT_FALSE(c.ok());
   EXPECT_NE(c.status().message().find("eth.pcap: byte 20: link type 1"), std::string::npos)
       << c.status().message();
+  // A capture cut mid-record keeps the whole records before the cut and says where it ends.
+  {
+    std::string whole = bytes;
+    const uint32_t usb = 220;
+    std::memcpy(&whole[20], &usb, 4);
+    std::string record(16 + 64, '\0');
+    const uint32_t incl = 64;
+    std::memcpy(&record[8], &incl, 4);
+    whole += record + record;
+    StatusOr<UsbCapture> both = ParseUsbmonPcap(whole, "two.pcap");
+    ASSERT_TRUE(both.ok()) << both.status().ToString();
+    EXPECT_EQ(both->packets.size(), 2u);
+    EXPECT_EQ(both->truncated, "");
+    StatusOr<UsbCapture> cut = ParseUsbmonPcap(whole.substr(0, whole.size() - 10), "cut.pcap");
+    ASSERT_TRUE(cut.ok()) << cut.status().ToString();
+    EXPECT_EQ(cut->packets.size(), 1u);
+    EXPECT_EQ(cut->truncated, "byte 104: the capture ends inside a record of 64 bytes");
+  }
   // Random garbage after a valid header: an error or a result, never a crash.
   Rng rng(5);
   for (int t = 0; t < 200; ++t) {

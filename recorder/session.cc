@@ -90,9 +90,11 @@ std::string EpisodeId(Task task, const QueueItem& item, const std::string& asset
   std::snprintf(seed, sizeof(seed), "%06llu", static_cast<unsigned long long>(item.seed));
   std::string id = std::string(TaskName(task)) + "_" + CategoryName(item.category) + "_";
   if (!item.asset_path.empty()) {
-    // asset_hash is "fnv1a64:<16 hex>"; keep 8 hex digits.
+    // asset_hash is "fnv1a64:<16 hex>"; keep 8 hex digits. None: the garment could not be read.
     const size_t colon = asset_hash.find(':');
-    id += asset_hash.substr(colon == std::string::npos ? 0 : colon + 1, 8) + "_";
+    id += (asset_hash.empty() ? std::string("unreadable")
+                              : asset_hash.substr(colon == std::string::npos ? 0 : colon + 1, 8)) +
+          "_";
   }
   return id + seed;
 }

@@ -377,8 +377,12 @@ TEST(CliTest, RecordInfoCheckRecoverDumpReplay) {
   EXPECT_LE(offset, at);
   EXPECT_GT(offset + 30000, at);  // the damaged record starts shortly before the byte
   r = Vrg("recording check '" + bad + "'");
-  EXPECT_NE(r.out.find("damaged.vrgrec: byte " + std::to_string(offset) + ": "), std::string::npos)
-      << r.out;
+  // Problems go to stderr, each naming the file and the byte once.
+  const std::string named = bad + ": byte " + std::to_string(offset) + ": ";
+  EXPECT_NE(r.err.find(named), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find(named + bad), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("byte " + std::to_string(offset) + ": byte"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("byte " + std::to_string(offset)), std::string::npos) << r.out;
   std::remove((Dir() + "/damaged.recovered.vrgrec").c_str());
   r = Vrg("recording recover '" + bad + "' --json");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -567,6 +571,22 @@ TEST(CliTest, RenderRefusesWhatCannotFitAndLeavesNoStoreBehind) {
   EXPECT_NE(r.err.find("bad.vrgrec: byte 0: not a VR-Garment recording"), std::string::npos)
       << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir + "/bad.zarr"));
+}
+
+// An episode whose garment file cannot be read fails with the reason and a well-formed name.
+TEST(CliTest, AnUnreadableGarmentFailsItsEpisodeByName) {
+  const std::string dir = Dir() + "/junk_garment";
+  std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
+  std::ofstream(dir + "/junk.glb") << "junk";
+  const CliRun r = Vrg("record --task folding --category Tshirt --garment '" + dir +
+                       "/junk.glb' --out '" + dir + "/rec'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("folding_Tshirt_unreadable_000000: FAILED: " + dir +
+                       "/junk.glb: not a "
+                       "readable glTF file"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("__"), std::string::npos) << r.out;
 }
 
 // Rewrites a JSON file in place.

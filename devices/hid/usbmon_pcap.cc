@@ -30,15 +30,21 @@ StatusOr<UsbCapture> ParseUsbmonPcap(const std::string& b, const std::string& na
         "link type " + std::to_string(c.link_type) + " is not usbmon (189 or 220)");
   size_t at = 24;
   while (at < b.size()) {
-    if (b.size() - at < 16)
-      return Status::AtOffset(StatusCode::kDataLoss, name, static_cast<int64_t>(at),
-                              "truncated record header");
+    if (b.size() - at < 16) {
+      c.truncated = "byte " + std::to_string(at) + ": the capture ends inside a record header";
+      break;
+    }
     const uint32_t sec = LoadLittle<uint32_t>(b.data() + at),
                    frac = LoadLittle<uint32_t>(b.data() + at + 4);
     const uint32_t incl = LoadLittle<uint32_t>(b.data() + at + 8);
-    if (incl > (1u << 24) || b.size() - at - 16 < incl)
+    if (incl > (1u << 24))
       return Status::AtOffset(StatusCode::kDataLoss, name, static_cast<int64_t>(at),
-                              "record of " + std::to_string(incl) + " bytes runs past the end");
+                              "record length " + std::to_string(incl) + " is not plausible");
+    if (b.size() - at - 16 < incl) {
+      c.truncated = "byte " + std::to_string(at) + ": the capture ends inside a record of " +
+                    std::to_string(incl) + " bytes";
+      break;
+    }
     const size_t rec = at + 16;
     if (incl >= header) {
       UsbPacket p;

@@ -26,9 +26,13 @@ struct UsbPacket {
 struct UsbCapture {
   uint32_t link_type = 0;
   std::vector<UsbPacket> packets;
+  // Where a capture cut off mid-record ends ("byte N: <what>"); "" when it ends on a record
+  // boundary. The packets before it are kept.
+  std::string truncated;
 };
 
-// Reads FILE (.pcap or .pcap.gz, decompressed with zlib).
+// Reads FILE (.pcap or .pcap.gz, decompressed with zlib). A capture cut off mid-record (a killed
+// tcpdump) keeps every whole record and says where it ends (UsbCapture::truncated).
 StatusOr<UsbCapture> ReadUsbmonPcap(const std::string& path);
 // Parses pcap bytes already in memory; `name` is used in errors.
 StatusOr<UsbCapture> ParseUsbmonPcap(const std::string& bytes, const std::string& name);
