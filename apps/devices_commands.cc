@@ -156,17 +156,18 @@ int RunReplayRaw(const std::string& file, bool json) {
   if (!imu.ok()) return ReportError(imu.status().message());
   const BridgeStats& s = bridge.stats;
   if (json) {
-    nlohmann::json out = {{"source", file},
-                          {"records", log->records.size()},
-                          {"truncated", log->truncated},
-                          {"streams", log->StreamsJson()},
-                          {"devices", *imu}};
+    nlohmann::json out = {
+        {"source", file},          {"records", log->records.size()}, {"truncated", log->truncated},
+        {"damaged", log->damaged}, {"streams", log->StreamsJson()},  {"devices", *imu}};
     if (s.datagrams > 0) out["bridge"] = bridge.ToJson();
     std::cout << out.dump(2) << "\n";
     return 0;
   }
   std::printf("%s: %zu records%s\n", file.c_str(), log->records.size(),
-              log->truncated.empty() ? "" : (" (stopped at " + log->truncated + ")").c_str());
+              log->DamageSummary().empty() ? "" : (" (" + log->DamageSummary() + ")").c_str());
+  if (!log->damaged.empty())
+    std::fprintf(stderr, "vrgarment: warning: %s: %s\n", file.c_str(),
+                 log->DamageSummary().c_str());
   if (s.datagrams > 0) {
     std::printf(
         "  pose bridge: %lld datagrams over %.1f s: %lld hand, %lld glove, %lld pose, %lld "

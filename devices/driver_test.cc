@@ -260,6 +260,17 @@ TEST(RawLog, CapturedTrafficReplaysBitExactlyThroughTheDriver) {
   EXPECT_TRUE(SameReadings(live, again)) << live.size() << " vs " << again.size();
   WaitUntilLost(d->get());
   EXPECT_TRUE((*d)->lost()) << "the recorded unplug replays";
+  // A feature report the log holds no reply to names the file, the stream and its records.
+  auto raw_device = (*replay)->Open((*listed)[0].path);
+  ASSERT_TRUE(raw_device.ok());
+  const StatusOr<std::string> missing = (*raw_device)->GetFeature(0x17, 64);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find(path + ": stream 0 (records from byte "),
+            std::string::npos)
+      << missing.status().message();
+  EXPECT_NE(missing.status().message().find("feature report 23 requested, but the log holds no"),
+            std::string::npos)
+      << missing.status().message();
 
   // Paced by a gate on the log's clock, without a reader thread: a Poll takes exactly the reports
   // read by the gate's time, then the unplug once its time has come.
@@ -312,13 +323,33 @@ TEST(RawLog, ATruncatedOrDamagedLogKeepsEveryWholeRecord) {
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r->records.size(), 60u);
   EXPECT_NE(r->truncated.find("incomplete record"), std::string::npos) << r->truncated;
-  // A flipped byte in record 30: the CRC stops the reader there, naming the byte.
-  bytes[bytes.size() - 70 * record + 20] ^= 0x40;
+  // A flipped byte in record 30: the reader skips that record, resynchronises on the next and
+  // reads the rest, naming the damaged bytes.
+  const size_t first = bytes.size() - 100 * record;
+  bytes[first + 30 * record + 20] ^= 0x40;
   std::ofstream(dir + "/flip.vrgraw", std::ios::binary) << bytes;
   r = ReadRawLog(dir + "/flip.vrgraw");
   ASSERT_TRUE(r.ok());
-  EXPECT_EQ(r->records.size(), 30u);
-  EXPECT_NE(r->truncated.find("CRC mismatch"), std::string::npos) << r->truncated;
+  EXPECT_EQ(r->records.size(), 99u);
+  EXPECT_EQ(r->records[30].host_ns, 31);
+  EXPECT_EQ(r->records[30].offset, first + 31 * record);
+  ASSERT_EQ(r->damaged.size(), 1u);
+  EXPECT_EQ(r->damaged[0].first, first + 30 * record);
+  EXPECT_EQ(r->damaged[0].second, first + 31 * record);
+  EXPECT_EQ(r->truncated, "");
+  EXPECT_EQ(r->DamageSummary(), "bytes " + std::to_string(first + 30 * record) + "-" +
+                                    std::to_string(first + 31 * record) + " damaged");
+  // Ten damaged records in a row and a cut end: both reported, every whole record kept.
+  for (int k = 50; k < 60; ++k) bytes[first + k * record + 5] ^= 0x11;
+  bytes.resize(bytes.size() - 7);
+  r = ParseRawLog(bytes, "many.vrgraw");
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->records.size(), 100u - 1 - 10 - 1);
+  ASSERT_EQ(r->damaged.size(), 2u);
+  EXPECT_EQ(r->damaged[1].first, first + 50 * record);
+  EXPECT_EQ(r->damaged[1].second, first + 60 * record);
+  EXPECT_NE(r->truncated.find("byte " + std::to_string(first + 99 * record)), std::string::npos)
+      << r->truncated;
   std::ofstream(dir + "/junk.vrgraw") << "junk";
   EXPECT_NE(ReadRawLog(dir + "/junk.vrgraw").status().message().find("byte 0"), std::string::npos);
 }

@@ -163,8 +163,9 @@ class RawLogDevice final : public HidDevice {
     std::string bytes;
   };
   RawLogDevice(std::deque<Report> reports, std::map<uint8_t, std::deque<std::string>> f,
-               std::string lost, int64_t lost_ns, std::function<int64_t()> gate)
-      : reports_(std::move(reports)),
+               std::string lost, int64_t lost_ns, std::function<int64_t()> gate, std::string where)
+      : where_(std::move(where)),
+        reports_(std::move(reports)),
         features_(std::move(f)),
         lost_(std::move(lost)),
         lost_ns_(lost_ns),
@@ -183,7 +184,9 @@ class RawLogDevice final : public HidDevice {
   }
   StatusOr<std::string> GetFeature(uint8_t id, size_t max_bytes) override {
     std::deque<std::string>& q = features_[id];
-    if (q.empty()) return Status::IoError("feature report " + std::to_string(id) + " not logged");
+    if (q.empty())
+      return Status::IoError(where_ + ": feature report " + std::to_string(id) +
+                             " requested, but the log holds no (further) reply to it");
     std::string r = std::move(q.front());
     q.pop_front();
     if (r.size() > max_bytes + 1) r.resize(max_bytes + 1);
@@ -191,6 +194,7 @@ class RawLogDevice final : public HidDevice {
   }
 
  private:
+  std::string where_;  // "FILE: stream N (records from byte A to B)"
   std::deque<Report> reports_;
   std::map<uint8_t, std::deque<std::string>> features_;
   std::string lost_;
@@ -229,6 +233,7 @@ std::string RawLogHeaderJson(const std::vector<HidDeviceInfo>& devices, uint16_t
 
 StatusOr<std::unique_ptr<RawLogHidBackend>> RawLogHidBackend::Load(const std::string& path) {
   std::unique_ptr<RawLogHidBackend> b(new RawLogHidBackend());
+  b->path_ = path;
   VRG_ASSIGN_OR_RETURN(b->log_, ReadRawLog(path));
   const nlohmann::json j = nlohmann::json::parse(b->log_.header_json, nullptr, false);
   if (j.is_discarded() || !j.contains("devices") || !j["devices"].is_array()) {
@@ -271,8 +276,11 @@ StatusOr<std::unique_ptr<HidDevice>> RawLogHidBackend::Open(const std::string& p
   std::map<uint8_t, std::deque<std::string>> features;
   std::string lost;
   int64_t lost_ns = 0;
+  uint64_t first = 0, last = 0;
   for (const RawRecord& r : log_.records) {
     if (r.stream != stream || r.bytes.empty()) continue;
+    if (first == 0) first = r.offset;
+    last = r.offset;
     if (r.kind == RawKind::kInputReport) reports.push_back({r.host_ns, r.bytes});
     if (r.kind == RawKind::kFeatureReply) {
       features[static_cast<uint8_t>(r.bytes[0])].push_back(r.bytes);
@@ -285,8 +293,10 @@ StatusOr<std::unique_ptr<HidDevice>> RawLogHidBackend::Open(const std::string& p
       break;
     }
   }
-  return std::unique_ptr<HidDevice>(
-      new RawLogDevice(std::move(reports), std::move(features), std::move(lost), lost_ns, gate_));
+  const std::string where = path_ + ": stream " + std::to_string(stream) + " (records from byte " +
+                            std::to_string(first) + " to " + std::to_string(last) + ")";
+  return std::unique_ptr<HidDevice>(new RawLogDevice(std::move(reports), std::move(features),
+                                                     std::move(lost), lost_ns, gate_, where));
 }
 
 StatusOr<std::unique_ptr<CaptureHidBackend>> OpenCaptureHidBackend(const std::string& pcap_path) {

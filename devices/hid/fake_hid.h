@@ -64,6 +64,7 @@ class RawLogHidBackend final : public HidBackend {
   void SetGate(std::function<int64_t()> gate) { gate_ = std::move(gate); }
 
  private:
+  std::string path_;
   RawLog log_;
   std::function<int64_t()> gate_;
   std::vector<std::pair<uint16_t, HidDeviceInfo>> devices_;  // stream id, as captured

@@ -77,6 +77,31 @@ int64_t RawLogWriter::records() const {
   return records_;
 }
 
+namespace {
+
+// The size of the whole, intact record starting at `at` (length plausible, inside the file, CRC
+// right), or 0.
+size_t WholeRecordAt(const std::string& s, size_t at) {
+  if (at + kRecordHead + 4 > s.size()) return 0;
+  const uint32_t n = LoadLittle<uint32_t>(s.data() + at);
+  if (n > kMaxPayload || at + kRecordHead + n + 4 > s.size()) return 0;
+  const uint32_t crc = LoadLittle<uint32_t>(s.data() + at + kRecordHead + n);
+  const uint32_t want = static_cast<uint32_t>(
+      crc32(0L, reinterpret_cast<const Bytef*>(s.data() + at), static_cast<uInt>(kRecordHead + n)));
+  return crc == want ? kRecordHead + n + 4 : 0;
+}
+
+std::string WhyNotARecord(const std::string& s, size_t at) {
+  if (at + kRecordHead + 4 > s.size()) return "incomplete record";
+  const uint32_t n = LoadLittle<uint32_t>(s.data() + at);
+  if (n > kMaxPayload) return "record length " + std::to_string(n) + " too large";
+  if (at + kRecordHead + n + 4 > s.size())
+    return "record length " + std::to_string(n) + " runs past the end";
+  return "record CRC mismatch";
+}
+
+}  // namespace
+
 StatusOr<RawLog> ReadRawLog(const std::string& path) {
   StatusOr<std::string> file = ReadFileToString(path);
   if (!file.ok()) return file.status();
@@ -96,31 +121,38 @@ StatusOr<RawLog> ParseRawLog(const std::string& s, const std::string& path) {
   log.header_json = s.substr(12, header);
   size_t at = 12 + header;
   while (at < s.size()) {
-    if (at + kRecordHead + 4 > s.size()) {
-      log.truncated = "byte " + std::to_string(at) + ": incomplete record";
+    const size_t n = WholeRecordAt(s, at);
+    if (n > 0) {
+      RawRecord r;
+      r.kind = static_cast<RawKind>(LoadLittle<uint8_t>(s.data() + at + 4));
+      r.stream = LoadLittle<uint16_t>(s.data() + at + 5);
+      r.host_ns = LoadLittle<int64_t>(s.data() + at + 7);
+      r.bytes = s.substr(at + kRecordHead, n - kRecordHead - 4);
+      r.offset = at;
+      log.records.push_back(std::move(r));
+      at += n;
+      continue;
+    }
+    // Damaged or cut: resynchronise on the next whole record (as the recording reader does).
+    size_t next = at + 1;
+    while (next < s.size() && WholeRecordAt(s, next) == 0) ++next;
+    if (next >= s.size()) {
+      log.truncated = "byte " + std::to_string(at) + ": " + WhyNotARecord(s, at);
       break;
     }
-    const uint32_t n = LoadLittle<uint32_t>(s.data() + at);
-    if (n > kMaxPayload || at + kRecordHead + n + 4 > s.size()) {
-      log.truncated = "byte " + std::to_string(at) + ": record length " + std::to_string(n) +
-                      (n > kMaxPayload ? " too large" : " runs past the end");
-      break;
-    }
-    const uint32_t crc = LoadLittle<uint32_t>(s.data() + at + kRecordHead + n);
-    if (crc != static_cast<uint32_t>(crc32(0L, reinterpret_cast<const Bytef*>(s.data() + at),
-                                           static_cast<uInt>(kRecordHead + n)))) {
-      log.truncated = "byte " + std::to_string(at) + ": record CRC mismatch";
-      break;
-    }
-    RawRecord r;
-    r.kind = static_cast<RawKind>(LoadLittle<uint8_t>(s.data() + at + 4));
-    r.stream = LoadLittle<uint16_t>(s.data() + at + 5);
-    r.host_ns = LoadLittle<int64_t>(s.data() + at + 7);
-    r.bytes = s.substr(at + kRecordHead, n);
-    log.records.push_back(std::move(r));
-    at += kRecordHead + n + 4;
+    log.damaged.push_back({at, next});
+    at = next;
   }
   return log;
+}
+
+std::string RawLog::DamageSummary() const {
+  std::string out;
+  for (const auto& [begin, end] : damaged)
+    out += (out.empty() ? "" : ", ") + std::string("bytes ") + std::to_string(begin) + "-" +
+           std::to_string(end) + " damaged";
+  if (!truncated.empty()) out += (out.empty() ? "" : ", ") + ("stopped at " + truncated);
+  return out;
 }
 
 nlohmann::json RawLog::StreamsJson() const {

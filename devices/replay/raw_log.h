@@ -5,8 +5,9 @@
 //   interface, serial; software), then records:
 //   u32 payload length, u8 kind, u16 stream, i64 host_monotonic_ns, payload, u32 CRC-32 of
 //   everything in the record before it.
-// A killed writer leaves a readable file: the reader stops at the first incomplete or damaged
-// record and says where.
+// A killed writer leaves a readable file. The reader skips a damaged record by resynchronising on
+// the next intact one (length plausible, CRC right), reports each damaged byte range, and stops at
+// an incomplete last record, saying where.
 #pragma once
 
 #include <cstdint>
@@ -15,6 +16,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/status.h"
@@ -33,6 +35,7 @@ struct RawRecord {
   uint16_t stream = 0;
   int64_t host_ns = 0;
   std::string bytes;
+  uint64_t offset = 0;  // where the record starts in its file (set by the reader)
 };
 
 // Thread-safe (one mutex): every device's reader thread may append.
@@ -58,8 +61,12 @@ class RawLogWriter {
 struct RawLog {
   std::string header_json;
   std::vector<RawRecord> records;
-  // Empty when every byte was read; else why reading stopped ("byte N: ...").
+  // Empty when the file ends on a whole record; else why reading stopped ("byte N: ...").
   std::string truncated;
+  // Byte ranges [begin, end) skipped as damaged, each followed by an intact record.
+  std::vector<std::pair<uint64_t, uint64_t>> damaged;
+  // "bytes A-B damaged, ..., stopped at byte N: ..."; "" for an intact file.
+  std::string DamageSummary() const;
   // Records per stream and kind: [{"stream": id, "input_reports": n, "feature_replies": n,
   // "device_lost": n, "bridge_datagrams": n, "other": n}, ...], each kind only when present (a
   // headset's lightcap interface, say, is logged but never parsed).

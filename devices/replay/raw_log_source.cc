@@ -4,9 +4,7 @@
 
 namespace vrg {
 
-nlohmann::json RawLogHandSource::StatsJson() const {
-  return {{"bridge", stats().ToJson()}};
-}
+nlohmann::json RawLogHandSource::StatsJson() const { return {{"bridge", stats().ToJson()}}; }
 
 StatusOr<std::unique_ptr<RawLogHandSource>> RawLogHandSource::Open(const std::string& path,
                                                                    double stale_s) {
@@ -26,7 +24,7 @@ StatusOr<std::unique_ptr<RawLogHandSource>> RawLogHandSource::Open(const std::st
   std::unique_ptr<RawLogHandSource> s(new RawLogHandSource(static_cast<int64_t>(stale_s * 1e9),
                                                            GloveSkeleton().Scaled(glove_scale)));
   s->path_ = path;
-  s->truncated_ = log.truncated;
+  s->truncated_ = log.DamageSummary();
   for (RawRecord& r : log.records) {
     if (r.kind == RawKind::kBridgeDatagram) s->datagrams_.push_back(std::move(r));
   }
