@@ -135,14 +135,26 @@ int RunReplay(const std::string& file, bool json) {
   StatusOr<ReplayReport> r = ReplayRecording(file, nullptr, &progress);
   progress.Finish();
   if (!r.ok()) return ReportError(r.status().message());
-  const bool problem = r->same_build && !r->bit_identical;
+  const bool lost_inputs = r->missing_inputs_frame >= 0;
+  const bool problem = lost_inputs || (r->same_build && !r->bit_identical);
   if (json) {
     std::cout << r->ToJson().dump(2) << "\n";
   } else {
     std::printf("%s: re-simulated %lld substeps from %lld input records, compared %lld frames\n",
                 file.c_str(), static_cast<long long>(r->substeps),
                 static_cast<long long>(r->inputs), static_cast<long long>(r->frames));
-    if (r->bit_identical) {
+    if (lost_inputs) {
+      std::fprintf(stderr,
+                   "vrgarment: error: %s: the recording lacks the records between byte %llu and "
+                   "byte %llu%s, before frame %lld: replayed and compared the %lld frames before "
+                   "it, %s\n",
+                   file.c_str(), static_cast<unsigned long long>(r->missing_inputs_from),
+                   static_cast<unsigned long long>(r->missing_inputs_to),
+                   r->missing_inputs_in_source ? " of the file it was recovered from" : "",
+                   static_cast<long long>(r->missing_inputs_frame),
+                   static_cast<long long>(r->frames),
+                   r->bit_identical ? "bit-identical" : "with divergence");
+    } else if (r->bit_identical) {
       std::printf("  bit-identical to the recording\n");
     } else {
       std::printf("  diverges from frame %lld: max %.3g m, mean of per-frame max %.3g m%s\n",

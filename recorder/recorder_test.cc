@@ -152,6 +152,45 @@ TEST(EpisodeRecorder, DivergenceIsReportedWhenTheFileDisagrees) {
   EXPECT_NEAR(replay->max_divergence_m, 0.01, 1e-4);
 }
 
+// A recovered recording that lost an input record: the replay stops at the first frame whose
+// hands no input record gave, says between which bytes the records are missing, and the frames
+// before it still replay bit for bit.
+TEST(EpisodeRecorder, AReplayNamesLostInputRecordsInsteadOfBlamingTheBuild) {
+  const std::string dir = testing::ScratchDir("episode_recorder_lost_input");
+  const std::string path = dir + "/a.vrgrec";
+  Record(path);
+  auto reader = RecordingReader::Open(path);
+  ASSERT_TRUE(reader.ok());
+  // The input records' offsets, in file order; damage one in the middle.
+  std::vector<uint64_t> inputs;
+  RecordingReader::Cursor c = (*reader)->FirstRecord();
+  for (;;) {
+    auto rec = (*reader)->NextRecord(&c);
+    ASSERT_TRUE(rec.ok());
+    if (!*rec) break;
+    if ((*rec)->input) inputs.push_back((*rec)->offset);
+  }
+  ASSERT_GT(inputs.size(), 20u);
+  const uint64_t lost = inputs[inputs.size() / 2];
+  std::string bytes = Slurp(path);
+  bytes[lost + 20] ^= 0x5a;  // inside the payload: the CRC fails
+  std::ofstream(dir + "/damaged.vrgrec", std::ios::binary) << bytes;
+  ASSERT_TRUE(RecoverRecording(dir + "/damaged.vrgrec", dir + "/recovered.vrgrec").ok());
+  StatusOr<ReplayReport> replay = ReplayRecording(dir + "/recovered.vrgrec", nullptr, nullptr);
+  ASSERT_TRUE(replay.ok()) << replay.status().ToString();
+  EXPECT_GT(replay->missing_inputs_frame, 0);
+  EXPECT_EQ(replay->frames, replay->missing_inputs_frame) << "stopped at that frame";
+  EXPECT_TRUE(replay->bit_identical) << "the frames before it replay exactly";
+  EXPECT_TRUE(replay->missing_inputs_in_source);
+  EXPECT_EQ(replay->missing_inputs_from, lost) << "the damaged record's bytes in the source";
+  EXPECT_GT(replay->missing_inputs_to, lost);
+  // The original still replays whole.
+  replay = ReplayRecording(path, nullptr, nullptr);
+  ASSERT_TRUE(replay.ok());
+  EXPECT_EQ(replay->missing_inputs_frame, -1);
+  EXPECT_TRUE(replay->bit_identical);
+}
+
 TEST(EpisodeRecorder, RealTimePacingFollowsTheClock) {
   const std::string dir = testing::ScratchDir("episode_recorder_pace");
   FakeClock clock(5'000'000'000LL);

@@ -3,7 +3,9 @@
 #include <cmath>
 
 #include "core/build_info.h"
+#include "core/byte_cursor.h"
 #include "core/time.h"
+#include "recording/record_format.h"
 #include "recording/recording_reader.h"
 
 namespace vrg {
@@ -15,11 +17,28 @@ namespace {
 class ReplayPilot : public Pilot {
  public:
   ReplayPilot(const RecordingReader& reader, ProgressReporter* progress, ReplayReport* report)
-      : reader_(reader), cursor_(reader.FirstRecord()), progress_(progress), r_(report) {}
+      : reader_(reader), cursor_(reader.FirstRecord()), progress_(progress), r_(report) {
+    // A recovered file's footer says where records went missing: the frames after the first gap
+    // were simulated from inputs the file no longer has.
+    const nlohmann::json& footer = reader.footer();
+    if (footer.is_object() && footer.contains("recovered") && footer["recovered"].is_object()) {
+      const nlohmann::json& gaps = footer["recovered"].value("gaps", nlohmann::json::array());
+      if (gaps.is_array() && !gaps.empty() && gaps[0].is_object() &&
+          gaps[0].value("before_frame", nlohmann::json()).is_number_integer()) {
+        gap_frame_ = gaps[0]["before_frame"].get<int64_t>();
+        gap_from_ = gaps[0].value("source_from", uint64_t{0});
+        gap_to_ = gaps[0].value("source_to", uint64_t{0});
+      }
+    }
+  }
 
   StatusOr<PilotTurn> Next(const ClothState& state) override {
     PilotTurn turn;
     for (;;) {
+      if (stopped_) {
+        turn.end = true;
+        return turn;
+      }
       if (!pending_) {
         VRG_ASSIGN_OR_RETURN(pending_, reader_.NextRecord(&cursor_));
         if (!pending_) {
@@ -37,6 +56,22 @@ class ReplayPilot : public Pilot {
       if (pending_->input) {
         hands_ = pending_->input->hands;
         ++r_->inputs;
+        after_last_input_ = pending_->offset;
+      } else if (r_->frames == gap_frame_) {
+        // Records were lost just before this frame (recover's footer): stop before it.
+        r_->missing_inputs_frame = r_->frames;
+        r_->missing_inputs_from = gap_from_;
+        r_->missing_inputs_to = gap_to_;
+        r_->missing_inputs_in_source = true;
+        stopped_ = true;
+        continue;
+      } else if (!SameHands(pending_->frame->hands, hands_)) {
+        // The hands this frame was taken with came from an input record that is not in the file.
+        r_->missing_inputs_frame = r_->frames;
+        r_->missing_inputs_from = after_last_input_;
+        r_->missing_inputs_to = pending_->offset;
+        stopped_ = true;
+        continue;
       } else {
         CompareFrame(*pending_->frame, state);
       }
@@ -75,8 +110,19 @@ class ReplayPilot : public Pilot {
     if (progress_) progress_->Advance();
   }
 
+  static bool SameHands(const std::array<HandInput, 2>& a, const std::array<HandInput, 2>& b) {
+    std::string pa, pb;
+    ByteWriter wa(&pa), wb(&pb);
+    for (int h = 0; h < 2; ++h) PackHand(a[h], &wa), PackHand(b[h], &wb);
+    return pa == pb;
+  }
+
   const RecordingReader& reader_;
   RecordingReader::Cursor cursor_;
+  bool stopped_ = false;
+  uint64_t after_last_input_ = 0;  // offset of the last input record read
+  int64_t gap_frame_ = -1;         // the first frame after a recovered file's first gap
+  uint64_t gap_from_ = 0, gap_to_ = 0;
   ProgressReporter* progress_;
   ReplayReport* r_;
   std::optional<RecordingReader::Record> pending_;  // read, not yet due
@@ -95,6 +141,10 @@ nlohmann::json ReplayReport::ToJson() const {
           {"mean_divergence_m", mean_divergence_m},
           {"first_divergent_frame", first_divergent_frame},
           {"same_build", same_build},
+          {"missing_inputs_frame", missing_inputs_frame},
+          {"missing_inputs_from", missing_inputs_from},
+          {"missing_inputs_to", missing_inputs_to},
+          {"missing_inputs_in_source", missing_inputs_in_source},
           {"recorded_git_hash", recorded_git_hash}};
 }
 

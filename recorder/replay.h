@@ -4,7 +4,9 @@
 // how far another build or platform drifts. The replay is a pilot of the episode loop
 // (sim/episodes/episode_loop.h): given a runner (e.g. an EpisodeRecorder), the loop drives that
 // instead of plain stepping and ends it with the replayed episode's metrics, whose start coverage
-// is the recording's own.
+// is the recording's own. A recovered file whose footer lists gaps, or a frame taken with hands
+// no input record gave, means records were lost: the replay stops at that frame and says where,
+// instead of reporting the divergence that follows as a simulator bug.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -24,6 +26,13 @@ struct ReplayReport {
   int64_t first_divergent_frame = -1;
   bool bit_identical = true;
   bool same_build = false;  // the header's git hash is this build's
+  // Records missing before frame `missing_inputs_frame` (-1: none), so the replay stopped there:
+  // a recovered file's footer names the damaged bytes [missing_inputs_from, missing_inputs_to) of
+  // its source; otherwise a frame was taken with hands no input record before it gave, and the
+  // range is in this file (from the last input record to that frame).
+  int64_t missing_inputs_frame = -1;
+  uint64_t missing_inputs_from = 0, missing_inputs_to = 0;
+  bool missing_inputs_in_source = false;  // the range is in the recovered file's source
   std::string recorded_git_hash;
   nlohmann::json ToJson() const;  // every field by its name
 };

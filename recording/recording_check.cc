@@ -157,7 +157,7 @@ Status CheckRecoverOutput(const std::string& in_path, const std::string& out_pat
 // The recovered file's footer: its frame index and what recovery found.
 std::string RecoveredFooter(const std::string& in_path, const ScanResult& scan,
                             const RecoverReport& r, const std::vector<uint64_t>& frame_offsets,
-                            const nlohmann::json& metrics) {
+                            const nlohmann::json& metrics, const nlohmann::json& gaps) {
   nlohmann::json footer;
   footer["frames"] = frame_offsets.size();
   footer["frame_offsets"] = frame_offsets;
@@ -167,7 +167,8 @@ std::string RecoveredFooter(const std::string& in_path, const ScanResult& scan,
                          {"damaged_bytes", scan.damaged_bytes},
                          {"problems", scan.problems.size()},
                          {"skipped_records", r.skipped_records},
-                         {"had_footer", r.had_footer}};
+                         {"had_footer", r.had_footer},
+                         {"gaps", gaps}};
   return footer.dump();
 }
 
@@ -230,13 +231,26 @@ StatusOr<RecoverReport> RecoverRecording(const std::string& in_path, const std::
   std::vector<uint64_t> frame_offsets;
   nlohmann::json metrics = nullptr;
   int64_t last_index = -1;
+  // Where records went missing: the source's byte range and the frame (of the new file) after it,
+  // so a replay knows where its inputs stop being whole.
+  nlohmann::json gaps = nlohmann::json::array();
+  uint64_t expected = scan.records[0].end();
+  auto note_gap = [&](uint64_t from, uint64_t to) {
+    if (!gaps.empty() && gaps.back()["source_to"] == from)
+      gaps.back()["source_to"] = to;
+    else
+      gaps.push_back({{"source_from", from}, {"source_to", to}, {"before_frame", r.frames}});
+  };
   for (size_t k = 1; k < scan.records.size() && out.status().ok(); ++k) {
     const RecordRef& rec = scan.records[k];
+    if (rec.offset != expected) note_gap(expected, rec.offset);
+    expected = rec.end();
     VRG_ASSIGN_OR_RETURN(const std::string payload, ReadRecordAt(*file, rec.offset, &ref));
     const uint64_t at = rec.offset + kRecordHeaderSize;
     if (rec.type == kInputType) {
       if (!DecodeInput(payload, at).ok()) {
         ++r.skipped_records;
+        note_gap(rec.offset, rec.end());
         continue;
       }
       ++r.inputs;
@@ -261,7 +275,7 @@ StatusOr<RecoverReport> RecoverRecording(const std::string& in_path, const std::
     if (out.buffer()->size() > (4u << 20)) out.Flush();
   }
   const uint64_t footer_offset = out.size();
-  AppendRecord(RecordType::kFooter, RecoveredFooter(in_path, scan, r, frame_offsets, metrics),
+  AppendRecord(RecordType::kFooter, RecoveredFooter(in_path, scan, r, frame_offsets, metrics, gaps),
                out.buffer());
   *out.buffer() += EncodeTrailer(footer_offset);
   VRG_RETURN_IF_ERROR(out.Commit());

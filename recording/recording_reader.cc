@@ -280,6 +280,7 @@ StatusOr<std::optional<RecordingReader::Record>> RecordingReader::NextRecord(Cur
     }
     const uint64_t at = ref.offset + kRecordHeaderSize;
     Record record;
+    record.offset = ref.offset;
     if (ref.type == static_cast<uint32_t>(RecordType::kInput)) {
       StatusOr<InputRecord> in = DecodeInput(payload, at);
       if (!in.ok()) return in.status().WithContext(path());

@@ -90,6 +90,7 @@ class RecordingReader {
   struct Record {
     std::optional<InputRecord> input;
     std::optional<FrameRecord> frame;
+    uint64_t offset = 0;  // of the record's header in the file
   };
   // Where the next record is; from FirstRecord().
   struct Cursor {
