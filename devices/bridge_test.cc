@@ -506,6 +506,33 @@ TEST(BridgeReceiver, AConsumerThatFallsBehindLosesTheNewestAndItIsCounted) {
   EXPECT_EQ(sample.packet.sequence, 0u) << "the oldest are kept";
 }
 
+// A flood into a tiny receive buffer: what the kernel drops is counted (SO_RXQ_OVFL), so every
+// datagram sent is either received or counted as dropped.
+TEST(BridgeReceiver, DatagramsTheKernelDropsAreCounted) {
+  BridgeReceiverOptions o;
+  o.receive_buffer_bytes = 1024;
+  o.ring_slots = 1 << 16;
+  auto r = BridgeReceiver::Start(o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  auto s = BridgeSender::Connect("127.0.0.1", (*r)->port());
+  ASSERT_TRUE(s.ok());
+  constexpr int kFlood = 50000;
+  for (int i = 0; i < kFlood; ++i) ASSERT_TRUE((*s)->Send(PosePacket(1, i)).ok());
+  // The counter arrives with the next datagram read: one more, once the queue has drained.
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE((*s)->Send(PosePacket(1, kFlood)).ok());
+  BridgeStats st;
+  for (int wait = 0; wait < 500; ++wait) {
+    st = (*r)->stats();
+    if (st.datagrams + st.kernel_dropped == kFlood + 1) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(st.datagrams + st.kernel_dropped, kFlood + 1)
+      << st.datagrams << " received, " << st.kernel_dropped << " dropped";
+  EXPECT_GT(st.kernel_dropped, 0);
+  EXPECT_EQ(st.ToJson()["kernel_dropped"], st.kernel_dropped);
+}
+
 TEST(BridgeReceiver, BadAddressesAreNamed) {
   BridgeReceiverOptions o;
   o.host = "localhost:9";

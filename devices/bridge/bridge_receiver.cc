@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include "core/options.h"
 #include "core/time.h"
 
 namespace vrg {
@@ -140,6 +141,8 @@ Status BridgeReceiverOptions::Check() const {
   if (ring_slots < 2 || ring_slots > (1u << 20)) {
     return Status::InvalidArgument("BridgeReceiverOptions.ring_slots: must be in [2, 2^20]");
   }
+  VRG_RETURN_IF_ERROR(CheckOptionRange("BridgeReceiverOptions.receive_buffer_bytes",
+                                       receive_buffer_bytes, 1024, 1 << 28));
   return Address(host, port).status();
 }
 
@@ -148,9 +151,11 @@ StatusOr<std::unique_ptr<BridgeReceiver>> BridgeReceiver::Start(const BridgeRece
   VRG_ASSIGN_OR_RETURN(sockaddr_in addr, Address(o.host, o.port));
   const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   if (fd < 0) return SocketError("bridge: socket");
-  // Room for bursts while the reader thread is descheduled (the kernel caps it at rmem_max).
-  const int rcvbuf = 1 << 20;
+  // Room for bursts while the reader thread is descheduled (the kernel caps it at rmem_max), and
+  // the kernel's count of what it dropped anyway delivered with every datagram.
+  const int rcvbuf = o.receive_buffer_bytes, one = 1;
   setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof(rcvbuf));
+  setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof(one));
   if (bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0) {
     const Status st = SocketError("bridge: bind " + o.host + ":" + std::to_string(o.port));
     close(fd);
@@ -174,8 +179,22 @@ void BridgeReceiver::Run() {
   pollfd pfd{fd_, POLLIN, 0};
   while (!stop_.load(std::memory_order_relaxed)) {
     if (poll(&pfd, 1, 20) <= 0) continue;  // wakes every 20 ms to see stop_
-    const ssize_t n = recv(fd_, buf.data(), buf.size(), MSG_DONTWAIT);
+    iovec iov{buf.data(), buf.size()};
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(uint32_t))];
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof(control);
+    const ssize_t n = recvmsg(fd_, &msg, MSG_DONTWAIT);
     if (n < 0) continue;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+        uint32_t dropped = 0;  // cumulative since the socket was made
+        std::memcpy(&dropped, CMSG_DATA(c), sizeof(dropped));
+        kernel_dropped_.store(dropped, std::memory_order_relaxed);
+      }
+    }
     const int64_t now = MonotonicNowNs();
     if (raw_log_ != nullptr) {
       RawRecord record;
@@ -217,6 +236,7 @@ BridgeStats BridgeReceiver::stats() const {
   s.lost = lost_.load();
   s.restarts = restarts_.load();
   s.ring_overflow = static_cast<int64_t>(ring_.overflow());
+  s.kernel_dropped = kernel_dropped_.load();
   return s;
 }
 
@@ -275,14 +295,21 @@ Status ParseUdpAddress(const std::string& text, std::string* host, uint16_t* por
 }
 
 nlohmann::json BridgeStats::ToJson() const {
-  return {{"datagrams", datagrams},   {"accepted", accepted},          {"garbage", garbage},
-          {"duplicates", duplicates}, {"reordered", reordered},        {"lost", lost},
-          {"restarts", restarts},     {"ring_overflow", ring_overflow}};
+  return {{"datagrams", datagrams},
+          {"accepted", accepted},
+          {"garbage", garbage},
+          {"duplicates", duplicates},
+          {"reordered", reordered},
+          {"lost", lost},
+          {"restarts", restarts},
+          {"ring_overflow", ring_overflow},
+          {"kernel_dropped", kernel_dropped}};
 }
 
 nlohmann::json BridgeLogSummary::ToJson() const {
   nlohmann::json j = stats.ToJson();
   j.erase("ring_overflow");
+  j.erase("kernel_dropped");
   j["pose_messages"] = pose_messages;
   j["hand_messages"] = hand_messages;
   j["glove_messages"] = glove_messages;

@@ -73,10 +73,13 @@ struct BridgeStats {
   int64_t accepted = 0;   // passed to the consumer
   int64_t garbage = 0;    // failed to parse (bad magic, CRC, length, values)
   int64_t duplicates = 0;
-  int64_t reordered = 0;          // arrived after a newer packet of the same stream (dropped)
-  int64_t lost = 0;               // sequence numbers never seen
-  int64_t restarts = 0;           // a stream's sequence jumped far back (sender restarted)
-  int64_t ring_overflow = 0;      // accepted but dropped because the consumer fell behind
+  int64_t reordered = 0;      // arrived after a newer packet of the same stream (dropped)
+  int64_t lost = 0;           // sequence numbers never seen
+  int64_t restarts = 0;       // a stream's sequence jumped far back (sender restarted)
+  int64_t ring_overflow = 0;  // accepted but dropped because the consumer fell behind
+  // Dropped by the kernel before we could read them, the socket's receive buffer being full
+  // (Linux's SO_RXQ_OVFL counter; live receivers only, 0 in replays).
+  int64_t kernel_dropped = 0;
   nlohmann::json ToJson() const;  // every counter by its name
 };
 
@@ -116,6 +119,8 @@ struct BridgeReceiverOptions {
   std::string host = "127.0.0.1";  // loopback by default; "0.0.0.0" listens on every interface
   uint16_t port = 0;               // 0: an ephemeral port (see BridgeReceiver::port())
   size_t ring_slots = 1024;        // ~1 s of a 90 Hz headset, two hands and 4 trackers
+  // The socket's receive buffer (bytes; the kernel caps it at net.core.rmem_max); [1024, 2^28].
+  int receive_buffer_bytes = 1 << 20;
   // When set (it must outlive the receiver), every datagram is appended as it arrived, before
   // parsing, as RawKind::kBridgeDatagram on `raw_stream`: the session can be replayed bit for bit.
   RawLogWriter* raw_log = nullptr;
@@ -150,7 +155,7 @@ class BridgeReceiver {
   RawLogWriter* raw_log_;
   uint16_t raw_stream_;
   std::atomic<int64_t> datagrams_{0}, accepted_{0}, garbage_{0}, duplicates_{0}, reordered_{0},
-      lost_{0}, restarts_{0}, raw_log_errors_{0};
+      lost_{0}, restarts_{0}, raw_log_errors_{0}, kernel_dropped_{0};
   BridgeDatagramFilter filter_;     // reader thread only
   mutable std::mutex error_mutex_;  // not on the VR loop's path
   std::string last_error_;
