@@ -7,6 +7,8 @@
 #include <tbb/task_arena.h>
 #include <xmmintrin.h>
 
+#include <cpuid.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -20,6 +22,18 @@
 #include "zarr/zarr_store.h"
 
 namespace vrg {
+namespace {
+
+// F16C (half-float conversion) with AVX usable: cpuid leaf 1's ECX bit 29, and the compiler's AVX
+// check (which also asks the OS). GCC's __builtin_cpu_supports("f16c") is not in clang 14.
+bool CpuHasF16c() {
+  unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
+  if (!__get_cpuid(1, &eax, &ebx, &ecx, &edx)) return false;
+  return (ecx & bit_F16C) != 0 && __builtin_cpu_supports("avx");
+}
+
+}  // namespace
+
 
 void ViewImages::Resize(int w, int h, bool half_nocs) {
   // Render overwrites every pixel of every channel, so a same-sized image is reused as is.
@@ -212,7 +226,7 @@ Status EmbreeRenderer::Impl::CreateDevice() {
                   ? options.threads
                   : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   m.arena = std::make_unique<tbb::task_arena>(m.threads);
-  m.f16c = __builtin_cpu_supports("f16c") && __builtin_cpu_supports("avx");
+  m.f16c = CpuHasF16c();
   const std::string config = "threads=" + std::to_string(m.threads) + ",start_threads=1";
   m.device = rtcNewDevice(config.c_str());
   if (!m.device) return Status::Internal("Embree: rtcNewDevice failed");
