@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -58,6 +59,17 @@ Status WriteFileAtomic(const std::string& path, std::string_view data, bool sync
     return Status::IoError(path + ": rename failed: " + why);
   }
   return Status::Ok();
+}
+
+bool PathInsideFolder(const std::string& file, const std::string& folder) {
+  std::error_code ec;
+  const std::filesystem::path f = std::filesystem::weakly_canonical(file, ec);
+  if (ec) return false;
+  const std::filesystem::path d =
+      std::filesystem::weakly_canonical(folder.empty() ? "." : folder, ec);
+  if (ec) return false;
+  const auto mismatch = std::mismatch(d.begin(), d.end(), f.begin(), f.end());
+  return mismatch.first == d.end() && mismatch.second != f.end();
 }
 
 }  // namespace vrg

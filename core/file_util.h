@@ -17,4 +17,9 @@ StatusOr<std::string> ReadFileToString(const std::string& path);
 // killed process, not against power loss), for many small files such as zarr chunks.
 Status WriteFileAtomic(const std::string& path, std::string_view data, bool sync = true);
 
+// Whether `file` lies inside `folder` (or below it) once both are made absolute and "..", "." and
+// symbolic links are resolved: how a file named by another file (a glTF buffer, a texture) is
+// kept from reaching elsewhere. An empty folder is the working directory.
+bool PathInsideFolder(const std::string& file, const std::string& folder);
+
 }  // namespace vrg

@@ -129,6 +129,9 @@ StatusOr<Episode> EpisodeFromAttributes(const std::string& store, const std::str
   if (!settings.is_object())
     return Status::AtField(StatusCode::kDataLoss, file, "settings", "expected an object");
   VRG_RETURN_IF_ERROR(string_field(settings, "recording_garment_hash", "", &ep.garment_hash));
+  if (attrs.contains("video_key") && !attrs["video_key"].is_number_unsigned())
+    return Status::AtField(StatusCode::kDataLoss, file, "video_key",
+                           "expected an unsigned integer");
   const nlohmann::json views = attrs.value("views", nlohmann::json(4));
   if (!views.is_number_integer() || views.get<int64_t>() < 1 || views.get<int64_t>() > 64)
     return Status::AtField(StatusCode::kDataLoss, file, "views", "expected an integer in [1, 64]");
@@ -293,9 +296,24 @@ StatusOr<Source> OpenSource(const Episode& ep) {
 StatusOr<Box> CanonicalBox(const Source& src) {
   const nlohmann::json& attrs = src.ep->attrs;
   if (attrs.contains("canonical_box")) {
-    const auto& cb = attrs["canonical_box"];
-    return Box{Vec3d(cb["min"][0], cb["min"][1], cb["min"][2]),
-               Vec3d(cb["max"][0], cb["max"][1], cb["max"][2])};
+    const nlohmann::json& cb = attrs["canonical_box"];
+    Box box;
+    for (int side = 0; side < 2; ++side) {
+      const char* key = side == 0 ? "min" : "max";
+      const nlohmann::json* v = cb.is_object() && cb.contains(key) ? &cb[key] : nullptr;
+      if (!v || !v->is_array() || v->size() != 3 || !(*v)[0].is_number() || !(*v)[1].is_number() ||
+          !(*v)[2].is_number())
+        return Status::AtField(StatusCode::kDataLoss,
+                               src.ep->store + "/" + src.ep->group + "/.zattrs",
+                               std::string("canonical_box.") + key, "expected 3 numbers");
+      box[side] = Vec3d((*v)[0].get<double>(), (*v)[1].get<double>(), (*v)[2].get<double>());
+    }
+    const Vec3d size = box[1] - box[0];
+    if (!(size.x > 0 && size.y > 0 && size.z > 0) || !std::isfinite(size.x + size.y + size.z))
+      return Status::AtField(StatusCode::kDataLoss,
+                             src.ep->store + "/" + src.ep->group + "/.zattrs", "canonical_box",
+                             "min must lie below max, finite");
+    return box;
   }
   VRG_ASSIGN_OR_RETURN(const ZarrArraySpec rest_spec, src.Spec(RenderArray::kMeshRest));
   VRG_ASSIGN_OR_RETURN(const std::string rest_b, src.Whole(RenderArray::kMeshRest, rest_spec));
@@ -674,8 +692,9 @@ int64_t RenderedFrames(const std::vector<std::string>& stores) {
       StatusOr<std::string> a = ReadFileToString((e.path() / ".zattrs").string());
       if (!a.ok()) continue;
       const nlohmann::json j = nlohmann::json::parse(*a, nullptr, false);
-      if (j.is_object() && j.value("schema", "") == "vrg.render/1")
-        total += j.value("frames", int64_t{0});
+      if (j.is_object() && j.contains("schema") && j["schema"] == "vrg.render/1" &&
+          j.contains("frames") && j["frames"].is_number_integer())
+        total += std::max<int64_t>(0, j["frames"].get<int64_t>());
     }
   }
   return total;

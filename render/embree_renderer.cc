@@ -7,8 +7,6 @@
 #include <tbb/task_arena.h>
 #include <xmmintrin.h>
 
-#include <cpuid.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -17,23 +15,12 @@
 #include <mutex>
 #include <thread>
 
+#include "core/cpu_features.h"
 #include "core/options.h"
 #include "render/pixel_rows.h"
 #include "zarr/zarr_store.h"
 
 namespace vrg {
-namespace {
-
-// F16C (half-float conversion) with AVX usable: cpuid leaf 1's ECX bit 29, and the compiler's AVX
-// check (which also asks the OS). GCC's __builtin_cpu_supports("f16c") is not in clang 14.
-bool CpuHasF16c() {
-  unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
-  if (!__get_cpuid(1, &eax, &ebx, &ecx, &edx)) return false;
-  return (ecx & bit_F16C) != 0 && __builtin_cpu_supports("avx");
-}
-
-}  // namespace
-
 
 void ViewImages::Resize(int w, int h, bool half_nocs) {
   // Render overwrites every pixel of every channel, so a same-sized image is reused as is.

@@ -288,11 +288,15 @@ StatusOr<LightsConfig> ParseLights(const json& j, const std::string& file) {
       if (f.ok() && !(c.materials.texture_scale_m > 0))
         f.Fail("materials.garment_texture.scale_m", "must be > 0");
       if (f.ok()) {
-        // Relative to the lights file.
+        // Relative to the lights file, and inside its folder: a lights file names no file
+        // elsewhere ("../", absolute paths).
         const std::filesystem::path base = std::filesystem::path(file).parent_path();
-        const std::string full =
-            std::filesystem::path(tex).is_absolute() ? tex : (base / tex).string();
-        StatusOr<std::shared_ptr<const Texture>> loaded = LoadTexture(full);
+        const std::string full = (base / tex).string();
+        StatusOr<std::shared_ptr<const Texture>> loaded =
+            PathInsideFolder(full, base.string())
+                ? LoadTexture(full)
+                : StatusOr<std::shared_ptr<const Texture>>(Status::InvalidArgument(
+                      "'" + tex + "' lies outside the lights file's folder; refused"));
         if (!loaded.ok())
           f.Fail("materials.garment_texture.path", loaded.status().message());
         else

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <numeric>
 #include <vector>
@@ -485,6 +486,18 @@ TEST(EmbreeRenderer, GarmentTextureFollowsThePatternCoordinates) {
   EXPECT_NE(bad.status().message().find("field 'materials.garment_texture.path'"),
             std::string::npos)
       << bad.status().message();
+  // A texture outside the lights file's folder is refused without reading it, though it exists.
+  std::filesystem::create_directories(dir + "/lights_sub");
+  for (const std::string& path : {std::string("../checker.png"), dir + "/checker.png"}) {
+    std::ofstream(dir + "/lights_sub/out.json")
+        << R"({"schema": "vrg.lights/1", "lights": [], "materials": {"garment_texture": {"path": ")" +
+               path + R"("}}})";
+    StatusOr<LightsConfig> out = LoadLights(dir + "/lights_sub/out.json");
+    ASSERT_FALSE(out.ok()) << path;
+    EXPECT_NE(out.status().message().find("lies outside the lights file's folder"),
+              std::string::npos)
+        << out.status().message();
+  }
 }
 
 }  // namespace

@@ -157,21 +157,10 @@ struct Reader {
 
 // External buffers and images may only come from the glTF file's own folder (or below it): a URI
 // that resolves elsewhere ("../../etc/passwd", an absolute path) is refused without looking at it.
-bool InsideFolder(const std::string& file, const std::string& folder) {
-  std::error_code ec;
-  const std::filesystem::path f = std::filesystem::weakly_canonical(file, ec);
-  if (ec) return false;
-  const std::filesystem::path d =
-      std::filesystem::weakly_canonical(folder.empty() ? "." : folder, ec);
-  if (ec) return false;
-  const auto mismatch = std::mismatch(d.begin(), d.end(), f.begin(), f.end());
-  return mismatch.first == d.end() && mismatch.second != f.end();
-}
-
 bool FsExists(const std::string& file, void* folder) {
   // Outside the folder: "exists", so that reading it fails with a clear error and nothing about
   // the file (not even its existence) is revealed.
-  if (!InsideFolder(file, *static_cast<const std::string*>(folder))) return true;
+  if (!PathInsideFolder(file, *static_cast<const std::string*>(folder))) return true;
   return tinygltf::FileExists(file, nullptr);
 }
 
@@ -179,7 +168,7 @@ std::string FsExpand(const std::string& path, void*) { return path; }  // no ~ o
 
 bool FsRead(std::vector<unsigned char>* out, std::string* err, const std::string& file,
             void* folder) {
-  if (!InsideFolder(file, *static_cast<const std::string*>(folder))) {
+  if (!PathInsideFolder(file, *static_cast<const std::string*>(folder))) {
     if (err) *err += "URI '" + file + "' lies outside the glTF file's folder; refused\n";
     return false;
   }
