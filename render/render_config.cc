@@ -236,6 +236,37 @@ json DefaultLightsJson() {
       {"randomization", {{"seed", 0}, {"intensity_jitter", 0.0}, {"direction_jitter_deg", 0.0}}}};
 }
 
+namespace {
+
+// materials.garment_texture: the image (relative to the lights file and inside its folder), its
+// scale and tint.
+void ParseGarmentTexture(const json& t, const std::string& file, JsonFields* f,
+                         Materials* materials) {
+  const std::string tex = f->String(t, "path", "materials.garment_texture");
+  if (f->Has(t, "scale_m"))
+    materials->texture_scale_m = f->Number(t, "scale_m", "materials.garment_texture");
+  if (f->Has(t, "tint")) materials->texture_tint = f->Bool(t, "tint", "materials.garment_texture");
+  if (f->ok() && !(materials->texture_scale_m > 0))
+    f->Fail("materials.garment_texture.scale_m", "must be > 0");
+  if (f->ok()) {
+    // Relative to the lights file, and inside its folder: a lights file names no file
+    // elsewhere ("../", absolute paths).
+    const std::filesystem::path base = std::filesystem::path(file).parent_path();
+    const std::string full = (base / tex).string();
+    StatusOr<std::shared_ptr<const Texture>> loaded =
+        PathInsideFolder(full, base.string())
+            ? LoadTexture(full)
+            : StatusOr<std::shared_ptr<const Texture>>(Status::InvalidArgument(
+                  "'" + tex + "' lies outside the lights file's folder; refused"));
+    if (!loaded.ok())
+      f->Fail("materials.garment_texture.path", loaded.status().message());
+    else
+      materials->garment_texture = *loaded;
+  }
+}
+
+}  // namespace
+
 StatusOr<LightsConfig> ParseLights(const json& j, const std::string& file) {
   JsonFields f(file);
   LightsConfig c;
@@ -278,31 +309,8 @@ StatusOr<LightsConfig> ParseLights(const json& j, const std::string& file) {
     color("table", &c.materials.table);
     color("hand", &c.materials.hand);
     color("background", &c.materials.background);
-    if (f.Has(m, "garment_texture")) {
-      const json& t = m["garment_texture"];
-      const std::string tex = f.String(t, "path", "materials.garment_texture");
-      if (f.Has(t, "scale_m"))
-        c.materials.texture_scale_m = f.Number(t, "scale_m", "materials.garment_texture");
-      if (f.Has(t, "tint"))
-        c.materials.texture_tint = f.Bool(t, "tint", "materials.garment_texture");
-      if (f.ok() && !(c.materials.texture_scale_m > 0))
-        f.Fail("materials.garment_texture.scale_m", "must be > 0");
-      if (f.ok()) {
-        // Relative to the lights file, and inside its folder: a lights file names no file
-        // elsewhere ("../", absolute paths).
-        const std::filesystem::path base = std::filesystem::path(file).parent_path();
-        const std::string full = (base / tex).string();
-        StatusOr<std::shared_ptr<const Texture>> loaded =
-            PathInsideFolder(full, base.string())
-                ? LoadTexture(full)
-                : StatusOr<std::shared_ptr<const Texture>>(Status::InvalidArgument(
-                      "'" + tex + "' lies outside the lights file's folder; refused"));
-        if (!loaded.ok())
-          f.Fail("materials.garment_texture.path", loaded.status().message());
-        else
-          c.materials.garment_texture = *loaded;
-      }
-    }
+    if (f.Has(m, "garment_texture"))
+      ParseGarmentTexture(m["garment_texture"], file, &f, &c.materials);
   }
   if (f.Has(j, "randomization")) {
     const json& r = j["randomization"];

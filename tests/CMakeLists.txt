@@ -49,11 +49,11 @@ add_test(NAME packaging.udev_rules
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_udev_rules.py ${PROJECT_SOURCE_DIR})
 
 # libFuzzer targets for every parser of untrusted input (fuzz/), built with clang apart from this
-# build (-O0 here: a short run on the seed corpora needs no speed, the build does) and run for 5 s
+# build (-O0 -g0 here: a short run on the seed corpora needs no speed, the build does) and run 5 s
 # each, so a crash on the corpus fails the build; `scripts/fuzz 600` is the long run.
 add_test(NAME fuzz.parsers COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz 5)
 set_tests_properties(fuzz.parsers PROPERTIES
-  ENVIRONMENT "VRG_FUZZ_DIR=${CMAKE_BINARY_DIR}/fuzz;VRG_SKIP_SETUP=1;VRG_BUILD_DIR=${CMAKE_BINARY_DIR};VRG_FUZZ_OPT=-O0"
+  ENVIRONMENT "VRG_FUZZ_DIR=${CMAKE_BINARY_DIR}/fuzz;VRG_SKIP_SETUP=1;VRG_BUILD_DIR=${CMAKE_BINARY_DIR};VRG_FUZZ_OPT=-O0 -g0"
   TIMEOUT 900)
 
 # The #includes follow the module DAG that the build states (build/module_dag.json).

@@ -55,6 +55,31 @@ Status GarmentOptions::Check() const {
   return worn.Check();
 }
 
+namespace {
+
+// The worn shape (filled by a body of the parameters' proportions) and NOCS of it; an error if a
+// worn vertex leaves the category's box, which would put NOCS outside [0, 1].
+Status AddWornShapeAndNocs(const GarmentOptions& options, const GarmentParams& params,
+                           GarmentAsset* g) {
+  WornShapeOptions wo = options.worn;
+  wo.body_half_depth_m = BodyHalfDepth(options.category, params);
+  VRG_ASSIGN_OR_RETURN(g->worn_positions, MakeWornShape(g->rest_positions, g->faces, wo));
+  for (size_t i = 0; i < g->worn_positions.size(); ++i) {
+    const Vec3d p = ToDouble(g->worn_positions[i]);
+    if (!g->canonical_box.Contains(p))
+      return Status::Internal(
+          std::string(CategoryName(options.category)) + " seed " + std::to_string(options.seed) +
+          ": worn vertex " + std::to_string(i) + " at (" + FormatNumber(p.x) + ", " +
+          FormatNumber(p.y) + ", " + FormatNumber(p.z) +
+          ") m lies outside the category's canonical box: the box no longer contains every "
+          "garment (sim/garment/canonical_box.cc)");
+  }
+  g->nocs = ComputeNocs(g->worn_positions, g->canonical_box);
+  return Status::Ok();
+}
+
+}  // namespace
+
 StatusOr<GarmentAsset> MakeProceduralGarment(const GarmentOptions& options) {
   VRG_RETURN_IF_ERROR(options.Check());
   VRG_ASSIGN_OR_RETURN(const GarmentParams params,
@@ -126,20 +151,7 @@ StatusOr<GarmentAsset> MakeProceduralGarment(const GarmentOptions& options) {
   for (const auto& f : best.faces) g.faces.push_back(f);
   for (const auto& f : best.faces) g.faces.push_back({back[f[0]], back[f[2]], back[f[1]]});
 
-  WornShapeOptions wo = options.worn;
-  wo.body_half_depth_m = BodyHalfDepth(options.category, params);
-  VRG_ASSIGN_OR_RETURN(g.worn_positions, MakeWornShape(g.rest_positions, g.faces, wo));
-  for (size_t i = 0; i < g.worn_positions.size(); ++i) {
-    const Vec3d p = ToDouble(g.worn_positions[i]);
-    if (!g.canonical_box.Contains(p))
-      return Status::Internal(
-          std::string(CategoryName(options.category)) + " seed " + std::to_string(options.seed) +
-          ": worn vertex " + std::to_string(i) + " at (" + FormatNumber(p.x) + ", " +
-          FormatNumber(p.y) + ", " + FormatNumber(p.z) +
-          ") m lies outside the category's canonical box: the box no longer contains every "
-          "garment (sim/garment/canonical_box.cc)");
-  }
-  g.nocs = ComputeNocs(g.worn_positions, g.canonical_box);
+  VRG_RETURN_IF_ERROR(AddWornShapeAndNocs(options, params, &g));
   return g;
 }
 
