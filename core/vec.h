@@ -174,11 +174,16 @@ inline uint64_t CellKey(int64_t x, int64_t y, int64_t z) {
   return (static_cast<uint64_t>(x & 0x1fffff) << 42) | (static_cast<uint64_t>(y & 0x1fffff) << 21) |
          static_cast<uint64_t>(z & 0x1fffff);
 }
+// floor(v) as an integer cell index; beyond +-1e15 (and NaN, which counts as negative) clamped,
+// since converting those to int64 is undefined.
+inline int64_t CellIndex(double v) {
+  if (!(v > -1e15 && v < 1e15))
+    return v > 0 ? int64_t{1000000000000000} : -int64_t{1000000000000000};
+  return static_cast<int64_t>(std::floor(v));
+}
 template <typename T>
 uint64_t CellKeyOf(const Vec3<T>& p, double cell) {
-  return CellKey(static_cast<int64_t>(std::floor(p.x / cell)),
-                 static_cast<int64_t>(std::floor(p.y / cell)),
-                 static_cast<int64_t>(std::floor(p.z / cell)));
+  return CellKey(CellIndex(p.x / cell), CellIndex(p.y / cell), CellIndex(p.z / cell));
 }
 
 }  // namespace vrg

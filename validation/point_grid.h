@@ -28,12 +28,10 @@ class PointGrid {
       hi = Vec3f(std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z));
     }
     for (;;) {
-      origin_ = {static_cast<int64_t>(std::floor(lo.x / cell_)),
-                 static_cast<int64_t>(std::floor(lo.y / cell_)),
-                 static_cast<int64_t>(std::floor(lo.z / cell_))};
+      origin_ = {CellIndex(lo.x / cell_), CellIndex(lo.y / cell_), CellIndex(lo.z / cell_)};
       const std::array<int64_t, 3> top = Cell(hi);
       for (int a = 0; a < 3; ++a) dims_[a] = top[a] - origin_[a] + 1;
-      if (dims_[0] * dims_[1] * dims_[2] <= (int64_t{1} << 22)) break;
+      if (static_cast<double>(dims_[0]) * dims_[1] * dims_[2] <= (1 << 22)) break;
       cell_ *= 2;
     }
     start_.assign(static_cast<size_t>(dims_[0] * dims_[1] * dims_[2]) + 1, 0);
@@ -103,9 +101,7 @@ class PointGrid {
     return x * x + y * y + z * z;
   }
   std::array<int64_t, 3> Cell(const Vec3f& p) const {
-    return {static_cast<int64_t>(std::floor(p.x / cell_)),
-            static_cast<int64_t>(std::floor(p.y / cell_)),
-            static_cast<int64_t>(std::floor(p.z / cell_))};
+    return {CellIndex(p.x / cell_), CellIndex(p.y / cell_), CellIndex(p.z / cell_)};
   }
   // The dense index of a cell, or -1 outside the bounding box.
   int64_t Index(const std::array<int64_t, 3>& c) const {

@@ -104,6 +104,10 @@ StatusOr<Sample> LoadSample(const ZarrStore& ds, const std::string& sg) {
   const std::vector<Vec3f> pts = Halves3(pb, n), nocs = Halves3(nb, n);
   for (int64_t i = 0; i < n; ++i) {
     if (static_cast<uint8_t>(cb[i]) != 0) continue;
+    const Vec3f& p = pts[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      return Status::DataLoss(ds.path() + "/" + sg + ": point_cloud/point: garment point " +
+                              std::to_string(i) + " is not finite");
     s.points.push_back(pts[i]);
     s.nocs.push_back(nocs[i]);
     s.rgb.push_back({static_cast<uint8_t>(rb[3 * i]), static_cast<uint8_t>(rb[3 * i + 1]),
