@@ -54,7 +54,7 @@ add_test(NAME packaging.udev_rules
 add_test(NAME fuzz.parsers COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz 5)
 set_tests_properties(fuzz.parsers PROPERTIES
   ENVIRONMENT "VRG_FUZZ_DIR=${CMAKE_BINARY_DIR}/fuzz;VRG_SKIP_SETUP=1;VRG_BUILD_DIR=${CMAKE_BINARY_DIR};VRG_FUZZ_OPT=-O0 -g0"
-  TIMEOUT 900)
+  TIMEOUT 900 COST 10000)  # the longest test (its clang build): started first
 
 # The #includes follow the module DAG that the build states (build/module_dag.json).
 add_test(NAME structure.module_dag
