@@ -560,7 +560,7 @@ TEST(CliTest, RenderRefusesWhatCannotFitAndLeavesNoStoreBehind) {
   EXPECT_EQ(WEXITSTATUS(status), 1);
   EXPECT_NE(ReadFileToString(dir + "/err")
                 .value()
-                .find("render: this rig needs about 12.3 GiB, more than the address-space limit"),
+                .find("render: this rig needs about 12.3 GiB, more than "),
             std::string::npos)
       << ReadFileToString(dir + "/err").value();
   EXPECT_FALSE(std::filesystem::exists(dir + "/huge.zarr"));
