@@ -5,7 +5,6 @@
 #include <cmath>
 
 #include "core/options.h"
-#include "sim/model/self_intersection.h"
 
 namespace vrg {
 namespace {
@@ -140,21 +139,6 @@ void ProjectEdges(const std::vector<Edge>& edges, double compression, bool backw
   }
 }
 
-WornShapeReport Measure(const std::vector<Edge>& edges, const std::vector<Vec3f>& worn,
-                        const std::vector<std::array<int32_t, 3>>& faces) {
-  WornShapeReport r;
-  double shrink = 0;
-  for (const Edge& e : edges) {
-    const double ratio = Norm(ToDouble(worn[e.b]) - ToDouble(worn[e.a])) / e.rest;
-    r.max_stretch = std::max(r.max_stretch, ratio - 1);
-    shrink += 1 - ratio;
-  }
-  r.mean_shrink = edges.empty() ? 0 : shrink / edges.size();
-  SelfIntersectionCounter counter(faces);
-  r.intersecting_edges = counter.Count(worn).intersecting_edges;
-  return r;
-}
-
 }  // namespace
 
 Status WornShapeOptions::Check() const {
@@ -166,8 +150,7 @@ Status WornShapeOptions::Check() const {
 
 StatusOr<std::vector<Vec3f>> MakeWornShape(const std::vector<Vec3f>& flat,
                                            const std::vector<std::array<int32_t, 3>>& faces,
-                                           const WornShapeOptions& options,
-                                           WornShapeReport* report) {
+                                           const WornShapeOptions& options) {
   VRG_RETURN_IF_ERROR(options.Check());
   std::vector<Vec3d> x;
   x.reserve(flat.size());
@@ -205,7 +188,6 @@ StatusOr<std::vector<Vec3f>> MakeWornShape(const std::vector<Vec3f>& flat,
   std::vector<Vec3f> worn;
   worn.reserve(x.size());
   for (const Vec3d& p : x) worn.push_back(ToFloat(p));
-  if (report) *report = Measure(edges, worn, faces);
   return worn;
 }
 

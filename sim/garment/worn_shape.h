@@ -49,18 +49,11 @@ struct WornShapeOptions {
   Status Check() const;
 };
 
-struct WornShapeReport {
-  double max_stretch = 0;          // the largest (worn length / flat length - 1) over edges
-  double mean_shrink = 0;          // mean (1 - worn / flat length) over all edges
-  int64_t intersecting_edges = 0;  // SelfIntersectionCounter on the worn shape
-};
-
 // `flat`: the pattern's rest positions (the two layers a small gap apart, front at y < 0 facing
 // -y); `faces`: consistently oriented, normals outwards. Returns the worn positions, vertex for
 // vertex. Errors: more than kMaxWornShapeVertices, or a piece with no seam (naming a vertex).
 StatusOr<std::vector<Vec3f>> MakeWornShape(const std::vector<Vec3f>& flat,
                                            const std::vector<std::array<int32_t, 3>>& faces,
-                                           const WornShapeOptions& options,
-                                           WornShapeReport* report = nullptr);
+                                           const WornShapeOptions& options);
 
 }  // namespace vrg
