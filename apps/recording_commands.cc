@@ -97,8 +97,20 @@ int RunRecord(const RecordArgs& a) {
     o.wall_clock_unix_ns = static_cast<int64_t>(v) * 1'000'000'000LL;
   }
   int failed = 0;
-  StatusOr<std::vector<EpisodeOutcome>> r =
-      RunSession(o, [&](const EpisodeOutcome& e, int index, int total) {
+  // Frames recorded so far in the current episode (its length is the pilot's to decide).
+  std::unique_ptr<ProgressReporter> progress;
+  auto on_frame = [&](int64_t) {
+    if (a.json) return;
+    if (!progress) {
+      progress = std::make_unique<ProgressReporter>("record " + a.task + " " + a.category,
+                                                    ProgressReporter::kUnknownTotal, "frames");
+    }
+    progress->Advance();
+  };
+  StatusOr<std::vector<EpisodeOutcome>> r = RunSession(
+      o,
+      [&](const EpisodeOutcome& e, int index, int total) {
+        progress.reset();  // its last line
         failed += e.status == "failed";
         if (a.json) {
           std::cout << e.ToJson().dump() << std::endl;
@@ -115,7 +127,9 @@ int RunRecord(const RecordArgs& a) {
         if (!e.moved_aside.empty())
           std::printf("  an unfinished earlier take was kept as %s\n", e.moved_aside.c_str());
         std::fflush(stdout);
-      });
+      },
+      on_frame);
+  progress.reset();
   if (!r.ok()) return ReportError(r.status().message());
   if (failed > 0)
     return ReportError(std::to_string(failed) + " episode(s) failed; see " + a.out +

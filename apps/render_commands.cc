@@ -21,6 +21,7 @@ struct RenderArgs {
   std::vector<std::string> recordings;
   std::string rig = "vrfolding";
   std::string lights = "default";
+  std::string config;
   std::string out;
   double fps = 10;
   int points = 30000;
@@ -32,13 +33,27 @@ struct RenderArgs {
   bool print_config = false;
 };
 
+// A recording that was not closed cleanly renders the intact frames the scan found; say so.
+void WarnIncomplete(const RecordingReader& r) {
+  std::fprintf(
+      stderr,
+      "vrgarment: warning: %s was not closed cleanly (cut off%s): rendering the %lld "
+      "intact frames found by scanning it; `vrgarment recording recover` writes a "
+      "clean copy\n",
+      r.path().c_str(),
+      r.damaged_bytes() > 0
+          ? (" or damaged, " + std::to_string(r.damaged_bytes()) + " bytes skipped").c_str()
+          : "",
+      static_cast<long long>(r.frames()));
+}
+
 int RunRender(const RenderArgs& a) {
-  StatusOr<RigConfig> rig = LoadRig(a.rig);
+  StatusOr<RigConfig> rig = LoadRig(a.config.empty() ? a.rig : a.config);
   if (!rig.ok()) return ReportError(rig.status().message());
-  StatusOr<LightsConfig> lights = LoadLights(a.lights);
+  StatusOr<LightsConfig> lights = LoadLights(a.config.empty() ? a.lights : a.config);
   if (!lights.ok()) return ReportError(lights.status().message());
   if (a.print_config) {
-    std::cout << nlohmann::json({{"rig", rig->source}, {"lights", lights->source}}).dump(2) << "\n";
+    std::cout << RenderConfigJson(*rig, *lights).dump(2) << "\n";
     return 0;
   }
   if (a.recordings.empty() || a.out.empty()) {
@@ -75,6 +90,7 @@ int RunRender(const RenderArgs& a) {
       }
       total =
           static_cast<int64_t>(std::ceil((*r)->frames() * a.fps / (*r)->header().frame_rate_hz));
+      if (!(*r)->complete()) WarnIncomplete(**r);
     }
     ProgressReporter progress(
         "render " + file, total, "frames",
@@ -95,10 +111,12 @@ int RunRender(const RenderArgs& a) {
     } else {
       std::printf(
           "%s -> %s/%s: %lld frames (%lld rendered, %lld already there) in %.1f s; per frame "
-          "%.1f ms render, %.1f ms fusion, %.1f ms write\n",
+          "%.1f ms render, %.1f ms fusion, %.1f ms write, %.2f MB on disk%s\n",
           file.c_str(), a.out.c_str(), r->group.c_str(), static_cast<long long>(r->frames),
           static_cast<long long>(r->frames_rendered), static_cast<long long>(r->frames_skipped),
-          r->wall_s, r->render_ms_per_frame, r->fusion_ms_per_frame, r->write_ms_per_frame);
+          r->wall_s, r->render_ms_per_frame, r->fusion_ms_per_frame, r->write_ms_per_frame,
+          1e-6 * r->bytes_per_frame(),
+          r->recording_complete ? "" : " (from a recording that was not closed cleanly)");
     }
   }
   if (!a.preview.empty() && failed == 0 && !a.json) std::printf("preview: %s\n", a.preview.c_str());
@@ -136,20 +154,30 @@ void AddRenderCommands(CLI::App* app, int* exit_code) {
       "Re-render recordings with a camera rig and lights (Embree): per view RGB, z-depth, "
       "instance mask and NOCS, a fused labelled point cloud, into a zarr v2 render store");
   r->add_option("recordings", a->recordings, "Recordings (.vrgrec)")->check(CLI::ExistingFile);
-  r->add_option("--rig", a->rig,
-                "Camera rig: vrfolding (4-view ring at 640x480), scanner (2064x1544), or a rig "
-                "JSON file (schemas/rig.schema.json)")
-      ->capture_default_str();
-  r->add_option("--lights", a->lights, "Lights and materials: default, or a lights JSON file")
-      ->capture_default_str();
+  CLI::Option* rig_option =
+      r->add_option("--rig", a->rig,
+                    "Camera rig: vrfolding (4-view ring at 640x480), scanner (2064x1544), or a rig "
+                    "JSON file (schemas/rig.schema.json); a --print-config file works too")
+          ->capture_default_str();
+  CLI::Option* lights = r->add_option("--lights", a->lights,
+                                      "Lights and materials: default, or a lights JSON file "
+                                      "(schemas/lights.schema.json)")
+                            ->capture_default_str();
+  r->add_option("--config", a->config,
+                "A combined rig + lights file, as --print-config writes it "
+                "(schemas/render_config.schema.json); replaces --rig and --lights")
+      ->excludes(rig_option)
+      ->excludes(lights);
   r->add_option("--out,-o", a->out, "Render store (zarr v2 directory; one group per recording)");
   r->add_option("--format", a->format,
-                "zarr: the render store; files: per view rgb.png, mask.png, depth.exr (Z), "
-                "nocs.exr (half R,G,B) and a meta.json per frame, for other tools")
+                "zarr: the render store; files: per view rgb.png, mask.png, depth.exr (metres, "
+                "float channel Y), depth_mm.png (16-bit millimetres, 0 = none), nocs.exr (half "
+                "R,G,B) and a meta.json per frame, for other tools")
       ->capture_default_str()
       ->check(CLI::IsMember({"zarr", "files"}));
   r->add_flag("--print-config", a->print_config,
-              "Print the rig and lights JSON (e.g. of a preset, to edit) and exit");
+              "Print the rig and lights as one JSON file and exit; edit it and pass it back with "
+              "--config (or --rig, --lights)");
   r->add_option("--fps", a->fps, "Frames rendered per second of recording")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 240.0));

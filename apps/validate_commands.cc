@@ -6,6 +6,7 @@
 
 #include "apps/commands.h"
 #include "core/file_util.h"
+#include "core/progress.h"
 #include "validation/report.h"
 #include "validation/tracking_eval.h"
 
@@ -16,6 +17,7 @@ struct ValidateArgs {
   std::string dataset, split = "test", splits, init = "gt", tracker = "knn", report, plot,
                        predictions_out, model_cmd;
   bool json = false;
+  bool allow_empty = false;
 };
 
 int RunValidate(const ValidateArgs& a) {
@@ -29,8 +31,20 @@ int RunValidate(const ValidateArgs& a) {
            : a.init == "noise2" ? InitMode::kNoise2
            : a.init == "noise3" ? InitMode::kNoise3
                                 : InitMode::kGt;
-  StatusOr<ValidationReport> r = Validate(a.dataset, o);
+  StatusOr<ValidationReport> r = [&] {
+    ProgressReporter progress(
+        "validate " + a.tracker, ProgressReporter::kUnknownTotal, "videos",
+        {a.json ? ProgressReporter::Mode::kQuiet : ProgressReporter::Mode::kAuto});
+    return Validate(a.dataset, o, &progress);
+  }();
   if (!r.ok()) return ReportError(r.status().message());
+  int64_t frames = 0;
+  for (const auto& [c, m] : r->categories) frames += m.frames;
+  if (frames == 0 && !a.allow_empty) {
+    return ReportError("no frames evaluated: the '" + a.split + "' split of " + a.dataset +
+                       " has no frames inside grasp intervals (try --split all, or "
+                       "--allow-empty to write the empty table)");
+  }
   const std::string md = ValidationReportMarkdown(*r, o);
   if (!a.report.empty()) {
     const Status s = WriteFileAtomic(a.report, md);
@@ -46,14 +60,6 @@ int RunValidate(const ValidateArgs& a) {
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << md;
-  }
-  int64_t frames = 0;
-  for (const auto& [c, m] : r->categories) frames += m.frames;
-  if (frames == 0) {
-    std::fprintf(
-        stderr,
-        "vrgarment: warning: no frames evaluated (is the '%s' split empty? try --split all)\n",
-        a.split.c_str());
   }
   return 0;
 }
@@ -99,6 +105,8 @@ void AddValidateCommands(CLI::App* app, int* exit_code) {
   v->add_flag(
       "--json", a->json,
       "Per category: A3cm, A5cm, A8cm, A10cm, A15cm, D_corr_cm, D_chamf_cm, D_nocs, frames, fps");
+  v->add_flag("--allow-empty", a->allow_empty,
+              "Exit 0 and write the (all-NaN) tables even when the split has no frames");
   v->callback([a, exit_code] { *exit_code = RunValidate(*a); });
 }
 

@@ -72,4 +72,19 @@ bool PathInsideFolder(const std::string& file, const std::string& folder) {
   return mismatch.first == d.end() && mismatch.second != f.end();
 }
 
+uint64_t DiskBytes(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_regular_file(path, ec)) return fs::file_size(path, ec);
+  uint64_t total = 0;
+  for (fs::recursive_directory_iterator it(path, ec), end; !ec && it != end; it.increment(ec)) {
+    std::error_code size_ec;
+    if (it->is_regular_file(size_ec)) {
+      const uint64_t n = it->file_size(size_ec);
+      if (!size_ec) total += n;
+    }
+  }
+  return total;
+}
+
 }  // namespace vrg

@@ -1,6 +1,7 @@
 // File helpers whose errors name the file.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -21,5 +22,9 @@ Status WriteFileAtomic(const std::string& path, std::string_view data, bool sync
 // symbolic links are resolved: how a file named by another file (a glTF buffer, a texture) is
 // kept from reaching elsewhere. An empty folder is the working directory.
 bool PathInsideFolder(const std::string& file, const std::string& folder);
+
+// The sizes of the regular files in `path` and below it (or of `path` itself), in bytes; 0 when
+// it does not exist.
+uint64_t DiskBytes(const std::string& path);
 
 }  // namespace vrg

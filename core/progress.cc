@@ -28,7 +28,7 @@ ProgressReporter::ProgressReporter(std::string title, int64_t total, std::string
                                    const Options& options)
     : title_(std::move(title)),
       what_(std::move(what)),
-      total_(std::max<int64_t>(total, 0)),
+      total_(total == kUnknownTotal ? kUnknownTotal : std::max<int64_t>(total, 0)),
       mode_(options.mode),
       out_(options.out ? options.out : &std::cerr),
       clock_(options.clock ? options.clock : &default_clock_),
@@ -40,13 +40,18 @@ ProgressReporter::ProgressReporter(std::string title, int64_t total, std::string
 
 ProgressReporter::~ProgressReporter() { Finish(); }
 
+void ProgressReporter::SetTotal(int64_t total) {
+  total_ = std::max<int64_t>(total, 0);
+  done_ = std::min(done_, total_);
+}
+
 void ProgressReporter::Advance(int64_t n) {
   if (finished_) return;
   done_ = std::min(done_ + n, total_ > 0 ? total_ : done_ + n);
   const int64_t now_ns = clock_->NowNs();
   if (mode_ == Mode::kBar) {
     Print(false);
-  } else if (mode_ == Mode::kLines && done_ < total_ &&
+  } else if (mode_ == Mode::kLines && (done_ < total_ || total_ == kUnknownTotal) &&
              (last_print_ns_ < 0 || now_ns - last_print_ns_ >= min_line_interval_ns_)) {
     Print(false);
     last_print_ns_ = now_ns;
@@ -62,6 +67,13 @@ void ProgressReporter::Finish() {
 void ProgressReporter::Print(bool final_line) {
   if (mode_ == Mode::kQuiet) return;
   const double elapsed_s = NsToSeconds(clock_->NowNs() - start_ns_);
+  if (total_ == kUnknownTotal) {
+    *out_ << (mode_ == Mode::kBar ? "\r" : "") << title_ << ": " << done_ << " " << what_ << " ("
+          << FormatSeconds(elapsed_s) << (final_line ? ", done" : "") << ")"
+          << (mode_ == Mode::kBar ? (final_line ? "\x1b[K\n" : "\x1b[K") : "\n");
+    out_->flush();
+    return;
+  }
   const double fraction = total_ > 0 ? static_cast<double>(done_) / total_ : 1.0;
   char pct[16];
   std::snprintf(pct, sizeof(pct), "%3d%%", static_cast<int>(fraction * 100 + 1e-9));
@@ -80,7 +92,7 @@ void ProgressReporter::Print(bool final_line) {
     if (final_line) *out_ << "\n";
   } else {
     *out_ << title_ << ": " << counts << " " << pct << " (" << FormatSeconds(elapsed_s) << eta
-          << (final_line ? ", done" : "") << ")\n";
+          << (final_line ? (done_ >= total_ ? ", done" : ", stopped") : "") << ")\n";
   }
   out_->flush();
 }

@@ -23,7 +23,9 @@ class ProgressReporter {
     int bar_width = 30;                          // kBar: characters of the bar
   };
 
-  // `what` names the unit in messages ("frames", "garments").
+  // `what` names the unit in messages ("frames", "garments"). A total of kUnknownTotal counts
+  // items without a percentage or an estimate (work whose length is decided as it runs).
+  static constexpr int64_t kUnknownTotal = -1;
   ProgressReporter(std::string title, int64_t total, std::string what);
   ProgressReporter(std::string title, int64_t total, std::string what, const Options& options);
   ~ProgressReporter();
@@ -31,9 +33,12 @@ class ProgressReporter {
   ProgressReporter(const ProgressReporter&) = delete;
   ProgressReporter& operator=(const ProgressReporter&) = delete;
 
+  // The total once it is known exactly (e.g. after an estimate).
+  void SetTotal(int64_t total);
   // Marks `n` more items done.
   void Advance(int64_t n = 1);
-  // Prints the final line (idempotent; also called by the destructor).
+  // Prints the final line, ending "done" when every item was done and "stopped" otherwise
+  // (idempotent; also called by the destructor).
   void Finish();
 
   int64_t done() const { return done_; }

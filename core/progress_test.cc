@@ -52,6 +52,52 @@ TEST(ProgressTest, BarModeRedrawsInPlace) {
   EXPECT_EQ(CountLines(out.str()), 1);
 }
 
+TEST(ProgressTest, ExactTotalAfterAnEstimateAndStoppedWork) {
+  FakeClock clock;
+  std::ostringstream out;
+  ProgressReporter::Options opts;
+  opts.mode = ProgressReporter::Mode::kLines;
+  opts.out = &out;
+  opts.clock = &clock;
+  {
+    ProgressReporter progress("render", 66, "frames", opts);  // an estimate
+    progress.SetTotal(65);
+    progress.Advance(65);
+  }
+  EXPECT_NE(out.str().find("render: 65/65 frames 100% (0.0s, done)"), std::string::npos)
+      << out.str();
+  out.str("");
+  {
+    ProgressReporter progress("validate", 10, "videos", opts);
+    progress.Advance(4);
+  }
+  EXPECT_NE(out.str().find("validate: 4/10 videos  40% (0.0s, stopped)"), std::string::npos)
+      << out.str();
+}
+
+TEST(ProgressTest, UnknownTotalCountsWithoutPercentages) {
+  FakeClock clock;
+  std::ostringstream out;
+  ProgressReporter::Options opts;
+  opts.mode = ProgressReporter::Mode::kLines;
+  opts.out = &out;
+  opts.clock = &clock;
+  opts.min_line_interval_ns = kNsPerS;
+  {
+    ProgressReporter progress("record", ProgressReporter::kUnknownTotal, "frames", opts);
+    for (int i = 0; i < 30; ++i) {
+      clock.AdvanceNs(100 * kNsPerMs);
+      progress.Advance();
+    }
+  }
+  const std::string s = out.str();
+  EXPECT_NE(s.find("record: 1 frames (0.1s)"), std::string::npos) << s;
+  EXPECT_NE(s.find("record: 30 frames (3.0s, done)"), std::string::npos) << s;
+  EXPECT_EQ(s.find('%'), std::string::npos) << s;
+  EXPECT_GE(CountLines(s), 3);
+  EXPECT_LE(CountLines(s), 5);
+}
+
 TEST(ProgressTest, QuietPrintsNothing) {
   std::ostringstream out;
   ProgressReporter::Options opts;

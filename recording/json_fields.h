@@ -3,6 +3,7 @@
 // render configuration parsers.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -132,5 +133,26 @@ class JsonFields {
   std::string file_;
   Status status_;
 };
+
+// Parses a whole JSON document; a syntax error names the file, the line and the column
+// ("FILE:12:7: not valid JSON: ...").
+inline StatusOr<nlohmann::json> ParseJsonDocument(const std::string& text,
+                                                  const std::string& file) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    // e.byte is 1-based: the byte after the last one read.
+    const size_t at = std::min(text.size(), e.byte > 0 ? static_cast<size_t>(e.byte - 1) : 0);
+    const size_t line = 1 + std::count(text.begin(), text.begin() + at, '\n');
+    const size_t line_start = text.rfind('\n', at == 0 ? 0 : at - 1);
+    const size_t column =
+        line == 1 ? at + 1 : at - (line_start == std::string::npos ? 0 : line_start);
+    std::string what = e.what();
+    const size_t colon = what.find(": ", what.find("parse error"));
+    if (colon != std::string::npos) what = what.substr(colon + 2);
+    return Status::InvalidArgument(file + ":" + std::to_string(line) + ":" +
+                                   std::to_string(column) + ": not valid JSON: " + what);
+  }
+}
 
 }  // namespace vrg

@@ -234,6 +234,7 @@ StatusOr<std::unique_ptr<RecordingReader>> RecordingReader::Open(const std::stri
   // Rebuild the index by scanning.
   VRG_ASSIGN_OR_RETURN(const ScanResult scan, ScanRecording(file));
   rd->index_rebuilt_ = true;
+  rd->damaged_bytes_ = scan.damaged_bytes;
   for (const RecordRef& r : scan.records) {
     if (r.offset < rd->first_record_after_header_) continue;
     if (r.type == static_cast<uint32_t>(RecordType::kFrame)) rd->frame_offsets_.push_back(r.offset);

@@ -77,6 +77,8 @@ class RecordingReader {
   bool complete() const { return complete_; }
   // The index came from scanning (no usable footer).
   bool index_rebuilt() const { return index_rebuilt_; }
+  // Bytes the scan skipped over damaged records (0 when complete or cleanly cut off).
+  uint64_t damaged_bytes() const { return damaged_bytes_; }
   const nlohmann::json& footer() const { return footer_; }  // null when incomplete
   nlohmann::json episode_metrics() const;                   // null when absent
   int64_t frames() const { return static_cast<int64_t>(frame_offsets_.size()); }
@@ -111,6 +113,7 @@ class RecordingReader {
   std::vector<uint64_t> frame_offsets_;
   std::vector<RecordRef> records_;  // all records when scanned; empty when from the footer
   uint64_t first_record_after_header_ = 0;
+  uint64_t damaged_bytes_ = 0;
   bool complete_ = false, index_rebuilt_ = false;
 };
 

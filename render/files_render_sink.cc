@@ -8,7 +8,8 @@
 namespace vrg {
 namespace {
 
-// OUT/<episode>/<frame 6d>/<view>/{rgb.png, mask.png, depth.exr, nocs.exr}, then the frame's
+// OUT/<episode>/<frame 6d>/<view>/{rgb.png, mask.png, depth.exr, depth_mm.png,
+// nocs.exr}, then the frame's
 // meta.json (its completion mark); the settings in OUT/<episode>/render.json.
 class FilesRenderSink : public RenderSink {
  public:
@@ -60,6 +61,7 @@ Status FilesRenderSink::WriteFrame(const RenderedFrame& f, int64_t* fusion_ns) {
                                  views[v].rgb.data()));
     VRG_RETURN_IF_ERROR(WriteMaskPng(vd + "/mask.png", views[v]));
     VRG_RETURN_IF_ERROR(WriteDepthExr(vd + "/depth.exr", views[v], cameras[v]));
+    VRG_RETURN_IF_ERROR(WriteDepthPng(vd + "/depth_mm.png", views[v]));
     VRG_RETURN_IF_ERROR(WriteNocsExr(vd + "/nocs.exr", views[v]));
     const std::array<float, 16> m = Matrix4(cameras[v].cam_from_world);
     views_meta.push_back(

@@ -10,6 +10,7 @@
 #include <ImfStringAttribute.h>
 #include <half.h>
 
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -52,7 +53,7 @@ Status WriteDepthExr(const std::string& path, const ViewImages& v, const Camera&
   try {
     Imf::Header h(v.width, v.height);
     h.compression() = Imf::ZIP_COMPRESSION;
-    h.channels().insert("Z", Imf::Channel(Imf::FLOAT));
+    h.channels().insert(kDepthChannel, Imf::Channel(Imf::FLOAT));
     h.insert("depth_convention",
              Imf::StringAttribute("z along the optical axis, metres, 0 = no hit"));
     h.insert("camera_convention",
@@ -62,7 +63,7 @@ Status WriteDepthExr(const std::string& path, const ViewImages& v, const Camera&
                                   static_cast<float>(c.fy), static_cast<float>(c.cy), 0, 0, 1)));
     h.insert("cam_from_world", Imf::M44fAttribute(M44(c.cam_from_world)));
     Imf::FrameBuffer fb;
-    fb.insert("Z",
+    fb.insert(kDepthChannel,
               Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(v.depth.data())),
                          sizeof(float), sizeof(float) * v.width));
     Imf::OutputFile out(tmp.c_str(), h);
@@ -113,19 +114,30 @@ StatusOr<std::vector<float>> ReadDepthExr(const std::string& path, int* width, i
     const Imath::Box2i dw = in.header().dataWindow();
     *width = dw.max.x - dw.min.x + 1;
     *height = dw.max.y - dw.min.y + 1;
-    if (!in.header().channels().findChannel("Z"))
-      return Status::DataLoss(path + ": no channel 'Z'");
+    // A lone "Z" channel (other tools' depth files) is read too.
+    const char* channel = in.header().channels().findChannel(kDepthChannel) ? kDepthChannel : "Z";
+    if (!in.header().channels().findChannel(channel))
+      return Status::DataLoss(path + ": no depth channel ('" + std::string(kDepthChannel) + "')");
     std::vector<float> z(static_cast<size_t>(*width) * *height);
     Imf::FrameBuffer fb;
-    fb.insert("Z", Imf::Slice(Imf::FLOAT,
-                              reinterpret_cast<char*>(z.data() - dw.min.x - dw.min.y * *width),
-                              sizeof(float), sizeof(float) * *width));
+    fb.insert(channel, Imf::Slice(Imf::FLOAT,
+                                  reinterpret_cast<char*>(z.data() - dw.min.x - dw.min.y * *width),
+                                  sizeof(float), sizeof(float) * *width));
     in.setFrameBuffer(fb);
     in.readPixels(dw.min.y, dw.max.y);
     return z;
   } catch (const std::exception& e) {
     return Status::DataLoss(path + ": OpenEXR: " + e.what());
   }
+}
+
+Status WriteDepthPng(const std::string& path, const ViewImages& v) {
+  std::vector<uint16_t> mm(v.depth.size());
+  for (size_t i = 0; i < mm.size(); ++i) {
+    const double d = std::round(v.depth[i] * 1000.0);
+    mm[i] = d >= 1 && d <= 65535 ? static_cast<uint16_t>(d) : 0;
+  }
+  return WritePngGrey16(path, v.width, v.height, mm.data());
 }
 
 Status WriteMaskPng(const std::string& path, const ViewImages& v) {

@@ -42,10 +42,20 @@ LightType ParseLightType(const std::string& s, const std::string& path, JsonFiel
   return LightType::kAmbient;
 }
 
-StatusOr<json> LoadJsonFile(const std::string& path) {
+// A rig or lights file, or the `member` ("rig", "lights") of a combined render configuration.
+// A name that is neither a preset nor an existing file lists the presets.
+StatusOr<json> LoadConfigFile(const std::string& path, const char* member, const char* presets) {
+  if (!std::filesystem::exists(path)) {
+    return Status::NotFound("--" + std::string(member) + " '" + path + "': not a preset (" +
+                            presets + ") and no such file");
+  }
   VRG_ASSIGN_OR_RETURN(const std::string text, ReadFileToString(path));
-  json j = json::parse(text, nullptr, false);
-  if (j.is_discarded()) return Status::InvalidArgument(path + ": not valid JSON");
+  VRG_ASSIGN_OR_RETURN(json j, ParseJsonDocument(text, path));
+  if (j.is_object() && j.value("schema", "") == kRenderConfigSchema) {
+    if (!j.contains(member) || !j[member].is_object())
+      return Status::AtField(StatusCode::kInvalidArgument, path, member, "missing");
+    return j[member];
+  }
   return j;
 }
 
@@ -193,7 +203,7 @@ StatusOr<RigConfig> ParseRig(const json& j, const std::string& file) {
 StatusOr<RigConfig> LoadRig(const std::string& name_or_path) {
   const json builtin = BuiltinRigJson(name_or_path);
   if (!builtin.is_null()) return ParseRig(builtin, name_or_path);
-  VRG_ASSIGN_OR_RETURN(const json j, LoadJsonFile(name_or_path));
+  VRG_ASSIGN_OR_RETURN(const json j, LoadConfigFile(name_or_path, "rig", "vrfolding, scanner"));
   return ParseRig(j, name_or_path);
 }
 
@@ -330,8 +340,12 @@ StatusOr<LightsConfig> ParseLights(const json& j, const std::string& file) {
 
 StatusOr<LightsConfig> LoadLights(const std::string& name_or_path) {
   if (name_or_path == "default") return ParseLights(DefaultLightsJson(), "default");
-  VRG_ASSIGN_OR_RETURN(const json j, LoadJsonFile(name_or_path));
+  VRG_ASSIGN_OR_RETURN(const json j, LoadConfigFile(name_or_path, "lights", "default"));
   return ParseLights(j, name_or_path);
+}
+
+json RenderConfigJson(const RigConfig& rig, const LightsConfig& lights) {
+  return {{"schema", kRenderConfigSchema}, {"rig", rig.source}, {"lights", lights.source}};
 }
 
 std::vector<Light> ResolveLights(const LightsConfig& config, uint64_t video_key) {

@@ -38,7 +38,8 @@ struct RigConfig {
 };
 
 // "vrfolding" (the VR-Folding ring at 640x480 with the scanner's field of view), "scanner" (the
-// ring at the original 2064x1544 scanner intrinsics), or a path to a rig JSON file.
+// ring at the original 2064x1544 scanner intrinsics), or a path to a rig JSON file (or a combined
+// render configuration). An unknown name lists the presets; invalid JSON names line and column.
 StatusOr<RigConfig> LoadRig(const std::string& name_or_path);
 StatusOr<RigConfig> ParseRig(const nlohmann::json& j, const std::string& file);
 nlohmann::json BuiltinRigJson(const std::string& name);  // null if unknown
@@ -95,6 +96,12 @@ struct LightsConfig {
   double direction_jitter_deg = 0;
   nlohmann::json source;
 };
+
+// A combined render configuration, as `render --print-config` prints it:
+// {"schema": "vrg.render_config/1", "rig": {...}, "lights": {...}}. LoadRig and LoadLights accept
+// it in place of a rig or lights file and take their member.
+inline constexpr const char* kRenderConfigSchema = "vrg.render_config/1";
+nlohmann::json RenderConfigJson(const RigConfig& rig, const LightsConfig& lights);
 
 // "default" (ambient + two directional lights, no randomisation) or a path to a lights JSON.
 StatusOr<LightsConfig> LoadLights(const std::string& name_or_path);

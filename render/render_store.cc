@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "core/build_info.h"
+#include "core/file_util.h"
 #include "core/options.h"
 #include "core/time.h"
 #include "image/png.h"
@@ -249,6 +250,10 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
   report.episode_id = video.header->episode_id;
   report.group = video.group;
   report.frames = video.dims.frames;
+  if (progress) progress->SetTotal(video.dims.frames);
+  report.recording_frames = reader->frames();
+  report.recording_complete = reader->complete();
+  report.recording_damaged_bytes = reader->damaged_bytes();
   const std::unique_ptr<RenderSink> sink = o.format == RenderFormat::kFiles
                                                ? MakeFilesRenderSink(store.path(), video)
                                                : MakeZarrRenderSink(store, video);
@@ -256,6 +261,7 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
   const nlohmann::json settings = RenderSettings(*video.header, rig, lights_config, o);
   VRG_ASSIGN_OR_RETURN(const nlohmann::json existing, sink->ExistingAttributes());
   nlohmann::json attrs = GroupAttributes(video, settings, recording_path);
+  attrs["recording_complete"] = reader->complete();
   if (existing.is_null()) {
     VRG_RETURN_IF_ERROR(sink->Create(attrs));
   } else {
@@ -272,6 +278,7 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
   attrs["complete"] = true;
   VRG_RETURN_IF_ERROR(sink->Finish(attrs));
   report.wall_s = NsToSeconds(MonotonicNowNs() - wall_start);
+  report.bytes = DiskBytes(store.path() + "/" + video.group);
   if (report.frames_rendered > 0) {
     const double n = static_cast<double>(report.frames_rendered);
     report.render_ms_per_frame = 1e-6 * static_cast<double>(times.render_ns) / n;
@@ -289,7 +296,12 @@ nlohmann::json RenderReport::ToJson() const {
           {"wall_s", wall_s},
           {"render_ms_per_frame", render_ms_per_frame},
           {"fusion_ms_per_frame", fusion_ms_per_frame},
-          {"write_ms_per_frame", write_ms_per_frame}};
+          {"write_ms_per_frame", write_ms_per_frame},
+          {"recording_frames", recording_frames},
+          {"recording_complete", recording_complete},
+          {"recording_damaged_bytes", recording_damaged_bytes},
+          {"bytes", bytes},
+          {"bytes_per_frame", bytes_per_frame()}};
 }
 
 int64_t EstimateRenderBytes(const RigConfig& rig, const RenderJobOptions& o) {

@@ -23,7 +23,8 @@ namespace vrg {
 
 enum class RenderFormat {
   kZarr,   // the render store (above)
-  kFiles,  // OUT/<episode>/<frame 6d>/<view>/{rgb.png, mask.png, depth.exr, nocs.exr} + meta.json
+  kFiles,  // OUT/<episode>/<frame 6d>/<view>/{rgb.png, mask.png, depth.exr,
+           // depth_mm.png, nocs.exr} + meta.json
 };
 
 struct RenderJobOptions {
@@ -47,7 +48,14 @@ struct RenderReport {
   // it shares the cores), and the rest of that stage; the three sum to the frame's time.
   double fusion_ms_per_frame = 0;
   double write_ms_per_frame = 0;  // encoding + zarr writes
-  // group, frames (selected, rendered, skipped) and the timings; not episode_id.
+  // The source: its frames, and whether it was closed cleanly (else the frames a scan found).
+  int64_t recording_frames = 0;
+  bool recording_complete = true;
+  uint64_t recording_damaged_bytes = 0;
+  uint64_t bytes = 0;  // the group on disk
+  double bytes_per_frame() const { return frames > 0 ? double(bytes) / double(frames) : 0; }
+  // group, frames (selected, rendered, skipped), the timings, the source's state and the bytes;
+  // not episode_id.
   nlohmann::json ToJson() const;
 };
 

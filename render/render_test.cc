@@ -445,6 +445,49 @@ TEST(RenderConfig, BadJsonNamesTheField) {
   EXPECT_FALSE(LoadRig("/nonexistent/rig.json").ok());
 }
 
+TEST(RenderConfig, PrintedConfigLoadsBackForEveryPreset) {
+  const std::string dir = ::testing::TempDir();
+  for (const char* preset : {"vrfolding", "scanner"}) {
+    StatusOr<RigConfig> rig = LoadRig(preset);
+    StatusOr<LightsConfig> lights = LoadLights("default");
+    ASSERT_TRUE(rig.ok() && lights.ok());
+    const std::string file = dir + "/" + preset + "_config.json";
+    std::ofstream(file) << RenderConfigJson(*rig, *lights).dump(2);
+    // The combined file works as --rig and as --lights.
+    StatusOr<RigConfig> rig2 = LoadRig(file);
+    StatusOr<LightsConfig> lights2 = LoadLights(file);
+    ASSERT_TRUE(rig2.ok()) << rig2.status().ToString();
+    ASSERT_TRUE(lights2.ok()) << lights2.status().ToString();
+    EXPECT_EQ(rig2->source, rig->source);
+    EXPECT_EQ(lights2->source, lights->source);
+    EXPECT_EQ(ResolveCameras(*rig2, 7, {0, 0, 0})[1].cam_from_world.translation.x,
+              ResolveCameras(*rig, 7, {0, 0, 0})[1].cam_from_world.translation.x);
+  }
+}
+
+TEST(RenderConfig, UnknownPresetsAndBrokenJsonSayWhatAndWhere) {
+  StatusOr<RigConfig> typo = LoadRig("vrfoldng");
+  ASSERT_FALSE(typo.ok());
+  EXPECT_NE(typo.status().message().find("not a preset (vrfolding, scanner)"), std::string::npos)
+      << typo.status().message();
+  StatusOr<LightsConfig> dim = LoadLights("dim");
+  ASSERT_FALSE(dim.ok());
+  EXPECT_NE(dim.status().message().find("(default)"), std::string::npos);
+  const std::string file = ::testing::TempDir() + "/broken_rig.json";
+  std::ofstream(file) << "{\n  \"schema\": \"vrg.rig/1\",\n  \"seed\": 0,,\n}\n";
+  StatusOr<RigConfig> broken = LoadRig(file);
+  ASSERT_FALSE(broken.ok());
+  EXPECT_NE(broken.status().message().find("broken_rig.json:3:13: not valid JSON"),
+            std::string::npos)
+      << broken.status().message();
+  // A combined file without the member asked for names it.
+  std::ofstream(file) << R"({"schema": "vrg.render_config/1", "rig": {}})";
+  StatusOr<LightsConfig> no_lights = LoadLights(file);
+  ASSERT_FALSE(no_lights.ok());
+  EXPECT_NE(no_lights.status().message().find("field 'lights'"), std::string::npos)
+      << no_lights.status().message();
+}
+
 TEST(EmbreeRenderer, GarmentTextureFollowsThePatternCoordinates) {
   const std::string dir = ::testing::TempDir();
   // A 2x2 checker: red, green / blue, white.

@@ -37,6 +37,14 @@ add_test(NAME interop.render_store
           --work ${CMAKE_CURRENT_BINARY_DIR}/interop_render
           --schemas ${PROJECT_SOURCE_DIR}/schemas)
 
+# `render --format files` read by OpenCV, OpenEXR's exrheader and Blender (background mode), every
+# pixel against the render store; --print-config loaded back for every preset.
+add_test(NAME interop.render_files
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/interop/check_render_files.py
+          --vrgarment $<TARGET_FILE:vrgarment>
+          --work ${CMAKE_CURRENT_BINARY_DIR}/interop_render_files
+          --schemas ${PROJECT_SOURCE_DIR}/schemas)
+
 # A VR-Folding export read by Debian's zarr-python as GarmentTracking's loader would (layout,
 # dtypes, attributes, key order, loader constraints, volumes) and the split vs numpy.
 add_test(NAME interop.vrfolding_dataset

@@ -392,6 +392,31 @@ TEST(CliTest, RecordInfoCheckRecoverDumpReplay) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("already exists"), std::string::npos) << r.err;
 
+  // A damaged frame stops render with the offset; a cut-off recording renders the frames found,
+  // and render says so, in words and JSON.
+  r = Vrg("render '" + bad + "' --out '" + Dir() + "/damaged.zarr' --fps 2");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find(bad + ": byte "), std::string::npos) << r.err;
+  const std::string cut = Dir() + "/cut.vrgrec";
+  std::ofstream(cut, std::ios::binary) << ReadFileToString(file).value().substr(0, at);
+  const int found =
+      nlohmann::json::parse(Vrg("recording check '" + cut + "' --json").out)["frames"];
+  r = Vrg("render '" + cut + "' --out '" + Dir() + "/cut.zarr' --fps 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: " + cut + " was not closed cleanly (cut off"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("rendering the " + std::to_string(found) + " intact frames"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.out.find("(from a recording that was not closed cleanly)"), std::string::npos)
+      << r.out;
+  r = Vrg("render '" + cut + "' --out '" + Dir() + "/cut.zarr' --fps 2 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json rendered = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(rendered["recording_complete"].get<bool>());
+  EXPECT_EQ(rendered["recording_frames"].get<int>(), found);
+  EXPECT_GT(rendered["bytes_per_frame"].get<double>(), 1e4);
+
   // Dump: one JSON line per frame.
   r = Vrg("recording dump '" + file + "' --no-vertices");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -740,17 +765,29 @@ TEST(CliTest, ValidateScoresEachTaskApart) {
 TEST(CliTest, ValidateOracleIsZeroAndNoiseMakesItWorse) {
   const std::string dir = Dir() + "/validate";
   std::system(("rm -rf '" + dir + "'").c_str());
-  ASSERT_EQ(
-      Vrg("record --task folding --category Top --seed 6 --vertices 300 --out '" + dir + "/rec'")
-          .code,
-      0);
-  ASSERT_EQ(
-      Vrg("render '" + dir + "/rec/folding_Top_000006.vrgrec' --out '" + dir + "/r.zarr' --fps 10")
-          .code,
-      0);
+  // Long work reports progress on stderr; the last line of each ends "done".
   CliRun r =
-      Vrg("export vrfolding '" + dir + "/r.zarr' --out '" + dir + "/ds.zarr' --points 20000");
+      Vrg("record --task folding --category Top --seed 6 --vertices 300 --out '" + dir + "/rec'");
   ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("record folding Top: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(" frames ("), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(", done)"), std::string::npos) << r.err;
+  r = Vrg("render '" + dir + "/rec/folding_Top_000006.vrgrec' --out '" + dir + "/r.zarr' --fps 10");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string last_line = r.err.substr(r.err.rfind('\n', r.err.size() - 2) + 1);
+  EXPECT_NE(last_line.find("100% ("), std::string::npos) << r.err;
+  EXPECT_NE(last_line.find(", done)"), std::string::npos) << r.err;
+  r = Vrg("export vrfolding '" + dir + "/r.zarr' --out '" + dir + "/ds.zarr' --points 20000");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // One instance: GarmentTracking's 8:1:1 split puts it in train, so the test split is empty.
+  r = Vrg("validate '" + dir + "/ds.zarr' --tracker oracle");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.err.find("'test' split"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--split all"), std::string::npos) << r.err;
+  EXPECT_EQ(Vrg("validate '" + dir + "/ds.zarr' --tracker oracle --allow-empty").code, 0);
+  r = Vrg("validate '" + dir + "/ds.zarr' --split all --tracker oracle");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("validate oracle: 1/1 videos 100%"), std::string::npos) << r.err;
   r = Vrg("validate '" + dir + "/ds.zarr' --split all --tracker oracle --json");
   ASSERT_EQ(r.code, 0) << r.err;
   nlohmann::json j = nlohmann::json::parse(r.out)["categories"]["Top"];

@@ -326,7 +326,8 @@ Status ValidateOptions::Check() const {
                      "ValidateOptions.tracker", "must be mesh, knn or oracle");
 }
 
-StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOptions& o) {
+StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOptions& o,
+                                    ProgressReporter* progress) {
   VRG_RETURN_IF_ERROR(o.Check());
   VRG_ASSIGN_OR_RETURN(const std::vector<std::string> cats, DatasetCategories(dataset));
   if (cats.empty())
@@ -343,10 +344,16 @@ StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOp
   }
   std::set<std::string> tasks;
   VRG_ASSIGN_OR_RETURN(const nlohmann::json root_attrs, ds.ReadAttributes(""));
+  std::map<std::string, std::map<std::string, std::vector<std::string>>> videos_by_cat;
+  int64_t total_videos = 0;
   for (const std::string& cat : cats) {
     VRG_ASSIGN_OR_RETURN(const std::set<std::string> chosen,
                          SplitInstances(dataset, cat, o, splits_file));
-    const std::map<std::string, std::vector<std::string>> videos = VideoKeys(dataset, cat, chosen);
+    videos_by_cat[cat] = VideoKeys(dataset, cat, chosen);
+    total_videos += static_cast<int64_t>(videos_by_cat[cat].size());
+  }
+  if (progress) progress->SetTotal(total_videos);
+  for (const std::string& cat : cats) {
     CategoryRun run;
     run.category = cat;
     VRG_ASSIGN_OR_RETURN(run.max_edge, CanonicalBoxUnionMaxEdge(ds, cat));
@@ -354,10 +361,11 @@ StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOp
       VRG_ASSIGN_OR_RETURN(run.predictions, PredictionWriter::Create(o.predictions_out, dataset,
                                                                      cat, o.split, o.tracker));
     }
-    for (const auto& [video, vkeys] : videos) {
+    for (const auto& [video, vkeys] : videos_by_cat[cat]) {
       const std::optional<std::string> task = VideoTask(root_attrs, cat, video);
       if (task) tasks.insert(*task);
       VRG_RETURN_IF_ERROR(TrackVideo(ds, video, vkeys, task.value_or("unknown"), o, &run));
+      if (progress) progress->Advance();
     }
     report.categories[cat] = Summarise(&run);
   }

@@ -7,6 +7,7 @@
 #include <map>
 #include <string>
 
+#include "core/progress.h"
 #include "core/status.h"
 #include "validation/metrics.h"
 #include "validation/tracker.h"
@@ -35,6 +36,8 @@ struct ValidationReport {
   std::map<std::string, CategoryMetrics> categories;
 };
 
-StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOptions& options);
+// `progress` (may be null) counts the videos tracked.
+StatusOr<ValidationReport> Validate(const std::string& dataset, const ValidateOptions& options,
+                                    ProgressReporter* progress = nullptr);
 
 }  // namespace vrg
