@@ -15,7 +15,7 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
 option(VRG_BUILD_TESTS "Build the unit and integration tests" ON)
 option(VRG_BUILD_BENCHMARKS "Build the benchmarks in bench/" ON)
 
-# ---- Dependencies (Debian 12 packages, see scripts/setup and shared/reference/deps.md) ----
+# ---- Dependencies (Debian 12 packages, installed by scripts/setup) ----
 find_package(PkgConfig REQUIRED)
 find_package(Bullet REQUIRED)                    # module mode (CMake's FindBullet), never CONFIG
 find_package(embree 3 REQUIRED)                  # target: embree

@@ -1,5 +1,5 @@
 // Export render stores to the VR-Folding dataset layout that GarmentTracking's loaders read
-// (shared/reference/vrfolding-format.md; docs/DATASET.md):
+// (github.com/xiaoxiaoxh/GarmentTracking, its dataset card and loaders; docs/DATASET.md):
 //
 //   DATASET.zarr/<Category>/samples/<inst 5d>_<Category>_<video 6d>_<frame 6d>/
 //       point_cloud/{point <f2 (N,3), nocs <f2 (N,3), rgb |u1 (N,3), cls |u1 (N,), sizes <i8 (V,)}

@@ -1,6 +1,6 @@
 // The device parsers on real traffic: public usbmon captures of an original Vive HMD and a wired
 // Vive Tracker (tests/data/usb-captures, MIT), checked against the facts in
-// shared/reference/devices.md §1.2.
+// layout of the IMU report (id 0x20) that Monado's and OpenHMD's Vive drivers decode.
 #include <gtest/gtest.h>
 #include <zlib.h>
 

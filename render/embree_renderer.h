@@ -1,4 +1,4 @@
-// The Embree ray-tracing backend (Embree 3, rendering.md §2 and §8.3): one top-level scene (build
+// The Embree ray-tracing backend (Embree 3 API, embree.org/api.html): one top-level scene (build
 // quality LOW, DYNAMIC | ROBUST) holding the table (static box), the garment (triangles on a
 // shared vertex buffer, refit every frame) and each hand's joints (spheres); primary rays in
 // 4x4 packets (rtcIntersect16, COHERENT) over 64x8-pixel tiles spread over a TBB arena, each

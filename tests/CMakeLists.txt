@@ -64,6 +64,10 @@ set_tests_properties(fuzz.parsers PROPERTIES
   ENVIRONMENT "VRG_FUZZ_DIR=${CMAKE_BINARY_DIR}/fuzz;VRG_SKIP_SETUP=1;VRG_BUILD_DIR=${CMAKE_BINARY_DIR};VRG_FUZZ_OPT=-O0 -g0"
   TIMEOUT 900 COST 10000)  # the longest test (its clang build): started first
 
+# The repository is self-contained: relative links resolve, nothing points beside the clone.
+add_test(NAME structure.docs_links
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_docs.py ${PROJECT_SOURCE_DIR})
+
 # The #includes follow the module DAG that the build states (build/module_dag.json).
 add_test(NAME structure.module_dag
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_module_dag.py ${PROJECT_SOURCE_DIR}

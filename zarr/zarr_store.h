@@ -1,4 +1,4 @@
-// A minimal zarr v2 writer (zarr-specs v2.0; rendering.md §6): a directory store with groups
+// A minimal zarr v2 writer (zarr-specs v2.0, zarr-specs.readthedocs.io): a directory store with groups
 // (.zgroup/.zattrs) and arrays (.zarray) whose chunks are C-order bytes compressed with blosc
 // (lz4, byte shuffle) or stored raw, chunk keys joined with "." (zarr's default: one folder of
 // chunk files per array) or "/" (nested folders, as older stores have them; still read and

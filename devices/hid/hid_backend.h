@@ -1,4 +1,4 @@
-// The thin layer between the drivers and HID devices (shared/reference/devices.md §7.1):
+// The thin layer between the drivers and HID devices (as in Monado's os/os_hid.h):
 // enumerate, open by path, read input reports with a timeout, get feature reports. Implemented on
 // hidapi's hidraw backend (hid_backend_hidapi.cc) and, for tests and replay, on a capture
 // (fake_hid.h). Drivers see only this interface, so every driver path runs without hardware.

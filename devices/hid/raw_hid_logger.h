@@ -2,7 +2,7 @@
 // its own reader thread, without parsing. For the lightcap interfaces of Vive-family devices
 // (interface 1: report 0x25 on the original Vive's EP 0x82 in the public capture; 0x28 "raw mode 1"
 // on the wired gen-2 tracker): lighthouse 6-DoF solving is out of scope, so their pulses are kept
-// for offline processing (shared/reference/devices.md §1).
+// for offline processing (the light-sensor reports Monado's and OpenHMD's Vive drivers parse).
 #pragma once
 
 #include <atomic>

@@ -1,6 +1,7 @@
 // Raw device traffic as it arrived, before parsing, in an append-only side file (.vrgraw), so a
 // session's device input can be replayed bit for bit through the same drivers and parsers
-// (shared/reference/devices.md §7.2). Format, little-endian:
+// (what the device sent, before parsing, as rr-style record/replay tools keep it). Format,
+// little-endian:
 //   "VRGRAW01" (8 bytes), u32 header length, header JSON (devices: stream id, path, VID/PID,
 //   interface, serial; software), then records:
 //   u32 payload length, u8 kind, u16 stream, i64 host_monotonic_ns, payload, u32 CRC-32 of

@@ -1,4 +1,5 @@
-// The Vive-family device configuration (shared/reference/devices.md §1.4): feature report 0x10
+// The Vive-family device configuration (as Monado's and OpenHMD's vive_read_config): feature
+// report 0x10
 // resets the read pointer, then reports 0x11 ([0x11, length 0..62, payload...]) deliver a zlib
 // stream chunk by chunk until a chunk of length 0; inflated, it is a JSON document with the IMU
 // calibration, the photodiode geometry and the model and serial numbers. Pure functions over

@@ -1,4 +1,4 @@
-// The Vive / Vive Pro IMU driver (shared/reference/devices.md §1, §7): opens the IMU interface
+// The Vive / Vive Pro IMU driver (after Monado's and OpenHMD's Vive drivers): opens the IMU interface
 // through a HidBackend, runs the init sequence (feature report 0x10, then 0x11 chunks until the
 // empty one: the configuration JSON; then 0x01: the IMU ranges), starts one reader thread that
 // only reads, timestamps and pushes raw reports into an SPSC ring, and decodes on the consumer's
@@ -55,7 +55,7 @@ ImuStreamStats SummarizeImuReadings(const std::vector<ViveImuReading>& readings)
 // receivers 28de:2000 / 28de:2300 / 28de:2101, as the drivers open them).
 StatusOr<std::vector<HidDeviceInfo>> FindViveImuInterfaces(HidBackend* backend);
 
-// Per-model axis fix-ups (shared/reference/devices.md §1.2, from Monado's and OpenHMD's drivers;
+// Per-model axis fix-ups (from Monado's and OpenHMD's Vive drivers;
 // unverified on our hardware): the sign to apply to each IMU axis to get the device's own frame
 // (OpenXR convention for a headset: +x right, +y up, +z back). The original Vive (28de:2000,
 // model "Vive MV"...) negates y and z; the Vive Pro (28de:2300 with a "Vive Pro" model that is

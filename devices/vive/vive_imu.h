@@ -1,5 +1,6 @@
 // The Vive-family IMU input report (id 0x20, 52 bytes: three samples of accelerometer, gyroscope,
-// 48 MHz timestamp and sequence number; shared/reference/devices.md §1.2), as pure functions over
+// 48 MHz timestamp and sequence number; as Monado's and OpenHMD's Vive drivers decode it), as pure
+// functions over
 // bytes, and the decoder that de-duplicates the round-robin samples by sequence number, unwraps the
 // 32-bit tick counter to 64-bit nanoseconds and counts lost samples.
 #pragma once

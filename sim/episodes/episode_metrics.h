@@ -1,4 +1,5 @@
-// Episode quality metrics for flattening and folding (shared/reference/cloth-sim.md §3; definitions
+// Episode quality metrics for flattening and folding (after SoftGym's ClothFlatten and ClothFold
+// and FlingBot's coverage; definitions
 // and thresholds in docs/EPISODES.md). All take world positions of the garment's vertices (m, y-up,
 // table plane = x-z) and the SimModel that gives the rest pose, panels and the flat reference.
 #pragma once

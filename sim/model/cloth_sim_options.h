@@ -1,6 +1,7 @@
 // ClothSimOptions: every parameter of the cloth simulation, hands and grasping, with units.
 // DefaultClothSimOptions(category) gives the tuned per-category values (mass; the rest is shared).
-// Values follow shared/reference/cloth-sim.md §6 (Bullet 3.24 classic soft-body world).
+// Values for Bullet 3.24's classic soft-body world (btSoftRigidDynamicsWorld), tuned as
+// docs/SIMULATION.md says.
 #pragma once
 
 #include <string>
