@@ -169,7 +169,7 @@ VolunteerOptions QueueItemOptions(const SessionOptions& o, const QueueItem& item
   if (!item.asset_path.empty()) {
     ImportOptions io;
     io.category = item.category;
-    StatusOr<GarmentAsset> asset = ImportGarmentMesh(item.asset_path, io);
+    StatusOr<GarmentAsset> asset = LoadEpisodeGarment(item.asset_path, io);
     if (asset.ok()) {
       *asset_hash = GarmentContentHash(*asset);
       vo.asset = std::move(*asset);

@@ -158,6 +158,53 @@ TEST(CliTest, WornShapesPreviewsAndTheCollapsedAxisWarning) {
   EXPECT_TRUE(j["warnings"].empty()) << j["warnings"];
 }
 
+// A garment round-tripped through another tool's OBJ (assimp) gets its front/back panels and
+// regions back from the geometry and folds like the original; a single sheet has none, and
+// folding refuses it with the reason instead of reporting a fold that never happened.
+TEST(CliTest, ImportedGarmentsGetLabelsAndFoldOrAreRefused) {
+  const std::string dir = Dir() + "/labels";
+  std::filesystem::create_directories(dir);
+  ASSERT_EQ(Vrg("garment make -c Top -s 3 -n 800 -o '" + dir + "/top.glb'").code, 0);
+  ASSERT_EQ(std::system(
+                ("assimp export '" + dir + "/top.glb' '" + dir + "/top.obj' > /dev/null").c_str()),
+            0);
+  CliRun r =
+      Vrg("garment import '" + dir + "/top.obj' -c Top --shape flat --body-half-depth 0.1 -o '" +
+          dir + "/imported.glb' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j["panels"].contains("unknown")) << j["panels"];
+  EXPECT_GT(j["panels"]["front"].get<int>(), 300) << j["panels"];
+  EXPECT_GT(j["panels"]["back"].get<int>(), 300) << j["panels"];
+  EXPECT_EQ(j["regions"]["torso"], j["vertex_count"]) << j["regions"];
+  r = Vrg("record --task folding -c Top --garment '" + dir + "/imported.glb' --out '" + dir +
+          "/rec' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = nlohmann::json::parse(r.out.substr(0, r.out.find('\n')));
+  ASSERT_EQ(j["episode_metrics"]["fold_pair_distance_cm"].size(), 2u) << j;
+  for (const auto& d : j["episode_metrics"]["fold_pair_distance_cm"]) EXPECT_GT(d.get<double>(), 0);
+  EXPECT_LT(j["episode_metrics"]["coverage_final"].get<double>(), 0.5) << j;
+
+  // The front layer alone: no panels, a warning at import, a refusal when folding.
+  const std::string sheet = dir + "/sheet.obj";
+  std::ofstream(sheet) << "v 0 0 0\nv 0.2 0 0\nv 0.2 0 0.2\nv 0 0 0.2\nv 0.1 0 0.1\n"
+                          "f 1 2 5\nf 2 3 5\nf 3 4 5\nf 4 1 5\n";
+  r = Vrg("garment import '" + sheet + "' -c Skirt -o '" + dir + "/sheet.glb' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("no front/back panels"), std::string::npos) << r.err;
+  r = Vrg("record --task folding -c Skirt --garment '" + dir + "/sheet.glb' --out '" + dir +
+          "/rec_sheet'");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("FAILED: folding needs the garment's front and back panels"),
+            std::string::npos)
+      << r.out;
+  // A garment file of another category is named as such.
+  r = Vrg("record --task folding -c Tshirt --garment '" + dir + "/imported.glb' --out '" + dir +
+          "/rec_cat'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("a Top garment, not a Tshirt"), std::string::npos) << r.out;
+}
+
 TEST(CliTest, SameSeedSameBytes) {
   const std::string a = Dir() + "/a.glb", b = Dir() + "/b.glb", c = Dir() + "/c.glb";
   ASSERT_EQ(Vrg("garment make -c Top -s 9 -o '" + a + "'").code, 0);

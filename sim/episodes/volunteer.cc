@@ -970,6 +970,11 @@ StatusOr<FoldStepResult> FoldStep(const SimModel& model, const FoldRule& rule,
   const FoldPairs pairs =
       MakeFoldPairs(model, rule.line, front >= back ? Panel::kFront : Panel::kBack, &top);
   step.pairs = static_cast<int64_t>(pairs.pairs.size());
+  if (pairs.pairs.empty()) {
+    return Status::InvalidArgument("fold '" + rule.name +
+                                   "': no vertex pairs to measure it by (no vertex of the "
+                                   "layer on top meets one across the fold line)");
+  }
   const std::vector<Vec3d> before = state.positions();
   // A fold whose moving side holds layers that an earlier fold laid there carries a folded
   // stack, which is stiffer and drags the other half along when carried low (docs/EPISODES.md).
@@ -995,6 +1000,21 @@ StatusOr<FoldStepResult> FoldStep(const SimModel& model, const FoldRule& rule,
 
 }  // namespace
 
+Status CheckFoldable(const GarmentAsset& g) {
+  int64_t front = 0, back = 0;
+  for (Panel p : g.vertex_panel) {
+    front += p == Panel::kFront;
+    back += p == Panel::kBack;
+  }
+  if (front > 0 && back > 0) return Status::Ok();
+  return Status::InvalidArgument(
+      "folding needs the garment's front and back panels, and this " + g.source + " " +
+      CategoryName(g.category) + " has " + std::to_string(front) + " front and " +
+      std::to_string(back) +
+      " back vertices (an imported mesh whose layers could not be told apart; see `garment "
+      "info`)");
+}
+
 StatusOr<std::unique_ptr<EpisodeStart>> StartEpisode(const VolunteerOptions& options) {
   GarmentAsset garment;
   if (options.asset) {
@@ -1002,6 +1022,7 @@ StatusOr<std::unique_ptr<EpisodeStart>> StartEpisode(const VolunteerOptions& opt
   } else {
     VRG_ASSIGN_OR_RETURN(garment, MakeProceduralGarment(options.garment));
   }
+  if (options.task == Task::kFolding) VRG_RETURN_IF_ERROR(CheckFoldable(garment));
   VRG_ASSIGN_OR_RETURN(SimModel model, CompileSimModel(std::move(garment), options.sim));
   std::unique_ptr<EpisodeStart> start(
       new EpisodeStart{std::move(model), VolunteerRng(options.garment.seed), nullptr});

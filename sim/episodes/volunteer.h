@@ -93,7 +93,11 @@ struct EpisodeStart {
   Rng rng;
   std::unique_ptr<ClothState> state;
 };
+// A folding episode refuses a garment that CheckFoldable refuses.
 StatusOr<std::unique_ptr<EpisodeStart>> StartEpisode(const VolunteerOptions& options);
+
+// OK when the garment can be folded by the category's rules: it has front and back panels.
+Status CheckFoldable(const GarmentAsset& garment);
 
 // The scripted volunteer as the pilot of `state`, the cloth of `model` that the loop steps (from
 // StartEpisode, with its `rng`). Its result part: the start coverage, key frames, fold steps.

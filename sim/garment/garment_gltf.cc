@@ -576,6 +576,12 @@ Status ReadGarmentFaces(const Reader& r, const tinygltf::Primitive& prim, const 
 
 }  // namespace
 
+StatusOr<bool> IsGarmentGlb(const std::string& path) {
+  VRG_ASSIGN_OR_RETURN(const tinygltf::Model model, LoadModel(path));
+  return !model.meshes.empty() && model.meshes[0].extras.IsObject() &&
+         model.meshes[0].extras.Has(kExtrasKey);
+}
+
 StatusOr<GarmentAsset> ReadGarmentGlb(const std::string& path) {
   VRG_ASSIGN_OR_RETURN(const tinygltf::Model model, LoadModel(path));
   const Reader r{path, model};

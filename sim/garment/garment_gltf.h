@@ -28,6 +28,10 @@ Status WriteGarmentGlb(const GarmentAsset& asset, const std::string& path);
 // Reads a garment written by WriteGarmentGlb (format 1 or 2); errors name the file and field.
 StatusOr<GarmentAsset> ReadGarmentGlb(const std::string& path);
 
+// Whether `path` is a glTF file written by WriteGarmentGlb (its first mesh carries VR-Garment's
+// extras); an error when it is no readable glTF.
+StatusOr<bool> IsGarmentGlb(const std::string& path);
+
 // Any triangle mesh from a .gltf/.glb file (all triangle primitives of the default scene, node
 // transforms applied), for the importer.
 struct TriangleSoup {

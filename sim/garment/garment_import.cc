@@ -15,6 +15,7 @@
 #include "core/options.h"
 #include "sim/garment/canonical_box.h"
 #include "sim/garment/garment_gltf.h"
+#include "sim/garment/garment_labels.h"
 #include "sim/garment/mesh_topology.h"
 
 namespace vrg {
@@ -232,8 +233,7 @@ Status CheckTopology(const std::string& path, const ImportOptions& options,
 }
 
 // The asset of `positions` and `faces` in the category's canonical box: the canonical shape (the
-// mesh, or its inflation for a flat pattern), NOCS from the box, and no panels, regions or twins
-// (an imported mesh carries none).
+// mesh, or its inflation for a flat pattern) and NOCS from the box; labels come after.
 StatusOr<GarmentAsset> ImportedAsset(const std::string& path, const ImportOptions& options,
                                      std::vector<Vec3f> positions,
                                      std::vector<std::array<int32_t, 3>> faces) {
@@ -265,9 +265,6 @@ StatusOr<GarmentAsset> ImportedAsset(const std::string& path, const ImportOption
   for (Vec3f& q : g.nocs) {  // float rounding at the box faces
     for (int k = 0; k < 3; ++k) q[k] = std::min(1.0f, std::max(0.0f, q[k]));
   }
-  g.vertex_panel.assign(g.rest_positions.size(), Panel::kUnknown);
-  g.vertex_region.assign(g.rest_positions.size(), Region::kUnknown);
-  g.twin.assign(g.rest_positions.size(), -1);
   return g;
 }
 
@@ -291,7 +288,28 @@ StatusOr<GarmentAsset> ImportGarmentMesh(const std::string& path, const ImportOp
   if (options.up == UpAxis::kY) {
     for (Vec3f& p : positions) p = {p.x, -p.z, p.y};
   }
-  return ImportedAsset(path, options, std::move(positions), std::move(soup.faces));
+  VRG_ASSIGN_OR_RETURN(GarmentAsset g,
+                       ImportedAsset(path, options, std::move(positions), std::move(soup.faces)));
+  const LabelInference labels = InferGarmentLabels(&g);
+  if (!labels.panels) note("no front/back panels: " + labels.why_not + "; folding will refuse it");
+  return g;
+}
+
+StatusOr<GarmentAsset> LoadEpisodeGarment(const std::string& path, const ImportOptions& options) {
+  const std::string ext = Lower(std::filesystem::path(path).extension().string());
+  if (ext == ".glb" || ext == ".gltf") {
+    VRG_ASSIGN_OR_RETURN(const bool ours, IsGarmentGlb(path));
+    if (ours) {
+      VRG_ASSIGN_OR_RETURN(GarmentAsset g, ReadGarmentGlb(path));
+      if (g.category != options.category) {
+        return Status::InvalidArgument(path + ": a " + CategoryName(g.category) +
+                                       " garment, not a " + CategoryName(options.category) +
+                                       " (give --category " + CategoryName(g.category) + ")");
+      }
+      return g;
+    }
+  }
+  return ImportGarmentMesh(path, options);
 }
 
 }  // namespace vrg

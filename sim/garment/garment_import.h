@@ -44,4 +44,9 @@ struct ImportOptions {
 StatusOr<GarmentAsset> ImportGarmentMesh(const std::string& path, const ImportOptions& options,
                                          std::vector<std::string>* warnings = nullptr);
 
+// The garment of an episode: a VR-Garment .glb (from `garment make` or `garment import`) as it
+// is, with its labels, worn shape and NOCS, when its category is `options.category`; any other
+// mesh imported with `options`.
+StatusOr<GarmentAsset> LoadEpisodeGarment(const std::string& path, const ImportOptions& options);
+
 }  // namespace vrg

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 
 #include "core/file_util.h"
@@ -73,7 +74,9 @@ TEST(GarmentImportTest, GlbRoundTripGivesSameVerticesFacesAndNocs) {
   auto again = ReadGarmentGlb(dir + "/again.glb");
   ASSERT_TRUE(again.ok()) << again.status().ToString();
   EXPECT_EQ(again->nocs, g.nocs);
-  EXPECT_EQ(again->vertex_panel[0], Panel::kUnknown);
+  // Labels come back from the geometry (garment_labels_test.cc measures how well); twins do not.
+  EXPECT_EQ(again->vertex_panel, imported->vertex_panel);
+  EXPECT_NE(std::count(again->vertex_panel.begin(), again->vertex_panel.end(), Panel::kFront), 0);
   EXPECT_EQ(again->twin[0], -1);
 }
 
@@ -163,9 +166,10 @@ TEST(GarmentImportTest, CustomBoxAndRepairs) {
   auto g = ImportGarmentMesh(dir + "/sq.obj", o, &warnings);
   ASSERT_TRUE(g.ok()) << g.status().ToString();
   EXPECT_EQ(g->vertex_count(), 4);
-  ASSERT_EQ(warnings.size(), 2u);
+  ASSERT_EQ(warnings.size(), 3u);
   EXPECT_NE(warnings[0].find("welded 1 duplicate"), std::string::npos);
   EXPECT_NE(warnings[1].find("removed 1 vertices"), std::string::npos);
+  EXPECT_NE(warnings[2].find("no front/back panels"), std::string::npos);  // a single sheet
   // Centre (1, 0, 0.5), longest edge 2: x = 1 -> 0.5; z = 1 -> 0.75.
   EXPECT_FLOAT_EQ(g->nocs[2].x, 0.5f);
   EXPECT_FLOAT_EQ(g->nocs[2].y, 0.5f);
