@@ -300,31 +300,40 @@ int RunPreview(const std::string& file, const std::string& out) {
   const RecordingReader& r = **reader;
   StatusOr<SimModel> model = CompileSimModel(r.header().garment, r.header().sim);
   if (!model.ok()) return ReportError(model.status().WithContext(file).message());
-  std::vector<int64_t> picks;
+  // Each phase's first frame, and the last.
+  std::vector<std::pair<int64_t, std::string>> picks;
   const Status s = r.ForEach([&](const InputRecord*, const FrameRecord* f) {
     if (!f) return Status::Ok();
     const nlohmann::json ev = nlohmann::json::parse(f->events_json, nullptr, false);
-    bool phase = false;
-    if (ev.is_array()) {
-      for (const auto& e : ev)
-        phase |= e.value("type", "") == "phase" && e.value("name", "") != "done";
+    if (!ev.is_array()) return Status::Ok();
+    for (const auto& e : ev) {
+      if (e.value("type", "") == "phase" && e.value("name", "") != "done")
+        picks.push_back({f->index, e.value("name", "")});
     }
-    if (phase) picks.push_back(f->index);
     return Status::Ok();
   });
   if (!s.ok()) return ReportError(s.message());
   if (r.frames() == 0) return ReportError(file + ": no frames");
-  picks.push_back(r.frames() - 1);
+  picks.push_back({r.frames() - 1, "end"});
   std::vector<std::vector<Vec3d>> frames;
-  for (int64_t i : picks) {
+  std::vector<std::string> captions;
+  const int64_t t0_ns = r.header().monotonic_anchor_ns;
+  for (const auto& [i, phase] : picks) {
     // Indices equal positions except in recovered files with gaps; read by position then.
     StatusOr<FrameRecord> f = r.ReadFrame(std::min<int64_t>(i, r.frames() - 1));
     if (!f.ok()) return ReportError(f.status().message());
     std::vector<Vec3d> x;
     for (const Vec3f& p : f->positions) x.push_back(ToDouble(p));
     frames.push_back(std::move(x));
+    char caption[128];
+    std::snprintf(caption, sizeof(caption), "frame %lld, %.2f s: %s", static_cast<long long>(i),
+                  NsToSeconds(f->time_ns - t0_ns), phase.c_str());
+    captions.push_back(caption);
   }
-  const Status w = WriteTopDownSheet(out, *model, frames);
+  const RecordingHeader& h = r.header();
+  const std::string title = h.episode_id + " (" + h.task + ", " + CategoryName(h.garment.category) +
+                            ", seed " + std::to_string(h.seed) + ", pilot " + h.pilot_id + ")";
+  const Status w = WriteTopDownSheet(out, *model, frames, captions, title);
   if (!w.ok()) return ReportError(w.message());
   std::printf("%s: %zu top-down views (each phase start and the end) -> %s\n", file.c_str(),
               frames.size(), out.c_str());

@@ -28,6 +28,7 @@ struct RenderArgs {
   int threads = 0;
   bool cloud_table = false, no_cloud_hands = false, no_shadows = false;
   std::string preview;
+  int64_t preview_frame = -1;
   std::string format = "zarr";
   bool json = false;
   bool print_config = false;
@@ -70,6 +71,7 @@ int RunRender(const RenderArgs& a) {
   o.renderer.threads = a.threads;
   o.renderer.shadows = !a.no_shadows;
   o.preview_png = a.preview;
+  o.preview_frame = a.preview_frame;
   const Status memory = CheckRenderMemory(*rig, o);
   if (!memory.ok()) return ReportError(memory.message());
   // A store this run creates and renders nothing into (every recording refused) is removed again.
@@ -95,7 +97,7 @@ int RunRender(const RenderArgs& a) {
     ProgressReporter progress(
         "render " + file, total, "frames",
         {a.json ? ProgressReporter::Mode::kQuiet : ProgressReporter::Mode::kAuto});
-    if (!a.preview.empty() && i > 0) o.preview_png.clear();  // the first recording's first frame
+    if (!a.preview.empty() && i > 0) o.preview_png.clear();  // of the first recording
     StatusOr<RenderReport> r = RenderRecording(file, *rig, *lights, o, *store, &progress);
     progress.Finish();
     if (!r.ok()) {
@@ -190,8 +192,14 @@ void AddRenderCommands(CLI::App* app, int* exit_code) {
   r->add_flag("--cloud-table", a->cloud_table, "Also fuse table points (class 2)");
   r->add_flag("--no-cloud-hands", a->no_cloud_hands, "Do not fuse hand points (classes 3, 4)");
   r->add_flag("--no-shadows", a->no_shadows, "Ignore cast_shadows of the lights");
-  r->add_option("--preview", a->preview,
-                "PNG contact sheet of the first frame: RGB, depth, mask and NOCS of every view");
+  r->add_option(
+      "--preview", a->preview,
+      "PNG contact sheet of the first recording: RGB, depth, mask and NOCS of every "
+      "view, labelled, of the frame where the garment spreads widest (or --preview-frame)");
+  r->add_option("--preview-frame", a->preview_frame,
+                "Which rendered frame the preview shows (0 = the first; -1 = the most spread out)")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{-1}, int64_t{1} << 40));
   r->add_flag("--json", a->json, "One JSON line per recording");
   r->footer("Re-running the same command resumes: frames already in the store are skipped.");
   r->callback([a, exit_code] { *exit_code = RunRender(*a); });

@@ -78,7 +78,11 @@ int RunTask(const SimulateArgs& a) {
   if (!a.preview.empty()) {
     StatusOr<GarmentAsset> g = MakeProceduralGarment(o.garment);
     StatusOr<SimModel> m = g.ok() ? CompileSimModel(*g, o.sim) : StatusOr<SimModel>(g.status());
-    const Status st = m.ok() ? WriteTopDownSheet(a.preview, *m, r->key_frames) : m.status();
+    const std::string title = std::string(TaskName(o.task)) + " " + a.category + " seed " +
+                              std::to_string(a.seed) + " (simulated)";
+    const Status st =
+        m.ok() ? WriteTopDownSheet(a.preview, *m, r->key_frames, r->key_frame_names, title)
+               : m.status();
     if (!st.ok()) return ReportError(st.message());
   }
   const nlohmann::json j = EpisodeRunJson(o, *r);

@@ -51,7 +51,7 @@ int RunValidate(const ValidateArgs& a) {
     if (!s.ok()) return ReportError(s.message());
   }
   if (!a.plot.empty()) {
-    const Status s = WriteDCorrPlot(a.plot, *r);
+    const Status s = WriteDCorrPlot(a.plot, *r, o, a.init);
     if (!s.ok()) return ReportError(s.message());
   }
   if (a.json) {

@@ -12,6 +12,7 @@
 #include "core/time.h"
 #include "image/png.h"
 #include "recording/recording_reader.h"
+#include "render/render_preview.h"
 #include "render/render_sink.h"
 
 namespace vrg {
@@ -51,44 +52,6 @@ uint64_t VideoKey(const std::string& id) {
 }
 
 namespace {
-
-Status WritePreview(const std::string& path, const std::vector<ViewImages>& views) {
-  if (views.empty()) return Status::Ok();
-  const int w = views[0].width / 2, h = views[0].height / 2;
-  const int W = 4 * w, H = static_cast<int>(views.size()) * h;
-  std::vector<uint8_t> sheet(static_cast<size_t>(W) * H * 3, 40);
-  static const uint8_t kPalette[5][3] = {
-      {0, 0, 0}, {60, 200, 60}, {170, 160, 140}, {80, 120, 230}, {230, 80, 80}};
-  for (size_t v = 0; v < views.size(); ++v) {
-    const ViewImages& img = views[v];
-    float dmin = INFINITY, dmax = 0;
-    for (float d : img.depth) {
-      if (d > 0) dmin = std::min(dmin, d), dmax = std::max(dmax, d);
-    }
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) {
-        const size_t src = static_cast<size_t>(2 * y) * img.width + 2 * x;
-        const size_t row = static_cast<size_t>(v * h + y) * W;
-        uint8_t* out[4] = {&sheet[3 * (row + x)], &sheet[3 * (row + w + x)],
-                           &sheet[3 * (row + 2 * w + x)], &sheet[3 * (row + 3 * w + x)]};
-        for (int c = 0; c < 3; ++c) out[0][c] = img.rgb[3 * src + c];
-        const float d = img.depth[src];
-        const uint8_t g =
-            d > 0 && dmax > dmin ? static_cast<uint8_t>(255 - 200 * (d - dmin) / (dmax - dmin)) : 0;
-        out[1][0] = out[1][1] = out[1][2] = g;
-        for (int c = 0; c < 3; ++c) out[2][c] = kPalette[std::min<int>(img.mask[src], 4)][c];
-        const Vec3f nocs = img.Nocs(src);
-        for (int c = 0; c < 3; ++c) {
-          const float n = nocs[c];
-          out[3][c] = std::isfinite(n)
-                          ? static_cast<uint8_t>(std::lround(std::clamp(n, 0.f, 1.f) * 255))
-                          : 0;
-        }
-      }
-    }
-  }
-  return WritePngRgb(path, W, H, sheet);
-}
 
 // The recording's frames selected at `fps`.
 StatusOr<std::vector<int64_t>> SelectRecordingFrames(RecordingReader* reader, double fps,
@@ -196,8 +159,8 @@ struct StageTimes {
   int64_t render_ns = 0, fusion_ns = 0, write_ns = 0;
 };
 
-// Renders every frame the sink does not have yet: all views, the preview after the first, then
-// the sink's write.
+// Renders every frame the sink does not have yet (all views, then the sink's write), then the
+// preview.
 Status RenderFrames(RecordingReader* reader, const RenderVideo& video,
                     const LightsConfig& lights_config, const RenderJobOptions& o, RenderSink* sink,
                     ProgressReporter* progress, RenderReport* report, StageTimes* times) {
@@ -221,7 +184,6 @@ Status RenderFrames(RecordingReader* reader, const RenderVideo& video,
       renderer->Render(video.cameras[v], lights, lights_config.materials, &views[v]);
     const int64_t t1 = MonotonicNowNs();
     times->render_ns += t1 - t0;
-    if (k == 0 && !o.preview_png.empty()) VRG_RETURN_IF_ERROR(WritePreview(o.preview_png, views));
     int64_t fusion_ns = 0;
     VRG_RETURN_IF_ERROR(sink->WriteFrame({k, &frame, &views}, &fusion_ns));
     // The write stage's wall time, split so that render + fusion + write is the frame's.
@@ -230,7 +192,16 @@ Status RenderFrames(RecordingReader* reader, const RenderVideo& video,
     ++report->frames_rendered;
     if (progress) progress->Advance();
   }
-  return Status::Ok();
+  if (o.preview_png.empty()) return Status::Ok();
+  // The preview: its frame rendered again (once more per recording, whichever was rendered now).
+  VRG_ASSIGN_OR_RETURN(const PreviewPick pick,
+                       ChoosePreviewFrame(*reader, video.selected, o.preview_frame));
+  VRG_ASSIGN_OR_RETURN(const FrameRecord frame, reader->ReadFrame(video.selected[pick.k]));
+  VRG_RETURN_IF_ERROR(renderer->SetFrame(frame.positions, frame.hands));
+  for (size_t v = 0; v < views.size(); ++v)
+    renderer->Render(video.cameras[v], lights, lights_config.materials, &views[v]);
+  return WritePreviewSheet(o.preview_png, views, video.cameras, video.group, pick,
+                           video.dims.frames);
 }
 
 }  // namespace

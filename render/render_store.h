@@ -33,7 +33,8 @@ struct RenderJobOptions {
   double fps = 10;
   FusionOptions fusion;
   RendererOptions renderer;
-  std::string preview_png;  // contact sheet of the first selected frame; empty = none
+  std::string preview_png;  // labelled contact sheet (render_preview.h); empty = none
+  int64_t preview_frame = -1;  // the selected frame it shows; -1 = the most spread out
   Status Check() const;
 };
 

@@ -14,6 +14,7 @@
 #include "recording/recording_writer.h"
 #include "render/fusion.h"
 #include "render/image_files.h"
+#include "render/render_preview.h"
 #include "render/render_store_layout.h"
 #include "sim/cloth/cloth_sim.h"
 #include "sim/garment/garment_generator.h"
@@ -268,6 +269,50 @@ TEST(RenderStore, RendersResumesAndRefusesOtherSettings) {
   r = RenderRecording(rec, rig, lights, other, *store, nullptr);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("other settings"), std::string::npos) << r.status().message();
+}
+
+// The preview shows the frame where the garment covers most of the table, or the one asked for,
+// with the phase it falls in.
+TEST(RenderPreview, PicksTheMostSpreadFrameOrTheChosenOne) {
+  const std::string dir = testing::ScratchDir("render_preview");
+  const Scene s = MakeScene();
+  RecordingHeader h;
+  h.episode_id = "folding_Top_000009";
+  h.task = "folding";
+  h.garment = s.garment;
+  h.sim = s.sim;
+  h.input_source = "scripted";
+  const std::string path = dir + "/rec.vrgrec";
+  auto w = RecordingWriter::Create(path, h, {});
+  ASSERT_TRUE(w.ok());
+  for (int i = 0; i < 13; ++i) {
+    FrameRecord f;
+    f.time_ns = 40'000'000LL * i;
+    f.positions = s.world;
+    const float spread = i == 8 ? 1.5f : 1.0f;  // frame 8 lies widest
+    for (Vec3f& p : f.positions) p = {p.x * spread, p.y, p.z * spread};
+    f.grip_vertex_ids = {std::vector<int32_t>{-1}, std::vector<int32_t>{-1}};
+    f.events_json = i == 0   ? R"([{"type": "phase", "name": "settle"}])"
+                    : i == 6 ? R"([{"type": "phase", "name": "fold left-right"}])"
+                             : "[]";
+    ASSERT_TRUE((*w)->AppendFrame(f).ok());
+  }
+  ASSERT_TRUE((*w)->Close(nullptr).ok());
+  auto reader = RecordingReader::Open(path);
+  ASSERT_TRUE(reader.ok());
+  const std::vector<int64_t> selected = {0, 3, 5, 8, 10};
+  StatusOr<PreviewPick> pick = ChoosePreviewFrame(**reader, selected, -1);
+  ASSERT_TRUE(pick.ok()) << pick.status().ToString();
+  EXPECT_EQ(pick->k, 3);
+  EXPECT_EQ(pick->frame, 8);
+  EXPECT_NEAR(pick->time_s, 0.32, 1e-9);
+  EXPECT_EQ(pick->phase, "fold left-right");
+  pick = ChoosePreviewFrame(**reader, selected, 1);
+  ASSERT_TRUE(pick.ok());
+  EXPECT_EQ(pick->k, 1);
+  EXPECT_EQ(pick->frame, 3);
+  EXPECT_EQ(pick->phase, "settle");
+  EXPECT_EQ(ChoosePreviewFrame(**reader, selected, 99)->k, 4);  // clamped to the last
 }
 
 TEST(Zarr, ChunkKeysFlatOrNestedAndABadSeparatorNamed) {

@@ -35,6 +35,7 @@ struct CategoryMetrics {
   double point_mesh_mm_mean = 0, point_mesh_mm_max = 0, nocs_error_mean = 0;
   int64_t bad_grip_ids = 0;
   std::vector<std::vector<double>> d_corr_per_video;  // for the plot
+  std::vector<std::string> video_names;               // the same order
 };
 
 constexpr std::array<double, 5> kAccuracyThresholdsM = {0.03, 0.05, 0.08, 0.10, 0.15};

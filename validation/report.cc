@@ -6,6 +6,7 @@
 #include <set>
 #include <vector>
 
+#include "image/draw.h"
 #include "image/png.h"
 
 namespace vrg {
@@ -114,54 +115,114 @@ std::string ValidationReportMarkdown(const ValidationReport& r, const ValidateOp
   return s;
 }
 
-Status WriteDCorrPlot(const std::string& path, const ValidationReport& r) {
-  const int W = 800, panel = 220, margin = 30;
-  const int H = std::max<int>(1, static_cast<int>(r.categories.size())) * panel;
-  std::vector<uint8_t> img(static_cast<size_t>(W) * H * 3, 255);
-  auto put = [&](int x, int y, const uint8_t* c) {
-    if (x < 0 || y < 0 || x >= W || y >= H) return;
-    uint8_t* p = &img[3 * (static_cast<size_t>(y) * W + x)];
-    p[0] = c[0], p[1] = c[1], p[2] = c[2];
-  };
-  auto line = [&](int x0, int y0, int x1, int y1, const uint8_t* c) {
-    const int n = std::max(std::abs(x1 - x0), std::abs(y1 - y0)) + 1;
-    for (int i = 0; i <= n; ++i) put(x0 + (x1 - x0) * i / n, y0 + (y1 - y0) * i / n, c);
-  };
-  static const uint8_t kPalette[6][3] = {{31, 119, 180}, {255, 127, 14},  {44, 160, 44},
-                                         {214, 39, 40},  {148, 103, 189}, {140, 86, 75}};
-  const uint8_t grey[3] = {170, 170, 170}, black[3] = {0, 0, 0};
-  int row = 0;
-  for (const auto& [name, c] : r.categories) {
-    const int top = row * panel + 10, bottom = (row + 1) * panel - margin;
-    double ymax = 0.30;  // m; at least 30 cm
-    size_t xmax = 1;
-    for (const auto& v : c.d_corr_per_video) {
-      xmax = std::max(xmax, v.size());
-      for (double d : v) {
-        if (std::isfinite(d)) ymax = std::max(ymax, d);
-      }
-    }
-    line(margin, top, margin, bottom, black);
-    line(margin, bottom, W - 10, bottom, black);
-    for (double cm : {0.03, 0.05, 0.10, 0.15}) {  // the A_d thresholds
-      const int y = bottom - static_cast<int>((bottom - top) * cm / ymax);
-      for (int x = margin; x < W - 10; x += 4) put(x, y, grey);
-    }
-    for (size_t vi = 0; vi < c.d_corr_per_video.size(); ++vi) {
-      const auto& v = c.d_corr_per_video[vi];
-      const uint8_t* col = kPalette[vi % 6];
-      for (size_t i = 1; i < v.size(); ++i) {
-        if (!std::isfinite(v[i - 1]) || !std::isfinite(v[i])) continue;
-        auto px = [&](size_t k) {
-          return margin + static_cast<int>((W - 10 - margin) * k / std::max<size_t>(1, xmax - 1));
-        };
-        auto py = [&](double d) { return bottom - static_cast<int>((bottom - top) * d / ymax); };
-        line(px(i - 1), py(v[i - 1]), px(i), py(v[i]), col);
-      }
-    }
-    ++row;
+namespace {
+
+constexpr Rgb kBlack{0, 0, 0}, kGrey{150, 150, 150}, kLight{235, 235, 235};
+constexpr Rgb kPalette[8] = {{31, 119, 180},  {255, 127, 14}, {44, 160, 44},   {214, 39, 40},
+                             {148, 103, 189}, {140, 86, 75},  {227, 119, 194}, {23, 190, 207}};
+
+// A "nice" tick step (1, 2 or 5 times a power of ten) giving about `ticks` ticks over `range`.
+double TickStep(double range, int ticks) {
+  const double raw = range / ticks, p = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0})
+    if (m * p >= raw) return m * p;
+  return 10 * p;
+}
+
+std::string FormatTick(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), v == std::floor(v) ? "%.0f" : "%.1f", v);
+  return buf;
+}
+
+struct PlotArea {
+  int left, top, right, bottom;  // pixels
+  double xmax, ymax_cm;
+  int X(double frame) const { return left + int(std::lround((right - left) * frame / xmax)); }
+  int Y(double cm) const { return bottom - int(std::lround((bottom - top) * cm / ymax_cm)); }
+};
+
+void DrawAxes(RgbImage* img, const PlotArea& a) {
+  const double ystep = TickStep(a.ymax_cm, 6);
+  for (double cm = 0; cm <= a.ymax_cm + 1e-9; cm += ystep) {
+    DrawLine(img, a.left, a.Y(cm), a.right, a.Y(cm), kLight);
+    DrawLine(img, a.left - 4, a.Y(cm), a.left, a.Y(cm), kBlack);
+    const std::string t = FormatTick(cm);
+    DrawText(img, a.left - 8 - TextWidth(t, 1), a.Y(cm) - 4, t, kBlack, 1);
   }
-  return WritePngRgb(path, W, H, img);
+  const double xstep = TickStep(a.xmax, 8);
+  for (double f = 0; f <= a.xmax + 1e-9; f += xstep) {
+    DrawLine(img, a.X(f), a.bottom, a.X(f), a.bottom + 4, kBlack);
+    const std::string t = FormatTick(f);
+    DrawText(img, a.X(f) - TextWidth(t, 1) / 2, a.bottom + 7, t, kBlack, 1);
+  }
+  int last_label_y = 1 << 30;
+  for (size_t i = 0; i < kAccuracyThresholdsM.size(); ++i) {
+    const double cm = 100 * kAccuracyThresholdsM[i];
+    if (cm > a.ymax_cm) continue;
+    DrawLine(img, a.left, a.Y(cm), a.right, a.Y(cm), kGrey, 3);
+    if (last_label_y - a.Y(cm) < 10) continue;  // labels 10 px apart at least
+    DrawText(img, a.right + 4, a.Y(cm) - 4, "A" + FormatTick(cm) + "cm", kGrey, 1);
+    last_label_y = a.Y(cm);
+  }
+  DrawLine(img, a.left, a.top, a.left, a.bottom, kBlack);
+  DrawLine(img, a.left, a.bottom, a.right, a.bottom, kBlack);
+  DrawText(img, a.left, a.bottom + 18, "evaluated frame of the video", kBlack, 1);
+  DrawText(img, 6, a.top - 14, "D_corr (cm); dashed: the A_d thresholds", kBlack, 1);
+}
+
+// One category: its axes, a line per video and the legend to the right.
+void DrawCategoryPanel(RgbImage* img, int top, int height, const std::string& name,
+                       const CategoryMetrics& c) {
+  PlotArea a{60, top + 48, img->width - 250, top + height - 36, 1, 30};
+  for (const auto& v : c.d_corr_per_video) {
+    a.xmax = std::max(a.xmax, double(v.size()) - 1);
+    for (double d : v)
+      if (std::isfinite(d)) a.ymax_cm = std::max(a.ymax_cm, 100 * d);
+  }
+  a.ymax_cm = std::ceil(a.ymax_cm / 5) * 5;
+  char title[160];
+  std::snprintf(title, sizeof(title),
+                "%s: %lld video%s, %lld frames, mean D_corr %.1f cm, A5cm %.2f", name.c_str(),
+                static_cast<long long>(c.d_corr_per_video.size()),
+                c.d_corr_per_video.size() == 1 ? "" : "s", static_cast<long long>(c.frames),
+                100 * c.d_corr_m, c.accuracy[1]);
+  DrawText(img, 10, top + 6, title, kBlack, 2);
+  DrawAxes(img, a);
+  const size_t shown = std::min<size_t>(c.d_corr_per_video.size(), 12);
+  for (size_t vi = 0; vi < c.d_corr_per_video.size(); ++vi) {
+    const auto& v = c.d_corr_per_video[vi];
+    const Rgb& col = kPalette[vi % 8];
+    for (size_t i = 1; i < v.size(); ++i) {
+      if (!std::isfinite(v[i - 1]) || !std::isfinite(v[i])) continue;
+      DrawLine(img, a.X(i - 1), a.Y(100 * v[i - 1]), a.X(i), a.Y(100 * v[i]), col);
+    }
+    if (vi >= shown) continue;
+    const int ly = a.top + 12 * static_cast<int>(vi);
+    FillRect(img, a.right + 36, ly + 2, a.right + 50, ly + 8, col);
+    const std::string label = vi < c.video_names.size() ? c.video_names[vi] : "video";
+    DrawText(img, a.right + 54, ly, label.substr(0, 30), kBlack, 1);
+  }
+  if (shown < c.d_corr_per_video.size()) {
+    DrawText(img, a.right + 36, a.top + 12 * static_cast<int>(shown),
+             "+ " + std::to_string(c.d_corr_per_video.size() - shown) + " more", kBlack, 1);
+  }
+}
+
+}  // namespace
+
+Status WriteDCorrPlot(const std::string& path, const ValidationReport& r, const ValidateOptions& o,
+                      const std::string& init) {
+  const int panel = 260, header = 40;
+  RgbImage img(960, header + std::max<int>(1, static_cast<int>(r.categories.size())) * panel, 255);
+  DrawText(&img, 10, 8,
+           "D_corr over time: tracker " + o.tracker + ", init " + init + ", split " + o.split +
+               ", " + r.task,
+           kBlack, 2);
+  int row = 0;
+  for (const auto& [name, c] : r.categories)
+    DrawCategoryPanel(&img, header + panel * row++, panel, name, c);
+  return WritePngRgb(path, img.width, img.height, img.rgb);
 }
 
 }  // namespace vrg

@@ -284,6 +284,7 @@ Status TrackVideo(const ZarrStore& ds, const std::string& video,
     run->task_frames[video_task].push_back(run->d_corr.size() - 1);
   }
   run->metrics.d_corr_per_video.push_back(video_corr);
+  run->metrics.video_names.push_back("video " + video + " (" + video_task + ")");
   return Status::Ok();
 }
 

@@ -2,25 +2,41 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "image/png.h"
+#include "image/text.h"
 
 namespace vrg {
 
 Status WriteTopDownSheet(const std::string& path, const SimModel& m,
-                         const std::vector<std::vector<Vec3d>>& frames, int tile_w, int columns) {
+                         const std::vector<std::vector<Vec3d>>& frames,
+                         const std::vector<std::string>& captions, const std::string& title,
+                         int tile_w, int columns) {
   if (frames.empty()) return Status::InvalidArgument(path + ": no frames to preview");
   const ClothSimOptions& o = m.options;
   const double sx = o.table_size_x_m, sz = o.table_size_z_m;
   const int tile_h = static_cast<int>(std::lround(tile_w * sz / sx));
   const int cols = std::min<int>(columns, static_cast<int>(frames.size()));
   const int rows = static_cast<int>((frames.size() + cols - 1) / cols);
-  const int gap = 4;
-  const int width = cols * tile_w + (cols + 1) * gap, height = rows * tile_h + (rows + 1) * gap;
-  std::vector<uint8_t> rgb(static_cast<size_t>(width) * height * 3, 40);
+  const int gap = 4, caption_h = TextLineHeight(1) + 6, header = 2 * TextLineHeight() + 10;
+  const int width = std::max(cols * tile_w + (cols + 1) * gap, 560);
+  const int height = header + rows * (tile_h + caption_h) + (rows + 1) * gap;
+  RgbImage image(width, height, 40);
+  std::vector<uint8_t>& rgb = image.rgb;
+  DrawText(&image, gap, 4, title, {240, 240, 240});
+  char legend[160];
+  std::snprintf(legend, sizeof(legend),
+                "the %.1f x %.1f m table seen from above; front panel green, back orange, "
+                "brighter = higher",
+                sx, sz);
+  DrawText(&image, gap, 4 + TextLineHeight(), legend, {190, 190, 190});
   for (size_t f = 0; f < frames.size(); ++f) {
     const int ox = gap + static_cast<int>(f % cols) * (tile_w + gap);
-    const int oy = gap + static_cast<int>(f / cols) * (tile_h + gap);
+    const int oy =
+        header + gap + static_cast<int>(f / cols) * (tile_h + caption_h + gap) + caption_h;
+    if (f < captions.size())
+      DrawText(&image, ox, oy - caption_h + 2, captions[f], {240, 240, 240}, 1);
     std::vector<double> depth(static_cast<size_t>(tile_w) * tile_h, -INFINITY);
     for (int y = 0; y < tile_h; ++y) {
       for (int x = 0; x < tile_w; ++x) {
