@@ -1,4 +1,4 @@
-// `vrgarment export vrfolding`, `vrgarment split`, `vrgarment dataset info|check`.
+// `vrgarment export vrfolding|gltf`, `vrgarment split`, `vrgarment dataset info|check`.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
@@ -11,6 +11,7 @@
 #include "apps/commands.h"
 #include "core/file_util.h"
 #include "dataset/dataset_check.h"
+#include "dataset/episode_gltf.h"
 #include "dataset/splits.h"
 #include "dataset/vrfolding_export.h"
 
@@ -146,6 +147,57 @@ int RunDatasetInspect(const std::string& dataset, bool check, bool json) {
   return check && !r->ok() ? 1 : 0;
 }
 
+int RunExportGltf(const std::string& recording, const std::string& out, const EpisodeGltfOptions& o,
+                  bool json) {
+  StatusOr<EpisodeGltfReport> r = ExportEpisodeGltf(recording, out, o);
+  if (!r.ok()) return ReportError(r.status().message());
+  if (json) {
+    std::cout << nlohmann::json({{"out", out},
+                                 {"frames", r->frames},
+                                 {"vertices", r->vertices},
+                                 {"hand_nodes", r->hand_nodes},
+                                 {"duration_s", r->duration_s},
+                                 {"bytes", r->bytes}})
+                     .dump()
+              << "\n";
+  } else {
+    std::printf(
+        "%s -> %s: %lld frames over %.2f s as morph targets of %lld vertices, %lld hand "
+        "joints, %.1f MB\n",
+        recording.c_str(), out.c_str(), static_cast<long long>(r->frames), r->duration_s,
+        static_cast<long long>(r->vertices), static_cast<long long>(r->hand_nodes),
+        1e-6 * static_cast<double>(r->bytes));
+  }
+  return 0;
+}
+
+// `export gltf`.
+void AddExportGltfCommand(CLI::App* exp, int* exit_code) {
+  auto recording = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto o = std::make_shared<EpisodeGltfOptions>();
+  auto no_hands = std::make_shared<bool>(false);
+  auto json = std::make_shared<bool>(false);
+  CLI::App* g = exp->add_subcommand(
+      "gltf",
+      "A recording as an animated glTF 2.0 binary that Blender, three.js and assimp play: the "
+      "garment's frames as morph targets, the hands' joints as animated spheres (y-up, metres)");
+  g->add_option("recording", *recording, "Recording (.vrgrec)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  g->add_option("--out,-o", *out, "glTF binary (.glb) to write")->required();
+  g->add_option("--fps", o->fps, "Frames exported per second of recording")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 240.0));
+  g->add_flag("--no-hands", *no_hands, "Leave the hands out");
+  g->add_flag("--json", *json, "Machine-readable report");
+  g->callback([=] {
+    EpisodeGltfOptions options = *o;
+    options.hands = !*no_hands;
+    *exit_code = RunExportGltf(*recording, *out, options, *json);
+  });
+}
+
 }  // namespace
 
 void AddDatasetCommands(CLI::App* app, int* exit_code) {
@@ -171,6 +223,7 @@ void AddDatasetCommands(CLI::App* app, int* exit_code) {
     vf->add_option("--seed", *seed, "Seed of the point subsampling")->capture_default_str();
     vf->add_flag("--json", *json, "Machine-readable report");
     vf->callback([=] { *exit_code = RunExport(*stores, *out, *points, *seed, *json); });
+    AddExportGltfCommand(exp, exit_code);
   }
   {
     auto dataset = std::make_shared<std::string>();

@@ -75,7 +75,7 @@ struct ImportArgs {
   std::string file;
   std::string category;
   std::vector<double> box;
-  std::string up = "z";
+  std::string up = "auto";
   int max_vertices = ImportOptions().max_vertices;
   double min_angle = ImportOptions().min_angle_deg;
   bool no_weld = false;
@@ -92,7 +92,7 @@ int RunGarmentImport(const ImportArgs& a) {
   if (!a.box.empty()) {
     options.canonical_box = Box3d({a.box[0], a.box[1], a.box[2]}, {a.box[3], a.box[4], a.box[5]});
   }
-  options.up = a.up == "y" ? UpAxis::kY : UpAxis::kZ;
+  if (a.up != "auto") options.up = a.up == "y" ? UpAxis::kY : UpAxis::kZ;
   options.max_vertices = a.max_vertices;
   options.min_angle_deg = a.min_angle;
   options.weld_duplicates = !a.no_weld;
@@ -233,9 +233,11 @@ void AddGarmentImportCommand(CLI::App* garment, int* exit_code) {
                   "default: the category's built-in box")
       ->expected(6)
       ->delimiter(',');
-  imp->add_option("--up", a->up, "Up axis of the file: z (canonical) or y (y-up, facing +z)")
+  imp->add_option("--up", a->up,
+                  "Up axis of the file: z (canonical), y (y-up, facing +z), or auto: y for glTF "
+                  "(the format's convention), z for OBJ")
       ->capture_default_str()
-      ->check(CLI::IsMember({"z", "y"}));
+      ->check(CLI::IsMember({"auto", "z", "y"}));
   imp->add_option("--max-vertices", a->max_vertices, "Reject meshes with more vertices")
       ->capture_default_str();
   imp->add_option("--min-angle", a->min_angle,

@@ -30,6 +30,14 @@ add_test(NAME interop.recording
           --schema ${PROJECT_SOURCE_DIR}/schemas/recording.schema.json
           --work ${CMAKE_CURRENT_BINARY_DIR}/interop_recording)
 
+# The pure-numpy recording reader (python/vrgarment) against `recording dump`, on whole, cut-off
+# and damaged files.
+add_test(NAME interop.python_reader
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/interop/check_python_reader.py
+          --vrgarment $<TARGET_FILE:vrgarment>
+          --python ${PROJECT_SOURCE_DIR}/python
+          --work ${CMAKE_CURRENT_BINARY_DIR}/interop_python_reader)
+
 # A render store read by Debian's zarr-python, checked with numpy (pixel convention, masks, NOCS).
 add_test(NAME interop.render_store
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/interop/check_render_store.py
@@ -44,6 +52,14 @@ add_test(NAME interop.render_files
           --vrgarment $<TARGET_FILE:vrgarment>
           --work ${CMAKE_CURRENT_BINARY_DIR}/interop_render_files
           --schemas ${PROJECT_SOURCE_DIR}/schemas)
+
+# glTF in Blender (background mode) and assimp: an exported episode's frames, animation and hands;
+# a garment .glb standing up in Blender's z-up world.
+add_test(NAME interop.gltf_blender
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/interop/check_gltf_blender.py
+          --vrgarment $<TARGET_FILE:vrgarment>
+          --python ${PROJECT_SOURCE_DIR}/python
+          --work ${CMAKE_CURRENT_BINARY_DIR}/interop_gltf_blender)
 
 # A VR-Folding export read by Debian's zarr-python as GarmentTracking's loader would (layout,
 # dtypes, attributes, key order, loader constraints, volumes) and the split vs numpy.

@@ -72,7 +72,7 @@ TEST(CliTest, HelpOnEveryLevel) {
         "garment info --help", "garment params --help", "garment batch --help", "simulate --help",
         "bench --help", "bench sim --help", "record --help", "replay --help", "recording --help",
         "recording info --help", "recording check --help", "recording recover --help",
-        "recording dump --help"}) {
+        "recording dump --help", "export gltf --help", "render --help", "validate --help"}) {
     const CliRun r = Vrg(args);
     EXPECT_EQ(r.code, 0) << args;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << args << ": " << r.out;
@@ -168,9 +168,10 @@ TEST(CliTest, ImportedGarmentsGetLabelsAndFoldOrAreRefused) {
   ASSERT_EQ(std::system(
                 ("assimp export '" + dir + "/top.glb' '" + dir + "/top.obj' > /dev/null").c_str()),
             0);
-  CliRun r =
-      Vrg("garment import '" + dir + "/top.obj' -c Top --shape flat --body-half-depth 0.1 -o '" +
-          dir + "/imported.glb' --json");
+  // assimp writes the glTF's y-up frame into the OBJ.
+  CliRun r = Vrg("garment import '" + dir +
+                 "/top.obj' -c Top --up y --shape flat --body-half-depth 0.1 -o '" + dir +
+                 "/imported.glb' --json");
   ASSERT_EQ(r.code, 0) << r.err;
   nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_FALSE(j["panels"].contains("unknown")) << j["panels"];

@@ -392,6 +392,10 @@ StatusOr<std::string> EncodeGarmentGlb(const GarmentAsset& g) {
   tinygltf::Node node;
   node.mesh = 0;
   node.name = mesh.name;
+  // glTF is y-up with the front facing +z: the node turns the canonical frame (z-up, front -y)
+  // into it, (x, y, z) -> (x, z, -y), exactly (column-major, entries 0 and +-1). The vertex data
+  // stays canonical.
+  node.matrix = {1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0, 0, 0, 0, 1};
   m.nodes.push_back(node);
   tinygltf::Scene scene;
   scene.nodes = {0};
@@ -418,7 +422,7 @@ Status ReadGarmentExtras(const Reader& r, const Value& x, const std::string& ef,
                          int* format_version, NocsShape* nocs_shape, GarmentAsset* out) {
   GarmentAsset& g = *out;
   VRG_ASSIGN_OR_RETURN(const double version, GetNumber(r, x, "format_version", ef));
-  if (version != 1 && version != kGarmentFormatVersion) {
+  if (version != 1 && version != 2 && version != kGarmentFormatVersion) {
     return r.Error(ef + ".format_version", "unsupported version " + FormatNumber(version) +
                                                " (this build reads 1 to " +
                                                std::to_string(kGarmentFormatVersion) + ")");

@@ -18,8 +18,10 @@
 
 namespace vrg {
 
-// 2 added the worn shape (`_WORN`, extras.nocs_shape). Format 1 files read as flat-NOCS garments.
-constexpr int kGarmentFormatVersion = 2;
+// 2 added the worn shape (`_WORN`, extras.nocs_shape); 3 puts the mesh under a node that stands
+// it up in glTF's y-up frame (the vertex data is unchanged). Format 1 files read as flat-NOCS
+// garments.
+constexpr int kGarmentFormatVersion = 3;
 
 // The .glb bytes of `asset`.
 StatusOr<std::string> EncodeGarmentGlb(const GarmentAsset& asset);
@@ -33,7 +35,7 @@ StatusOr<GarmentAsset> ReadGarmentGlb(const std::string& path);
 StatusOr<bool> IsGarmentGlb(const std::string& path);
 
 // Any triangle mesh from a .gltf/.glb file (all triangle primitives of the default scene, node
-// transforms applied), for the importer.
+// transforms applied: glTF's y-up frame), for the importer.
 struct TriangleSoup {
   std::vector<Vec3f> positions;
   std::vector<std::array<int32_t, 3>> faces;

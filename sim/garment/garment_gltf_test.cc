@@ -95,7 +95,7 @@ TEST(GarmentGltfTest, FormatOneFilesReadAsFlatNocs) {
   GarmentAsset flat = Make(Category::kSkirt, 2);
   flat.worn_positions.clear();
   ASSERT_TRUE(WriteGarmentGlb(flat, dir + "/v1.glb").ok());
-  Patch(dir + "/v1.glb", "\"format_version\":2", "\"format_version\":1");
+  Patch(dir + "/v1.glb", "\"format_version\":3", "\"format_version\":1");
   Patch(dir + "/v1.glb", "\"nocs_shape\":\"flat\"", "\"unused_key\":\"flat\"");
   auto g = ReadGarmentGlb(dir + "/v1.glb");
   ASSERT_TRUE(g.ok()) << g.status().ToString();
@@ -152,7 +152,7 @@ TEST(GarmentGltfTest, BadFilesGiveErrorsNamingFileAndField) {
 
   const std::string version = dir + "/version.glb";
   ASSERT_TRUE(WriteFileAtomic(version, bytes).ok());
-  Patch(version, "\"format_version\":2", "\"format_version\":7");
+  Patch(version, "\"format_version\":3", "\"format_version\":7");
   auto v = ReadGarmentGlb(version);
   ASSERT_FALSE(v.ok());
   EXPECT_NE(v.status().message().find("format_version': unsupported version"), std::string::npos)

@@ -110,6 +110,11 @@ Status ImportOptions::Check() const {
 
 namespace {
 
+bool IsGltfPath(const std::string& path) {
+  const std::string ext = Lower(std::filesystem::path(path).extension().string());
+  return ext == ".glb" || ext == ".gltf";
+}
+
 StatusOr<TriangleSoup> LoadTriangles(const std::string& path) {
   const std::string ext = Lower(std::filesystem::path(path).extension().string());
   if (ext == ".obj") {
@@ -285,7 +290,7 @@ StatusOr<GarmentAsset> ImportGarmentMesh(const std::string& path, const ImportOp
         std::to_string(options.max_vertices) + " (remesh it, or raise --max-vertices)");
   }
   VRG_RETURN_IF_ERROR(CheckTopology(path, options, AnalyzeMesh(positions, soup.faces)));
-  if (options.up == UpAxis::kY) {
+  if (options.up.value_or(IsGltfPath(path) ? UpAxis::kY : UpAxis::kZ) == UpAxis::kY) {
     for (Vec3f& p : positions) p = {p.x, -p.z, p.y};
   }
   VRG_ASSIGN_OR_RETURN(GarmentAsset g,
@@ -296,8 +301,7 @@ StatusOr<GarmentAsset> ImportGarmentMesh(const std::string& path, const ImportOp
 }
 
 StatusOr<GarmentAsset> LoadEpisodeGarment(const std::string& path, const ImportOptions& options) {
-  const std::string ext = Lower(std::filesystem::path(path).extension().string());
-  if (ext == ".glb" || ext == ".gltf") {
+  if (IsGltfPath(path)) {
     VRG_ASSIGN_OR_RETURN(const bool ours, IsGarmentGlb(path));
     if (ours) {
       VRG_ASSIGN_OR_RETURN(GarmentAsset g, ReadGarmentGlb(path));

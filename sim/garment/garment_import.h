@@ -27,8 +27,9 @@ struct ImportOptions {
   // lie inside it.
   std::optional<Box3d> canonical_box;
   // Up axis of the file: kZ = already in the canonical frame; kY = y-up with the garment facing +z
-  // (CLOTH3D/SMPL, glTF convention), converted by (x, y, z) -> (x, -z, y).
-  UpAxis up = UpAxis::kZ;
+  // (CLOTH3D/SMPL, glTF convention), converted by (x, y, z) -> (x, -z, y). Unset: kY for glTF
+  // files (the format is y-up; node transforms are applied), kZ for OBJ.
+  std::optional<UpAxis> up;
   int max_vertices = 20000;    // more is an error (the simulator's budget); [3, 1000000]
   double min_angle_deg = 1.0;  // a triangle with a smaller angle is degenerate; [0, 30]
   ImportShape shape = ImportShape::kWorn;
