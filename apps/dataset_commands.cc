@@ -36,8 +36,9 @@ int RunExport(const std::vector<std::string>& stores, const std::string& out, in
     std::cout << j.dump(2) << "\n";
     return 0;
   }
-  std::printf("%s: %lld frames in %.1f s\n", out.c_str(), static_cast<long long>(r->frames),
-              r->wall_s);
+  std::printf("%s: %lld frames in %.1f s, %.1f MB (%.3f MB per frame)\n", out.c_str(),
+              static_cast<long long>(r->frames), r->wall_s, 1e-6 * static_cast<double>(r->bytes),
+              r->frames > 0 ? 1e-6 * static_cast<double>(r->bytes) / r->frames : 0.0);
   for (const auto& [cat, n] : r->frames_per_category) {
     std::printf("  %-9s %6lld frames, %lld videos, %lld instances\n", cat.c_str(),
                 static_cast<long long>(n), static_cast<long long>(r->videos_per_category[cat]),

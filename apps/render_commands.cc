@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -30,6 +31,7 @@ struct RenderArgs {
   std::string preview;
   int64_t preview_frame = -1;
   std::string format = "zarr";
+  std::string compression = "lz4:1";
   bool json = false;
   bool print_config = false;
 };
@@ -72,6 +74,17 @@ int RunRender(const RenderArgs& a) {
   o.renderer.shadows = !a.no_shadows;
   o.preview_png = a.preview;
   o.preview_frame = a.preview_frame;
+  {
+    const size_t colon = a.compression.find(':');
+    o.codec.cname = a.compression.substr(0, colon);
+    if (colon != std::string::npos) {
+      char* end = nullptr;
+      o.codec.clevel = static_cast<int>(std::strtol(a.compression.c_str() + colon + 1, &end, 10));
+      if (!end || *end) o.codec.clevel = -1;
+    }
+    if (const Status c = o.codec.Check(); !c.ok())
+      return ReportError("--compression '" + a.compression + "': " + c.message());
+  }
   const Status memory = CheckRenderMemory(*rig, o);
   if (!memory.ok()) return ReportError(memory.message());
   // A store this run creates and renders nothing into (every recording refused) is removed again.
@@ -177,6 +190,11 @@ void AddRenderCommands(CLI::App* app, int* exit_code) {
                 "R,G,B) and a meta.json per frame, for other tools")
       ->capture_default_str()
       ->check(CLI::IsMember({"zarr", "files"}));
+  r->add_option("--compression", a->compression,
+                "Blosc codec of the zarr store, NAME[:LEVEL] with NAME lz4, lz4hc, zstd, zlib or "
+                "blosclz (byte shuffle): lz4:1 is the fastest; zstd:1 writes 16 % fewer bytes for "
+                "3x the compression time (docs/BENCHMARKS.md). A resumed group keeps its own")
+      ->capture_default_str();
   r->add_flag("--print-config", a->print_config,
               "Print the rig and lights as one JSON file and exit; edit it and pass it back with "
               "--config (or --rig, --lights)");

@@ -633,6 +633,7 @@ StatusOr<ExportReport> ExportVrFolding(const std::vector<std::string>& stores,
                               {"dropped_frames", st.report.dropped}}));
   VRG_RETURN_IF_ERROR(Publish(tmp, out));
   st.report.wall_s = NsToSeconds(MonotonicNowNs() - wall_start);
+  st.report.bytes = DiskBytes(out);
   return st.report;
 }
 
@@ -681,7 +682,9 @@ nlohmann::json ExportReport::ToJson() const {
           {"videos_per_category", videos_per_category},
           {"instances_per_category", instances_per_category},
           {"dropped", dropped},
-          {"wall_s", wall_s}};
+          {"wall_s", wall_s},
+          {"bytes", bytes},
+          {"bytes_per_frame", frames > 0 ? double(bytes) / double(frames) : 0.0}};
 }
 
 int64_t RenderedFrames(const std::vector<std::string>& stores) {

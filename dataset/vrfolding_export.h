@@ -43,7 +43,8 @@ struct ExportReport {
   int64_t frames = 0;
   std::vector<std::string> dropped;  // "<episode> frame <i>: <why>"
   double wall_s = 0;
-  nlohmann::json ToJson() const;  // every field by its name
+  uint64_t bytes = 0;             // the dataset on disk
+  nlohmann::json ToJson() const;  // every field by its name, and bytes_per_frame
 };
 
 // The frames the render groups of `stores` hold (their attributes' `frames`), for progress.

@@ -30,6 +30,7 @@ struct RenderVideo {
   uint64_t key = 0;               // VideoKey(episode id)
   RenderStoreDims dims;           // F, V, H, W, P, N, T
   FusionOptions fusion;           // with its seed mixed with `key`
+  BloscCodec codec;               // of the compressed arrays of a new store group
 };
 
 // Rendered frame k: the recording's frame and every view's images.

@@ -22,6 +22,7 @@ Status RenderJobOptions::Check() const {
       CheckOption(fps > 0 && fps <= 240, "RenderJobOptions.fps", "must be in (0, 240]"));
   VRG_RETURN_IF_ERROR(CheckOption(fusion.max_points >= 0 && fusion.max_points <= 10'000'000,
                                   "RenderJobOptions.fusion.max_points", "must be in [0, 1e7]"));
+  VRG_RETURN_IF_ERROR(codec.Check());
   return renderer.Check();
 }
 
@@ -93,6 +94,7 @@ StatusOr<RenderVideo> SetUpVideo(RecordingReader* reader, std::vector<int64_t> s
   d.vertices = h.garment.vertex_count();
   d.triangles = static_cast<int64_t>(h.garment.faces.size());
   v.fusion = o.fusion;
+  v.codec = o.codec;
   v.fusion.seed ^= v.key;
   return v;
 }

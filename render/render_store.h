@@ -33,8 +33,11 @@ struct RenderJobOptions {
   double fps = 10;
   FusionOptions fusion;
   RendererOptions renderer;
-  std::string preview_png;  // labelled contact sheet (render_preview.h); empty = none
+  std::string preview_png;     // labelled contact sheet (render_preview.h); empty = none
   int64_t preview_frame = -1;  // the selected frame it shows; -1 = the most spread out
+  // The compressed arrays' blosc codec in a new group (a resumed group keeps its own); lz4 level 1
+  // by default, the fastest to write and read (bench/storage_bench, docs/BENCHMARKS.md).
+  BloscCodec codec;
   Status Check() const;
 };
 

@@ -16,10 +16,12 @@ struct Arrays {
   const ZarrArraySpec& operator[](RenderArray id) const { return specs[static_cast<size_t>(id)]; }
 };
 
-Arrays MakeSpecs(const RenderStoreDims& d) {
+Arrays MakeSpecs(const RenderStoreDims& d, const BloscCodec& codec) {
   Arrays a;
-  for (const RenderArrayInfo& info : RenderStoreArrays())
+  for (const RenderArrayInfo& info : RenderStoreArrays()) {
     a.specs.push_back(RenderArraySpec(info.id, d));
+    a.specs.back().codec = codec;
+  }
   return a;
 }
 
@@ -116,18 +118,22 @@ Status WriteRecordingChunks(const ZarrStore& store, const std::string& g, const 
 class ZarrRenderSink : public RenderSink {
  public:
   ZarrRenderSink(const ZarrStore& store, const RenderVideo& video)
-      : store_(store), video_(video), g_(video.group + "/"), a_(MakeSpecs(video.dims)) {}
+      : store_(store),
+        video_(video),
+        g_(video.group + "/"),
+        a_(MakeSpecs(video.dims, video.codec)) {}
 
   StatusOr<nlohmann::json> ExistingAttributes() const override {
     return store_.ReadAttributes(video_.group);
   }
 
-  // Chunk keys as the arrays have them (older stores nest them with "/").
+  // Chunk keys and codecs as the arrays have them (older stores nest keys with "/").
   Status Resume() override {
     for (const RenderArrayInfo& info : RenderStoreArrays()) {
       if (!info.per_frame) continue;
       VRG_ASSIGN_OR_RETURN(const ZarrArraySpec on_disk, store_.ReadArraySpec(g_ + info.name));
       a_.specs[static_cast<size_t>(info.id)].separator = on_disk.separator;
+      a_.specs[static_cast<size_t>(info.id)].codec = on_disk.codec;
     }
     return Status::Ok();
   }

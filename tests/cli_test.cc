@@ -825,8 +825,10 @@ TEST(CliTest, ValidateOracleIsZeroAndNoiseMakesItWorse) {
   const std::string last_line = r.err.substr(r.err.rfind('\n', r.err.size() - 2) + 1);
   EXPECT_NE(last_line.find("100% ("), std::string::npos) << r.err;
   EXPECT_NE(last_line.find(", done)"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find(" MB on disk"), std::string::npos) << r.out;  // bytes per frame
   r = Vrg("export vrfolding '" + dir + "/r.zarr' --out '" + dir + "/ds.zarr' --points 20000");
   ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find(" MB per frame)"), std::string::npos) << r.out;
   // One instance: GarmentTracking's 8:1:1 split puts it in train, so the test split is empty.
   r = Vrg("validate '" + dir + "/ds.zarr' --tracker oracle");
   EXPECT_EQ(r.code, 1) << r.out;

@@ -175,6 +175,18 @@ StatusOr<nlohmann::json> ZarrStore::ReadAttributes(const std::string& name) cons
   return j;
 }
 
+Status BloscCodec::Check() const {
+  static const char* const kNames[] = {"blosclz", "lz4", "lz4hc", "zlib", "zstd"};
+  if (std::find(std::begin(kNames), std::end(kNames), cname) == std::end(kNames))
+    return Status::InvalidArgument("blosc compressor '" + cname +
+                                   "' (blosclz, lz4, lz4hc, zlib, zstd)");
+  if (clevel < 1 || clevel > 9)
+    return Status::InvalidArgument("blosc level " + std::to_string(clevel) + " (1-9)");
+  if (shuffle < 0 || shuffle > 2)
+    return Status::InvalidArgument("blosc shuffle " + std::to_string(shuffle) + " (0, 1, 2)");
+  return Status::Ok();
+}
+
 Status ZarrStore::CreateArray(const std::string& name, const ZarrArraySpec& spec) const {
   if (spec.shape.size() != spec.chunks.size() || spec.shape.empty())
     return Status::InvalidArgument(name + ": shape and chunks must have the same, non-zero rank");
@@ -185,9 +197,9 @@ Status ZarrStore::CreateArray(const std::string& name, const ZarrArraySpec& spec
   nlohmann::json compressor = nullptr;
   if (spec.compress) {
     compressor = {{"id", "blosc"},
-                  {"cname", "lz4"},
-                  {"clevel", kBloscLevel},
-                  {"shuffle", 1},
+                  {"cname", spec.codec.cname},
+                  {"clevel", spec.codec.clevel},
+                  {"shuffle", spec.codec.shuffle},
                   {"blocksize", 0}};
   }
   const nlohmann::json zarray = {{"zarr_format", 2},
@@ -231,8 +243,9 @@ Status ZarrStore::WriteChunk(const std::string& name, const ZarrArraySpec& spec,
   // Per-thread scratch that keeps its capacity: no fresh pages per chunk.
   thread_local std::string out;
   if (out.size() < bytes + BLOSC_MAX_OVERHEAD) out.resize(bytes + BLOSC_MAX_OVERHEAD);
-  const int n = blosc_compress_ctx(kBloscLevel, BLOSC_SHUFFLE, ZarrDtypeSize(spec.dtype), bytes,
-                                   data, out.data(), out.size(), "lz4", 0, 1);
+  const int n =
+      blosc_compress_ctx(spec.codec.clevel, spec.codec.shuffle, ZarrDtypeSize(spec.dtype), bytes,
+                         data, out.data(), out.size(), spec.codec.cname.c_str(), 0, 1);
   if (n <= 0)
     return Status::Internal(key + ": blosc compression failed (" + std::to_string(n) + ")");
   return WriteFileAtomic(key, std::string_view(out.data(), static_cast<size_t>(n)), /*sync=*/false);
@@ -312,6 +325,14 @@ StatusOr<ZarrArraySpec> ZarrStore::ReadArraySpec(const std::string& name) const 
           StatusCode::kDataLoss, p, "compressor",
           "unsupported " + compressor.dump().substr(0, 80) + " (only blosc or none)");
     s.compress = !compressor.is_null();
+    if (s.compress) {
+      s.codec.cname = compressor.value("cname", "lz4");
+      s.codec.clevel = compressor.value("clevel", 5);
+      s.codec.shuffle = compressor.value("shuffle", 1);
+      const Status codec = s.codec.Check();
+      if (!codec.ok())
+        return Status::AtField(StatusCode::kDataLoss, p, "compressor", codec.message());
+    }
     const std::string sep = j.value("dimension_separator", ".");  // zarr v2: "." when absent
     if (sep != "." && sep != "/")
       return Status::DataLoss(p + ": field 'dimension_separator': unsupported \"" + sep + "\"");

@@ -1,4 +1,5 @@
-// A minimal zarr v2 writer (zarr-specs v2.0, zarr-specs.readthedocs.io): a directory store with groups
+// A minimal zarr v2 writer (zarr-specs v2.0, zarr-specs.readthedocs.io): a directory store with
+// groups
 // (.zgroup/.zattrs) and arrays (.zarray) whose chunks are C-order bytes compressed with blosc
 // (lz4, byte shuffle) or stored raw, chunk keys joined with "." (zarr's default: one folder of
 // chunk files per array) or "/" (nested folders, as older stores have them; still read and
@@ -15,10 +16,19 @@
 
 namespace vrg {
 
-// The blosc level of every compressed chunk. 1 rather than blosc's usual 5: on the render store
-// (4 views of 640x480 per frame) it writes 0.6 ms per frame faster for 1.6 % more bytes
-// (docs/RENDERING.md).
-constexpr int kBloscLevel = 1;
+// How a compressed chunk is compressed: blosc with one of its compressors ("blosclz", "lz4",
+// "lz4hc", "zlib", "zstd"), a level (1-9) and a shuffle filter (0 none, 1 byte, 2 bit). zarr-python
+// (numcodecs' Blosc) reads every combination. The default is lz4 level 1 with byte shuffle:
+// `bench/storage_bench` measures the alternatives on the render store (docs/BENCHMARKS.md).
+struct BloscCodec {
+  std::string cname = "lz4";
+  int clevel = 1;
+  int shuffle = 1;
+  Status Check() const;
+  bool operator==(const BloscCodec& o) const {
+    return cname == o.cname && clevel == o.clevel && shuffle == o.shuffle;
+  }
+};
 
 // The largest chunk a reader accepts (bytes): far above any this tool writes (a 16384 x 16384 RGB
 // image is 768 MiB), far below what would exhaust memory.
@@ -32,7 +42,8 @@ struct ZarrArraySpec {
   std::vector<int64_t> shape, chunks;
   ZarrDtype dtype = ZarrDtype::kF4;
   nlohmann::json fill_value = 0;  // number, "NaN", or null
-  bool compress = true;           // blosc lz4 (kBloscLevel) + byte shuffle; false = raw
+  bool compress = true;           // blosc with `codec`; false = raw
+  BloscCodec codec;
   // Between a chunk key's indices ("dimension_separator"): '.' (flat: "rgb/3.1.0.0.0") or '/'
   // (nested: "rgb/3/1/0/0/0"). Flat is the default: nested keys cost 4 new folders per image chunk,
   // and those mkdirs take a third of the render store's write time.

@@ -103,6 +103,17 @@ def main():
         assert ids == frame["right_grip_vertex_id"], (ids, frame["right_grip_vertex_id"])
     assert g["mesh/faces"].shape[0] > 0 and g["mesh/nocs"].shape == (info["vertices"], 3)
     zarr.consolidate_metadata(zarr.DirectoryStore(store_path))  # zarr-python accepts the layout
+    # Another codec: zarr-python reads the same arrays back, bit for bit.
+    zstd_path = os.path.join(a.work, "store_zstd.zarr")
+    subprocess.run([a.vrgarment, "render", rec, "--out", zstd_path, "--fps", "2", "--points",
+                    "20000", "--compression", "zstd:3"], check=True, capture_output=True)
+    z = zarr.open_group(zstd_path, mode="r")["folding_Skirt_000002"]
+    assert z["depth"].compressor.cname == "zstd" and z["depth"].compressor.clevel == 3
+    for name in ["rgb", "depth", "mask", "nocs", "point_cloud/points", "point_cloud/nocs"]:
+        assert np.array_equal(z[name][:], g[name][:], equal_nan=name.endswith("nocs")), name
+    bad = subprocess.run([a.vrgarment, "render", rec, "--out", zstd_path, "--compression",
+                          "brotli"], capture_output=True, text=True)
+    assert bad.returncode != 0 and "lz4, lz4hc, zlib, zstd" in bad.stderr, bad.stderr
     print(f"ok: {store_path}: {F} frames x {V} views, {n} points in the last frame")
 
 
