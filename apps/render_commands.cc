@@ -32,6 +32,8 @@ struct RenderArgs {
   int64_t preview_frame = -1;
   std::string format = "zarr";
   std::string compression = "lz4:1";
+  std::string depth_noise = "none";
+  uint64_t depth_noise_seed = 0;
   bool json = false;
   bool print_config = false;
 };
@@ -74,6 +76,8 @@ int RunRender(const RenderArgs& a) {
   o.renderer.shadows = !a.no_shadows;
   o.preview_png = a.preview;
   o.preview_frame = a.preview_frame;
+  o.depth_noise.model = *ParseDepthNoise(a.depth_noise);
+  o.depth_noise.seed = a.depth_noise_seed;
   {
     const size_t colon = a.compression.find(':');
     o.codec.cname = a.compression.substr(0, colon);
@@ -194,6 +198,15 @@ void AddRenderCommands(CLI::App* app, int* exit_code) {
                 "Blosc codec of the zarr store, NAME[:LEVEL] with NAME lz4, lz4hc, zstd, zlib or "
                 "blosclz (byte shuffle): lz4:1 is the fastest; zstd:1 writes 16 % fewer bytes for "
                 "3x the compression time (docs/BENCHMARKS.md). A resumed group keeps its own")
+      ->capture_default_str();
+  r->add_option("--depth-noise", a->depth_noise,
+                "A depth sensor's noise on a copy of the depth (depth_noisy), from which the "
+                "cloud is fused: kinect (structured light) or l515 (time of flight); the exact "
+                "depth stays in `depth` (docs/RENDERING.md)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"none", "kinect", "l515"}));
+  r->add_option("--depth-noise-seed", a->depth_noise_seed,
+                "Seed of the depth noise (drawn with the video, frame and view)")
       ->capture_default_str();
   r->add_flag("--print-config", a->print_config,
               "Print the rig and lights as one JSON file and exit; edit it and pass it back with "

@@ -2,14 +2,14 @@
 # Embree backend, point-cloud fusion, the render store (zarr) and per-view files. Embree and TBB
 # stay private to embree_renderer.cc, OpenEXR to image_files.cc.
 vrg_add_library(vrg_render
-  SOURCES camera.cc embree_renderer.cc fusion.cc image_files.cc pixel_rows.cc render_config.cc
+  SOURCES camera.cc depth_noise.cc embree_renderer.cc fusion.cc image_files.cc pixel_rows.cc render_config.cc
           render_preview.cc render_store.cc render_store_layout.cc
           files_render_sink.cc zarr_render_sink.cc
   PUBLIC vrg_recording vrg_zarr
   PRIVATE vrg_image embree TBB::tbb OpenEXR::OpenEXR PkgConfig::STB)
 
 if(VRG_BUILD_TESTS)
-  vrg_add_test(render_test SOURCES render_test.cc render_store_test.cc
+  vrg_add_test(render_test SOURCES depth_noise_test.cc render_test.cc render_store_test.cc
                LIBS vrg_render vrg_cloth vrg_image)
   target_compile_definitions(render_test PRIVATE VRG_SCHEMAS="${PROJECT_SOURCE_DIR}/schemas")
 endif()

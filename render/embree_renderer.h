@@ -68,6 +68,9 @@ struct ViewImages {
   ImageBuffer<uint8_t> mask;        // (H, W) MaskLabel
   ImageBuffer<float> nocs;          // (H, W, 3), NaN where mask != garment; empty if half
   ImageBuffer<uint16_t> nocs_half;  // (H, W, 3), the same as IEEE half; empty unless half
+  // (H, W) a depth sensor's z-depth (m), 0 = no return (render/depth_noise.h); empty when none:
+  // fusion takes it over `depth` when it is there.
+  ImageBuffer<float> depth_noisy;
   // Allocates (and clears) only when the size or the NOCS type changes.
   void Resize(int w, int h, bool half_nocs = false);
   Vec3f Nocs(size_t pixel) const;  // from whichever NOCS buffer is in use

@@ -62,6 +62,13 @@ Status FilesRenderSink::WriteFrame(const RenderedFrame& f, int64_t* fusion_ns) {
     VRG_RETURN_IF_ERROR(WriteMaskPng(vd + "/mask.png", views[v]));
     VRG_RETURN_IF_ERROR(WriteDepthExr(vd + "/depth.exr", views[v], cameras[v]));
     VRG_RETURN_IF_ERROR(WriteDepthPng(vd + "/depth_mm.png", views[v]));
+    if (!views[v].depth_noisy.empty()) {
+      ViewImages sensor;  // the noisy depth through the same writers
+      sensor.width = views[v].width, sensor.height = views[v].height;
+      sensor.depth = views[v].depth_noisy;
+      VRG_RETURN_IF_ERROR(WriteDepthExr(vd + "/depth_noisy.exr", sensor, cameras[v]));
+      VRG_RETURN_IF_ERROR(WriteDepthPng(vd + "/depth_noisy_mm.png", sensor));
+    }
     VRG_RETURN_IF_ERROR(WriteNocsExr(vd + "/nocs.exr", views[v]));
     const std::array<float, 16> m = Matrix4(cameras[v].cam_from_world);
     views_meta.push_back(

@@ -13,6 +13,11 @@
 namespace vrg {
 namespace {
 
+// The depth a view's points come from: a sensor's when it has one, else the exact one.
+const ImageBuffer<float>& SensorDepth(const ViewImages& v) {
+  return v.depth_noisy.empty() ? v.depth : v.depth_noisy;
+}
+
 // The mask labels a cloud keeps, compared 16 pixels at a time (SSE2).
 struct KeptLabels {
   uint8_t table[256] = {};
@@ -154,7 +159,7 @@ void WritePoints(const std::vector<Camera>& cameras, const std::vector<ViewImage
             const size_t ahead = i + 16;
             const size_t va = frames[v].end <= ahead ? std::min(v + 1, V - 1) : v;
             const uint32_t pa = pixels[kept[ahead]];
-            __builtin_prefetch(&views[va].depth[pa]);
+            __builtin_prefetch(&SensorDepth(views[va])[pa]);
             __builtin_prefetch(views[va].nocs_half.empty()
                                    ? static_cast<const void*>(&views[va].nocs[3 * pa])
                                    : &views[va].nocs_half[3 * pa]);
@@ -166,7 +171,8 @@ void WritePoints(const std::vector<Camera>& cameras, const std::vector<ViewImage
           // As Camera::RayDirection, with the rotation hoisted.
           const Vec3d d = frames[v].world_from_cam.Rotate(
               {(u - cam.cx) / cam.fx, (row - cam.cy) / cam.fy, 1.0});
-          out->points[i] = ToFloat(frames[v].center + d * static_cast<double>(img.depth[px]));
+          out->points[i] =
+              ToFloat(frames[v].center + d * static_cast<double>(SensorDepth(img)[px]));
           const uint8_t m = img.mask[px];
           const bool garment = m == kMaskGarment;
           out->cls[i] = garment ? static_cast<uint8_t>(kPointGarment) : m;
@@ -177,11 +183,31 @@ void WritePoints(const std::vector<Camera>& cameras, const std::vector<ViewImage
       });
 }
 
+// A sensor's depth has holes where the scene has surfaces: such pixels are no candidates.
+void DropPixelsWithoutReturn(const std::vector<ViewImages>& views, FusedCloud* out) {
+  std::vector<uint32_t>& pixels = out->candidate_pixels;
+  std::vector<int64_t>& offsets = out->view_offsets;
+  size_t w = 0;
+  for (size_t v = 0; v < views.size(); ++v) {
+    const size_t begin = static_cast<size_t>(offsets[v]), end = static_cast<size_t>(offsets[v + 1]);
+    offsets[v] = static_cast<int64_t>(w);
+    const ImageBuffer<float>& depth = SensorDepth(views[v]);
+    for (size_t i = begin; i < end; ++i)
+      if (depth[pixels[i]] > 0) pixels[w++] = pixels[i];
+  }
+  offsets[views.size()] = static_cast<int64_t>(w);
+  pixels.resize(w);
+  out->candidates = static_cast<int64_t>(w);
+}
+
 }  // namespace
 
 void FusePointCloud(const std::vector<Camera>& cameras, const std::vector<ViewImages>& views,
                     const FusionOptions& o, uint64_t frame_key, FusedCloud* out) {
   FindCandidates(views, o, out);
+  bool sensor = false;
+  for (const ViewImages& v : views) sensor |= !v.depth_noisy.empty();
+  if (sensor) DropPixelsWithoutReturn(views, out);
   KeepCandidates(o, frame_key, out);
   WritePoints(cameras, views, out);
 }

@@ -2,6 +2,7 @@
 
 #include <stb_image.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -248,6 +249,30 @@ json DefaultLightsJson() {
 
 namespace {
 
+// An image named by the lights `file`: relative to it, and inside its folder (a lights file names
+// no file elsewhere: "../", absolute paths).
+StatusOr<std::shared_ptr<const Texture>> LoadTextureBeside(const std::string& file,
+                                                           const std::string& tex) {
+  const std::filesystem::path base = std::filesystem::path(file).parent_path();
+  const std::string full = (base / tex).string();
+  if (!PathInsideFolder(full, base.string()))
+    return Status::InvalidArgument("'" + tex + "' lies outside the lights file's folder; refused");
+  return LoadTexture(full);
+}
+
+// randomization.garment_textures: images, one drawn per video.
+void ParseTextureList(const json& list, const std::string& file, JsonFields* f, LightsConfig* c) {
+  if (!list.is_array()) return f->Fail("randomization.garment_textures", "expected an array");
+  for (size_t i = 0; f->ok() && i < list.size(); ++i) {
+    const std::string field = "randomization.garment_textures[" + std::to_string(i) + "]";
+    if (!list[i].is_string()) return f->Fail(field, "expected a path");
+    StatusOr<std::shared_ptr<const Texture>> t =
+        LoadTextureBeside(file, list[i].get<std::string>());
+    if (!t.ok()) return f->Fail(field, t.status().message());
+    c->garment_textures.push_back(*t);
+  }
+}
+
 // materials.garment_texture: the image (relative to the lights file and inside its folder), its
 // scale and tint.
 void ParseGarmentTexture(const json& t, const std::string& file, JsonFields* f,
@@ -259,15 +284,7 @@ void ParseGarmentTexture(const json& t, const std::string& file, JsonFields* f,
   if (f->ok() && !(materials->texture_scale_m > 0))
     f->Fail("materials.garment_texture.scale_m", "must be > 0");
   if (f->ok()) {
-    // Relative to the lights file, and inside its folder: a lights file names no file
-    // elsewhere ("../", absolute paths).
-    const std::filesystem::path base = std::filesystem::path(file).parent_path();
-    const std::string full = (base / tex).string();
-    StatusOr<std::shared_ptr<const Texture>> loaded =
-        PathInsideFolder(full, base.string())
-            ? LoadTexture(full)
-            : StatusOr<std::shared_ptr<const Texture>>(Status::InvalidArgument(
-                  "'" + tex + "' lies outside the lights file's folder; refused"));
+    StatusOr<std::shared_ptr<const Texture>> loaded = LoadTextureBeside(file, tex);
     if (!loaded.ok())
       f->Fail("materials.garment_texture.path", loaded.status().message());
     else
@@ -333,6 +350,15 @@ StatusOr<LightsConfig> ParseLights(const json& j, const std::string& file) {
       f.Fail("randomization.intensity_jitter", "must be in [0, 1]");
     if (f.ok() && (c.direction_jitter_deg < 0 || c.direction_jitter_deg > 90))
       f.Fail("randomization.direction_jitter_deg", "must be in [0, 90]");
+    for (auto [key, value] :
+         {std::pair<const char*, double*>{"garment_color_jitter", &c.garment_color_jitter},
+          {"table_color_jitter", &c.table_color_jitter}}) {
+      if (f.Has(r, key)) *value = f.Number(r, key, "randomization");
+      if (f.ok() && (*value < 0 || *value > 0.5))
+        f.Fail(std::string("randomization.") + key, "must be in [0, 0.5]");
+    }
+    if (f.ok() && f.Has(r, "garment_textures"))
+      ParseTextureList(r["garment_textures"], file, &f, &c);
   }
   VRG_RETURN_IF_ERROR(f.status());
   return c;
@@ -361,6 +387,48 @@ std::vector<Light> ResolveLights(const LightsConfig& config, uint64_t video_key)
     }
   }
   return out;
+}
+
+Materials ResolveMaterials(const LightsConfig& config, uint64_t video_key) {
+  Materials m = config.materials;
+  Rng rng = Rng(config.seed).Fork(video_key ^ 0x6d6174657269616cULL);  // "material"
+  auto jitter = [&](Vec3d* c, double amount) {
+    if (amount <= 0) return;
+    for (double* ch : {&c->x, &c->y, &c->z})
+      *ch = std::clamp(*ch + rng.Uniform(-amount, amount), 0.0, 1.0);
+  };
+  jitter(&m.garment_front, config.garment_color_jitter);
+  jitter(&m.garment_back, config.garment_color_jitter);
+  jitter(&m.table, config.table_color_jitter);
+  if (!config.garment_textures.empty()) {
+    m.garment_texture = config.garment_textures[rng.UniformInt(config.garment_textures.size())];
+  }
+  return m;
+}
+
+nlohmann::json DrawnJson(const std::vector<Light>& lights, const Materials& m) {
+  static const char* kTypes[] = {"ambient", "directional", "point"};
+  json ls = json::array();
+  for (const Light& l : lights) {
+    json j = {{"type", kTypes[static_cast<int>(l.type)]},
+              {"color", {l.color.x, l.color.y, l.color.z}},
+              {"intensity", l.intensity},
+              {"cast_shadows", l.cast_shadows}};
+    if (l.type == LightType::kDirectional)
+      j["direction"] = {l.direction.x, l.direction.y, l.direction.z};
+    if (l.type == LightType::kPoint) j["position"] = {l.position.x, l.position.y, l.position.z};
+    ls.push_back(j);
+  }
+  auto rgb = [](const Vec3d& c) { return json{c.x, c.y, c.z}; };
+  json mats = {
+      {"garment_front", rgb(m.garment_front)},
+      {"garment_back", rgb(m.garment_back)},
+      {"table", rgb(m.table)},
+      {"hand", rgb(m.hand)},
+      {"background", rgb(m.background)},
+      {"garment_texture", m.garment_texture ? json(m.garment_texture->path) : json(nullptr)}};
+  if (m.garment_texture) mats["texture_scale_m"] = m.texture_scale_m;
+  return {{"lights", ls}, {"materials", mats}};
 }
 
 }  // namespace vrg

@@ -94,6 +94,12 @@ struct LightsConfig {
   uint64_t seed = 0;
   double intensity_jitter = 0;
   double direction_jitter_deg = 0;
+  // Materials per video: each linear channel of the garment's front and back colours (and of the
+  // table's) moved by U[-jitter, jitter], clamped to [0, 1]; one of `garment_textures` (none when
+  // empty) drawn uniformly.
+  double garment_color_jitter = 0;
+  double table_color_jitter = 0;
+  std::vector<std::shared_ptr<const Texture>> garment_textures;
   nlohmann::json source;
 };
 
@@ -109,5 +115,10 @@ StatusOr<LightsConfig> ParseLights(const nlohmann::json& j, const std::string& f
 nlohmann::json DefaultLightsJson();
 // The lights for one video, after randomisation.
 std::vector<Light> ResolveLights(const LightsConfig& config, uint64_t video_key);
+// The materials for one video, after randomisation.
+Materials ResolveMaterials(const LightsConfig& config, uint64_t video_key);
+// What was drawn for a video (the render store's `drawn` attribute): every light after
+// randomisation and the materials (colours, the texture's path and scale).
+nlohmann::json DrawnJson(const std::vector<Light>& lights, const Materials& materials);
 
 }  // namespace vrg

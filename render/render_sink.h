@@ -31,6 +31,7 @@ struct RenderVideo {
   RenderStoreDims dims;           // F, V, H, W, P, N, T
   FusionOptions fusion;           // with its seed mixed with `key`
   BloscCodec codec;               // of the compressed arrays of a new store group
+  bool depth_noisy = false;       // the views carry a sensor's depth (depth_noise.h)
 };
 
 // Rendered frame k: the recording's frame and every view's images.

@@ -1,6 +1,7 @@
 #include "render/render_store.h"
 
 #include <sys/resource.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -95,6 +96,7 @@ StatusOr<RenderVideo> SetUpVideo(RecordingReader* reader, std::vector<int64_t> s
   d.triangles = static_cast<int64_t>(h.garment.faces.size());
   v.fusion = o.fusion;
   v.codec = o.codec;
+  v.depth_noisy = o.depth_noise.model != DepthNoise::kNone;
   v.fusion.seed ^= v.key;
   return v;
 }
@@ -113,6 +115,10 @@ nlohmann::json RenderSettings(const RecordingHeader& h, const RigConfig& rig,
                              {"recording_garment_hash", h.garment_hash},
                              {"recording_episode_id", h.episode_id},
                              {"image_chunks", "frame_view"}};
+  if (o.depth_noise.model != DepthNoise::kNone) {
+    settings["depth_noise"] = {{"model", DepthNoiseName(o.depth_noise.model)},
+                               {"seed", o.depth_noise.seed}};
+  }
   settings["format"] = o.format == RenderFormat::kFiles ? "files" : "zarr";
   return settings;
 }
@@ -156,6 +162,17 @@ nlohmann::json GroupAttributes(const RenderVideo& v, const nlohmann::json& setti
           {"complete", false}};
 }
 
+// The views' sensor depth (a noise model's, drawn per video, frame and view), when there is one.
+void AddSensorDepth(const DepthNoiseOptions& noise, const RenderVideo& video, int64_t k,
+                    std::vector<ViewImages>* views) {
+  if (noise.model == DepthNoise::kNone) return;
+  tbb::parallel_for(size_t{0}, views->size(), [&](size_t v) {
+    const uint64_t key =
+        (video.key * 0x9E3779B97F4A7C15ULL) ^ (static_cast<uint64_t>(video.selected[k]) << 8) ^ v;
+    ApplyDepthNoise(noise, (*views)[v], key, &(*views)[v].depth_noisy);
+  });
+}
+
 // Per-frame wall time by stage, summed over the frames rendered.
 struct StageTimes {
   int64_t render_ns = 0, fusion_ns = 0, write_ns = 0;
@@ -168,6 +185,7 @@ Status RenderFrames(RecordingReader* reader, const RenderVideo& video,
                     ProgressReporter* progress, RenderReport* report, StageTimes* times) {
   const RecordingHeader& h = *video.header;
   const std::vector<Light> lights = ResolveLights(lights_config, video.key);
+  const Materials materials = ResolveMaterials(lights_config, video.key);
   RendererOptions renderer_options = o.renderer;
   renderer_options.half_nocs = true;  // what the store keeps (and the EXR files)
   VRG_ASSIGN_OR_RETURN(std::unique_ptr<EmbreeRenderer> renderer,
@@ -183,7 +201,8 @@ Status RenderFrames(RecordingReader* reader, const RenderVideo& video,
     const int64_t t0 = MonotonicNowNs();
     VRG_RETURN_IF_ERROR(renderer->SetFrame(frame.positions, frame.hands));
     for (size_t v = 0; v < views.size(); ++v)
-      renderer->Render(video.cameras[v], lights, lights_config.materials, &views[v]);
+      renderer->Render(video.cameras[v], lights, materials, &views[v]);
+    AddSensorDepth(o.depth_noise, video, k, &views);
     const int64_t t1 = MonotonicNowNs();
     times->render_ns += t1 - t0;
     int64_t fusion_ns = 0;
@@ -201,7 +220,7 @@ Status RenderFrames(RecordingReader* reader, const RenderVideo& video,
   VRG_ASSIGN_OR_RETURN(const FrameRecord frame, reader->ReadFrame(video.selected[pick.k]));
   VRG_RETURN_IF_ERROR(renderer->SetFrame(frame.positions, frame.hands));
   for (size_t v = 0; v < views.size(); ++v)
-    renderer->Render(video.cameras[v], lights, lights_config.materials, &views[v]);
+    renderer->Render(video.cameras[v], lights, materials, &views[v]);
   return WritePreviewSheet(o.preview_png, views, video.cameras, video.group, pick,
                            video.dims.frames);
 }
@@ -235,6 +254,8 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
   VRG_ASSIGN_OR_RETURN(const nlohmann::json existing, sink->ExistingAttributes());
   nlohmann::json attrs = GroupAttributes(video, settings, recording_path);
   attrs["recording_complete"] = reader->complete();
+  attrs["drawn"] = DrawnJson(ResolveLights(lights_config, video.key),
+                             ResolveMaterials(lights_config, video.key));
   if (existing.is_null()) {
     VRG_RETURN_IF_ERROR(sink->Create(attrs));
   } else {

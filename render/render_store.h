@@ -14,6 +14,7 @@
 #include <string>
 
 #include "core/progress.h"
+#include "render/depth_noise.h"
 #include "render/embree_renderer.h"
 #include "render/fusion.h"
 #include "render/render_config.h"
@@ -38,6 +39,9 @@ struct RenderJobOptions {
   // The compressed arrays' blosc codec in a new group (a resumed group keeps its own); lz4 level 1
   // by default, the fastest to write and read (bench/storage_bench, docs/BENCHMARKS.md).
   BloscCodec codec;
+  // A depth sensor's noise on a copy of the depth, from which the cloud is fused (depth_noise.h);
+  // its seed, with the video, frame and view, draws it.
+  DepthNoiseOptions depth_noise;
   Status Check() const;
 };
 

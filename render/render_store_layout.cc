@@ -12,6 +12,9 @@ const std::vector<RenderArrayInfo>& RenderStoreArrays() {
   static const std::vector<RenderArrayInfo> kArrays = {
       {A::kRgb, "rgb", "F,V,H,W,3", D::kU1, 0, true, true, "sRGB"},
       {A::kDepth, "depth", "F,V,H,W", D::kF4, 0.0, true, true, "z-depth (m), 0 = no hit"},
+      {A::kDepthNoisy, "depth_noisy", "F,V,H,W", D::kF4, 0.0, true, true,
+       "only with a depth-noise model: the sensor's z-depth (m), 0 = no return; the cloud's source",
+       true},
       {A::kMask, "mask", "F,V,H,W", D::kU1, 0, true, true,
        "0 background, 1 garment, 2 table, 3 left hand, 4 right hand"},
       {A::kNocs, "nocs", "F,V,H,W,3", D::kF2, "NaN", true, true, "NaN off the garment"},

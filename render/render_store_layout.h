@@ -16,6 +16,7 @@ enum class RenderArray {
   // per frame (one chunk per frame; the images one per frame and view)
   kRgb,
   kDepth,
+  kDepthNoisy,
   kMask,
   kNocs,
   kPoints,
@@ -55,10 +56,11 @@ struct RenderArrayInfo {
   const char* name;   // path in the recording's group, e.g. "point_cloud/points"
   const char* shape;  // dimension letters (RenderStoreDims; J = 26 hand joints) and sizes, "F,P,3"
   ZarrDtype dtype;
-  nlohmann::json fill;  // zarr fill_value: what a chunk never written reads as
-  bool per_frame;       // chunked by frame; else one chunk holding the whole array
-  bool chunk_per_view;  // per frame and view (the images)
-  const char* meaning;  // units, frames and special values
+  nlohmann::json fill;    // zarr fill_value: what a chunk never written reads as
+  bool per_frame;         // chunked by frame; else one chunk holding the whole array
+  bool chunk_per_view;    // per frame and view (the images)
+  const char* meaning;    // units, frames and special values
+  bool optional = false;  // only in groups rendered with a depth-noise model
 };
 
 // Every array, in the order schemas/RENDER_STORE.md lists them.

@@ -499,6 +499,10 @@ TEST(RenderStoreLayout, AStoreHoldsEveryArrayOfTheTable) {
   d.vertices = s.garment.vertex_count();
   d.triangles = static_cast<int64_t>(s.garment.faces.size());
   for (const RenderArrayInfo& a : RenderStoreArrays()) {
+    if (a.optional) {  // not without a depth-noise model
+      EXPECT_FALSE(store->ReadArraySpec("folding_Top_000009/" + std::string(a.name)).ok());
+      continue;
+    }
     StatusOr<ZarrArraySpec> spec =
         store->ReadArraySpec("folding_Top_000009/" + std::string(a.name));
     ASSERT_TRUE(spec.ok()) << spec.status().ToString();

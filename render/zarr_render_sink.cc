@@ -130,7 +130,7 @@ class ZarrRenderSink : public RenderSink {
   // Chunk keys and codecs as the arrays have them (older stores nest keys with "/").
   Status Resume() override {
     for (const RenderArrayInfo& info : RenderStoreArrays()) {
-      if (!info.per_frame) continue;
+      if (!info.per_frame || (info.optional && !video_.depth_noisy)) continue;
       VRG_ASSIGN_OR_RETURN(const ZarrArraySpec on_disk, store_.ReadArraySpec(g_ + info.name));
       a_.specs[static_cast<size_t>(info.id)].separator = on_disk.separator;
       a_.specs[static_cast<size_t>(info.id)].codec = on_disk.codec;
@@ -143,7 +143,8 @@ class ZarrRenderSink : public RenderSink {
     for (const char* sub : {"point_cloud", "cameras", "mesh"})
       VRG_RETURN_IF_ERROR(store_.CreateGroup(g_ + sub, nullptr));
     for (const RenderArrayInfo& info : RenderStoreArrays()) {
-      if (info.per_frame) VRG_RETURN_IF_ERROR(store_.CreateArray(g_ + info.name, a_[info.id]));
+      if (info.per_frame && (!info.optional || video_.depth_noisy))
+        VRG_RETURN_IF_ERROR(store_.CreateArray(g_ + info.name, a_[info.id]));
     }
     return WritePerVideoArrays();
   }
@@ -213,7 +214,8 @@ Status ZarrRenderSink::WriteFrame(const RenderedFrame& f, int64_t* fusion_ns) {
   const int64_t k = f.k, V = video_.dims.views, P = video_.dims.points, N = video_.dims.vertices;
   const std::vector<ViewImages>& views = *f.views;
   const size_t pix = static_cast<size_t>(video_.dims.height * video_.dims.width);
-  const int64_t jobs = 4 * V + 1;  // the last: the recording's chunks
+  const int64_t channels = video_.depth_noisy ? 5 : 4;  // per view
+  const int64_t jobs = channels * V + 1;                // the last: the recording's chunks
   write_status_.assign(static_cast<size_t>(jobs) + 1, Status::Ok());  // + the cloud task's
   int64_t fusion_frame_ns = 0;
   tbb::task_group cloud_task;
@@ -226,14 +228,14 @@ Status ZarrRenderSink::WriteFrame(const RenderedFrame& f, int64_t* fusion_ns) {
   });
   tbb::parallel_for(int64_t{0}, jobs, [&](int64_t j) {
     Status& st = write_status_[j];
-    if (j == 4 * V) {
+    if (j == channels * V) {
       st = WriteRecordingChunks(store_, g_, a_, k, N, *f.frame, &recording_scratch_);
       return;
     }
-    const int64_t v = j / 4;
+    const int64_t v = j / channels;
     const ViewImages& img = views[v];
     const std::vector<int64_t> i4 = {k, v, 0, 0}, i5 = {k, v, 0, 0, 0};
-    switch (j % 4) {
+    switch (j % channels) {
       case 0: {  // the largest job first
         st = Put(store_, g_, a_, RenderArray::kNocs, i5, img.nocs_half.data(), 3 * pix * 2);
         break;
@@ -243,6 +245,10 @@ Status ZarrRenderSink::WriteFrame(const RenderedFrame& f, int64_t* fusion_ns) {
         break;
       case 2:
         st = Put(store_, g_, a_, RenderArray::kRgb, i5, img.rgb.data(), img.rgb.size());
+        break;
+      case 4:
+        st = Put(store_, g_, a_, RenderArray::kDepthNoisy, i4, img.depth_noisy.data(),
+                 img.depth_noisy.size() * 4);
         break;
       default:
         st = Put(store_, g_, a_, RenderArray::kMask, i4, img.mask.data(), img.mask.size());

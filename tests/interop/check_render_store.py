@@ -111,6 +111,42 @@ def main():
     assert z["depth"].compressor.cname == "zstd" and z["depth"].compressor.clevel == 3
     for name in ["rgb", "depth", "mask", "nocs", "point_cloud/points", "point_cloud/nocs"]:
         assert np.array_equal(z[name][:], g[name][:], equal_nan=name.endswith("nocs")), name
+    # A depth sensor and per-video materials: `depth` stays exact, `depth_noisy` is the sensor's,
+    # the cloud comes from it, and the drawn values are in the attributes.
+    lights = json.loads(subprocess.run([a.vrgarment, "render", "--print-config"], check=True,
+                                       capture_output=True).stdout)["lights"]
+    lights["randomization"].update({"seed": 5, "garment_color_jitter": 0.2})
+    lights_path = os.path.join(a.work, "lights.json")
+    json.dump(lights, open(lights_path, "w"))
+    noisy_path = os.path.join(a.work, "store_noisy.zarr")
+    subprocess.run([a.vrgarment, "render", rec, "--out", noisy_path, "--fps", "2", "--points",
+                    "20000", "--depth-noise", "kinect", "--lights", lights_path], check=True,
+                   capture_output=True)
+    q = zarr.open_group(noisy_path, mode="r")["folding_Skirt_000002"]
+    assert q.attrs["settings"]["depth_noise"] == {"model": "kinect", "seed": 0}
+    drawn = q.attrs["drawn"]["materials"]["garment_front"]
+    assert max(abs(d - b) for d, b in zip(drawn, lights["materials"]["garment_front"])) <= 0.2
+    assert drawn != lights["materials"]["garment_front"], drawn
+    assert np.array_equal(q["depth"][:], g["depth"][:])
+    clean, sensor = q["depth"][:], q["depth_noisy"][:]
+    hit = clean > 0
+    assert not (sensor[~hit] > 0).any(), "no return where nothing was hit"
+    both = hit & (sensor > 0)
+    diff = np.abs(sensor[both] - clean[both])
+    assert 0.9 < both.sum() / hit.sum() < 1.0, both.sum() / hit.sum()  # edges drop
+    assert 0.002 < np.median(diff) < 0.02, np.median(diff)
+    Kq, Tq = q["cameras/K"][:], q["cameras/cam_from_world"][:]
+    for k in [0, q["depth"].shape[0] - 1]:
+        n = int(q["point_cloud/count"][k])
+        pts = q["point_cloud/points"][k][:n].astype(np.float64)
+        view = q["point_cloud/view"][k][:n]
+        for v in range(V):
+            p = pts[view == v]
+            cam = (Tq[v, :3, :3] @ p.T).T + Tq[v, :3, 3]
+            uv = (Kq[v] @ cam.T).T
+            ui = np.round(uv[:, 0] / uv[:, 2]).astype(int)
+            vi = np.round(uv[:, 1] / uv[:, 2]).astype(int)
+            assert np.abs(sensor[k, v][vi, ui] - cam[:, 2]).max() < 1e-4, "cloud from depth_noisy"
     bad = subprocess.run([a.vrgarment, "render", rec, "--out", zstd_path, "--compression",
                           "brotli"], capture_output=True, text=True)
     assert bad.returncode != 0 and "lz4, lz4hc, zlib, zstd" in bad.stderr, bad.stderr
