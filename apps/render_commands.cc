@@ -52,6 +52,84 @@ void WarnIncomplete(const RecordingReader& r) {
       static_cast<long long>(r.frames()));
 }
 
+// "NAME[:LEVEL]" of --compression.
+StatusOr<BloscCodec> ParseCodec(const std::string& text) {
+  BloscCodec c;
+  const size_t colon = text.find(':');
+  c.cname = text.substr(0, colon);
+  if (colon != std::string::npos) {
+    char* end = nullptr;
+    c.clevel = static_cast<int>(std::strtol(text.c_str() + colon + 1, &end, 10));
+    if (!end || *end) c.clevel = -1;
+  }
+  if (const Status st = c.Check(); !st.ok())
+    return Status::InvalidArgument("--compression '" + text + "': " + st.message());
+  return c;
+}
+
+StatusOr<RenderJobOptions> JobOptions(const RenderArgs& a, const RigConfig& rig) {
+  RenderJobOptions o;
+  o.format = a.format == "files" ? RenderFormat::kFiles : RenderFormat::kZarr;
+  o.fps = a.fps;
+  o.fusion.max_points = a.points;
+  o.fusion.include_table = a.cloud_table;
+  o.fusion.include_hands = !a.no_cloud_hands;
+  o.fusion.seed = rig.seed;
+  o.renderer.threads = a.threads;
+  o.renderer.shadows = !a.no_shadows;
+  o.preview_png = a.preview;
+  o.preview_frame = a.preview_frame;
+  o.depth_noise.model = *ParseDepthNoise(a.depth_noise);
+  o.depth_noise.seed = a.depth_noise_seed;
+  VRG_ASSIGN_OR_RETURN(o.codec, ParseCodec(a.compression));
+  VRG_RETURN_IF_ERROR(CheckRenderMemory(rig, o));
+  return o;
+}
+
+void PrintRenderSummary(const RenderArgs& a, const std::string& file, const RenderReport& r) {
+  if (a.json) {
+    nlohmann::json j = r.ToJson();
+    j["recording"] = file;
+    j["group"] = a.out + "/" + r.group;
+    std::cout << j.dump() << std::endl;
+    return;
+  }
+  std::printf(
+      "%s -> %s/%s: %lld frames (%lld rendered, %lld already there) in %.1f s; per frame "
+      "%.1f ms render, %.1f ms fusion, %.1f ms write, %.2f MB on disk%s\n",
+      file.c_str(), a.out.c_str(), r.group.c_str(), static_cast<long long>(r.frames),
+      static_cast<long long>(r.frames_rendered), static_cast<long long>(r.frames_skipped), r.wall_s,
+      r.render_ms_per_frame, r.fusion_ms_per_frame, r.write_ms_per_frame,
+      1e-6 * r.bytes_per_frame(),
+      r.recording_complete ? "" : " (from a recording that was not closed cleanly)");
+}
+
+// One recording into the store, with its progress line and summary; false when it failed.
+bool RenderOne(const RenderArgs& a, const std::string& file, const RigConfig& rig,
+               const LightsConfig& lights, const RenderJobOptions& o, const ZarrStore& store) {
+  int64_t total = 0;  // an estimate for the progress line until the frames are selected
+  {
+    StatusOr<std::unique_ptr<RecordingReader>> r = RecordingReader::Open(file);
+    if (!r.ok()) {
+      ReportError(r.status().message());
+      return false;
+    }
+    total = static_cast<int64_t>(std::ceil((*r)->frames() * a.fps / (*r)->header().frame_rate_hz));
+    if (!(*r)->complete()) WarnIncomplete(**r);
+  }
+  ProgressReporter progress(
+      "render " + file, total, "frames",
+      {a.json ? ProgressReporter::Mode::kQuiet : ProgressReporter::Mode::kAuto});
+  StatusOr<RenderReport> r = RenderRecording(file, rig, lights, o, store, &progress);
+  progress.Finish();
+  if (!r.ok()) {
+    ReportError(r.status().message());
+    return false;
+  }
+  PrintRenderSummary(a, file, *r);
+  return true;
+}
+
 int RunRender(const RenderArgs& a) {
   StatusOr<RigConfig> rig = LoadRig(a.config.empty() ? a.rig : a.config);
   if (!rig.ok()) return ReportError(rig.status().message());
@@ -65,78 +143,16 @@ int RunRender(const RenderArgs& a) {
     ReportError("render: give recordings and --out (or --print-config); see --help");
     return 2;  // a usage error
   }
-  RenderJobOptions o;
-  o.format = a.format == "files" ? RenderFormat::kFiles : RenderFormat::kZarr;
-  o.fps = a.fps;
-  o.fusion.max_points = a.points;
-  o.fusion.include_table = a.cloud_table;
-  o.fusion.include_hands = !a.no_cloud_hands;
-  o.fusion.seed = rig->seed;
-  o.renderer.threads = a.threads;
-  o.renderer.shadows = !a.no_shadows;
-  o.preview_png = a.preview;
-  o.preview_frame = a.preview_frame;
-  o.depth_noise.model = *ParseDepthNoise(a.depth_noise);
-  o.depth_noise.seed = a.depth_noise_seed;
-  {
-    const size_t colon = a.compression.find(':');
-    o.codec.cname = a.compression.substr(0, colon);
-    if (colon != std::string::npos) {
-      char* end = nullptr;
-      o.codec.clevel = static_cast<int>(std::strtol(a.compression.c_str() + colon + 1, &end, 10));
-      if (!end || *end) o.codec.clevel = -1;
-    }
-    if (const Status c = o.codec.Check(); !c.ok())
-      return ReportError("--compression '" + a.compression + "': " + c.message());
-  }
-  const Status memory = CheckRenderMemory(*rig, o);
-  if (!memory.ok()) return ReportError(memory.message());
+  StatusOr<RenderJobOptions> o = JobOptions(a, *rig);
+  if (!o.ok()) return ReportError(o.status().message());
   // A store this run creates and renders nothing into (every recording refused) is removed again.
   const bool existed = std::filesystem::exists(a.out);
   StatusOr<ZarrStore> store = ZarrStore::Open(a.out, /*zarr_root=*/a.format == "zarr");
   if (!store.ok()) return ReportError(store.status().message());
   int failed = 0;
   for (size_t i = 0; i < a.recordings.size(); ++i) {
-    const std::string& file = a.recordings[i];
-    // The frame count for the progress bar.
-    int64_t total = 0;
-    {
-      StatusOr<std::unique_ptr<RecordingReader>> r = RecordingReader::Open(file);
-      if (!r.ok()) {
-        ReportError(r.status().message());
-        ++failed;
-        continue;
-      }
-      total =
-          static_cast<int64_t>(std::ceil((*r)->frames() * a.fps / (*r)->header().frame_rate_hz));
-      if (!(*r)->complete()) WarnIncomplete(**r);
-    }
-    ProgressReporter progress(
-        "render " + file, total, "frames",
-        {a.json ? ProgressReporter::Mode::kQuiet : ProgressReporter::Mode::kAuto});
-    if (!a.preview.empty() && i > 0) o.preview_png.clear();  // of the first recording
-    StatusOr<RenderReport> r = RenderRecording(file, *rig, *lights, o, *store, &progress);
-    progress.Finish();
-    if (!r.ok()) {
-      ReportError(r.status().message());
-      ++failed;
-      continue;
-    }
-    if (a.json) {
-      nlohmann::json j = r->ToJson();
-      j["recording"] = file;
-      j["group"] = a.out + "/" + r->group;
-      std::cout << j.dump() << std::endl;
-    } else {
-      std::printf(
-          "%s -> %s/%s: %lld frames (%lld rendered, %lld already there) in %.1f s; per frame "
-          "%.1f ms render, %.1f ms fusion, %.1f ms write, %.2f MB on disk%s\n",
-          file.c_str(), a.out.c_str(), r->group.c_str(), static_cast<long long>(r->frames),
-          static_cast<long long>(r->frames_rendered), static_cast<long long>(r->frames_skipped),
-          r->wall_s, r->render_ms_per_frame, r->fusion_ms_per_frame, r->write_ms_per_frame,
-          1e-6 * r->bytes_per_frame(),
-          r->recording_complete ? "" : " (from a recording that was not closed cleanly)");
-    }
+    if (i == 1) o->preview_png.clear();  // the preview is of the first recording
+    failed += !RenderOne(a, a.recordings[i], *rig, *lights, *o, *store);
   }
   if (!a.preview.empty() && failed == 0 && !a.json) std::printf("preview: %s\n", a.preview.c_str());
   if (!existed && failed == static_cast<int>(a.recordings.size())) {

@@ -59,7 +59,7 @@ StatusOr<std::vector<Chunk>> LoadChunks(const ZarrStore& store, const std::strin
                                         int64_t frames) {
   std::vector<Chunk> chunks;
   for (const RenderArrayInfo& info : RenderStoreArrays()) {
-    if (!info.per_frame) continue;
+    if (!info.per_frame || info.optional) continue;
     const std::string name = group + "/" + info.name;
     VRG_ASSIGN_OR_RETURN(const ZarrArraySpec spec, store.ReadArraySpec(name));
     if (!spec.compress) continue;
@@ -77,33 +77,41 @@ StatusOr<std::vector<Chunk>> LoadChunks(const ZarrStore& store, const std::strin
   return chunks;
 }
 
+// The demo's flattening episode recorded and rendered into DIR/renders.zarr; its frame count.
+StatusOr<int64_t> RecordAndRender(const std::string& dir, const std::string& episode) {
+  VolunteerOptions vo;
+  vo.task = Task::kFlattening;
+  vo.garment.category = Category::kTshirt;
+  vo.sim = DefaultEpisodeSimOptions(Category::kTshirt, vo.task);
+  EpisodeRecorderOptions ro;
+  ro.path = dir + "/" + episode + ".vrgrec";
+  ro.episode_id = episode;
+  ro.task = "flattening";
+  ro.wall_clock_unix_ns = 0;
+  {
+    EpisodeRecorder rec(ro, nullptr);
+    VRG_RETURN_IF_ERROR(RunEpisode(vo, &rec).status());
+  }
+  VRG_ASSIGN_OR_RETURN(const ZarrStore store, ZarrStore::Open(dir + "/renders.zarr"));
+  VRG_ASSIGN_OR_RETURN(const RenderReport r,
+                       RenderRecording(ro.path, *LoadRig("vrfolding"), *LoadLights("default"),
+                                       RenderJobOptions(), store, nullptr));
+  return r.frames;
+}
+
 int Main(int frames) {
   const char* tmp = std::getenv("TMPDIR");
   const std::string dir =
       std::string(tmp ? tmp : "/tmp") + "/vrg_storage_bench_" + std::to_string(getpid());
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  VolunteerOptions vo;
-  vo.task = Task::kFlattening;
-  vo.garment.category = Category::kTshirt;
-  vo.sim = DefaultEpisodeSimOptions(Category::kTshirt, vo.task);
-  EpisodeRecorderOptions ro;
-  ro.path = dir + "/flattening_Tshirt_000000.vrgrec";
-  ro.episode_id = "flattening_Tshirt_000000";
-  ro.task = "flattening";
-  ro.wall_clock_unix_ns = 0;
-  {
-    EpisodeRecorder rec(ro, nullptr);
-    StatusOr<EpisodeResult> r = RunEpisode(vo, &rec);
-    if (!r.ok()) return std::fprintf(stderr, "%s\n", r.status().message().c_str()), 1;
-  }
+  const std::string episode = "flattening_Tshirt_000000";
+  StatusOr<int64_t> rendered = RecordAndRender(dir, episode);
+  if (!rendered.ok()) return std::fprintf(stderr, "%s\n", rendered.status().message().c_str()), 1;
+  frames = static_cast<int>(std::min<int64_t>(frames, *rendered));
   StatusOr<ZarrStore> store = ZarrStore::Open(dir + "/renders.zarr");
-  RenderJobOptions rj;
-  StatusOr<RenderReport> rr =
-      RenderRecording(ro.path, *LoadRig("vrfolding"), *LoadLights("default"), rj, *store, nullptr);
-  if (!rr.ok()) return std::fprintf(stderr, "%s\n", rr.status().message().c_str()), 1;
-  frames = static_cast<int>(std::min<int64_t>(frames, rr->frames));
-  StatusOr<std::vector<Chunk>> chunks = LoadChunks(*store, ro.episode_id, frames);
+  StatusOr<std::vector<Chunk>> chunks = store.ok() ? LoadChunks(*store, episode, frames)
+                                                   : StatusOr<std::vector<Chunk>>(store.status());
   if (!chunks.ok()) return std::fprintf(stderr, "%s\n", chunks.status().message().c_str()), 1;
   std::printf(
       "storage_bench: flattening Tshirt seed 0, 2000 vertices, %d frames at 10 fps, "
