@@ -52,6 +52,19 @@ int AddFloats(tinygltf::Model* m, const std::vector<float>& data, int type, int 
   return static_cast<int>(m->accessors.size()) - 1;
 }
 
+// An index accessor (uint16 or uint32 triangles) over a new view.
+template <typename T>
+int AddIndices(tinygltf::Model* m, const std::vector<T>& indices) {
+  tinygltf::Accessor a;
+  a.bufferView = AddView(m, indices, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+  a.componentType = sizeof(T) == 2 ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
+                                   : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+  a.type = TINYGLTF_TYPE_SCALAR;
+  a.count = indices.size();
+  m->accessors.push_back(a);
+  return static_cast<int>(m->accessors.size()) - 1;
+}
+
 struct EpisodeFrames {
   std::vector<int64_t> selected;  // the recording's frame indices
   std::vector<FrameRecord> frames;
@@ -105,13 +118,7 @@ void AddGarment(const RecordingHeader& h, const EpisodeFrames& e, int time_input
       AddFloats(m, base, TINYGLTF_TYPE_VEC3, 3, true, TINYGLTF_TARGET_ARRAY_BUFFER);
   prim.attributes["COLOR_0"] =
       AddFloats(m, colour, TINYGLTF_TYPE_VEC3, 3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
-  tinygltf::Accessor idx;
-  idx.bufferView = AddView(m, indices, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-  idx.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-  idx.type = TINYGLTF_TYPE_SCALAR;
-  idx.count = indices.size();
-  m->accessors.push_back(idx);
-  prim.indices = static_cast<int>(m->accessors.size()) - 1;
+  prim.indices = AddIndices(m, indices);
   prim.material = 0;
   for (size_t k = 0; k < frames; ++k) {
     std::vector<float> d(3 * n);
@@ -158,13 +165,7 @@ int AddJointMesh(tinygltf::Model* m) {
   prim.mode = TINYGLTF_MODE_TRIANGLES;
   prim.attributes["POSITION"] =
       AddFloats(m, p, TINYGLTF_TYPE_VEC3, 3, true, TINYGLTF_TARGET_ARRAY_BUFFER);
-  tinygltf::Accessor idx;
-  idx.bufferView = AddView(m, f, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-  idx.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
-  idx.type = TINYGLTF_TYPE_SCALAR;
-  idx.count = f.size();
-  m->accessors.push_back(idx);
-  prim.indices = static_cast<int>(m->accessors.size()) - 1;
+  prim.indices = AddIndices(m, f);
   prim.material = 1;
   tinygltf::Mesh mesh;
   mesh.name = "joint";
