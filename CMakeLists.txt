@@ -31,6 +31,7 @@ find_package(ZLIB REQUIRED)                      # ZLIB::ZLIB, CRC32 of recordin
 find_package(TBB REQUIRED CONFIG)                # TBB::tbb, the renderer's tiles
 pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)  # PkgConfig::BLOSC, zarr chunks
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)      # PkgConfig::STB, textures and labels
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)  # PkgConfig::OSMESA, the GL backend (never with libGL)
 # PkgConfig::HIDAPI, only in devices/hid/hid_backend_hidapi.cc; the hidraw backend (one per binary).
 pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
 # PkgConfig::LIBUSB, only in devices/hid/hotplug_libusb.cc: arrival/removal notifications.

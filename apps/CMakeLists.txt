@@ -10,4 +10,5 @@ add_executable(vrgarment
   version.cc
   vrgarment.cc
 )
-target_link_libraries(vrgarment PRIVATE vrg_recorder vrg_validation vrg_bench CLI11::CLI11)
+target_link_libraries(vrgarment PRIVATE vrg_recorder vrg_validation vrg_bench vrg_render_gl
+                      CLI11::CLI11)

@@ -12,6 +12,7 @@
 #include "bench/render_benchmark.h"
 #include "core/time.h"
 #include "recording/recording_reader.h"
+#include "render/gl/gl_renderer.h"
 #include "render/render_store.h"
 #include "sim/garment/garment_generator.h"
 
@@ -33,6 +34,7 @@ struct RenderArgs {
   std::string format = "zarr";
   std::string compression = "lz4:1";
   std::string depth_noise = "none";
+  std::string backend = "embree";
   uint64_t depth_noise_seed = 0;
   bool json = false;
   bool print_config = false;
@@ -81,6 +83,8 @@ StatusOr<RenderJobOptions> JobOptions(const RenderArgs& a, const RigConfig& rig)
   o.preview_frame = a.preview_frame;
   o.depth_noise.model = *ParseDepthNoise(a.depth_noise);
   o.depth_noise.seed = a.depth_noise_seed;
+  o.backend = a.backend;
+  if (a.backend == "gl") o.renderer_factory = MakeGlViewRenderer;
   VRG_ASSIGN_OR_RETURN(o.codec, ParseCodec(a.compression));
   VRG_RETURN_IF_ERROR(CheckRenderMemory(rig, o));
   return o;
@@ -215,6 +219,12 @@ void AddRenderCommands(CLI::App* app, int* exit_code) {
                 "blosclz (byte shuffle): lz4:1 is the fastest; zstd:1 writes 16 % fewer bytes for "
                 "3x the compression time (docs/BENCHMARKS.md). A resumed group keeps its own")
       ->capture_default_str();
+  r->add_option("--backend", a->backend,
+                "embree (ray tracing, shadows and textures) or gl (OpenGL 3.3 on OSMesa's "
+                "llvmpipe, offscreen; no shadows or textures): the same outputs and store format; "
+                "a resumed group keeps its backend (docs/RENDERING.md)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"embree", "gl"}));
   r->add_option("--depth-noise", a->depth_noise,
                 "A depth sensor's noise on a copy of the depth (depth_noisy), from which the "
                 "cloud is fused: kinect (structured light) or l515 (time of flight); the exact "

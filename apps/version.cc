@@ -6,6 +6,7 @@
 
 #include "apps/commands.h"
 #include "core/build_info.h"
+#include "render/gl/gl_renderer.h"
 #include "sim/cloth/bullet_cloth.h"
 
 namespace vrg {
@@ -17,6 +18,7 @@ std::string VersionString() {
   s += "  Bullet " + BulletVersion() +
        ", Embree " RTC_VERSION_STRING ", OpenEXR " OPENEXR_VERSION_STRING
        ", CGAL " CGAL_VERSION_STR;
+  s += "\n  OpenGL backend: " + DescribeOsMesaGl();
   return s;
 }
 

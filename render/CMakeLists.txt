@@ -3,7 +3,7 @@
 # stay private to embree_renderer.cc, OpenEXR to image_files.cc.
 vrg_add_library(vrg_render
   SOURCES camera.cc depth_noise.cc embree_renderer.cc fusion.cc image_files.cc pixel_rows.cc render_config.cc
-          render_preview.cc render_store.cc render_store_layout.cc
+          render_preview.cc render_store.cc render_store_layout.cc view_renderer.cc
           files_render_sink.cc zarr_render_sink.cc
   PUBLIC vrg_recording vrg_zarr
   PRIVATE vrg_image embree TBB::tbb OpenEXR::OpenEXR PkgConfig::STB)
@@ -13,3 +13,6 @@ if(VRG_BUILD_TESTS)
                LIBS vrg_render vrg_cloth vrg_image)
   target_compile_definitions(render_test PRIVATE VRG_SCHEMAS="${PROJECT_SOURCE_DIR}/schemas")
 endif()
+
+# The OpenGL backend (OSMesa), a library of its own: render/gl/.
+add_subdirectory(gl)

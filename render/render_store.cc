@@ -24,6 +24,9 @@ Status RenderJobOptions::Check() const {
   VRG_RETURN_IF_ERROR(CheckOption(fusion.max_points >= 0 && fusion.max_points <= 10'000'000,
                                   "RenderJobOptions.fusion.max_points", "must be in [0, 1e7]"));
   VRG_RETURN_IF_ERROR(codec.Check());
+  VRG_RETURN_IF_ERROR(CheckOption(backend == "embree" || renderer_factory,
+                                  "RenderJobOptions.backend",
+                                  "'" + backend + "' needs its renderer_factory"));
   return renderer.Check();
 }
 
@@ -115,6 +118,7 @@ nlohmann::json RenderSettings(const RecordingHeader& h, const RigConfig& rig,
                              {"recording_garment_hash", h.garment_hash},
                              {"recording_episode_id", h.episode_id},
                              {"image_chunks", "frame_view"}};
+  if (o.backend != "embree") settings["backend"] = o.backend;
   if (o.depth_noise.model != DepthNoise::kNone) {
     settings["depth_noise"] = {{"model", DepthNoiseName(o.depth_noise.model)},
                                {"seed", o.depth_noise.seed}};
@@ -173,6 +177,18 @@ void AddSensorDepth(const DepthNoiseOptions& noise, const RenderVideo& video, in
   });
 }
 
+// A resumed group was rendered with the same backend (groups without `backend` are Embree's).
+Status CheckSameBackend(const nlohmann::json& existing, const RenderJobOptions& o,
+                        const std::string& group) {
+  const nlohmann::json settings = existing.value("settings", nlohmann::json::object());
+  const std::string before =
+      settings.is_object() ? settings.value("backend", std::string("embree")) : "embree";
+  if (before == o.backend) return Status::Ok();
+  return Status::InvalidArgument(group + ": rendered with the " + before +
+                                 " backend, and this run uses " + o.backend + "; use --backend " +
+                                 before + " to resume it, or another --out");
+}
+
 // Per-frame wall time by stage, summed over the frames rendered.
 struct StageTimes {
   int64_t render_ns = 0, fusion_ns = 0, write_ns = 0;
@@ -188,8 +204,10 @@ Status RenderFrames(RecordingReader* reader, const RenderVideo& video,
   const Materials materials = ResolveMaterials(lights_config, video.key);
   RendererOptions renderer_options = o.renderer;
   renderer_options.half_nocs = true;  // what the store keeps (and the EXR files)
-  VRG_ASSIGN_OR_RETURN(std::unique_ptr<EmbreeRenderer> renderer,
-                       EmbreeRenderer::Create(h.garment, h.sim, renderer_options));
+  VRG_ASSIGN_OR_RETURN(std::unique_ptr<ViewRenderer> renderer,
+                       o.renderer_factory
+                           ? o.renderer_factory(h.garment, h.sim, renderer_options)
+                           : MakeEmbreeViewRenderer(h.garment, h.sim, renderer_options));
   std::vector<ViewImages> views(video.cameras.size());
   for (int64_t k = 0; k < video.dims.frames; ++k) {
     if (sink->FrameDone(k)) {
@@ -201,7 +219,7 @@ Status RenderFrames(RecordingReader* reader, const RenderVideo& video,
     const int64_t t0 = MonotonicNowNs();
     VRG_RETURN_IF_ERROR(renderer->SetFrame(frame.positions, frame.hands));
     for (size_t v = 0; v < views.size(); ++v)
-      renderer->Render(video.cameras[v], lights, materials, &views[v]);
+      VRG_RETURN_IF_ERROR(renderer->RenderView(video.cameras[v], lights, materials, &views[v]));
     AddSensorDepth(o.depth_noise, video, k, &views);
     const int64_t t1 = MonotonicNowNs();
     times->render_ns += t1 - t0;
@@ -220,7 +238,7 @@ Status RenderFrames(RecordingReader* reader, const RenderVideo& video,
   VRG_ASSIGN_OR_RETURN(const FrameRecord frame, reader->ReadFrame(video.selected[pick.k]));
   VRG_RETURN_IF_ERROR(renderer->SetFrame(frame.positions, frame.hands));
   for (size_t v = 0; v < views.size(); ++v)
-    renderer->Render(video.cameras[v], lights, materials, &views[v]);
+    VRG_RETURN_IF_ERROR(renderer->RenderView(video.cameras[v], lights, materials, &views[v]));
   return WritePreviewSheet(o.preview_png, views, video.cameras, video.group, pick,
                            video.dims.frames);
 }
@@ -259,6 +277,7 @@ StatusOr<RenderReport> RenderRecording(const std::string& recording_path, const 
   if (existing.is_null()) {
     VRG_RETURN_IF_ERROR(sink->Create(attrs));
   } else {
+    VRG_RETURN_IF_ERROR(CheckSameBackend(existing, o, store.path() + "/" + report.group));
     if (!existing.contains("settings") || existing["settings"] != settings) {
       return Status::InvalidArgument(store.path() + "/" + report.group +
                                      ": already rendered with other settings (rig, lights, fps, "

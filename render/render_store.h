@@ -18,6 +18,7 @@
 #include "render/embree_renderer.h"
 #include "render/fusion.h"
 #include "render/render_config.h"
+#include "render/view_renderer.h"
 #include "zarr/zarr_store.h"
 
 namespace vrg {
@@ -39,6 +40,10 @@ struct RenderJobOptions {
   // The compressed arrays' blosc codec in a new group (a resumed group keeps its own); lz4 level 1
   // by default, the fastest to write and read (bench/storage_bench, docs/BENCHMARKS.md).
   BloscCodec codec;
+  // Which renderer draws the views: "embree" (renderer_factory empty) or another backend's name
+  // with its factory (render/gl/: "gl"). Stored in the settings; a resumed group keeps its own.
+  std::string backend = "embree";
+  ViewRendererFactory renderer_factory;
   // A depth sensor's noise on a copy of the depth, from which the cloud is fused (depth_noise.h);
   // its seed, with the video, frame and view, draws it.
   DepthNoiseOptions depth_noise;

@@ -67,12 +67,26 @@ TEST(CliTest, VersionNamesGitAndLibraries) {
 }
 
 TEST(CliTest, HelpOnEveryLevel) {
-  for (const char* args :
-       {"--help", "garment --help", "garment make --help", "garment import --help",
-        "garment info --help", "garment params --help", "garment batch --help", "simulate --help",
-        "bench --help", "bench sim --help", "record --help", "replay --help", "recording --help",
-        "recording info --help", "recording check --help", "recording recover --help",
-        "recording dump --help", "export gltf --help", "render --help", "validate --help"}) {
+  for (const char* args : {"--help",
+                           "garment --help",
+                           "garment make --help",
+                           "garment import --help",
+                           "garment info --help",
+                           "garment params --help",
+                           "garment batch --help",
+                           "simulate --help",
+                           "bench --help",
+                           "bench sim --help",
+                           "record --help",
+                           "replay --help",
+                           "recording --help",
+                           "recording info --help",
+                           "recording check --help",
+                           "recording recover --help",
+                           "recording dump --help",
+                           "export gltf --help",
+                           "render --help",
+                           "validate --help"}) {
     const CliRun r = Vrg(args);
     EXPECT_EQ(r.code, 0) << args;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << args << ": " << r.out;
@@ -204,6 +218,27 @@ TEST(CliTest, ImportedGarmentsGetLabelsAndFoldOrAreRefused) {
           "/rec_cat'");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("a Top garment, not a Tshirt"), std::string::npos) << r.out;
+}
+
+// The OpenGL backend renders the same store format; a group keeps the backend it was made with.
+TEST(CliTest, RenderWithTheGlBackendAndKeepItOnResume) {
+  const std::string dir = Dir() + "/gl_backend";
+  ASSERT_EQ(Vrg("record --task folding -c Skirt -s 3 -n 300 --out '" + dir + "'").code, 0);
+  const std::string rec = dir + "/folding_Skirt_000003.vrgrec";
+  CliRun r = Vrg("render '" + rec + "' --out '" + dir + "/gl.zarr' --backend gl --fps 2 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_GT(nlohmann::json::parse(r.out)["frames_rendered"].get<int>(), 5);
+  const nlohmann::json attrs = nlohmann::json::parse(
+      ReadFileToString(dir + "/gl.zarr/folding_Skirt_000003/.zattrs").value());
+  EXPECT_EQ(attrs["settings"]["backend"], "gl");
+  EXPECT_TRUE(attrs["complete"].get<bool>());
+  r = Vrg("render '" + rec + "' --out '" + dir + "/gl.zarr' --fps 2");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("rendered with the gl backend, and this run uses embree; use --backend gl"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(Vrg("render '" + rec + "' --out '" + dir + "/gl.zarr' --backend gl --fps 2").code, 0);
+  EXPECT_NE(Vrg("--version").out.find("OpenGL backend: OSMesa: "), std::string::npos);
 }
 
 TEST(CliTest, SameSeedSameBytes) {

@@ -1,0 +1,24 @@
+// An OpenGL 3.3 core context behind one small interface, so that the renderer does not know
+// whether it draws offscreen (OSMesa, software llvmpipe, no display) or into a window (GLFW).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "core/status.h"
+
+namespace vrg {
+
+class GlContext {
+ public:
+  virtual ~GlContext() = default;
+  // Makes the context current on the calling thread.
+  virtual Status MakeCurrent() = 0;
+  // "OSMesa: 4.5 (Core Profile) Mesa 22.3.6, llvmpipe (LLVM 15.0.6, 256 bits)".
+  virtual std::string Describe() const = 0;
+};
+
+// An offscreen OSMesa context (the renderer draws into its own framebuffers).
+StatusOr<std::unique_ptr<GlContext>> CreateOsMesaContext();
+
+}  // namespace vrg
