@@ -13,6 +13,7 @@
 #include "core/time.h"
 #include "recording/recording_reader.h"
 #include "render/gl/gl_renderer.h"
+#include "render/image_compare.h"
 #include "render/render_store.h"
 #include "sim/garment/garment_generator.h"
 
@@ -166,8 +167,35 @@ int RunRender(const RenderArgs& a) {
   return failed > 0 ? 1 : 0;
 }
 
-int RunBenchRender(bool json, int frames, int threads) {
-  StatusOr<RenderBenchmarkResult> r = RunRenderBenchmark(frames, threads);
+int RunRenderCompare(const std::string& a, const std::string& b, bool json) {
+  StatusOr<StoreComparison> c = CompareRenderStores(a, b);
+  if (!c.ok()) return ReportError(c.status().message());
+  nlohmann::json all = c->all.ToJson();
+  if (json) {
+    all["views"] = c->views;
+    all["groups"] = c->groups;
+    std::cout << all.dump(2) << "\n";
+    return 0;
+  }
+  auto line = [](const std::string& name, const nlohmann::json& g) {
+    std::printf("  %-32s masks %.4f %%, depth within 1 mm %.4f %%, NOCS %.2e, RGB PSNR %.1f dB\n",
+                name.c_str(), 100 * g["mask_agreement"].get<double>(),
+                100 * g["depth_within_1mm"].get<double>(), g["nocs_mean_difference"].get<double>(),
+                g["rgb_psnr_db"].get<double>());
+  };
+  std::printf(
+      "%s vs %s: %lld views of %zu recordings (depth and NOCS on garment pixels both see, "
+      "one-pixel erosion)\n",
+      a.c_str(), b.c_str(), static_cast<long long>(c->views), c->groups.size());
+  for (auto it = c->groups.begin(); it != c->groups.end(); ++it) line(it.key(), it.value());
+  line("all", all);
+  return 0;
+}
+
+int RunBenchRender(bool json, int frames, int threads, const std::string& backend) {
+  StatusOr<RenderBenchmarkResult> r =
+      backend == "gl" ? RunRenderBenchmark(frames, threads, "gl", MakeGlViewRenderer)
+                      : RunRenderBenchmark(frames, threads);
   if (!r.ok()) return ReportError(r.status().message());
   if (json) {
     std::cout << r->ToJson().dump(2) << "\n";
@@ -181,6 +209,11 @@ int RunBenchRender(bool json, int frames, int threads) {
       r->fps, r->render_ms, r->fusion_ms, r->write_ms);
   std::printf("  trace ceiling   %6.1f frames/s (refit + primary rays only)\n", r->ceiling_fps);
   std::printf("  ratio           %6.2f\n", r->ratio);
+  if (!r->backend.empty()) {
+    std::printf("  %-15s %6.1f frames/s (render %.1f ms per frame), %.2f of Embree's pipeline\n",
+                (r->backend + " pipeline").c_str(), r->backend_fps, r->backend_render_ms,
+                r->backend_ratio);
+  }
   return 0;
 }
 
@@ -259,7 +292,21 @@ void AddRenderCommands(CLI::App* app, int* exit_code) {
       ->check(CLI::Range(int64_t{-1}, int64_t{1} << 40));
   r->add_flag("--json", a->json, "One JSON line per recording");
   r->footer("Re-running the same command resumes: frames already in the store are skipped.");
-  r->callback([a, exit_code] { *exit_code = RunRender(*a); });
+  auto stores = std::make_shared<std::vector<std::string>>();
+  auto compare_json = std::make_shared<bool>(false);
+  CLI::App* cmp = r->add_subcommand(
+      "compare",
+      "How closely two render stores agree on the recordings both hold (another backend, rig or "
+      "build): masks, depth within 1 mm and NOCS on garment pixels both see, RGB PSNR");
+  cmp->add_option("stores", *stores, "Two render stores")->expected(2)->required();
+  cmp->add_flag("--json", *compare_json, "Machine-readable: the figures overall and per recording");
+  cmp->callback([stores, compare_json, exit_code] {
+    *exit_code = RunRenderCompare((*stores)[0], (*stores)[1], *compare_json);
+  });
+  r->callback([a, r, exit_code] {
+    if (r->got_subcommand("compare")) return;
+    *exit_code = RunRender(*a);
+  });
   CLI::App* bench = app->get_subcommand("bench");
   auto json = std::make_shared<bool>(false);
   auto frames = std::make_shared<int>(40);
@@ -272,10 +319,17 @@ void AddRenderCommands(CLI::App* app, int* exit_code) {
       ->capture_default_str()
       ->check(CLI::Range(1, 10000));
   b->add_option("--threads", *threads, "Tracing threads (0 = all cores)")->capture_default_str();
+  auto backend = std::make_shared<std::string>("embree");
+  b->add_option("--backend", *backend,
+                "gl: also run the OpenGL backend's full pipeline on the same frames, and give its "
+                "frames/s over Embree's")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"embree", "gl"}));
   b->add_flag("--json", *json,
-              "Machine-readable: fps, ceiling_fps, ratio, width, height, views, threads");
-  b->callback([json, frames, threads, exit_code] {
-    *exit_code = RunBenchRender(*json, *frames, *threads);
+              "Machine-readable: fps, ceiling_fps, ratio, width, height, views, threads, "
+              "backend_fps, backend_ratio");
+  b->callback([json, frames, threads, backend, exit_code] {
+    *exit_code = RunBenchRender(*json, *frames, *threads, *backend);
   });
 }
 

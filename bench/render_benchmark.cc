@@ -68,7 +68,9 @@ StatusOr<double> TraceOnly(const GarmentAsset& garment, const ClothSimOptions& s
 
 }  // namespace
 
-StatusOr<RenderBenchmarkResult> RunRenderBenchmark(int frames, int threads) {
+StatusOr<RenderBenchmarkResult> RunRenderBenchmark(int frames, int threads,
+                                                   const std::string& backend,
+                                                   const ViewRendererFactory& factory) {
   GarmentOptions go;  // Tshirt, seed 0, 2000 vertices
   VRG_ASSIGN_OR_RETURN(const GarmentAsset garment, MakeProceduralGarment(go));
   const ClothSimOptions sim = DefaultClothSimOptions(garment.category);
@@ -109,9 +111,23 @@ StatusOr<RenderBenchmarkResult> RunRenderBenchmark(int frames, int threads) {
   VRG_ASSIGN_OR_RETURN(const double trace_after_s,
                        TraceOnly(garment, sim, o.renderer, loaded, cams, &renderer_threads));
   const double trace_s = 0.5 * (trace_before_s + trace_after_s);
+  RenderBenchmarkResult r;
+  if (factory) {
+    RenderJobOptions other = o;
+    other.backend = backend;
+    other.renderer_factory = factory;
+    VRG_ASSIGN_OR_RETURN(const ZarrStore store2,
+                         ZarrStore::Open(dir + "/store_" + backend + ".zarr"));
+    const int64_t b0 = MonotonicNowNs();
+    VRG_ASSIGN_OR_RETURN(const RenderReport rb,
+                         RenderRecording(rec, rig, lights, other, store2, nullptr));
+    r.backend = backend;
+    r.backend_fps = frames / NsToSeconds(MonotonicNowNs() - b0);
+    r.backend_ratio = r.backend_fps / (frames / full_s);
+    r.backend_render_ms = rb.render_ms_per_frame;
+  }
   std::filesystem::remove_all(dir);
 
-  RenderBenchmarkResult r;
   r.width = cams[0].width;
   r.height = cams[0].height;
   r.views = static_cast<int>(cams.size());
@@ -137,7 +153,11 @@ nlohmann::json RenderBenchmarkResult::ToJson() const {
           {"frames", frames},
           {"render_ms", render_ms},
           {"fusion_ms", fusion_ms},
-          {"write_ms", write_ms}};
+          {"write_ms", write_ms},
+          {"backend", backend},
+          {"backend_fps", backend_fps},
+          {"backend_ratio", backend_ratio},
+          {"backend_render_ms", backend_render_ms}};
 }
 
 }  // namespace vrg

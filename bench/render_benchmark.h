@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/status.h"
+#include "render/view_renderer.h"
 
 namespace vrg {
 
@@ -18,10 +19,16 @@ struct RenderBenchmarkResult {
   double ceiling_fps = 0;                             // trace only
   double ratio = 0;                                   // fps / ceiling_fps
   double render_ms = 0, fusion_ms = 0, write_ms = 0;  // per frame, full pipeline
-  nlohmann::json ToJson() const;                      // every field by its name
+  // With a second backend: its full pipeline on the same frames, in the same run, and its
+  // frames/s over Embree's (0 when not run).
+  std::string backend;
+  double backend_fps = 0, backend_ratio = 0, backend_render_ms = 0;
+  nlohmann::json ToJson() const;  // every field by its name
 };
 
-// `threads` = 0: all cores.
-StatusOr<RenderBenchmarkResult> RunRenderBenchmark(int frames = 40, int threads = 0);
+// `threads` = 0: all cores. `backend` (with its factory) is run too, after Embree's pipeline.
+StatusOr<RenderBenchmarkResult> RunRenderBenchmark(int frames = 40, int threads = 0,
+                                                   const std::string& backend = "",
+                                                   const ViewRendererFactory& factory = nullptr);
 
 }  // namespace vrg

@@ -2,7 +2,7 @@
 # Embree backend, point-cloud fusion, the render store (zarr) and per-view files. Embree and TBB
 # stay private to embree_renderer.cc, OpenEXR to image_files.cc.
 vrg_add_library(vrg_render
-  SOURCES camera.cc depth_noise.cc embree_renderer.cc fusion.cc image_files.cc pixel_rows.cc render_config.cc
+  SOURCES camera.cc depth_noise.cc embree_renderer.cc image_compare.cc fusion.cc image_files.cc pixel_rows.cc render_config.cc
           render_preview.cc render_store.cc render_store_layout.cc view_renderer.cc
           files_render_sink.cc zarr_render_sink.cc
   PUBLIC vrg_recording vrg_zarr

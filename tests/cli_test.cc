@@ -239,6 +239,24 @@ TEST(CliTest, RenderWithTheGlBackendAndKeepItOnResume) {
       << r.err;
   EXPECT_EQ(Vrg("render '" + rec + "' --out '" + dir + "/gl.zarr' --backend gl --fps 2").code, 0);
   EXPECT_NE(Vrg("--version").out.find("OpenGL backend: OSMesa: "), std::string::npos);
+  // `render compare` gives the cross-check's figures for any two stores.
+  ASSERT_EQ(Vrg("render '" + rec + "' --out '" + dir + "/embree.zarr' --fps 2").code, 0);
+  r = Vrg("render compare '" + dir + "/gl.zarr' '" + dir + "/embree.zarr' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json c = nlohmann::json::parse(r.out);
+  EXPECT_GE(c["mask_agreement"].get<double>(), 0.995) << c;
+  EXPECT_GE(c["depth_within_1mm"].get<double>(), 0.995) << c;
+  EXPECT_LE(c["nocs_mean_difference"].get<double>(), 2e-3) << c;
+  EXPECT_GE(c["rgb_psnr_db"].get<double>(), 30) << c;
+  EXPECT_LT(c["rgb_psnr_db"].get<double>(), 99) << c;  // not the same bytes
+  EXPECT_GT(c["views"].get<int>(), 20);
+  r = Vrg("render compare '" + dir + "/embree.zarr' '" + dir + "/embree.zarr'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("all                              masks 100.0000 %"), std::string::npos)
+      << r.out;
+  r = Vrg("render compare '" + dir + "/embree.zarr' '" + dir + "/absent.zarr'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("absent.zarr: no such render store"), std::string::npos) << r.err;
 }
 
 TEST(CliTest, SameSeedSameBytes) {

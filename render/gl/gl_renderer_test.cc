@@ -4,58 +4,13 @@
 
 #include <cmath>
 
+#include "render/image_compare.h"
 #include "sim/cloth/cloth_sim.h"
 #include "sim/cloth/hand_model.h"
 #include "sim/garment/garment_generator.h"
 
 namespace vrg {
 namespace {
-
-struct Agreement {
-  double mask = 0;       // share of pixels with the same label
-  double depth_1mm = 0;  // of eroded garment pixels both see: share within 1 mm
-  double nocs_mean = 0;  // mean |NOCS difference| over those pixels (per channel)
-  double psnr_db = 0;    // RGB, all pixels
-  int64_t compared = 0;  // eroded garment pixels
-};
-
-// Garment pixels whose 8 neighbours are garment in both images: away from the silhouette.
-Agreement Compare(const ViewImages& a, const ViewImages& b) {
-  Agreement r;
-  const int w = a.width, h = a.height;
-  const size_t n = static_cast<size_t>(w) * h;
-  int64_t same = 0, within = 0;
-  double nocs = 0, sq = 0;
-  for (size_t i = 0; i < n; ++i) {
-    same += a.mask[i] == b.mask[i];
-    for (int c = 0; c < 3; ++c) {
-      const double d = double(a.rgb[3 * i + c]) - b.rgb[3 * i + c];
-      sq += d * d;
-    }
-  }
-  for (int y = 1; y + 1 < h; ++y) {
-    for (int x = 1; x + 1 < w; ++x) {
-      bool inner = true;
-      for (int dy = -1; dy <= 1 && inner; ++dy)
-        for (int dx = -1; dx <= 1 && inner; ++dx) {
-          const size_t j = static_cast<size_t>(y + dy) * w + x + dx;
-          inner = a.mask[j] == kMaskGarment && b.mask[j] == kMaskGarment;
-        }
-      if (!inner) continue;
-      const size_t i = static_cast<size_t>(y) * w + x;
-      ++r.compared;
-      within += std::abs(a.depth[i] - b.depth[i]) <= 0.001f;
-      const Vec3f na = a.Nocs(i), nb = b.Nocs(i);
-      nocs += (std::abs(na.x - nb.x) + std::abs(na.y - nb.y) + std::abs(na.z - nb.z)) / 3;
-    }
-  }
-  r.mask = double(same) / n;
-  r.depth_1mm = r.compared ? double(within) / r.compared : 0;
-  r.nocs_mean = r.compared ? nocs / r.compared : 0;
-  const double mse = sq / (3.0 * n);
-  r.psnr_db = mse > 0 ? 10 * std::log10(255.0 * 255.0 / mse) : 99;
-  return r;
-}
 
 // The same garment, table, hands, lights and cameras through both backends: the labels agree
 // (the cross-check thresholds of docs/RENDERING.md) and the colours nearly so.
@@ -100,15 +55,15 @@ TEST(GlRenderer, AgreesWithEmbreeOnEveryCategory) {
       ViewImages a, b;
       (*embree)->Render(cam, ResolveLights(lights, 0), lights.materials, &a);
       ASSERT_TRUE((*gl)->Render(cam, ResolveLights(lights, 0), lights.materials, &b).ok());
-      const Agreement r = Compare(a, b);
+      const ViewAgreement r = CompareViews(a, b);
       SCOPED_TRACE(std::string(CategoryName(c)) + " " + cam.name);
       EXPECT_GT(r.compared, 5000);
-      EXPECT_GE(r.mask, 0.995);
-      EXPECT_GE(r.depth_1mm, 0.995);
-      EXPECT_LE(r.nocs_mean, 2e-3);
-      EXPECT_GE(r.psnr_db, 30);
+      EXPECT_GE(r.mask(), 0.995);
+      EXPECT_GE(r.depth_1mm(), 0.995);
+      EXPECT_LE(r.nocs_mean(), 2e-3);
+      EXPECT_GE(r.psnr_db(), 30);
       std::printf("%s %s: mask %.5f, depth<=1mm %.5f, NOCS %.2e, PSNR %.1f dB\n", CategoryName(c),
-                  cam.name.c_str(), r.mask, r.depth_1mm, r.nocs_mean, r.psnr_db);
+                  cam.name.c_str(), r.mask(), r.depth_1mm(), r.nocs_mean(), r.psnr_db());
     }
   }
 }
