@@ -32,6 +32,9 @@ find_package(TBB REQUIRED CONFIG)                # TBB::tbb, the renderer's tile
 pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)  # PkgConfig::BLOSC, zarr chunks
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)      # PkgConfig::STB, textures and labels
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)  # PkgConfig::OSMESA, the GL backend (never with libGL)
+find_package(glfw3 3.3 REQUIRED CONFIG)                  # glfw: the viewer's window
+set(OpenGL_GL_PREFERENCE GLVND)
+find_package(OpenGL REQUIRED)                            # OpenGL::GL: the viewer only
 # PkgConfig::HIDAPI, only in devices/hid/hid_backend_hidapi.cc; the hidraw backend (one per binary).
 pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
 # PkgConfig::LIBUSB, only in devices/hid/hotplug_libusb.cc: arrival/removal notifications.

@@ -8,7 +8,13 @@ add_executable(vrgarment
   sim_commands.cc
   validate_commands.cc
   version.cc
+  view_command.cc
   vrgarment.cc
 )
-target_link_libraries(vrgarment PRIVATE vrg_recorder vrg_validation vrg_bench vrg_render_gl
+target_link_libraries(vrgarment PRIVATE vrg_recorder vrg_validation vrg_bench vrg_gl_osmesa
                       CLI11::CLI11)
+
+# `vrgarment-view`, the GLFW viewer that `vrgarment view` runs: its own executable, since it draws
+# with libGL and `vrgarment` links OSMesa's GL.
+add_executable(vrgarment-view view_main.cc)
+target_link_libraries(vrgarment-view PRIVATE vrg_gl_window vrg_image glfw CLI11::CLI11)

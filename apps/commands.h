@@ -23,5 +23,7 @@ void AddDevicesCommands(CLI::App* app, int* exit_code);
 
 // Prints "vrgarment: error: MESSAGE" to stderr and returns the exit code for a failed command.
 int ReportError(const std::string& message);
+// `vrgarment view`: runs the viewer executable beside this one (vrgarment-view).
+void AddViewCommand(CLI::App* app, int* exit_code);
 
 }  // namespace vrg

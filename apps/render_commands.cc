@@ -12,7 +12,7 @@
 #include "bench/render_benchmark.h"
 #include "core/time.h"
 #include "recording/recording_reader.h"
-#include "render/gl/gl_renderer.h"
+#include "render/gl/osmesa/osmesa_context.h"
 #include "render/image_compare.h"
 #include "render/render_store.h"
 #include "sim/garment/garment_generator.h"

@@ -6,7 +6,7 @@
 
 #include "apps/commands.h"
 #include "core/build_info.h"
-#include "render/gl/gl_renderer.h"
+#include "render/gl/osmesa/osmesa_context.h"
 #include "sim/cloth/bullet_cloth.h"
 
 namespace vrg {

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
       "recordings\n"
       "  vrgarment recording info recordings/folding_Tshirt_000001.vrgrec\n"
       "  vrgarment render recordings/*.vrgrec --rig vrfolding --out renders.zarr --fps 10\n"
+      "  vrgarment view recordings/folding_Tshirt_000001.vrgrec\n"
       "  vrgarment export vrfolding renders.zarr --out dataset.zarr && vrgarment split "
       "dataset.zarr");
   int exit_code = 0;
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
   vrg::AddDatasetCommands(&app, &exit_code);
   vrg::AddValidateCommands(&app, &exit_code);
   vrg::AddDevicesCommands(&app, &exit_code);
+  vrg::AddViewCommand(&app, &exit_code);
   // A write past `ulimit -f` must fail with EFBIG ("File too large") where it happens, so the
   // stage reports it and cleans up, instead of the process dying of SIGXFSZ.
   std::signal(SIGXFSZ, SIG_IGN);

@@ -61,6 +61,13 @@ add_test(NAME interop.gltf_blender
           --python ${PROJECT_SOURCE_DIR}/python
           --work ${CMAKE_CURRENT_BINARY_DIR}/interop_gltf_blender)
 
+# The GLFW viewer under Xvfb: a screenshot through a rig camera equals the OSMesa render of the
+# frame; the interactive loop runs; no display gives the DISPLAY error.
+add_test(NAME interop.viewer_xvfb
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/interop/check_viewer.py
+          --vrgarment $<TARGET_FILE:vrgarment>
+          --work ${CMAKE_CURRENT_BINARY_DIR}/interop_viewer)
+
 # A VR-Folding export read by Debian's zarr-python as GarmentTracking's loader would (layout,
 # dtypes, attributes, key order, loader constraints, volumes) and the split vs numpy.
 add_test(NAME interop.vrfolding_dataset

@@ -1,5 +1,7 @@
 // An OpenGL 3.3 core context behind one small interface, so that the renderer does not know
-// whether it draws offscreen (OSMesa, software llvmpipe, no display) or into a window (GLFW).
+// whether it draws offscreen (osmesa/: software llvmpipe, no display) or into a window (glfw/).
+// The renderer's library calls GL without linking it: each executable links exactly one GL
+// implementation (OSMesa's, or libGL with GLFW), never both.
 #pragma once
 
 #include <memory>
@@ -17,8 +19,5 @@ class GlContext {
   // "OSMesa: 4.5 (Core Profile) Mesa 22.3.6, llvmpipe (LLVM 15.0.6, 256 bits)".
   virtual std::string Describe() const = 0;
 };
-
-// An offscreen OSMesa context (the renderer draws into its own framebuffers).
-StatusOr<std::unique_ptr<GlContext>> CreateOsMesaContext();
 
 }  // namespace vrg

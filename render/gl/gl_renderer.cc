@@ -99,6 +99,7 @@ struct GlRenderer::Impl {
   GLuint fbo = 0, depth_buffer = 0;
   GLuint targets[4] = {0, 0, 0, 0};
   int width = 0, height = 0;
+  bool wireframe = false;
   std::vector<uint8_t> rgba;
   std::vector<float> floats;
 
@@ -385,7 +386,9 @@ Status GlRenderer::Render(const Camera& camera, const std::vector<Light>& lights
   glClearBufferuiv(GL_COLOR, 3, no_label);
   glClear(GL_DEPTH_BUFFER_BIT);
   m.SetUniforms(camera, lights);
+  glPolygonMode(GL_FRONT_AND_BACK, m.wireframe ? GL_LINE : GL_FILL);
   m.Draw(materials);
+  glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
   m.ReadBack(out);
   const GLenum error = glGetError();
   if (error != GL_NO_ERROR) return Status::Internal("GL: error " + std::to_string(error));
@@ -393,6 +396,26 @@ Status GlRenderer::Render(const Camera& camera, const std::vector<Light>& lights
 }
 
 std::string GlRenderer::Describe() const { return impl_->context->Describe(); }
+
+void GlRenderer::SetDrawOptions(bool wireframe, bool hands) {
+  impl_->wireframe = wireframe;
+  impl_->options.hands = hands;
+}
+
+void GlRenderer::Present(bool nocs, int width, int height) {
+  Impl& m = *impl_;
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, m.fbo);
+  glReadBuffer(kTargets[nocs ? 2 : 0]);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+  glViewport(0, 0, width, height);
+  glClearColor(0.1f, 0.1f, 0.1f, 1);
+  glClear(GL_COLOR_BUFFER_BIT);
+  // Keep the aspect ratio: letterbox inside the window.
+  const double s = std::min(double(width) / m.width, double(height) / m.height);
+  const int w = int(m.width * s), h = int(m.height * s), x = (width - w) / 2, y = (height - h) / 2;
+  glBlitFramebuffer(0, 0, m.width, m.height, x, y, x + w, y + h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+}
 
 namespace {
 
@@ -414,18 +437,8 @@ class GlViewRenderer : public ViewRenderer {
 
 }  // namespace
 
-StatusOr<std::unique_ptr<ViewRenderer>> MakeGlViewRenderer(const GarmentAsset& garment,
-                                                           const ClothSimOptions& sim,
-                                                           const RendererOptions& options) {
-  VRG_ASSIGN_OR_RETURN(std::unique_ptr<GlContext> context, CreateOsMesaContext());
-  VRG_ASSIGN_OR_RETURN(std::unique_ptr<GlRenderer> r,
-                       GlRenderer::Create(std::move(context), garment, sim, options));
-  return std::unique_ptr<ViewRenderer>(new GlViewRenderer(std::move(r)));
-}
-
-std::string DescribeOsMesaGl() {
-  StatusOr<std::unique_ptr<GlContext>> c = CreateOsMesaContext();
-  return c.ok() ? (*c)->Describe() : c.status().message();
+std::unique_ptr<ViewRenderer> AsViewRenderer(std::unique_ptr<GlRenderer> renderer) {
+  return std::make_unique<GlViewRenderer>(std::move(renderer));
 }
 
 }  // namespace vrg

@@ -38,18 +38,20 @@ class GlRenderer {
                 ViewImages* out);
   std::string Describe() const;
 
+  // For the viewer: wireframe polygons, and whether the hands are drawn (from the next Render).
+  void SetDrawOptions(bool wireframe, bool hands);
+  // Copies the last Render's colour (`nocs` false) or NOCS target into the current context's
+  // default framebuffer, scaled to `width` x `height` pixels.
+  void Present(bool nocs, int width, int height);
+
  private:
   struct Impl;
   explicit GlRenderer(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
 
-// The GL backend behind the render job's interface, on a new OSMesa context each.
-StatusOr<std::unique_ptr<ViewRenderer>> MakeGlViewRenderer(const GarmentAsset& garment,
-                                                           const ClothSimOptions& sim,
-                                                           const RendererOptions& options);
-// "OSMesa: <GL version>, <renderer>", or why no context could be made.
-std::string DescribeOsMesaGl();
+// The renderer behind the render job's interface, on `context`.
+std::unique_ptr<ViewRenderer> AsViewRenderer(std::unique_ptr<GlRenderer> renderer);
 
 // The clip-from-view matrix (column-major) of a pinhole camera for OpenGL, such that window pixel
 // centres are OpenCV's: x_w = u + 0.5 and y_w = H - (v + 0.5).

@@ -1,9 +1,8 @@
-#include "render/gl/gl_renderer.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 
+#include "render/gl/osmesa/osmesa_context.h"
 #include "render/image_compare.h"
 #include "sim/cloth/cloth_sim.h"
 #include "sim/cloth/hand_model.h"

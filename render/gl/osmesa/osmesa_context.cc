@@ -1,8 +1,8 @@
+#include "render/gl/osmesa/osmesa_context.h"
+
 #include <GL/osmesa.h>
 
 #include <vector>
-
-#include "render/gl/gl_context.h"
 
 namespace vrg {
 namespace {
@@ -51,6 +51,20 @@ StatusOr<std::unique_ptr<GlContext>> CreateOsMesaContext() {
   auto out = std::make_unique<OsMesaContext>(ctx);
   VRG_RETURN_IF_ERROR(out->MakeCurrent());
   return std::unique_ptr<GlContext>(std::move(out));
+}
+
+StatusOr<std::unique_ptr<ViewRenderer>> MakeGlViewRenderer(const GarmentAsset& garment,
+                                                           const ClothSimOptions& sim,
+                                                           const RendererOptions& options) {
+  VRG_ASSIGN_OR_RETURN(std::unique_ptr<GlContext> context, CreateOsMesaContext());
+  VRG_ASSIGN_OR_RETURN(std::unique_ptr<GlRenderer> r,
+                       GlRenderer::Create(std::move(context), garment, sim, options));
+  return AsViewRenderer(std::move(r));
+}
+
+std::string DescribeOsMesaGl() {
+  StatusOr<std::unique_ptr<GlContext>> c = CreateOsMesaContext();
+  return c.ok() ? (*c)->Describe() : c.status().message();
 }
 
 }  // namespace vrg

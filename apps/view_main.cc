@@ -1,0 +1,313 @@
+// `vrgarment-view` (run as `vrgarment view`): a GLFW window that plays a recording through the GL
+// renderer. Its own executable: it draws with libGL, which must not meet the OSMesa of
+// `vrgarment` in one process.
+//
+// Keys: space play/pause, right/left step, up/down speed x2 / /2, home/end first/last frame,
+// [ and ] jump 10 %, 0 free camera, 1-9 a rig camera, N NOCS colours, W wireframe, H hands,
+// P screenshot, Q or Esc quit. Mouse (free camera): left drag orbits, right drag pans, the wheel
+// zooms. The title shows the frame, time, phase, grasps and speed.
+#include <CLI/CLI.hpp>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "image/png.h"
+#include "recording/recording_reader.h"
+#include "render/gl/gl_renderer.h"
+#include "render/gl/glfw/glfw_context.h"
+#include "render/render_store.h"
+
+namespace vrg {
+namespace {
+
+struct ViewArgs {
+  std::string recording, rig = "vrfolding", out;
+  int64_t screenshot_at = -1;
+  int camera = -1;  // -1: the free camera
+  int width = 960, height = 720;
+  int64_t loop_frames = -1;  // stop the interactive loop after this many drawn frames (tests)
+};
+
+// The orbiting camera: yaw and pitch (rad) about a target, at a distance (m).
+struct Orbit {
+  Vec3d target;
+  double yaw = 0.6, pitch = 0.7, distance = 1.8;
+  Camera ToCamera(int w, int h) const {
+    Camera c;
+    c.name = "free";
+    c.width = w, c.height = h;
+    c.fx = c.fy = 0.5 * h / std::tan(0.5 * 50 * M_PI / 180);
+    c.cx = 0.5 * w - 0.5, c.cy = 0.5 * h - 0.5;
+    const Vec3d eye =
+        target + Vec3d(distance * std::cos(pitch) * std::sin(yaw), distance * std::sin(pitch),
+                       distance * std::cos(pitch) * std::cos(yaw));
+    c.cam_from_world = LookAt(eye, target, {0, 1, 0});
+    return c;
+  }
+};
+
+struct Viewer {
+  std::unique_ptr<RecordingReader> reader;
+  std::unique_ptr<GlRenderer> renderer;
+  GlfwWindow* window = nullptr;
+  std::vector<Camera> rig;
+  std::vector<std::string> phase_at;  // per frame
+  LightsConfig lights;
+  Orbit orbit;
+  int camera = -1;
+  int64_t frame = 0;
+  double speed = 1, clock_s = 0;
+  bool playing = true, nocs = false, wireframe = false, hands = true, screenshot = false;
+  double mouse_x = 0, mouse_y = 0;
+  int button = -1;
+  ViewImages images;
+};
+
+Viewer* ViewerOf(GLFWwindow* w) { return static_cast<Viewer*>(glfwGetWindowUserPointer(w)); }
+
+void OnKey(GLFWwindow* w, int key, int, int action, int) {
+  if (action == GLFW_RELEASE) return;
+  Viewer& v = *ViewerOf(w);
+  const int64_t last = v.reader->frames() - 1;
+  const double rate = v.reader->header().frame_rate_hz;
+  auto go = [&](int64_t f) {
+    v.frame = std::clamp<int64_t>(f, 0, last);
+    v.clock_s = v.frame / rate;
+  };
+  switch (key) {
+    case GLFW_KEY_SPACE:
+      v.playing = !v.playing;
+      break;
+    case GLFW_KEY_RIGHT:
+      v.playing = false, go(v.frame + 1);
+      break;
+    case GLFW_KEY_LEFT:
+      v.playing = false, go(v.frame - 1);
+      break;
+    case GLFW_KEY_UP:
+      v.speed = std::min(v.speed * 2, 16.0);
+      break;
+    case GLFW_KEY_DOWN:
+      v.speed = std::max(v.speed / 2, 1.0 / 16);
+      break;
+    case GLFW_KEY_HOME:
+      go(0);
+      break;
+    case GLFW_KEY_END:
+      go(last);
+      break;
+    case GLFW_KEY_LEFT_BRACKET:
+      go(v.frame - (last + 1) / 10);
+      break;
+    case GLFW_KEY_RIGHT_BRACKET:
+      go(v.frame + (last + 1) / 10);
+      break;
+    case GLFW_KEY_N:
+      v.nocs = !v.nocs;
+      break;
+    case GLFW_KEY_W:
+      v.wireframe = !v.wireframe;
+      break;
+    case GLFW_KEY_H:
+      v.hands = !v.hands;
+      break;
+    case GLFW_KEY_P:
+      v.screenshot = true;
+      break;
+    case GLFW_KEY_Q:
+    case GLFW_KEY_ESCAPE:
+      glfwSetWindowShouldClose(w, GLFW_TRUE);
+      break;
+    default:
+      if (key >= GLFW_KEY_0 && key <= GLFW_KEY_9) {
+        const int k = key - GLFW_KEY_1;
+        v.camera = key == GLFW_KEY_0 || k >= static_cast<int>(v.rig.size()) ? -1 : k;
+      }
+  }
+}
+
+void OnCursor(GLFWwindow* w, double x, double y) {
+  Viewer& v = *ViewerOf(w);
+  const double dx = x - v.mouse_x, dy = y - v.mouse_y;
+  v.mouse_x = x, v.mouse_y = y;
+  if (v.button == GLFW_MOUSE_BUTTON_LEFT) {
+    v.orbit.yaw -= 0.01 * dx;
+    v.orbit.pitch = std::clamp(v.orbit.pitch + 0.01 * dy, -1.5, 1.5);
+  } else if (v.button == GLFW_MOUSE_BUTTON_RIGHT) {
+    const double s = 0.0015 * v.orbit.distance;
+    v.orbit.target.x -= s * (dx * std::cos(v.orbit.yaw));
+    v.orbit.target.z += s * (dx * std::sin(v.orbit.yaw));
+    v.orbit.target.y += s * dy;
+  }
+}
+
+void OnButton(GLFWwindow* w, int button, int action, int) {
+  ViewerOf(w)->button = action == GLFW_PRESS ? button : -1;
+}
+
+void OnScroll(GLFWwindow* w, double, double dy) {
+  Orbit& o = ViewerOf(w)->orbit;
+  o.distance = std::clamp(o.distance * std::pow(0.9, dy), 0.2, 10.0);
+}
+
+// The phase each frame falls in, from the recording's events.
+std::vector<std::string> Phases(const RecordingReader& r) {
+  std::vector<std::string> out;
+  std::string phase;
+  (void)r.ForEach([&](const InputRecord*, const FrameRecord* f) {
+    if (!f) return Status::Ok();
+    const nlohmann::json ev = nlohmann::json::parse(f->events_json, nullptr, false);
+    if (ev.is_array())
+      for (const auto& e : ev)
+        if (e.value("type", "") == "phase") phase = e.value("name", "");
+    out.push_back(phase);
+    return Status::Ok();
+  });
+  return out;
+}
+
+// Renders the current frame through the chosen camera into v.images (and the window's targets).
+Status DrawFrame(Viewer& v, int width, int height) {
+  VRG_ASSIGN_OR_RETURN(const FrameRecord f, v.reader->ReadFrame(v.frame));
+  v.renderer->SetDrawOptions(v.wireframe, v.hands);
+  VRG_RETURN_IF_ERROR(v.renderer->SetFrame(f.positions, f.hands));
+  const Camera cam = v.camera >= 0 ? v.rig[v.camera] : v.orbit.ToCamera(width, height);
+  VRG_RETURN_IF_ERROR(
+      v.renderer->Render(cam, ResolveLights(v.lights, 0), v.lights.materials, &v.images));
+  char title[256];
+  int grasps = (f.grip_vertex_ids[0][0] >= 0) + (f.grip_vertex_ids[1][0] >= 0);
+  std::snprintf(
+      title, sizeof(title), "%s  frame %lld/%lld  %.2f s  %s  %d grasp(s)  %s x%.3g%s",
+      v.reader->header().episode_id.c_str(), static_cast<long long>(v.frame),
+      static_cast<long long>(v.reader->frames() - 1), v.frame / v.reader->header().frame_rate_hz,
+      v.frame < static_cast<int64_t>(v.phase_at.size()) ? v.phase_at[v.frame].c_str() : "", grasps,
+      cam.name.c_str(), v.speed, v.playing ? "" : " (paused)");
+  v.window->SetTitle(title);
+  return Status::Ok();
+}
+
+Status WriteScreenshot(const Viewer& v, const std::string& path) {
+  return WritePngRgb(path, v.images.width, v.images.height,
+                     std::vector<uint8_t>(v.images.rgb.begin(), v.images.rgb.end()));
+}
+
+StatusOr<Viewer> OpenViewer(const ViewArgs& a, GlfwWindow* window,
+                            std::unique_ptr<GlfwWindow>* owned) {
+  Viewer v;
+  VRG_ASSIGN_OR_RETURN(v.reader, RecordingReader::Open(a.recording));
+  if (v.reader->frames() == 0) return Status::InvalidArgument(a.recording + ": no frames");
+  const RecordingHeader& h = v.reader->header();
+  VRG_ASSIGN_OR_RETURN(const RigConfig rig, LoadRig(a.rig));
+  VRG_ASSIGN_OR_RETURN(v.lights, LoadLights("default"));
+  VRG_ASSIGN_OR_RETURN(const FrameRecord first, v.reader->ReadFrame(0));
+  Box3d box;
+  for (const Vec3f& p : first.positions) box.Extend(ToDouble(p));
+  // The rig's cameras as `render` draws them for this recording (the ring aims at frame 0's box).
+  v.rig = ResolveCameras(rig, VideoKey(h.episode_id), box.Center());
+  v.orbit.target = box.Center();
+  v.phase_at = Phases(*v.reader);
+  v.window = window;
+  RendererOptions ro;
+  VRG_ASSIGN_OR_RETURN(v.renderer, GlRenderer::Create(std::move(*owned), h.garment, h.sim, ro));
+  v.camera = a.camera;
+  if (v.camera >= static_cast<int>(v.rig.size()))
+    return Status::InvalidArgument("--camera " + std::to_string(a.camera) + ": the rig has " +
+                                   std::to_string(v.rig.size()) + " cameras");
+  return v;
+}
+
+int Run(const ViewArgs& a) {
+  const bool scripted = a.screenshot_at >= 0;
+  StatusOr<std::unique_ptr<GlfwWindow>> window =
+      CreateGlfwWindow(a.width, a.height, "vrgarment view", /*visible=*/!scripted);
+  if (!window.ok())
+    return std::fprintf(stderr, "vrgarment: error: %s\n", window.status().message().c_str()), 1;
+  GlfwWindow* w = window->get();
+  StatusOr<Viewer> opened = OpenViewer(a, w, &*window);
+  if (!opened.ok())
+    return std::fprintf(stderr, "vrgarment: error: %s\n", opened.status().message().c_str()), 1;
+  Viewer& v = *opened;
+  if (scripted) {
+    v.frame = std::min(a.screenshot_at, v.reader->frames() - 1);
+    const Status s = DrawFrame(v, a.width, a.height);
+    const Status out = s.ok() ? WriteScreenshot(v, a.out) : s;
+    if (!out.ok()) return std::fprintf(stderr, "vrgarment: error: %s\n", out.message().c_str()), 1;
+    std::printf("%s: frame %lld through %s -> %s\n", a.recording.c_str(),
+                static_cast<long long>(v.frame),
+                v.camera >= 0 ? v.rig[v.camera].name.c_str() : "free", a.out.c_str());
+    return 0;
+  }
+  glfwSetWindowUserPointer(w->window(), &v);
+  glfwSetKeyCallback(w->window(), OnKey);
+  glfwSetCursorPosCallback(w->window(), OnCursor);
+  glfwSetMouseButtonCallback(w->window(), OnButton);
+  glfwSetScrollCallback(w->window(), OnScroll);
+  double last = glfwGetTime();
+  for (int64_t drawn = 0; !w->ShouldClose() && drawn != a.loop_frames; ++drawn) {
+    const double now = glfwGetTime();
+    if (v.playing) {
+      v.clock_s += (now - last) * v.speed;
+      v.frame =
+          std::min<int64_t>(static_cast<int64_t>(v.clock_s * v.reader->header().frame_rate_hz),
+                            v.reader->frames() - 1);
+    }
+    last = now;
+    int fw = 0, fh = 0;
+    w->FramebufferSize(&fw, &fh);
+    const Status s = DrawFrame(v, std::max(fw, 16), std::max(fh, 16));
+    if (!s.ok()) return std::fprintf(stderr, "vrgarment: error: %s\n", s.message().c_str()), 1;
+    if (v.screenshot) {
+      const std::string path =
+          "view_" + v.reader->header().episode_id + "_" + std::to_string(v.frame) + ".png";
+      const Status st = WriteScreenshot(v, path);
+      std::printf("%s\n", st.ok() ? ("screenshot: " + path).c_str() : st.message().c_str());
+      v.screenshot = false;
+    }
+    v.renderer->Present(v.nocs, fw, fh);
+    w->SwapAndPoll();
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace vrg
+
+int main(int argc, char** argv) {
+  CLI::App app("vrgarment view: play a recording in a window (GLFW, OpenGL 3.3)");
+  vrg::ViewArgs a;
+  app.add_option("recording", a.recording, "Recording (.vrgrec)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--rig", a.rig,
+                 "The rig whose cameras keys 1-9 look through (vrfolding, scanner or a rig JSON)")
+      ->capture_default_str();
+  app.add_option("--camera", a.camera,
+                 "Start looking through rig camera K (0-based); -1 = the free camera")
+      ->capture_default_str();
+  app.add_option(
+      "--screenshot-at", a.screenshot_at,
+      "Render this recording frame, write --out and exit (a hidden window; for scripts)");
+  app.add_option("--out,-o", a.out, "PNG of --screenshot-at");
+  app.add_option("--loop-frames", a.loop_frames,
+                 "Quit the interactive loop after drawing this many frames (for tests)");
+  app.add_option("--width", a.width, "Window width (px)")
+      ->capture_default_str()
+      ->check(CLI::Range(16, 8192));
+  app.add_option("--height", a.height, "Window height (px)")
+      ->capture_default_str()
+      ->check(CLI::Range(16, 8192));
+  app.footer(
+      "Keys: space play/pause, right/left step, up/down speed, home/end, [ ] jump 10 %, 0 free "
+      "camera, 1-9 rig camera, N NOCS colours, W wireframe, H hands, P screenshot, Q quit. Mouse: "
+      "left drag orbits, right drag pans, wheel zooms. The title shows frame, time, phase, "
+      "grasps.");
+  CLI11_PARSE(app, argc, argv);
+  if (a.screenshot_at >= 0 && a.out.empty()) {
+    std::fprintf(stderr, "vrgarment: error: --screenshot-at needs --out\n");
+    return 2;
+  }
+  return vrg::Run(a);
+}
