@@ -239,17 +239,32 @@ TEST(CliTest, RenderWithTheGlBackendAndKeepItOnResume) {
       << r.err;
   EXPECT_EQ(Vrg("render '" + rec + "' --out '" + dir + "/gl.zarr' --backend gl --fps 2").code, 0);
   EXPECT_NE(Vrg("--version").out.find("OpenGL backend: OSMesa: "), std::string::npos);
-  // `render compare` gives the cross-check's figures for any two stores.
-  ASSERT_EQ(Vrg("render '" + rec + "' --out '" + dir + "/embree.zarr' --fps 2").code, 0);
+  // The cross-check on recordings of every category: `render compare` of both backends' stores
+  // meets its thresholds for each recording.
+  std::string recs = "'" + rec + "'";
+  for (const char* category : {"Tshirt", "Trousers", "Top"}) {
+    ASSERT_EQ(Vrg(std::string("record --task folding -c ") + category + " -s 3 -n 400 --out '" +
+                  dir + "'")
+                  .code,
+              0);
+    recs += " '" + dir + "/folding_" + category + "_000003.vrgrec'";
+  }
+  ASSERT_EQ(Vrg("render " + recs + " --out '" + dir + "/gl.zarr' --backend gl --fps 2").code, 0);
+  ASSERT_EQ(Vrg("render " + recs + " --out '" + dir + "/embree.zarr' --fps 2").code, 0);
   r = Vrg("render compare '" + dir + "/gl.zarr' '" + dir + "/embree.zarr' --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json c = nlohmann::json::parse(r.out);
-  EXPECT_GE(c["mask_agreement"].get<double>(), 0.995) << c;
-  EXPECT_GE(c["depth_within_1mm"].get<double>(), 0.995) << c;
-  EXPECT_LE(c["nocs_mean_difference"].get<double>(), 2e-3) << c;
-  EXPECT_GE(c["rgb_psnr_db"].get<double>(), 30) << c;
+  ASSERT_EQ(c["groups"].size(), 4u) << c;
+  for (auto it = c["groups"].begin(); it != c["groups"].end(); ++it) {
+    const nlohmann::json& g = it.value();
+    EXPECT_GE(g["mask_agreement"].get<double>(), 0.995) << it.key();
+    EXPECT_GE(g["depth_within_1mm"].get<double>(), 0.995) << it.key();
+    EXPECT_LE(g["nocs_mean_difference"].get<double>(), 2e-3) << it.key();
+    EXPECT_GE(g["rgb_psnr_db"].get<double>(), 30) << it.key();
+    EXPECT_GT(g["compared_garment_pixels"].get<int>(), 10000) << it.key();
+  }
   EXPECT_LT(c["rgb_psnr_db"].get<double>(), 99) << c;  // not the same bytes
-  EXPECT_GT(c["views"].get<int>(), 20);
+  EXPECT_GT(c["views"].get<int>(), 80);
   r = Vrg("render compare '" + dir + "/embree.zarr' '" + dir + "/embree.zarr'");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("all                              masks 100.0000 %"), std::string::npos)
