@@ -4,8 +4,9 @@
 //
 // Keys: space play/pause, right/left step, up/down speed x2 / /2, home/end first/last frame,
 // [ and ] jump 10 %, 0 free camera, 1-9 a rig camera, N NOCS colours, W wireframe, H hands,
-// P screenshot, Q or Esc quit. Mouse (free camera): left drag orbits, right drag pans, the wheel
-// zooms. The title shows the frame, time, phase, grasps and speed.
+// G grasped vertices, F the other rig cameras' frusta, P screenshot (the render without
+// overlays), Q or Esc quit. Mouse (free camera): left drag orbits, right drag pans, the wheel
+// zooms. The heads-up text and the title show the frame, time, phase, grasps and speed.
 #include <CLI/CLI.hpp>
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
@@ -14,6 +15,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "apps/view_overlay.h"
 #include "image/png.h"
 #include "recording/recording_reader.h"
 #include "render/gl/gl_renderer.h"
@@ -28,7 +30,11 @@ struct ViewArgs {
   int64_t screenshot_at = -1;
   int camera = -1;  // -1: the free camera
   int width = 960, height = 720;
-  int64_t loop_frames = -1;  // stop the interactive loop after this many drawn frames (tests)
+  int64_t loop_frames = -1;
+  bool with_overlays = false;
+  std::vector<double> orbit;  // the free camera's yaw and pitch (degrees) and distance (m)  //
+                              // --screenshot-at: what the window shows, overlays included  // stop
+                              // the interactive loop after this many drawn frames (tests)
 };
 
 // The orbiting camera: yaw and pitch (rad) about a target, at a distance (m).
@@ -60,7 +66,10 @@ struct Viewer {
   int camera = -1;
   int64_t frame = 0;
   double speed = 1, clock_s = 0;
-  bool playing = true, nocs = false, wireframe = false, hands = true, screenshot = false;
+  bool playing = true, wireframe = false, hands = true, screenshot = false;
+  Overlay overlay;
+  FrameRecord current;  // the frame drawn last, and through which camera
+  Camera current_camera;
   double mouse_x = 0, mouse_y = 0;
   int button = -1;
   ViewImages images;
@@ -105,8 +114,14 @@ void OnKey(GLFWwindow* w, int key, int, int action, int) {
     case GLFW_KEY_RIGHT_BRACKET:
       go(v.frame + (last + 1) / 10);
       break;
+    case GLFW_KEY_G:
+      v.overlay.grasps = !v.overlay.grasps;
+      break;
+    case GLFW_KEY_F:
+      v.overlay.frusta = !v.overlay.frusta;
+      break;
     case GLFW_KEY_N:
-      v.nocs = !v.nocs;
+      v.overlay.nocs = !v.overlay.nocs;
       break;
     case GLFW_KEY_W:
       v.wireframe = !v.wireframe;
@@ -171,10 +186,12 @@ std::vector<std::string> Phases(const RecordingReader& r) {
 
 // Renders the current frame through the chosen camera into v.images (and the window's targets).
 Status DrawFrame(Viewer& v, int width, int height) {
-  VRG_ASSIGN_OR_RETURN(const FrameRecord f, v.reader->ReadFrame(v.frame));
+  VRG_ASSIGN_OR_RETURN(v.current, v.reader->ReadFrame(v.frame));
+  const FrameRecord& f = v.current;
   v.renderer->SetDrawOptions(v.wireframe, v.hands);
   VRG_RETURN_IF_ERROR(v.renderer->SetFrame(f.positions, f.hands));
-  const Camera cam = v.camera >= 0 ? v.rig[v.camera] : v.orbit.ToCamera(width, height);
+  v.current_camera = v.camera >= 0 ? v.rig[v.camera] : v.orbit.ToCamera(width, height);
+  const Camera& cam = v.current_camera;
   VRG_RETURN_IF_ERROR(
       v.renderer->Render(cam, ResolveLights(v.lights, 0), v.lights.materials, &v.images));
   char title[256];
@@ -186,6 +203,9 @@ Status DrawFrame(Viewer& v, int width, int height) {
       v.frame < static_cast<int64_t>(v.phase_at.size()) ? v.phase_at[v.frame].c_str() : "", grasps,
       cam.name.c_str(), v.speed, v.playing ? "" : " (paused)");
   v.window->SetTitle(title);
+  v.overlay.hud = {title,
+                   "space play/pause  <- -> step  up/down speed  [ ] jump  0-9 camera  "
+                   "N nocs  W wire  H hands  G grasps  F frusta  P shot  Q quit"};
   return Status::Ok();
 }
 
@@ -213,6 +233,10 @@ StatusOr<Viewer> OpenViewer(const ViewArgs& a, GlfwWindow* window,
   RendererOptions ro;
   VRG_ASSIGN_OR_RETURN(v.renderer, GlRenderer::Create(std::move(*owned), h.garment, h.sim, ro));
   v.camera = a.camera;
+  if (a.orbit.size() == 3) {
+    v.orbit.yaw = a.orbit[0] * M_PI / 180, v.orbit.pitch = a.orbit[1] * M_PI / 180;
+    v.orbit.distance = a.orbit[2];
+  }
   if (v.camera >= static_cast<int>(v.rig.size()))
     return Status::InvalidArgument("--camera " + std::to_string(a.camera) + ": the rig has " +
                                    std::to_string(v.rig.size()) + " cameras");
@@ -233,7 +257,10 @@ int Run(const ViewArgs& a) {
   if (scripted) {
     v.frame = std::min(a.screenshot_at, v.reader->frames() - 1);
     const Status s = DrawFrame(v, a.width, a.height);
-    const Status out = s.ok() ? WriteScreenshot(v, a.out) : s;
+    const RgbImage shown = ComposeView(v.images, v.current_camera, v.current, v.rig, v.overlay);
+    const Status out = !s.ok()           ? s
+                       : a.with_overlays ? WritePngRgb(a.out, shown.width, shown.height, shown.rgb)
+                                         : WriteScreenshot(v, a.out);
     if (!out.ok()) return std::fprintf(stderr, "vrgarment: error: %s\n", out.message().c_str()), 1;
     std::printf("%s: frame %lld through %s -> %s\n", a.recording.c_str(),
                 static_cast<long long>(v.frame),
@@ -266,7 +293,7 @@ int Run(const ViewArgs& a) {
       std::printf("%s\n", st.ok() ? ("screenshot: " + path).c_str() : st.message().c_str());
       v.screenshot = false;
     }
-    v.renderer->Present(v.nocs, fw, fh);
+    ShowImage(ComposeView(v.images, v.current_camera, v.current, v.rig, v.overlay), fw, fh);
     w->SwapAndPoll();
   }
   return 0;
@@ -291,6 +318,14 @@ int main(int argc, char** argv) {
       "--screenshot-at", a.screenshot_at,
       "Render this recording frame, write --out and exit (a hidden window; for scripts)");
   app.add_option("--out,-o", a.out, "PNG of --screenshot-at");
+  app.add_option("--orbit", a.orbit,
+                 "The free camera at start: YAW,PITCH (degrees) and DISTANCE (m) around the "
+                 "garment")
+      ->expected(3)
+      ->delimiter(',');
+  app.add_flag("--with-overlays", a.with_overlays,
+               "--screenshot-at writes what the window shows (grasps, frusta, text), not the bare "
+               "render");
   app.add_option("--loop-frames", a.loop_frames,
                  "Quit the interactive loop after drawing this many frames (for tests)");
   app.add_option("--width", a.width, "Window width (px)")

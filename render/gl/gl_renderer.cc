@@ -402,21 +402,6 @@ void GlRenderer::SetDrawOptions(bool wireframe, bool hands) {
   impl_->options.hands = hands;
 }
 
-void GlRenderer::Present(bool nocs, int width, int height) {
-  Impl& m = *impl_;
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, m.fbo);
-  glReadBuffer(kTargets[nocs ? 2 : 0]);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
-  glViewport(0, 0, width, height);
-  glClearColor(0.1f, 0.1f, 0.1f, 1);
-  glClear(GL_COLOR_BUFFER_BIT);
-  // Keep the aspect ratio: letterbox inside the window.
-  const double s = std::min(double(width) / m.width, double(height) / m.height);
-  const int w = int(m.width * s), h = int(m.height * s), x = (width - w) / 2, y = (height - h) / 2;
-  glBlitFramebuffer(0, 0, m.width, m.height, x, y, x + w, y + h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
-}
-
 namespace {
 
 class GlViewRenderer : public ViewRenderer {

@@ -40,9 +40,6 @@ class GlRenderer {
 
   // For the viewer: wireframe polygons, and whether the hands are drawn (from the next Render).
   void SetDrawOptions(bool wireframe, bool hands);
-  // Copies the last Render's colour (`nocs` false) or NOCS target into the current context's
-  // default framebuffer, scaled to `width` x `height` pixels.
-  void Present(bool nocs, int width, int height);
 
  private:
   struct Impl;

@@ -41,6 +41,16 @@ def main():
     psnr = 99 if mse == 0 else 10 * np.log10(255 ** 2 / mse)
     assert psnr >= 40, psnr
     assert (want != want[0, 0]).any(), "the render shows something"
+    # What the window shows: the rig's frusta (yellow) and the heads-up text over the render.
+    shown = os.path.join(a.work, "shown.png")
+    r = subprocess.run(["xvfb-run", "-a", vrg, "view", rec, "--screenshot-at", str(source),
+                        "--orbit", "30,60,4", "--with-overlays", "--out", shown],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    img = cv2.imread(shown, cv2.IMREAD_UNCHANGED)
+    yellow = (img[..., 0] == 40) & (img[..., 1] == 210) & (img[..., 2] == 250)  # BGR
+    white = (img[:30] == 255).all(axis=2)
+    assert yellow.sum() > 200 and white.sum() > 100, (yellow.sum(), white.sum())
     r = subprocess.run(["xvfb-run", "-a", vrg, "view", rec, "--loop-frames", "30"],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stdout + r.stderr
