@@ -26,15 +26,13 @@ namespace vrg {
 namespace {
 
 struct ViewArgs {
-  std::string recording, rig = "vrfolding", out;
+  std::string recording, rig = "vrfolding", lights = "default", out;
   int64_t screenshot_at = -1;
   int camera = -1;  // -1: the free camera
   int width = 960, height = 720;
-  int64_t loop_frames = -1;
-  bool with_overlays = false;
-  std::vector<double> orbit;  // the free camera's yaw and pitch (degrees) and distance (m)  //
-                              // --screenshot-at: what the window shows, overlays included  // stop
-                              // the interactive loop after this many drawn frames (tests)
+  int64_t loop_frames = -1;    // stop the interactive loop after this many drawn frames (tests)
+  bool with_overlays = false;  // --screenshot-at: what the window shows, overlays included
+  std::vector<double> orbit;   // the free camera's yaw and pitch (degrees) and distance (m)
 };
 
 // The orbiting camera: yaw and pitch (rad) about a target, at a distance (m).
@@ -61,7 +59,8 @@ struct Viewer {
   GlfwWindow* window = nullptr;
   std::vector<Camera> rig;
   std::vector<std::string> phase_at;  // per frame
-  LightsConfig lights;
+  std::vector<Light> drawn_lights;
+  Materials drawn_materials;
   Orbit orbit;
   int camera = -1;
   int64_t frame = 0;
@@ -192,8 +191,7 @@ Status DrawFrame(Viewer& v, int width, int height) {
   VRG_RETURN_IF_ERROR(v.renderer->SetFrame(f.positions, f.hands));
   v.current_camera = v.camera >= 0 ? v.rig[v.camera] : v.orbit.ToCamera(width, height);
   const Camera& cam = v.current_camera;
-  VRG_RETURN_IF_ERROR(
-      v.renderer->Render(cam, ResolveLights(v.lights, 0), v.lights.materials, &v.images));
+  VRG_RETURN_IF_ERROR(v.renderer->Render(cam, v.drawn_lights, v.drawn_materials, &v.images));
   char title[256];
   int grasps = (f.grip_vertex_ids[0][0] >= 0) + (f.grip_vertex_ids[1][0] >= 0);
   std::snprintf(
@@ -221,7 +219,10 @@ StatusOr<Viewer> OpenViewer(const ViewArgs& a, GlfwWindow* window,
   if (v.reader->frames() == 0) return Status::InvalidArgument(a.recording + ": no frames");
   const RecordingHeader& h = v.reader->header();
   VRG_ASSIGN_OR_RETURN(const RigConfig rig, LoadRig(a.rig));
-  VRG_ASSIGN_OR_RETURN(v.lights, LoadLights("default"));
+  VRG_ASSIGN_OR_RETURN(const LightsConfig lights, LoadLights(a.lights));
+  // The lights and materials `render` draws for this recording.
+  v.drawn_lights = ResolveLights(lights, VideoKey(h.episode_id));
+  v.drawn_materials = ResolveMaterials(lights, VideoKey(h.episode_id));
   VRG_ASSIGN_OR_RETURN(const FrameRecord first, v.reader->ReadFrame(0));
   Box3d box;
   for (const Vec3f& p : first.positions) box.Extend(ToDouble(p));
@@ -311,6 +312,8 @@ int main(int argc, char** argv) {
   app.add_option("--rig", a.rig,
                  "The rig whose cameras keys 1-9 look through (vrfolding, scanner or a rig JSON)")
       ->capture_default_str();
+  app.add_option("--lights", a.lights, "Lights and materials (default, or a lights JSON file)")
+      ->capture_default_str();
   app.add_option("--camera", a.camera,
                  "Start looking through rig camera K (0-based); -1 = the free camera")
       ->capture_default_str();
@@ -336,9 +339,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(16, 8192));
   app.footer(
       "Keys: space play/pause, right/left step, up/down speed, home/end, [ ] jump 10 %, 0 free "
-      "camera, 1-9 rig camera, N NOCS colours, W wireframe, H hands, P screenshot, Q quit. Mouse: "
-      "left drag orbits, right drag pans, wheel zooms. The title shows frame, time, phase, "
-      "grasps.");
+      "camera, 1-9 rig camera, N NOCS colours, W wireframe, H hands, G grasped vertices, F rig "
+      "frusta, P screenshot, Q quit. Mouse: left drag orbits, right drag pans, wheel zooms. The "
+      "heads-up text and the title show frame, time, phase, grasps.");
   CLI11_PARSE(app, argc, argv);
   if (a.screenshot_at >= 0 && a.out.empty()) {
     std::fprintf(stderr, "vrgarment: error: --screenshot-at needs --out\n");

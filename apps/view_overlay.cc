@@ -11,13 +11,14 @@
 namespace vrg {
 namespace {
 
-// Pixel of a world point seen by `c`; false behind the camera.
+// Pixel of a world point seen by `c`; false nearer than its near plane or far outside the image
+// (a line to it would be thousands of pixels long).
 bool Project(const Camera& c, const Vec3d& world, double* u, double* v) {
-  const Vec3d p = c.cam_from_world * world;
-  if (p.z <= 1e-6) return false;
-  *u = c.fx * p.x / p.z + c.cx;
-  *v = c.fy * p.y / p.z + c.cy;
-  return true;
+  const Vec3d p = c.Project(world);
+  if (!(p.z >= c.near_m)) return false;
+  *u = p.x, *v = p.y;
+  const double margin = 2.0 * std::max(c.width, c.height);
+  return *u > -margin && *u<c.width + margin&& * v> - margin && *v < c.height + margin;
 }
 
 void DrawGrasps(const Camera& c, const FrameRecord& f, RgbImage* img) {
@@ -39,7 +40,6 @@ void DrawFrusta(const Camera& c, const std::vector<Camera>& rig, RgbImage* img) 
   for (const Camera& other : rig) {
     if (other.name == c.name && Norm(other.CenterInWorld() - c.CenterInWorld()) < 1e-9) continue;
     const Vec3d o = other.CenterInWorld();
-    const Quatd world_from_cam = other.cam_from_world.rotation.Conjugate();
     const double corners[4][2] = {{0, 0},
                                   {double(other.width), 0},
                                   {double(other.width), double(other.height)},
@@ -47,9 +47,7 @@ void DrawFrusta(const Camera& c, const std::vector<Camera>& rig, RgbImage* img) 
     double pu[4], pv[4], ou = 0, ov = 0;
     bool ok = Project(c, o, &ou, &ov);
     for (int k = 0; k < 4 && ok; ++k) {
-      const Vec3d d = world_from_cam.Rotate(
-          {(corners[k][0] - other.cx) / other.fx, (corners[k][1] - other.cy) / other.fy, 1.0});
-      ok = Project(c, o + d * 0.25, &pu[k], &pv[k]);
+      ok = Project(c, o + other.RayDirection(corners[k][0], corners[k][1]) * 0.25, &pu[k], &pv[k]);
     }
     if (!ok) continue;
     for (int k = 0; k < 4; ++k) {

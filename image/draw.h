@@ -11,7 +11,8 @@ namespace vrg {
 
 using Rgb = std::array<uint8_t, 3>;
 
-// Every pixel of the segment (x0, y0)-(x1, y1); `dash` > 0 draws `dash` pixels, skips `dash`.
+// Every pixel of the segment (x0, y0)-(x1, y1) inside the image (it steps along the whole
+// segment: keep it near the image); `dash` > 0 draws `dash` pixels, skips `dash`.
 void DrawLine(RgbImage* image, int x0, int y0, int x1, int y1, const Rgb& colour, int dash = 0);
 // The filled rectangle [x0, x1) x [y0, y1).
 void FillRect(RgbImage* image, int x0, int y0, int x1, int y1, const Rgb& colour);

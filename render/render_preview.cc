@@ -24,7 +24,8 @@ double SpreadArea(const std::vector<Vec3f>& positions) {
   for (const Vec3f& p : positions) {
     const int64_t x = static_cast<int64_t>(std::floor(p.x / kCell)),
                   z = static_cast<int64_t>(std::floor(p.z / kCell));
-    cells.push_back((x << 32) ^ (z & 0xffffffff));
+    cells.push_back(static_cast<int64_t>((static_cast<uint64_t>(x) << 32) ^
+                                         (static_cast<uint64_t>(z) & 0xffffffffu)));
   }
   std::sort(cells.begin(), cells.end());
   return kCell * kCell *
@@ -32,14 +33,9 @@ double SpreadArea(const std::vector<Vec3f>& positions) {
 }
 
 // One view's four half-resolution tiles at (ox, oy).
-void DrawViewRow(const ViewImages& img, int ox, int oy, int w, int h, RgbImage* sheet,
-                 float* dmin_out, float* dmax_out) {
-  float dmin = INFINITY, dmax = 0;
-  for (float d : img.depth) {
-    if (d > 0) dmin = std::min(dmin, d), dmax = std::max(dmax, d);
-  }
-  *dmin_out = std::min(*dmin_out, dmin);
-  *dmax_out = std::max(*dmax_out, dmax);
+// One view's four tiles; depth is grey over [dmin, dmax], the range over every view.
+void DrawViewRow(const ViewImages& img, int ox, int oy, int w, int h, RgbImage* sheet, float dmin,
+                 float dmax) {
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       const size_t src = static_cast<size_t>(2 * y) * img.width + 2 * x;
@@ -115,9 +111,13 @@ Status WritePreviewSheet(const std::string& path, const std::vector<ViewImages>&
   for (int c = 0; c < 4; ++c)
     DrawText(&sheet, label_w + c * w + 4, header - 16, columns[c], white, 1);
   float dmin = INFINITY, dmax = 0;
+  for (const ViewImages& view : views) {
+    for (float d : view.depth)
+      if (d > 0) dmin = std::min(dmin, d), dmax = std::max(dmax, d);
+  }
   for (size_t v = 0; v < views.size(); ++v) {
     const int oy = header + static_cast<int>(v) * h;
-    DrawViewRow(views[v], label_w, oy, w, h, &sheet, &dmin, &dmax);
+    DrawViewRow(views[v], label_w, oy, w, h, &sheet, dmin, dmax);
     DrawText(&sheet, 6, oy + h / 2 - 6, v < cameras.size() ? cameras[v].name : "view", white);
   }
   const int fy = header + static_cast<int>(views.size()) * h + 6;

@@ -133,7 +133,8 @@ class ZarrRenderSink : public RenderSink {
       if (!info.per_frame || (info.optional && !video_.depth_noisy)) continue;
       VRG_ASSIGN_OR_RETURN(const ZarrArraySpec on_disk, store_.ReadArraySpec(g_ + info.name));
       a_.specs[static_cast<size_t>(info.id)].separator = on_disk.separator;
-      a_.specs[static_cast<size_t>(info.id)].codec = on_disk.codec;
+      // New chunks of a resumed array keep its codec when this writer can use it.
+      if (on_disk.codec.Check().ok()) a_.specs[static_cast<size_t>(info.id)].codec = on_disk.codec;
     }
     return Status::Ok();
   }

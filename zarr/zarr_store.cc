@@ -328,10 +328,9 @@ StatusOr<ZarrArraySpec> ZarrStore::ReadArraySpec(const std::string& name) const 
     if (s.compress) {
       s.codec.cname = compressor.value("cname", "lz4");
       s.codec.clevel = compressor.value("clevel", 5);
+      // Reading needs none of these (a blosc header says how its chunk was packed), so stores
+      // from other writers (clevel 0, autoshuffle, snappy) read; a resumed writer checks them.
       s.codec.shuffle = compressor.value("shuffle", 1);
-      const Status codec = s.codec.Check();
-      if (!codec.ok())
-        return Status::AtField(StatusCode::kDataLoss, p, "compressor", codec.message());
     }
     const std::string sep = j.value("dimension_separator", ".");  // zarr v2: "." when absent
     if (sep != "." && sep != "/")

@@ -100,8 +100,9 @@ def _read_records(path, data, skip_damaged, damaged):
             yield off, rtype, data[off + 16:off + 16 + length]
             off += 16 + length
             continue
-        if off + 16 + length > end and sync == SYNC and not trailer:
-            return  # a file cut off mid-record: the intact ones before it are the recording
+        if (off + 16 + length > end and sync == SYNC and not trailer
+                and data.find(struct.pack("<I", SYNC), off + 16, end) < 0):
+            return  # the last record, cut off: the intact ones before it are the recording
         if not skip_damaged:
             raise RecordingError("%s: byte %d: %s" % (path, off, reason))
         damaged.append({"offset": off, "reason": reason})
@@ -109,6 +110,13 @@ def _read_records(path, data, skip_damaged, damaged):
         if nxt < 0:
             return
         off = nxt
+
+
+def _json(path, off, payload):
+    try:
+        return json.loads(payload.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError) as e:
+        raise RecordingError("%s: byte %d: not valid JSON: %s" % (path, off, e))
 
 
 def _frame(path, off, p, n):
@@ -132,7 +140,7 @@ def _frame(path, off, p, n):
         grips[h, :k] = struct.unpack_from("<%di" % k, p, o + 1)
         o += 1 + 4 * k
     (elen,) = struct.unpack_from("<I", p, o)
-    events = json.loads(p[o + 4:o + 4 + elen].decode("utf-8"))
+    events = _json(path, off, p[o + 4:o + 4 + elen])
     if o + 4 + elen != len(p):
         raise RecordingError("%s: byte %d: frame record has %d extra bytes"
                              % (path, off, len(p) - o - 4 - elen))
@@ -154,7 +162,7 @@ def open_recording(path, skip_damaged=False):
         if header is None:
             if rtype != HEADER:
                 raise RecordingError("%s: byte %d: the first record is not the header" % (path, off))
-            header = json.loads(p.decode("utf-8"))
+            header = _json(path, off, p)
             n = len(header["garment"]["rest_positions"]) // 3
         elif rtype == FRAME:
             row, ev = _frame(path, off, p, n)
@@ -165,7 +173,7 @@ def open_recording(path, skip_damaged=False):
             substep, t = struct.unpack_from("<qq", p, 0)
             inputs.append((substep, t, np.frombuffer(p, HAND_DTYPE, 2, 16)))
         elif rtype == FOOTER:
-            footer = json.loads(p.decode("utf-8"))
+            footer = _json(path, off, p)
     if header is None:
         raise RecordingError("%s: byte 16: no intact header record" % path)
     cols = list(zip(*rows)) if rows else [[]] * 9

@@ -45,6 +45,7 @@ StatusOr<GLuint> LinkProgram() {
   if (ok) return p;
   char log[2048] = {};
   glGetProgramInfoLog(p, sizeof(log), nullptr, log);
+  glDeleteProgram(p);
   return Status::Internal(std::string("GL: shaders do not link: ") + log);
 }
 
@@ -160,8 +161,10 @@ Status GlRenderer::Impl::ResizeTargets(int w, int h) {
   glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
   glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_buffer);
   glDrawBuffers(4, kTargets);
-  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    fbo = 0, width = 0, height = 0;  // tried again on the next call
     return Status::Internal("GL: the render targets are not complete");
+  }
   return Status::Ok();
 }
 
@@ -190,7 +193,6 @@ void GlRenderer::Impl::SetUniforms(const Camera& c, const std::vector<Light>& li
       ambient = ambient + color;
       continue;
     }
-    if (vectors.size() / 4 >= kMaxLights) continue;
     const Vec3d v = l.type == LightType::kPoint ? l.position : l.direction * -1.0;
     vectors.insert(vectors.end(),
                    {float(v.x), float(v.y), float(v.z), l.type == LightType::kPoint ? 1.f : 0.f});
@@ -368,6 +370,16 @@ Status GlRenderer::SetFrame(const std::vector<Vec3f>& garment_world,
 Status GlRenderer::Render(const Camera& camera, const std::vector<Light>& lights,
                           const Materials& materials, ViewImages* out) {
   Impl& m = *impl_;
+  // What this backend cannot draw is refused rather than left out of a render that claims it.
+  if (materials.garment_texture)
+    return Status::InvalidArgument("the GL backend draws no garment texture; use --backend embree");
+  int non_ambient = 0;
+  for (const Light& l : lights) non_ambient += l.type != LightType::kAmbient;
+  if (non_ambient > kMaxLights) {
+    return Status::InvalidArgument("the GL backend draws at most " + std::to_string(kMaxLights) +
+                                   " directional and point lights, the lights have " +
+                                   std::to_string(non_ambient) + "; use --backend embree");
+  }
   VRG_RETURN_IF_ERROR(m.context->MakeCurrent());
   VRG_RETURN_IF_ERROR(m.ResizeTargets(camera.width, camera.height));
   glBindFramebuffer(GL_FRAMEBUFFER, m.fbo);

@@ -67,6 +67,31 @@ TEST(GlRenderer, AgreesWithEmbreeOnEveryCategory) {
   }
 }
 
+// What GL cannot draw is refused, never silently left out.
+TEST(GlRenderer, RefusesTexturesAndMoreLightsThanItDraws) {
+  GarmentOptions go;
+  go.category = Category::kTop;
+  go.target_vertices = 400;
+  const GarmentAsset g = *MakeProceduralGarment(go);
+  const ClothSimOptions sim = DefaultClothSimOptions(Category::kTop);
+  StatusOr<std::unique_ptr<ViewRenderer>> r = MakeGlViewRenderer(g, sim, RendererOptions());
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_TRUE((*r)->SetFrame(g.rest_positions, {}).ok());
+  Camera cam;
+  cam.cam_from_world = LookAt({0, 0, -2}, {0, 0, 0}, {0, 1, 0});
+  LightsConfig lights = *LoadLights("default");
+  ViewImages out;
+  EXPECT_TRUE((*r)->RenderView(cam, lights.lights, lights.materials, &out).ok());
+  Materials textured = lights.materials;
+  textured.garment_texture = std::make_shared<Texture>();
+  const Status t = (*r)->RenderView(cam, lights.lights, textured, &out);
+  EXPECT_NE(t.message().find("draws no garment texture"), std::string::npos) << t.message();
+  std::vector<Light> many(9);
+  for (Light& l : many) l.type = LightType::kDirectional;
+  const Status m = (*r)->RenderView(cam, many, lights.materials, &out);
+  EXPECT_NE(m.message().find("at most 8"), std::string::npos) << m.message();
+}
+
 TEST(GlRenderer, ProjectionPutsPointsOnOpenCvPixelCentres) {
   Camera c;
   c.width = 640, c.height = 480, c.fx = 500, c.fy = 520, c.cx = 319.5, c.cy = 239.5;

@@ -95,17 +95,18 @@ std::vector<Region> InferRegions(const GarmentAsset& g) {
     xmin = std::min(xmin, q.x);
     xmax = std::max(xmax, q.x);
   }
-  const double height = zmax - zmin, width = xmax - xmin;
+  // The middle line: the pattern is symmetric about it (x = 0 for the generator's, not
+  // necessarily for an imported mesh).
+  const double height = zmax - zmin, width = xmax - xmin, xc = 0.5 * (xmin + xmax);
   if (g.category == Category::kTshirt) {
     // Sleeves lie beyond the hem's half width (the bottom tenth of the garment).
     double hem_half_width = 0;
     for (const Vec3f& q : p)
-      if (q.z < zmin + 0.1 * height)
-        hem_half_width = std::max(hem_half_width, std::abs(double(q.x)));
+      if (q.z < zmin + 0.1 * height) hem_half_width = std::max(hem_half_width, std::abs(q.x - xc));
     const double reach = hem_half_width + 0.02 * width;
     for (size_t i = 0; i < p.size(); ++i) {
-      if (p[i].x > reach) region[i] = Region::kLeftSleeve;
-      if (p[i].x < -reach) region[i] = Region::kRightSleeve;
+      if (p[i].x - xc > reach) region[i] = Region::kLeftSleeve;
+      if (p[i].x - xc < -reach) region[i] = Region::kRightSleeve;
     }
   } else if (g.category == Category::kTrousers) {
     // The crotch: the lowest point where an edge crosses the middle line x = 0; the legs hang
@@ -113,15 +114,16 @@ std::vector<Region> InferRegions(const GarmentAsset& g) {
     double crotch = zmax;
     for (const auto& f : g.faces) {
       for (int k = 0; k < 3; ++k) {
+        const double ax = p[f[k]].x - xc, bx = p[f[(k + 1) % 3]].x - xc;
         const Vec3f a = p[f[k]], b = p[f[(k + 1) % 3]];
-        if ((a.x < 0) == (b.x < 0) || a.x == b.x) continue;
-        const double t = a.x / (a.x - b.x);
+        if ((ax < 0) == (bx < 0) || ax == bx) continue;
+        const double t = ax / (ax - bx);
         crotch = std::min(crotch, a.z + t * (b.z - a.z));
       }
     }
     for (size_t i = 0; i < p.size(); ++i) {
       if (p[i].z < crotch)
-        region[i] = p[i].x > 0 ? Region::kLeftLeg : Region::kRightLeg;
+        region[i] = p[i].x > xc ? Region::kLeftLeg : Region::kRightLeg;
       else
         region[i] = Region::kPelvis;
     }

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "sim/garment/garment_generator.h"
 
 namespace vrg {
@@ -42,6 +44,11 @@ TEST(GarmentLabels, InferredLabelsMatchTheGenerators) {
         const LabelInference r = InferGarmentLabels(&g);
         ASSERT_TRUE(r.panels) << CategoryName(c) << " " << seed << ": " << r.why_not;
         const Agreement a = Compare(truth, g);
+        // Seams count as either panel above: they must stay few.
+        const double seams =
+            double(std::count(g.vertex_panel.begin(), g.vertex_panel.end(), Panel::kSeam)) /
+            g.vertex_panel.size();
+        EXPECT_LE(seams, 0.12) << CategoryName(c) << " seed " << seed;
         EXPECT_GE(a.panels, worn ? 0.95 : 0.99) << CategoryName(c) << " seed " << seed;
         EXPECT_GE(a.regions, 0.95) << CategoryName(c) << " seed " << seed;
       }
