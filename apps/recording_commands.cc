@@ -304,12 +304,8 @@ int RunPreview(const std::string& file, const std::string& out) {
   std::vector<std::pair<int64_t, std::string>> picks;
   const Status s = r.ForEach([&](const InputRecord*, const FrameRecord* f) {
     if (!f) return Status::Ok();
-    const nlohmann::json ev = nlohmann::json::parse(f->events_json, nullptr, false);
-    if (!ev.is_array()) return Status::Ok();
-    for (const auto& e : ev) {
-      if (e.value("type", "") == "phase" && e.value("name", "") != "done")
-        picks.push_back({f->index, e.value("name", "")});
-    }
+    for (const std::string& name : PhaseNames(f->events_json))
+      if (name != "done") picks.push_back({f->index, name});
     return Status::Ok();
   });
   if (!s.ok()) return ReportError(s.message());

@@ -17,6 +17,7 @@
 
 #include "apps/view_overlay.h"
 #include "image/png.h"
+#include "recording/recording_json.h"
 #include "recording/recording_reader.h"
 #include "render/gl/gl_renderer.h"
 #include "render/gl/glfw/glfw_context.h"
@@ -173,10 +174,7 @@ std::vector<std::string> Phases(const RecordingReader& r) {
   std::string phase;
   (void)r.ForEach([&](const InputRecord*, const FrameRecord* f) {
     if (!f) return Status::Ok();
-    const nlohmann::json ev = nlohmann::json::parse(f->events_json, nullptr, false);
-    if (ev.is_array())
-      for (const auto& e : ev)
-        if (e.value("type", "") == "phase") phase = e.value("name", "");
+    for (const std::string& name : PhaseNames(f->events_json)) phase = name;
     out.push_back(phase);
     return Status::Ok();
   });

@@ -95,4 +95,14 @@ StatusOr<nlohmann::json> RecordingInfoJson(const RecordingReader& r) {
                         {"episode_metrics", r.episode_metrics()}};
 }
 
+std::vector<std::string> PhaseNames(const std::string& events_json) {
+  std::vector<std::string> out;
+  const nlohmann::json ev = nlohmann::json::parse(events_json, nullptr, false);
+  if (!ev.is_array()) return out;
+  for (const auto& e : ev) {
+    if (e.is_object() && e.value("type", "") == "phase") out.push_back(e.value("name", ""));
+  }
+  return out;
+}
+
 }  // namespace vrg

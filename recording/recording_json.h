@@ -3,6 +3,8 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "core/hand_pose.h"
 #include "core/status.h"
@@ -20,6 +22,10 @@ nlohmann::json InputRecordJson(const InputRecord& in);
 // {"record": "frame", index, time_ns, substep, grip vertex ids, events}, and unless `ids_only`
 // the vertices (flat x, y, z), both hands and the headset.
 nlohmann::json FrameRecordJson(const FrameRecord& f, bool ids_only);
+
+// The names of the `phase` events in a frame's events JSON, in order ("settle", "fold left-right",
+// ..., "done"); none when it holds none or is not a JSON array.
+std::vector<std::string> PhaseNames(const std::string& events_json);
 
 // The file's summary: format version, episode, task, category, seed, frames, rate, duration
 // (first to last frame), vertices, triangles, completeness, size, input, pilot, start time,

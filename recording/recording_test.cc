@@ -5,6 +5,7 @@
 
 #include "core/file_util.h"
 #include "recording/recording_check.h"
+#include "recording/recording_json.h"
 #include "recording/recording_reader.h"
 #include "recording/recording_test_util.h"
 #include "recording/recording_writer.h"
@@ -423,6 +424,21 @@ TEST(Recording, NonRecordingsAndBadVersionsAreNamed) {
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("byte 16"), std::string::npos) << r.status().message();
   EXPECT_FALSE(RecordingReader::Open(dir + "/missing.vrgrec").ok());
+}
+
+}  // namespace
+}  // namespace vrg
+
+namespace vrg {
+namespace {
+
+TEST(RecordingJson, PhaseNamesReadsThePhaseEventsInOrder) {
+  EXPECT_EQ(PhaseNames(R"([{"type": "grasp", "hand": "left"}, {"type": "phase", "name": "settle"},
+                           {"type": "phase", "name": "fold up-down"}])"),
+            (std::vector<std::string>{"settle", "fold up-down"}));
+  EXPECT_TRUE(PhaseNames("[]").empty());
+  EXPECT_TRUE(PhaseNames("not json").empty());
+  EXPECT_TRUE(PhaseNames(R"({"type": "phase"})").empty());
 }
 
 }  // namespace

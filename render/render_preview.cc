@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <nlohmann/json.hpp>
 
 #include "core/time.h"
 #include "image/draw.h"
 #include "image/png.h"
+#include "recording/recording_json.h"
 
 namespace vrg {
 namespace {
@@ -71,11 +71,7 @@ StatusOr<PreviewPick> ChoosePreviewFrame(const RecordingReader& reader,
   const int64_t t0 = reader.header().monotonic_anchor_ns;
   VRG_RETURN_IF_ERROR(reader.ForEach([&](const InputRecord*, const FrameRecord* f) {
     if (!f) return Status::Ok();
-    const nlohmann::json ev = nlohmann::json::parse(f->events_json, nullptr, false);
-    if (ev.is_array()) {
-      for (const auto& e : ev)
-        if (e.value("type", "") == "phase") phase = e.value("name", "");
-    }
+    for (const std::string& name : PhaseNames(f->events_json)) phase = name;
     if (next < selected.size() && selected[next] == position) {
       const bool take =
           requested >= 0 ? static_cast<int64_t>(next) == pick.k : SpreadArea(f->positions) > best;
