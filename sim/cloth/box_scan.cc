@@ -70,38 +70,4 @@ __attribute__((target("avx2"))) int ScanPointAvx2(const BoxArrays& box, const in
   return count;
 }
 
-int ScanBoxScalar(const BoxArrays& box, const int32_t* ids, uint32_t begin, uint32_t end,
-                  const std::array<float, 6>& q, int32_t* hits) {
-  const float *x0 = box[0].data(), *y0 = box[1].data(), *z0 = box[2].data();
-  const float *x1 = box[3].data(), *y1 = box[4].data(), *z1 = box[5].data();
-  int count = 0;
-  for (uint32_t e = begin; e < end; ++e) {
-    const bool overlap = (x0[e] <= q[3]) & (y0[e] <= q[4]) & (z0[e] <= q[5]) & (x1[e] >= q[0]) &
-                         (y1[e] >= q[1]) & (z1[e] >= q[2]);
-    hits[count] = ids[e];
-    count += overlap;
-  }
-  return count;
-}
-
-__attribute__((target("avx2"))) int ScanBoxAvx2(const BoxArrays& box, const int32_t* ids,
-                                                uint32_t begin, uint32_t end,
-                                                const std::array<float, 6>& q, int32_t* hits) {
-  const __m256 lx = _mm256_set1_ps(q[0]), ly = _mm256_set1_ps(q[1]), lz = _mm256_set1_ps(q[2]);
-  const __m256 hx = _mm256_set1_ps(q[3]), hy = _mm256_set1_ps(q[4]), hz = _mm256_set1_ps(q[5]);
-  const float *x0 = box[0].data(), *y0 = box[1].data(), *z0 = box[2].data();
-  const float *x1 = box[3].data(), *y1 = box[4].data(), *z1 = box[5].data();
-  int count = 0;
-  for (uint32_t e = begin; e < end; e += 8) {
-    __m256 in = _mm256_and_ps(_mm256_cmp_ps(_mm256_loadu_ps(x0 + e), hx, _CMP_LE_OQ),
-                              _mm256_cmp_ps(_mm256_loadu_ps(y0 + e), hy, _CMP_LE_OQ));
-    in = _mm256_and_ps(in, _mm256_cmp_ps(_mm256_loadu_ps(z0 + e), hz, _CMP_LE_OQ));
-    in = _mm256_and_ps(in, _mm256_cmp_ps(_mm256_loadu_ps(x1 + e), lx, _CMP_GE_OQ));
-    in = _mm256_and_ps(in, _mm256_cmp_ps(_mm256_loadu_ps(y1 + e), ly, _CMP_GE_OQ));
-    in = _mm256_and_ps(in, _mm256_cmp_ps(_mm256_loadu_ps(z1 + e), lz, _CMP_GE_OQ));
-    count += Compress(_mm256_movemask_ps(in), end - e, ids + e, hits + count);
-  }
-  return count;
-}
-
 }  // namespace vrg

@@ -137,8 +137,8 @@ StatusOr<std::unique_ptr<ClothState>> ClothState::Create(const SimModel& model,
   s->self_collision_ = std::make_unique<SelfCollision>(
       model.rest, model.garment.faces, model.vertex_side, model.mean_edge_m,
       model.options.self_collision_thickness_m, model.options.self_collision_skin_m);
-  s->ccd_ = std::make_unique<ContinuousCollision>(n, model.garment.faces, model.edges,
-                                                  model.mean_edge_m);
+  s->ccd_ = std::make_unique<ContinuousCollision>(model.rest, model.garment.faces, model.edges,
+                                                  model.vertex_side);
   s->x_start_ = s->x_;
   return s;
 }
@@ -480,7 +480,8 @@ Status Step(const SimModel& model, const std::array<HandInput, 2>& hands, ClothS
     const int64_t self_start_ns = MonotonicNowNs();
     s->last_self_collision_ = s->self_collision_->Resolve(
         o.self_collision_thickness_m, o.self_collision_rest_exclusion, o.self_collision_friction,
-        s->inv_mass_.data(), s->x_.data(), s->v_.data());
+        s->inv_mass_.data(), s->x_.data(), s->v_.data(),
+        o.self_collision_ccd ? s->x_start_.data() : nullptr);
     self_ns = MonotonicNowNs() - self_start_ns;
     s->warnings_.self_collision_overflow += s->last_self_collision_.overflow;
   }
@@ -490,10 +491,12 @@ Status Step(const SimModel& model, const std::array<HandInput, 2>& hands, ClothS
     const int64_t ccd_start_ns = MonotonicNowNs();
     ContinuousCollision::Params params;
     params.separation_m = o.self_collision_ccd_separation_m;
+    params.check_culling = s->check_culling_;
     s->last_ccd_ = s->ccd_->Resolve(params, s->x_start_.data(), s->inv_mass_.data(),
                                     s->held_by_.data(), dt, s->x_.data(), s->v_.data());
     ccd_ns = MonotonicNowNs() - ccd_start_ns;
     s->warnings_.unresolved_collisions += s->last_ccd_.unresolved;
+    s->culling_misses_ += s->last_ccd_.culling_misses;
   }
   ++s->substeps_;
   s->timer_ = {MonotonicNowNs() - start_ns, bullet_end_ns - bullet_start_ns, self_ns, ccd_ns};

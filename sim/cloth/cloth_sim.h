@@ -66,7 +66,7 @@ struct SimWarnings {
   int64_t overstretch_substeps = 0;  // substeps where the two-hand guard held the patches back
   int64_t self_collision_overflow = 0;
   int64_t unresolved_collisions = 0;  // continuous-collision pairs left colliding (substep sums)
-  int64_t dropped_events = 0;  // events beyond the preallocated capacity (drain them)
+  int64_t dropped_events = 0;         // events beyond the preallocated capacity (drain them)
 };
 
 // Wall time of the last substep's parts (MuJoCo's d->timer), in ns.
@@ -126,6 +126,10 @@ class ClothState {
   const SimWarnings& warnings() const { return warnings_; }
   const SelfCollisionStats& last_self_collision() const { return last_self_collision_; }
   const ContinuousCollisionStats& last_ccd() const { return last_ccd_; }
+  // Tests: every continuous-collision pass also detects without culling and counts what the
+  // culling skipped (ContinuousCollision::Params::check_culling), summed over substeps.
+  void CheckCulling(bool on) { check_culling_ = on; }
+  int64_t culling_misses() const { return culling_misses_; }
   const StepTimer& last_timer() const { return timer_; }
   const Rigid3d& world_from_canonical() const { return world_from_canonical_; }
 
@@ -175,6 +179,8 @@ class ClothState {
   SelfCollisionStats last_self_collision_;
   ContinuousCollisionStats last_ccd_;
   StepTimer timer_;
+  bool check_culling_ = false;
+  int64_t culling_misses_ = 0;
   int64_t time_ns_ = 0;
   int64_t substeps_ = 0;
 };

@@ -9,6 +9,7 @@
 #include "sim/cloth/hand_model.h"
 #include "sim/cloth/scenarios.h"
 #include "sim/garment/garment_generator.h"
+#include "sim/model/self_intersection.h"
 
 namespace vrg {
 namespace {
@@ -119,6 +120,32 @@ TEST(ClothSimTest, PileStacksLayersInsteadOfInterpenetrating) {
   EXPECT_EQ(with->stats.below_table_nodes, 0);
   EXPECT_FALSE(with->stats.nan_detected);
   EXPECT_LT(with->settled_speed_mps, 0.03);
+}
+
+TEST(ClothSimTest, ContinuousCollisionsCullNothingThatCollidesInACollapsingHeap) {
+  // A Tshirt hanging upright collapses into a heap: crumpled layers, folds, fans around crumpled
+  // vertices. Every substep also detects with no pair culled: the normal-cone culling skipped
+  // nothing that collides, and did skip patches.
+  ClothSimOptions o = DefaultClothSimOptions(Category::kTshirt);
+  o.self_collision_ccd = true;
+  GarmentOptions g;
+  g.category = Category::kTshirt;
+  g.seed = 3;
+  g.target_vertices = 800;
+  const SimModel m = *CompileSimModel(*MakeProceduralGarment(g), o);
+  auto s = std::move(ClothState::Create(m, HangingUpright(m, 0.05)).value());
+  s->CheckCulling(true);
+  int64_t safe = 0, collisions = 0;
+  for (int k = 0; k < 480; ++k) {
+    ASSERT_TRUE(Step(m, NoHands(), s.get()).ok());
+    safe += s->last_ccd().safe_patches;
+    collisions += s->last_ccd().collisions;
+  }
+  EXPECT_EQ(s->culling_misses(), 0);
+  EXPECT_GT(safe, 480) << "the culling skipped patches";
+  EXPECT_GT(collisions, 0) << "the layers did collide";
+  EXPECT_EQ(s->warnings().unresolved_collisions, 0);
+  EXPECT_EQ(SelfIntersectionCounter(m.garment.faces).Count(s->positions()).intersecting_edges, 0);
 }
 
 TEST(ClothSimTest, PinchGraspsLiftsAndReleases) {
@@ -473,6 +500,27 @@ TEST(SelfCollisionTest, PushesANonNeighbourVertexToTheThickness) {
   const double vq = 0.6 * v[0].y + 0.2 * v[1].y + 0.2 * v[2].y;
   EXPECT_GE(v[3].y - vq, -1e-12);
   EXPECT_LT(x[0].y, 0.0) << "the triangle moved too (equal inverse masses)";
+}
+
+TEST(SelfCollisionTest, AVertexThatCrossedSinceTheStartGoesBackToItsSide) {
+  // Vertex 3 started 3 mm above triangle 0 and is now 2 mm below it. Without the start it is
+  // pushed further down, to the thickness below; with it, back up to the thickness above.
+  const std::vector<Vec3d> rest = {{0, 0, 0},     {1, 0, 0}, {0, 0, 1},
+                                   {0.2, 1, 0.2}, {2, 1, 2}, {2, 1, 3}};
+  const std::vector<std::array<int32_t, 3>> faces = {{0, 1, 2}, {3, 4, 5}};
+  const std::vector<uint8_t> side(rest.size(), SelfCollision::kSideUnknown);
+  std::vector<Vec3d> start = rest;
+  start[3] = {0.2, 0.003, 0.2};
+  std::vector<double> im(rest.size(), 1.0);
+  const auto height_after = [&](const Vec3d* x_start) {
+    std::vector<Vec3d> x = start, v(rest.size(), Vec3d(0, 0, 0));
+    x[3].y = -0.002;
+    SelfCollision sc(rest, faces, side, 0.5, 0.008, 0.004);
+    EXPECT_GE(sc.Resolve(0.008, 1.0, 0.0, im.data(), x.data(), v.data(), x_start).corrections, 1);
+    return x[3].y - (0.6 * x[0].y + 0.2 * x[1].y + 0.2 * x[2].y);  // above the closest point
+  };
+  EXPECT_NEAR(height_after(nullptr), -0.008, 1e-9);
+  EXPECT_NEAR(height_after(start.data()), 0.008, 1e-9);
 }
 
 TEST(SelfCollisionTest, NoVertexMovesFurtherThanTheOverlap) {

@@ -5,29 +5,17 @@
 #include <cmath>
 
 #include "core/rigid3.h"
-#include "sim/cloth/box_scan.h"
 #include "sim/cloth/self_collision.h"  // ClosestPointBarycentric
 
 namespace vrg {
 namespace {
 
 constexpr int kBisections = 48;
-// The grid's cell, in mean edges: a triangle's box then covers one or two cells along each axis
-// (measured on a folding Top: 3 mean edges 1.8x faster than 1).
-constexpr double kCellEdges = 3.0;
-constexpr uint32_t kScanChunk = 128;  // bucket entries box-tested per batch
-constexpr uint32_t kScanPad = 16;     // the scans read up to 8 entries past a run's end
 // Swept boxes are padded by this much beyond the contact tolerance (m): rounding in the box
 // arithmetic is far below it.
 constexpr double kBoxPad = 2 * ContinuousCollision::kContactTolerance;
 
-using FBox = std::array<float, 6>;
-
-bool FiniteBox(const FBox& b) {
-  float s = 0;
-  for (float v : b) s += v;
-  return std::isfinite(s);
-}
+using FBox = NormalConeBvh::FBox;
 
 // A swept box in float, padded by kBoxPad (float's rounding near the table, ~1e-7 m, is far
 // below it).
@@ -46,46 +34,6 @@ FBox SweptBox(const std::array<int32_t, N>& ids, const Vec3d* x0, const Vec3d* x
     f[k + 3] = static_cast<float>(b[k + 3] + kBoxPad);
   }
   return f;
-}
-
-// floor(x * inv_cell) without a call to floor (finite boxes only).
-int64_t CellOf(float x, float inv_cell) {
-  const float y = x * inv_cell;
-  const int64_t i = static_cast<int64_t>(y);
-  return i - (static_cast<float>(i) > y);
-}
-
-// A cell's bucket. Teschner's XOR of three products clusters badly on a garment lying flat (one
-// or two y cells: buckets of ~50 entries measured against a mean below 1), so the coordinates are
-// mixed with 64-bit multiplies and a finaliser (splitmix64's).
-uint32_t HashCell(int64_t ix, int64_t iy, int64_t iz, uint32_t mask) {
-  uint64_t k = static_cast<uint64_t>(ix) * 0x9E3779B97F4A7C15ull ^
-               static_cast<uint64_t>(iy) * 0xC2B2AE3D27D4EB4Full ^
-               static_cast<uint64_t>(iz) * 0x165667B19E3779F9ull;
-  k ^= k >> 31;
-  k *= 0xBF58476D1CE4E5B9ull;
-  k ^= k >> 29;
-  return static_cast<uint32_t>(k) & mask;
-}
-
-bool Overlap(const std::array<float, 6>& a, const std::array<float, 6>& b) {
-  return (a[0] <= b[3]) & (b[0] <= a[3]) & (a[1] <= b[4]) & (b[1] <= a[4]) & (a[2] <= b[5]) &
-         (b[2] <= a[5]);
-}
-
-// The cells a box covers, at most kMaxCellsPerAxis along each axis (a wider box, from a node flung
-// far, is clamped to its first cells: its pairs may be missed).
-constexpr int64_t kMaxCellsPerAxis = 16;
-struct CellRange {
-  std::array<int64_t, 3> lo, hi;
-};
-CellRange CellsOf(const FBox& b, float inv_cell) {
-  CellRange r;
-  for (int k = 0; k < 3; ++k) {
-    r.lo[k] = CellOf(b[k], inv_cell);
-    r.hi[k] = std::min(CellOf(b[k + 3], inv_cell), r.lo[k] + kMaxCellsPerAxis - 1);
-  }
-  return r;
 }
 
 // The relative vectors r_k(t) = a_k + t b_k of a pair, and the cubic det[r1 r2 r3] in t.
@@ -419,15 +367,35 @@ double ContinuousCollision::EdgeEdgeTime(const std::array<Vec3d, 4>& x0,
   return EdgeEdgeHit(x0, x1).t;
 }
 
-ContinuousCollision::ContinuousCollision(size_t num_vertices,
+namespace {
+
+// A face's panel side for the hierarchy: front or back if its vertices are of that side or seams,
+// else 2 (seams, mixed or unlabelled).
+std::vector<uint8_t> FaceSides(const std::vector<std::array<int32_t, 3>>& faces,
+                               const std::vector<uint8_t>& vertex_side) {
+  std::vector<uint8_t> side(faces.size(), 2);
+  if (vertex_side.empty()) return side;
+  for (size_t f = 0; f < faces.size(); ++f) {
+    bool front = false, back = false;
+    for (int32_t i : faces[f]) {
+      front |= vertex_side[i] == SelfCollision::kSideFront;
+      back |= vertex_side[i] == SelfCollision::kSideBack;
+    }
+    side[f] = front && !back ? 0 : back && !front ? 1 : 2;
+  }
+  return side;
+}
+
+}  // namespace
+
+ContinuousCollision::ContinuousCollision(const std::vector<Vec3d>& rest,
                                          const std::vector<std::array<int32_t, 3>>& faces,
                                          const std::vector<std::array<int32_t, 2>>& edges,
-                                         double mean_edge_m)
-    : faces_(faces),
-      edges_(edges),
-      inv_cell_(static_cast<float>(1 / std::max(kCellEdges * mean_edge_m, 1e-3))) {
+                                         const std::vector<uint8_t>& vertex_side)
+    : faces_(faces), edges_(edges), bvh_(rest, faces, FaceSides(faces, vertex_side)) {
   // Representative triangles (Curtis, Tamstorf & Manocha 2008): each vertex and each edge is
   // tested once, on behalf of the lowest-numbered triangle that holds it.
+  const size_t num_vertices = rest.size();
   std::vector<int32_t> vertex_owner(num_vertices, -1);
   for (size_t f = faces.size(); f-- > 0;) {
     for (int32_t i : faces[f]) vertex_owner[i] = static_cast<int32_t>(f);
@@ -458,12 +426,6 @@ ContinuousCollision::ContinuousCollision(size_t num_vertices,
     o.edge[o.num_edges] = static_cast<int32_t>(e);
     o.edge_ends[o.num_edges++] = edges[e];
   }
-  uint32_t size = 1;
-  while (size < 4 * faces.size() + 16) size <<= 1;
-  mask_ = size - 1;
-  face_table_.start.assign(size + 1, 0);
-  avx2_ = CpuHasAvx2();
-  fill_.assign(size, 0);
   vertex_box_.resize(num_vertices);
   face_box_.resize(faces.size());
   edge_box_.resize(edges.size());
@@ -471,47 +433,11 @@ ContinuousCollision::ContinuousCollision(size_t num_vertices,
   face_active_.assign(faces.size(), 1);
   edge_active_.assign(edges.size(), 1);
   x_swept_.resize(num_vertices);
-  pending_.reserve(8 * edges.size());
   vt_.reserve(4 * num_vertices);
   ee_.reserve(8 * num_vertices);
   contacts_.reserve(1024);
   zone_parent_.assign(num_vertices, -1);
   zone_members_.reserve(num_vertices);
-}
-
-void ContinuousCollision::HashBoxes(const std::vector<FBox>& boxes, Table* table) {
-  pending_.clear();
-  std::vector<uint32_t>& start = table->start;
-  std::fill(start.begin(), start.end(), 0);
-  table->lo_cell.resize(boxes.size());
-  for (size_t e = 0; e < boxes.size(); ++e) {
-    const FBox& box = boxes[e];
-    if (!FiniteBox(box)) continue;
-    const CellRange r = CellsOf(box, inv_cell_);
-    table->lo_cell[e] = {static_cast<int32_t>(r.lo[0]), static_cast<int32_t>(r.lo[1]),
-                         static_cast<int32_t>(r.lo[2])};
-    for (int64_t ix = r.lo[0]; ix <= r.hi[0]; ++ix) {
-      for (int64_t iy = r.lo[1]; iy <= r.hi[1]; ++iy) {
-        for (int64_t iz = r.lo[2]; iz <= r.hi[2]; ++iz) {
-          const uint32_t b = HashCell(ix, iy, iz, mask_);
-          pending_.push_back({b, static_cast<int32_t>(e)});
-          ++start[b + 1];
-        }
-      }
-    }
-  }
-  for (size_t b = 0; b + 1 < start.size(); ++b) start[b + 1] += start[b];
-  const size_t n = pending_.size() + kScanPad;
-  if (table->ids.size() < n) {
-    table->ids.resize(n, 0);
-    for (std::vector<float>& v : table->box) v.resize(n, 0.0f);
-  }
-  std::copy(start.begin(), start.end() - 1, fill_.begin());
-  for (const auto& [b, e] : pending_) {
-    const uint32_t slot = fill_[b]++;
-    table->ids[slot] = e;
-    for (int k = 0; k < 6; ++k) table->box[k][slot] = boxes[e][k];
-  }
 }
 
 void ContinuousCollision::ComputeBoxes(const Vec3d* x0, const Vec3d* x1) {
@@ -529,58 +455,19 @@ void ContinuousCollision::ComputeBoxes(const Vec3d* x0, const Vec3d* x1) {
   }
 }
 
-template <typename Accept, typename OnPair>
-void ContinuousCollision::Visit(const FBox& box, const Table& table, Accept&& accept,
-                                OnPair&& on_pair) const {
-  // The elements of every cell that `box` covers whose box overlaps it, once per pair: in the
-  // cell of the overlap's lowest corner.
-  if (!FiniteBox(box)) return;
-  const CellRange r = CellsOf(box, inv_cell_);
-  int32_t hits[kScanChunk + kScanPad];
-  for (int64_t ix = r.lo[0]; ix <= r.hi[0]; ++ix) {
-    for (int64_t iy = r.lo[1]; iy <= r.hi[1]; ++iy) {
-      for (int64_t iz = r.lo[2]; iz <= r.hi[2]; ++iz) {
-        const uint32_t b = HashCell(ix, iy, iz, mask_);
-        const uint32_t end = table.start[b + 1];
-        for (uint32_t chunk = table.start[b]; chunk < end; chunk += kScanChunk) {
-          const uint32_t chunk_end = std::min(end, chunk + kScanChunk);
-          const int count =
-              avx2_ ? ScanBoxAvx2(table.box, table.ids.data(), chunk, chunk_end, box, hits)
-                    : ScanBoxScalar(table.box, table.ids.data(), chunk, chunk_end, box, hits);
-          for (int h = 0; h < count; ++h) {
-            const int32_t e = hits[h];
-            if (!accept(e)) continue;
-            // floor is monotone: the overlap's lowest corner is in the larger of the lowest cells.
-            const std::array<int32_t, 3>& lo = table.lo_cell[e];
-            if (std::max<int64_t>(r.lo[0], lo[0]) != ix ||
-                std::max<int64_t>(r.lo[1], lo[1]) != iy ||
-                std::max<int64_t>(r.lo[2], lo[2]) != iz) {
-              continue;
-            }
-            on_pair(e);
-          }
-        }
-      }
-    }
-  }
-}
-
-void ContinuousCollision::ListCandidates(const Vec3d* x0, const Vec3d* x1) {
+void ContinuousCollision::ListCandidates(const Vec3d* x0, const Vec3d* x1, bool first,
+                                         ContinuousCollisionStats* stats) {
   ComputeBoxes(x0, x1);
-  HashBoxes(face_box_, &face_table_);
   vt_.clear();
   ee_.clear();
-  // Triangle pairs with an active triangle (two active ones once, from the higher index), then
-  // their features: the vertices and edges that each triangle represents.
-  const int32_t nf = static_cast<int32_t>(faces_.size());
-  for (int32_t a = 0; a < nf; ++a) {
-    if (!face_active_[a]) continue;
-    const auto accept = [&](int32_t b) { return b != a && !(face_active_[b] && b > a); };
-    Visit(face_box_[a], face_table_, accept, [&](int32_t b) {
-      AddFeaturePairs(a, b);
-      AddFeaturePairs(b, a);
-    });
-  }
+  // Triangle pairs with an active triangle that no safe patch holds, then their features: the
+  // vertices and edges that each triangle represents.
+  bvh_.Refit(x0, x1, face_box_.data(), face_active_.data(), first);
+  const int64_t safe = bvh_.ForEachPair([&](int32_t a, int32_t b) {
+    AddFeaturePairs(a, b);
+    AddFeaturePairs(b, a);
+  });
+  if (first) stats->safe_patches = safe;
 }
 
 void ContinuousCollision::AddFeaturePairs(int32_t a, int32_t b) {
@@ -596,7 +483,7 @@ void ContinuousCollision::AddFeaturePairs(int32_t a, int32_t b) {
     const int32_t p = oa.vertex[k];
     if (p == tri[0] || p == tri[1] || p == tri[2]) continue;
     if (!b_active && !vertex_active_[p]) continue;
-    if (!Overlap(vertex_box_[p], tri_box)) continue;
+    if (!BoxesOverlap(vertex_box_[p], tri_box)) continue;
     vt_.push_back({p, b});
   }
   for (int k = 0; k < oa.num_edges; ++k) {
@@ -607,7 +494,7 @@ void ContinuousCollision::AddFeaturePairs(int32_t a, int32_t b) {
       const auto& eb = ob.edge_ends[m];
       if (g < e || ea[0] == eb[0] || ea[0] == eb[1] || ea[1] == eb[0] || ea[1] == eb[1]) continue;
       if (!edge_active_[e] && !edge_active_[g]) continue;
-      if (!Overlap(edge_box_[e], edge_box_[g])) continue;
+      if (!BoxesOverlap(edge_box_[e], edge_box_[g])) continue;
       ee_.push_back({e, g});
     }
   }
@@ -783,6 +670,7 @@ ContinuousCollisionStats ContinuousCollision::Resolve(const Params& params, cons
     found = Sweep(x0, x1, &stats);
   }
   stats.unresolved = static_cast<int64_t>(found);
+  if (params.check_culling) stats.culling_misses = CountCullingMisses(x0, x1, found);
   for (int32_t i : zone_members_) {
     if (Find(i) == i) ++stats.zones;
   }
@@ -795,7 +683,7 @@ size_t ContinuousCollision::CorrectionSweeps(const Params& params, const Vec3d* 
                                              const double* inv_mass, Vec3d* x1, Vec3d* v,
                                              ContinuousCollisionStats* stats) {
   if (MarkActive(x0, x1, true) == 0) return 0;
-  ListCandidates(x0, x1);
+  ListCandidates(x0, x1, true, stats);
   size_t found = Detect(x0, x1);
   ++stats->sweeps;
   stats->candidates = static_cast<int64_t>(vt_.size() + ee_.size());
@@ -807,11 +695,23 @@ size_t ContinuousCollision::CorrectionSweeps(const Params& params, const Vec3d* 
   return found;
 }
 
+int64_t ContinuousCollision::CountCullingMisses(const Vec3d* x0, const Vec3d* x1, size_t found) {
+  ContinuousCollisionStats unused;
+  contacts_.clear();
+  bvh_.SetCulling(false);
+  MarkActive(x0, x1, true);
+  ListCandidates(x0, x1, true, &unused);
+  const size_t all = Detect(x0, x1);
+  bvh_.SetCulling(true);
+  contacts_.clear();
+  return static_cast<int64_t>(all > found ? all - found : 0);
+}
+
 size_t ContinuousCollision::Sweep(const Vec3d* x0, const Vec3d* x1,
                                   ContinuousCollisionStats* stats) {
   ++stats->sweeps;
   if (MarkActive(x0, x1, false) == 0) return contacts_.size();
-  ListCandidates(x0, x1);
+  ListCandidates(x0, x1, false, stats);
   return Detect(x0, x1);
 }
 

@@ -3,17 +3,15 @@
 // substep's start positions to its end positions are pushed apart at the end, so that a cloth
 // whose start is free of self-intersections stays free of them.
 //
-// Detection. Broad phase: the triangles' swept boxes in a uniform hash grid (three mean edges a
-// cell), built by counting sort into preallocated arrays and scanned 8 boxes per instruction;
-// each overlapping triangle pair is visited once (in the cell of the overlap's lowest corner) and
-// yields the pairs of the features it represents (Curtis, Tamstorf & Manocha 2008: each vertex
-// and edge belongs to one triangle), less those that share a vertex or whose own boxes do not
-// overlap. Nothing else is skipped: neighbours in the pattern fold through each other too. A pair
-// none of whose vertices moved more than kStill is not tested. Narrow phase: the four points are
-// coplanar at the roots in [0, 1] of a cubic; its Bernstein coefficients on [0, 1] reject most
-// pairs (one sign, no root); the rest have their roots isolated between the derivative's roots and
-// refined by bisection, and the pair collides at the earliest root where its points are closer
-// than kContactTolerance.
+// Detection. Broad phase: a hierarchy of the triangles with swept normal cones (NormalConeBvh):
+// triangle pairs that one connected patch of normals within 90 degrees holds are skipped, and the
+// rest whose swept boxes overlap are visited once each; each yields the pairs of the features it
+// represents (Curtis, Tamstorf & Manocha 2008: each vertex and edge belongs to one triangle), less
+// those that share a vertex or whose own boxes do not overlap. A pair none of whose vertices moved
+// more than kStill is not tested. Narrow phase: the four points are coplanar at the roots in
+// [0, 1] of a cubic; its Bernstein coefficients on [0, 1] reject most pairs (one sign, no root);
+// the rest have their roots isolated between the derivative's roots and refined by bisection, and
+// the pair collides at the earliest root where its points are closer than kContactTolerance.
 //
 // Response, in the order of the paper: (1) up to `impulse_iterations` Gauss-Seidel sweeps of
 // inelastic corrections, each moving a colliding pair's end positions apart along the normal at
@@ -39,6 +37,7 @@
 
 #include "core/rigid3.h"
 #include "core/vec.h"
+#include "sim/cloth/normal_cone_bvh.h"
 
 namespace vrg {
 
@@ -50,6 +49,8 @@ struct ContinuousCollisionStats {
   int64_t zone_vertices = 0;    // vertices in them
   int64_t frozen_vertices = 0;  // vertices the last resort kept at their start positions
   int64_t unresolved = 0;       // pairs still colliding after the last sweep (warning)
+  int64_t safe_patches = 0;     // hierarchy nodes skipped as safe patches (first sweep)
+  int64_t culling_misses = 0;   // with Params::check_culling: contacts the culling skipped
 };
 
 class ContinuousCollision {
@@ -62,16 +63,22 @@ class ContinuousCollision {
   // neighbours millimetres apart.
   static constexpr double kStill = 5e-6;
 
-  // Preallocates for this mesh: its triangles, its unique edges and their mean rest length. The
-  // arrays must outlive this.
-  ContinuousCollision(size_t num_vertices, const std::vector<std::array<int32_t, 3>>& faces,
-                      const std::vector<std::array<int32_t, 2>>& edges, double mean_edge_m);
+  // Preallocates for this mesh: its rest pose (which shapes the hierarchy), triangles and unique
+  // edges, and the vertices' panel sides (SelfCollision::kSide*; may be empty: the hierarchy then
+  // does not separate the sides first). The arrays must outlive this.
+  ContinuousCollision(const std::vector<Vec3d>& rest,
+                      const std::vector<std::array<int32_t, 3>>& faces,
+                      const std::vector<std::array<int32_t, 2>>& edges,
+                      const std::vector<uint8_t>& vertex_side = {});
 
   struct Params {
     double separation_m = 0.001;  // how far apart a corrected pair ends, along its normal
     int impulse_iterations = 4;   // sweeps of corrections before impact zones
     int zone_iterations = 8;      // sweeps of impact zones before the last resort
     int freeze_iterations = 8;    // sweeps of the last resort (what collides stays at its start)
+    // After resolving, detect again with no pair culled and count the contacts the culling
+    // skipped (tests: the culling is sound on this data if there are none). Doubles the cost.
+    bool check_culling = false;
   };
 
   // Resolves the substep from `x0` (start, assumed free of intersections) to `x1` (end; modified)
@@ -94,25 +101,14 @@ class ContinuousCollision {
     std::array<double, 4> weight;
     Vec3d normal;
   };
-  using FBox = std::array<float, 6>;  // min x, y, z, max x, y, z (m)
-  // A hash table of element boxes (CSR: bucket b holds slots start[b] .. start[b + 1]), the boxes
-  // as a structure of arrays beside the elements' ids, for the branch-free scans.
-  struct Table {
-    std::vector<uint32_t> start;
-    std::array<std::vector<float>, 6> box;
-    std::vector<int32_t> ids;
-    std::vector<std::array<int32_t, 3>> lo_cell;  // per element: the cell of its box's low corner
-  };
+  using FBox = NormalConeBvh::FBox;
   // The broad phase over x0 -> x1: the candidate pairs with an active element into vt_/ee_.
-  void ListCandidates(const Vec3d* x0, const Vec3d* x1);
+  // `first`: the substep's first sweep (x0 is new, so the whole hierarchy is refitted).
+  void ListCandidates(const Vec3d* x0, const Vec3d* x1, bool first,
+                      ContinuousCollisionStats* stats);
   void ComputeBoxes(const Vec3d* x0, const Vec3d* x1);
   // The feature pairs of triangle pair (a, b) that a's features start.
   void AddFeaturePairs(int32_t a, int32_t b);
-  void HashBoxes(const std::vector<FBox>& boxes, Table* table);
-  // Calls on_pair(id) once for each element of `table` whose box overlaps `box` and that
-  // accept(id) takes.
-  template <typename Accept, typename OnPair>
-  void Visit(const FBox& box, const Table& table, Accept&& accept, OnPair&& on_pair) const;
   // Which vertices are active in a sweep: the first, those that moved more than kStill; later
   // ones, those the last response moved. Returns their count.
   size_t MarkActive(const Vec3d* x0, const Vec3d* x1, bool first);
@@ -127,6 +123,8 @@ class ContinuousCollision {
   size_t CorrectionSweeps(const Params& params, const Vec3d* x0, const double* inv_mass, Vec3d* x1,
                           Vec3d* v, ContinuousCollisionStats* stats);
   size_t Sweep(const Vec3d* x0, const Vec3d* x1, ContinuousCollisionStats* stats);
+  // Params::check_culling: the contacts of x0 -> x1 found with no culling, beyond `found`.
+  int64_t CountCullingMisses(const Vec3d* x0, const Vec3d* x1, size_t found);
   // Response steps.
   void ApplyCorrections(const Params& params, const double* inv_mass, Vec3d* x1, Vec3d* v) const;
   void MergeZones();
@@ -140,6 +138,7 @@ class ContinuousCollision {
 
   const std::vector<std::array<int32_t, 3>>& faces_;
   const std::vector<std::array<int32_t, 2>>& edges_;
+  NormalConeBvh bvh_;
   // The vertices and edges each triangle represents.
   struct Owned {
     int8_t num_vertices = 0, num_edges = 0;
@@ -147,18 +146,11 @@ class ContinuousCollision {
     std::array<std::array<int32_t, 2>, 3> edge_ends{};
   };
   std::vector<Owned> owned_;
-  float inv_cell_;     // 1 / grid cell (1/m); a cell is three mean edges
-  uint32_t mask_ = 0;  // hash table size - 1
-  // Swept boxes of the vertices, triangles and edges, whether each moved in the sweep, and the
-  // triangles' hash table.
+  // Swept boxes of the vertices, triangles and edges, and whether each moved in the sweep.
   std::vector<FBox> vertex_box_, face_box_, edge_box_;
   std::vector<uint8_t> vertex_active_, face_active_, edge_active_;
-  std::vector<Vec3d> x_swept_;  // end positions at the last sweep
-  Table face_table_;
-  std::vector<uint32_t> fill_;
-  bool avx2_ = false;
-  std::vector<std::pair<uint32_t, int32_t>> pending_;  // (bucket, element) while hashing
-  std::vector<std::array<int32_t, 2>> vt_, ee_;        // candidates: (vertex, face), (edge, edge)
+  std::vector<Vec3d> x_swept_;                   // end positions at the last sweep
+  std::vector<std::array<int32_t, 2>> vt_, ee_;  // candidates: (vertex, face), (edge, edge)
   std::vector<Contact> contacts_;
   std::vector<int32_t> zone_parent_;        // union-find over vertices; -1: in no zone
   std::vector<int32_t> zone_members_;       // vertices in a zone, in the order they joined

@@ -111,7 +111,7 @@ TEST(ContinuousCollisionTest, ASheetDrivenThroughAnotherEndsAboveItWithNoInterse
   }
   SelfIntersectionCounter counter(s.faces);
   ASSERT_GT(counter.Count(x1).intersecting_edges, 0) << "uncorrected, it passes through";
-  ContinuousCollision ccd(s.x.size(), s.faces, s.edges, s.h);
+  ContinuousCollision ccd(s.x, s.faces, s.edges, s.side);
   const ContinuousCollisionStats st =
       ccd.Resolve({}, x0.data(), inv_mass.data(), nullptr, dt, x1.data(), v.data());
   EXPECT_GT(st.collisions, 0);
@@ -144,7 +144,7 @@ TEST(ContinuousCollisionTest, AKinematicSheetPushesTheFreeOneAheadOfIt) {
     inv_mass[i] = 0;  // held: it must move as driven
     x1[i].z -= 0.03;
   }
-  ContinuousCollision ccd(s.x.size(), s.faces, s.edges, s.h);
+  ContinuousCollision ccd(s.x, s.faces, s.edges, s.side);
   const std::vector<Vec3d> driven = x1;
   const ContinuousCollisionStats st =
       ccd.Resolve({}, x0.data(), inv_mass.data(), nullptr, 1.0 / 240, x1.data(), v.data());
@@ -169,16 +169,19 @@ TEST(ContinuousCollisionTest, RandomMotionsOfACrumpledPairStayIntersectionFree) 
   std::normal_distribution<double> noise(0, 0.004);
   std::vector<Vec3d> x = s.x, v(s.x.size(), Vec3d(0, 0, 0));
   std::vector<double> inv_mass(s.x.size(), 1.0);
-  ContinuousCollision ccd(s.x.size(), s.faces, s.edges, s.h);
+  ContinuousCollision ccd(s.x, s.faces, s.edges, s.side);
   SelfIntersectionCounter counter(s.faces);
   int64_t collisions = 0;
   for (int step = 0; step < 60; ++step) {
     std::vector<Vec3d> x1 = x;
     for (Vec3d& p : x1) p += Vec3d(noise(rng), noise(rng), noise(rng));
+    ContinuousCollision::Params params;
+    params.check_culling = true;
     const ContinuousCollisionStats st =
-        ccd.Resolve({}, x.data(), inv_mass.data(), nullptr, 1.0 / 240, x1.data(), v.data());
+        ccd.Resolve(params, x.data(), inv_mass.data(), nullptr, 1.0 / 240, x1.data(), v.data());
     collisions += st.collisions;
     ASSERT_EQ(st.unresolved, 0) << "step " << step;
+    ASSERT_EQ(st.culling_misses, 0) << "step " << step;
     ASSERT_EQ(counter.Count(x1).intersecting_edges, 0) << "step " << step;
     x = x1;
   }
@@ -193,7 +196,7 @@ TEST(ContinuousCollisionTest, SameInputsGiveBitIdenticalResults) {
   for (Vec3d& p : x1) p += Vec3d(noise(rng), noise(rng), noise(rng));
   std::vector<double> inv_mass(s.x.size(), 1.0);
   auto run = [&] {
-    ContinuousCollision ccd(s.x.size(), s.faces, s.edges, s.h);
+    ContinuousCollision ccd(s.x, s.faces, s.edges, s.side);
     std::vector<Vec3d> y = x1, v(s.x.size(), Vec3d(0, 0, 0));
     ccd.Resolve({}, s.x.data(), inv_mass.data(), nullptr, 1.0 / 240, y.data(), v.data());
     return y;

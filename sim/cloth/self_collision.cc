@@ -286,9 +286,10 @@ bool SelfCollision::ListCandidates(const Vec3d* x) {
       // survivors are compacted first, in order (no mispredicted branches).
       int32_t hits[kChunk + kPad];
       const uint32_t chunk_end = std::min(end, chunk + kChunk);
-      const int count = scan_ == Scan::kAvx2
-                            ? ScanPointAvx2(box_, face_.data(), chunk, chunk_end, px, py, pz, hits)
-                            : ScanPointScalar(box_, face_.data(), chunk, chunk_end, px, py, pz, hits);
+      const int count =
+          scan_ == Scan::kAvx2
+              ? ScanPointAvx2(box_, face_.data(), chunk, chunk_end, px, py, pz, hits)
+              : ScanPointScalar(box_, face_.data(), chunk, chunk_end, px, py, pz, hits);
       for (int h = 0; h < count; ++h) {
         const int32_t f = hits[h];
         // Same panel side and close in the pattern: a neighbour that bending keeps apart.
@@ -382,6 +383,21 @@ inline uint32_t SelfCollision::NearPair(size_t k, double t2, double r, const Vec
   return static_cast<uint32_t>(!(off_plane | off_box));
 }
 
+// With the start positions known: a vertex that crossed the inside of the triangle in this substep
+// (it now lies on the other side of the triangle's plane than it started) is pushed back to the
+// side it started on, `dist` then counting as negative, instead of further to the wrong side.
+inline void SelfCollision::CrossedBack(int32_t p, const std::array<int32_t, 3>& tri, const Vec3d& w,
+                                       Vec3d* nrm, double* dist) const {
+  constexpr double kInterior = 1e-3;  // barycentric weights: the closest point is on the face
+  if (std::min({w.x, w.y, w.z}) < kInterior) return;
+  const Vec3d* x0 = x_start_;
+  const Vec3d side0_normal = Cross(x0[tri[1]] - x0[tri[0]], x0[tri[2]] - x0[tri[0]]);
+  const double side0 = Dot(x0[p] - x0[tri[0]], side0_normal);
+  if (side0 == 0 || Dot(*nrm, side0_normal) * side0 >= 0) return;
+  *nrm = -*nrm;
+  *dist = -*dist;
+}
+
 // The exact test and, when the pair is closer than t, the correction; true if it corrected.
 inline bool SelfCollision::ResolvePair(size_t k, const PairParams& pp, const double* inv_mass,
                                        Vec3d* x, Vec3d* v, SelfCollisionStats* stats) const {
@@ -401,13 +417,14 @@ inline bool SelfCollision::ResolvePair(size_t k, const PairParams& pp, const dou
   // Neighbours in the rest pose never collide.
   const Vec3d q_rest = rest_[tri[0]] * w.x + rest_[tri[1]] * w.y + rest_[tri[2]] * w.z;
   if (Norm(rest_[p] - q_rest) < exclusion) return false;
-  const double dist = std::sqrt(dist2);
+  double dist = std::sqrt(dist2);
   Vec3d nrm;
   if (dist > 1e-9) {
     nrm = d / dist;
   } else {
     nrm = Normalized(Cross(b - a, c - a));
   }
+  if (x_start_ != nullptr) CrossedBack(p, tri, w, &nrm, &dist);
   const double im_p = inv_mass[p];
   const double im_t =
       w.x * w.x * inv_mass[tri[0]] + w.y * w.y * inv_mass[tri[1]] + w.z * w.z * inv_mass[tri[2]];
@@ -441,8 +458,10 @@ inline bool SelfCollision::ResolvePair(size_t k, const PairParams& pp, const dou
 }
 
 SelfCollisionStats SelfCollision::Resolve(double t, double rest_exclusion, double friction,
-                                          const double* inv_mass, Vec3d* x, Vec3d* v) {
+                                          const double* inv_mass, Vec3d* x, Vec3d* v,
+                                          const Vec3d* x_start) {
   SelfCollisionStats stats;
+  x_start_ = x_start;
   UpdateList(t, x, &stats);
   // Narrow phase, in list order (vertex by vertex, as built): deterministic. Most listed pairs
   // fail the cheap rejects, and a branch on each would be mispredicted often, so the rejects are

@@ -62,8 +62,11 @@ class SelfCollision {
   void BatchRejects(bool batched) { batched_rejects_ = batched; }
 
   // One pass over positions `x` and velocities `v` (both modified). `inv_mass` 0 = immovable.
+  // `x_start` (may be null) are the positions at the substep's start, free of intersections: a
+  // vertex that has since crossed a triangle is then pushed back to the side it started on.
   SelfCollisionStats Resolve(double thickness_m, double rest_exclusion, double friction,
-                             const double* inv_mass, Vec3d* x, Vec3d* v);
+                             const double* inv_mass, Vec3d* x, Vec3d* v,
+                             const Vec3d* x_start = nullptr);
 
  private:
   uint32_t Hash(int32_t ix, int32_t iy, int32_t iz) const {
@@ -93,6 +96,8 @@ class SelfCollision {
   };
   uint32_t NearPair(size_t k, double t2, double r, const Vec3d* x) const;
   // Inlined into the narrow-phase loop: a call per surviving pair measured 2 % of the pass.
+  void CrossedBack(int32_t p, const std::array<int32_t, 3>& tri, const Vec3d& w, Vec3d* nrm,
+                   double* dist) const;
   [[gnu::always_inline]] bool ResolvePair(size_t k, const PairParams& pp, const double* inv_mass,
                                           Vec3d* x, Vec3d* v, SelfCollisionStats* stats) const;
 
@@ -142,6 +147,7 @@ class SelfCollision {
   bool fast_ = false;
   std::vector<Vec3d> x_probe_;
   int probe_passes_ = 0;
+  const Vec3d* x_start_ = nullptr;  // during Resolve
 };
 
 // Closest point to `p` on triangle (a, b, c); returns barycentric weights (u, v, w), u+v+w = 1.
