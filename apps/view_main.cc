@@ -5,8 +5,9 @@
 // Keys: space play/pause, right/left step, up/down speed x2 / /2, home/end first/last frame,
 // [ and ] jump 10 %, 0 free camera, 1-9 a rig camera, N NOCS colours, W wireframe, H hands,
 // G grasped vertices, F the other rig cameras' frusta, P screenshot (the render without
-// overlays), Q or Esc quit. Mouse (free camera): left drag orbits, right drag pans, the wheel
-// zooms. The heads-up text and the title show the frame, time, phase, grasps and speed.
+// overlays), Q or Esc quit. Mouse: a click or drag on the bar at the bottom scrubs (it marks where
+// each phase starts); elsewhere (free camera) left drag orbits, right drag pans, the wheel zooms.
+// The heads-up text and the title show the frame, time, phase, grasps and speed.
 #include <CLI/CLI.hpp>
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
@@ -72,6 +73,8 @@ struct Viewer {
   Camera current_camera;
   double mouse_x = 0, mouse_y = 0;
   int button = -1;
+  bool scrubbing = false;  // the left button went down on the scrub bar
+  std::vector<int64_t> phase_starts;
   ViewImages images;
 };
 
@@ -144,11 +147,31 @@ void OnKey(GLFWwindow* w, int key, int, int action, int) {
   }
 }
 
+// Whether the cursor at (x, y) is over the scrub bar; if so seeks to its column's frame.
+bool ScrubTo(GLFWwindow* w, Viewer& v, double x, double y, bool anywhere_along) {
+  int ww = 0, wh = 0, fw = 0, fh = 0;
+  glfwGetWindowSize(w, &ww, &wh);
+  glfwGetFramebufferSize(w, &fw, &fh);
+  const int iw = v.images.width, ih = v.images.height;
+  double u = 0, px = 0;
+  const bool on_image = WindowToImage(x, y, ww, wh, fw, fh, iw, ih, &u, &px);
+  const auto [x0, y0, x1, y1] = ScrubBarRect(iw, ih);
+  if (!anywhere_along && !(on_image && px >= y0 - 4 && px < y1 + 4 && u >= x0 - 4 && u < x1 + 4))
+    return false;
+  const int64_t frames = v.reader->frames();
+  v.frame = ScrubFrameAt(u, frames, iw);
+  v.clock_s = v.frame / v.reader->header().frame_rate_hz;
+  v.playing = false;
+  return true;
+}
+
 void OnCursor(GLFWwindow* w, double x, double y) {
   Viewer& v = *ViewerOf(w);
   const double dx = x - v.mouse_x, dy = y - v.mouse_y;
   v.mouse_x = x, v.mouse_y = y;
-  if (v.button == GLFW_MOUSE_BUTTON_LEFT) {
+  if (v.scrubbing) {
+    ScrubTo(w, v, x, y, /*anywhere_along=*/true);
+  } else if (v.button == GLFW_MOUSE_BUTTON_LEFT) {
     v.orbit.yaw -= 0.01 * dx;
     v.orbit.pitch = std::clamp(v.orbit.pitch + 0.01 * dy, -1.5, 1.5);
   } else if (v.button == GLFW_MOUSE_BUTTON_RIGHT) {
@@ -160,7 +183,15 @@ void OnCursor(GLFWwindow* w, double x, double y) {
 }
 
 void OnButton(GLFWwindow* w, int button, int action, int) {
-  ViewerOf(w)->button = action == GLFW_PRESS ? button : -1;
+  Viewer& v = *ViewerOf(w);
+  v.button = action == GLFW_PRESS ? button : -1;
+  v.scrubbing = false;
+  if (action == GLFW_PRESS && button == GLFW_MOUSE_BUTTON_LEFT) {
+    double x = 0, y = 0;
+    glfwGetCursorPos(w, &x, &y);
+    v.mouse_x = x, v.mouse_y = y;
+    v.scrubbing = ScrubTo(w, v, x, y, /*anywhere_along=*/false);
+  }
 }
 
 void OnScroll(GLFWwindow* w, double, double dy) {
@@ -168,13 +199,15 @@ void OnScroll(GLFWwindow* w, double, double dy) {
   o.distance = std::clamp(o.distance * std::pow(0.9, dy), 0.2, 10.0);
 }
 
-// The phase each frame falls in, from the recording's events.
-std::vector<std::string> Phases(const RecordingReader& r) {
+// The phase each frame falls in, from the recording's events, and the frames where one starts.
+std::vector<std::string> Phases(const RecordingReader& r, std::vector<int64_t>* starts) {
   std::vector<std::string> out;
   std::string phase;
   (void)r.ForEach([&](const InputRecord*, const FrameRecord* f) {
     if (!f) return Status::Ok();
-    for (const std::string& name : PhaseNames(f->events_json)) phase = name;
+    const std::vector<std::string> names = PhaseNames(f->events_json);
+    if (!names.empty()) starts->push_back(static_cast<int64_t>(out.size()));
+    for (const std::string& name : names) phase = name;
     out.push_back(phase);
     return Status::Ok();
   });
@@ -201,7 +234,9 @@ Status DrawFrame(Viewer& v, int width, int height) {
   v.window->SetTitle(title);
   v.overlay.hud = {title,
                    "space play/pause  <- -> step  up/down speed  [ ] jump  0-9 camera  "
-                   "N nocs  W wire  H hands  G grasps  F frusta  P shot  Q quit"};
+                   "N nocs  W wire  H hands  G grasps  F frusta  P shot  Q quit  "
+                   "click/drag the bar: scrub"};
+  v.overlay.scrub = {v.frame, v.reader->frames(), v.phase_starts};
   return Status::Ok();
 }
 
@@ -227,7 +262,7 @@ StatusOr<Viewer> OpenViewer(const ViewArgs& a, GlfwWindow* window,
   // The rig's cameras as `render` draws them for this recording (the ring aims at frame 0's box).
   v.rig = ResolveCameras(rig, VideoKey(h.episode_id), box.Center());
   v.orbit.target = box.Center();
-  v.phase_at = Phases(*v.reader);
+  v.phase_at = Phases(*v.reader, &v.phase_starts);
   v.window = window;
   RendererOptions ro;
   VRG_ASSIGN_OR_RETURN(v.renderer, GlRenderer::Create(std::move(*owned), h.garment, h.sim, ro));
@@ -338,7 +373,8 @@ int main(int argc, char** argv) {
   app.footer(
       "Keys: space play/pause, right/left step, up/down speed, home/end, [ ] jump 10 %, 0 free "
       "camera, 1-9 rig camera, N NOCS colours, W wireframe, H hands, G grasped vertices, F rig "
-      "frusta, P screenshot, Q quit. Mouse: left drag orbits, right drag pans, wheel zooms. The "
+      "frusta, P screenshot, Q quit. Mouse: click or drag the bar at the bottom to scrub (yellow "
+      "ticks: where a phase starts); elsewhere left drag orbits, right drag pans, wheel zooms. The "
       "heads-up text and the title show frame, time, phase, grasps.");
   CLI11_PARSE(app, argc, argv);
   if (a.screenshot_at >= 0 && a.out.empty()) {

@@ -58,7 +58,57 @@ void DrawFrusta(const Camera& c, const std::vector<Camera>& rig, RgbImage* img) 
   }
 }
 
+void DrawScrubBar(const ScrubBar& bar, RgbImage* img) {
+  if (bar.frames < 2) return;
+  const auto [x0, y0, x1, y1] = ScrubBarRect(img->width, img->height);
+  const int at = ScrubColumn(bar.frame, bar.frames, img->width);
+  FillRect(img, x0, y0, x1, y1, {70, 70, 70});
+  FillRect(img, x0, y0, at, y1, {200, 200, 200});
+  for (int64_t f : bar.phase_starts) {
+    const int x = ScrubColumn(f, bar.frames, img->width);
+    FillRect(img, x, y0 - 5, x + 2, y0, {250, 210, 40});
+  }
+  FillRect(img, at - 1, y0 - 2, at + 2, y1 + 2, {255, 255, 255});
+}
+
 }  // namespace
+
+std::array<int, 4> ScrubBarRect(int width, int height) {
+  constexpr int kMargin = 8, kHeight = 10;
+  return {kMargin, height - kMargin - kHeight, std::max(kMargin + 2, width - kMargin),
+          height - kMargin};
+}
+
+int ScrubColumn(int64_t frame, int64_t frames, int width) {
+  const auto r = ScrubBarRect(width, 0);
+  if (frames < 2) return r[0];
+  const double t = std::clamp(double(frame) / double(frames - 1), 0.0, 1.0);
+  return r[0] + static_cast<int>(std::lround(t * (r[2] - r[0] - 1)));
+}
+
+int64_t ScrubFrameAt(double x, int64_t frames, int width) {
+  const auto r = ScrubBarRect(width, 0);
+  if (frames < 2) return 0;
+  const double t = std::clamp((x - r[0]) / double(r[2] - r[0] - 1), 0.0, 1.0);
+  return static_cast<int64_t>(std::lround(t * double(frames - 1)));
+}
+
+std::array<int, 4> Letterbox(int image_width, int image_height, int fb_width, int fb_height) {
+  const double s = std::min(double(fb_width) / image_width, double(fb_height) / image_height);
+  const int w = int(image_width * s), h = int(image_height * s);
+  return {(fb_width - w) / 2, (fb_height - h) / 2, w, h};
+}
+
+bool WindowToImage(double x, double y, int win_w, int win_h, int fb_w, int fb_h, int image_width,
+                   int image_height, double* u, double* v) {
+  if (win_w <= 0 || win_h <= 0) return false;
+  const auto [lx, ly, w, h] = Letterbox(image_width, image_height, fb_w, fb_h);
+  // Framebuffer pixels from the top (the letterbox is symmetric, so ly is also the top margin).
+  const double fx = x * fb_w / win_w, fy = y * fb_h / win_h;
+  *u = (fx - lx) * image_width / std::max(w, 1);
+  *v = (fy - ly) * image_height / std::max(h, 1);
+  return *u >= 0 && *v >= 0 && *u < image_width && *v < image_height;
+}
 
 RgbImage ComposeView(const ViewImages& view, const Camera& camera, const FrameRecord& frame,
                      const std::vector<Camera>& rig, const Overlay& overlay) {
@@ -82,6 +132,7 @@ RgbImage ComposeView(const ViewImages& view, const Camera& camera, const FrameRe
     DrawText(&img, 7, y + 1, overlay.hud[l], {0, 0, 0}, 1);  // a shadow, for light backgrounds
     DrawText(&img, 6, y, overlay.hud[l], {255, 255, 255}, 1);
   }
+  DrawScrubBar(overlay.scrub, &img);
   return img;
 }
 
@@ -101,10 +152,7 @@ void ShowImage(const RgbImage& image, int window_width, int window_height) {
   glViewport(0, 0, window_width, window_height);
   glClearColor(0.1f, 0.1f, 0.1f, 1);
   glClear(GL_COLOR_BUFFER_BIT);
-  const double s =
-      std::min(double(window_width) / image.width, double(window_height) / image.height);
-  const int w = int(image.width * s), h = int(image.height * s);
-  const int x = (window_width - w) / 2, y = (window_height - h) / 2;
+  const auto [x, y, w, h] = Letterbox(image.width, image.height, window_width, window_height);
   // The image's row 0 is its top: blit it upside down into GL's bottom-up window.
   glBlitFramebuffer(0, 0, image.width, image.height, x, y + h, x + w, y, GL_COLOR_BUFFER_BIT,
                     GL_NEAREST);

@@ -4,6 +4,7 @@ GL: a scripted screenshot through rig camera K equals the OSMesa render of the s
 (`render --backend gl --format files`); the interactive loop runs and quits; without a display the
 error names DISPLAY and points to the offscreen backend. Exits non-zero on a mismatch."""
 import argparse
+import glob
 import json
 import os
 import shutil
@@ -59,8 +60,69 @@ def main():
     r = subprocess.run([vrg, "view", rec], capture_output=True, text=True, env=env)
     assert r.returncode == 1 and "DISPLAY" in r.stderr and "render --backend gl" in r.stderr, \
         r.stderr
-    print("viewer: frame %d through cam1 matches the OSMesa render (PSNR %.1f dB); the loop ran"
-          % (source, psnr))
+    frames = check_scrub_bar(vrg, rec, a.work)
+    print("viewer: frame %d through cam1 matches the OSMesa render (PSNR %.1f dB); the loop ran; "
+          "the scrub bar shows and seeks (%d frames)" % (source, psnr, frames))
+
+
+# Typed and clicked at by xdotool, through the X server as a person's input: pause, click 75 %
+# along the bar, screenshot (P names the file by frame), drag from 10 % to 50 %, screenshot, quit.
+DRIVE = r"""
+set -e
+"$1" view "$2" --loop-frames 1000000 > viewer.log 2>&1 &
+pid=$!
+w=$(xdotool search --sync --onlyvisible --name "$3" | head -1)
+xdotool windowfocus --sync "$w"
+xdotool key space
+sleep 0.5
+xdotool mousemove --window "$w" "$4" "$6" click 1
+sleep 0.5
+xdotool key p
+sleep 1
+xdotool mousemove --window "$w" "$5" "$6" mousedown 1
+sleep 0.3
+xdotool mousemove --window "$w" "$((($4 + $5) / 2))" "$6"
+sleep 0.3
+xdotool mousemove --window "$w" "$7" "$6"
+sleep 0.3
+xdotool mouseup 1
+sleep 0.5
+xdotool key p
+sleep 1
+xdotool key q
+wait $pid
+"""
+
+
+def check_scrub_bar(vrg, rec, work):
+    """The bar in a screenshot with overlays: played up to the frame's column. Then seeking by
+    mouse. The viewer's window is 960 x 720 and its free camera renders at that size; the bar spans
+    columns 8-951 of rows 702-711."""
+    info = json.loads(subprocess.run([vrg, "recording", "info", rec, "--json"], check=True,
+                                     capture_output=True, text=True).stdout)
+    frames = info["frames"]
+    column = lambda f: 8 + round(f / (frames - 1) * 943)
+    shot = os.path.join(work, "bar.png")
+    frame = frames // 3
+    r = subprocess.run(["xvfb-run", "-a", vrg, "view", rec, "--screenshot-at", str(frame),
+                        "--with-overlays", "--out", shot], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    row = cv2.imread(shot, cv2.IMREAD_UNCHANGED)[716 - 8 - 2]  # a row inside the bar (BGR)
+    played = np.where((row == 200).all(axis=1))[0]
+    assert abs(played.max() + 1 - (column(frame) - 1)) <= 1 and played.min() == 8, \
+        (played.min(), played.max(), column(frame))
+    for f in glob.glob(os.path.join(work, "view_*.png")):
+        os.remove(f)
+    episode = os.path.basename(rec)[:-len(".vrgrec")]
+    at = lambda fraction: str(round(8 + fraction * 943))
+    r = subprocess.run(["timeout", "120", "xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", "bash",
+                        "-c", DRIVE, "drive", vrg, rec, episode, at(0.75), at(0.1), "707",
+                        at(0.5)], capture_output=True, text=True, cwd=work)
+    assert r.returncode == 0, r.stdout + r.stderr + open(os.path.join(work, "viewer.log")).read()
+    shots = sorted(int(f.rsplit("_", 1)[1][:-4]) for f in glob.glob(os.path.join(work, "view_*.png")))
+    want = sorted({round(0.75 * (frames - 1)), round(0.5 * (frames - 1))})
+    assert all(abs(s - w) <= 1 for s, w in zip(shots, want)) and len(shots) == 2, (shots, want)
+    return frames
 
 
 if __name__ == "__main__":
