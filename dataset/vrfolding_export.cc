@@ -19,6 +19,7 @@
 #include "dataset/vrfolding_layout.h"
 #include "dataset/winding_number.h"
 #include "recording/recording_header.h"
+#include "render/render_group.h"
 #include "render/render_store_layout.h"
 #include "zarr/zarr_store.h"
 
@@ -48,12 +49,6 @@ std::string Pad(int64_t v, int width) {
   return std::string(width > static_cast<int>(s.size()) ? width - s.size() : 0, '0') + s;
 }
 
-template <typename T>
-std::vector<T> AsVector(const std::string& bytes) {
-  std::vector<T> v(bytes.size() / sizeof(T));
-  std::memcpy(v.data(), bytes.data(), v.size() * sizeof(T));
-  return v;
-}
 
 // Writes `data` as a one-chunk array.
 template <typename T>
@@ -202,89 +197,38 @@ struct ExportState {
   nlohmann::json video_map = nlohmann::json::object(), instance_map = nlohmann::json::object();
 };
 
-// One render group's source: its store and group, its dims, and its constant mesh.
+// One render group's source: the group, and its constant mesh.
 struct Source {
   const Episode* ep = nullptr;
-  ZarrStore store;
-  std::string g;  // "GROUP/"
-  RenderStoreDims dims;
+  RenderGroup group;
   std::vector<int32_t> faces;
   std::vector<float> mesh_nocs;
   int64_t N = 0, T = 0;
-  // The array's spec, checked against the render-store table for this group's dims.
-  StatusOr<ZarrArraySpec> Spec(RenderArray id) const {
-    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec s, store.ReadArraySpec(g + RenderArrayName(id)));
-    VRG_RETURN_IF_ERROR(
-        CheckRenderArraySpec(id, s, dims, store.path() + "/" + g + RenderArrayName(id)));
-    return s;
-  }
+  const RenderStoreDims& dims() const { return group.dims(); }
+  StatusOr<ZarrArraySpec> Spec(RenderArray id) const { return group.Spec(id); }
   StatusOr<std::string> Whole(RenderArray id, const ZarrArraySpec& s) const {
-    return store.ReadChunk(g + RenderArrayName(id), s, std::vector<int64_t>(s.shape.size(), 0));
+    return group.Whole(id, s);
   }
   StatusOr<std::string> Frame(RenderArray id, const ZarrArraySpec& s, int64_t k) const {
-    std::vector<int64_t> idx(s.shape.size(), 0);
-    idx[0] = k;
-    return store.ReadChunk(g + RenderArrayName(id), s, idx);
+    return group.Frame(id, s, k);
   }
 };
 
-// An integer attribute in [lo, hi], or an error naming the group's .zattrs and the field.
-StatusOr<int64_t> IntAttribute(const Episode& ep, const char* key, int64_t lo, int64_t hi) {
-  const nlohmann::json& a = ep.attrs;
-  if (!a.contains(key) || !a[key].is_number_integer() || a[key].get<int64_t>() < lo ||
-      a[key].get<int64_t>() > hi)
-    return Status::AtField(
-        StatusCode::kDataLoss, ep.store + "/" + ep.group + "/.zattrs", key,
-        "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  return a[key].get<int64_t>();
-}
-
-// The group's dims: frames, views and image size from its attributes (frames must match the
-// source frame list), points, vertices and triangles from the first extent of the arrays that
-// define them, each bounded before anything is read.
-StatusOr<RenderStoreDims> GroupDims(const Episode& ep, const ZarrStore& store,
-                                    const std::string& g) {
-  RenderStoreDims d;
-  VRG_ASSIGN_OR_RETURN(d.frames, IntAttribute(ep, "frames", 0, 10000000));
-  const nlohmann::json& src = ep.attrs.value("source_frame_indices", nlohmann::json());
-  if (!src.is_array() || static_cast<int64_t>(src.size()) != d.frames)
-    return Status::AtField(StatusCode::kDataLoss, ep.store + "/" + ep.group + "/.zattrs",
-                           "source_frame_indices", "must list one index per frame");
-  VRG_ASSIGN_OR_RETURN(d.views, IntAttribute(ep, "views", 1, 64));
-  VRG_ASSIGN_OR_RETURN(d.width, IntAttribute(ep, "width", 1, 16384));
-  VRG_ASSIGN_OR_RETURN(d.height, IntAttribute(ep, "height", 1, 16384));
-  auto first_extent = [&](RenderArray id, int64_t hi, int64_t* out) -> Status {
-    const std::string name = g + RenderArrayName(id);
-    VRG_ASSIGN_OR_RETURN(const ZarrArraySpec s, store.ReadArraySpec(name));
-    const size_t axis = RenderArrayInfoOf(id).per_frame ? 1 : 0;
-    if (s.shape.size() <= axis || s.shape[axis] > hi)
-      return Status::AtField(
-          StatusCode::kDataLoss, store.path() + "/" + name + "/.zarray", "shape",
-          "extent " + std::to_string(axis) + " missing or above " + std::to_string(hi));
-    *out = s.shape[axis];
-    return Status::Ok();
-  };
-  VRG_RETURN_IF_ERROR(first_extent(RenderArray::kPoints, int64_t{1} << 24, &d.points));
-  VRG_RETURN_IF_ERROR(first_extent(RenderArray::kMeshNocs, 1000000, &d.vertices));
-  VRG_RETURN_IF_ERROR(first_extent(RenderArray::kFaces, 4000000, &d.triangles));
-  return d;
-}
-
 StatusOr<Source> OpenSource(const Episode& ep) {
   VRG_ASSIGN_OR_RETURN(ZarrStore store, ZarrStore::Open(ep.store, false));
-  Source src{&ep, store, ep.group + "/", {}, {}, {}, 0, 0};
-  VRG_ASSIGN_OR_RETURN(src.dims, GroupDims(ep, store, src.g));
+  VRG_ASSIGN_OR_RETURN(RenderGroup group, RenderGroup::Open(store, ep.group, ep.attrs));
+  Source src{&ep, std::move(group), {}, {}, 0, 0};
   VRG_ASSIGN_OR_RETURN(const ZarrArraySpec faces_spec, src.Spec(RenderArray::kFaces));
   VRG_ASSIGN_OR_RETURN(const std::string faces_bytes, src.Whole(RenderArray::kFaces, faces_spec));
-  src.faces = AsVector<int32_t>(faces_bytes);
+  src.faces = ChunkValues<int32_t>(faces_bytes);
   VRG_ASSIGN_OR_RETURN(const ZarrArraySpec nocs_spec, src.Spec(RenderArray::kMeshNocs));
   VRG_ASSIGN_OR_RETURN(const std::string nocs_bytes, src.Whole(RenderArray::kMeshNocs, nocs_spec));
-  src.mesh_nocs = AsVector<float>(nocs_bytes);
+  src.mesh_nocs = ChunkValues<float>(nocs_bytes);
   src.N = nocs_spec.shape[0], src.T = faces_spec.shape[0];
   for (size_t i = 0; i < src.faces.size(); ++i) {
     if (src.faces[i] < 0 || src.faces[i] >= src.N)
-      return Status::DataLoss(store.path() + "/" + src.g + RenderArrayName(RenderArray::kFaces) +
-                              ": triangle " + std::to_string(i / 3) + " refers to vertex " +
+      return Status::DataLoss(src.group.Path(RenderArray::kFaces) + ": triangle " +
+                              std::to_string(i / 3) + " refers to vertex " +
                               std::to_string(src.faces[i]) + " of " + std::to_string(src.N));
   }
   return src;
@@ -317,7 +261,7 @@ StatusOr<Box> CanonicalBox(const Source& src) {
   }
   VRG_ASSIGN_OR_RETURN(const ZarrArraySpec rest_spec, src.Spec(RenderArray::kMeshRest));
   VRG_ASSIGN_OR_RETURN(const std::string rest_b, src.Whole(RenderArray::kMeshRest, rest_spec));
-  const std::vector<float> rest = AsVector<float>(rest_b);
+  const std::vector<float> rest = ChunkValues<float>(rest_b);
   const std::vector<float>& mesh_nocs = src.mesh_nocs;
   int64_t far = 0;
   double best = 0;
@@ -413,21 +357,21 @@ std::vector<int32_t> KeptPoints(int32_t count, const ExportOptions& o, uint64_t 
 StatusOr<SampleCloud> ReadCloud(const Source& src, const FrameSpecs& fs, int64_t k, int64_t V,
                                 const ExportOptions& o) {
   VRG_ASSIGN_OR_RETURN(const std::string count_b, src.Frame(RenderArray::kPointCount, fs.count, k));
-  const int32_t count = AsVector<int32_t>(count_b)[0];
-  if (count < 0 || count > src.dims.points)
-    return Status::DataLoss(src.store.path() + "/" + src.g +
+  const int32_t count = ChunkValues<int32_t>(count_b)[0];
+  if (count < 0 || count > src.dims().points)
+    return Status::DataLoss(src.group.store().path() + "/" + src.group.name() + "/" +
                             RenderArrayName(RenderArray::kPointCount) + ": frame " +
                             std::to_string(k) + " has " + std::to_string(count) +
-                            " points, the capacity is " + std::to_string(src.dims.points));
+                            " points, the capacity is " + std::to_string(src.dims().points));
   VRG_ASSIGN_OR_RETURN(const std::string pts_b, src.Frame(RenderArray::kPoints, fs.points, k));
   VRG_ASSIGN_OR_RETURN(const std::string pn_b, src.Frame(RenderArray::kPointNocs, fs.nocs, k));
   VRG_ASSIGN_OR_RETURN(const std::string prgb_b, src.Frame(RenderArray::kPointRgb, fs.rgb, k));
   VRG_ASSIGN_OR_RETURN(const std::string pcls_b, src.Frame(RenderArray::kPointCls, fs.cls, k));
   VRG_ASSIGN_OR_RETURN(const std::string pview_b, src.Frame(RenderArray::kPointView, fs.view, k));
-  const std::vector<float> pts = AsVector<float>(pts_b);
-  const std::vector<uint16_t> pn = AsVector<uint16_t>(pn_b);
-  const std::vector<uint8_t> prgb = AsVector<uint8_t>(prgb_b), pcls = AsVector<uint8_t>(pcls_b),
-                             pview = AsVector<uint8_t>(pview_b);
+  const std::vector<float> pts = ChunkValues<float>(pts_b);
+  const std::vector<uint16_t> pn = ChunkValues<uint16_t>(pn_b);
+  const std::vector<uint8_t> prgb = ChunkValues<uint8_t>(prgb_b), pcls = ChunkValues<uint8_t>(pcls_b),
+                             pview = ChunkValues<uint8_t>(pview_b);
   const std::vector<int32_t> keep =
       KeptPoints(count, o, src.ep->attrs.value("video_key", uint64_t{0}), k);
   const size_t n = keep.size();
@@ -462,7 +406,7 @@ Status WriteSample(const ZarrStore& ds, const std::string& sg, const Source& src
   VRG_RETURN_IF_ERROR(PutSample(ds, sg, SampleArray::kCls, {ni}, c.cls.data(), c.cls.size()));
   VRG_RETURN_IF_ERROR(PutSample(ds, sg, SampleArray::kSizes, {V}, c.sizes.data(), c.sizes.size()));
   VRG_ASSIGN_OR_RETURN(const std::string verts_b, src.Frame(RenderArray::kVerts, fs.verts, k));
-  const std::vector<float> verts = AsVector<float>(verts_b);
+  const std::vector<float> verts = ChunkValues<float>(verts_b);
   for (int64_t i = 0; i < N; ++i) {
     const Vec3d p(verts[3 * i], verts[3 * i + 1], verts[3 * i + 2]);
     Extend(task_box, p, p);
@@ -474,7 +418,7 @@ Status WriteSample(const ZarrStore& ds, const std::string& sg, const Source& src
   VRG_RETURN_IF_ERROR(
       PutSample(ds, sg, SampleArray::kClothFaces, {T, 3}, src.faces.data(), src.faces.size()));
   VRG_ASSIGN_OR_RETURN(const std::string grip_b, src.Frame(RenderArray::kGrip, fs.grip, k));
-  const std::vector<int32_t> grip = AsVector<int32_t>(grip_b);
+  const std::vector<int32_t> grip = ChunkValues<int32_t>(grip_b);
   for (int hnd = 0; hnd < 2; ++hnd) {
     std::vector<int32_t> ids;
     for (int j = 0; j < 8; ++j) {
@@ -486,7 +430,7 @@ Status WriteSample(const ZarrStore& ds, const std::string& sg, const Source& src
                                   {static_cast<int64_t>(ids.size())}, ids.data(), ids.size()));
   }
   VRG_ASSIGN_OR_RETURN(const std::string hand_b, src.Frame(RenderArray::kHandPose, fs.hand, k));
-  const std::vector<float> hand = AsVector<float>(hand_b);
+  const std::vector<float> hand = ChunkValues<float>(hand_b);
   for (int hnd = 0; hnd < 2; ++hnd) {
     std::vector<float> pos, rot;
     for (int j = 0; j < 26; ++j) {
@@ -516,7 +460,7 @@ Status ExportFrame(const ZarrStore& ds, const Source& src, const FrameSpecs& fs,
   const int64_t garment = counts.garment_points, voxel_count = counts.voxels;
   VRG_ASSIGN_OR_RETURN(const std::string fi_b,
                        src.Frame(RenderArray::kFrameIndex, fs.frame_index, k));
-  const int32_t source_frame = AsVector<int32_t>(fi_b)[0];
+  const int32_t source_frame = ChunkValues<int32_t>(fi_b)[0];
   if (garment < o.min_garment_points || voxel_count < o.min_voxels) {
     st->report.dropped.push_back(
         ep.episode_id + " frame " + std::to_string(source_frame) + ": " + std::to_string(garment) +

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "render/render_group.h"
 #include "render/render_store_layout.h"
 #include "zarr/zarr_store.h"
 
@@ -63,46 +64,6 @@ ViewAgreement CompareViews(const ViewImages& a, const ViewImages& b) {
 
 namespace {
 
-// The complete render groups of a store, by name.
-std::vector<std::string> RenderGroups(const ZarrStore& store) {
-  std::vector<std::string> out;
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator(store.path(), ec)) {
-    if (!e.is_directory()) continue;
-    StatusOr<nlohmann::json> attrs = store.ReadAttributes(e.path().filename().string());
-    if (attrs.ok() && attrs->is_object() && attrs->value("schema", "") == "vrg.render/1")
-      out.push_back(e.path().filename().string());
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
-// View v of frame k from a store group (images chunked per frame and view).
-Status ReadView(const ZarrStore& s, const std::string& g, int64_t k, int64_t v, ViewImages* out) {
-  const char* names[4] = {"rgb", "depth", "mask", "nocs"};
-  ZarrArraySpec specs[4];
-  for (int i = 0; i < 4; ++i) {
-    VRG_ASSIGN_OR_RETURN(specs[i], s.ReadArraySpec(g + "/" + names[i]));
-    if (specs[i].chunks.size() < 4 || specs[i].chunks[1] != 1)
-      return Status::InvalidArgument(s.path() + "/" + g + "/" + names[i] +
-                                     ": images not chunked per view (an older store)");
-  }
-  const int h = static_cast<int>(specs[1].shape[2]), w = static_cast<int>(specs[1].shape[3]);
-  out->Resize(w, h, /*half_nocs=*/true);
-  void* dst[4] = {out->rgb.data(), out->depth.data(), out->mask.data(), out->nocs_half.data()};
-  const size_t bytes[4] = {out->rgb.size(), 4 * out->depth.size(), out->mask.size(),
-                           2 * out->nocs_half.size()};
-  for (int i = 0; i < 4; ++i) {
-    std::vector<int64_t> index(specs[i].shape.size(), 0);
-    index[0] = k, index[1] = v;
-    VRG_ASSIGN_OR_RETURN(const std::string chunk, s.ReadChunk(g + "/" + names[i], specs[i], index));
-    if (chunk.size() != bytes[i])
-      return Status::DataLoss(s.path() + "/" + g + "/" + names[i] + ": unexpected chunk size");
-    std::memcpy(dst[i], chunk.data(), bytes[i]);
-  }
-  return Status::Ok();
-}
-
 Status CompareGroup(const ZarrStore& a, const ZarrStore& b, const std::string& g,
                     StoreComparison* out) {
   VRG_ASSIGN_OR_RETURN(const nlohmann::json ja, a.ReadAttributes(g));
@@ -111,13 +72,15 @@ Status CompareGroup(const ZarrStore& a, const ZarrStore& b, const std::string& g
           jb.value("source_frame_indices", nlohmann::json()) ||
       ja.value("views", 0) != jb.value("views", 0))
     return Status::InvalidArgument(g + ": the stores rendered other frames or views of it");
-  const int64_t frames = ja.value("frames", int64_t{0}), views = ja.value("views", int64_t{0});
+  VRG_ASSIGN_OR_RETURN(const RenderGroup ga, RenderGroup::Open(a, g, ja));
+  VRG_ASSIGN_OR_RETURN(const RenderGroup gb, RenderGroup::Open(b, g, jb));
+  const int64_t frames = ga.dims().frames, views = ga.dims().views;
   ViewAgreement group;
   ViewImages va, vb;
   for (int64_t k = 0; k < frames; ++k) {
     for (int64_t v = 0; v < views; ++v) {
-      VRG_RETURN_IF_ERROR(ReadView(a, g, k, v, &va));
-      VRG_RETURN_IF_ERROR(ReadView(b, g, k, v, &vb));
+      VRG_RETURN_IF_ERROR(ReadRenderedView(ga, k, v, &va));
+      VRG_RETURN_IF_ERROR(ReadRenderedView(gb, k, v, &vb));
       if (va.width != vb.width || va.height != vb.height)
         return Status::InvalidArgument(g + ": the stores' images differ in size");
       group.Add(CompareViews(va, vb));
