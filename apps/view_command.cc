@@ -16,8 +16,9 @@ namespace vrg {
 void AddViewCommand(CLI::App* app, int* exit_code) {
   CLI::App* v = app->add_subcommand(
       "view",
-      "Play a recording in a window (GLFW, OpenGL): play, pause, step, scrub, orbit or look "
-      "through a rig camera, NOCS colours, wireframe; `--screenshot-at F --out PNG` for scripts. "
+      "Play a recording, or a render store's group, in a window (GLFW, OpenGL): play, pause, "
+      "step, scrub, orbit or look through a rig camera, NOCS colours, wireframe, a store's "
+      "images as stored; `--screenshot-at F --out PNG` for scripts. "
       "Needs a display (DISPLAY); `vrgarment view --help` lists the keys");
   v->prefix_command();
   v->set_help_flag();  // --help goes to the viewer

@@ -1,13 +1,14 @@
-// `vrgarment-view` (run as `vrgarment view`): a GLFW window that plays a recording through the GL
-// renderer. Its own executable: it draws with libGL, which must not meet the OSMesa of
-// `vrgarment` in one process.
+// `vrgarment-view` (run as `vrgarment view`): a GLFW window that plays a recording, or a render
+// store's group, through the GL renderer (view_source.h). Its own executable: it draws with libGL,
+// which must not meet the OSMesa of `vrgarment` in one process.
 //
 // Keys: space play/pause, right/left step, up/down speed x2 / /2, home/end first/last frame,
 // [ and ] jump 10 %, 0 free camera, 1-9 a rig camera, N NOCS colours, W wireframe, H hands,
-// G grasped vertices, F the other rig cameras' frusta, P screenshot (the render without
-// overlays), Q or Esc quit. Mouse: a click or drag on the bar at the bottom scrubs (it marks where
-// each phase starts); elsewhere (free camera) left drag orbits, right drag pans, the wheel zooms.
-// The heads-up text and the title show the frame, time, phase, grasps and speed.
+// G grasped vertices, F the other rig cameras' frusta, I (a store) its images as stored through
+// the rig camera, P screenshot (the render without overlays), Q or Esc quit. Mouse: a click or drag
+// on the bar at the bottom scrubs (it marks where each phase starts); elsewhere (free camera) left
+// drag orbits, right drag pans, the wheel zooms. The heads-up text and the title show the frame,
+// time, phase, grasps and speed.
 #include <CLI/CLI.hpp>
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
@@ -17,23 +18,22 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/view_overlay.h"
+#include "apps/view_source.h"
 #include "image/png.h"
-#include "recording/recording_json.h"
-#include "recording/recording_reader.h"
 #include "render/gl/gl_renderer.h"
 #include "render/gl/glfw/glfw_context.h"
-#include "render/render_store.h"
 
 namespace vrg {
 namespace {
 
 struct ViewArgs {
-  std::string recording, rig = "vrfolding", lights = "default", out;
+  std::string source, rig = "vrfolding", lights = "default", out;
   int64_t screenshot_at = -1;
   int camera = -1;  // -1: the free camera
   int width = 960, height = 720;
   int64_t loop_frames = -1;    // stop the interactive loop after this many drawn frames (tests)
   bool with_overlays = false;  // --screenshot-at: what the window shows, overlays included
+  bool stored = false;         // a store's images through a rig camera, not re-rendered
   std::vector<double> orbit;   // the free camera's yaw and pitch (degrees) and distance (m)
 };
 
@@ -56,25 +56,21 @@ struct Orbit {
 };
 
 struct Viewer {
-  std::unique_ptr<RecordingReader> reader;
+  std::unique_ptr<ViewSource> source;
   std::unique_ptr<GlRenderer> renderer;
   GlfwWindow* window = nullptr;
-  std::vector<Camera> rig;
-  std::vector<std::string> phase_at;  // per frame
-  std::vector<Light> drawn_lights;
-  Materials drawn_materials;
   Orbit orbit;
   int camera = -1;
   int64_t frame = 0;
   double speed = 1, clock_s = 0;
   bool playing = true, wireframe = false, hands = true, screenshot = false;
+  bool stored = false;  // through a rig camera of a store: its images as stored
   Overlay overlay;
   FrameRecord current;  // the frame drawn last, and through which camera
   Camera current_camera;
   double mouse_x = 0, mouse_y = 0;
   int button = -1;
   bool scrubbing = false;  // the left button went down on the scrub bar
-  std::vector<int64_t> phase_starts;
   ViewImages images;
 };
 
@@ -83,8 +79,8 @@ Viewer* ViewerOf(GLFWwindow* w) { return static_cast<Viewer*>(glfwGetWindowUserP
 void OnKey(GLFWwindow* w, int key, int, int action, int) {
   if (action == GLFW_RELEASE) return;
   Viewer& v = *ViewerOf(w);
-  const int64_t last = v.reader->frames() - 1;
-  const double rate = v.reader->header().frame_rate_hz;
+  const int64_t last = v.source->frames() - 1;
+  const double rate = v.source->frame_rate_hz();
   auto go = [&](int64_t f) {
     v.frame = std::clamp<int64_t>(f, 0, last);
     v.clock_s = v.frame / rate;
@@ -132,6 +128,9 @@ void OnKey(GLFWwindow* w, int key, int, int action, int) {
     case GLFW_KEY_H:
       v.hands = !v.hands;
       break;
+    case GLFW_KEY_I:
+      v.stored = !v.stored && v.source->has_images();
+      break;
     case GLFW_KEY_P:
       v.screenshot = true;
       break;
@@ -142,7 +141,7 @@ void OnKey(GLFWwindow* w, int key, int, int action, int) {
     default:
       if (key >= GLFW_KEY_0 && key <= GLFW_KEY_9) {
         const int k = key - GLFW_KEY_1;
-        v.camera = key == GLFW_KEY_0 || k >= static_cast<int>(v.rig.size()) ? -1 : k;
+        v.camera = key == GLFW_KEY_0 || k >= static_cast<int>(v.source->cameras().size()) ? -1 : k;
       }
   }
 }
@@ -158,9 +157,9 @@ bool ScrubTo(GLFWwindow* w, Viewer& v, double x, double y, bool anywhere_along) 
   const auto [x0, y0, x1, y1] = ScrubBarRect(iw, ih);
   if (!anywhere_along && !(on_image && px >= y0 - 4 && px < y1 + 4 && u >= x0 - 4 && u < x1 + 4))
     return false;
-  const int64_t frames = v.reader->frames();
+  const int64_t frames = v.source->frames();
   v.frame = ScrubFrameAt(u, frames, iw);
-  v.clock_s = v.frame / v.reader->header().frame_rate_hz;
+  v.clock_s = v.frame / v.source->frame_rate_hz();
   v.playing = false;
   return true;
 }
@@ -199,44 +198,36 @@ void OnScroll(GLFWwindow* w, double, double dy) {
   o.distance = std::clamp(o.distance * std::pow(0.9, dy), 0.2, 10.0);
 }
 
-// The phase each frame falls in, from the recording's events, and the frames where one starts.
-std::vector<std::string> Phases(const RecordingReader& r, std::vector<int64_t>* starts) {
-  std::vector<std::string> out;
-  std::string phase;
-  (void)r.ForEach([&](const InputRecord*, const FrameRecord* f) {
-    if (!f) return Status::Ok();
-    const std::vector<std::string> names = PhaseNames(f->events_json);
-    if (!names.empty()) starts->push_back(static_cast<int64_t>(out.size()));
-    for (const std::string& name : names) phase = name;
-    out.push_back(phase);
-    return Status::Ok();
-  });
-  return out;
-}
-
-// Renders the current frame through the chosen camera into v.images (and the window's targets).
+// Renders the current frame through the chosen camera into v.images (and the window's targets),
+// or reads a store's images of it.
 Status DrawFrame(Viewer& v, int width, int height) {
-  VRG_ASSIGN_OR_RETURN(v.current, v.reader->ReadFrame(v.frame));
+  ViewSource& src = *v.source;
+  VRG_ASSIGN_OR_RETURN(v.current, src.ReadFrame(v.frame));
   const FrameRecord& f = v.current;
-  v.renderer->SetDrawOptions(v.wireframe, v.hands);
-  VRG_RETURN_IF_ERROR(v.renderer->SetFrame(f.positions, f.hands));
-  v.current_camera = v.camera >= 0 ? v.rig[v.camera] : v.orbit.ToCamera(width, height);
+  v.current_camera = v.camera >= 0 ? src.cameras()[v.camera] : v.orbit.ToCamera(width, height);
   const Camera& cam = v.current_camera;
-  VRG_RETURN_IF_ERROR(v.renderer->Render(cam, v.drawn_lights, v.drawn_materials, &v.images));
+  const bool stored = v.stored && v.camera >= 0 && src.has_images();
+  if (stored) {
+    VRG_RETURN_IF_ERROR(src.ReadImages(v.frame, v.camera, &v.images));
+  } else {
+    v.renderer->SetDrawOptions(v.wireframe, v.hands);
+    VRG_RETURN_IF_ERROR(v.renderer->SetFrame(f.positions, f.hands));
+    VRG_RETURN_IF_ERROR(v.renderer->Render(cam, src.lights(), src.materials(), &v.images));
+  }
   char title[256];
   int grasps = (f.grip_vertex_ids[0][0] >= 0) + (f.grip_vertex_ids[1][0] >= 0);
-  std::snprintf(
-      title, sizeof(title), "%s  frame %lld/%lld  %.2f s  %s  %d grasp(s)  %s x%.3g%s",
-      v.reader->header().episode_id.c_str(), static_cast<long long>(v.frame),
-      static_cast<long long>(v.reader->frames() - 1), v.frame / v.reader->header().frame_rate_hz,
-      v.frame < static_cast<int64_t>(v.phase_at.size()) ? v.phase_at[v.frame].c_str() : "", grasps,
-      cam.name.c_str(), v.speed, v.playing ? "" : " (paused)");
+  const std::vector<std::string>& phase = src.phase_at();
+  std::snprintf(title, sizeof(title), "%s  frame %lld/%lld  %.2f s  %s  %d grasp(s)  %s%s x%.3g%s",
+                src.name().c_str(), static_cast<long long>(v.frame),
+                static_cast<long long>(src.frames() - 1), v.frame / src.frame_rate_hz(),
+                v.frame < static_cast<int64_t>(phase.size()) ? phase[v.frame].c_str() : "", grasps,
+                cam.name.c_str(), stored ? " (stored)" : "", v.speed, v.playing ? "" : " (paused)");
   v.window->SetTitle(title);
   v.overlay.hud = {title,
                    "space play/pause  <- -> step  up/down speed  [ ] jump  0-9 camera  "
-                   "N nocs  W wire  H hands  G grasps  F frusta  P shot  Q quit  "
+                   "N nocs  W wire  H hands  G grasps  F frusta  I stored  P shot  Q quit  "
                    "click/drag the bar: scrub"};
-  v.overlay.scrub = {v.frame, v.reader->frames(), v.phase_starts};
+  v.overlay.scrub = {v.frame, src.frames(), src.phase_starts()};
   return Status::Ok();
 }
 
@@ -248,32 +239,29 @@ Status WriteScreenshot(const Viewer& v, const std::string& path) {
 StatusOr<Viewer> OpenViewer(const ViewArgs& a, GlfwWindow* window,
                             std::unique_ptr<GlfwWindow>* owned) {
   Viewer v;
-  VRG_ASSIGN_OR_RETURN(v.reader, RecordingReader::Open(a.recording));
-  if (v.reader->frames() == 0) return Status::InvalidArgument(a.recording + ": no frames");
-  const RecordingHeader& h = v.reader->header();
-  VRG_ASSIGN_OR_RETURN(const RigConfig rig, LoadRig(a.rig));
-  VRG_ASSIGN_OR_RETURN(const LightsConfig lights, LoadLights(a.lights));
-  // The lights and materials `render` draws for this recording.
-  v.drawn_lights = ResolveLights(lights, VideoKey(h.episode_id));
-  v.drawn_materials = ResolveMaterials(lights, VideoKey(h.episode_id));
-  VRG_ASSIGN_OR_RETURN(const FrameRecord first, v.reader->ReadFrame(0));
+  VRG_ASSIGN_OR_RETURN(v.source, ViewSource::Open(a.source, a.rig, a.lights));
+  for (const std::string& note : v.source->notes())
+    std::fprintf(stderr, "note: %s\n", note.c_str());
+  VRG_ASSIGN_OR_RETURN(const FrameRecord first, v.source->ReadFrame(0));
   Box3d box;
   for (const Vec3f& p : first.positions) box.Extend(ToDouble(p));
-  // The rig's cameras as `render` draws them for this recording (the ring aims at frame 0's box).
-  v.rig = ResolveCameras(rig, VideoKey(h.episode_id), box.Center());
   v.orbit.target = box.Center();
-  v.phase_at = Phases(*v.reader, &v.phase_starts);
   v.window = window;
   RendererOptions ro;
-  VRG_ASSIGN_OR_RETURN(v.renderer, GlRenderer::Create(std::move(*owned), h.garment, h.sim, ro));
+  VRG_ASSIGN_OR_RETURN(
+      v.renderer, GlRenderer::Create(std::move(*owned), v.source->garment(), v.source->sim(), ro));
   v.camera = a.camera;
+  v.stored = a.stored;
   if (a.orbit.size() == 3) {
     v.orbit.yaw = a.orbit[0] * M_PI / 180, v.orbit.pitch = a.orbit[1] * M_PI / 180;
     v.orbit.distance = a.orbit[2];
   }
-  if (v.camera >= static_cast<int>(v.rig.size()))
-    return Status::InvalidArgument("--camera " + std::to_string(a.camera) + ": the rig has " +
-                                   std::to_string(v.rig.size()) + " cameras");
+  const int cameras = static_cast<int>(v.source->cameras().size());
+  if (v.camera >= cameras)
+    return Status::InvalidArgument("--camera " + std::to_string(a.camera) + ": there are " +
+                                   std::to_string(cameras) + " cameras");
+  if (a.stored && !v.source->has_images())
+    return Status::InvalidArgument("--stored: " + a.source + " is a recording, not a render store");
   return v;
 }
 
@@ -289,16 +277,17 @@ int Run(const ViewArgs& a) {
     return std::fprintf(stderr, "vrgarment: error: %s\n", opened.status().message().c_str()), 1;
   Viewer& v = *opened;
   if (scripted) {
-    v.frame = std::min(a.screenshot_at, v.reader->frames() - 1);
+    v.frame = std::min(a.screenshot_at, v.source->frames() - 1);
     const Status s = DrawFrame(v, a.width, a.height);
-    const RgbImage shown = ComposeView(v.images, v.current_camera, v.current, v.rig, v.overlay);
+    const RgbImage shown =
+        ComposeView(v.images, v.current_camera, v.current, v.source->cameras(), v.overlay);
     const Status out = !s.ok()           ? s
                        : a.with_overlays ? WritePngRgb(a.out, shown.width, shown.height, shown.rgb)
                                          : WriteScreenshot(v, a.out);
     if (!out.ok()) return std::fprintf(stderr, "vrgarment: error: %s\n", out.message().c_str()), 1;
-    std::printf("%s: frame %lld through %s -> %s\n", a.recording.c_str(),
+    std::printf("%s: frame %lld through %s -> %s\n", a.source.c_str(),
                 static_cast<long long>(v.frame),
-                v.camera >= 0 ? v.rig[v.camera].name.c_str() : "free", a.out.c_str());
+                v.camera >= 0 ? v.source->cameras()[v.camera].name.c_str() : "free", a.out.c_str());
     return 0;
   }
   glfwSetWindowUserPointer(w->window(), &v);
@@ -311,9 +300,8 @@ int Run(const ViewArgs& a) {
     const double now = glfwGetTime();
     if (v.playing) {
       v.clock_s += (now - last) * v.speed;
-      v.frame =
-          std::min<int64_t>(static_cast<int64_t>(v.clock_s * v.reader->header().frame_rate_hz),
-                            v.reader->frames() - 1);
+      v.frame = std::min<int64_t>(static_cast<int64_t>(v.clock_s * v.source->frame_rate_hz()),
+                                  v.source->frames() - 1);
     }
     last = now;
     int fw = 0, fh = 0;
@@ -321,13 +309,13 @@ int Run(const ViewArgs& a) {
     const Status s = DrawFrame(v, std::max(fw, 16), std::max(fh, 16));
     if (!s.ok()) return std::fprintf(stderr, "vrgarment: error: %s\n", s.message().c_str()), 1;
     if (v.screenshot) {
-      const std::string path =
-          "view_" + v.reader->header().episode_id + "_" + std::to_string(v.frame) + ".png";
+      const std::string path = "view_" + v.source->name() + "_" + std::to_string(v.frame) + ".png";
       const Status st = WriteScreenshot(v, path);
       std::printf("%s\n", st.ok() ? ("screenshot: " + path).c_str() : st.message().c_str());
       v.screenshot = false;
     }
-    ShowImage(ComposeView(v.images, v.current_camera, v.current, v.rig, v.overlay), fw, fh);
+    ShowImage(ComposeView(v.images, v.current_camera, v.current, v.source->cameras(), v.overlay),
+              fw, fh);
     w->SwapAndPoll();
   }
   return 0;
@@ -337,13 +325,18 @@ int Run(const ViewArgs& a) {
 }  // namespace vrg
 
 int main(int argc, char** argv) {
-  CLI::App app("vrgarment view: play a recording in a window (GLFW, OpenGL 3.3)");
+  CLI::App app(
+      "vrgarment view: play a recording, or a render store's group, in a window (GLFW, OpenGL "
+      "3.3)");
   vrg::ViewArgs a;
-  app.add_option("recording", a.recording, "Recording (.vrgrec)")
+  app.add_option("source", a.source,
+                 "FILE.vrgrec, or STORE.zarr/GROUP (STORE.zarr alone if it holds one group): a "
+                 "store plays its rendered frames through its own cameras")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(CLI::ExistingPath);
   app.add_option("--rig", a.rig,
-                 "The rig whose cameras keys 1-9 look through (vrfolding, scanner or a rig JSON)")
+                 "A recording's rig, whose cameras keys 1-9 look through (vrfolding, scanner or a "
+                 "rig JSON); a store has its own")
       ->capture_default_str();
   app.add_option("--lights", a.lights, "Lights and materials (default, or a lights JSON file)")
       ->capture_default_str();
@@ -352,7 +345,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option(
       "--screenshot-at", a.screenshot_at,
-      "Render this recording frame, write --out and exit (a hidden window; for scripts)");
+      "Render this frame (of a recording; of a store, its rendered frame K), write --out and "
+      "exit (a hidden window; for scripts)");
+  app.add_flag("--stored", a.stored,
+               "A store's images as stored, through the rig camera (key I), not re-rendered");
   app.add_option("--out,-o", a.out, "PNG of --screenshot-at");
   app.add_option("--orbit", a.orbit,
                  "The free camera at start: YAW,PITCH (degrees) and DISTANCE (m) around the "
@@ -373,7 +369,8 @@ int main(int argc, char** argv) {
   app.footer(
       "Keys: space play/pause, right/left step, up/down speed, home/end, [ ] jump 10 %, 0 free "
       "camera, 1-9 rig camera, N NOCS colours, W wireframe, H hands, G grasped vertices, F rig "
-      "frusta, P screenshot, Q quit. Mouse: click or drag the bar at the bottom to scrub (yellow "
+      "frusta, I a store's stored images, P screenshot, Q quit. Mouse: click or drag the bar at "
+      "the bottom to scrub (yellow "
       "ticks: where a phase starts); elsewhere left drag orbits, right drag pans, wheel zooms. The "
       "heads-up text and the title show frame, time, phase, grasps.");
   CLI11_PARSE(app, argc, argv);

@@ -49,7 +49,6 @@ std::string Pad(int64_t v, int width) {
   return std::string(width > static_cast<int>(s.size()) ? width - s.size() : 0, '0') + s;
 }
 
-
 // Writes `data` as a one-chunk array.
 template <typename T>
 Status Put(const ZarrStore& s, const std::string& name, std::vector<int64_t> shape, ZarrDtype dt,
@@ -370,7 +369,8 @@ StatusOr<SampleCloud> ReadCloud(const Source& src, const FrameSpecs& fs, int64_t
   VRG_ASSIGN_OR_RETURN(const std::string pview_b, src.Frame(RenderArray::kPointView, fs.view, k));
   const std::vector<float> pts = ChunkValues<float>(pts_b);
   const std::vector<uint16_t> pn = ChunkValues<uint16_t>(pn_b);
-  const std::vector<uint8_t> prgb = ChunkValues<uint8_t>(prgb_b), pcls = ChunkValues<uint8_t>(pcls_b),
+  const std::vector<uint8_t> prgb = ChunkValues<uint8_t>(prgb_b),
+                             pcls = ChunkValues<uint8_t>(pcls_b),
                              pview = ChunkValues<uint8_t>(pview_b);
   const std::vector<int32_t> keep =
       KeptPoints(count, o, src.ep->attrs.value("video_key", uint64_t{0}), k);

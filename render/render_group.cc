@@ -76,7 +76,7 @@ StatusOr<std::string> RenderGroup::Frame(RenderArray id, const ZarrArraySpec& s,
                                          int64_t view) const {
   if (k < 0 || k >= dims_.frames)
     return Status::InvalidArgument(Path(id) + ": frame " + std::to_string(k) + " of " +
-                              std::to_string(dims_.frames));
+                                   std::to_string(dims_.frames));
   std::vector<int64_t> idx(s.shape.size(), 0);
   idx[0] = k;
   if (RenderArrayInfoOf(id).chunk_per_view) idx[1] = view;

@@ -1,8 +1,10 @@
 #!/usr/bin/python3
 """The viewer (`vrgarment view`, GLFW) under Xvfb, Debian's virtual X server with Mesa's software
 GL: a scripted screenshot through rig camera K equals the OSMesa render of the same frame
-(`render --backend gl --format files`); the interactive loop runs and quits; without a display the
-error names DISPLAY and points to the offscreen backend. Exits non-zero on a mismatch."""
+(`render --backend gl --format files`); a render store plays, as stored and re-rendered (read back
+with zarr-python); the scrub bar shows and seeks under xdotool's clicks; the interactive loop runs
+and quits; without a display the error names DISPLAY and points to the offscreen backend. Exits
+non-zero on a mismatch."""
 import argparse
 import glob
 import json
@@ -60,9 +62,51 @@ def main():
     r = subprocess.run([vrg, "view", rec], capture_output=True, text=True, env=env)
     assert r.returncode == 1 and "DISPLAY" in r.stderr and "render --backend gl" in r.stderr, \
         r.stderr
+    check_render_store(vrg, rec, a.work)
     frames = check_scrub_bar(vrg, rec, a.work)
     print("viewer: frame %d through cam1 matches the OSMesa render (PSNR %.1f dB); the loop ran; "
           "the scrub bar shows and seeks (%d frames)" % (source, psnr, frames))
+
+
+def psnr_db(got, want):
+    mse = np.mean((got.astype(np.float64) - want) ** 2)
+    return 99 if mse == 0 else 10 * np.log10(255 ** 2 / mse)
+
+
+def check_render_store(vrg, rec, work):
+    """A render store's group (rendered by the GL backend): through rig camera 1, --stored shows the
+    stored RGB bit for bit and the re-render matches it, also without the recording (the store's
+    mesh, panels inferred). A store of two groups asks for one by name."""
+    import zarr
+    store = os.path.join(work, "store.zarr")
+    subprocess.run([vrg, "render", rec, "--backend", "gl", "--fps", "2", "--out", store],
+                   check=True, capture_output=True)
+    group = os.path.basename(rec)[:-len(".vrgrec")]
+    want = np.asarray(zarr.open(store, "r")[group]["rgb"][4, 1])
+    for target, extra, away, bound in [(store, ["--stored"], False, 99),
+                                       (store + "/" + group, [], False, 40),
+                                       (store, [], True, 40)]:
+        shot = os.path.join(work, "store_shot.png")
+        if away:
+            os.rename(rec, rec + ".away")
+        r = subprocess.run(["xvfb-run", "-a", vrg, "view", target, "--screenshot-at", "4",
+                            "--camera", "1", "--out", shot] + extra, capture_output=True,
+                           text=True)
+        if away:
+            os.rename(rec + ".away", rec)
+        assert r.returncode == 0, r.stdout + r.stderr
+        assert away == ("panels inferred" in r.stderr), r.stderr
+        got = cv2.cvtColor(cv2.imread(shot, cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
+        assert got.shape == want.shape and psnr_db(got, want) >= bound, \
+            (target, extra, got.shape, psnr_db(got, want))
+    subprocess.run([vrg, "record", "--task", "folding", "--category", "Skirt", "--seed", "2",
+                    "--vertices", "400", "--out", work], check=True, capture_output=True)
+    subprocess.run([vrg, "render", os.path.join(work, "folding_Skirt_000002.vrgrec"), "--fps", "2",
+                    "--out", store], check=True, capture_output=True)
+    r = subprocess.run(["xvfb-run", "-a", vrg, "view", store, "--screenshot-at", "0", "--out",
+                        os.path.join(work, "x.png")], capture_output=True, text=True)
+    assert r.returncode == 1 and "2 render groups" in r.stderr and group in r.stderr and \
+        "folding_Skirt_000002" in r.stderr, r.stderr
 
 
 # Typed and clicked at by xdotool, through the X server as a person's input: pause, click 75 %
