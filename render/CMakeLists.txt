@@ -3,7 +3,7 @@
 # stay private to embree_renderer.cc, OpenEXR to image_files.cc.
 vrg_add_library(vrg_render
   SOURCES camera.cc depth_noise.cc embree_renderer.cc image_compare.cc fusion.cc image_files.cc pixel_rows.cc render_config.cc
-          render_group.cc render_preview.cc render_store.cc render_store_layout.cc view_renderer.cc
+          render_group.cc render_preview.cc render_store.cc render_store_layout.cc view_images.cc view_renderer.cc
           files_render_sink.cc zarr_render_sink.cc
   PUBLIC vrg_recording vrg_zarr
   PRIVATE vrg_image embree TBB::tbb OpenEXR::OpenEXR PkgConfig::STB)

@@ -31,8 +31,8 @@ class NormalConeBvh {
  public:
   using FBox = std::array<float, 6>;  // min x, y, z, max x, y, z (m)
   static constexpr int kLeafSize = 4;
-  // A patch is safe when its cone's half angle is below 60 degrees (cos, and cos and sin of twice
-  // it). Volino's theorem allows up to 90 degrees, but omits nothing only with the contour test:
+  // A patch is safe when its cone's half angle is below 60 degrees (this is its cosine). Volino's
+  // theorem allows up to 90 degrees, but omits nothing only with the contour test:
   // without it, a fan of steep triangles around a crumpled vertex can wrap past 360 degrees in
   // projection and touch itself (seen at 89 degrees in a flattening episode).
   static constexpr float kSafeCos = 0.5f;
