@@ -4,7 +4,7 @@
 // whose start is free of self-intersections stays free of them.
 //
 // Detection. Broad phase: a hierarchy of the triangles with swept normal cones (NormalConeBvh):
-// triangle pairs that one connected patch of normals within 90 degrees holds are skipped, and the
+// triangle pairs that one connected patch of normals within 30 degrees holds are skipped, and the
 // rest whose swept boxes overlap are visited once each; each yields the pairs of the features it
 // represents (Curtis, Tamstorf & Manocha 2008: each vertex and edge belongs to one triangle), less
 // those that share a vertex or whose own boxes do not overlap. A pair none of whose vertices moved

@@ -13,10 +13,9 @@
 //
 // Limit: Volino's theorem allows cones up to 90 degrees if the patch's contour, projected along
 // the axis, does not cross itself. This omits the contour test, as most implementations do, and
-// asks for 60 degrees instead: near 90 degrees a fan of steep triangles around a crumpled vertex
-// wrapped past 360 degrees in projection and touched itself. A patch folded in its own plane onto
-// itself without turning its normals (a flat spiral) would still be missed; the exact
-// intersection statistic counts any such miss.
+// asks for 30 degrees instead (kSafeCos). A patch folded in its own plane onto itself without
+// turning its normals (a flat spiral) would still be missed; the exact intersection statistic
+// counts any such miss.
 #pragma once
 
 #include <array>
@@ -31,11 +30,12 @@ class NormalConeBvh {
  public:
   using FBox = std::array<float, 6>;  // min x, y, z, max x, y, z (m)
   static constexpr int kLeafSize = 4;
-  // A patch is safe when its cone's half angle is below 60 degrees (this is its cosine). Volino's
-  // theorem allows up to 90 degrees, but omits nothing only with the contour test:
-  // without it, a fan of steep triangles around a crumpled vertex can wrap past 360 degrees in
-  // projection and touch itself (seen at 89 degrees in a flattening episode).
-  static constexpr float kSafeCos = 0.5f;
+  // A patch is safe when its cone's half angle is below 30 degrees (this is its cosine). Volino's
+  // theorem allows up to 90 degrees, but only with the contour test, omitted here: without it, a
+  // fan of steep triangles around a crumpled vertex can wrap past 360 degrees in projection and
+  // touch itself. Re-detecting a flattening Top unculled found missed contacts in 49 substeps at
+  // 60 degrees, 4 at 45, none at 30.
+  static constexpr float kSafeCos = 0.866f;
 
   // `face_group` (one per face, or empty: one group) keeps groups in separate subtrees: a panel
   // side's triangles are split from the other side's first. The arrays must outlive this.
@@ -67,7 +67,7 @@ class NormalConeBvh {
     int32_t left = -1, right = -1;  // children; -1 for a leaf
     int32_t first = 0, count = 0;   // its faces: order_[first .. first + count)
     bool connected = false;         // its faces are edge-connected
-    bool safe = false;              // connected and its cone narrower than 90 degrees
+    bool safe = false;              // connected and its cone narrower than 30 degrees
     bool active = false;            // holds an active face
   };
   int32_t Build(int32_t first, int32_t count, const std::vector<std::array<double, 3>>& centroid,
